@@ -1,0 +1,24 @@
+# Demo survey (~1 minute): a neutrally buoyant 0.6 m vehicle in sea water flies a
+# closed lap 2 m above the future seafloor (world z up, metres, radians), turning
+# to face along each leg, with a short nose-down inspection pass, and returns
+# home after a full 2 pi turn (angles are total counter-clockwise rotations,
+# never wrapped). Soft handover (n = 4); loose guide-rail waypoints use the
+# default 0.5 threshold, the final pose a tight one.
+sequence: {id: "01", duration_s: 90, end_at_last_waypoint: true, hold_s: 2}
+rates: {sim_hz: 1000, imu_hz: 200, camera_hz: 10}
+vehicle: {preset: seawater}
+controller: {preset: seawater}
+waypoints:
+  handover: soft
+  degree: 4
+  threshold: 0.5
+  poses:
+    - [0, 0, 2, 0, 0, 0]
+    - [6, 0, 2, 0, 0, 0]
+    - [8, 2, 2, 0, 0, 1.5708]
+    - [6, 4, 2, 0, 0, 3.1416]
+    - {pose: [2, 4, 1.5, 0, 0.3, 3.1416], threshold: 0.3}
+    - [0, 4, 2, 0, 0, 3.1416]
+    - [-1, 2, 2, 0, 0, 4.7124]
+    - {pose: [0, 0, 2, 0, 0, 6.2832], threshold: 0.05}
+seed: 1

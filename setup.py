@@ -1,0 +1,44 @@
+# Copyright 2026 uw_dataset developers
+# Licensed under the Apache License, Version 2.0
+"""ament_python package definition; also a plain ``pip install .`` package."""
+from glob import glob
+
+from setuptools import find_packages, setup
+
+package_name = 'uw_dataset'
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test', 'test.*']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+        ('share/' + package_name + '/config', sorted(glob('config/*.yaml'))),
+    ],
+    python_requires='>=3.10',
+    install_requires=[
+        'numpy>=1.26,<2',
+        'scipy>=1.10',
+        'control>=0.10.2,<0.11',
+        'numba>=0.59',
+        'PyYAML>=6.0',
+        'matplotlib>=3.7',
+        'setuptools',
+    ],
+    extras_require={
+        'test': ['pytest>=7', 'flake8>=6', 'pydocstyle>=6', 'colcon-common-extensions'],
+    },
+    zip_safe=False,
+    maintainer='uw_dataset developers',
+    maintainer_email='uw-dataset@example.org',
+    description='Synthetic underwater visual-inertial benchmark generator '
+                '(vehicle control, IMU, pressure, Blender renders, EuRoC and MCAP output).',
+    license='Apache-2.0',
+    tests_require=['pytest'],
+    entry_points={
+        'console_scripts': [
+            'uw-dataset = uw_dataset.cli.main:main',
+        ],
+    },
+)

@@ -1,0 +1,119 @@
+# Copyright 2026 uw_dataset developers
+# Licensed under the Apache License, Version 2.0
+"""Bad scenario input: one-line error naming the field, exit code 2, no output left.
+
+Each case writes a broken scenario, runs ``uw-dataset simulate`` in-process and
+checks the contract the README promises.
+"""
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+from uw_dataset.cli.main import main
+
+GOOD = {
+    'sequence': {'id': '01', 'duration_s': 2},
+    'rates': {'sim_hz': 1000, 'imu_hz': 200, 'camera_hz': 10},
+    'vehicle': {'preset': 'thesis'},
+    'controller': {'preset': 'thesis'},
+    'waypoints': {'handover': 'soft', 'degree': 4, 'threshold': 0.3,
+                  'poses': [[0, 0, 0, 0, 0, 0], {'pose': [1, 0, 0, 0, 0, 0], 'threshold': 0.1}]},
+    'seed': 1,
+}
+
+
+def _with(path: str, value):
+    data = yaml.safe_load(yaml.safe_dump(GOOD))
+    node = data
+    keys = path.split('.')
+    for key in keys[:-1]:
+        node = node[int(key)] if isinstance(node, list) else node[key]
+    last = keys[-1]
+    if isinstance(node, list):
+        node[int(last)] = value
+    else:
+        node[last] = value
+    return data
+
+
+# (case id, scenario text, expected substring of the error line)
+CASES = [
+    ('malformed_yaml', 'sequence: {id: "01", duration_s: 2\nrates: [', 'malformed YAML: line'),
+    ('unknown_top_key', {**GOOD, 'sede': 1}, 'sede: unknown key'),
+    ('unknown_nested_key', _with('vehicle.mas_kg', 20), 'vehicle.mas_kg: unknown key'),
+    ('wrong_vector_length', _with('waypoints.poses.0', [0, 0, 0, 0, 0]),
+     'waypoints.poses[0]: expected 6 values, got 5'),
+    ('wrong_q_length', _with('controller.Q', [1.0] * 11), 'controller.Q: expected 12 values'),
+    ('nan_value', _with('vehicle.mass_kg', float('nan')), 'vehicle.mass_kg: must be finite'),
+    ('inf_value', _with('waypoints.poses.1.pose', [1, 0, float('inf'), 0, 0, 0]),
+     'waypoints.poses[1].pose[2]: must be finite'),
+    ('imu_rate_not_divisor', _with('rates.imu_hz', 300),
+     'rates.imu_hz: sim_hz (1000) must be an integer multiple of imu_hz (300)'),
+    ('camera_rate_not_divisor', _with('rates.camera_hz', 3),
+     'rates.camera_hz: sim_hz (1000) must be an integer multiple of camera_hz (3)'),
+    ('empty_waypoints', _with('waypoints.poses', []), 'waypoints.poses: needs at least 2'),
+    ('single_waypoint', _with('waypoints.poses', [[0] * 6]), 'waypoints.poses: needs at least 2'),
+    ('identical_consecutive_waypoints',
+     _with('waypoints.poses', [[0] * 6, [1, 0, 0, 0, 0, 0], [1, 0, 0, 0, 0, 0]]),
+     'waypoints.poses[2]: identical to poses[1]'),
+    ('zero_mass', _with('vehicle.mass_kg', 0), 'vehicle.mass_kg: must be > 0'),
+    ('negative_radius', _with('vehicle.radius_m', -1.0), 'vehicle.radius_m: must be > 0'),
+    ('non_negative_input_pole', _with('controller.input_poles', [-8, -8, 0, -7, -7, -7]),
+     'controller.input_poles[2]: must be < 0'),
+    ('sequence_id_too_long', _with('sequence.id', '001'),
+     'sequence.id: must be two characters of [0-9a-zA-Z]'),
+    ('sequence_id_bad_symbol', _with('sequence.id', 'a_'),
+     'sequence.id: must be two characters of [0-9a-zA-Z]'),
+    ('sequence_id_unquoted_number', _with('sequence.id', 12), 'sequence.id: write the id as a'),
+    ('string_for_number', _with('sequence.duration_s', 'long'),
+     'sequence.duration_s: expected a number'),
+    ('unknown_handover', _with('waypoints.handover', 'smooth'),
+     'waypoints.handover: must be one of hard, soft'),
+    ('duplicate_key', 'seed: 1\nseed: 2\n', "duplicate key 'seed'"),
+]
+
+
+@pytest.mark.parametrize('case, scenario, expected', CASES, ids=[c[0] for c in CASES])
+def test_bad_scenario_is_one_line_error_exit_2_no_output(tmp_path: Path, capsys, case,
+                                                         scenario, expected):
+    path = tmp_path / 'scenario.yaml'
+    if isinstance(scenario, str):
+        path.write_text(scenario)
+    else:
+        path.write_text(yaml.safe_dump(scenario))
+    out = tmp_path / 'out'
+    code = main(['simulate', str(path), '-o', str(out), '--no-progress'])
+    err = capsys.readouterr().err
+    assert code == 2
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    assert lines[0].startswith('uw-dataset: error: ')
+    assert str(path) in lines[0]
+    assert expected in lines[0], lines[0]
+    assert not out.exists()
+
+
+def test_missing_scenario_file(tmp_path: Path, capsys):
+    out = tmp_path / 'out'
+    code = main(['simulate', str(tmp_path / 'nope.yaml'), '-o', str(out)])
+    err = capsys.readouterr().err.strip()
+    assert code == 2
+    assert err == f'uw-dataset: error: {tmp_path / "nope.yaml"}: no such file'
+    assert not out.exists()
+
+
+def test_console_script_exit_code_and_no_traceback(tmp_path: Path):
+    path = tmp_path / 's.yaml'
+    path.write_text(yaml.safe_dump(_with('vehicle.mass_kg', -3)))
+    proc = subprocess.run([sys.executable, '-m', 'uw_dataset.cli.main', 'simulate', str(path),
+                           '-o', str(tmp_path / 'out')], capture_output=True, text=True,
+                          check=False)
+    assert proc.returncode == 2
+    assert 'Traceback' not in proc.stderr
+    assert proc.stderr.strip().endswith('vehicle.mass_kg: must be > 0, got -3')
+    assert not (tmp_path / 'out').exists()

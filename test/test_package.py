@@ -1,0 +1,80 @@
+# Copyright 2026 uw_dataset developers
+# Licensed under the Apache License, Version 2.0
+"""The ROS 2 package anatomy: package.xml, setup.cfg, colcon build, flake8."""
+from __future__ import annotations
+
+import configparser
+import shutil
+import subprocess
+import sys
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+MESSAGE_PACKAGES = {'rclpy', 'std_msgs', 'geometry_msgs', 'sensor_msgs', 'nav_msgs', 'tf2_msgs',
+                    'rosgraph_msgs', 'builtin_interfaces'}
+
+
+def test_package_xml_is_format_3_with_ros_dependencies():
+    root = ET.parse(ROOT / 'package.xml').getroot()
+    assert root.tag == 'package' and root.get('format') == '3'
+    assert root.findtext('name') == 'uw_dataset'
+    assert root.find('export/build_type').text == 'ament_python'
+    depends = {e.text for e in root.findall('exec_depend')}
+    assert MESSAGE_PACKAGES <= depends
+
+
+def test_setup_cfg_installs_scripts_where_ros2_run_looks():
+    cfg = configparser.ConfigParser()
+    cfg.read(ROOT / 'setup.cfg')
+    assert cfg['develop']['script_dir'] == '$base/lib/uw_dataset'
+    assert cfg['install']['install_scripts'] == '$base/lib/uw_dataset'
+    assert (ROOT / 'resource' / 'uw_dataset').exists()
+
+
+COLCON = shutil.which('colcon') or shutil.which('colcon', path=str(Path(sys.executable).parent))
+
+
+@pytest.mark.skipif(COLCON is None,
+                    reason='colcon not installed (pip install colcon-common-extensions)')
+def test_colcon_build_installs_the_ros_layout(tmp_path):
+    colcon = COLCON
+    ws = tmp_path / 'ws'
+    (ws / 'src').mkdir(parents=True)
+    src = ws / 'src' / 'uw_dataset'
+    shutil.copytree(ROOT, src, ignore=shutil.ignore_patterns(
+        '.venv', '.git', 'build', 'install', 'log', '__pycache__', '*.egg-info', 'out'))
+    proc = subprocess.run([colcon, 'build', '--base-paths', 'src'], cwd=ws,
+                          capture_output=True, text=True, check=False)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    install = ws / 'install' / 'uw_dataset'
+    assert (install / 'lib' / 'uw_dataset' / 'uw-dataset').exists()
+    assert (install / 'share' / 'uw_dataset' / 'package.xml').exists()
+    assert (install / 'share' / 'ament_index' / 'resource_index' / 'packages'
+            / 'uw_dataset').exists()
+    assert (install / 'share' / 'uw_dataset' / 'config' / 'demo.yaml').exists()
+
+
+def test_flake8_clean():
+    pytest.importorskip('flake8')
+    proc = subprocess.run([sys.executable, '-m', 'flake8', 'uw_dataset', 'test', 'tools',
+                           'setup.py'], cwd=ROOT, capture_output=True, text=True, check=False)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+
+
+def test_docstrings_follow_pep257_as_ament_checks_them():
+    pytest.importorskip('pydocstyle')
+    proc = subprocess.run([sys.executable, '-m', 'pydocstyle', '--convention=pep257',
+                           '--add-ignore=D100,D101,D102,D103,D104,D105,D106,D107,D203,D212,D404',
+                           'uw_dataset', 'test', 'tools', 'setup.py'],
+                          cwd=ROOT, capture_output=True, text=True, check=False)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+
+
+def test_every_source_file_carries_the_license_header():
+    missing = [str(p.relative_to(ROOT)) for d in ('uw_dataset', 'test', 'tools')
+               for p in (ROOT / d).rglob('*.py')
+               if 'Copyright 2026 uw_dataset developers' not in p.read_text()[:300]]
+    assert missing == []

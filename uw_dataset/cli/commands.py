@@ -1,0 +1,87 @@
+# Copyright 2026 uw_dataset developers
+# Licensed under the Apache License, Version 2.0
+"""The work behind each subcommand; argument parsing lives in ``main``."""
+from __future__ import annotations
+
+import logging
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+__all__ = ['run_simulate', 'run_plot']
+
+LOG = logging.getLogger(__name__)
+
+RESOLVED_FILE = 'scenario.resolved.yaml'
+SUMMARY_FILE = 'simulation_summary.yaml'
+
+
+def _summary(scenario: Any, system: Any, traj: Any) -> dict[str, Any]:
+    from uw_dataset.core.metrics import max_step_change
+
+    last = np.array(scenario.waypoints.poses[-1].pose)
+    jumps = max_step_change(traj.accel)
+    return {
+        'samples': int(traj.stamps_ns.size),
+        'duration_s': float(traj.stamps_ns[-1] / 1e9),
+        'end_reason': traj.end_reason,
+        'last_waypoint_reached': traj.last_waypoint_reached,
+        'final_pose_error': float(np.linalg.norm(traj.pose[-1] - last)),
+        'handovers': len(traj.events),
+        'max_accel_step_per_sample': {
+            'dds_m_s2': float(np.max(jumps[:3])),
+            'ddtheta_rad_s2': float(np.max(jumps[3:])),
+        },
+        'open_loop_poles': [float(p) for p in np.sort(system.plant.open_loop_poles.real)],
+        'lqr_K_diag_blocks': [[float(system.design.k_pos[i]), float(system.design.k_vel[i])]
+                              for i in range(6)],
+        'feedforward_P_diag': [float(p) for p in system.design.p_ref],
+        'closed_loop_poles': [[f'{complex(p):.6g}' for p in row]
+                              for row in system.design.closed_loop_poles],
+    }
+
+
+def run_simulate(scenario_path: Path, out: Path, *, overwrite: bool, progress: Any) -> int:
+    """Simulate a scenario and write trajectory, events, resolved scenario, summary."""
+    from uw_dataset.config.scenario import dump_scenario_yaml, load_scenario
+    from uw_dataset.core.simulate import build_system, simulate
+    from uw_dataset.io.output import atomic_write_text, output_folder
+    from uw_dataset.io.trajectory_csv import (EVENTS_FILE, TRAJECTORY_FILE, write_events,
+                                              write_trajectory)
+
+    scenario = load_scenario(scenario_path)
+    system = build_system(scenario)
+    with output_folder(out, marker=TRAJECTORY_FILE, overwrite=overwrite) as folder:
+        traj = simulate(scenario, system=system, progress=progress)
+        write_trajectory(folder / TRAJECTORY_FILE, traj)
+        write_events(folder / EVENTS_FILE, traj.events)
+        summary = _summary(scenario, system, traj)
+        atomic_write_text(folder / SUMMARY_FILE, yaml.safe_dump(summary, sort_keys=False))
+        # the resolved scenario goes last: its presence marks a finished run
+        atomic_write_text(folder / RESOLVED_FILE, dump_scenario_yaml(scenario))
+    LOG.info('wrote %d samples (%.3f s) to %s', summary['samples'], summary['duration_s'], out)
+    if not traj.last_waypoint_reached:
+        LOG.warning('the last waypoint was not reached within sequence.duration_s')
+    return 0
+
+
+def run_plot(out: Path) -> int:
+    """Draw the VCS plots of a simulated dataset into OUT/plots/."""
+    from uw_dataset.config.scenario import load_scenario
+    from uw_dataset.errors import DatasetError
+    from uw_dataset.io.trajectory_csv import (EVENTS_FILE, TRAJECTORY_FILE, read_events,
+                                              read_trajectory)
+    from uw_dataset.plot.vcs import plot_vcs
+
+    out = Path(out)
+    if not (out / RESOLVED_FILE).exists():
+        raise DatasetError(f'{out}: no {RESOLVED_FILE}; run "uw-dataset simulate" first')
+    scenario = load_scenario(out / RESOLVED_FILE)
+    stamps, data = read_trajectory(out / TRAJECTORY_FILE)
+    events = read_events(out / EVENTS_FILE)
+    written = plot_vcs(out / 'plots', scenario, stamps, data, events)
+    for path in written:
+        LOG.info('wrote %s', path)
+    return 0

@@ -1,0 +1,92 @@
+# Copyright 2026 uw_dataset developers
+# Licensed under the Apache License, Version 2.0
+"""Entry point of ``uw-dataset``: parse arguments, run, map errors to exit codes.
+
+Known errors print one line: configuration and output problems exit 2, a
+dataset that fails a check exits 1. Anything else is a bug and shows a traceback.
+"""
+from __future__ import annotations
+
+import argparse
+import logging
+import sys
+from pathlib import Path
+from typing import Sequence
+
+from uw_dataset import __version__
+from uw_dataset.errors import ConfigError, OutputError, UwDatasetError
+
+__all__ = ['main', 'build_parser']
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """Build the argument parser with one subparser per command."""
+    parser = argparse.ArgumentParser(
+        prog='uw-dataset',
+        description='Synthetic underwater visual-inertial benchmark generator.')
+    parser.add_argument('--version', action='version', version=f'%(prog)s {__version__}')
+    parser.add_argument('-q', '--quiet', action='store_true', help='only print errors')
+    sub = parser.add_subparsers(dest='command', required=True, metavar='COMMAND')
+
+    sim = sub.add_parser('simulate', help='run the vehicle control system on a scenario')
+    sim.add_argument('scenario', type=Path, help='scenario YAML file')
+    sim.add_argument('-o', '--out', type=Path, required=True, help='output folder')
+    sim.add_argument('--overwrite', action='store_true',
+                     help='replace the files of an existing dataset in OUT')
+    sim.add_argument('--no-progress', action='store_true', help='do not draw a progress bar')
+
+    plot = sub.add_parser('plot', help='draw PNG plots of a simulated dataset')
+    plot.add_argument('out', type=Path, help='dataset folder written by simulate')
+
+    check = sub.add_parser('check', help='validate a scenario and print it resolved')
+    check.add_argument('scenario', type=Path, help='scenario YAML file')
+    return parser
+
+
+def _dispatch(args: argparse.Namespace) -> int:
+    from uw_dataset.cli import commands
+
+    if args.command == 'simulate':
+        from uw_dataset.cli.progress import ProgressBar
+
+        bar = ProgressBar('simulate', enabled=False if (args.no_progress or args.quiet)
+                          else None)
+        try:
+            return commands.run_simulate(args.scenario, args.out, overwrite=args.overwrite,
+                                         progress=bar)
+        finally:
+            bar.close()
+    if args.command == 'plot':
+        return commands.run_plot(args.out)
+    if args.command == 'check':
+        from uw_dataset.config.scenario import dump_scenario_yaml, load_scenario
+        from uw_dataset.core.simulate import build_system
+
+        scenario = load_scenario(args.scenario)
+        build_system(scenario)
+        sys.stdout.write(dump_scenario_yaml(scenario))
+        return 0
+    raise AssertionError(args.command)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; returns the process exit code."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    logging.basicConfig(level=logging.ERROR if args.quiet else logging.INFO,
+                        format='%(message)s', stream=sys.stderr)
+    try:
+        return _dispatch(args)
+    except (ConfigError, OutputError) as exc:
+        sys.stderr.write(f'uw-dataset: error: {exc}\n')
+        return 2
+    except UwDatasetError as exc:
+        sys.stderr.write(f'uw-dataset: error: {exc}\n')
+        return 1
+    except KeyboardInterrupt:
+        sys.stderr.write('uw-dataset: interrupted\n')
+        return 130
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,70 @@
+# Copyright 2026 uw_dataset developers
+# Licensed under the Apache License, Version 2.0
+"""Named parameter sets for the vehicle and the controller.
+
+``thesis`` reproduces the published model exactly (section 2 of the thesis):
+a 20 kg sphere of radius 1 m in a fluid of density 1 kg/m^3 -- not water, but the
+values that give the published open-loop poles. ``seawater`` is a physically
+meaningful vehicle: a neutrally buoyant 0.6 m sphere in sea water with added mass
+and drag linearised at a cruise speed.
+"""
+from __future__ import annotations
+
+import math
+from typing import Any
+
+__all__ = ['VEHICLE_PRESETS', 'CONTROLLER_PRESETS']
+
+_SEAWATER_DENSITY = 1025.0
+_SEAWATER_RADIUS = 0.3
+_SEAWATER_VOLUME = 4.0 / 3.0 * math.pi * _SEAWATER_RADIUS ** 3
+
+VEHICLE_PRESETS: dict[str, dict[str, Any]] = {
+    # Thesis section 2.3: m = 20 kg, r = 1 m, rho = 1, C_d = 1, zeta at 5 degC.
+    # The thesis replaces the quadratic drag 1/2 rho C_d A v^2 by 1/2 rho C_d A v,
+    # i.e. the secant linearisation at a reference speed of 1 m/s.
+    'thesis': {
+        'mass_kg': 20.0,
+        'radius_m': 1.0,
+        'added_mass_kg': 0.0,
+        'fluid_density_kg_m3': 1.0,
+        'drag_coefficient': 1.0,
+        'drag_reference_speed_m_s': 1.0,
+        'dynamic_viscosity_pa_s': 1.5193e-3,
+    },
+    # Sea water (35 PSU, 5 degC): rho = 1025 kg/m^3, mu = 1.6e-3 Pa s.
+    # Neutrally buoyant sphere of radius 0.3 m (mass = rho V = 115.9 kg), added
+    # mass of a sphere 1/2 rho V, C_d = 0.47 (sphere, Re ~ 1e5), drag linearised
+    # with the secant at 0.5 m/s cruise speed (exact drag force at cruise).
+    'seawater': {
+        'mass_kg': round(_SEAWATER_DENSITY * _SEAWATER_VOLUME, 3),
+        'radius_m': _SEAWATER_RADIUS,
+        'added_mass_kg': round(0.5 * _SEAWATER_DENSITY * _SEAWATER_VOLUME, 3),
+        'fluid_density_kg_m3': _SEAWATER_DENSITY,
+        'drag_coefficient': 0.47,
+        'drag_reference_speed_m_s': 0.5,
+        'dynamic_viscosity_pa_s': 1.6e-3,
+    },
+}
+
+CONTROLLER_PRESETS: dict[str, dict[str, Any]] = {
+    # Thesis section 2.4.4-2.4.5: LQR weights, input-dynamics poles. The thesis
+    # gives no values for the v1 limits; ours saturate u at 10 N (translation)
+    # and 5 N m (rotation): in steady state u = v1 / |lambda|.
+    'thesis': {
+        'Q': [100.0, 2000.0] * 6,
+        'R': [0.005, 0.005, 0.005, 0.05, 0.05, 0.05],
+        'input_poles': [-8.0, -8.0, -10.0, -7.0, -7.0, -7.0],
+        'v1_max': [80.0, 80.0, 100.0, 35.0, 35.0, 35.0],
+    },
+    # For the seawater vehicle: same Q, R scaled by (thesis inertia / seawater
+    # inertia)^2 so that b^2 / R -- and with it the closed-loop speed -- matches the
+    # thesis loop; v1 limits for 40 N thrust (top speed ~1.2 m/s against the
+    # linearised drag) and 5 N m torque.
+    'seawater': {
+        'Q': [100.0, 2000.0] * 6,
+        'R': [0.005 * (20.0 / 173.85) ** 2] * 3 + [0.05 * (8.0 / 4.172) ** 2] * 3,
+        'input_poles': [-8.0, -8.0, -10.0, -7.0, -7.0, -7.0],
+        'v1_max': [320.0, 320.0, 400.0, 35.0, 35.0, 35.0],
+    },
+}

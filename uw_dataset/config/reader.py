@@ -1,0 +1,170 @@
+# Copyright 2026 uw_dataset developers
+# Licensed under the Apache License, Version 2.0
+"""Strict, path-aware reading of nested YAML mappings.
+
+Every value read through :class:`Section` is checked for type and range, and
+every error names the file and the dotted field path (``waypoints.poses[2]``)
+so the user can find the offending line at once. Unknown keys are errors.
+"""
+from __future__ import annotations
+
+import math
+from typing import Any, Sequence
+
+from uw_dataset.errors import ConfigError
+
+__all__ = ['Section', 'REQUIRED']
+
+
+class _Required:
+    def __repr__(self) -> str:
+        return 'REQUIRED'
+
+
+REQUIRED: Any = _Required()
+
+
+def _is_number(value: object) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
+class Section:
+    """One mapping of the scenario file, consumed key by key.
+
+    Args:
+        data: The mapping as loaded from YAML (``None`` means empty).
+        path: Dotted path of this mapping inside the file ('' for the root).
+        source: File name used in error messages.
+    """
+
+    def __init__(self, data: object, path: str, source: str) -> None:
+        self.path = path
+        self.source = source
+        if data is None:
+            data = {}
+        if not isinstance(data, dict):
+            raise self.error(f'expected a mapping, got {type(data).__name__}')
+        for key in data:
+            if not isinstance(key, str):
+                raise self.error(f'key {key!r} is not a string')
+        self._data = dict(data)
+        self._seen: set[str] = set()
+
+    # -- error helpers -----------------------------------------------------
+    def field(self, key: str) -> str:
+        """Return the dotted path of ``key`` inside this section."""
+        return f'{self.path}.{key}' if self.path else key
+
+    def error(self, message: str, key: str | None = None) -> ConfigError:
+        """Build a ConfigError naming the file and field."""
+        where = self.field(key) if key is not None else (self.path or '<root>')
+        return ConfigError(f'{self.source}: {where}: {message}')
+
+    # -- access --------------------------------------------------------------
+    def has(self, key: str) -> bool:
+        """Whether the file sets ``key`` (to anything but null)."""
+        return self._data.get(key) is not None
+
+    def raw(self, key: str, default: Any = REQUIRED) -> Any:
+        """Return the raw value of ``key``, marking it as consumed."""
+        self._seen.add(key)
+        value = self._data.get(key)
+        if value is None:
+            if default is REQUIRED:
+                raise self.error('missing required field', key)
+            return default
+        return value
+
+    def section(self, key: str) -> 'Section':
+        """Return the sub-mapping ``key`` (empty when absent)."""
+        return Section(self.raw(key, None), self.field(key), self.source)
+
+    def number(self, key: str, default: Any = REQUIRED, *, minimum: float | None = None,
+               exclusive_minimum: float | None = None, maximum: float | None = None) -> float:
+        """Read a finite real number with optional bounds."""
+        value = self.raw(key, default)
+        return self.check_number(value, self.field(key), minimum=minimum,
+                                 exclusive_minimum=exclusive_minimum, maximum=maximum)
+
+    def integer(self, key: str, default: Any = REQUIRED, *, minimum: int | None = None,
+                maximum: int | None = None) -> int:
+        """Read an integer; a float such as 4.0 is refused."""
+        value = self.raw(key, default)
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise self.error(f'expected an integer, got {value!r}', key)
+        if minimum is not None and value < minimum:
+            raise self.error(f'must be >= {minimum:g}, got {value}', key)
+        if maximum is not None and value > maximum:
+            raise self.error(f'must be <= {maximum:g}, got {value}', key)
+        return int(value)
+
+    def boolean(self, key: str, default: Any = REQUIRED) -> bool:
+        """Read a YAML boolean."""
+        value = self.raw(key, default)
+        if not isinstance(value, bool):
+            raise self.error(f'expected true or false, got {value!r}', key)
+        return value
+
+    def string(self, key: str, default: Any = REQUIRED, *,
+               choices: Sequence[str] | None = None) -> str:
+        """Read a string, optionally one of ``choices``."""
+        value = self.raw(key, default)
+        if not isinstance(value, str):
+            raise self.error(f'expected a string, got {value!r}', key)
+        if choices is not None and value not in choices:
+            raise self.error(f'must be one of {", ".join(choices)}; got {value!r}', key)
+        return value
+
+    def vector(self, key: str, length: int, default: Any = REQUIRED, *,
+               minimum: float | None = None, exclusive_minimum: float | None = None,
+               exclusive_maximum: float | None = None) -> tuple[float, ...]:
+        """Read a list of exactly ``length`` finite numbers."""
+        value = self.raw(key, default)
+        return self.check_vector(value, self.field(key), length, minimum=minimum,
+                                 exclusive_minimum=exclusive_minimum,
+                                 exclusive_maximum=exclusive_maximum)
+
+    def finish(self) -> None:
+        """Raise if the mapping holds keys nobody asked for (typos)."""
+        unknown = sorted(set(self._data) - self._seen)
+        if unknown:
+            known = sorted(self._seen)
+            hint = f' (known keys: {", ".join(known)})' if known else ''
+            raise self.error(f'unknown key{hint}', unknown[0])
+
+    # -- value checks usable on list items ---------------------------------
+    def check_number(self, value: object, where: str, *, minimum: float | None = None,
+                     exclusive_minimum: float | None = None, maximum: float | None = None,
+                     exclusive_maximum: float | None = None) -> float:
+        """Check one number found at ``where``; return it as float."""
+        if not _is_number(value):
+            raise ConfigError(f'{self.source}: {where}: expected a number, got {value!r}')
+        number = float(value)  # type: ignore[arg-type]
+        if not math.isfinite(number):
+            raise ConfigError(f'{self.source}: {where}: must be finite, got {value!r}')
+        if minimum is not None and number < minimum:
+            raise ConfigError(f'{self.source}: {where}: must be >= {minimum:g}, got {value!r}')
+        if exclusive_minimum is not None and number <= exclusive_minimum:
+            raise ConfigError(
+                f'{self.source}: {where}: must be > {exclusive_minimum:g}, got {value!r}')
+        if maximum is not None and number > maximum:
+            raise ConfigError(f'{self.source}: {where}: must be <= {maximum:g}, got {value!r}')
+        if exclusive_maximum is not None and number >= exclusive_maximum:
+            raise ConfigError(
+                f'{self.source}: {where}: must be < {exclusive_maximum:g}, got {value!r}')
+        return number
+
+    def check_vector(self, value: object, where: str, length: int, *,
+                     minimum: float | None = None, exclusive_minimum: float | None = None,
+                     exclusive_maximum: float | None = None) -> tuple[float, ...]:
+        """Check a list of ``length`` numbers found at ``where``."""
+        if not isinstance(value, (list, tuple)):
+            raise ConfigError(
+                f'{self.source}: {where}: expected a list of {length} numbers, got {value!r}')
+        if len(value) != length:
+            raise ConfigError(
+                f'{self.source}: {where}: expected {length} values, got {len(value)}')
+        return tuple(self.check_number(item, f'{where}[{i}]', minimum=minimum,
+                                       exclusive_minimum=exclusive_minimum,
+                                       exclusive_maximum=exclusive_maximum)
+                     for i, item in enumerate(value))

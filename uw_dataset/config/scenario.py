@@ -1,0 +1,335 @@
+# Copyright 2026 uw_dataset developers
+# Licensed under the Apache License, Version 2.0
+"""The scenario file: YAML in, validated and typed :class:`Scenario` out.
+
+Every default is filled in at load time, so :func:`scenario_to_dict` of a loaded
+scenario is the *resolved* scenario: loading that dict again gives an equal
+:class:`Scenario`.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+import re
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from uw_dataset.config.presets import CONTROLLER_PRESETS, VEHICLE_PRESETS
+from uw_dataset.config.reader import Section
+from uw_dataset.errors import ConfigError
+
+__all__ = [
+    'Scenario', 'SequenceConfig', 'RatesConfig', 'VehicleConfig', 'ControllerConfig',
+    'Waypoint', 'WaypointsConfig', 'load_scenario', 'parse_scenario', 'scenario_to_dict',
+    'dump_scenario_yaml',
+]
+
+SEQUENCE_ID_PATTERN = re.compile(r'^[0-9a-zA-Z]{2}$')
+HANDOVER_MODES = ('hard', 'soft')
+# Ratios of rates must be integers to this relative tolerance.
+_RATIO_TOLERANCE = 1e-9
+
+
+@dataclasses.dataclass(frozen=True)
+class SequenceConfig:
+    """Sequence identity and length.
+
+    Attributes:
+        id: Two characters of [0-9a-zA-Z] (thesis 4.4.1).
+        duration_s: Longest sequence length in seconds.
+        end_at_last_waypoint: End ``hold_s`` after the last waypoint is reached.
+        hold_s: Seconds simulated after the last waypoint is reached.
+    """
+
+    id: str
+    duration_s: float
+    end_at_last_waypoint: bool
+    hold_s: float
+
+
+@dataclasses.dataclass(frozen=True)
+class RatesConfig:
+    """Simulation and sensor rates in Hz (thesis table 3.1)."""
+
+    sim_hz: int
+    imu_hz: float
+    camera_hz: float
+
+
+@dataclasses.dataclass(frozen=True)
+class VehicleConfig:
+    """Physical parameters of the spherical vehicle model (thesis 2.3)."""
+
+    preset: str
+    mass_kg: float
+    radius_m: float
+    added_mass_kg: float
+    fluid_density_kg_m3: float
+    drag_coefficient: float
+    drag_reference_speed_m_s: float
+    dynamic_viscosity_pa_s: float
+
+
+@dataclasses.dataclass(frozen=True)
+class ControllerConfig:
+    """LQR weights and the input dynamics of eq. (2.16).
+
+    Attributes:
+        preset: Name of the preset the values started from.
+        Q: Diagonal of the 12x12 state weight, order s_x, ds_x, ..., theta_z, dtheta_z.
+        R: Diagonal of the 6x6 input weight (u_x, u_y, u_z, tau_x, tau_y, tau_z).
+        input_poles: Diagonal of V (1/s), all negative.
+        v1_max: Symmetric limits on the internal input state v1.
+    """
+
+    preset: str
+    Q: tuple[float, ...]
+    R: tuple[float, ...]
+    input_poles: tuple[float, ...]
+    v1_max: tuple[float, ...]
+
+
+@dataclasses.dataclass(frozen=True)
+class Waypoint:
+    """One pose reference [x, y, z, roll, pitch, yaw] (m, rad) and its e_threshold."""
+
+    pose: tuple[float, ...]
+    threshold: float
+
+
+@dataclasses.dataclass(frozen=True)
+class WaypointsConfig:
+    """Waypoint list and handover scheme (thesis 2.5).
+
+    The first pose is the vehicle's initial pose; the vehicle then heads for
+    the second.
+    """
+
+    handover: str
+    degree: int
+    threshold: float
+    distance_condition: bool
+    poses: tuple[Waypoint, ...]
+
+
+@dataclasses.dataclass(frozen=True)
+class Scenario:
+    """A fully resolved scenario."""
+
+    sequence: SequenceConfig
+    rates: RatesConfig
+    vehicle: VehicleConfig
+    controller: ControllerConfig
+    waypoints: WaypointsConfig
+    seed: int
+
+
+def _integer_ratio(numerator: float, denominator: float) -> bool:
+    ratio = numerator / denominator
+    return abs(ratio - round(ratio)) <= _RATIO_TOLERANCE * max(1.0, ratio) and round(ratio) >= 1
+
+
+def _parse_sequence(sec: Section) -> SequenceConfig:
+    seq_id = sec.raw('id')
+    if isinstance(seq_id, int) and not isinstance(seq_id, bool):
+        raise sec.error(f'write the id as a quoted string (YAML read {seq_id!r} as a number)',
+                        'id')
+    if not isinstance(seq_id, str) or not SEQUENCE_ID_PATTERN.match(seq_id):
+        raise sec.error(f'must be two characters of [0-9a-zA-Z], got {seq_id!r}', 'id')
+    result = SequenceConfig(
+        id=seq_id,
+        duration_s=sec.number('duration_s', exclusive_minimum=0.0),
+        end_at_last_waypoint=sec.boolean('end_at_last_waypoint', True),
+        hold_s=sec.number('hold_s', 2.0, minimum=0.0),
+    )
+    sec.finish()
+    return result
+
+
+def _parse_rates(sec: Section) -> RatesConfig:
+    sim_hz = sec.integer('sim_hz', 1000, minimum=1)
+    imu_hz = sec.number('imu_hz', 200.0, exclusive_minimum=0.0)
+    camera_hz = sec.number('camera_hz', 10.0, exclusive_minimum=0.0)
+    for key, rate in (('imu_hz', imu_hz), ('camera_hz', camera_hz)):
+        if not _integer_ratio(sim_hz, rate):
+            raise sec.error(f'sim_hz ({sim_hz}) must be an integer multiple of {key} ({rate:g})',
+                            key)
+    sec.finish()
+    return RatesConfig(sim_hz=sim_hz, imu_hz=imu_hz, camera_hz=camera_hz)
+
+
+def _preset(sec: Section, presets: dict[str, dict[str, Any]], default: str) -> tuple[str, dict]:
+    name = sec.string('preset', default, choices=tuple(presets))
+    return name, presets[name]
+
+
+def _parse_vehicle(sec: Section) -> VehicleConfig:
+    name, base = _preset(sec, VEHICLE_PRESETS, 'thesis')
+    positive = ('mass_kg', 'radius_m', 'fluid_density_kg_m3', 'drag_coefficient',
+                'drag_reference_speed_m_s', 'dynamic_viscosity_pa_s')
+    values: dict[str, Any] = {}
+    for key in positive:
+        values[key] = sec.number(key, base[key], exclusive_minimum=0.0)
+    values['added_mass_kg'] = sec.number('added_mass_kg', base['added_mass_kg'], minimum=0.0)
+    sec.finish()
+    return VehicleConfig(preset=name, **values)
+
+
+def _parse_controller(sec: Section) -> ControllerConfig:
+    name, base = _preset(sec, CONTROLLER_PRESETS, 'thesis')
+    q_diag = sec.vector('Q', 12, base['Q'], minimum=0.0)
+    r_diag = sec.vector('R', 6, base['R'], exclusive_minimum=0.0)
+    poles = sec.vector('input_poles', 6, base['input_poles'], exclusive_maximum=0.0)
+    v1_max = sec.vector('v1_max', 6, base['v1_max'], exclusive_minimum=0.0)
+    sec.finish()
+    return ControllerConfig(preset=name, Q=q_diag, R=r_diag, input_poles=poles, v1_max=v1_max)
+
+
+def _parse_waypoints(sec: Section) -> WaypointsConfig:
+    handover = sec.string('handover', 'soft', choices=HANDOVER_MODES)
+    degree = sec.integer('degree', 4, minimum=1)
+    threshold = sec.number('threshold', 0.3, minimum=0.0)
+    distance_condition = sec.boolean('distance_condition', handover == 'soft')
+    raw_poses = sec.raw('poses')
+    where = sec.field('poses')
+    if not isinstance(raw_poses, list):
+        raise sec.error(f'expected a list of waypoints, got {raw_poses!r}', 'poses')
+    if len(raw_poses) < 2:
+        raise sec.error(f'needs at least 2 waypoints (start pose and a goal), got '
+                        f'{len(raw_poses)}', 'poses')
+    poses: list[Waypoint] = []
+    for i, item in enumerate(raw_poses):
+        item_where = f'{where}[{i}]'
+        if isinstance(item, dict):
+            sub = Section(item, item_where, sec.source)
+            pose = sub.vector('pose', 6)
+            item_threshold = sub.number('threshold', threshold, minimum=0.0)
+            sub.finish()
+        else:
+            pose = sec.check_vector(item, item_where, 6)
+            item_threshold = threshold
+        if poses and pose == poses[-1].pose:
+            raise ConfigError(
+                f'{sec.source}: {item_where}: identical to poses[{i - 1}]; consecutive '
+                'waypoints must differ (eq. 2.21 divides by their distance)')
+        poses.append(Waypoint(pose=pose, threshold=item_threshold))
+    sec.finish()
+    return WaypointsConfig(handover=handover, degree=degree, threshold=threshold,
+                           distance_condition=distance_condition, poses=tuple(poses))
+
+
+def parse_scenario(data: object, source: str = '<scenario>') -> Scenario:
+    """Validate a loaded YAML document into a :class:`Scenario`.
+
+    Args:
+        data: The document (a mapping).
+        source: Name used in error messages (usually the file path).
+
+    Raises:
+        ConfigError: On the first invalid, missing or unknown field.
+    """
+    root = Section(data, '', source)
+    seed = root.integer('seed', 0, minimum=0, maximum=2 ** 63 - 1)
+    scenario = Scenario(
+        sequence=_parse_sequence(root.section('sequence')),
+        rates=_parse_rates(root.section('rates')),
+        vehicle=_parse_vehicle(root.section('vehicle')),
+        controller=_parse_controller(root.section('controller')),
+        waypoints=_parse_waypoints(root.section('waypoints')),
+        seed=seed,
+    )
+    root.finish()
+    steps = scenario.sequence.duration_s * scenario.rates.sim_hz
+    if steps < 1.0 or not math.isfinite(steps):
+        raise ConfigError(f'{source}: sequence.duration_s: shorter than one simulation step')
+    return scenario
+
+
+class _UniqueKeyLoader(yaml.SafeLoader):
+    """SafeLoader that refuses duplicate keys (a silent override is a typo)."""
+
+
+def _construct_mapping(loader: _UniqueKeyLoader, node: yaml.MappingNode,
+                       deep: bool = False) -> dict:
+    mapping: dict = {}
+    for key_node, value_node in node.value:
+        key = loader.construct_object(key_node, deep=deep)
+        if key in mapping:
+            mark = key_node.start_mark
+            raise yaml.constructor.ConstructorError(
+                None, None, f'duplicate key {key!r}', mark)
+        mapping[key] = loader.construct_object(value_node, deep=deep)
+    return mapping
+
+
+_UniqueKeyLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG,
+                                 _construct_mapping)
+
+
+def load_yaml_file(path: str | Path) -> object:
+    """Read a YAML file, turning I/O and syntax errors into one-line ConfigErrors."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding='utf-8')
+    except FileNotFoundError:
+        raise ConfigError(f'{path}: no such file') from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ConfigError(f'{path}: cannot read: {exc}') from None
+    try:
+        return yaml.load(text, Loader=_UniqueKeyLoader)  # noqa: S506 (safe loader subclass)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, 'problem_mark', None)
+        problem = getattr(exc, 'problem', None) or str(exc).splitlines()[0]
+        where = f'line {mark.line + 1}, column {mark.column + 1}: ' if mark else ''
+        raise ConfigError(f'{path}: malformed YAML: {where}{problem}') from None
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Load and validate a scenario file."""
+    return parse_scenario(load_yaml_file(path), str(path))
+
+
+def _plain(value: Any) -> Any:
+    if isinstance(value, tuple):
+        return [_plain(v) for v in value]
+    return value
+
+
+def scenario_to_dict(scenario: Scenario) -> dict[str, Any]:
+    """Return the resolved scenario as plain YAML-ready data."""
+    wps = scenario.waypoints
+    return {
+        'sequence': {k: _plain(v) for k, v in dataclasses.asdict(scenario.sequence).items()},
+        'rates': dataclasses.asdict(scenario.rates),
+        'vehicle': dataclasses.asdict(scenario.vehicle),
+        'controller': {k: _plain(v) for k, v in
+                       dataclasses.asdict(scenario.controller).items()},
+        'waypoints': {
+            'handover': wps.handover,
+            'degree': wps.degree,
+            'threshold': wps.threshold,
+            'distance_condition': wps.distance_condition,
+            'poses': [{'pose': list(w.pose), 'threshold': w.threshold} for w in wps.poses],
+        },
+        'seed': scenario.seed,
+    }
+
+
+class _FlowListDumper(yaml.SafeDumper):
+    """Dumper writing lists of scalars inline, mappings in block style."""
+
+
+def _represent_list(dumper: yaml.SafeDumper, data: list) -> yaml.Node:
+    flow = all(not isinstance(v, (list, dict)) for v in data)
+    return dumper.represent_sequence('tag:yaml.org,2002:seq', data, flow_style=flow)
+
+
+_FlowListDumper.add_representer(list, _represent_list)
+
+
+def dump_scenario_yaml(scenario: Scenario) -> str:
+    """Serialise the resolved scenario as YAML text (keys in schema order)."""
+    return yaml.dump(scenario_to_dict(scenario), Dumper=_FlowListDumper, sort_keys=False,
+                     default_flow_style=False)

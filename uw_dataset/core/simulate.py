@@ -1,0 +1,239 @@
+# Copyright 2026 uw_dataset developers
+# Licensed under the Apache License, Version 2.0
+"""The vehicle control system in closed loop: scenario -> trajectory at sim rate.
+
+Integration: each DOF's closed loop z = [s, ds, v1, u] is linear while v1 is
+inside its limits and while it is held at a limit, so both modes are propagated
+with their exact matrix exponential over one sim step (no truncation error; the
+only approximation is that the reference, and a change of saturation mode, take
+effect at sim-step boundaries -- the controller is digital at f_sim, like the
+thesis's own per-timestep update). A fixed-step Runge-Kutta method would add
+truncation error and cost more per step for no gain on a linear system.
+
+The loop runs in numba-compiled code in chunks, so a progress callback can be
+called between chunks.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+from typing import Callable
+
+import numpy as np
+from numba import njit
+
+from uw_dataset.config.scenario import Scenario
+from uw_dataset.core import waypoints as wp
+from uw_dataset.core.controller import ControllerDesign, design_controller, discretise_axes
+from uw_dataset.core.timebase import stamps_ns
+from uw_dataset.core.vehicle import VehicleModel, vehicle_model
+
+__all__ = ['TRAJECTORY_COLUMNS', 'WaypointEvent', 'Trajectory', 'simulate', 'build_system']
+
+TRAJECTORY_COLUMNS = (
+    't_ns',
+    's_x', 's_y', 's_z', 'theta_x', 'theta_y', 'theta_z',
+    'ds_x', 'ds_y', 'ds_z', 'dtheta_x', 'dtheta_y', 'dtheta_z',
+    'dds_x', 'dds_y', 'dds_z', 'ddtheta_x', 'ddtheta_y', 'ddtheta_z',
+    'u_x', 'u_y', 'u_z', 'tau_x', 'tau_y', 'tau_z',
+)
+
+_CHUNK_STEPS = 50_000
+# Fields of the integer simulation state vector.
+_K_END = 0
+_N_EVENTS = 1
+_DONE = 2
+
+
+@dataclasses.dataclass(frozen=True)
+class WaypointEvent:
+    """A waypoint handed over (or the last one reached) at ``stamp_ns``."""
+
+    stamp_ns: int
+    waypoint_index: int
+    reason: str
+
+
+@dataclasses.dataclass(frozen=True)
+class Trajectory:
+    """Vehicle states at sim rate, world frame.
+
+    Attributes:
+        stamps_ns: (N,) int64 sim time of each sample.
+        data: (N, 24) float64 in the column order of TRAJECTORY_COLUMNS[1:]:
+            pose (m, rad), its rates, its second derivatives, forces (N), torques (N m).
+        events: Waypoint handovers in time order.
+        last_waypoint_reached: Whether the last waypoint came within its threshold.
+        end_reason: 'last_waypoint' (ended hold_s after reaching it) or 'duration'.
+        sim_hz: Sample rate.
+    """
+
+    stamps_ns: np.ndarray
+    data: np.ndarray
+    events: tuple[WaypointEvent, ...]
+    last_waypoint_reached: bool
+    end_reason: str
+    sim_hz: int
+
+    @property
+    def pose(self) -> np.ndarray:
+        """(N, 6) s_x, s_y, s_z (m), theta_x, theta_y, theta_z (rad)."""
+        return self.data[:, 0:6]
+
+    @property
+    def rate(self) -> np.ndarray:
+        """(N, 6) first derivatives of the pose."""
+        return self.data[:, 6:12]
+
+    @property
+    def accel(self) -> np.ndarray:
+        """(N, 6) second derivatives of the pose."""
+        return self.data[:, 12:18]
+
+    @property
+    def inputs(self) -> np.ndarray:
+        """(N, 6) u_x, u_y, u_z (N), tau_x, tau_y, tau_z (N m)."""
+        return self.data[:, 18:24]
+
+
+@njit(cache=True)
+def _run_chunk(k_first, k_limit, z, mode, hstate, sstate, waypoints, thresholds, soft,
+               degree, use_distance, end_at_last, hold_steps, phi_free, gam_free, phi_sat,
+               k_pos, k_vel, p_ref, lam, v1_max, damping, gain, out, ev_k, ev_index,
+               ev_reason):
+    pose = np.empty(6)
+    ref = np.empty(6)
+    znew = np.empty(4)
+    k = k_first
+    while k < k_limit:
+        for i in range(6):
+            pose[i] = z[i, 0]
+        before = hstate[wp.ACTIVE]
+        reason = wp.handover(waypoints, thresholds, use_distance, pose, hstate)
+        if reason != 0:
+            n = sstate[_N_EVENTS]
+            ev_k[n] = k
+            ev_index[n] = before
+            ev_reason[n] = reason
+            sstate[_N_EVENTS] = n + 1
+            if reason == wp.REASON_FINAL and end_at_last:
+                sstate[_K_END] = min(sstate[_K_END], k + hold_steps)
+        for i in range(6):
+            out[k, i] = z[i, 0]
+            out[k, 6 + i] = z[i, 1]
+            out[k, 12 + i] = damping[i] * z[i, 1] + gain[i] * z[i, 3]
+            out[k, 18 + i] = z[i, 3]
+        if k >= sstate[_K_END]:
+            sstate[_DONE] = 1
+            return k + 1
+        active = hstate[wp.ACTIVE]
+        if soft:
+            wp.soft_reference(waypoints, active, pose, degree, ref)
+        else:
+            for i in range(6):
+                ref[i] = waypoints[active, i]
+        for i in range(6):
+            if mode[i] == 0:
+                for r in range(4):
+                    acc = gam_free[i, r] * ref[i]
+                    for c in range(4):
+                        acc += phi_free[i, r, c] * z[i, c]
+                    znew[r] = acc
+                if znew[2] > v1_max[i]:
+                    znew[2] = v1_max[i]
+                    mode[i] = 1
+                elif znew[2] < -v1_max[i]:
+                    znew[2] = -v1_max[i]
+                    mode[i] = -1
+            else:
+                for r in range(4):
+                    acc = 0.0
+                    for c in range(4):
+                        acc += phi_sat[i, r, c] * z[i, c]
+                    znew[r] = acc
+                v0 = p_ref[i] * ref[i] - k_pos[i] * znew[0] - k_vel[i] * znew[1]
+                v1_rate = lam[i] * znew[2] + v0
+                if (mode[i] == 1 and v1_rate < 0.0) or (mode[i] == -1 and v1_rate > 0.0):
+                    mode[i] = 0
+            for r in range(4):
+                z[i, r] = znew[r]
+        k += 1
+    return k
+
+
+@dataclasses.dataclass(frozen=True)
+class System:
+    """Plant and controller built from a scenario (validated, stable)."""
+
+    plant: VehicleModel
+    design: ControllerDesign
+
+
+def build_system(scenario: Scenario) -> System:
+    """Build the plant and controller; raises ConfigError if unusable."""
+    plant = vehicle_model(scenario.vehicle)
+    return System(plant=plant, design=design_controller(plant, scenario.controller))
+
+
+def duration_steps(scenario: Scenario) -> int:
+    """Return the sim steps in ``duration_s`` (rounded down, tolerant to float noise)."""
+    exact = scenario.sequence.duration_s * scenario.rates.sim_hz
+    return int(math.floor(exact + 1e-9 * max(1.0, exact)))
+
+
+def simulate(scenario: Scenario, *, system: System | None = None,
+             progress: Callable[[int, int], None] | None = None) -> Trajectory:
+    """Run the closed-loop vehicle from the first waypoint until the sequence ends.
+
+    Args:
+        scenario: A validated scenario.
+        system: Prebuilt plant and controller (built from the scenario if None).
+        progress: Called as progress(steps_done, steps_max) between chunks.
+
+    Returns:
+        The trajectory; the vehicle starts at rest at the first waypoint.
+    """
+    system = system or build_system(scenario)
+    sim_hz = scenario.rates.sim_hz
+    disc = discretise_axes(system.design, 1.0 / sim_hz)
+    wcfg = scenario.waypoints
+    waypoints = np.array([w.pose for w in wcfg.poses], dtype=float)
+    thresholds = np.array([w.threshold for w in wcfg.poses], dtype=float)
+    n_max = duration_steps(scenario)
+    hold_steps = int(round(scenario.sequence.hold_s * sim_hz))
+    out = np.zeros((n_max + 1, 24))
+    z = np.zeros((6, 4))
+    z[:, 0] = waypoints[0]
+    mode = np.zeros(6, dtype=np.int64)
+    hstate = np.zeros(wp.STATE_SIZE, dtype=np.int64)
+    hstate[wp.ACTIVE] = 1
+    hstate[wp.OUTSIDE_NEXT] = -1
+    sstate = np.zeros(3, dtype=np.int64)
+    sstate[_K_END] = n_max
+    n_ev = waypoints.shape[0]
+    ev_k = np.zeros(n_ev, dtype=np.int64)
+    ev_index = np.zeros(n_ev, dtype=np.int64)
+    ev_reason = np.zeros(n_ev, dtype=np.int64)
+    plant = system.plant
+    design = system.design
+    k = 0
+    while not sstate[_DONE]:
+        k = _run_chunk(k, min(k + _CHUNK_STEPS, n_max + 1), z, mode, hstate, sstate,
+                       waypoints, thresholds, wcfg.handover == 'soft', wcfg.degree,
+                       wcfg.distance_condition, scenario.sequence.end_at_last_waypoint,
+                       hold_steps, disc.phi_free, disc.gam_free, disc.phi_sat,
+                       design.k_pos, design.k_vel, design.p_ref, design.input_poles,
+                       design.v1_max, plant.damping, plant.gain, out, ev_k, ev_index,
+                       ev_reason)
+        if progress is not None:
+            progress(k, n_max + 1)
+    stamps = stamps_ns(k, sim_hz)
+    events = tuple(
+        WaypointEvent(stamp_ns=int(stamps[ev_k[j]]), waypoint_index=int(ev_index[j]),
+                      reason=wp.REASON_NAMES[int(ev_reason[j])])
+        for j in range(int(sstate[_N_EVENTS])))
+    data = out if k == out.shape[0] else out[:k].copy()
+    return Trajectory(stamps_ns=stamps, data=data, events=events,
+                      last_waypoint_reached=bool(hstate[wp.FINAL_REACHED]),
+                      end_reason='last_waypoint' if sstate[_K_END] < n_max else 'duration',
+                      sim_hz=sim_hz)
