@@ -21,4 +21,6 @@ waypoints:
     - [0, 4, 2, 0, 0, 3.1416]
     - [-1, 2, 2, 0, 0, 4.7124]
     - {pose: [0, 0, 2, 0, 0, 6.2832], threshold: 0.05}
+environment:
+  depth_offset_m: 90    # seafloor (z = 0) at 90 m depth, as the thesis's Trondheim fjord footage
 seed: 1

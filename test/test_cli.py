@@ -39,7 +39,7 @@ def test_simulate_writes_trajectory_resolved_scenario_and_is_byte_identical(tmp_
     np.testing.assert_array_equal(data[0, 6:], 0.0)
     summary = yaml.safe_load((outs[0] / 'simulation_summary.yaml').read_text())
     assert summary['samples'] == stamps.size
-    assert summary['end_reason'] == 'last_waypoint'
+    assert summary['vehicles'][0]['end_reason'] == 'last_waypoint'
 
 
 def test_csv_values_are_the_simulated_states(tmp_path, config_dir):
@@ -97,4 +97,5 @@ def test_plot_of_a_folder_without_dataset_is_one_line_error(tmp_path, capsys):
 def test_check_prints_the_resolved_scenario(config_dir, capsys):
     assert main(['check', str(config_dir / 'demo.yaml')]) == 0
     printed = yaml.safe_load(capsys.readouterr().out)
-    assert printed['vehicle']['mass_kg'] == load_scenario(config_dir / 'demo.yaml').vehicle.mass_kg
+    expected = load_scenario(config_dir / 'demo.yaml').vehicle.mass_kg
+    assert printed['vehicles'][0]['vehicle']['mass_kg'] == expected

@@ -89,7 +89,7 @@ def test_exact_discretisation_matches_an_independent_ode_solver():
 def test_v1_limit_saturates_u_smoothly():
     data = scenario_to_dict(load_scenario('config/unit_step.yaml'))
     data['sequence']['duration_s'] = 30.0
-    data['waypoints']['poses'][1]['pose'] = [10.0, 0, 0, 0, 0, 0]
+    data['vehicles'][0]['waypoints']['poses'][1]['pose'] = [10.0, 0, 0, 0, 0, 0]
     scenario = parse_scenario(data)
     traj = simulate(scenario)
     limit = scenario.controller.v1_max[0] / abs(scenario.controller.input_poles[0])
@@ -103,7 +103,7 @@ def test_v1_limit_saturates_u_smoothly():
 
 def test_unstable_controller_is_refused_with_field_name():
     data = scenario_to_dict(load_scenario('config/unit_step.yaml'))
-    data['controller']['input_poles'] = [-0.5] * 6
+    data['vehicles'][0]['controller']['input_poles'] = [-0.5] * 6
     scenario = parse_scenario(data)
     with pytest.raises(ConfigError, match='controller: closed loop for s_x is unstable'):
         design_controller(vehicle_model(scenario.vehicle), scenario.controller)
@@ -111,8 +111,8 @@ def test_unstable_controller_is_refused_with_field_name():
 
 def test_seawater_controller_gives_a_stable_well_damped_loop():
     data = scenario_to_dict(load_scenario('config/unit_step.yaml'))
-    data['vehicle'] = {'preset': 'seawater'}
-    data['controller'] = {'preset': 'seawater'}
+    data['vehicles'][0]['vehicle'] = {'preset': 'seawater'}
+    data['vehicles'][0]['controller'] = {'preset': 'seawater'}
     traj = simulate(parse_scenario(data))
     t_s = traj.stamps_ns / 1e9
     for i in range(6):

@@ -47,6 +47,6 @@ def test_resolved_scenario_round_trips(path: Path):
 
 def test_hard_handover_defaults_to_no_distance_condition():
     data = scenario_to_dict(load_scenario(BUNDLED[0]))
-    data['waypoints']['handover'] = 'hard'
-    del data['waypoints']['distance_condition']
+    data['vehicles'][0]['waypoints']['handover'] = 'hard'
+    del data['vehicles'][0]['waypoints']['distance_condition']
     assert parse_scenario(data).waypoints.distance_condition is False

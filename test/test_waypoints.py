@@ -105,8 +105,8 @@ def test_soft_handover_is_smoother_than_hard_after_start():
     data = scenario_to_dict(load_scenario('config/demo.yaml'))
     jumps = {}
     for mode in ('soft', 'hard'):
-        data['waypoints']['handover'] = mode
-        data['waypoints']['distance_condition'] = mode == 'soft'
+        data['vehicles'][0]['waypoints']['handover'] = mode
+        data['vehicles'][0]['waypoints']['distance_condition'] = mode == 'soft'
         traj = simulate(parse_scenario(data))
         jumps[mode] = max_step_change(traj.accel[1000:, :3]).max()
         # continuous acceleration: at 1 kHz no step exceeds 2 mm/s^2

@@ -39,8 +39,8 @@ def main() -> int:
     print('|---|---|---|---|')
     data = scenario_to_dict(load_scenario(ROOT / 'config' / 'demo.yaml'))
     for mode in ('soft', 'hard'):
-        data['waypoints']['handover'] = mode
-        data['waypoints']['distance_condition'] = mode == 'soft'
+        data['vehicles'][0]['waypoints']['handover'] = mode
+        data['vehicles'][0]['waypoints']['distance_condition'] = mode == 'soft'
         traj = simulate(parse_scenario(data))
         k1 = traj.sim_hz
         print(f'| {mode} | {max_step_change(traj.accel[:, :3]).max():.2e} m/s^2 '

@@ -18,14 +18,13 @@ RESOLVED_FILE = 'scenario.resolved.yaml'
 SUMMARY_FILE = 'simulation_summary.yaml'
 
 
-def _summary(scenario: Any, system: Any, traj: Any) -> dict[str, Any]:
+def _vehicle_summary(spec: Any, system: Any, traj: Any) -> dict[str, Any]:
     from uw_dataset.core.metrics import max_step_change
 
-    last = np.array(scenario.waypoints.poses[-1].pose)
+    last = np.array(spec.waypoints.poses[-1].pose)
     jumps = max_step_change(traj.accel)
     return {
-        'samples': int(traj.stamps_ns.size),
-        'duration_s': float(traj.stamps_ns[-1] / 1e9),
+        'id': spec.id,
         'end_reason': traj.end_reason,
         'last_waypoint_reached': traj.last_waypoint_reached,
         'final_pose_error': float(np.linalg.norm(traj.pose[-1] - last)),
@@ -44,26 +43,37 @@ def _summary(scenario: Any, system: Any, traj: Any) -> dict[str, Any]:
 
 
 def run_simulate(scenario_path: Path, out: Path, *, overwrite: bool, progress: Any) -> int:
-    """Simulate a scenario and write trajectory, events, resolved scenario, summary."""
+    """Simulate a scenario and write trajectories, sensor data and the dataset folders."""
+    from uw_dataset import __version__
     from uw_dataset.config.scenario import dump_scenario_yaml, load_scenario
-    from uw_dataset.core.simulate import build_system, simulate
+    from uw_dataset.core.dataset import synthesize_vehicle
+    from uw_dataset.core.simulate import build_system, simulate_all
+    from uw_dataset.io.dataset_writer import write_dataset
     from uw_dataset.io.output import atomic_write_text, output_folder
-    from uw_dataset.io.trajectory_csv import (EVENTS_FILE, TRAJECTORY_FILE, write_events,
-                                              write_trajectory)
 
     scenario = load_scenario(scenario_path)
-    system = build_system(scenario)
-    with output_folder(out, marker=TRAJECTORY_FILE, overwrite=overwrite) as folder:
-        traj = simulate(scenario, system=system, progress=progress)
-        write_trajectory(folder / TRAJECTORY_FILE, traj)
-        write_events(folder / EVENTS_FILE, traj.events)
-        summary = _summary(scenario, system, traj)
+    systems = [build_system(scenario, i) for i in range(len(scenario.vehicles))]
+    with output_folder(out, markers=(RESOLVED_FILE, 'trajectory.csv'),
+                       overwrite=overwrite) as folder:
+        trajs = simulate_all(scenario, progress=progress)
+        vehicles = [synthesize_vehicle(scenario, spec, traj)
+                    for spec, traj in zip(scenario.vehicles, trajs)]
+        write_dataset(folder, scenario, vehicles)
+        summary = {
+            'uw_dataset_version': __version__,
+            'samples': int(trajs[0].stamps_ns.size),
+            'duration_s': float(trajs[0].stamps_ns[-1] / 1e9),
+            'vehicles': [_vehicle_summary(spec, system, traj)
+                         for spec, system, traj in zip(scenario.vehicles, systems, trajs)],
+        }
         atomic_write_text(folder / SUMMARY_FILE, yaml.safe_dump(summary, sort_keys=False))
         # the resolved scenario goes last: its presence marks a finished run
         atomic_write_text(folder / RESOLVED_FILE, dump_scenario_yaml(scenario))
     LOG.info('wrote %d samples (%.3f s) to %s', summary['samples'], summary['duration_s'], out)
-    if not traj.last_waypoint_reached:
-        LOG.warning('the last waypoint was not reached within sequence.duration_s')
+    for spec, traj in zip(scenario.vehicles, trajs):
+        if scenario.sequence.end_at_last_waypoint and not traj.last_waypoint_reached:
+            LOG.warning('vehicle %s: the last waypoint was not reached within '
+                        'sequence.duration_s', spec.id)
     return 0
 
 

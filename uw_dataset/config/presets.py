@@ -68,3 +68,34 @@ CONTROLLER_PRESETS: dict[str, dict[str, Any]] = {
         'v1_max': [320.0, 320.0, 400.0, 35.0, 35.0, 35.0],
     },
 }
+
+# IMU noise, Kalibr continuous-time parameters (design.md section 5).
+IMU_NOISE_PRESETS: dict[str, dict[str, float]] = {
+    'none': {
+        'gyroscope_noise_density': 0.0,
+        'gyroscope_random_walk': 0.0,
+        'accelerometer_noise_density': 0.0,
+        'accelerometer_random_walk': 0.0,
+    },
+    # ADIS16448 as published with EuRoC (mav0/imu0/sensor.yaml of every sequence).
+    'adis16448': {
+        'gyroscope_noise_density': 1.6968e-04,     # rad / s / sqrt(Hz)
+        'gyroscope_random_walk': 1.9393e-05,       # rad / s^2 / sqrt(Hz)
+        'accelerometer_noise_density': 2.0000e-3,  # m / s^2 / sqrt(Hz)
+        'accelerometer_random_walk': 3.0000e-3,    # m / s^3 / sqrt(Hz)
+    },
+}
+
+# Cameras. EELY500 front camera, thesis table 5.3 / section 5.5.3: CIS VCC-HD3
+# (3.45 um pixels, 1920 x 1080 output) behind a 3.4 mm f/1.7 lens, rendered at
+# 1280 x 720 with the field of view of the full 1920 x 1080 active area
+# (sensor width 3.45 um * 1920 = 6.624 mm).
+CAMERA_PRESETS: dict[str, dict] = {
+    'eely500': {
+        'resolution': [1280, 720],
+        'lens_mm': 3.4,
+        'sensor_width_mm': 6.624,
+        'f_stop': 1.7,
+        'focus_distance_m': 2.0,
+    },
+}

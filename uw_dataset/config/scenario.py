@@ -18,12 +18,15 @@ import yaml
 
 from uw_dataset.config.presets import CONTROLLER_PRESETS, VEHICLE_PRESETS
 from uw_dataset.config.reader import Section
+from uw_dataset.config.sensors import (ALPHABET, EnvironmentConfig, SensorsConfig,
+                                       environment_to_dict, parse_environment, parse_sensors,
+                                       sensors_to_dict)
 from uw_dataset.errors import ConfigError
 
 __all__ = [
     'Scenario', 'SequenceConfig', 'RatesConfig', 'VehicleConfig', 'ControllerConfig',
-    'Waypoint', 'WaypointsConfig', 'load_scenario', 'parse_scenario', 'scenario_to_dict',
-    'dump_scenario_yaml',
+    'Waypoint', 'WaypointsConfig', 'VehicleSpec', 'load_scenario', 'parse_scenario',
+    'scenario_to_dict', 'dump_scenario_yaml', 'dump_flow_yaml',
 ]
 
 SEQUENCE_ID_PATTERN = re.compile(r'^[0-9a-zA-Z]{2}$')
@@ -115,15 +118,44 @@ class WaypointsConfig:
 
 
 @dataclasses.dataclass(frozen=True)
+class VehicleSpec:
+    """One vehicle of the scenario: model, controller, waypoints and sensors.
+
+    Attributes:
+        id: One character of [0-9a-zA-Z] (thesis 4.4.2); its EuRoC folder is mav<id>.
+    """
+
+    id: str
+    vehicle: VehicleConfig
+    controller: ControllerConfig
+    waypoints: WaypointsConfig
+    sensors: SensorsConfig
+
+
+@dataclasses.dataclass(frozen=True)
 class Scenario:
     """A fully resolved scenario."""
 
     sequence: SequenceConfig
     rates: RatesConfig
-    vehicle: VehicleConfig
-    controller: ControllerConfig
-    waypoints: WaypointsConfig
+    environment: EnvironmentConfig
+    vehicles: tuple[VehicleSpec, ...]
     seed: int
+
+    @property
+    def vehicle(self) -> VehicleConfig:
+        """The first vehicle's model."""
+        return self.vehicles[0].vehicle
+
+    @property
+    def controller(self) -> ControllerConfig:
+        """The first vehicle's controller."""
+        return self.vehicles[0].controller
+
+    @property
+    def waypoints(self) -> WaypointsConfig:
+        """The first vehicle's waypoints."""
+        return self.vehicles[0].waypoints
 
 
 def _integer_ratio(numerator: float, denominator: float) -> bool:
@@ -220,6 +252,43 @@ def _parse_waypoints(sec: Section) -> WaypointsConfig:
                            distance_condition=distance_condition, poses=tuple(poses))
 
 
+_VEHICLE_KEYS = ('vehicle', 'controller', 'waypoints', 'sensors')
+
+
+def _parse_vehicle_spec(sec: Section, vehicle_id: str, rates: RatesConfig) -> VehicleSpec:
+    return VehicleSpec(
+        id=vehicle_id,
+        vehicle=_parse_vehicle(sec.section('vehicle')),
+        controller=_parse_controller(sec.section('controller')),
+        waypoints=_parse_waypoints(sec.section('waypoints')),
+        sensors=parse_sensors(sec.section('sensors'), rates),
+    )
+
+
+def _parse_vehicles(root: Section, rates: RatesConfig) -> tuple[VehicleSpec, ...]:
+    if not root.has('vehicles'):
+        return (_parse_vehicle_spec(root, '0', rates),)
+    for key in _VEHICLE_KEYS:
+        if root.has(key):
+            raise root.error('give vehicle settings inside vehicles: when vehicles: is used',
+                             key)
+    raw = root.raw('vehicles')
+    if not isinstance(raw, list) or not raw:
+        raise root.error(f'expected a non-empty list of vehicles, got {raw!r}', 'vehicles')
+    specs: list[VehicleSpec] = []
+    for i, item in enumerate(raw):
+        sec = Section(item, f'vehicles[{i}]', root.source)
+        vid = sec.raw('id', str(i))
+        vid = str(vid) if isinstance(vid, int) and not isinstance(vid, bool) else vid
+        if not isinstance(vid, str) or len(vid) != 1 or vid not in ALPHABET:
+            raise sec.error(f'must be one character of [0-9a-zA-Z], got {vid!r}', 'id')
+        if any(spec.id == vid for spec in specs):
+            raise sec.error(f'duplicate vehicle id {vid!r}', 'id')
+        specs.append(_parse_vehicle_spec(sec, vid, rates))
+        sec.finish()
+    return tuple(specs)
+
+
 def parse_scenario(data: object, source: str = '<scenario>') -> Scenario:
     """Validate a loaded YAML document into a :class:`Scenario`.
 
@@ -232,12 +301,13 @@ def parse_scenario(data: object, source: str = '<scenario>') -> Scenario:
     """
     root = Section(data, '', source)
     seed = root.integer('seed', 0, minimum=0, maximum=2 ** 63 - 1)
+    sequence = _parse_sequence(root.section('sequence'))
+    rates = _parse_rates(root.section('rates'))
     scenario = Scenario(
-        sequence=_parse_sequence(root.section('sequence')),
-        rates=_parse_rates(root.section('rates')),
-        vehicle=_parse_vehicle(root.section('vehicle')),
-        controller=_parse_controller(root.section('controller')),
-        waypoints=_parse_waypoints(root.section('waypoints')),
+        sequence=sequence,
+        rates=rates,
+        environment=parse_environment(root.section('environment')),
+        vehicles=_parse_vehicles(root, rates),
         seed=seed,
     )
     root.finish()
@@ -297,15 +367,12 @@ def _plain(value: Any) -> Any:
     return value
 
 
-def scenario_to_dict(scenario: Scenario) -> dict[str, Any]:
-    """Return the resolved scenario as plain YAML-ready data."""
-    wps = scenario.waypoints
+def _vehicle_spec_to_dict(spec: VehicleSpec) -> dict[str, Any]:
+    wps = spec.waypoints
     return {
-        'sequence': {k: _plain(v) for k, v in dataclasses.asdict(scenario.sequence).items()},
-        'rates': dataclasses.asdict(scenario.rates),
-        'vehicle': dataclasses.asdict(scenario.vehicle),
-        'controller': {k: _plain(v) for k, v in
-                       dataclasses.asdict(scenario.controller).items()},
+        'id': spec.id,
+        'vehicle': dataclasses.asdict(spec.vehicle),
+        'controller': {k: _plain(v) for k, v in dataclasses.asdict(spec.controller).items()},
         'waypoints': {
             'handover': wps.handover,
             'degree': wps.degree,
@@ -313,6 +380,17 @@ def scenario_to_dict(scenario: Scenario) -> dict[str, Any]:
             'distance_condition': wps.distance_condition,
             'poses': [{'pose': list(w.pose), 'threshold': w.threshold} for w in wps.poses],
         },
+        'sensors': sensors_to_dict(spec.sensors),
+    }
+
+
+def scenario_to_dict(scenario: Scenario) -> dict[str, Any]:
+    """Return the resolved scenario as plain YAML-ready data (``vehicles:`` form)."""
+    return {
+        'sequence': {k: _plain(v) for k, v in dataclasses.asdict(scenario.sequence).items()},
+        'rates': dataclasses.asdict(scenario.rates),
+        'environment': environment_to_dict(scenario.environment),
+        'vehicles': [_vehicle_spec_to_dict(spec) for spec in scenario.vehicles],
         'seed': scenario.seed,
     }
 
@@ -329,7 +407,11 @@ def _represent_list(dumper: yaml.SafeDumper, data: list) -> yaml.Node:
 _FlowListDumper.add_representer(list, _represent_list)
 
 
+def dump_flow_yaml(data: Any) -> str:
+    """Serialise plain data as YAML with flow-style lists of scalars, keys in order."""
+    return yaml.dump(data, Dumper=_FlowListDumper, sort_keys=False, default_flow_style=False)
+
+
 def dump_scenario_yaml(scenario: Scenario) -> str:
     """Serialise the resolved scenario as YAML text (keys in schema order)."""
-    return yaml.dump(scenario_to_dict(scenario), Dumper=_FlowListDumper, sort_keys=False,
-                     default_flow_style=False)
+    return dump_flow_yaml(scenario_to_dict(scenario))

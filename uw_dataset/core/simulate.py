@@ -27,8 +27,10 @@ from uw_dataset.core import waypoints as wp
 from uw_dataset.core.controller import ControllerDesign, design_controller, discretise_axes
 from uw_dataset.core.timebase import stamps_ns
 from uw_dataset.core.vehicle import VehicleModel, vehicle_model
+from uw_dataset.errors import ConfigError
 
-__all__ = ['TRAJECTORY_COLUMNS', 'WaypointEvent', 'Trajectory', 'simulate', 'build_system']
+__all__ = ['TRAJECTORY_COLUMNS', 'WaypointEvent', 'Trajectory', 'simulate', 'simulate_all',
+           'build_system']
 
 TRAJECTORY_COLUMNS = (
     't_ns',
@@ -169,10 +171,16 @@ class System:
     design: ControllerDesign
 
 
-def build_system(scenario: Scenario) -> System:
-    """Build the plant and controller; raises ConfigError if unusable."""
-    plant = vehicle_model(scenario.vehicle)
-    return System(plant=plant, design=design_controller(plant, scenario.controller))
+def build_system(scenario: Scenario, vehicle: int = 0) -> System:
+    """Build the plant and controller of a vehicle; raises ConfigError if unusable."""
+    spec = scenario.vehicles[vehicle]
+    try:
+        plant = vehicle_model(spec.vehicle)
+        return System(plant=plant, design=design_controller(plant, spec.controller))
+    except ConfigError as exc:
+        if len(scenario.vehicles) == 1:
+            raise
+        raise ConfigError(f'vehicles[{vehicle}].{exc}') from None
 
 
 def duration_steps(scenario: Scenario) -> int:
@@ -181,25 +189,29 @@ def duration_steps(scenario: Scenario) -> int:
     return int(math.floor(exact + 1e-9 * max(1.0, exact)))
 
 
-def simulate(scenario: Scenario, *, system: System | None = None,
-             progress: Callable[[int, int], None] | None = None) -> Trajectory:
+def simulate(scenario: Scenario, *, vehicle: int = 0, system: System | None = None,
+             progress: Callable[[int, int], None] | None = None,
+             end_step: int | None = None) -> Trajectory:
     """Run the closed-loop vehicle from the first waypoint until the sequence ends.
 
     Args:
         scenario: A validated scenario.
+        vehicle: Index into ``scenario.vehicles``.
         system: Prebuilt plant and controller (built from the scenario if None).
         progress: Called as progress(steps_done, steps_max) between chunks.
+        end_step: Run exactly to this sim step (overrides the scenario's end rule).
 
     Returns:
         The trajectory; the vehicle starts at rest at the first waypoint.
     """
-    system = system or build_system(scenario)
+    system = system or build_system(scenario, vehicle)
     sim_hz = scenario.rates.sim_hz
     disc = discretise_axes(system.design, 1.0 / sim_hz)
-    wcfg = scenario.waypoints
+    wcfg = scenario.vehicles[vehicle].waypoints
     waypoints = np.array([w.pose for w in wcfg.poses], dtype=float)
     thresholds = np.array([w.threshold for w in wcfg.poses], dtype=float)
-    n_max = duration_steps(scenario)
+    n_max = duration_steps(scenario) if end_step is None else end_step
+    end_at_last = scenario.sequence.end_at_last_waypoint and end_step is None
     hold_steps = int(round(scenario.sequence.hold_s * sim_hz))
     out = np.zeros((n_max + 1, 24))
     z = np.zeros((6, 4))
@@ -220,7 +232,7 @@ def simulate(scenario: Scenario, *, system: System | None = None,
     while not sstate[_DONE]:
         k = _run_chunk(k, min(k + _CHUNK_STEPS, n_max + 1), z, mode, hstate, sstate,
                        waypoints, thresholds, wcfg.handover == 'soft', wcfg.degree,
-                       wcfg.distance_condition, scenario.sequence.end_at_last_waypoint,
+                       wcfg.distance_condition, end_at_last,
                        hold_steps, disc.phi_free, disc.gam_free, disc.phi_sat,
                        design.k_pos, design.k_vel, design.p_ref, design.input_poles,
                        design.v1_max, plant.damping, plant.gain, out, ev_k, ev_index,
@@ -237,3 +249,19 @@ def simulate(scenario: Scenario, *, system: System | None = None,
                       last_waypoint_reached=bool(hstate[wp.FINAL_REACHED]),
                       end_reason='last_waypoint' if sstate[_K_END] < n_max else 'duration',
                       sim_hz=sim_hz)
+
+
+def simulate_all(scenario: Scenario, *,
+                 progress: Callable[[int, int], None] | None = None) -> tuple[Trajectory, ...]:
+    """Simulate every vehicle; all trajectories share the sequence's end.
+
+    With several vehicles the sequence ends when the last of them ends; a vehicle
+    that would have ended earlier keeps holding its final waypoint until then.
+    """
+    systems = [build_system(scenario, i) for i in range(len(scenario.vehicles))]
+    trajs = [simulate(scenario, vehicle=i, system=s, progress=progress if i == 0 else None)
+             for i, s in enumerate(systems)]
+    end = max(t.stamps_ns.size for t in trajs) - 1
+    return tuple(t if t.stamps_ns.size - 1 == end else
+                 simulate(scenario, vehicle=i, system=systems[i], end_step=end)
+                 for i, t in enumerate(trajs))

@@ -198,18 +198,20 @@ def _write_rows(stream: BinaryIO, first: np.ndarray, values: np.ndarray) -> None
             buffers.put(buf)
 
 
-def write_table(stream: BinaryIO, header: Sequence[str], first: np.ndarray,
+def write_table(stream: BinaryIO, header: Sequence[str] | str, first: np.ndarray,
                 values: np.ndarray) -> None:
     """Write ``header`` then one row per sample: an int64 column and float columns.
 
     Args:
         stream: Binary file object.
-        header: Column names, written comma-separated as the first line.
+        header: Column names, written comma-separated as the first line, or the
+            whole header line as one string.
         first: (N,) int64 first column (stamps in ns).
         values: (N, M) float64 columns.
 
     Raises:
         ValueError: On mismatched shapes or non-finite values.
     """
-    stream.write((','.join(header) + '\n').encode('ascii'))
+    line = header if isinstance(header, str) else ','.join(header)
+    stream.write((line + '\n').encode('ascii'))
     _write_rows(stream, first, values)

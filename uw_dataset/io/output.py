@@ -41,11 +41,13 @@ def atomic_write_text(path: Path, text: str) -> None:
 
 
 @contextlib.contextmanager
-def output_folder(path: str | Path, *, marker: str, overwrite: bool) -> Iterator[Path]:
-    """Open ``path`` as an output folder for a run that writes ``marker``.
+def output_folder(path: str | Path, *, markers: tuple[str, ...],
+                  overwrite: bool) -> Iterator[Path]:
+    """Open ``path`` as an output folder for a run that writes the files ``markers``.
 
-    An existing folder holding ``marker`` is only reused with ``overwrite``; an
-    existing non-empty folder without it is refused (it is somebody else's data).
+    An existing folder holding any of ``markers`` (a finished or interrupted
+    earlier run) is only reused with ``overwrite``; an existing non-empty folder
+    without them is refused (it is somebody else's data).
     If the run fails, a folder this call created is removed again, so no
     half-written output is left behind; files of an existing folder are kept.
 
@@ -57,9 +59,10 @@ def output_folder(path: str | Path, *, marker: str, overwrite: bool) -> Iterator
     if path.exists():
         if not path.is_dir():
             raise OutputError(f'{path}: exists and is not a folder')
-        if (path / marker).exists():
+        found = [m for m in markers if (path / m).exists()]
+        if found:
             if not overwrite:
-                raise OutputError(f'{path}: already holds a dataset ({marker}); pass '
+                raise OutputError(f'{path}: already holds a dataset ({found[0]}); pass '
                                   '--overwrite to replace it')
         elif any(path.iterdir()):
             raise OutputError(f'{path}: folder is not empty and holds no dataset; refusing '

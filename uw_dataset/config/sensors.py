@@ -1,0 +1,361 @@
+# Copyright 2026 uw_dataset developers
+# Licensed under the Apache License, Version 2.0
+"""Sensor and environment sections of the scenario file.
+
+Frames (design.md section 4): every sensor hangs off ``base_link`` (REP-103: x
+forward, y left, z up) through a mount, the pose of the sensor frame in
+base_link. For a camera the sensor frame is its optical frame (z forward, x
+right, y down), as in EuRoC's ``T_BS``. The thesis's vehicle frame (z forward,
+x right, y down) is base_link rotated by the matrix with columns
+[[0, 0, 1], [-1, 0, 0], [0, -1, 0]]; its sensors can be configured by
+composing their mounts with it.
+"""
+from __future__ import annotations
+
+import dataclasses
+from typing import Any
+
+import numpy as np
+
+from uw_dataset.config.presets import CAMERA_PRESETS, IMU_NOISE_PRESETS
+from uw_dataset.config.reader import Section
+from uw_dataset.errors import ConfigError
+
+__all__ = ['Mount', 'ImuNoise', 'ImuConfig', 'PressureConfig', 'CameraConfig', 'SensorsConfig',
+           'EnvironmentConfig', 'CAMERA_TYPES', 'parse_sensors', 'parse_environment',
+           'sensors_to_dict', 'environment_to_dict', 'FRONT_OPTICAL', 'IDENTITY_MOUNT']
+
+CAMERA_TYPES = {'M': 'monocular', 'L': 'stereo left', 'R': 'stereo right', 'D': 'downward',
+                'A': 'multi-camera 1', 'B': 'multi-camera 2'}
+ALPHABET = '0123456789abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ'
+# Optical frame of a camera looking along base_link +x (columns: optical axes in base_link).
+FRONT_OPTICAL = ((0.0, 0.0, 1.0), (-1.0, 0.0, 0.0), (0.0, -1.0, 0.0))
+_ROTATION_TOLERANCE = 1e-9
+_IDENTITY = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
+
+
+@dataclasses.dataclass(frozen=True)
+class Mount:
+    """Pose of a sensor frame in base_link: p_B = R p_S + t."""
+
+    translation_m: tuple[float, float, float]
+    rotation: tuple[tuple[float, float, float], ...]
+
+    @property
+    def matrix(self) -> np.ndarray:
+        """The 4x4 homogeneous transform T_BS."""
+        out = np.eye(4)
+        out[:3, :3] = np.array(self.rotation)
+        out[:3, 3] = self.translation_m
+        return out
+
+
+@dataclasses.dataclass(frozen=True)
+class ImuNoise:
+    """Kalibr continuous-time noise parameters (per axis)."""
+
+    profile: str
+    gyroscope_noise_density: float      # rad / s / sqrt(Hz)
+    gyroscope_random_walk: float        # rad / s^2 / sqrt(Hz)
+    accelerometer_noise_density: float  # m / s^2 / sqrt(Hz)
+    accelerometer_random_walk: float    # m / s^3 / sqrt(Hz)
+
+
+@dataclasses.dataclass(frozen=True)
+class ImuConfig:
+    """One IMU: mount, rate, noise, resolution and initial biases."""
+
+    name: str
+    rate_hz: float
+    mount: Mount
+    noise: ImuNoise
+    gyroscope_resolution_rad_s: float
+    accelerometer_resolution_m_s2: float
+    initial_gyroscope_bias_rad_s: tuple[float, float, float]
+    initial_accelerometer_bias_m_s2: tuple[float, float, float]
+
+
+@dataclasses.dataclass(frozen=True)
+class PressureConfig:
+    """One pressure sensor (depth gauge)."""
+
+    name: str
+    rate_hz: float
+    mount: Mount
+    noise_pa: float
+    resolution_pa: float
+
+
+@dataclasses.dataclass(frozen=True)
+class CameraConfig:
+    """A pinhole camera with square pixels and the principal point at the centre.
+
+    Intrinsics follow from the lens and sensor width with Blender's horizontal
+    sensor fit: f = lens_mm / sensor_width_mm * width_px; (cu, cv) is the image
+    centre in OpenCV's convention (pixel centres at integer coordinates):
+    ((width - 1) / 2, (height - 1) / 2).
+    """
+
+    name: str
+    type: str
+    number: str
+    preset: str
+    rate_hz: float
+    resolution: tuple[int, int]
+    lens_mm: float
+    sensor_width_mm: float
+    f_stop: float
+    focus_distance_m: float
+    mount: Mount
+
+    @property
+    def intrinsics(self) -> tuple[float, float, float, float]:
+        """[fu, fv, cu, cv] in pixels."""
+        width, height = self.resolution
+        focal = self.lens_mm / self.sensor_width_mm * width
+        return (focal, focal, (width - 1) / 2.0, (height - 1) / 2.0)
+
+    @property
+    def camera_matrix(self) -> np.ndarray:
+        """The 3x3 K matrix."""
+        fu, fv, cu, cv = self.intrinsics
+        return np.array([[fu, 0.0, cu], [0.0, fv, cv], [0.0, 0.0, 1.0]])
+
+
+@dataclasses.dataclass(frozen=True)
+class SensorsConfig:
+    """All sensors of one vehicle; imus[0] is the body frame B of the ground truth."""
+
+    imus: tuple[ImuConfig, ...]
+    pressures: tuple[PressureConfig, ...]
+    cameras: tuple[CameraConfig, ...]
+
+
+@dataclasses.dataclass(frozen=True)
+class EnvironmentConfig:
+    """Gravity and water: g along world -z; depth = depth_offset_m - z (positive down)."""
+
+    gravity_m_s2: float
+    water_density_kg_m3: float
+    atmosphere_pa: float
+    depth_offset_m: float
+
+
+IDENTITY_MOUNT = Mount(translation_m=(0.0, 0.0, 0.0), rotation=_IDENTITY)
+
+
+def _rotation_from(sec: Section, key: str, default: Any) -> tuple[tuple[float, ...], ...]:
+    raw = sec.raw(key, None)
+    where = sec.field(key)
+    if raw is None:
+        return default
+    sub = Section(raw, where, sec.source)
+    given = [k for k in ('matrix', 'rpy_rad', 'quaternion_wxyz') if sub.has(k)]
+    if len(given) != 1:
+        raise ConfigError(f'{sec.source}: {where}: give exactly one of matrix, rpy_rad, '
+                          'quaternion_wxyz')
+    if given[0] == 'rpy_rad':
+        roll, pitch, yaw = sub.vector('rpy_rad', 3)
+        from uw_dataset.core.rotations import euler_xyz_matrix
+        matrix = euler_xyz_matrix(np.array([roll, pitch, yaw]))
+    elif given[0] == 'quaternion_wxyz':
+        quat = np.array(sub.vector('quaternion_wxyz', 4))
+        norm = float(np.linalg.norm(quat))
+        if abs(norm - 1.0) > 1e-6:
+            raise ConfigError(f'{sec.source}: {where}.quaternion_wxyz: not a unit quaternion '
+                              f'(norm {norm:.9g})')
+        from uw_dataset.core.rotations import quaternion_wxyz_matrix
+        matrix = quaternion_wxyz_matrix(quat / norm)
+    else:
+        rows = sub.raw('matrix')
+        if not isinstance(rows, list) or len(rows) != 3:
+            raise ConfigError(f'{sec.source}: {where}.matrix: expected 3 rows of 3 numbers')
+        matrix = np.array([sub.check_vector(r, f'{where}.matrix[{i}]', 3)
+                           for i, r in enumerate(rows)])
+        error = float(np.max(np.abs(matrix.T @ matrix - np.eye(3))))
+        det = float(np.linalg.det(matrix))
+        if error > _ROTATION_TOLERANCE or det < 0.0:
+            raise ConfigError(f'{sec.source}: {where}.matrix: not a rotation (|R^T R - I| = '
+                              f'{error:.3g}, det = {det:.6g}); use rpy_rad or quaternion_wxyz '
+                              'for rounded values')
+    sub.finish()
+    return tuple(tuple(float(v) for v in row) for row in matrix)
+
+
+def _parse_mount(sec: Section, default_t: tuple[float, ...],
+                 default_r: tuple[tuple[float, ...], ...]) -> Mount:
+    mount = sec.section('mount')
+    translation = mount.vector('translation_m', 3, default_t)
+    rotation = _rotation_from(mount, 'rotation', default_r)
+    mount.finish()
+    return Mount(translation_m=translation, rotation=rotation)
+
+
+def _rate(sec: Section, default: float, sim_hz: int) -> float:
+    rate = sec.number('rate_hz', default, exclusive_minimum=0.0)
+    ratio = sim_hz / rate
+    if abs(ratio - round(ratio)) > 1e-9 * max(1.0, ratio) or round(ratio) < 1:
+        raise sec.error(f'sim_hz ({sim_hz}) must be an integer multiple of rate_hz ({rate:g})',
+                        'rate_hz')
+    return rate
+
+
+def _name(sec: Section, default: str, names: set[str]) -> str:
+    name = sec.string('name', default)
+    if not name or not all(c.isalnum() or c == '_' for c in name):
+        raise sec.error(f'must be letters, digits or _, got {name!r}', 'name')
+    if name in names:
+        raise sec.error(f'duplicate sensor name {name!r}', 'name')
+    names.add(name)
+    return name
+
+
+def _parse_noise(sec: Section) -> ImuNoise:
+    raw = sec.raw('noise', 'adis16448')
+    where = sec.field('noise')
+    if isinstance(raw, str):
+        if raw not in IMU_NOISE_PRESETS:
+            raise ConfigError(f'{sec.source}: {where}: unknown noise profile {raw!r} (known: '
+                              f'{", ".join(IMU_NOISE_PRESETS)})')
+        return ImuNoise(profile=raw, **IMU_NOISE_PRESETS[raw])
+    sub = Section(raw, where, sec.source)
+    profile = sub.string('profile', 'none', choices=tuple(IMU_NOISE_PRESETS))
+    base = IMU_NOISE_PRESETS[profile]
+    values = {k: sub.number(k, base[k], minimum=0.0) for k in base}
+    sub.finish()
+    return ImuNoise(profile=profile, **values)
+
+
+def _parse_imu(sec: Section, index: int, rates: Any, names: set[str]) -> ImuConfig:
+    name = _name(sec, f'imu{index}', names)
+    rate = _rate(sec, rates.imu_hz, rates.sim_hz)
+    mount = _parse_mount(sec, (0.0, 0.0, 0.0), _IDENTITY)
+    noise = _parse_noise(sec)
+    res = sec.section('resolution')
+    gyro_res = res.number('gyroscope_rad_s', 0.0, minimum=0.0)
+    acc_res = res.number('accelerometer_m_s2', 0.0, minimum=0.0)
+    res.finish()
+    bias = sec.section('initial_bias')
+    gyro_bias = bias.vector('gyroscope_rad_s', 3, (0.0, 0.0, 0.0))
+    acc_bias = bias.vector('accelerometer_m_s2', 3, (0.0, 0.0, 0.0))
+    bias.finish()
+    sec.finish()
+    return ImuConfig(name=name, rate_hz=rate, mount=mount, noise=noise,
+                     gyroscope_resolution_rad_s=gyro_res,
+                     accelerometer_resolution_m_s2=acc_res,
+                     initial_gyroscope_bias_rad_s=gyro_bias,
+                     initial_accelerometer_bias_m_s2=acc_bias)
+
+
+def _parse_pressure(sec: Section, index: int, rates: Any, names: set[str]) -> PressureConfig:
+    name = _name(sec, f'pressure{index}', names)
+    rate = _rate(sec, rates.imu_hz, rates.sim_hz)
+    mount = _parse_mount(sec, (0.0, 0.0, 0.0), _IDENTITY)
+    noise = sec.number('noise_pa', 0.0, minimum=0.0)
+    resolution = sec.number('resolution_pa', 0.0, minimum=0.0)
+    sec.finish()
+    return PressureConfig(name=name, rate_hz=rate, mount=mount, noise_pa=noise,
+                          resolution_pa=resolution)
+
+
+def _parse_camera(sec: Section, index: int, rates: Any, names: set[str],
+                  slots: set[tuple[str, str]]) -> CameraConfig:
+    name = _name(sec, f'cam{index}', names)
+    cam_type = sec.string('type', 'M')
+    if cam_type not in CAMERA_TYPES:
+        raise sec.error(f'unknown camera type {cam_type!r} (known: '
+                        + ', '.join(f'{k} = {v}' for k, v in CAMERA_TYPES.items()) + ')', 'type')
+    number = sec.raw('number', 0)
+    number = str(number) if isinstance(number, int) and not isinstance(number, bool) else number
+    if not isinstance(number, str) or len(number) != 1 or number not in ALPHABET:
+        raise sec.error(f'must be one character of [0-9a-zA-Z], got {number!r}', 'number')
+    if (cam_type, number) in slots:
+        raise sec.error(f'a camera {cam_type}{number} already exists on this vehicle', 'number')
+    slots.add((cam_type, number))
+    preset_name = sec.string('preset', 'eely500', choices=tuple(CAMERA_PRESETS))
+    preset = CAMERA_PRESETS[preset_name]
+    rate = _rate(sec, rates.camera_hz, rates.sim_hz)
+    resolution = sec.vector('resolution', 2, preset['resolution'], exclusive_minimum=0.0)
+    if any(v != int(v) for v in resolution):
+        raise sec.error(f'must be whole pixels, got {list(resolution)}', 'resolution')
+    lens = sec.number('lens_mm', preset['lens_mm'], exclusive_minimum=0.0)
+    sensor_width = sec.number('sensor_width_mm', preset['sensor_width_mm'],
+                              exclusive_minimum=0.0)
+    f_stop = sec.number('f_stop', preset['f_stop'], exclusive_minimum=0.0)
+    focus = sec.number('focus_distance_m', preset['focus_distance_m'], exclusive_minimum=0.0)
+    mount = _parse_mount(sec, (0.3, 0.0, 0.0), FRONT_OPTICAL)
+    sec.finish()
+    return CameraConfig(name=name, type=cam_type, number=number, preset=preset_name,
+                        rate_hz=rate, resolution=(int(resolution[0]), int(resolution[1])),
+                        lens_mm=lens, sensor_width_mm=sensor_width, f_stop=f_stop,
+                        focus_distance_m=focus, mount=mount)
+
+
+def _items(sec: Section, key: str, default_count: int) -> list[Section]:
+    raw = sec.raw(key, None)
+    if raw is None:
+        return [Section({}, f'{sec.field(key)}[{i}]', sec.source) for i in range(default_count)]
+    if not isinstance(raw, list):
+        raise sec.error(f'expected a list, got {raw!r}', key)
+    return [Section(item, f'{sec.field(key)}[{i}]', sec.source) for i, item in enumerate(raw)]
+
+
+def parse_sensors(sec: Section, rates: Any) -> SensorsConfig:
+    """Parse ``sensors:``; absent lists default to one imu0, pressure0 and cam0."""
+    names: set[str] = set()
+    imus = tuple(_parse_imu(s, i, rates, names) for i, s in enumerate(_items(sec, 'imu', 1)))
+    if not imus:
+        raise sec.error('needs at least one IMU (imu0 is the ground-truth body frame)', 'imu')
+    pressures = tuple(_parse_pressure(s, i, rates, names)
+                      for i, s in enumerate(_items(sec, 'pressure', 1)))
+    slots: set[tuple[str, str]] = set()
+    cameras = tuple(_parse_camera(s, i, rates, names, slots)
+                    for i, s in enumerate(_items(sec, 'cameras', 1)))
+    sec.finish()
+    return SensorsConfig(imus=imus, pressures=pressures, cameras=cameras)
+
+
+def parse_environment(sec: Section) -> EnvironmentConfig:
+    """Parse ``environment:`` (gravity, water density, atmosphere, depth offset)."""
+    env = EnvironmentConfig(
+        gravity_m_s2=sec.number('gravity_m_s2', 9.81, exclusive_minimum=0.0),
+        water_density_kg_m3=sec.number('water_density_kg_m3', 1025.0, exclusive_minimum=0.0),
+        atmosphere_pa=sec.number('atmosphere_pa', 101325.0, minimum=0.0),
+        depth_offset_m=sec.number('depth_offset_m', 0.0),
+    )
+    sec.finish()
+    return env
+
+
+def _mount_dict(mount: Mount) -> dict[str, Any]:
+    return {'translation_m': list(mount.translation_m),
+            'rotation': {'matrix': [list(r) for r in mount.rotation]}}
+
+
+def sensors_to_dict(sensors: SensorsConfig) -> dict[str, Any]:
+    """Return the resolved form of a SensorsConfig (loads back to an equal object)."""
+    imus = []
+    for imu in sensors.imus:
+        noise = dataclasses.asdict(imu.noise)
+        imus.append({
+            'name': imu.name, 'rate_hz': imu.rate_hz, 'mount': _mount_dict(imu.mount),
+            'noise': noise,
+            'resolution': {'gyroscope_rad_s': imu.gyroscope_resolution_rad_s,
+                           'accelerometer_m_s2': imu.accelerometer_resolution_m_s2},
+            'initial_bias': {'gyroscope_rad_s': list(imu.initial_gyroscope_bias_rad_s),
+                             'accelerometer_m_s2': list(imu.initial_accelerometer_bias_m_s2)},
+        })
+    pressures = [{'name': p.name, 'rate_hz': p.rate_hz, 'mount': _mount_dict(p.mount),
+                  'noise_pa': p.noise_pa, 'resolution_pa': p.resolution_pa}
+                 for p in sensors.pressures]
+    cameras = [{'name': c.name, 'type': c.type, 'number': c.number, 'preset': c.preset,
+                'rate_hz': c.rate_hz, 'resolution': list(c.resolution), 'lens_mm': c.lens_mm,
+                'sensor_width_mm': c.sensor_width_mm, 'f_stop': c.f_stop,
+                'focus_distance_m': c.focus_distance_m, 'mount': _mount_dict(c.mount)}
+               for c in sensors.cameras]
+    return {'imu': imus, 'pressure': pressures, 'cameras': cameras}
+
+
+def environment_to_dict(env: EnvironmentConfig) -> dict[str, Any]:
+    """Return the resolved form of an EnvironmentConfig."""
+    return dataclasses.asdict(env)

@@ -1,0 +1,110 @@
+# Copyright 2026 uw_dataset developers
+# Licensed under the Apache License, Version 2.0
+"""Assemble every sensor stream of every vehicle from the simulated trajectories."""
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from uw_dataset.config.scenario import Scenario, VehicleSpec
+from uw_dataset.config.sensors import CameraConfig, IDENTITY_MOUNT, ImuConfig, PressureConfig
+from uw_dataset.core.noise import imu_noise, quantise, sensor_rng, white_noise
+from uw_dataset.core.sensors import (SensorMotion, body_kinematics, depth_pressure, imu_clean,
+                                     sensor_motion)
+from uw_dataset.core.simulate import Trajectory
+from uw_dataset.core.timebase import decimation
+
+__all__ = ['ImuStream', 'PressureStream', 'CameraStream', 'VehicleData', 'synthesize_vehicle']
+
+
+@dataclasses.dataclass(frozen=True)
+class ImuStream:
+    """Clean and configured (noisy) samples of one IMU, sensor frame.
+
+    Attributes:
+        motion: World pose and velocity of the IMU frame at each stamp.
+        gyro_clean, accel_clean: (N, 3) exact values.
+        gyro, accel: (N, 3) configured stream (noise, bias, quantisation).
+        gyro_bias, accel_bias: (N, 3) the simulated biases in ``gyro``/``accel``.
+    """
+
+    config: ImuConfig
+    motion: SensorMotion
+    gyro_clean: np.ndarray
+    accel_clean: np.ndarray
+    gyro: np.ndarray
+    accel: np.ndarray
+    gyro_bias: np.ndarray
+    accel_bias: np.ndarray
+
+
+@dataclasses.dataclass(frozen=True)
+class PressureStream:
+    """Absolute pressure (Pa) and depth (m, positive down), clean and configured."""
+
+    config: PressureConfig
+    stamps_ns: np.ndarray
+    pressure_clean_pa: np.ndarray
+    depth_clean_m: np.ndarray
+    pressure_pa: np.ndarray
+    depth_m: np.ndarray
+
+
+@dataclasses.dataclass(frozen=True)
+class CameraStream:
+    """Camera (optical frame) poses at the camera stamps."""
+
+    config: CameraConfig
+    motion: SensorMotion
+
+
+@dataclasses.dataclass(frozen=True)
+class VehicleData:
+    """Everything written for one vehicle (``mav<id>``)."""
+
+    spec: VehicleSpec
+    trajectory: Trajectory
+    base_link: SensorMotion
+    imus: tuple[ImuStream, ...]
+    pressures: tuple[PressureStream, ...]
+    cameras: tuple[CameraStream, ...]
+
+
+def synthesize_vehicle(scenario: Scenario, spec: VehicleSpec, traj: Trajectory) -> VehicleData:
+    """Compute every sensor stream of ``spec`` from its trajectory."""
+    sim_hz = scenario.rates.sim_hz
+    env = scenario.environment
+    cache: dict[int, object] = {}
+
+    def kinematics(rate_hz: float):
+        step = decimation(sim_hz, rate_hz)
+        if step not in cache:
+            cache[step] = body_kinematics(traj.stamps_ns, traj.data, step)
+        return cache[step]
+
+    imus = []
+    for cfg in spec.sensors.imus:
+        kin = kinematics(cfg.rate_hz)
+        gyro_c, accel_c = imu_clean(kin, cfg.mount, env.gravity_m_s2)
+        gyro, accel, bias_g, bias_a = imu_noise(gyro_c, accel_c, cfg,
+                                                sensor_rng(scenario.seed, spec.id, cfg.name))
+        imus.append(ImuStream(config=cfg, motion=sensor_motion(kin, cfg.mount),
+                              gyro_clean=gyro_c, accel_clean=accel_c, gyro=gyro, accel=accel,
+                              gyro_bias=bias_g, accel_bias=bias_a))
+    pressures = []
+    for cfg in spec.sensors.pressures:
+        motion = sensor_motion(kinematics(cfg.rate_hz), cfg.mount)
+        depth_c, pressure_c = depth_pressure(motion, env)
+        rng = sensor_rng(scenario.seed, spec.id, cfg.name)
+        pressure = quantise(white_noise(pressure_c, cfg.noise_pa, rng), cfg.resolution_pa)
+        depth = (pressure - env.atmosphere_pa) / (env.water_density_kg_m3 * env.gravity_m_s2)
+        pressures.append(PressureStream(config=cfg, stamps_ns=motion.stamps_ns,
+                                        pressure_clean_pa=pressure_c, depth_clean_m=depth_c,
+                                        pressure_pa=pressure, depth_m=depth))
+    cameras = tuple(CameraStream(config=cfg, motion=sensor_motion(kinematics(cfg.rate_hz),
+                                                                  cfg.mount))
+                    for cfg in spec.sensors.cameras)
+    base = sensor_motion(kinematics(spec.sensors.imus[0].rate_hz), IDENTITY_MOUNT)
+    return VehicleData(spec=spec, trajectory=traj, base_link=base, imus=tuple(imus),
+                       pressures=tuple(pressures), cameras=cameras)

@@ -1,0 +1,83 @@
+# Copyright 2026 uw_dataset developers
+# Licensed under the Apache License, Version 2.0
+"""YAML files that OpenCV's ``cv2.FileStorage`` reads (EuRoC ``sensor.yaml``).
+
+OpenCV wants the ``%YAML:1.0`` directive on the first line, which PyYAML does
+not accept; :func:`read_opencv_yaml` strips it before parsing.
+"""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any, Sequence
+
+import numpy as np
+import yaml
+
+from uw_dataset.errors import DatasetError
+from uw_dataset.io.output import atomic_write_text
+
+__all__ = ['write_opencv_yaml', 'read_opencv_yaml', 'matrix_node']
+
+
+def _scalar(value: Any) -> str:
+    if isinstance(value, bool):
+        return 'true' if value else 'false'
+    if isinstance(value, (int, np.integer)):
+        return str(int(value))
+    if isinstance(value, (float, np.floating)):
+        value = float(value)
+        if not math.isfinite(value):
+            raise ValueError('non-finite value in sensor.yaml')
+        text = repr(value)
+        return text if ('.' in text or 'e' in text) else text + '.0'
+    if isinstance(value, str):
+        return '"' + value.replace('\\', '\\\\').replace('"', '\\"') + '"'
+    raise TypeError(f'unsupported YAML value {value!r}')
+
+
+def matrix_node(matrix: np.ndarray) -> dict[str, Any]:
+    """Return the EuRoC ``{cols, rows, data}`` mapping of a matrix (row-major data)."""
+    matrix = np.asarray(matrix, dtype=float)
+    return {'cols': matrix.shape[1], 'rows': matrix.shape[0],
+            'data': [float(v) for v in matrix.ravel()]}
+
+
+def _emit(key: str, value: Any, indent: str) -> list[str]:
+    if isinstance(value, dict):
+        lines = [f'{indent}{key}:']
+        for sub_key, sub_value in value.items():
+            lines += _emit(sub_key, sub_value, indent + '  ')
+        return lines
+    if isinstance(value, (list, tuple)):
+        return [f'{indent}{key}: [' + ', '.join(_scalar(v) for v in value) + ']']
+    return [f'{indent}{key}: {_scalar(value)}']
+
+
+def write_opencv_yaml(path: Path, fields: Sequence[tuple[str, Any, str]]) -> None:
+    """Write ``%YAML:1.0`` + one top-level key per field, each with an optional comment."""
+    lines = ['%YAML:1.0', '---']
+    for key, value, comment in fields:
+        emitted = _emit(key, value, '')
+        if comment:
+            emitted[0] += f'  # {comment}'
+        lines += emitted
+    atomic_write_text(Path(path), '\n'.join(lines) + '\n')
+
+
+def read_opencv_yaml(path: Path) -> dict[str, Any]:
+    """Parse a file written by :func:`write_opencv_yaml` (or EuRoC's own)."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding='utf-8')
+    except FileNotFoundError:
+        raise DatasetError(f'{path}: no such file') from None
+    if text.startswith('%YAML:'):
+        text = text.split('\n', 1)[1] if '\n' in text else ''
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise DatasetError(f'{path}: malformed YAML: {str(exc).splitlines()[0]}') from None
+    if not isinstance(data, dict):
+        raise DatasetError(f'{path}: expected a mapping')
+    return data
