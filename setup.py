@@ -27,7 +27,9 @@ setup(
         'setuptools',
     ],
     extras_require={
-        'test': ['pytest>=7', 'flake8>=6', 'pydocstyle>=6', 'colcon-common-extensions'],
+        # gtsam, evo and OpenCV are independent readers/integrators the tests check against
+        'test': ['pytest>=7', 'flake8>=6', 'pydocstyle>=6', 'colcon-common-extensions',
+                 'gtsam>=4.2', 'evo>=1.28', 'pandas<3', 'opencv-python-headless>=4.8,<4.12'],
     },
     zip_safe=False,
     maintainer='uw_dataset developers',

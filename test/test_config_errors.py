@@ -41,6 +41,8 @@ def _with(path: str, value):
     return data
 
 
+MIRROR = [[1, 0, 0], [0, 1, 0], [0, 0, -1]]     # orthonormal, det = -1
+
 # (case id, scenario text, expected substring of the error line)
 CASES = [
     ('malformed_yaml', 'sequence: {id: "01", duration_s: 2\nrates: [', 'malformed YAML: line'),
@@ -75,6 +77,42 @@ CASES = [
     ('unknown_handover', _with('waypoints.handover', 'smooth'),
      'waypoints.handover: must be one of hard, soft'),
     ('duplicate_key', 'seed: 1\nseed: 2\n', "duplicate key 'seed'"),
+    ('mount_not_a_rotation',
+     {**GOOD, 'sensors': {'imu': [{'mount': {'rotation': {'matrix': MIRROR}}}]}},
+     'sensors.imu[0].mount.rotation.matrix: not a rotation'),
+    ('mount_not_orthonormal',
+     {**GOOD, 'sensors': {'cameras': [{'mount': {'rotation': {'matrix': [[0.7071, -0.7071, 0],
+                                                                         [0.7071, 0.7071, 0],
+                                                                         [0, 0, 1]]}}}]}},
+     'sensors.cameras[0].mount.rotation.matrix: not a rotation'),
+    ('quaternion_not_unit',
+     {**GOOD, 'sensors': {'imu': [{'mount': {'rotation': {'quaternion_wxyz': [1, 1, 0, 0]}}}]}},
+     'sensors.imu[0].mount.rotation.quaternion_wxyz: not a unit quaternion'),
+    ('negative_noise',
+     {**GOOD, 'sensors': {'imu': [{'noise': {'profile': 'adis16448',
+                                             'gyroscope_noise_density': -1e-4}}]}},
+     'sensors.imu[0].noise.gyroscope_noise_density: must be >= 0'),
+    ('unknown_noise_profile', {**GOOD, 'sensors': {'imu': [{'noise': 'adis'}]}},
+     "sensors.imu[0].noise: unknown noise profile 'adis'"),
+    ('imu_rate_not_dividing_sim', {**GOOD, 'sensors': {'imu': [{'rate_hz': 300}]}},
+     'sensors.imu[0].rate_hz: sim_hz (1000) must be an integer multiple of rate_hz (300)'),
+    ('camera_rate_not_dividing_sim', {**GOOD, 'sensors': {'cameras': [{'rate_hz': 7}]}},
+     'sensors.cameras[0].rate_hz: sim_hz (1000) must be an integer multiple of rate_hz (7)'),
+    ('unknown_camera_type', {**GOOD, 'sensors': {'cameras': [{'type': 'X'}]}},
+     "sensors.cameras[0].type: unknown camera type 'X'"),
+    ('duplicate_sensor_names',
+     {**GOOD, 'sensors': {'imu': [{'name': 'imu0'}], 'cameras': [{'name': 'imu0'}]}},
+     "sensors.cameras[0].name: duplicate sensor name 'imu0'"),
+    ('duplicate_camera_slot', {**GOOD, 'sensors': {'cameras': [{}, {'name': 'cam1'}]}},
+     'sensors.cameras[1].number: a camera M0 already exists'),
+    ('two_vehicles_same_id',
+     {k: v for k, v in GOOD.items() if k not in ('vehicle', 'controller', 'waypoints')}
+     | {'vehicles': [{'id': 'a', 'waypoints': GOOD['waypoints']},
+                     {'id': 'a', 'waypoints': GOOD['waypoints']}]},
+     "vehicles[1].id: duplicate vehicle id 'a'"),
+    ('vehicles_and_top_level_mixed', {**GOOD, 'vehicles': [{'waypoints': GOOD['waypoints']}]},
+     'vehicle: give vehicle settings inside vehicles:'),
+    ('no_imu', {**GOOD, 'sensors': {'imu': []}}, 'sensors.imu: needs at least one IMU'),
 ]
 
 

@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 import yaml
 
-__all__ = ['run_simulate', 'run_plot']
+__all__ = ['run_simulate', 'run_plot', 'run_validate']
 
 LOG = logging.getLogger(__name__)
 
@@ -95,3 +95,19 @@ def run_plot(out: Path) -> int:
     for path in written:
         LOG.info('wrote %s', path)
     return 0
+
+
+def run_validate(out: Path) -> int:
+    """Print the validation report of a dataset folder; 1 if any check failed."""
+    import sys
+
+    from uw_dataset.io.validate import validate_dataset
+
+    checks = validate_dataset(out)
+    for check in checks:
+        mark = 'ok  ' if check.ok else 'FAIL'
+        detail = f' -- {check.detail}' if check.detail else ''
+        sys.stdout.write(f'{mark} {check.what}{detail}\n')
+    failed = sum(not c.ok for c in checks)
+    sys.stdout.write(f'{len(checks) - failed} of {len(checks)} checks passed\n')
+    return 1 if failed else 0

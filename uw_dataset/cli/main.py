@@ -38,6 +38,10 @@ def build_parser() -> argparse.ArgumentParser:
     plot = sub.add_parser('plot', help='draw PNG plots of a simulated dataset')
     plot.add_argument('out', type=Path, help='dataset folder written by simulate')
 
+    val = sub.add_parser('validate', help='check a dataset folder for completeness and '
+                                          'consistency (exit 1 on failure)')
+    val.add_argument('out', type=Path, help='dataset folder')
+
     check = sub.add_parser('check', help='validate a scenario and print it resolved')
     check.add_argument('scenario', type=Path, help='scenario YAML file')
     return parser
@@ -58,6 +62,8 @@ def _dispatch(args: argparse.Namespace) -> int:
             bar.close()
     if args.command == 'plot':
         return commands.run_plot(args.out)
+    if args.command == 'validate':
+        return commands.run_validate(args.out)
     if args.command == 'check':
         from uw_dataset.config.scenario import dump_scenario_yaml, load_scenario
         from uw_dataset.core.simulate import build_system

@@ -1,0 +1,236 @@
+# Copyright 2026 uw_dataset developers
+# Licensed under the Apache License, Version 2.0
+"""``uw-dataset validate OUT``: check a dataset folder is complete and consistent.
+
+Checks file presence, exact headers, sample counts, stamps at the declared
+rates, ground-truth frames against ``trajectory.csv``, pressure against depth,
+and -- the check the thesis asked for in section 6.2 -- integrates the clean
+IMU stream from the ground-truth state over 1 s windows and compares the end
+state with the ground truth.
+"""
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+
+from uw_dataset.config.scenario import Scenario, load_scenario
+from uw_dataset.core.rotations import euler_xyz_matrix, quaternion_wxyz_matrix
+from uw_dataset.core.timebase import decimation, stamps_ns
+from uw_dataset.errors import DatasetError, UwDatasetError
+from uw_dataset.io.dataset_writer import trajectory_file
+from uw_dataset.io.euroc import (CAM_GT_HEADER, CAM_HEADER, GT_HEADER, IMU_HEADER,
+                                 PRESSURE_HEADER, mav_folder)
+from uw_dataset.io.opencv_yaml import read_opencv_yaml
+from uw_dataset.io.trajectory_csv import read_trajectory
+
+__all__ = ['Check', 'validate_dataset', 'integrate_windows', 'POSITION_TOLERANCE_M',
+           'ROTATION_TOLERANCE_DEG']
+
+POSITION_TOLERANCE_M = 2e-3
+ROTATION_TOLERANCE_DEG = 0.05
+FRAME_TOLERANCE = 1e-9
+WINDOW_S = 1.0
+
+
+@dataclasses.dataclass
+class Check:
+    """One line of the report."""
+
+    ok: bool
+    what: str
+    detail: str = ''
+
+
+def _read_csv(path: Path, header: str) -> np.ndarray:
+    if not path.exists():
+        raise DatasetError(f'{path}: missing')
+    with open(path, encoding='ascii') as stream:
+        first = stream.readline().rstrip('\n')
+        if first != header:
+            raise DatasetError(f'{path}: header differs from the format ({first[:40]}...)')
+        try:
+            return np.loadtxt(stream, delimiter=',', ndmin=2)
+        except ValueError as exc:
+            raise DatasetError(f'{path}: malformed row: {str(exc).splitlines()[0]}') from None
+
+
+def _exp_so3(phi: np.ndarray) -> np.ndarray:
+    angle = np.linalg.norm(phi, axis=1)
+    small = angle < 1e-12
+    axis = np.where(small[:, None], 0.0, phi / np.where(small, 1.0, angle)[:, None])
+    k = np.zeros((phi.shape[0], 3, 3))
+    k[:, 0, 1], k[:, 0, 2], k[:, 1, 2] = -axis[:, 2], axis[:, 1], -axis[:, 0]
+    k[:, 1, 0], k[:, 2, 0], k[:, 2, 1] = axis[:, 2], -axis[:, 1], axis[:, 0]
+    s = np.sin(angle)[:, None, None]
+    c = (1.0 - np.cos(angle))[:, None, None]
+    return np.eye(3) + s * k + c * (k @ k)
+
+
+def integrate_windows(stamps: np.ndarray, gyro: np.ndarray, accel: np.ndarray,
+                      rot: np.ndarray, pos: np.ndarray, vel: np.ndarray, gravity_m_s2: float,
+                      window: int) -> tuple[np.ndarray, np.ndarray]:
+    """Integrate IMU samples over consecutive windows started from the ground truth.
+
+    Trapezoidal rule on SO(3) x R^3 (exact samples, instantaneous values):
+    R += Exp(mean gyro dt), v and p with the mean world acceleration.
+
+    Returns:
+        (position errors m, rotation errors deg) at each window's end.
+    """
+    starts = np.arange(0, len(stamps) - window, window)
+    if starts.size == 0:
+        return np.zeros(0), np.zeros(0)
+    g = np.array([0.0, 0.0, -gravity_m_s2])
+    r = rot[starts].copy()
+    p = pos[starts].copy()
+    v = vel[starts].copy()
+    for j in range(window):
+        k = starts + j
+        dt = ((stamps[k + 1] - stamps[k]) * 1e-9)[:, None]
+        r_next = r @ _exp_so3(0.5 * (gyro[k] + gyro[k + 1]) * dt)
+        a0 = np.einsum('nij,nj->ni', r, accel[k]) + g
+        a1 = np.einsum('nij,nj->ni', r_next, accel[k + 1]) + g
+        p = p + v * dt + (a0 / 3.0 + a1 / 6.0) * dt ** 2
+        v = v + 0.5 * (a0 + a1) * dt
+        r = r_next
+    end = starts + window
+    err_p = np.linalg.norm(p - pos[end], axis=1)
+    rel = np.swapaxes(r, 1, 2) @ rot[end]
+    err_r = np.degrees(np.arccos(np.clip((np.trace(rel, axis1=1, axis2=2) - 1.0) / 2.0,
+                                         -1.0, 1.0)))
+    return err_p, err_r
+
+
+def _quats_to_matrices(q: np.ndarray) -> np.ndarray:
+    return np.array([quaternion_wxyz_matrix(row / np.linalg.norm(row)) for row in q])
+
+
+def _stamp_check(name: str, stamps: np.ndarray, expected: np.ndarray) -> Check:
+    if stamps.shape != expected.shape:
+        return Check(False, f'{name}: sample count', f'{stamps.size} rows, expected '
+                                                     f'{expected.size}')
+    bad = np.nonzero(stamps != expected)[0]
+    if bad.size:
+        return Check(False, f'{name}: stamps', f'row {bad[0] + 1}: {stamps[bad[0]]} ns, '
+                                               f'expected {expected[bad[0]]}')
+    return Check(True, f'{name}: {stamps.size} samples, stamps exact')
+
+
+def _validate_vehicle(out: Path, scenario: Scenario, index: int) -> list[Check]:
+    spec = scenario.vehicles[index]
+    mav = mav_folder(out, spec.id)
+    sim_hz = scenario.rates.sim_hz
+    checks: list[Check] = []
+    traj_stamps, traj = read_trajectory(out / trajectory_file(spec.id, index))
+    n_sim = traj_stamps.size
+    if not np.array_equal(traj_stamps, stamps_ns(n_sim, sim_hz)):
+        checks.append(Check(False, f'{trajectory_file(spec.id, index)}: stamps',
+                            'not at sim_hz'))
+    else:
+        checks.append(Check(True, f'{trajectory_file(spec.id, index)}: {n_sim} samples '
+                                  f'at {sim_hz} Hz'))
+
+    def expected_stamps(rate_hz: float) -> np.ndarray:
+        return traj_stamps[::decimation(sim_hz, rate_hz)]
+
+    imu_data = {}
+    for imu in spec.sensors.imus:
+        for suffix in ('', '_clean'):
+            name = f'mav{spec.id}/{imu.name}{suffix}'
+            rows = _read_csv(mav / f'{imu.name}{suffix}' / 'data.csv', IMU_HEADER)
+            read_opencv_yaml(mav / f'{imu.name}{suffix}' / 'sensor.yaml')
+            checks.append(_stamp_check(name, rows[:, 0].astype(np.int64),
+                                       expected_stamps(imu.rate_hz)))
+            imu_data[imu.name + suffix] = rows
+    imu0 = spec.sensors.imus[0]
+    gt = _read_csv(mav / 'state_groundtruth_estimate0' / 'data.csv', GT_HEADER)
+    gt_stamps = gt[:, 0].astype(np.int64)
+    checks.append(_stamp_check(f'mav{spec.id}/state_groundtruth_estimate0', gt_stamps,
+                               expected_stamps(imu0.rate_hz)))
+    # ground truth = base_link pose from trajectory.csv composed with the imu0 mount
+    step = decimation(sim_hz, imu0.rate_hz)
+    rows = traj[::step]
+    r_wb = euler_xyz_matrix(rows[:, 3:6])
+    mount = imu0.mount.matrix
+    r_ws = r_wb @ mount[:3, :3]
+    p_ws = rows[:, 0:3] + r_wb @ mount[:3, 3]
+    r_gt = _quats_to_matrices(gt[:, 4:8])
+    frame_err = max(float(np.max(np.abs(r_gt - r_ws))), float(np.max(np.abs(gt[:, 1:4] - p_ws))))
+    checks.append(Check(frame_err < FRAME_TOLERANCE,
+                        f'mav{spec.id}: ground truth = trajectory.csv pose x imu0 mount',
+                        f'largest difference {frame_err:.2e}'))
+    clean = imu_data[imu0.name + '_clean']
+    window = int(round(WINDOW_S * imu0.rate_hz))
+    err_p, err_r = integrate_windows(gt_stamps, clean[:, 1:4], clean[:, 4:7], r_gt, gt[:, 1:4],
+                                     gt[:, 8:11], scenario.environment.gravity_m_s2, window)
+    if err_p.size:
+        worst = int(np.argmax(err_p))
+        ok = float(err_p.max()) < POSITION_TOLERANCE_M and \
+            float(err_r.max()) < ROTATION_TOLERANCE_DEG
+        checks.append(Check(ok, f'mav{spec.id}: {imu0.name}_clean integrated over '
+                                f'{err_p.size} windows of {WINDOW_S:g} s matches ground truth',
+                            f'largest error {err_p.max() * 1e3:.3g} mm (window at '
+                            f'{gt_stamps[worst * window] / 1e9:.1f} s), '
+                            f'{err_r.max():.3g} deg (limits {POSITION_TOLERANCE_M * 1e3:g} mm, '
+                            f'{ROTATION_TOLERANCE_DEG:g} deg)'))
+    env = scenario.environment
+    for pressure in spec.sensors.pressures:
+        for suffix in ('', '_clean'):
+            rows_p = _read_csv(mav / f'{pressure.name}{suffix}' / 'data.csv', PRESSURE_HEADER)
+            read_opencv_yaml(mav / f'{pressure.name}{suffix}' / 'sensor.yaml')
+            checks.append(_stamp_check(f'mav{spec.id}/{pressure.name}{suffix}',
+                                       rows_p[:, 0].astype(np.int64),
+                                       expected_stamps(pressure.rate_hz)))
+            implied = env.atmosphere_pa + env.water_density_kg_m3 * env.gravity_m_s2 * rows_p[:, 2]
+            err = float(np.max(np.abs(implied - rows_p[:, 1]) / rows_p[:, 1]))
+            checks.append(Check(err < 1e-12, f'mav{spec.id}/{pressure.name}{suffix}: p = '
+                                             'atmosphere + rho g depth',
+                                f'largest relative difference {err:.2e}'))
+    for cam in spec.sensors.cameras:
+        folder = mav / cam.name
+        read_opencv_yaml(folder / 'sensor.yaml')
+        if not (folder / 'data.csv').exists():
+            raise DatasetError(f'{folder / "data.csv"}: missing')
+        lines = (folder / 'data.csv').read_text().splitlines()
+        if not lines or lines[0] != CAM_HEADER:
+            raise DatasetError(f'{folder / "data.csv"}: header differs from the format')
+        entries = [line.split(',') for line in lines[1:]]
+        stamps = np.array([int(e[0]) for e in entries], dtype=np.int64)
+        checks.append(_stamp_check(f'mav{spec.id}/{cam.name}', stamps,
+                                   expected_stamps(cam.rate_hz)))
+        names_ok = all(len(e) == 2 and e[1] == f'{e[0]}.png' for e in entries)
+        checks.append(Check(names_ok, f'mav{spec.id}/{cam.name}: file names are <stamp>.png'))
+        image_dir = folder / 'data'
+        if image_dir.is_dir():
+            missing = [e[1] for e in entries if not (image_dir / e[1]).exists()]
+            checks.append(Check(not missing, f'mav{spec.id}/{cam.name}/data: images present',
+                                f'{len(missing)} missing, first {missing[0]}' if missing
+                                else f'{len(entries)} images'))
+        else:
+            checks.append(Check(True, f'mav{spec.id}/{cam.name}/data: not rendered yet'))
+        cam_gt = _read_csv(folder / 'groundtruth.csv', CAM_GT_HEADER)
+        checks.append(_stamp_check(f'mav{spec.id}/{cam.name}/groundtruth.csv',
+                                   cam_gt[:, 0].astype(np.int64), expected_stamps(cam.rate_hz)))
+    return checks
+
+
+def validate_dataset(out: Path) -> list[Check]:
+    """Run every check on a dataset folder; a missing or malformed file is a failed check."""
+    out = Path(out)
+    resolved = out / 'scenario.resolved.yaml'
+    if not resolved.exists():
+        return [Check(False, f'{resolved}: missing (not a finished dataset)')]
+    try:
+        scenario = load_scenario(resolved)
+    except UwDatasetError as exc:
+        return [Check(False, 'scenario.resolved.yaml', str(exc))]
+    checks = [Check(True, f'scenario.resolved.yaml: sequence {scenario.sequence.id}, '
+                          f'{len(scenario.vehicles)} vehicle(s)')]
+    for index in range(len(scenario.vehicles)):
+        try:
+            checks += _validate_vehicle(out, scenario, index)
+        except UwDatasetError as exc:
+            checks.append(Check(False, f'mav{scenario.vehicles[index].id}', str(exc)))
+    return checks
