@@ -82,7 +82,8 @@ def test_plot_draws_the_vcs_figures(tmp_path, config_dir):
     assert main(['-q', 'simulate', str(config_dir / 'waypoints_single.yaml'), '-o',
                  str(out)]) == 0
     assert main(['-q', 'plot', str(out)]) == 0
-    for name in ('states.png', 'derivatives.png', 'inputs.png', 'path_3d.png'):
+    for name in ('states.png', 'derivatives.png', 'inputs.png', 'path_3d.png', 'mav0_imu0.png',
+                 'mav0_depth_pressure.png', 'mav0_trajectory_3d.png'):
         png = out / 'plots' / name
         assert png.read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
         assert png.stat().st_size > 10_000

@@ -5,15 +5,15 @@
 
 A 600 s scenario at sim_hz 1000 (600 001 samples): the demo lap flown five
 times, the vehicle never stopping early. Prints the time of each phase measured
-in-process (with the numba cache warm), then the whole command line in a fresh
-subprocess (imports, JIT cache load, simulation, CSV) with its peak RSS.
+in-process (with the numba cache warm): simulation, sensor synthesis, writing
+every file; then the whole command line in a fresh subprocess (imports, JIT
+cache load, everything written) with its peak RSS.
 
 Usage: python tools/bench_simulate.py [--duration-s 600] [--sim-hz 1000]
 """
 from __future__ import annotations
 
 import argparse
-import io
 import resource
 import subprocess
 import sys
@@ -49,30 +49,45 @@ def main() -> int:
     args = parser.parse_args()
 
     from uw_dataset.config.scenario import parse_scenario
-    from uw_dataset.core.simulate import TRAJECTORY_COLUMNS, build_system, simulate
-    from uw_dataset.io.fast_csv import write_table
+    from uw_dataset.core.dataset import synthesize_vehicle
+    from uw_dataset.core.simulate import build_system, simulate, simulate_all
+    from uw_dataset.io.dataset_writer import write_dataset
 
     data = bench_scenario(args.duration_s, args.sim_hz)
     t0 = time.perf_counter()
     scenario = parse_scenario(data, 'bench')
     system = build_system(scenario)
     t_build = time.perf_counter() - t0
-    simulate(parse_scenario({**data, 'sequence': {'id': 'bm', 'duration_s': 1.0}}))  # JIT
+    warm = parse_scenario({**data, 'sequence': {'id': 'bm', 'duration_s': 1.0}})
+    with tempfile.TemporaryDirectory() as tmp:   # compile / load every numba kernel once
+        write_dataset(Path(tmp), warm, [synthesize_vehicle(warm, warm.vehicles[0],
+                                                           simulate_all(warm)[0])])
     t0 = time.perf_counter()
     traj = simulate(scenario, system=system)
     t_sim = time.perf_counter() - t0
-    stream = io.BytesIO()
     t0 = time.perf_counter()
-    write_table(stream, TRAJECTORY_COLUMNS, traj.stamps_ns, traj.data)
-    t_csv = time.perf_counter() - t0
+    vehicle = synthesize_vehicle(scenario, scenario.vehicles[0], traj)
+    t_sensors = time.perf_counter() - t0
+    with tempfile.TemporaryDirectory() as tmp:
+        t0 = time.perf_counter()
+        write_dataset(Path(tmp), scenario, [vehicle])
+        t_write = time.perf_counter() - t0
+        sizes = {p.name: p.stat().st_size for p in Path(tmp).rglob('*') if p.is_file()}
+        total_mb = sum(sizes.values()) / 1e6
+        traj_mb = sizes['trajectory.csv'] / 1e6
     n = traj.stamps_ns.size
     print(f'scenario: {args.duration_s:g} s at {args.sim_hz} Hz, {n} samples, '
           f'{len(traj.events)} handovers')
     print(f'  build plant + LQR      {t_build * 1e3:8.1f} ms')
     print(f'  closed-loop simulation {t_sim * 1e3:8.1f} ms  '
           f'({t_sim / n * 1e9:.0f} ns/step, {args.duration_s / t_sim:.0f}x real time)')
-    print(f'  trajectory.csv format  {t_csv * 1e3:8.1f} ms  '
-          f'({len(stream.getvalue()) / 1e6:.0f} MB)')
+    print(f'  sensor synthesis       {t_sensors * 1e3:8.1f} ms  (IMU clean + noisy, pressure, '
+          'camera poses)')
+    print(f'  write all files        {t_write * 1e3:8.1f} ms  ({total_mb:.0f} MB, of which '
+          f'trajectory.csv {traj_mb:.0f} MB)')
+    core = t_sim + t_sensors
+    print(f'  simulation + sensors   {core * 1e3:8.1f} ms  ({args.duration_s / core:.0f}x real '
+          'time)')
     rss_mib = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     print(f'  in-process peak RSS    {rss_mib:8.0f} MiB')
 

@@ -91,7 +91,11 @@ def run_plot(out: Path) -> int:
     scenario = load_scenario(out / RESOLVED_FILE)
     stamps, data = read_trajectory(out / TRAJECTORY_FILE)
     events = read_events(out / EVENTS_FILE)
+    from uw_dataset.plot.sensors import plot_sensors
+
     written = plot_vcs(out / 'plots', scenario, stamps, data, events)
+    if (out / 'mav0').is_dir() or len(scenario.vehicles) > 1:
+        written += plot_sensors(out / 'plots', out, scenario)
     for path in written:
         LOG.info('wrote %s', path)
     return 0

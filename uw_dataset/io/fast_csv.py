@@ -135,19 +135,40 @@ def _put_g16(buf, pos, value, pow10, digits):
     return pos
 
 
+@njit(cache=True)
+def _put_seconds(buf, pos, ns):
+    if ns < 0:
+        buf[pos] = 45
+        pos += 1
+        ns = -ns
+    pos = _put_uint(buf, pos, ns // 1000000000)
+    buf[pos] = 46
+    pos += 1
+    frac = ns % 1000000000
+    divisor = 100000000
+    while divisor > 0:
+        buf[pos] = 48 + (frac // divisor) % 10
+        divisor //= 10
+        pos += 1
+    return pos
+
+
 @njit(cache=True, nogil=True)
-def _format_rows(first, values, buf, pow10):
+def _format_rows(first, values, buf, pow10, sep, seconds):
     digits = np.empty(16, dtype=np.int64)
     pos = 0
     for r in range(values.shape[0]):
         v = first[r]
-        if v < 0:
-            buf[pos] = 45
-            pos += 1
-            v = -v
-        pos = _put_uint(buf, pos, v)
+        if seconds:
+            pos = _put_seconds(buf, pos, v)
+        else:
+            if v < 0:
+                buf[pos] = 45
+                pos += 1
+                v = -v
+            pos = _put_uint(buf, pos, v)
         for c in range(values.shape[1]):
-            buf[pos] = 44
+            buf[pos] = sep
             pos += 1
             pos = _put_g16(buf, pos, values[r, c], pow10, digits)
         buf[pos] = 10
@@ -155,21 +176,24 @@ def _format_rows(first, values, buf, pow10):
     return pos
 
 
-def format_table(first: np.ndarray, values: np.ndarray) -> bytes:
+def format_table(first: np.ndarray, values: np.ndarray, *, separator: str = ',',
+                 first_as_seconds: bool = False) -> bytes:
     """Return the rows (no header) as bytes; see :func:`write_table`."""
     import io
     stream = io.BytesIO()
-    _write_rows(stream, first, values)
+    _write_rows(stream, first, values, separator, first_as_seconds)
     return stream.getvalue()
 
 
-def _write_rows(stream: BinaryIO, first: np.ndarray, values: np.ndarray) -> None:
+def _write_rows(stream: BinaryIO, first: np.ndarray, values: np.ndarray, separator: str = ',',
+                first_as_seconds: bool = False) -> None:
     first = np.ascontiguousarray(first, dtype=np.int64)
     values = np.ascontiguousarray(values, dtype=np.float64)
     if values.ndim != 2 or values.shape[0] != first.shape[0]:
         raise ValueError('values must be (N, M) with N = len(first)')
     if not np.all(np.isfinite(values)):
         raise ValueError('table holds NaN or infinite values')
+    sep = ord(separator)
     cols = values.shape[1]
     size = _ROW_CHUNK * (_MAX_INT_BYTES + cols * _MAX_VALUE_BYTES + 1)
     starts = range(0, first.shape[0], _ROW_CHUNK)
@@ -182,7 +206,8 @@ def _write_rows(stream: BinaryIO, first: np.ndarray, values: np.ndarray) -> None
     def format_chunk(start: int) -> tuple[np.ndarray, int]:
         buf = buffers.get()
         stop = min(start + _ROW_CHUNK, first.shape[0])
-        return buf, _format_rows(first[start:stop], values[start:stop], buf, _POW10)
+        return buf, _format_rows(first[start:stop], values[start:stop], buf, _POW10, sep,
+                                 first_as_seconds)
 
     with concurrent.futures.ThreadPoolExecutor(max_workers=workers) as pool:
         pending: collections.deque = collections.deque()

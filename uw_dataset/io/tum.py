@@ -33,13 +33,10 @@ def write_tum(path: Path, stamps_ns: np.ndarray, rotation: np.ndarray,
     """Write poses (N, 3, 3) / (N, 3) as a TUM file."""
     quat = matrix_quaternion_wxyz(rotation)
     values = np.hstack([position, quat[:, 1:4], quat[:, 0:1]])
-    body = format_table(np.zeros(len(stamps_ns), dtype=np.int64), values).decode('ascii')
-    lines = []
-    for stamp, row in zip(stamps_ns, body.splitlines()):
-        cells = row.split(',')[1:]
-        lines.append(f'{stamp // 1_000_000_000}.{stamp % 1_000_000_000:09d} ' + ' '.join(cells))
+    body = format_table(np.asarray(stamps_ns, dtype=np.int64), values, separator=' ',
+                        first_as_seconds=True)
     Path(path).parent.mkdir(parents=True, exist_ok=True)
-    atomic_write(Path(path), lambda s: s.write(('\n'.join(lines) + '\n').encode('ascii')))
+    atomic_write(Path(path), lambda s: s.write(body))
 
 
 def read_tum(path: Path) -> tuple[np.ndarray, np.ndarray]:

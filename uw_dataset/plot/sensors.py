@@ -1,0 +1,140 @@
+# Copyright 2026 uw_dataset developers
+# Licensed under the Apache License, Version 2.0
+"""Sensor plots of a dataset folder, after thesis figs. 3.5 / 3.6.
+
+* ``imu0.png`` (one per IMU): specific force with gravity removed (as the thesis
+  plots it) and angular velocity, clean stream over the configured one.
+* ``depth_pressure.png``: depth and absolute pressure of each pressure sensor.
+* ``path_3d.png`` is redrawn with camera frusta along the path.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from uw_dataset.config.scenario import Scenario
+from uw_dataset.core.rotations import quaternion_wxyz_matrix
+from uw_dataset.io.euroc import mav_folder
+
+__all__ = ['plot_sensors']
+
+_MAX_FRUSTA = 25
+_FRUSTUM_DEPTH_M = 0.4
+
+
+def _load(path: Path) -> np.ndarray:
+    return np.loadtxt(path, delimiter=',', comments='#', ndmin=2)
+
+
+def _rotations(quat_wxyz: np.ndarray) -> np.ndarray:
+    return np.array([quaternion_wxyz_matrix(q / np.linalg.norm(q)) for q in quat_wxyz])
+
+
+def _imu_figure(plt, folder: Path, mav: Path, name: str, gravity: float, title: str) -> Path:
+    clean = _load(mav / f'{name}_clean' / 'data.csv')
+    noisy = _load(mav / name / 'data.csv')
+    gt = _load(mav / 'state_groundtruth_estimate0' / 'data.csv')
+    r_ws = _rotations(gt[:, 4:8])
+    if name != 'imu0':
+        # the ground truth is the pose of imu0: rotate into this IMU via the mounts
+        from uw_dataset.io.opencv_yaml import read_opencv_yaml
+        t_bs = np.array(read_opencv_yaml(mav / name / 'sensor.yaml')['T_BS']['data']).reshape(4, 4)
+        r_ws = r_ws @ t_bs[:3, :3]
+    gravity_s = np.einsum('nji,j->ni', r_ws, [0.0, 0.0, -gravity])
+    t_s = clean[:, 0] / 1e9
+    fig, axes = plt.subplots(2, 1, figsize=(10, 7), sharex=True)
+    for j, axis in enumerate('xyz'):
+        axes[0].plot(t_s, noisy[:, 4 + j] + gravity_s[:, j], lw=0.4, alpha=0.35,
+                     color=f'C{j}')
+        axes[0].plot(t_s, clean[:, 4 + j] + gravity_s[:, j], lw=1.2, color=f'C{j}',
+                     label=f'a_{axis}')
+        axes[1].plot(t_s, noisy[:, 1 + j], lw=0.4, alpha=0.35, color=f'C{j}')
+        axes[1].plot(t_s, clean[:, 1 + j], lw=1.2, color=f'C{j}', label=f'w_{axis}')
+    axes[0].set_ylabel('specific force + g [m/s$^2$]\n(gravity removed)')
+    axes[1].set_ylabel('angular velocity [rad/s]')
+    axes[1].set_xlabel('t [s]')
+    for ax in axes:
+        ax.grid(alpha=0.3)
+        ax.legend(loc='best', fontsize=8)
+    fig.suptitle(f'{title}: {name} in its own frame (thick: clean, thin: configured stream)')
+    fig.tight_layout()
+    path = folder / f'{mav.name}_{name}.png'
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def _frusta(ax, cam_gt: np.ndarray, intrinsics: list, resolution: list) -> None:
+    fu, fv, cu, cv = intrinsics
+    width, height = resolution
+    corners = np.array([[(u - cu) / fu, (v - cv) / fv, 1.0] for u, v in
+                        ((0, 0), (width, 0), (width, height), (0, height))]) * _FRUSTUM_DEPTH_M
+    step = max(1, cam_gt.shape[0] // _MAX_FRUSTA)
+    for row in cam_gt[::step]:
+        r_wc = quaternion_wxyz_matrix(row[4:8] / np.linalg.norm(row[4:8]))
+        centre = row[1:4]
+        world = centre + corners @ r_wc.T
+        for c in world:
+            ax.plot(*np.column_stack([centre, c]), color='C2', lw=0.5)
+        loop = np.vstack([world, world[:1]])
+        ax.plot(loop[:, 0], loop[:, 1], loop[:, 2], color='C2', lw=0.6)
+
+
+def plot_sensors(folder: Path, out: Path, scenario: Scenario) -> list[Path]:
+    """Write the sensor plots of every vehicle into ``folder``; returns the paths."""
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+
+    from uw_dataset.io.opencv_yaml import read_opencv_yaml
+
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    written = []
+    env = scenario.environment
+    title = f'sequence {scenario.sequence.id}'
+    for spec in scenario.vehicles:
+        mav = mav_folder(out, spec.id)
+        for imu in spec.sensors.imus:
+            written.append(_imu_figure(plt, folder, mav, imu.name, env.gravity_m_s2, title))
+        if spec.sensors.pressures:
+            fig, axes = plt.subplots(2, 1, figsize=(10, 6), sharex=True)
+            for i, pressure in enumerate(spec.sensors.pressures):
+                rows = _load(mav / pressure.name / 'data.csv')
+                axes[0].plot(rows[:, 0] / 1e9, rows[:, 2], color=f'C{i}', label=pressure.name)
+                axes[1].plot(rows[:, 0] / 1e9, rows[:, 1] / 1e3, color=f'C{i}',
+                             label=pressure.name)
+            axes[0].set_ylabel('depth [m] (positive down)')
+            axes[0].invert_yaxis()
+            axes[1].set_ylabel('absolute pressure [kPa]')
+            axes[1].set_xlabel('t [s]')
+            for ax in axes:
+                ax.grid(alpha=0.3)
+                ax.legend(loc='best', fontsize=8)
+            fig.suptitle(f'{title}: depth gauge, mav{spec.id}')
+            fig.tight_layout()
+            written.append(folder / f'mav{spec.id}_depth_pressure.png')
+            fig.savefig(written[-1], dpi=110)
+            plt.close(fig)
+        gt = _load(mav / 'state_groundtruth_estimate0' / 'data.csv')
+        fig = plt.figure(figsize=(8, 7))
+        ax = fig.add_subplot(projection='3d')
+        ax.plot(gt[:, 1], gt[:, 2], gt[:, 3], lw=1.2, label=f'{spec.sensors.imus[0].name} path')
+        wps = np.array([w.pose for w in spec.waypoints.poses])
+        ax.scatter(wps[:, 0], wps[:, 1], wps[:, 2], color='C3', s=18, label='waypoints')
+        for cam in spec.sensors.cameras:
+            yaml_doc = read_opencv_yaml(mav / cam.name / 'sensor.yaml')
+            _frusta(ax, _load(mav / cam.name / 'groundtruth.csv'), yaml_doc['intrinsics'],
+                    yaml_doc['resolution'])
+        ax.plot([], [], color='C2', lw=0.6, label='camera frusta')
+        ax.set_xlabel('x [m]')
+        ax.set_ylabel('y [m]')
+        ax.set_zlabel('z [m]')
+        ax.set_box_aspect(np.ptp(np.vstack([gt[:, 1:4], wps[:, :3]]), axis=0) + 0.5)
+        ax.legend(loc='best', fontsize=8)
+        ax.set_title(f'{title}: mav{spec.id} trajectory and cameras')
+        written.append(folder / f'mav{spec.id}_trajectory_3d.png')
+        fig.savefig(written[-1], dpi=110)
+        plt.close(fig)
+    return written
