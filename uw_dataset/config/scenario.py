@@ -21,6 +21,7 @@ from uw_dataset.config.reader import Section
 from uw_dataset.config.sensors import (ALPHABET, EnvironmentConfig, SensorsConfig,
                                        environment_to_dict, parse_environment, parse_sensors,
                                        sensors_to_dict)
+from uw_dataset.core.timebase import divides
 from uw_dataset.errors import ConfigError
 
 __all__ = [
@@ -31,8 +32,6 @@ __all__ = [
 
 SEQUENCE_ID_PATTERN = re.compile(r'^[0-9a-zA-Z]{2}$')
 HANDOVER_MODES = ('hard', 'soft')
-# Ratios of rates must be integers to this relative tolerance.
-_RATIO_TOLERANCE = 1e-9
 
 
 @dataclasses.dataclass(frozen=True)
@@ -158,11 +157,6 @@ class Scenario:
         return self.vehicles[0].waypoints
 
 
-def _integer_ratio(numerator: float, denominator: float) -> bool:
-    ratio = numerator / denominator
-    return abs(ratio - round(ratio)) <= _RATIO_TOLERANCE * max(1.0, ratio) and round(ratio) >= 1
-
-
 def _parse_sequence(sec: Section) -> SequenceConfig:
     seq_id = sec.raw('id')
     if isinstance(seq_id, int) and not isinstance(seq_id, bool):
@@ -185,7 +179,7 @@ def _parse_rates(sec: Section) -> RatesConfig:
     imu_hz = sec.number('imu_hz', 200.0, exclusive_minimum=0.0)
     camera_hz = sec.number('camera_hz', 10.0, exclusive_minimum=0.0)
     for key, rate in (('imu_hz', imu_hz), ('camera_hz', camera_hz)):
-        if not _integer_ratio(sim_hz, rate):
+        if not divides(rate, sim_hz):
             raise sec.error(f'sim_hz ({sim_hz}) must be an integer multiple of {key} ({rate:g})',
                             key)
     sec.finish()

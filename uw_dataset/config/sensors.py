@@ -19,6 +19,7 @@ import numpy as np
 
 from uw_dataset.config.presets import CAMERA_PRESETS, IMU_NOISE_PRESETS
 from uw_dataset.config.reader import Section
+from uw_dataset.core.timebase import divides
 from uw_dataset.errors import ConfigError
 
 __all__ = ['Mount', 'ImuNoise', 'ImuConfig', 'PressureConfig', 'CameraConfig', 'SensorsConfig',
@@ -193,8 +194,7 @@ def _parse_mount(sec: Section, default_t: tuple[float, ...],
 
 def _rate(sec: Section, default: float, sim_hz: int) -> float:
     rate = sec.number('rate_hz', default, exclusive_minimum=0.0)
-    ratio = sim_hz / rate
-    if abs(ratio - round(ratio)) > 1e-9 * max(1.0, ratio) or round(ratio) < 1:
+    if not divides(rate, sim_hz):
         raise sec.error(f'sim_hz ({sim_hz}) must be an integer multiple of rate_hz ({rate:g})',
                         'rate_hz')
     return rate

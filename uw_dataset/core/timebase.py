@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ['NS_PER_S', 'stamps_ns', 'decimation']
+__all__ = ['NS_PER_S', 'stamps_ns', 'decimation', 'divides']
 
 NS_PER_S = 1_000_000_000
 
@@ -23,3 +23,9 @@ def stamps_ns(count: int, sim_hz: int) -> np.ndarray:
 def decimation(sim_hz: int, rate_hz: float) -> int:
     """Sim steps per sample of a stream at ``rate_hz`` (validated integer ratio)."""
     return int(round(sim_hz / rate_hz))
+
+
+def divides(rate_hz: float, sim_hz: float) -> bool:
+    """Whether ``sim_hz`` is an integer multiple (>= 1) of ``rate_hz`` (to 1e-9)."""
+    ratio = sim_hz / rate_hz
+    return round(ratio) >= 1 and abs(ratio - round(ratio)) <= 1e-9 * max(1.0, ratio)
