@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 import yaml
 
-__all__ = ['run_simulate', 'run_plot', 'run_validate']
+__all__ = ['run_simulate', 'run_plot', 'run_validate', 'run_bag', 'run_info']
 
 LOG = logging.getLogger(__name__)
 
@@ -115,3 +115,30 @@ def run_validate(out: Path) -> int:
     failed = sum(not c.ok for c in checks)
     sys.stdout.write(f'{len(checks) - failed} of {len(checks)} checks passed\n')
     return 1 if failed else 0
+
+
+def run_bag(out: Path, *, compression: str, overwrite: bool, topics: list[str] | None) -> int:
+    """Build ``OUT/bag/`` from a dataset folder."""
+    from uw_dataset.errors import DatasetError, OutputError
+    from uw_dataset.io.bag_export import build_bag
+
+    out = Path(out)
+    if not (out / RESOLVED_FILE).exists():
+        raise DatasetError(f'{out}: no {RESOLVED_FILE}; run "uw-dataset simulate" first')
+    target = out / 'bag'
+    if target.exists() and not overwrite:
+        raise OutputError(f'{target}: bag already exists; pass --overwrite to rebuild it')
+    counts = build_bag(out, target, compression=compression, select=topics,
+                       overwrite=overwrite)
+    LOG.info('wrote %s: %d messages on %d topics', target, sum(counts.values()), len(counts))
+    return 0
+
+
+def run_info(bag: Path) -> int:
+    """Print topics, types, counts, rates and duration of a rosbag2 bag."""
+    import sys
+
+    from uw_dataset.io.bag_info import bag_summary
+
+    sys.stdout.write(bag_summary(Path(bag)))
+    return 0

@@ -42,6 +42,16 @@ def build_parser() -> argparse.ArgumentParser:
                                           'consistency (exit 1 on failure)')
     val.add_argument('out', type=Path, help='dataset folder')
 
+    bag = sub.add_parser('bag', help='build OUT/bag/ (rosbag2, MCAP) from a simulated dataset')
+    bag.add_argument('out', type=Path, help='dataset folder written by simulate')
+    bag.add_argument('--compression', choices=('zstd', 'lz4', 'none'), default='zstd',
+                     help='MCAP chunk compression (default zstd)')
+    bag.add_argument('--overwrite', action='store_true', help='replace an existing OUT/bag')
+    bag.add_argument('--topics', nargs='+', metavar='TOPIC', help='only these topics')
+
+    info = sub.add_parser('info', help='summarise a rosbag2 bag (topics, types, counts, rates)')
+    info.add_argument('bag', type=Path, help='bag folder')
+
     check = sub.add_parser('check', help='validate a scenario and print it resolved')
     check.add_argument('scenario', type=Path, help='scenario YAML file')
     return parser
@@ -64,6 +74,11 @@ def _dispatch(args: argparse.Namespace) -> int:
         return commands.run_plot(args.out)
     if args.command == 'validate':
         return commands.run_validate(args.out)
+    if args.command == 'bag':
+        return commands.run_bag(args.out, compression=args.compression,
+                                overwrite=args.overwrite, topics=args.topics)
+    if args.command == 'info':
+        return commands.run_info(args.bag)
     if args.command == 'check':
         from uw_dataset.config.scenario import dump_scenario_yaml, load_scenario
         from uw_dataset.core.simulate import build_system

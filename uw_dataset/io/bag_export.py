@@ -1,0 +1,317 @@
+# Copyright 2026 uw_dataset developers
+# Licensed under the Apache License, Version 2.0
+"""Build a rosbag2 MCAP bag from a dataset folder (ours, or a plain EuRoC sequence).
+
+Topics per vehicle (prefixed ``/mav<id>`` when a dataset has several vehicles):
+``/imu0`` (configured stream, covariances from the noise model), ``/imu0_clean``,
+``/pressure`` (absolute Pa), ``/ground_truth/pose`` (PoseStamped of base_link in
+world), ``/ground_truth/odom`` (Odometry world -> base_link, twist in base_link),
+``/tf`` (world -> base_link), ``/tf_static`` (base_link -> every sensor, and
+cam -> cam_optical), ``/cam0/camera_info`` and, where images exist,
+``/cam0/image_raw`` (rgb8) and one topic per sibling image folder
+(``cam0_depth`` -> ``/cam0/depth`` as 32FC1 metres, REP-118; others
+``/cam0/<kind>``). Streams sampled at the same instant carry the same stamp.
+Images are read one at a time while writing, so memory does not grow with the
+sequence.
+"""
+from __future__ import annotations
+
+import hashlib
+import heapq
+import re
+from pathlib import Path
+from typing import Any, Callable, Iterator
+
+import numpy as np
+
+from uw_dataset.core.rotations import quaternion_wxyz_matrix
+from uw_dataset.errors import ConfigError, DatasetError
+from uw_dataset.io import ros_messages as rm
+from uw_dataset.io.bag_writer import LATCHED_QOS, SENSOR_QOS, BagWriter
+from uw_dataset.io.opencv_yaml import read_opencv_yaml
+
+__all__ = ['build_bag', 'read_euroc_csv']
+
+_Item = tuple[int, int, str, Callable[[], Any]]
+
+
+def read_euroc_csv(path: Path, columns: int) -> np.ndarray:
+    """Read an EuRoC CSV (``#`` header) with ``columns`` columns; errors name file and line."""
+    path = Path(path)
+    if not path.exists():
+        raise DatasetError(f'{path}: missing')
+    rows = []
+    with open(path, encoding='ascii', errors='replace') as stream:
+        for number, line in enumerate(stream, start=1):
+            line = line.strip()
+            if not line or line.startswith('#'):
+                continue
+            cells = line.split(',')
+            try:
+                if len(cells) != columns:
+                    raise ValueError(f'{len(cells)} columns, expected {columns}')
+                rows.append([float(c) for c in cells])
+            except ValueError as exc:
+                raise DatasetError(f'{path}:{number}: malformed row: {exc}') from None
+    return np.array(rows, dtype=float).reshape(-1, columns)
+
+
+def _stamps(rows: np.ndarray) -> np.ndarray:
+    return rows[:, 0].astype(np.int64)
+
+
+def _matrix(node: Any, default: np.ndarray | None = None) -> np.ndarray:
+    if node is None:
+        if default is None:
+            raise DatasetError('missing T_BS')
+        return default
+    return np.array(node['data'], dtype=float).reshape(int(node['rows']), int(node['cols']))
+
+
+class _Vehicle:
+    """Paths and mounts of one ``mav<id>`` folder."""
+
+    def __init__(self, mav: Path, prefix: str) -> None:
+        self.mav = mav
+        self.prefix = prefix
+        if not (mav / 'imu0' / 'data.csv').exists():
+            raise DatasetError(f'{mav}: no imu0/data.csv (not an EuRoC vehicle folder)')
+        self.frame = (lambda name: f'{prefix.strip("/")}/{name}' if prefix else name)
+        imu_yaml = read_opencv_yaml(mav / 'imu0' / 'sensor.yaml') \
+            if (mav / 'imu0' / 'sensor.yaml').exists() else {}
+        # base_link <- imu0 (ours) ; for plain EuRoC, base_link := B = imu0 frame
+        self.t_base_imu0 = _matrix(imu_yaml.get('T_base_link_S'), np.eye(4))
+
+    def mount(self, folder: str) -> np.ndarray:
+        """Pose of a sensor folder's frame in base_link."""
+        doc = read_opencv_yaml(self.mav / folder / 'sensor.yaml')
+        if 'T_base_link_S' in doc:
+            return _matrix(doc['T_base_link_S'])
+        return self.t_base_imu0 @ _matrix(doc.get('T_BS'), np.eye(4))
+
+
+def _imu_stream(f: rm.RosbagsFactory, veh: _Vehicle, folder: str, topic: str,
+                order: int) -> tuple[Iterator[_Item], int | None]:
+    rows = read_euroc_csv(veh.mav / folder / 'data.csv', 7)
+    doc = read_opencv_yaml(veh.mav / folder / 'sensor.yaml') \
+        if (veh.mav / folder / 'sensor.yaml').exists() else {}
+    rate = float(doc.get('rate_hz', 200.0))
+    gyro_cov, accel_cov = rm.imu_covariances(float(doc.get('gyroscope_noise_density', 0.0)),
+                                             float(doc.get('accelerometer_noise_density', 0.0)),
+                                             rate)
+    frame = veh.frame(folder.removesuffix('_clean'))
+    items = ((int(r[0]), order, topic,
+              (lambda r=r: rm.imu_msg(f, int(r[0]), frame, r[1:4], r[4:7], gyro_cov,
+                                      accel_cov)))
+             for r in rows)
+    return items, (int(rows[0, 0]) if rows.size else None)
+
+
+def _pressure_stream(f: rm.RosbagsFactory, veh: _Vehicle, folder: str,
+                     order: int) -> tuple[str, Iterator[_Item]]:
+    rows = read_euroc_csv(veh.mav / folder / 'data.csv', 3)
+    doc = read_opencv_yaml(veh.mav / folder / 'sensor.yaml')
+    variance = float(doc.get('noise_pa', 0.0)) ** 2
+    name = folder.removesuffix('_clean')
+    suffix = '_clean' if folder.endswith('_clean') else ''
+    index = name.removeprefix('pressure')
+    topic = f'{veh.prefix}/pressure{index if index != "0" else ""}{suffix}'
+    frame = veh.frame(name)
+    return topic, ((int(r[0]), order, topic,
+                    lambda r=r: rm.fluid_pressure_msg(f, int(r[0]), frame, r[1], variance))
+                   for r in rows)
+
+
+def _image_stream(f: rm.RosbagsFactory, present: list, order: int, topic: str, optical: str,
+                  depth: bool) -> Iterator[_Item]:
+    for s, p in present:
+        yield (s, order, topic,
+               lambda s=s, p=p: rm.image_msg(f, s, optical, _read_png(p, depth)))
+
+
+def _ground_truth(f: rm.RosbagsFactory, veh: _Vehicle, order: int) -> Iterator[_Item]:
+    gt = read_euroc_csv(veh.mav / 'state_groundtruth_estimate0' / 'data.csv', 17)
+    clean = veh.mav / 'imu0_clean' / 'data.csv'
+    gyro = read_euroc_csv(clean if clean.exists() else veh.mav / 'imu0' / 'data.csv', 7)
+    by_stamp = dict(zip(_stamps(gyro), gyro[:, 1:4]))
+    r_bs = veh.t_base_imu0[:3, :3]
+    t_bs = veh.t_base_imu0[:3, 3]
+    world, base = 'world', veh.frame('base_link')
+    for row in gt:
+        stamp = int(row[0])
+        r_ws = quaternion_wxyz_matrix(row[4:8] / np.linalg.norm(row[4:8]))
+        r_wb = r_ws @ r_bs.T
+        p_wb = row[1:4] - r_wb @ t_bs
+        omega_b = r_bs @ by_stamp.get(stamp, np.zeros(3))
+        v_wb = row[8:11] - np.cross(r_wb @ omega_b, r_wb @ t_bs)
+        v_body = r_wb.T @ v_wb
+        yield (stamp, order, f'{veh.prefix}/ground_truth/pose',
+               lambda s=stamp, r=r_wb, p=p_wb: rm.pose_stamped_msg(f, s, world, r, p))
+        yield (stamp, order + 1, f'{veh.prefix}/ground_truth/odom',
+               lambda s=stamp, r=r_wb, p=p_wb, v=v_body, w=omega_b:
+               rm.odometry_msg(f, s, world, base, r, p, v, w))
+        yield (stamp, order + 2, '/tf',
+               lambda s=stamp, r=r_wb, p=p_wb:
+               rm.tf_msg(f, [rm.transform_msg(f, s, world, base, r, p)]))
+
+
+def _read_png(path: Path, depth: bool) -> np.ndarray:
+    import cv2
+    pixels = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
+    if pixels is None:
+        raise DatasetError(f'{path}: cannot read image')
+    if depth:
+        metres = pixels.astype(np.float32) / 256.0     # KITTI convention, 0 = invalid
+        metres[pixels == 0] = np.nan
+        return metres
+    if pixels.ndim == 3:
+        pixels = cv2.cvtColor(pixels, cv2.COLOR_BGRA2RGB if pixels.shape[2] == 4
+                              else cv2.COLOR_BGR2RGB)
+    return pixels
+
+
+def _camera_streams(f: rm.RosbagsFactory, veh: _Vehicle, cam: str,
+                    order: int) -> tuple[list[Iterator[_Item]], list[dict]]:
+    doc = read_opencv_yaml(veh.mav / cam / 'sensor.yaml')
+    lines = (veh.mav / cam / 'data.csv').read_text().splitlines()
+    entries = []
+    for number, line in enumerate(lines, start=1):
+        if not line.strip() or line.startswith('#'):
+            continue
+        cells = line.strip().split(',')
+        if len(cells) != 2 or not cells[0].isdigit():
+            raise DatasetError(f'{veh.mav / cam / "data.csv"}:{number}: malformed row')
+        entries.append((int(cells[0]), cells[1]))
+    width, height = (int(v) for v in doc['resolution'])
+    intrinsics = tuple(float(v) for v in doc['intrinsics'])
+    optical = veh.frame(f'{cam}_optical')
+    base = f'{veh.prefix}/{cam}'
+    streams: list[Iterator[_Item]] = [
+        ((s, order, f'{base}/camera_info',
+          lambda s=s: rm.camera_info_msg(f, s, optical, width, height, intrinsics))
+         for s, _ in entries)]
+    topics = [{'topic': f'{base}/camera_info', 'type': 'sensor_msgs/msg/CameraInfo'}]
+    sources = [(veh.mav / cam / 'data', f'{base}/image_raw', False)]
+    for sibling in sorted(veh.mav.glob(f'{cam}_*')):
+        kind = sibling.name[len(cam) + 1:]
+        if (sibling / 'data').is_dir() and re.fullmatch(r'[a-z0-9_]+', kind):
+            sources.append((sibling / 'data', f'{base}/{kind}', kind == 'depth'))
+    for k, (folder, topic, depth) in enumerate(sources):
+        present = [(s, folder / name) for s, name in entries if (folder / name).exists()]
+        if not present:
+            continue
+        topics.append({'topic': topic, 'type': 'sensor_msgs/msg/Image'})
+        streams.append(_image_stream(f, present, order + 1 + k, topic, optical, depth))
+    return streams, topics
+
+
+def _static_tf(f: rm.RosbagsFactory, veh: _Vehicle, stamp: int) -> list:
+    transforms = []
+    base = veh.frame('base_link')
+    for folder in sorted(p.name for p in veh.mav.iterdir() if (p / 'sensor.yaml').exists()):
+        if folder.endswith('_clean') or folder.startswith('state_groundtruth'):
+            continue
+        doc = read_opencv_yaml(veh.mav / folder / 'sensor.yaml')
+        mount = veh.mount(folder)
+        if doc.get('sensor_type') == 'camera':
+            body = mount[:3, :3] @ rm.OPTICAL_TO_CAMERA_BODY
+            transforms.append(rm.transform_msg(f, stamp, base, veh.frame(folder), body,
+                                               mount[:3, 3]))
+            transforms.append(rm.transform_msg(f, stamp, veh.frame(folder),
+                                               veh.frame(f'{folder}_optical'),
+                                               rm.OPTICAL_TO_CAMERA_BODY.T, np.zeros(3)))
+        else:
+            transforms.append(rm.transform_msg(f, stamp, base, veh.frame(folder),
+                                               mount[:3, :3], mount[:3, 3]))
+    return transforms
+
+
+def _vehicles(root: Path) -> list[_Vehicle]:
+    """Return the vehicle folders of a dataset (topics get /mav<id> when there are several)."""
+    root = Path(root)
+    mavs = sorted(p for p in root.glob('mav*') if p.is_dir())
+    if not mavs:
+        raise DatasetError(f'{root}: no mav*/ folder (not an EuRoC dataset)')
+    return [_Vehicle(m, f'/{m.name}' if len(mavs) > 1 else '') for m in mavs]
+
+
+def build_bag(root: Path, bag_path: Path, *, compression: str = 'zstd',
+              select: list[str] | None = None, rename: dict[str, str] | None = None,
+              overwrite: bool = False) -> dict:
+    """Write the bag of dataset folder ``root`` to ``bag_path``; returns topic counts.
+
+    Raises:
+        DatasetError: Missing or malformed input files.
+        ConfigError: A selected or renamed topic the dataset does not have.
+        OutputError: ``bag_path`` exists.
+    """
+    f = rm.RosbagsFactory()
+    vehicles = _vehicles(root)
+    streams: list[Iterator[_Item]] = []
+    types: dict[str, str] = {'/tf': 'tf2_msgs/msg/TFMessage',
+                             '/tf_static': 'tf2_msgs/msg/TFMessage'}
+    first_stamp: int | None = None
+    static = []
+    for veh in vehicles:
+        order = 0
+        for folder in sorted(p.name for p in veh.mav.glob('imu*') if (p / 'data.csv').exists()):
+            items, first = _imu_stream(f, veh, folder, f'{veh.prefix}/{folder}', order)
+            streams.append(items)
+            types[f'{veh.prefix}/{folder}'] = 'sensor_msgs/msg/Imu'
+            order += 1
+            if first is not None:
+                first_stamp = first if first_stamp is None else min(first_stamp, first)
+        for folder in sorted(p.name for p in veh.mav.glob('pressure*')
+                             if (p / 'data.csv').exists()):
+            topic, items = _pressure_stream(f, veh, folder, order)
+            streams.append(items)
+            types[topic] = 'sensor_msgs/msg/FluidPressure'
+            order += 1
+        if (veh.mav / 'state_groundtruth_estimate0' / 'data.csv').exists():
+            streams.append(_ground_truth(f, veh, order))
+            types[f'{veh.prefix}/ground_truth/pose'] = 'geometry_msgs/msg/PoseStamped'
+            types[f'{veh.prefix}/ground_truth/odom'] = 'nav_msgs/msg/Odometry'
+            order += 3
+        for cam in sorted(p.name for p in veh.mav.glob('cam*')
+                          if re.fullmatch(r'cam\d+', p.name) and (p / 'data.csv').exists()):
+            cam_streams, topics = _camera_streams(f, veh, cam, order)
+            streams += cam_streams
+            for t in topics:
+                types[t['topic']] = t['type']
+            order += 10
+        static.append(veh)
+    stamp0 = first_stamp or 0
+    static_msg = rm.tf_msg(f, [t for veh in static for t in _static_tf(f, veh, stamp0)])
+    streams.append([(stamp0, -1, '/tf_static', lambda: static_msg)])
+
+    rename = dict(rename or {})
+    unknown = [t for t in list(select or []) + list(rename) if t not in types]
+    if unknown:
+        raise ConfigError(f'unknown topic {unknown[0]} (the dataset has: '
+                          f'{", ".join(sorted(types))})')
+    keep = set(select) if select else set(types)
+    digest = ''
+    resolved = Path(root) / 'scenario.resolved.yaml'
+    meta = {}
+    if resolved.exists():
+        digest = hashlib.sha256(resolved.read_bytes()).hexdigest()
+        import yaml
+        meta['seed'] = str(yaml.safe_load(resolved.read_text()).get('seed', ''))
+        meta['scenario_sha256'] = digest
+    from uw_dataset import __version__
+    meta['uw_dataset_version'] = __version__
+    meta['source'] = str(Path(root).resolve().name)
+    counts: dict[str, int] = {}
+    with BagWriter(bag_path, f.typestore, compression=compression, metadata=meta,
+                   overwrite=overwrite) as bag:
+        for topic in sorted(keep):
+            bag.add_topic(rename.get(topic, topic), types[topic],
+                          LATCHED_QOS if topic == '/tf_static' else SENSOR_QOS)
+        merged: Iterator[_Item] = heapq.merge(*streams, key=lambda item: (item[0], item[1]))
+        for stamp, _, topic, make in merged:
+            if topic not in keep:
+                continue
+            out_topic = rename.get(topic, topic)
+            bag.write(out_topic, stamp, make())
+            counts[out_topic] = counts.get(out_topic, 0) + 1
+    return counts

@@ -1,0 +1,44 @@
+# Copyright 2026 uw_dataset developers
+# Licensed under the Apache License, Version 2.0
+"""``uw-dataset info BAG``: topics, types, counts, rates and duration of a bag."""
+from __future__ import annotations
+
+from pathlib import Path
+
+from uw_dataset.errors import DatasetError
+
+__all__ = ['bag_summary']
+
+
+def bag_summary(path: Path) -> str:
+    """Return a human-readable summary of a rosbag2 (or ROS 1) bag, read with rosbags."""
+    from rosbags.highlevel import AnyReader
+    from rosbags.rosbag2.errors import ReaderError as Rosbag2Error
+
+    path = Path(path)
+    if not path.exists():
+        raise DatasetError(f'{path}: no such bag')
+    try:
+        with AnyReader([path]) as reader:
+            duration_ns = reader.duration if reader.message_count else 0
+            lines = [f'bag:      {path}',
+                     f'duration: {duration_ns / 1e9:.3f} s',
+                     f'start:    {reader.start_time / 1e9:.9f} s',
+                     f'messages: {reader.message_count}',
+                     '',
+                     f'{"topic":<32} {"type":<34} {"count":>8} {"rate_hz":>9}']
+            first: dict[str, int] = {}
+            last: dict[str, int] = {}
+            for conn, stamp, _ in reader.messages():
+                first.setdefault(conn.topic, stamp)
+                last[conn.topic] = stamp
+            for conn in sorted(reader.connections, key=lambda c: c.topic):
+                count = conn.msgcount
+                span = (last.get(conn.topic, 0) - first.get(conn.topic, 0)) / 1e9
+                rate = (count - 1) / span if count > 1 and span > 0 else 0.0
+                lines.append(f'{conn.topic:<32} {conn.msgtype:<34} {count:>8} {rate:>9.3f}')
+    except (Rosbag2Error, Exception) as exc:          # rosbags raises several reader errors
+        if isinstance(exc, DatasetError):
+            raise
+        raise DatasetError(f'{path}: cannot read bag: {exc}') from None
+    return '\n'.join(lines) + '\n'

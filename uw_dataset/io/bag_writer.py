@@ -1,0 +1,191 @@
+# Copyright 2026 uw_dataset developers
+# Licensed under the Apache License, Version 2.0
+"""rosbag2 bags with MCAP storage, written with the ``mcap`` library.
+
+What ``ros2 bag info/play`` (Jazzy) expects: a folder with ``metadata.yaml``
+(version 9) and ``<name>_0.mcap`` whose schemas are ``ros2msg`` definitions,
+channels ``cdr`` with ``offered_qos_profiles`` and ``topic_type_hash``
+metadata. Unlike rosbags' writer, the ``mcap`` writer computes chunk CRCs and
+compresses chunks (zstd, lz4 or none). A metadata record ``uw_dataset`` holds
+the scenario hash, seed and package version.
+
+Atomicity: the bag is written into ``.<name>.partial-<pid>`` next to the final
+folder and renamed when complete, so a folder named like the bag, with a
+``metadata.yaml``, only ever exists for a finished bag. Stale partial folders of
+killed runs are removed by the next run.
+"""
+from __future__ import annotations
+
+import dataclasses
+import os
+import shutil
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from uw_dataset.errors import OutputError
+
+__all__ = ['Qos', 'SENSOR_QOS', 'LATCHED_QOS', 'BagWriter', 'COMPRESSIONS']
+
+COMPRESSIONS = ('zstd', 'lz4', 'none')
+_INFINITE = {'sec': 9223372036, 'nsec': 854775807}
+
+
+@dataclasses.dataclass(frozen=True)
+class Qos:
+    """The recorded (offered) QoS of a topic, as rosbag2 v9 metadata spells it."""
+
+    reliability: str = 'reliable'
+    durability: str = 'volatile'
+    history: str = 'keep_last'
+    depth: int = 100
+
+    def as_dict(self) -> dict[str, Any]:
+        """Return the rosbag2 metadata v9 mapping."""
+        return {'history': self.history, 'depth': self.depth, 'reliability': self.reliability,
+                'durability': self.durability, 'deadline': dict(_INFINITE),
+                'lifespan': dict(_INFINITE), 'liveliness': 'automatic',
+                'liveliness_lease_duration': dict(_INFINITE),
+                'avoid_ros_namespace_conventions': False}
+
+
+SENSOR_QOS = Qos()
+# /tf_static must be replayed transient_local, or late static-tf subscribers get nothing
+LATCHED_QOS = Qos(durability='transient_local', depth=1)
+
+
+@dataclasses.dataclass
+class _Topic:
+    name: str
+    msgtype: str
+    qos: Qos
+    channel_id: int
+    count: int = 0
+
+
+class BagWriter:
+    """Write one rosbag2 MCAP bag; use as a context manager.
+
+    Args:
+        path: Final bag folder (must not exist unless ``overwrite``).
+        typestore: rosbags type store (message definitions, CDR serialisation).
+        compression: 'zstd', 'lz4' or 'none' (chunk compression).
+        metadata: String key/values for the MCAP metadata record ``uw_dataset``.
+        overwrite: Replace an existing bag once the new one is complete.
+    """
+
+    def __init__(self, path: Path, typestore: Any, *, compression: str = 'zstd',
+                 metadata: dict[str, str] | None = None, overwrite: bool = False) -> None:
+        if compression not in COMPRESSIONS:
+            raise OutputError(f'compression must be one of {", ".join(COMPRESSIONS)}')
+        self.path = Path(path)
+        if self.path.exists() and not overwrite:
+            raise OutputError(f'{self.path}: bag already exists')
+        self.overwrite = overwrite
+        self.typestore = typestore
+        self.compression = compression
+        self.metadata = metadata or {}
+        self.partial = self.path.parent / f'.{self.path.name}.partial-{os.getpid()}'
+        self._topics: dict[str, _Topic] = {}
+        self._schemas: dict[str, int] = {}
+        self._start: int | None = None
+        self._end: int | None = None
+        self._count = 0
+
+    # -- lifecycle -----------------------------------------------------------
+    def __enter__(self) -> 'BagWriter':
+        from mcap.writer import CompressionType, Writer
+
+        for stale in self.path.parent.glob(f'.{self.path.name}.partial-*'):
+            shutil.rmtree(stale, ignore_errors=True)
+        self.partial.mkdir(parents=True)
+        self._file = open(self.partial / self._mcap_name, 'wb')
+        kind = {'zstd': CompressionType.ZSTD, 'lz4': CompressionType.LZ4,
+                'none': CompressionType.NONE}[self.compression]
+        self._writer = Writer(self._file, compression=kind, chunk_size=4 * 1024 * 1024)
+        from uw_dataset import __version__
+        self._writer.start(profile='ros2', library=f'uw_dataset {__version__}')
+        if self.metadata:
+            self._writer.add_metadata('uw_dataset', {k: str(v) for k, v in
+                                                     self.metadata.items()})
+        return self
+
+    def __exit__(self, exc_type: Any, exc: Any, tb: Any) -> None:
+        if exc_type is not None:
+            self._file.close()
+            shutil.rmtree(self.partial, ignore_errors=True)
+            return
+        self._writer.finish()
+        self._file.flush()
+        os.fsync(self._file.fileno())
+        self._file.close()
+        (self.partial / 'metadata.yaml').write_text(
+            yaml.safe_dump(self._bag_metadata(), sort_keys=False, default_flow_style=False))
+        if self.path.exists():           # overwrite: swap in the finished bag, then drop the old
+            old = self.path.parent / f'.{self.path.name}.old-{os.getpid()}'
+            os.replace(self.path, old)
+            os.replace(self.partial, self.path)
+            shutil.rmtree(old, ignore_errors=True)
+        else:
+            os.replace(self.partial, self.path)
+
+    @property
+    def _mcap_name(self) -> str:
+        return f'{self.path.name}_0.mcap'
+
+    # -- writing -------------------------------------------------------------
+    def add_topic(self, topic: str, msgtype: str, qos: Qos = SENSOR_QOS) -> None:
+        """Register a topic before writing to it."""
+        if topic in self._topics:
+            raise ValueError(f'topic {topic} added twice')
+        if msgtype not in self._schemas:
+            msgdef, _ = self.typestore.generate_msgdef(msgtype, ros_version=2)
+            self._schemas[msgtype] = self._writer.register_schema(
+                name=msgtype, encoding='ros2msg', data=msgdef.encode())
+        qos_yaml = yaml.safe_dump([qos.as_dict()], sort_keys=False).strip()
+        channel = self._writer.register_channel(
+            topic=topic, message_encoding='cdr', schema_id=self._schemas[msgtype],
+            metadata={'offered_qos_profiles': qos_yaml,
+                      'topic_type_hash': self.typestore.hash_rihs01(msgtype)})
+        self._topics[topic] = _Topic(topic, msgtype, qos, channel)
+
+    def write(self, topic: str, stamp_ns: int, msg: Any) -> None:
+        """Serialise ``msg`` (a rosbags message) and write it at ``stamp_ns``."""
+        entry = self._topics[topic]
+        data = self.typestore.serialize_cdr(msg, entry.msgtype)
+        self._writer.add_message(channel_id=entry.channel_id, log_time=int(stamp_ns),
+                                 publish_time=int(stamp_ns), data=bytes(data),
+                                 sequence=entry.count)
+        entry.count += 1
+        self._count += 1
+        self._start = stamp_ns if self._start is None else min(self._start, stamp_ns)
+        self._end = stamp_ns if self._end is None else max(self._end, stamp_ns)
+
+    def _bag_metadata(self) -> dict[str, Any]:
+        start = int(self._start or 0)
+        duration = int((self._end or 0) - start)
+        return {'rosbag2_bagfile_information': {
+            'version': 9,
+            'storage_identifier': 'mcap',
+            'duration': {'nanoseconds': duration},
+            'starting_time': {'nanoseconds_since_epoch': start},
+            'message_count': self._count,
+            'topics_with_message_count': [
+                {'topic_metadata': {'name': t.name, 'type': t.msgtype,
+                                    'serialization_format': 'cdr',
+                                    'offered_qos_profiles': [t.qos.as_dict()],
+                                    'type_description_hash':
+                                        self.typestore.hash_rihs01(t.msgtype)},
+                 'message_count': t.count}
+                for t in self._topics.values()],
+            'compression_format': '',
+            'compression_mode': '',
+            'relative_file_paths': [self._mcap_name],
+            'files': [{'path': self._mcap_name,
+                       'starting_time': {'nanoseconds_since_epoch': start},
+                       'duration': {'nanoseconds': duration},
+                       'message_count': self._count}],
+            'custom_data': {k: str(v) for k, v in self.metadata.items()},
+            'ros_distro': 'jazzy',
+        }}
