@@ -52,6 +52,16 @@ def build_parser() -> argparse.ArgumentParser:
     info = sub.add_parser('info', help='summarise a rosbag2 bag (topics, types, counts, rates)')
     info.add_argument('bag', type=Path, help='bag folder')
 
+    conv = sub.add_parser('convert', help='EuRoC folder -> bag, bag -> EuRoC folder, '
+                                          'rosbag2 -> ROS 1 bag')
+    conv.add_argument('src', type=Path, help='EuRoC folder (with mav0/) or rosbag2 bag folder')
+    conv.add_argument('dst', type=Path, help='output (must not exist); *.bag means ROS 1')
+    conv.add_argument('--to', choices=('bag', 'euroc', 'ros1'),
+                      help='output kind (default: from the input and the output name)')
+    conv.add_argument('--topics', nargs='+', metavar='TOPIC', help='only these topics')
+    conv.add_argument('--rename', nargs='+', metavar='OLD:NEW', help='rename topics')
+    conv.add_argument('--compression', choices=('zstd', 'lz4', 'none'), default='zstd')
+
     check = sub.add_parser('check', help='validate a scenario and print it resolved')
     check.add_argument('scenario', type=Path, help='scenario YAML file')
     return parser
@@ -79,6 +89,13 @@ def _dispatch(args: argparse.Namespace) -> int:
                                 overwrite=args.overwrite, topics=args.topics)
     if args.command == 'info':
         return commands.run_info(args.bag)
+    if args.command == 'convert':
+        from uw_dataset.io.convert import convert, parse_renames
+
+        done = convert(args.src, args.dst, to=args.to, select=args.topics,
+                       rename=parse_renames(args.rename), compression=args.compression)
+        logging.getLogger(__name__).info('%s', done)
+        return 0
     if args.command == 'check':
         from uw_dataset.config.scenario import dump_scenario_yaml, load_scenario
         from uw_dataset.core.simulate import build_system

@@ -1,0 +1,120 @@
+# Copyright 2026 uw_dataset developers
+# Licensed under the Apache License, Version 2.0
+"""``uw-dataset convert``: ROS 1 via rosbags (read back by evo), EuRoC <-> bag."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from uw_dataset.cli.main import main
+
+pytest.importorskip('rosbags', reason='rosbags not installed')
+cv2 = pytest.importorskip('cv2')
+CONFIG = Path(__file__).resolve().parents[1] / 'config'
+
+
+@pytest.fixture(scope='module')
+def bag(tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp('conv') / 'out'
+    assert main(['-q', 'simulate', str(CONFIG / 'waypoints_single.yaml'), '-o', str(out)]) == 0
+    assert main(['-q', 'bag', str(out)]) == 0
+    return out
+
+
+def test_ros1_bag_is_read_by_evo(bag, tmp_path):
+    file_interface = pytest.importorskip('evo.tools.file_interface')
+    from rosbags.rosbag1 import Reader
+    dst = tmp_path / 'seq.bag'
+    assert main(['-q', 'convert', str(bag / 'bag'), str(dst)]) == 0
+    with Reader(dst) as reader:
+        traj = file_interface.read_bag_trajectory(reader, '/ground_truth/pose')
+    tum = np.loadtxt(bag / 'tum' / 'mav0_base_link.txt')
+    assert traj.num_poses == tum.shape[0]
+    np.testing.assert_allclose(traj.positions_xyz, tum[:, 1:4], atol=1e-12)
+    np.testing.assert_allclose(traj.timestamps, tum[:, 0], atol=1e-9)
+
+
+def test_bag_to_euroc_and_back(bag, tmp_path):
+    euroc = tmp_path / 'euroc'
+    assert main(['-q', 'convert', str(bag / 'bag'), str(euroc)]) == 0
+    for folder in ('imu0', 'imu0_clean', 'pressure0', 'state_groundtruth_estimate0'):
+        assert (euroc / 'mav0' / folder / 'data.csv').exists(), folder
+    ours = np.loadtxt(bag / 'mav0' / 'imu0' / 'data.csv', delimiter=',', comments='#')
+    back = np.loadtxt(euroc / 'mav0' / 'imu0' / 'data.csv', delimiter=',', comments='#')
+    np.testing.assert_allclose(ours, back, rtol=1e-15, atol=0)   # 16-digit text, twice
+    gt = np.loadtxt(bag / 'mav0' / 'state_groundtruth_estimate0' / 'data.csv', delimiter=',',
+                    comments='#')
+    gt_back = np.loadtxt(euroc / 'mav0' / 'state_groundtruth_estimate0' / 'data.csv',
+                         delimiter=',', comments='#')
+    # identity imu0 mount: base_link ground truth = imu0 ground truth, velocity included
+    np.testing.assert_allclose(gt_back[:, :11], gt[:, :11], atol=1e-12)
+    again = tmp_path / 'again'
+    assert main(['-q', 'convert', str(euroc), str(again), '--topics', '/imu0',
+                 '--rename', '/imu0:/sensors/imu']) == 0
+    from rosbags.highlevel import AnyReader
+    with AnyReader([again]) as reader:
+        assert [c.topic for c in reader.connections] == ['/sensors/imu']
+        assert reader.message_count == ours.shape[0]
+
+
+def _real_euroc(root: Path) -> Path:
+    """A miniature sequence in the layout (and header spellings) EuRoC ships."""
+    mav = root / 'mav0'
+    (mav / 'imu0').mkdir(parents=True)
+    stamps = 1403636579758555392 + np.arange(50, dtype=np.int64) * 5_000_000
+    with open(mav / 'imu0' / 'data.csv', 'w') as f:
+        f.write('#timestamp [ns],w_RS_S_x [rad s^-1],w_RS_S_y [rad s^-1],w_RS_S_z [rad s^-1],'
+                'a_RS_S_x [m s^-2],a_RS_S_y [m s^-2],a_RS_S_z [m s^-2]\r\n')
+        for s in stamps:
+            f.write(f'{s},-0.0991,0.1382,0.0251,8.1125,-0.0122,-2.0385\r\n')
+    (mav / 'imu0' / 'sensor.yaml').write_text(
+        '#Default imu sensor yaml file\nsensor_type: imu\ncomment: VI-Sensor IMU (ADIS16448)\n'
+        'T_BS:\n  cols: 4\n  rows: 4\n  data: [1.0, 0.0, 0.0, 0.0,\n         0.0, 1.0, 0.0, 0.0,\n'
+        '         0.0, 0.0, 1.0, 0.0,\n         0.0, 0.0, 0.0, 1.0]\nrate_hz: 200\n'
+        'gyroscope_noise_density: 1.6968e-04\ngyroscope_random_walk: 1.9393e-05\n'
+        'accelerometer_noise_density: 2.0000e-3\naccelerometer_random_walk: 3.0000e-3\n')
+    (mav / 'cam0' / 'data').mkdir(parents=True)
+    with open(mav / 'cam0' / 'data.csv', 'w') as f:
+        f.write('#timestamp [ns],filename\n')
+        for s in stamps[::10]:
+            f.write(f'{s},{s}.png\n')
+            cv2.imwrite(str(mav / 'cam0' / 'data' / f'{s}.png'),
+                        np.full((48, 75), 128, dtype=np.uint8))
+    (mav / 'cam0' / 'sensor.yaml').write_text(
+        '#Default Camera sensor yaml file\nsensor_type: camera\ncomment: VI-Sensor cam0\n'
+        'T_BS:\n  cols: 4\n  rows: 4\n  data: [0.0148655429818, -0.999880929698, 0.00414029679422,'
+        ' -0.0216401454975,\n         0.999557249008, 0.0149672133247, 0.025715529948, '
+        '-0.064676986768,\n         -0.0257744366974, 0.00375618835797, 0.999660727178, '
+        '0.00981073058949,\n         0.0, 0.0, 0.0, 1.0]\nrate_hz: 20\nresolution: [75, 48]\n'
+        'camera_model: pinhole\nintrinsics: [458.654, 457.296, 367.215, 248.375]\n'
+        'distortion_model: radial-tangential\n'
+        'distortion_coefficients: [-0.28340811, 0.07395907, 0.00019359, 1.76187114e-05]\n')
+    return root
+
+
+def test_real_euroc_layout_converts_to_a_bag(tmp_path):
+    src = _real_euroc(tmp_path / 'MH_01_easy')
+    dst = tmp_path / 'MH_01_easy_bag'
+    assert main(['-q', 'convert', str(src), str(dst)]) == 0
+    from rosbags.highlevel import AnyReader
+    with AnyReader([dst]) as reader:
+        counts = {c.topic: c.msgcount for c in reader.connections}
+        image = next(reader.deserialize(raw, c.msgtype)
+                     for c, _, raw in reader.messages() if c.topic == '/cam0/image_raw')
+    assert counts['/imu0'] == 50 and counts['/cam0/image_raw'] == 5
+    assert image.encoding == 'mono8' and image.width == 75
+
+
+def test_convert_bad_input(bag, tmp_path, capsys):
+    exists = tmp_path / 'there'
+    exists.mkdir()
+    assert main(['convert', str(bag / 'bag'), str(exists)]) == 2
+    assert 'exists; refusing to overwrite' in capsys.readouterr().err
+    assert main(['convert', str(bag / 'bag'), str(tmp_path / 'x.bag'), '--topics', '/nope']) == 2
+    assert 'unknown topic /nope' in capsys.readouterr().err
+    assert main(['convert', str(bag / 'bag'), str(tmp_path / 'y'), '--rename', 'imu0']) == 2
+    assert '--rename imu0: expected OLD:NEW' in capsys.readouterr().err
+    assert main(['convert', str(tmp_path), str(tmp_path / 'z')]) == 1
+    assert 'neither a rosbag2 bag' in capsys.readouterr().err
