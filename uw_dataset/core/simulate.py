@@ -29,8 +29,8 @@ from uw_dataset.core.timebase import stamps_ns
 from uw_dataset.core.vehicle import VehicleModel, vehicle_model
 from uw_dataset.errors import ConfigError
 
-__all__ = ['TRAJECTORY_COLUMNS', 'WaypointEvent', 'Trajectory', 'simulate', 'simulate_all',
-           'build_system']
+__all__ = ['TRAJECTORY_COLUMNS', 'WaypointEvent', 'Trajectory', 'VehicleStepper', 'simulate',
+           'simulate_all', 'build_system']
 
 TRAJECTORY_COLUMNS = (
     't_ns',
@@ -101,7 +101,7 @@ class Trajectory:
 @njit(cache=True)
 def _run_chunk(k_first, k_limit, z, mode, hstate, sstate, waypoints, thresholds, soft,
                degree, use_distance, end_at_last, hold_steps, phi_free, gam_free, phi_sat,
-               k_pos, k_vel, p_ref, lam, v1_max, damping, gain, out, ev_k, ev_index,
+               k_pos, k_vel, p_ref, lam, v1_max, damping, gain, out, k_base, ev_k, ev_index,
                ev_reason):
     pose = np.empty(6)
     ref = np.empty(6)
@@ -121,10 +121,10 @@ def _run_chunk(k_first, k_limit, z, mode, hstate, sstate, waypoints, thresholds,
             if reason == wp.REASON_FINAL and end_at_last:
                 sstate[_K_END] = min(sstate[_K_END], k + hold_steps)
         for i in range(6):
-            out[k, i] = z[i, 0]
-            out[k, 6 + i] = z[i, 1]
-            out[k, 12 + i] = damping[i] * z[i, 1] + gain[i] * z[i, 3]
-            out[k, 18 + i] = z[i, 3]
+            out[k - k_base, i] = z[i, 0]
+            out[k - k_base, 6 + i] = z[i, 1]
+            out[k - k_base, 12 + i] = damping[i] * z[i, 1] + gain[i] * z[i, 3]
+            out[k - k_base, 18 + i] = z[i, 3]
         if k >= sstate[_K_END]:
             sstate[_DONE] = 1
             return k + 1
@@ -189,6 +189,87 @@ def duration_steps(scenario: Scenario) -> int:
     return int(math.floor(exact + 1e-9 * max(1.0, exact)))
 
 
+class VehicleStepper:
+    """The closed-loop vehicle, advanced a chunk of sim steps at a time.
+
+    ``simulate`` runs one stepper to the end; the ROS vehicle node runs one
+    paced by the wall clock. Both execute the same compiled kernel, so the live
+    stream equals the offline trajectory sample for sample.
+
+    Args:
+        scenario: A validated scenario.
+        vehicle: Index into ``scenario.vehicles``.
+        system: Prebuilt plant and controller (built from the scenario if None).
+        end_step: Run exactly to this sim step (overrides the scenario's end rule).
+    """
+
+    def __init__(self, scenario: Scenario, vehicle: int = 0, *, system: System | None = None,
+                 end_step: int | None = None) -> None:
+        self.system = system or build_system(scenario, vehicle)
+        self.sim_hz = scenario.rates.sim_hz
+        self._disc = discretise_axes(self.system.design, 1.0 / self.sim_hz)
+        wcfg = scenario.vehicles[vehicle].waypoints
+        self._wcfg = wcfg
+        self.waypoints = np.array([w.pose for w in wcfg.poses], dtype=float)
+        self._thresholds = np.array([w.threshold for w in wcfg.poses], dtype=float)
+        self.n_max = duration_steps(scenario) if end_step is None else end_step
+        self._end_at_last = scenario.sequence.end_at_last_waypoint and end_step is None
+        self._hold_steps = int(round(scenario.sequence.hold_s * self.sim_hz))
+        self._z = np.zeros((6, 4))
+        self._z[:, 0] = self.waypoints[0]
+        self._mode = np.zeros(6, dtype=np.int64)
+        self._hstate = np.zeros(wp.STATE_SIZE, dtype=np.int64)
+        self._hstate[wp.ACTIVE] = 1
+        self._hstate[wp.OUTSIDE_NEXT] = -1
+        self._sstate = np.zeros(3, dtype=np.int64)
+        self._sstate[_K_END] = self.n_max
+        n_ev = self.waypoints.shape[0]
+        self._ev_k = np.zeros(n_ev, dtype=np.int64)
+        self._ev_index = np.zeros(n_ev, dtype=np.int64)
+        self._ev_reason = np.zeros(n_ev, dtype=np.int64)
+        self.k = 0
+
+    @property
+    def done(self) -> bool:
+        """Whether the sequence has ended."""
+        return bool(self._sstate[_DONE])
+
+    @property
+    def last_waypoint_reached(self) -> bool:
+        """Whether the last waypoint came within its threshold."""
+        return bool(self._hstate[wp.FINAL_REACHED])
+
+    @property
+    def end_step(self) -> int:
+        """The last sim step of the sequence as known so far."""
+        return int(self._sstate[_K_END])
+
+    def advance(self, out: np.ndarray) -> int:
+        """Fill rows of ``out`` (n, 24) with the next samples; returns how many were written."""
+        if self.done:
+            return 0
+        plant, design, disc, wcfg = self.system.plant, self.system.design, self._disc, self._wcfg
+        k_first = self.k
+        self.k = _run_chunk(k_first, min(k_first + out.shape[0], self.n_max + 1), self._z,
+                            self._mode, self._hstate, self._sstate, self.waypoints,
+                            self._thresholds, wcfg.handover == 'soft', wcfg.degree,
+                            wcfg.distance_condition, self._end_at_last, self._hold_steps,
+                            disc.phi_free, disc.gam_free, disc.phi_sat, design.k_pos,
+                            design.k_vel, design.p_ref, design.input_poles, design.v1_max,
+                            plant.damping, plant.gain, out, k_first, self._ev_k,
+                            self._ev_index, self._ev_reason)
+        return self.k - k_first
+
+    def events(self) -> tuple[WaypointEvent, ...]:
+        """Waypoint handovers so far."""
+        stamps = stamps_ns(self.k + 1, self.sim_hz)
+        return tuple(
+            WaypointEvent(stamp_ns=int(stamps[self._ev_k[j]]),
+                          waypoint_index=int(self._ev_index[j]),
+                          reason=wp.REASON_NAMES[int(self._ev_reason[j])])
+            for j in range(int(self._sstate[_N_EVENTS])))
+
+
 def simulate(scenario: Scenario, *, vehicle: int = 0, system: System | None = None,
              progress: Callable[[int, int], None] | None = None,
              end_step: int | None = None) -> Trajectory:
@@ -204,51 +285,18 @@ def simulate(scenario: Scenario, *, vehicle: int = 0, system: System | None = No
     Returns:
         The trajectory; the vehicle starts at rest at the first waypoint.
     """
-    system = system or build_system(scenario, vehicle)
-    sim_hz = scenario.rates.sim_hz
-    disc = discretise_axes(system.design, 1.0 / sim_hz)
-    wcfg = scenario.vehicles[vehicle].waypoints
-    waypoints = np.array([w.pose for w in wcfg.poses], dtype=float)
-    thresholds = np.array([w.threshold for w in wcfg.poses], dtype=float)
-    n_max = duration_steps(scenario) if end_step is None else end_step
-    end_at_last = scenario.sequence.end_at_last_waypoint and end_step is None
-    hold_steps = int(round(scenario.sequence.hold_s * sim_hz))
-    out = np.zeros((n_max + 1, 24))
-    z = np.zeros((6, 4))
-    z[:, 0] = waypoints[0]
-    mode = np.zeros(6, dtype=np.int64)
-    hstate = np.zeros(wp.STATE_SIZE, dtype=np.int64)
-    hstate[wp.ACTIVE] = 1
-    hstate[wp.OUTSIDE_NEXT] = -1
-    sstate = np.zeros(3, dtype=np.int64)
-    sstate[_K_END] = n_max
-    n_ev = waypoints.shape[0]
-    ev_k = np.zeros(n_ev, dtype=np.int64)
-    ev_index = np.zeros(n_ev, dtype=np.int64)
-    ev_reason = np.zeros(n_ev, dtype=np.int64)
-    plant = system.plant
-    design = system.design
-    k = 0
-    while not sstate[_DONE]:
-        k = _run_chunk(k, min(k + _CHUNK_STEPS, n_max + 1), z, mode, hstate, sstate,
-                       waypoints, thresholds, wcfg.handover == 'soft', wcfg.degree,
-                       wcfg.distance_condition, end_at_last,
-                       hold_steps, disc.phi_free, disc.gam_free, disc.phi_sat,
-                       design.k_pos, design.k_vel, design.p_ref, design.input_poles,
-                       design.v1_max, plant.damping, plant.gain, out, ev_k, ev_index,
-                       ev_reason)
+    stepper = VehicleStepper(scenario, vehicle, system=system, end_step=end_step)
+    out = np.zeros((stepper.n_max + 1, 24))
+    while not stepper.done:
+        stepper.advance(out[stepper.k:stepper.k + _CHUNK_STEPS])
         if progress is not None:
-            progress(k, n_max + 1)
-    stamps = stamps_ns(k, sim_hz)
-    events = tuple(
-        WaypointEvent(stamp_ns=int(stamps[ev_k[j]]), waypoint_index=int(ev_index[j]),
-                      reason=wp.REASON_NAMES[int(ev_reason[j])])
-        for j in range(int(sstate[_N_EVENTS])))
+            progress(stepper.k, stepper.n_max + 1)
+    k = stepper.k
     data = out if k == out.shape[0] else out[:k].copy()
-    return Trajectory(stamps_ns=stamps, data=data, events=events,
-                      last_waypoint_reached=bool(hstate[wp.FINAL_REACHED]),
-                      end_reason='last_waypoint' if sstate[_K_END] < n_max else 'duration',
-                      sim_hz=sim_hz)
+    return Trajectory(stamps_ns=stamps_ns(k, stepper.sim_hz), data=data,
+                      events=stepper.events(), last_waypoint_reached=stepper.last_waypoint_reached,
+                      end_reason='last_waypoint' if stepper.end_step < stepper.n_max
+                      else 'duration', sim_hz=stepper.sim_hz)
 
 
 def simulate_all(scenario: Scenario, *,

@@ -152,8 +152,12 @@ class BagWriter:
 
     def write(self, topic: str, stamp_ns: int, msg: Any) -> None:
         """Serialise ``msg`` (a rosbags message) and write it at ``stamp_ns``."""
+        self.write_raw(topic, stamp_ns, self.typestore.serialize_cdr(msg,
+                                                                     self._topics[topic].msgtype))
+
+    def write_raw(self, topic: str, stamp_ns: int, data: bytes | memoryview) -> None:
+        """Write an already CDR-serialised message (e.g. from rclpy) at ``stamp_ns``."""
         entry = self._topics[topic]
-        data = self.typestore.serialize_cdr(msg, entry.msgtype)
         self._writer.add_message(channel_id=entry.channel_id, log_time=int(stamp_ns),
                                  publish_time=int(stamp_ns), data=bytes(data),
                                  sequence=entry.count)
