@@ -15,6 +15,7 @@ setup(
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
         ('share/' + package_name + '/config', sorted(glob('config/*.yaml'))),
+        ('share/' + package_name + '/launch', sorted(glob('launch/*.launch.py'))),
     ],
     python_requires='>=3.10',
     install_requires=[
@@ -47,6 +48,12 @@ setup(
     entry_points={
         'console_scripts': [
             'uw-dataset = uw_dataset.cli.main:main',
+            'waypoint_publisher = uw_dataset.nodes.waypoint_publisher:main',
+            'vehicle_simulator = uw_dataset.nodes.vehicle_simulator:main',
+            'imu_simulator = uw_dataset.nodes.imu_simulator:main',
+            'pressure_simulator = uw_dataset.nodes.pressure_simulator:main',
+            'camera_publisher = uw_dataset.nodes.camera_publisher:main',
+            'recorder = uw_dataset.nodes.recorder:main',
         ],
     },
 )

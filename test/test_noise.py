@@ -73,3 +73,17 @@ def test_streams_are_independent_per_sensor_and_reproducible():
     assert not np.array_equal(a, sensor_rng(5, '0', 'imu1').standard_normal(4))
     assert not np.array_equal(a, sensor_rng(5, '1', 'imu0').standard_normal(4))
     assert not np.array_equal(a, sensor_rng(6, '0', 'imu0').standard_normal(4))
+
+
+def test_streaming_noise_equals_batch_noise():
+    from uw_dataset.core.noise import ImuNoiseStream
+    cfg = _imu_cfg()
+    rng = np.random.default_rng(0)
+    gyro = rng.standard_normal((50, 3))
+    accel = rng.standard_normal((50, 3))
+    batch = imu_noise(gyro, accel, cfg, sensor_rng(9, '0', 'imu0'))
+    stream = ImuNoiseStream(cfg, sensor_rng(9, '0', 'imu0'))
+    parts = [stream.apply(gyro[k:k + 1], accel[k:k + 1]) for k in range(50)]
+    for i in range(4):
+        np.testing.assert_allclose(np.vstack([p[i] for p in parts]), batch[i], rtol=1e-14,
+                                   atol=1e-18)

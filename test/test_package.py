@@ -50,7 +50,10 @@ def test_colcon_build_installs_the_ros_layout(tmp_path):
                           capture_output=True, text=True, check=False)
     assert proc.returncode == 0, proc.stdout + proc.stderr
     install = ws / 'install' / 'uw_dataset'
-    assert (install / 'lib' / 'uw_dataset' / 'uw-dataset').exists()
+    for exe in ('uw-dataset', 'waypoint_publisher', 'vehicle_simulator', 'imu_simulator',
+                'pressure_simulator', 'camera_publisher', 'recorder'):
+        assert (install / 'lib' / 'uw_dataset' / exe).exists(), exe
+    assert (install / 'share' / 'uw_dataset' / 'launch' / 'simulate.launch.py').exists()
     assert (install / 'share' / 'uw_dataset' / 'package.xml').exists()
     assert (install / 'share' / 'ament_index' / 'resource_index' / 'packages'
             / 'uw_dataset').exists()
@@ -60,7 +63,7 @@ def test_colcon_build_installs_the_ros_layout(tmp_path):
 def test_flake8_clean():
     pytest.importorskip('flake8')
     proc = subprocess.run([sys.executable, '-m', 'flake8', 'uw_dataset', 'test', 'tools',
-                           'setup.py'], cwd=ROOT, capture_output=True, text=True, check=False)
+                           'launch', 'setup.py'], cwd=ROOT, capture_output=True, text=True, check=False)
     assert proc.returncode == 0, proc.stdout + proc.stderr
 
 
@@ -68,13 +71,13 @@ def test_docstrings_follow_pep257_as_ament_checks_them():
     pytest.importorskip('pydocstyle')
     proc = subprocess.run([sys.executable, '-m', 'pydocstyle', '--convention=pep257',
                            '--add-ignore=D100,D101,D102,D103,D104,D105,D106,D107,D203,D212,D404',
-                           'uw_dataset', 'test', 'tools', 'setup.py'],
+                           'uw_dataset', 'test', 'tools', 'launch', 'setup.py'],
                           cwd=ROOT, capture_output=True, text=True, check=False)
     assert proc.returncode == 0, proc.stdout + proc.stderr
 
 
 def test_every_source_file_carries_the_license_header():
-    missing = [str(p.relative_to(ROOT)) for d in ('uw_dataset', 'test', 'tools')
+    missing = [str(p.relative_to(ROOT)) for d in ('uw_dataset', 'test', 'tools', 'launch')
                for p in (ROOT / d).rglob('*.py')
                if 'Copyright 2026 uw_dataset developers' not in p.read_text()[:300]]
     assert missing == []

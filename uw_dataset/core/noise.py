@@ -20,7 +20,7 @@ import numpy as np
 
 from uw_dataset.config.sensors import ImuConfig
 
-__all__ = ['sensor_rng', 'quantise', 'imu_noise', 'white_noise']
+__all__ = ['sensor_rng', 'quantise', 'imu_noise', 'ImuNoiseStream', 'white_noise']
 
 
 def sensor_rng(seed: int, vehicle_id: str, sensor_name: str) -> np.random.Generator:
@@ -40,27 +40,57 @@ def imu_noise(gyro: np.ndarray, accel: np.ndarray, cfg: ImuConfig,
               rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Apply biases, white noise and quantisation to a clean IMU stream.
 
+    The normal draws are taken 12 per sample (white gyro, white accel, gyro walk,
+    accel walk), so :class:`ImuNoiseStream` fed one sample at a time produces
+    exactly the same values.
+
     Returns:
         (gyro, accel, gyro_bias, accel_bias), each (N, 3); the biases are the
         simulated b[k] of every sample (ground truth for the benchmark).
     """
-    n = gyro.shape[0]
-    dt = 1.0 / cfg.rate_hz
-    noise = cfg.noise
-    white_g = rng.standard_normal((n, 3))
-    white_a = rng.standard_normal((n, 3))
-    walk_g = rng.standard_normal((n, 3))
-    walk_a = rng.standard_normal((n, 3))
-    walk_g[0] = 0.0
-    walk_a[0] = 0.0
-    bias_g = np.asarray(cfg.initial_gyroscope_bias_rad_s) + np.cumsum(
-        noise.gyroscope_random_walk * np.sqrt(dt) * walk_g, axis=0)
-    bias_a = np.asarray(cfg.initial_accelerometer_bias_m_s2) + np.cumsum(
-        noise.accelerometer_random_walk * np.sqrt(dt) * walk_a, axis=0)
-    noisy_g = gyro + bias_g + noise.gyroscope_noise_density / np.sqrt(dt) * white_g
-    noisy_a = accel + bias_a + noise.accelerometer_noise_density / np.sqrt(dt) * white_a
-    return (quantise(noisy_g, cfg.gyroscope_resolution_rad_s),
-            quantise(noisy_a, cfg.accelerometer_resolution_m_s2), bias_g, bias_a)
+    stream = ImuNoiseStream(cfg, rng)
+    return stream.apply(gyro, accel)
+
+
+class ImuNoiseStream:
+    """The Kalibr noise of one IMU, applied batch by batch (offline) or sample by sample (live).
+
+    Consecutive calls continue the same random sequence and bias walk, so any
+    split of a stream into batches gives identical output.
+    """
+
+    def __init__(self, cfg: ImuConfig, rng: np.random.Generator) -> None:
+        self.cfg = cfg
+        self.rng = rng
+        self._bias_g: np.ndarray | None = None
+        self._bias_a: np.ndarray | None = None
+
+    def apply(self, gyro: np.ndarray, accel: np.ndarray
+              ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Noisy (gyro, accel) and the biases for (N, 3) clean samples."""
+        gyro = np.atleast_2d(gyro)
+        accel = np.atleast_2d(accel)
+        n = gyro.shape[0]
+        dt = 1.0 / self.cfg.rate_hz
+        noise = self.cfg.noise
+        draws = self.rng.standard_normal((n, 12))
+        walk_g = noise.gyroscope_random_walk * np.sqrt(dt) * draws[:, 6:9]
+        walk_a = noise.accelerometer_random_walk * np.sqrt(dt) * draws[:, 9:12]
+        if self._bias_g is None:           # b[0] is the initial bias: no step before it
+            walk_g[0] = 0.0
+            walk_a[0] = 0.0
+            start_g = np.asarray(self.cfg.initial_gyroscope_bias_rad_s, dtype=float)
+            start_a = np.asarray(self.cfg.initial_accelerometer_bias_m_s2, dtype=float)
+        else:
+            start_g, start_a = self._bias_g, self._bias_a
+        bias_g = start_g + np.cumsum(walk_g, axis=0)
+        bias_a = start_a + np.cumsum(walk_a, axis=0)
+        if n:
+            self._bias_g, self._bias_a = bias_g[-1].copy(), bias_a[-1].copy()
+        noisy_g = gyro + bias_g + noise.gyroscope_noise_density / np.sqrt(dt) * draws[:, 0:3]
+        noisy_a = accel + bias_a + noise.accelerometer_noise_density / np.sqrt(dt) * draws[:, 3:6]
+        return (quantise(noisy_g, self.cfg.gyroscope_resolution_rad_s),
+                quantise(noisy_a, self.cfg.accelerometer_resolution_m_s2), bias_g, bias_a)
 
 
 def white_noise(values: np.ndarray, sigma: float, rng: np.random.Generator) -> np.ndarray:

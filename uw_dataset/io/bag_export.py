@@ -206,24 +206,13 @@ def _camera_streams(f: rm.RosbagsFactory, veh: _Vehicle, cam: str,
 
 
 def _static_tf(f: rm.RosbagsFactory, veh: _Vehicle, stamp: int) -> list:
-    transforms = []
-    base = veh.frame('base_link')
+    mounts = []
     for folder in sorted(p.name for p in veh.mav.iterdir() if (p / 'sensor.yaml').exists()):
         if folder.endswith('_clean') or folder.startswith('state_groundtruth'):
             continue
         doc = read_opencv_yaml(veh.mav / folder / 'sensor.yaml')
-        mount = veh.mount(folder)
-        if doc.get('sensor_type') == 'camera':
-            body = mount[:3, :3] @ rm.OPTICAL_TO_CAMERA_BODY
-            transforms.append(rm.transform_msg(f, stamp, base, veh.frame(folder), body,
-                                               mount[:3, 3]))
-            transforms.append(rm.transform_msg(f, stamp, veh.frame(folder),
-                                               veh.frame(f'{folder}_optical'),
-                                               rm.OPTICAL_TO_CAMERA_BODY.T, np.zeros(3)))
-        else:
-            transforms.append(rm.transform_msg(f, stamp, base, veh.frame(folder),
-                                               mount[:3, :3], mount[:3, 3]))
-    return transforms
+        mounts.append((veh.frame(folder), doc.get('sensor_type') == 'camera', veh.mount(folder)))
+    return rm.static_transforms(f, stamp, veh.frame('base_link'), mounts)
 
 
 def _vehicles(root: Path) -> list[_Vehicle]:

@@ -16,8 +16,9 @@ import numpy as np
 from uw_dataset.core.rotations import matrix_quaternion_wxyz
 
 __all__ = ['MessageFactory', 'RosbagsFactory', 'OPTICAL_TO_CAMERA_BODY', 'stamp', 'header',
-           'imu_msg', 'fluid_pressure_msg', 'pose_stamped_msg', 'odometry_msg',
-           'transform_msg', 'tf_msg', 'camera_info_msg', 'image_msg', 'imu_covariances']
+           'vector', 'imu_msg', 'fluid_pressure_msg', 'pose_stamped_msg', 'odometry_msg',
+           'transform_msg', 'static_transforms', 'tf_msg', 'camera_info_msg', 'image_msg',
+           'imu_covariances']
 
 # Axes of the REP-103 camera body frame (x forward, y left, z up) in the optical
 # frame (z forward, x right, y down), as columns: R_optical_body.
@@ -68,6 +69,11 @@ def header(f: MessageFactory, stamp_ns: int, frame_id: str) -> Any:
 
 def _vector(f: MessageFactory, v: np.ndarray) -> Any:
     return f.make('geometry_msgs/msg/Vector3', x=float(v[0]), y=float(v[1]), z=float(v[2]))
+
+
+def vector(f: MessageFactory, v: np.ndarray) -> Any:
+    """geometry_msgs/Vector3."""
+    return _vector(f, v)
 
 
 def _point(f: MessageFactory, v: np.ndarray) -> Any:
@@ -145,6 +151,26 @@ def transform_msg(f: MessageFactory, stamp_ns: int, parent: str, child: str,
                   transform=f.make('geometry_msgs/msg/Transform',
                                    translation=_vector(f, translation),
                                    rotation=_quaternion(f, rotation)))
+
+
+def static_transforms(f: MessageFactory, stamp_ns: int, base: str,
+                      mounts: list[tuple[str, bool, np.ndarray]]) -> list:
+    """base_link -> each sensor (cameras: -> cam and cam -> cam_optical) for /tf_static.
+
+    Args:
+        mounts: (frame name, is_camera, 4x4 pose of the sensor frame in base_link); for
+            a camera the pose is that of its optical frame.
+    """
+    out = []
+    for name, is_camera, mount in mounts:
+        if is_camera:
+            out.append(transform_msg(f, stamp_ns, base, name,
+                                     mount[:3, :3] @ OPTICAL_TO_CAMERA_BODY, mount[:3, 3]))
+            out.append(transform_msg(f, stamp_ns, name, f'{name}_optical',
+                                     OPTICAL_TO_CAMERA_BODY.T, np.zeros(3)))
+        else:
+            out.append(transform_msg(f, stamp_ns, base, name, mount[:3, :3], mount[:3, 3]))
+    return out
 
 
 def tf_msg(f: MessageFactory, transforms: list) -> Any:

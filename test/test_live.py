@@ -1,0 +1,74 @@
+# Copyright 2026 uw_dataset developers
+# Licensed under the Apache License, Version 2.0
+"""The ROS-free logic of the live nodes: decimation, pacing, lockstep, parameters."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from conftest import simulated
+from uw_dataset.core.live import Decimator, LockstepGate, Pacer, parse_node_parameters
+from uw_dataset.core.simulate import VehicleStepper
+from uw_dataset.core.timebase import stamps_ns
+from uw_dataset.errors import ConfigError
+
+
+def test_decimator_takes_the_same_samples_as_the_offline_export():
+    stamps = stamps_ns(2001, 1000)
+    taken = [s for s in stamps if Decimator(1000, 200).takes(int(s))]
+    np.testing.assert_array_equal(taken, stamps[::5])
+    odd = stamps_ns(301, 300)           # 1e9 / 300 is not an integer number of ns
+    np.testing.assert_array_equal([s for s in odd if Decimator(300, 30).takes(int(s))],
+                                  odd[::10])
+    with pytest.raises(ConfigError):
+        Decimator(1000, 300)
+
+
+def test_pacer_real_time_and_as_fast_as_possible():
+    assert Pacer(1000, 1.0).due(0.0105, 10 ** 6) == 10
+    assert Pacer(1000, 10.0).due(0.0105, 10 ** 6) == 105
+    assert Pacer(1000, 1.0).due(100.0, 500) == 500
+    assert Pacer(1000, 0.0).due(0.0, 500) == 500
+    with pytest.raises(ConfigError, match='real_time_factor'):
+        Pacer(1000, -1.0)
+
+
+def test_lockstep_gate_waits_for_the_slowest_peer():
+    gate = LockstepGate(['imu', 'camera'], window=10)
+    assert gate.allowed_until() == -1           # nobody is up yet: publish nothing
+    gate.ack('imu', 100)
+    assert gate.allowed_until() == -1           # camera has not reported
+    gate.ack('camera', 40)
+    assert gate.allowed_until() == 50
+    gate.ack('camera', 30)                      # out-of-order acks never move it back
+    assert gate.allowed_until() == 50
+    gate.ack('stranger', 10 ** 9)
+    assert gate.allowed_until() == 50
+    assert LockstepGate([], 5).allowed_until() > 10 ** 15
+
+
+def test_stepper_chunks_equal_the_offline_trajectory():
+    scenario, traj = simulated('demo.yaml')
+    stepper = VehicleStepper(scenario)
+    rows = []
+    rng = np.random.default_rng(1)
+    while not stepper.done:
+        buf = np.zeros((int(rng.integers(1, 400)), 24))
+        n = stepper.advance(buf)
+        rows.append(buf[:n])
+    np.testing.assert_array_equal(np.vstack(rows), traj.data)
+    assert stepper.events() == traj.events
+
+
+def test_node_parameters():
+    p = parse_node_parameters({'scenario': 'config/demo.yaml', 'real_time_factor': 0,
+                               'lockstep_peers': 'imu_simulator,camera_publisher'})
+    assert p.real_time_factor == 0.0
+    assert p.lockstep_peers == ('imu_simulator', 'camera_publisher')
+    for bad, message in (({}, 'parameter scenario'),
+                         ({'scenario': 'a', 'real_time_factor': -2}, 'real_time_factor'),
+                         ({'scenario': 'a', 'vehicle': -1}, 'parameter vehicle'),
+                         ({'scenario': 'a', 'lockstep_window': 0}, 'lockstep_window'),
+                         ({'scenario': 'a', 'speed': 2}, 'parameter speed: unknown')):
+        with pytest.raises(ConfigError, match=message):
+            parse_node_parameters(bad)

@@ -1,0 +1,131 @@
+# Copyright 2026 uw_dataset developers
+# Licensed under the Apache License, Version 2.0
+"""Live-run logic of the ROS nodes, kept free of ROS so it is tested everywhere.
+
+* :class:`Decimator`: which sim-rate samples a sensor at ``rate_hz`` takes.
+* :class:`Pacer`: how many sim steps are due at a wall-clock instant for a real
+  time factor (0 = as fast as possible).
+* :class:`LockstepGate`: the vehicle may run at most ``window`` steps ahead of
+  the slowest acknowledging sensor node, so nothing is lost when running as
+  fast as possible.
+* :func:`parse_node_parameters`: validated node parameters.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+from typing import Any
+
+from uw_dataset.core.timebase import NS_PER_S, divides
+from uw_dataset.errors import ConfigError
+
+__all__ = ['Decimator', 'Pacer', 'LockstepGate', 'NodeParameters', 'parse_node_parameters']
+
+
+class Decimator:
+    """Select the samples of a ``rate_hz`` stream out of a ``sim_hz`` stream by stamp."""
+
+    def __init__(self, sim_hz: int, rate_hz: float) -> None:
+        if not divides(rate_hz, sim_hz):
+            raise ConfigError(f'rate {rate_hz:g} Hz does not divide sim_hz {sim_hz}')
+        self.sim_hz = sim_hz
+        self.step = int(round(sim_hz / rate_hz))
+
+    def step_of(self, stamp_ns: int) -> int:
+        """Sim step index of a stamp (stamps are round(k 1e9 / sim_hz))."""
+        return int(round(stamp_ns * self.sim_hz / NS_PER_S))
+
+    def takes(self, stamp_ns: int) -> bool:
+        """Whether the stream samples at this sim stamp."""
+        return self.step_of(stamp_ns) % self.step == 0
+
+
+class Pacer:
+    """Sim steps due after ``elapsed_s`` of wall time at a real-time factor."""
+
+    def __init__(self, sim_hz: int, real_time_factor: float) -> None:
+        if real_time_factor < 0 or not math.isfinite(real_time_factor):
+            raise ConfigError(f'real_time_factor must be >= 0 (0 = as fast as possible), '
+                              f'got {real_time_factor}')
+        self.sim_hz = sim_hz
+        self.rtf = real_time_factor
+
+    def due(self, elapsed_s: float, limit: int) -> int:
+        """Return the index of the last step due, capped at ``limit``."""
+        if self.rtf == 0.0:
+            return limit
+        return min(limit, int(math.floor(elapsed_s * self.rtf * self.sim_hz + 1e-9)))
+
+
+class LockstepGate:
+    """Bound how far the publisher runs ahead of acknowledging subscribers.
+
+    Args:
+        peers: Names of the nodes that must acknowledge each step.
+        window: Steps the publisher may run ahead of the slowest peer.
+    """
+
+    def __init__(self, peers: list[str], window: int) -> None:
+        if window < 1:
+            raise ConfigError(f'lockstep window must be >= 1, got {window}')
+        self.window = window
+        self.acked = {p: -1 for p in peers}
+        self.ready: set[str] = set()
+
+    def ack(self, peer: str, step: int) -> None:
+        """Record that ``peer`` is up and has processed every step up to ``step``."""
+        if peer in self.acked:
+            self.ready.add(peer)
+            self.acked[peer] = max(self.acked[peer], step)
+
+    def allowed_until(self) -> int:
+        """Last step the publisher may publish now (-1 until every peer has reported)."""
+        if not self.acked:
+            return 2 ** 62
+        if len(self.ready) < len(self.acked):
+            return -1
+        return min(self.acked.values()) + self.window
+
+
+@dataclasses.dataclass(frozen=True)
+class NodeParameters:
+    """Parameters every uw_dataset node accepts (ROS parameters of the same names)."""
+
+    scenario: str
+    vehicle: int
+    real_time_factor: float
+    lockstep_peers: tuple[str, ...]
+    lockstep_window: int
+    out: str
+    render_folder: str
+
+
+def parse_node_parameters(values: dict[str, Any]) -> NodeParameters:
+    """Validate raw parameter values (from rclpy or a test) into :class:`NodeParameters`."""
+    known = {f.name for f in dataclasses.fields(NodeParameters)}
+    unknown = sorted(set(values) - known)
+    if unknown:
+        raise ConfigError(f'parameter {unknown[0]}: unknown (known: {", ".join(sorted(known))})')
+    scenario = values.get('scenario', '')
+    if not isinstance(scenario, str) or not scenario:
+        raise ConfigError('parameter scenario: path of the scenario YAML file is required')
+    vehicle = values.get('vehicle', 0)
+    if isinstance(vehicle, bool) or not isinstance(vehicle, int) or vehicle < 0:
+        raise ConfigError(f'parameter vehicle: expected a vehicle index >= 0, got {vehicle!r}')
+    rtf = values.get('real_time_factor', 1.0)
+    if isinstance(rtf, bool) or not isinstance(rtf, (int, float)) or rtf < 0 \
+            or not math.isfinite(rtf):
+        raise ConfigError(f'parameter real_time_factor: expected a number >= 0 '
+                          f'(0 = as fast as possible), got {rtf!r}')
+    peers = values.get('lockstep_peers', [])
+    if isinstance(peers, str):
+        peers = [p for p in peers.split(',') if p]
+    if not all(isinstance(p, str) and p for p in peers):
+        raise ConfigError(f'parameter lockstep_peers: expected node names, got {peers!r}')
+    window = values.get('lockstep_window', 50)
+    if isinstance(window, bool) or not isinstance(window, int) or window < 1:
+        raise ConfigError(f'parameter lockstep_window: expected an integer >= 1, got {window!r}')
+    return NodeParameters(scenario=scenario, vehicle=vehicle, real_time_factor=float(rtf),
+                          lockstep_peers=tuple(peers), lockstep_window=window,
+                          out=str(values.get('out', '')),
+                          render_folder=str(values.get('render_folder', '')))

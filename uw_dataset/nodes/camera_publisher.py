@@ -1,0 +1,52 @@
+# Copyright 2026 uw_dataset developers
+# Licensed under the Apache License, Version 2.0
+"""``camera_publisher``: /<cam>/camera_info and /<cam>/pose (optical frame) at camera rate.
+
+The pose stamps are the render instants: the recorder merges rendered images
+with the same stamp into the bag. All cameras share the first camera's rate.
+"""
+from __future__ import annotations
+
+from uw_dataset.core.sensors import sensor_motion
+from uw_dataset.io import ros_messages as rm
+from uw_dataset.nodes._common import SENSOR_QOS, run_node
+from uw_dataset.nodes._follower import StateFollower
+
+__all__ = ['CameraPublisher', 'main']
+
+
+class CameraPublisher(StateFollower):
+    """Publish camera_info and the ground-truth optical-frame pose of every camera."""
+
+    def __init__(self, overrides: dict | None = None) -> None:
+        super().__init__('camera_publisher', overrides)
+        f = self.factory
+        self._cams = [(cfg,
+                       self.create_publisher(f.cls('sensor_msgs/msg/CameraInfo'),
+                                             f'{self.prefix}/{cfg.name}/camera_info',
+                                             SENSOR_QOS),
+                       self.create_publisher(f.cls('geometry_msgs/msg/PoseStamped'),
+                                             f'{self.prefix}/{cfg.name}/pose', SENSOR_QOS))
+                      for cfg in self.spec.sensors.cameras]
+
+    def rate_hz(self) -> float:
+        """Return the first camera's rate (the scenario camera rate when there is none)."""
+        cams = self.spec.sensors.cameras
+        return cams[0].rate_hz if cams else self.scenario.rates.camera_hz
+
+    def on_state(self, stamp_ns, kin) -> None:
+        """Publish one frame's camera_info and pose of every camera."""
+        f = self.factory
+        for cfg, pub_info, pub_pose in self._cams:
+            motion = sensor_motion(kin, cfg.mount)
+            optical = self.frame(f'{cfg.name}_optical')
+            width, height = cfg.resolution
+            pub_info.publish(rm.camera_info_msg(f, stamp_ns, optical, width, height,
+                                                cfg.intrinsics))
+            pub_pose.publish(rm.pose_stamped_msg(f, stamp_ns, 'world', motion.rotation[0],
+                                                 motion.position_m[0]))
+
+
+def main() -> None:
+    """Entry point."""
+    run_node(CameraPublisher)

@@ -1,0 +1,49 @@
+# Copyright 2026 uw_dataset developers
+# Licensed under the Apache License, Version 2.0
+"""``pressure_simulator``: sensor_msgs/FluidPressure (absolute Pa) of each pressure sensor."""
+from __future__ import annotations
+
+from uw_dataset.core.noise import quantise, sensor_rng, white_noise
+from uw_dataset.core.sensors import depth_pressure, sensor_motion
+from uw_dataset.io import ros_messages as rm
+from uw_dataset.nodes._common import SENSOR_QOS, run_node
+from uw_dataset.nodes._follower import StateFollower
+
+__all__ = ['PressureSimulator', 'main']
+
+
+class PressureSimulator(StateFollower):
+    """Publish /pressure (/pressure<k> for further sensors) and the _clean streams."""
+
+    def __init__(self, overrides: dict | None = None) -> None:
+        super().__init__('pressure_simulator', overrides)
+        f = self.factory
+        self._sensors = []
+        for k, cfg in enumerate(self.spec.sensors.pressures):
+            topic = f'{self.prefix}/pressure{k if k else ""}'
+            self._sensors.append((
+                cfg, sensor_rng(self.scenario.seed, self.spec.id, cfg.name),
+                self.create_publisher(f.cls('sensor_msgs/msg/FluidPressure'), topic,
+                                      SENSOR_QOS),
+                self.create_publisher(f.cls('sensor_msgs/msg/FluidPressure'), f'{topic}_clean',
+                                      SENSOR_QOS)))
+
+    def rate_hz(self) -> float:
+        """Return the first pressure sensor's rate (imu0's when there is none)."""
+        sensors = self.spec.sensors
+        return sensors.pressures[0].rate_hz if sensors.pressures else sensors.imus[0].rate_hz
+
+    def on_state(self, stamp_ns, kin) -> None:
+        """Publish one sample of every pressure sensor."""
+        f = self.factory
+        for cfg, rng, pub, pub_clean in self._sensors:
+            _, clean = depth_pressure(sensor_motion(kin, cfg.mount), self.scenario.environment)
+            noisy = quantise(white_noise(clean, cfg.noise_pa, rng), cfg.resolution_pa)
+            frame = self.frame(cfg.name)
+            pub.publish(rm.fluid_pressure_msg(f, stamp_ns, frame, noisy[0], cfg.noise_pa ** 2))
+            pub_clean.publish(rm.fluid_pressure_msg(f, stamp_ns, frame, clean[0], 0.0))
+
+
+def main() -> None:
+    """Entry point."""
+    run_node(PressureSimulator)

@@ -1,0 +1,34 @@
+# Copyright 2026 uw_dataset developers
+# Licensed under the Apache License, Version 2.0
+"""``waypoint_publisher``: the scenario's waypoints as nav_msgs/Path on /waypoints (latched).
+
+Orientations are quaternions of the Euler waypoints; the vehicle simulator reads
+the total (unwrapped) angles from the same scenario file, which a Path cannot carry.
+"""
+from __future__ import annotations
+
+from uw_dataset.core.rotations import euler_xyz_matrix
+from uw_dataset.io import ros_messages as rm
+from uw_dataset.nodes._common import LATCHED_QOS, UwNode, run_node
+
+__all__ = ['WaypointPublisher', 'main']
+
+
+class WaypointPublisher(UwNode):
+    """Publish /waypoints once, transient_local."""
+
+    def __init__(self, overrides: dict | None = None) -> None:
+        super().__init__('waypoint_publisher', overrides)
+        f = self.factory
+        self.publisher = self.create_publisher(f.cls('nav_msgs/msg/Path'),
+                                               f'{self.prefix}/waypoints', LATCHED_QOS)
+        poses = [rm.pose_stamped_msg(f, 0, 'world', euler_xyz_matrix(w.pose[3:]), w.pose[:3])
+                 for w in self.spec.waypoints.poses]
+        self.publisher.publish(f.make('nav_msgs/msg/Path', header=rm.header(f, 0, 'world'),
+                                      poses=poses))
+        self.get_logger().info(f'published {len(poses)} waypoints')
+
+
+def main() -> None:
+    """Entry point."""
+    run_node(WaypointPublisher)
