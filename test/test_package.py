@@ -63,7 +63,8 @@ def test_colcon_build_installs_the_ros_layout(tmp_path):
 def test_flake8_clean():
     pytest.importorskip('flake8')
     proc = subprocess.run([sys.executable, '-m', 'flake8', 'uw_dataset', 'test', 'tools',
-                           'launch', 'setup.py'], cwd=ROOT, capture_output=True, text=True, check=False)
+                           'launch', 'setup.py'], cwd=ROOT, capture_output=True, text=True,
+                          check=False)
     assert proc.returncode == 0, proc.stdout + proc.stderr
 
 
@@ -77,7 +78,7 @@ def test_docstrings_follow_pep257_as_ament_checks_them():
 
 
 def test_every_source_file_carries_the_license_header():
-    missing = [str(p.relative_to(ROOT)) for d in ('uw_dataset', 'test', 'tools', 'launch')
-               for p in (ROOT / d).rglob('*.py')
+    folders = ('uw_dataset', 'test', 'tools', 'launch')
+    missing = [str(p.relative_to(ROOT)) for d in folders for p in (ROOT / d).rglob('*.py')
                if 'Copyright 2026 uw_dataset developers' not in p.read_text()[:300]]
     assert missing == []
