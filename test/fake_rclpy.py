@@ -159,8 +159,10 @@ class Node:
 class QoSProfile:
     def __init__(self, reliability: Any = None, durability: Any = None, history: Any = None,
                  depth: int = 0) -> None:
-        self.reliability, self.durability, self.history, self.depth = (reliability, durability,
-                                                                       history, depth)
+        self.reliability = reliability
+        self.durability = durability
+        self.history = history
+        self.depth = depth
 
 
 def _enum(name: str, **values: str) -> type:
