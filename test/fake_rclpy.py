@@ -124,8 +124,7 @@ class Node:
 
     def declare_parameter(self, name: str, default: Any) -> _Param:
         value = self._overrides.get(name, default)
-        widened = isinstance(default, float) and isinstance(value, int)
-        if type(value) is not type(default) and not widened:
+        if type(value) is not type(default):     # rclpy refuses a retyped override too
             raise TypeError(f'parameter {name}: {type(value).__name__} for a '
                             f'{type(default).__name__} parameter')
         return _Param(value)
