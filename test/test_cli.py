@@ -100,3 +100,13 @@ def test_check_prints_the_resolved_scenario(config_dir, capsys):
     printed = yaml.safe_load(capsys.readouterr().out)
     expected = load_scenario(config_dir / 'demo.yaml').vehicle.mass_kg
     assert printed['vehicles'][0]['vehicle']['mass_kg'] == expected
+
+
+def test_overwrite_removes_the_stale_bag(tmp_path, config_dir):
+    out = tmp_path / 'o'
+    scenario = str(config_dir / 'waypoints_single.yaml')
+    assert main(['-q', 'simulate', scenario, '-o', str(out)]) == 0
+    assert main(['-q', 'bag', str(out)]) == 0
+    assert main(['-q', 'simulate', scenario, '-o', str(out), '--overwrite']) == 0
+    assert not (out / 'bag').exists()
+    assert main(['-q', 'bag', str(out)]) == 0

@@ -69,6 +69,12 @@ def run_simulate(scenario_path: Path, out: Path, *, overwrite: bool, progress: A
         atomic_write_text(folder / SUMMARY_FILE, yaml.safe_dump(summary, sort_keys=False))
         # the resolved scenario goes last: its presence marks a finished run
         atomic_write_text(folder / RESOLVED_FILE, dump_scenario_yaml(scenario))
+        stale = folder / 'bag'
+        if stale.is_dir():
+            # a bag of the replaced dataset would contradict the new files
+            import shutil
+            shutil.rmtree(stale)
+            LOG.info('removed %s (built from the replaced dataset)', stale)
     LOG.info('wrote %d samples (%.3f s) to %s', summary['samples'], summary['duration_s'], out)
     for spec, traj in zip(scenario.vehicles, trajs):
         if scenario.sequence.end_at_last_waypoint and not traj.last_waypoint_reached:
