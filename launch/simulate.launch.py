@@ -30,7 +30,7 @@ def generate_launch_description():
     params = {'scenario': scenario,
               'real_time_factor': ParameterValue(LaunchConfiguration('real_time_factor'),
                                                  value_type=float)}
-    peers = 'imu_simulator,pressure_simulator,camera_publisher'
+    peers = 'imu_simulator,pressure_simulator,camera_publisher,recorder'
     vehicle = Node(package='uw_dataset', executable='vehicle_simulator', output='screen',
                    parameters=[{**params, 'lockstep_peers': peers}])
     nodes = [

@@ -57,7 +57,7 @@ def test_suite_records_the_same_data_as_the_cli(fake_ros, tmp_path, monkeypatch)
     mods['camera_publisher'].CameraPublisher(common)
     vehicle = mods['vehicle_simulator'].VehicleSimulator(
         {**common, 'real_time_factor': 0.0,
-         'lockstep_peers': 'imu_simulator,pressure_simulator,camera_publisher'})
+         'lockstep_peers': 'imu_simulator,pressure_simulator,camera_publisher,recorder'})
     t0 = time.monotonic()
     fake_ros.spin_timers()
     assert vehicle.stepper.done and time.monotonic() - t0 < 120

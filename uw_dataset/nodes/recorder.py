@@ -19,7 +19,8 @@ from uw_dataset.io import ros_messages as rm
 from uw_dataset.io.bag_writer import LATCHED_QOS as BAG_LATCHED
 from uw_dataset.io.bag_writer import SENSOR_QOS as BAG_SENSOR
 from uw_dataset.io.bag_writer import BagWriter
-from uw_dataset.nodes._common import LATCHED_QOS, RECORD_QOS, UwNode, run_node, stamp_ns_of
+from uw_dataset.nodes._common import (ACK_TOPIC, LATCHED_QOS, RECORD_QOS, SENSOR_QOS, UwNode,
+                                      run_node, stamp_ns_of)
 
 __all__ = ['Recorder', 'main']
 
@@ -63,7 +64,19 @@ class Recorder(UwNode):
             self.create_subscription(self.factory.cls(msgtype), topic,
                                      lambda data, t=topic: self._on_message(t, data),
                                      LATCHED_QOS if latched else RECORD_QOS, raw=True)
+        # a lockstep peer of the vehicle too: it acknowledges the odometry it has written
+        self.odom_topic = f'{p}/ground_truth/odom'
+        self.pub_ack = self.create_publisher(self.factory.cls('std_msgs/msg/Header'), ACK_TOPIC,
+                                             SENSOR_QOS)
+        self._started = False
+        self._hello = self.create_timer(0.2, self._say_ready)
         self.get_logger().info(f'recording {len(topics)} topics into {self.out / "bag"}')
+
+    def _say_ready(self) -> None:
+        if self._started:
+            self._hello.cancel()
+            return
+        self.pub_ack.publish(rm.header(self.factory, 0, self.get_name()))
 
     def _stamp(self, topic: str, data: bytes) -> int:
         msg = self.bag_factory.typestore.deserialize_cdr(data, self.types[topic])
@@ -74,6 +87,9 @@ class Recorder(UwNode):
     def _on_message(self, topic: str, data: bytes) -> None:
         stamp = self._stamp(topic, data)
         self.bag.write_raw(topic, stamp, data)
+        if topic == self.odom_topic:
+            self._started = True
+            self.pub_ack.publish(rm.header(self.factory, stamp, self.get_name()))
         cam = self.cameras.get(topic)
         if cam is not None and self.params.render_folder:
             self._add_image(cam, stamp)
