@@ -28,32 +28,12 @@ from uw_dataset.core.rotations import quaternion_wxyz_matrix
 from uw_dataset.errors import ConfigError, DatasetError
 from uw_dataset.io import ros_messages as rm
 from uw_dataset.io.bag_writer import LATCHED_QOS, SENSOR_QOS, BagWriter
+from uw_dataset.io.fast_csv import read_table_file
 from uw_dataset.io.opencv_yaml import read_opencv_yaml
 
-__all__ = ['build_bag', 'read_euroc_csv']
+__all__ = ['build_bag']
 
 _Item = tuple[int, int, str, Callable[[], Any]]
-
-
-def read_euroc_csv(path: Path, columns: int) -> np.ndarray:
-    """Read an EuRoC CSV (``#`` header) with ``columns`` columns; errors name file and line."""
-    path = Path(path)
-    if not path.exists():
-        raise DatasetError(f'{path}: missing')
-    rows = []
-    with open(path, encoding='ascii', errors='replace') as stream:
-        for number, line in enumerate(stream, start=1):
-            line = line.strip()
-            if not line or line.startswith('#'):
-                continue
-            cells = line.split(',')
-            try:
-                if len(cells) != columns:
-                    raise ValueError(f'{len(cells)} columns, expected {columns}')
-                rows.append([float(c) for c in cells])
-            except ValueError as exc:
-                raise DatasetError(f'{path}:{number}: malformed row: {exc}') from None
-    return np.array(rows, dtype=float).reshape(-1, columns)
 
 
 def _stamps(rows: np.ndarray) -> np.ndarray:
@@ -92,7 +72,7 @@ class _Vehicle:
 
 def _imu_stream(f: rm.RosbagsFactory, veh: _Vehicle, folder: str, topic: str,
                 order: int) -> tuple[Iterator[_Item], int | None]:
-    rows = read_euroc_csv(veh.mav / folder / 'data.csv', 7)
+    rows = read_table_file(veh.mav / folder / 'data.csv', 7)
     doc = read_opencv_yaml(veh.mav / folder / 'sensor.yaml') \
         if (veh.mav / folder / 'sensor.yaml').exists() else {}
     rate = float(doc.get('rate_hz', 200.0))
@@ -109,7 +89,7 @@ def _imu_stream(f: rm.RosbagsFactory, veh: _Vehicle, folder: str, topic: str,
 
 def _pressure_stream(f: rm.RosbagsFactory, veh: _Vehicle, folder: str,
                      order: int) -> tuple[str, Iterator[_Item]]:
-    rows = read_euroc_csv(veh.mav / folder / 'data.csv', 3)
+    rows = read_table_file(veh.mav / folder / 'data.csv', 3)
     doc = read_opencv_yaml(veh.mav / folder / 'sensor.yaml')
     variance = float(doc.get('noise_pa', 0.0)) ** 2
     name = folder.removesuffix('_clean')
@@ -130,9 +110,9 @@ def _image_stream(f: rm.RosbagsFactory, present: list, order: int, topic: str, o
 
 
 def _ground_truth(f: rm.RosbagsFactory, veh: _Vehicle, order: int) -> Iterator[_Item]:
-    gt = read_euroc_csv(veh.mav / 'state_groundtruth_estimate0' / 'data.csv', 17)
+    gt = read_table_file(veh.mav / 'state_groundtruth_estimate0' / 'data.csv', 17)
     clean = veh.mav / 'imu0_clean' / 'data.csv'
-    gyro = read_euroc_csv(clean if clean.exists() else veh.mav / 'imu0' / 'data.csv', 7)
+    gyro = read_table_file(clean if clean.exists() else veh.mav / 'imu0' / 'data.csv', 7)
     by_stamp = dict(zip(_stamps(gyro), gyro[:, 1:4]))
     r_bs = veh.t_base_imu0[:3, :3]
     t_bs = veh.t_base_imu0[:3, 3]

@@ -27,7 +27,7 @@ import numpy as np
 from uw_dataset.core.rotations import quaternion_wxyz_matrix
 from uw_dataset.errors import ConfigError, DatasetError, OutputError
 from uw_dataset.io.euroc import CAM_HEADER, GT_HEADER, IMU_HEADER, PRESSURE_HEADER
-from uw_dataset.io.fast_csv import write_table
+from uw_dataset.io.fast_csv import write_table_file
 from uw_dataset.io.opencv_yaml import matrix_node, write_opencv_yaml
 
 __all__ = ['convert', 'bag_to_euroc', 'bag_to_ros1', 'parse_renames']
@@ -67,10 +67,8 @@ def bag_to_ros1(src: Path, dst: Path, *, select: list[str] | None = None) -> Non
 
 
 def _table(path: Path, header: str, stamps: list[int], rows: list) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with open(path, 'wb') as stream:
-        write_table(stream, header, np.array(stamps, dtype=np.int64),
-                    np.array(rows, dtype=float).reshape(len(stamps), -1))
+    write_table_file(path, header, np.array(stamps, dtype=np.int64),
+                     np.array(rows, dtype=float).reshape(len(stamps), -1))
 
 
 def _stamp(msg: Any) -> int:

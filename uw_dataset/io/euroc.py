@@ -17,9 +17,9 @@ from uw_dataset.config.scenario import Scenario
 from uw_dataset.config.sensors import Mount
 from uw_dataset.core.dataset import VehicleData
 from uw_dataset.core.rotations import matrix_quaternion_wxyz
-from uw_dataset.io.fast_csv import write_table
+from uw_dataset.io.fast_csv import write_table_file
 from uw_dataset.io.opencv_yaml import matrix_node, write_opencv_yaml
-from uw_dataset.io.output import atomic_write, atomic_write_text
+from uw_dataset.io.output import atomic_write_text
 
 __all__ = ['IMU_HEADER', 'GT_HEADER', 'CAM_HEADER', 'PRESSURE_HEADER', 'CAM_GT_HEADER',
            'write_vehicle_folder', 'mav_folder', 'T_b_s']
@@ -46,11 +46,6 @@ def T_b_s(body: Mount, sensor: Mount) -> np.ndarray:  # noqa: N802 (the frame na
     return np.linalg.inv(body.matrix) @ sensor.matrix
 
 
-def _table(path: Path, header: str, stamps: np.ndarray, values: np.ndarray) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    atomic_write(path, lambda s: write_table(s, header, stamps, values))
-
-
 def _common(kind: str, comment: str, t_bs: np.ndarray, mount: Mount) -> list:
     return [('sensor_type', kind, ''), ('comment', comment, ''),
             ('T_BS', matrix_node(t_bs), 'sensor pose in the body frame B (= imu0)'),
@@ -68,8 +63,8 @@ def write_vehicle_folder(out: Path, scenario: Scenario, data: VehicleData) -> li
         for suffix, gyro, accel, noise_on in (('', imu.gyro, imu.accel, True),
                                               ('_clean', imu.gyro_clean, imu.accel_clean, False)):
             folder = root / f'{cfg.name}{suffix}'
-            _table(folder / 'data.csv', IMU_HEADER, imu.motion.stamps_ns,
-                   np.hstack([gyro, accel]))
+            write_table_file(folder / 'data.csv', IMU_HEADER, imu.motion.stamps_ns,
+                             np.hstack([gyro, accel]))
             scale = 1.0 if noise_on else 0.0
             what = (f'noise profile {noise.profile}' if noise_on
                     else 'clean: no noise, bias or quantisation')
@@ -92,9 +87,9 @@ def write_vehicle_folder(out: Path, scenario: Scenario, data: VehicleData) -> li
     imu0 = data.imus[0]
     gt = root / 'state_groundtruth_estimate0'
     quat = matrix_quaternion_wxyz(imu0.motion.rotation)
-    _table(gt / 'data.csv', GT_HEADER, imu0.motion.stamps_ns,
-           np.hstack([imu0.motion.position_m, quat, imu0.motion.velocity_m_s, imu0.gyro_bias,
-                      imu0.accel_bias]))
+    write_table_file(gt / 'data.csv', GT_HEADER, imu0.motion.stamps_ns,
+                     np.hstack([imu0.motion.position_m, quat, imu0.motion.velocity_m_s,
+                                imu0.gyro_bias, imu0.accel_bias]))
     write_opencv_yaml(gt / 'sensor.yaml', [
         ('sensor_type', 'visual-inertial', ''),
         ('comment', 'uw_dataset exact ground truth: pose and velocity of B (imu0) in the world '
@@ -109,8 +104,8 @@ def write_vehicle_folder(out: Path, scenario: Scenario, data: VehicleData) -> li
                 ('', pressure.pressure_pa, pressure.depth_m, True),
                 ('_clean', pressure.pressure_clean_pa, pressure.depth_clean_m, False)):
             folder = root / f'{cfg.name}{suffix}'
-            _table(folder / 'data.csv', PRESSURE_HEADER, pressure.stamps_ns,
-                   np.column_stack([p_pa, depth]))
+            write_table_file(folder / 'data.csv', PRESSURE_HEADER, pressure.stamps_ns,
+                             np.column_stack([p_pa, depth]))
             write_opencv_yaml(folder / 'sensor.yaml', _common(
                 'pressure', f'uw_dataset {cfg.name}: absolute pressure = atmosphere + rho g depth'
                 + ('' if noise_on else ' (clean)'), T_b_s(body, cfg.mount), cfg.mount) + [
@@ -130,8 +125,9 @@ def write_vehicle_folder(out: Path, scenario: Scenario, data: VehicleData) -> li
         stamps = cam.motion.stamps_ns
         atomic_write_text(folder / 'data.csv', CAM_HEADER + '\n'
                           + ''.join(f'{s},{s}.png\n' for s in stamps))
-        _table(folder / 'groundtruth.csv', CAM_GT_HEADER, stamps,
-               np.hstack([cam.motion.position_m, matrix_quaternion_wxyz(cam.motion.rotation)]))
+        write_table_file(folder / 'groundtruth.csv', CAM_GT_HEADER, stamps,
+                         np.hstack([cam.motion.position_m,
+                                    matrix_quaternion_wxyz(cam.motion.rotation)]))
         write_opencv_yaml(folder / 'sensor.yaml', _common(
             'camera', f'uw_dataset {cfg.name}: type {cfg.type}{cfg.number}, preset {cfg.preset}',
             T_b_s(body, cfg.mount), cfg.mount) + [

@@ -17,12 +17,14 @@ import collections
 import concurrent.futures
 import os
 import queue
+from pathlib import Path
 from typing import BinaryIO, Sequence
 
 import numpy as np
 from numba import njit
 
-__all__ = ['SIGNIFICANT_DIGITS', 'write_table', 'format_table']
+__all__ = ['SIGNIFICANT_DIGITS', 'write_table', 'format_table', 'write_table_file',
+           'read_table_file']
 
 SIGNIFICANT_DIGITS = 16
 _ROW_CHUNK = 20_000
@@ -240,3 +242,48 @@ def write_table(stream: BinaryIO, header: Sequence[str] | str, first: np.ndarray
     line = header if isinstance(header, str) else ','.join(header)
     stream.write((line + '\n').encode('ascii'))
     _write_rows(stream, first, values)
+
+
+def write_table_file(path: Path, header: Sequence[str] | str, first: np.ndarray,
+                     values: np.ndarray) -> None:
+    """Write a table to ``path`` atomically (parent folders created)."""
+    from uw_dataset.io.output import atomic_write
+
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    atomic_write(path, lambda stream: write_table(stream, header, first, values))
+
+
+def read_table_file(path: Path, columns: int, *, header: str | None = None) -> np.ndarray:
+    """Read a comma-separated table with ``#`` comment lines (EuRoC CSV).
+
+    Args:
+        path: The file.
+        columns: Expected number of columns in every row.
+        header: If given, the first line must be exactly this.
+
+    Raises:
+        DatasetError: Missing file, wrong header, or a malformed row (named by
+            file and line number).
+    """
+    from uw_dataset.errors import DatasetError
+
+    path = Path(path)
+    if not path.exists():
+        raise DatasetError(f'{path}: missing')
+    rows = []
+    with open(path, encoding='ascii', errors='replace') as stream:
+        for number, line in enumerate(stream, start=1):
+            line = line.strip()
+            if number == 1 and header is not None and line != header:
+                raise DatasetError(f'{path}: header differs from the format ({line[:40]}...)')
+            if not line or line.startswith('#'):
+                continue
+            cells = line.split(',')
+            try:
+                if len(cells) != columns:
+                    raise ValueError(f'{len(cells)} columns, expected {columns}')
+                rows.append([float(c) for c in cells])
+            except ValueError as exc:
+                raise DatasetError(f'{path}:{number}: malformed row: {exc}') from None
+    return np.array(rows, dtype=float).reshape(-1, columns)

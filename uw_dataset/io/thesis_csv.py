@@ -11,8 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from uw_dataset.io.fast_csv import write_table
-from uw_dataset.io.output import atomic_write
+from uw_dataset.io.fast_csv import write_table_file
 
 __all__ = ['THESIS_IMU_HEADER', 'THESIS_DEPTH_HEADER', 'write_thesis_imu', 'write_thesis_depth']
 
@@ -23,13 +22,9 @@ THESIS_DEPTH_HEADER = 'timestamp[ns],depth'
 def write_thesis_imu(path: Path, stamps_ns: np.ndarray, gyro: np.ndarray,
                      accel: np.ndarray) -> None:
     """Write an IMU stream in the thesis layout."""
-    Path(path).parent.mkdir(parents=True, exist_ok=True)
-    atomic_write(Path(path), lambda s: write_table(s, THESIS_IMU_HEADER, stamps_ns,
-                                                   np.hstack([accel, gyro])))
+    write_table_file(path, THESIS_IMU_HEADER, stamps_ns, np.hstack([accel, gyro]))
 
 
 def write_thesis_depth(path: Path, stamps_ns: np.ndarray, depth_m: np.ndarray) -> None:
     """Write a depth stream in the thesis layout."""
-    Path(path).parent.mkdir(parents=True, exist_ok=True)
-    atomic_write(Path(path), lambda s: write_table(s, THESIS_DEPTH_HEADER, stamps_ns,
-                                                   depth_m[:, None]))
+    write_table_file(path, THESIS_DEPTH_HEADER, stamps_ns, depth_m[:, None])

@@ -10,8 +10,8 @@ import numpy as np
 
 from uw_dataset.core.simulate import TRAJECTORY_COLUMNS, Trajectory, WaypointEvent
 from uw_dataset.errors import DatasetError
-from uw_dataset.io.fast_csv import write_table
-from uw_dataset.io.output import atomic_write, atomic_write_text
+from uw_dataset.io.fast_csv import write_table_file
+from uw_dataset.io.output import atomic_write_text
 
 __all__ = ['TRAJECTORY_FILE', 'EVENTS_FILE', 'EVENTS_COLUMNS', 'write_trajectory',
            'read_trajectory', 'write_events', 'read_events']
@@ -23,8 +23,7 @@ EVENTS_COLUMNS = ('t_ns', 'waypoint_index', 'reason')
 
 def write_trajectory(path: Path, traj: Trajectory) -> None:
     """Write the trajectory with the exact header of TRAJECTORY_COLUMNS."""
-    atomic_write(Path(path), lambda s: write_table(s, TRAJECTORY_COLUMNS, traj.stamps_ns,
-                                                   traj.data))
+    write_table_file(path, TRAJECTORY_COLUMNS, traj.stamps_ns, traj.data)
 
 
 def read_trajectory(path: Path) -> tuple[np.ndarray, np.ndarray]:

@@ -22,6 +22,7 @@ from uw_dataset.errors import DatasetError, UwDatasetError
 from uw_dataset.io.dataset_writer import trajectory_file
 from uw_dataset.io.euroc import (CAM_GT_HEADER, CAM_HEADER, GT_HEADER, IMU_HEADER,
                                  PRESSURE_HEADER, mav_folder)
+from uw_dataset.io.fast_csv import read_table_file
 from uw_dataset.io.opencv_yaml import read_opencv_yaml
 from uw_dataset.io.trajectory_csv import read_trajectory
 
@@ -44,16 +45,7 @@ class Check:
 
 
 def _read_csv(path: Path, header: str) -> np.ndarray:
-    if not path.exists():
-        raise DatasetError(f'{path}: missing')
-    with open(path, encoding='ascii') as stream:
-        first = stream.readline().rstrip('\n')
-        if first != header:
-            raise DatasetError(f'{path}: header differs from the format ({first[:40]}...)')
-        try:
-            return np.loadtxt(stream, delimiter=',', ndmin=2)
-        except ValueError as exc:
-            raise DatasetError(f'{path}: malformed row: {str(exc).splitlines()[0]}') from None
+    return read_table_file(path, header.count(',') + 1, header=header)
 
 
 def _exp_so3(phi: np.ndarray) -> np.ndarray:
