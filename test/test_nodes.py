@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from helpers import scenario
+from helpers import live_scenario
 from uw_dataset.config.scenario import dump_scenario_yaml
 from uw_dataset.core.dataset import synthesize_vehicle
 from uw_dataset.core.simulate import simulate
@@ -25,10 +25,7 @@ rclpy = pytest.importorskip('rclpy', reason='rclpy not installed (ROS 2 Jazzy on
 
 
 def _short_scenario(tmp_path: Path) -> tuple[Path, object]:
-    sc = scenario([[0, 0, 0, 0, 0, 0], [0.5, -0.2, 0.1, 0.2, -0.1, 0.5]], handover='soft',
-                  threshold=0.1, duration_s=2.0,
-                  imu={'name': 'imu0', 'noise': 'adis16448',
-                       'mount': {'translation_m': [0.2, 0.0, -0.1]}})
+    sc = live_scenario(2.0)
     path = tmp_path / 'short.yaml'
     path.write_text(dump_scenario_yaml(sc))
     return path, sc

@@ -15,7 +15,7 @@ import time
 import numpy as np
 import pytest
 
-from helpers import scenario
+from helpers import live_scenario
 from uw_dataset.config.scenario import dump_scenario_yaml
 from uw_dataset.core.dataset import synthesize_vehicle
 from uw_dataset.core.simulate import simulate
@@ -37,10 +37,7 @@ def fake_ros(monkeypatch):
 
 
 def test_suite_records_the_same_data_as_the_cli(fake_ros, tmp_path, monkeypatch):
-    sc = scenario([[0, 0, 0, 0, 0, 0], [0.5, -0.2, 0.1, 0.2, -0.1, 0.5]], handover='soft',
-                  threshold=0.1, duration_s=1.0,
-                  imu={'name': 'imu0', 'noise': 'adis16448',
-                       'mount': {'translation_m': [0.2, 0.0, -0.1]}})
+    sc = live_scenario(1.0)
     path = tmp_path / 's.yaml'
     path.write_text(dump_scenario_yaml(sc))
     out = tmp_path / 'run'

@@ -18,8 +18,8 @@ from uw_dataset.config.scenario import load_scenario
 from uw_dataset.core.live import parse_node_parameters
 from uw_dataset.errors import UwDatasetError
 
-__all__ = ['RclpyFactory', 'UwNode', 'SENSOR_QOS', 'LATCHED_QOS', 'RECORD_QOS', 'run_node',
-           'stamp_ns_of', 'ACK_TOPIC']
+__all__ = ['RclpyFactory', 'UwNode', 'LockstepPeer', 'SENSOR_QOS', 'LATCHED_QOS', 'RECORD_QOS',
+           'run_node', 'stamp_ns_of', 'ACK_TOPIC']
 
 # Sensor streams: reliable so that nothing is lost (lockstep), bounded depth.
 SENSOR_QOS = QoSProfile(reliability=ReliabilityPolicy.RELIABLE,
@@ -94,6 +94,32 @@ class UwNode(Node):
         return SetParametersResult(successful=False,
                                    reason='uw_dataset nodes read their parameters at start; '
                                           'restart the node to change them')
+
+
+class LockstepPeer:
+    """Mixin for nodes the vehicle waits for: announce readiness, then acknowledge stamps."""
+
+    def init_lockstep(self) -> None:
+        """Create the ack publisher and the ready timer (call from __init__)."""
+        self.pub_ack = self.create_publisher(self.factory.cls('std_msgs/msg/Header'), ACK_TOPIC,
+                                             SENSOR_QOS)
+        self._lockstep_started = False
+        self._hello = self.create_timer(0.2, self._say_ready)
+
+    def _say_ready(self) -> None:
+        if self._lockstep_started:
+            self._hello.cancel()
+            return
+        self.ack(0)
+
+    def ack(self, stamp_ns: int) -> None:
+        """Tell the vehicle every step up to ``stamp_ns`` has been handled."""
+        from uw_dataset.io.ros_messages import header
+        self.pub_ack.publish(header(self.factory, stamp_ns, self.get_name()))
+
+    def data_started(self) -> None:
+        """Stop announcing readiness: acknowledgements now carry real stamps."""
+        self._lockstep_started = True
 
 
 def run_node(factory: Callable[[], Node]) -> None:

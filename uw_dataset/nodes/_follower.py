@@ -8,15 +8,14 @@ import numpy as np
 from uw_dataset.core.live import Decimator
 from uw_dataset.core.rotations import quaternion_wxyz_matrix
 from uw_dataset.core.sensors import BodyKinematics
-from uw_dataset.io import ros_messages as rm
-from uw_dataset.nodes._common import ACK_TOPIC, SENSOR_QOS, UwNode, stamp_ns_of
+from uw_dataset.nodes._common import LockstepPeer, SENSOR_QOS, UwNode, stamp_ns_of
 
 __all__ = ['StateFollower']
 
 _ACK_EVERY = 10
 
 
-class StateFollower(UwNode):
+class StateFollower(LockstepPeer, UwNode):
     """Pair /ground_truth/odom and /ground_truth/accel by stamp; call :meth:`on_state`.
 
     Subclasses implement ``rate_hz()`` (called once the scenario is loaded) and
@@ -30,22 +29,12 @@ class StateFollower(UwNode):
         self.decimator = Decimator(self.scenario.rates.sim_hz, self.rate_hz())
         self._odom: dict[int, object] = {}
         self._accel: dict[int, object] = {}
-        self.pub_ack = self.create_publisher(f.cls('std_msgs/msg/Header'), ACK_TOPIC,
-                                             SENSOR_QOS)
+        self.init_lockstep()
         self.create_subscription(f.cls('nav_msgs/msg/Odometry'),
                                  f'{self.prefix}/ground_truth/odom', self._on_odom, SENSOR_QOS)
         self.create_subscription(f.cls('geometry_msgs/msg/AccelStamped'),
                                  f'{self.prefix}/ground_truth/accel', self._on_accel,
                                  SENSOR_QOS)
-        self._started = False
-        # until the first state arrives, tell the vehicle this node is up (lockstep)
-        self._hello = self.create_timer(0.2, self._say_ready)
-
-    def _say_ready(self) -> None:
-        if self._started:
-            self._hello.cancel()
-            return
-        self.pub_ack.publish(rm.header(self.factory, 0, self.get_name()))
 
     def _on_odom(self, msg) -> None:
         stamp = stamp_ns_of(msg.header.stamp)
@@ -60,14 +49,14 @@ class StateFollower(UwNode):
     def _match(self, stamp: int) -> None:
         if stamp not in self._odom or stamp not in self._accel:
             return
-        self._started = True
+        self.data_started()
         odom = self._odom.pop(stamp)
         accel = self._accel.pop(stamp)
         step = self.decimator.step_of(stamp)
         if self.decimator.takes(stamp):
             self.on_state(stamp, self._kinematics(stamp, odom, accel))
         if self.decimator.takes(stamp) or step % _ACK_EVERY == 0:
-            self.pub_ack.publish(rm.header(self.factory, stamp, self.get_name()))
+            self.ack(stamp)
 
     @staticmethod
     def _kinematics(stamp: int, odom, accel) -> BodyKinematics:

@@ -19,13 +19,13 @@ from uw_dataset.io import ros_messages as rm
 from uw_dataset.io.bag_writer import LATCHED_QOS as BAG_LATCHED
 from uw_dataset.io.bag_writer import SENSOR_QOS as BAG_SENSOR
 from uw_dataset.io.bag_writer import BagWriter
-from uw_dataset.nodes._common import (ACK_TOPIC, LATCHED_QOS, RECORD_QOS, SENSOR_QOS, UwNode,
-                                      run_node, stamp_ns_of)
+from uw_dataset.nodes._common import (LATCHED_QOS, RECORD_QOS, LockstepPeer, UwNode, run_node,
+                                      stamp_ns_of)
 
 __all__ = ['Recorder', 'main']
 
 
-class Recorder(UwNode):
+class Recorder(LockstepPeer, UwNode):
     """Record the live streams into a rosbag2 MCAP bag and an EuRoC folder."""
 
     def __init__(self, overrides: dict | None = None) -> None:
@@ -66,17 +66,8 @@ class Recorder(UwNode):
                                      LATCHED_QOS if latched else RECORD_QOS, raw=True)
         # a lockstep peer of the vehicle too: it acknowledges the odometry it has written
         self.odom_topic = f'{p}/ground_truth/odom'
-        self.pub_ack = self.create_publisher(self.factory.cls('std_msgs/msg/Header'), ACK_TOPIC,
-                                             SENSOR_QOS)
-        self._started = False
-        self._hello = self.create_timer(0.2, self._say_ready)
+        self.init_lockstep()
         self.get_logger().info(f'recording {len(topics)} topics into {self.out / "bag"}')
-
-    def _say_ready(self) -> None:
-        if self._started:
-            self._hello.cancel()
-            return
-        self.pub_ack.publish(rm.header(self.factory, 0, self.get_name()))
 
     def _stamp(self, topic: str, data: bytes) -> int:
         msg = self.bag_factory.typestore.deserialize_cdr(data, self.types[topic])
@@ -88,8 +79,8 @@ class Recorder(UwNode):
         stamp = self._stamp(topic, data)
         self.bag.write_raw(topic, stamp, data)
         if topic == self.odom_topic:
-            self._started = True
-            self.pub_ack.publish(rm.header(self.factory, stamp, self.get_name()))
+            self.data_started()
+            self.ack(stamp)
         cam = self.cameras.get(topic)
         if cam is not None and self.params.render_folder:
             self._add_image(cam, stamp)
