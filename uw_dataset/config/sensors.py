@@ -19,6 +19,7 @@ import numpy as np
 
 from uw_dataset.config.presets import CAMERA_PRESETS, IMU_NOISE_PRESETS
 from uw_dataset.config.reader import Section
+from uw_dataset.core.naming import ALPHABET, CAMERA_TYPES
 from uw_dataset.core.timebase import divides
 from uw_dataset.errors import ConfigError
 
@@ -26,9 +27,6 @@ __all__ = ['Mount', 'ImuNoise', 'ImuConfig', 'PressureConfig', 'CameraConfig', '
            'EnvironmentConfig', 'CAMERA_TYPES', 'parse_sensors', 'parse_environment',
            'sensors_to_dict', 'environment_to_dict', 'FRONT_OPTICAL', 'IDENTITY_MOUNT']
 
-CAMERA_TYPES = {'M': 'monocular', 'L': 'stereo left', 'R': 'stereo right', 'D': 'downward',
-                'A': 'multi-camera 1', 'B': 'multi-camera 2'}
-ALPHABET = '0123456789abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ'
 # Optical frame of a camera looking along base_link +x (columns: optical axes in base_link).
 FRONT_OPTICAL = ((0.0, 0.0, 1.0), (-1.0, 0.0, 0.0), (0.0, -1.0, 0.0))
 _ROTATION_TOLERANCE = 1e-9
