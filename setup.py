@@ -36,7 +36,10 @@ setup(
     extras_require={
         # gtsam, evo and OpenCV are independent readers/integrators the tests check against
         'test': ['pytest>=7', 'flake8>=6', 'pydocstyle>=6', 'colcon-common-extensions',
-                 'gtsam>=4.2', 'evo>=1.28', 'pandas<3'],
+                 'gtsam>=4.2', 'evo>=1.28', 'pandas<3',
+                 "bpy==5.0.1; python_version == '3.11'"],
+        # Blender as a Python module, for the render worker (a user's own Blender works too)
+        'render': ["bpy==5.0.1; python_version == '3.11'"],
     },
     zip_safe=False,
     maintainer='uw_dataset developers',

@@ -42,7 +42,7 @@ def _merge(base: dict, extra: dict) -> dict:
 
 
 def live_scenario(duration_s: float) -> Scenario:
-    """A short tumbling run with a noisy, offset IMU, for the node tests."""
+    """Return a short tumbling run with a noisy, offset IMU, for the node tests."""
     return scenario([[0, 0, 0, 0, 0, 0], [0.5, -0.2, 0.1, 0.2, -0.1, 0.5]], handover='soft',
                     threshold=0.1, duration_s=duration_s,
                     imu={'name': 'imu0', 'noise': 'adis16448',
