@@ -1,0 +1,175 @@
+# Copyright 2026 uw_dataset developers
+# Licensed under the Apache License, Version 2.0
+"""Exact per-pixel ground truth from Cycles: world position, depth and normals.
+
+design.md section 3: depth and normals rendered with the world volume, depth of
+field and the pixel filter are sampled, filtered values at edges. Here every
+surface is overridden (view-layer material override) by an emission of its own
+world position or shading normal, the world volume and DoF are switched off,
+and one sample per pixel is shot through the pixel centre (box filter 0.01 px):
+each pixel holds the exact first hit of its centre ray. Depth is then z along
+the optical axis (KITTI / REP-118 convention), computed from the position;
+pixels that see no surface are NaN.
+
+Only bpy, numpy and the standard library are used (render worker contract).
+"""
+from __future__ import annotations
+
+import os
+import tempfile
+from contextlib import contextmanager
+from typing import Iterator
+
+import numpy as np
+
+__all__ = ['render_ground_truth', 'depth_from_positions']
+
+# Emitted colour = (position - camera position) + OFFSET: every hit within OFFSET
+# metres of the camera (per axis) is > 0, "no hit" (black world) is 0, and the
+# float32 EXR keeps ~8e-6 m resolution. Hits farther away than OFFSET are NaN.
+OFFSET = 64.0
+
+
+def _emission_material(name: str, socket: str, offset):
+    import bpy
+    material = bpy.data.materials.get(name) or bpy.data.materials.new(name)
+    material.use_nodes = True
+    tree = material.node_tree
+    tree.nodes.clear()
+    geometry = tree.nodes.new('ShaderNodeNewGeometry')
+    add = tree.nodes.new('ShaderNodeVectorMath')
+    add.operation = 'ADD'
+    add.inputs[1].default_value = tuple(offset)
+    emission = tree.nodes.new('ShaderNodeEmission')
+    output = tree.nodes.new('ShaderNodeOutputMaterial')
+    tree.links.new(geometry.outputs[socket], add.inputs[0])
+    tree.links.new(add.outputs[0], emission.inputs['Color'])
+    tree.links.new(emission.outputs[0], output.inputs['Surface'])
+    return material
+
+
+@contextmanager
+def _ground_truth_settings(scene) -> Iterator[None]:
+    """Temporarily switch a scene to exact, unfiltered, volume-free rendering."""
+    import bpy
+    cycles = scene.cycles
+    camera = scene.camera.data
+    saved = {
+        'samples': cycles.samples, 'adaptive': cycles.use_adaptive_sampling,
+        'denoise': cycles.use_denoising, 'filter_type': cycles.pixel_filter_type,
+        'filter_width': cycles.filter_width, 'world': scene.world,
+        'view': scene.view_settings.view_transform, 'look': scene.view_settings.look,
+        'exposure': scene.view_settings.exposure, 'gamma': scene.view_settings.gamma,
+        'dof': camera.dof.use_dof, 'override': bpy.context.view_layer.material_override,
+        'format': scene.render.image_settings.file_format,
+        'depth': scene.render.image_settings.color_depth,
+        'media': getattr(scene.render.image_settings, 'media_type', None),
+        'path': scene.render.filepath,
+    }
+    black = bpy.data.worlds.get('uw_ground_truth_world') or \
+        bpy.data.worlds.new('uw_ground_truth_world')
+    black.use_nodes = True
+    background = black.node_tree.nodes.get('Background')
+    if background is not None:
+        background.inputs['Color'].default_value = (0.0, 0.0, 0.0, 1.0)
+        background.inputs['Strength'].default_value = 0.0
+    try:
+        cycles.samples = 1
+        cycles.use_adaptive_sampling = False
+        cycles.use_denoising = False
+        cycles.pixel_filter_type = 'BOX'
+        cycles.filter_width = 0.01
+        scene.world = black            # no world volume, no background light
+        scene.view_settings.view_transform = 'Standard'
+        scene.view_settings.look = 'None'
+        scene.view_settings.exposure = 0.0
+        scene.view_settings.gamma = 1.0
+        camera.dof.use_dof = False
+        if saved['media'] is not None:
+            scene.render.image_settings.media_type = 'IMAGE'
+        scene.render.image_settings.file_format = 'OPEN_EXR'
+        scene.render.image_settings.color_depth = '32'
+        yield
+    finally:
+        cycles.samples = saved['samples']
+        cycles.use_adaptive_sampling = saved['adaptive']
+        cycles.use_denoising = saved['denoise']
+        cycles.pixel_filter_type = saved['filter_type']
+        cycles.filter_width = saved['filter_width']
+        scene.world = saved['world']
+        scene.view_settings.view_transform = saved['view']
+        scene.view_settings.look = saved['look']
+        scene.view_settings.exposure = saved['exposure']
+        scene.view_settings.gamma = saved['gamma']
+        camera.dof.use_dof = saved['dof']
+        bpy.context.view_layer.material_override = saved['override']
+        if saved['media'] is not None:
+            scene.render.image_settings.media_type = saved['media']
+        scene.render.image_settings.file_format = saved['format']
+        scene.render.image_settings.color_depth = saved['depth']
+        scene.render.filepath = saved['path']
+
+
+def _render_emission(scene, material, folder: str, name: str) -> np.ndarray:
+    import bpy
+    bpy.context.view_layer.material_override = material
+    path = os.path.join(folder, f'{name}.exr')
+    scene.render.filepath = path
+    bpy.ops.render.render(write_still=True)
+    image = bpy.data.images.load(path)
+    try:
+        width, height = image.size
+        rgba = np.array(image.pixels[:], dtype=np.float64).reshape(height, width, 4)
+    finally:
+        bpy.data.images.remove(image)
+    return rgba[::-1, :, :3]        # Blender rows run bottom-up
+
+
+def _pixel_centre_rays(scene) -> tuple[np.ndarray, np.ndarray]:
+    """Camera centre and world directions of the rays through every pixel centre."""
+    from uw_dataset.render.camera import OPTICAL_TO_BLENDER
+    cam = scene.camera
+    width, height = scene.render.resolution_x, scene.render.resolution_y
+    focal = cam.data.lens / cam.data.sensor_width * width
+    matrix = np.array(cam.matrix_world)
+    r_world_optical = matrix[:3, :3] @ OPTICAL_TO_BLENDER
+    cols, rows = np.meshgrid(np.arange(width), np.arange(height))
+    rays = np.stack([(cols - (width - 1) / 2.0) / focal, (rows - (height - 1) / 2.0) / focal,
+                     np.ones((height, width))], axis=2)
+    return matrix[:3, 3], rays @ r_world_optical.T
+
+
+def render_ground_truth(scene) -> tuple[np.ndarray, np.ndarray]:
+    """Render the exact world position and world normal of every pixel of the scene camera.
+
+    Cycles' smallest pixel filter (0.01 px) still jitters the ray a little inside
+    the pixel; each rendered hit is therefore moved along its tangent plane onto
+    the ray through the exact pixel centre (exact for planar surfaces, error of
+    order curvature x (jitter distance)^2 otherwise).
+
+    Returns:
+        (positions (H, W, 3) m, normals (H, W, 3) unit vectors), NaN where no surface.
+    """
+    origin = np.array(scene.camera.matrix_world.translation)
+    position_mat = _emission_material('uw_ground_truth_position', 'Position',
+                                      OFFSET - origin)
+    normal_mat = _emission_material('uw_ground_truth_normal', 'Normal', (2.0, 2.0, 2.0))
+    with tempfile.TemporaryDirectory() as folder, _ground_truth_settings(scene):
+        raw_p = _render_emission(scene, position_mat, folder, 'position')
+        raw_n = _render_emission(scene, normal_mat, folder, 'normal')
+    hit = np.all((raw_p > 0.0) & (raw_p < 2.0 * OFFSET), axis=2)
+    positions = np.where(hit[:, :, None], raw_p - OFFSET + origin, np.nan)
+    normals = raw_n - 2.0
+    normals /= np.linalg.norm(normals, axis=2, keepdims=True)
+    normals[~hit] = np.nan
+    centre, rays = _pixel_centre_rays(scene)
+    with np.errstate(invalid='ignore', divide='ignore'):
+        t = np.sum(normals * (positions - centre), axis=2) / np.sum(normals * rays, axis=2)
+    return centre + rays * t[:, :, None], normals
+
+
+def depth_from_positions(positions: np.ndarray, rotation_world_optical: np.ndarray,
+                         position_world_m: np.ndarray) -> np.ndarray:
+    """Z-depth along the optical axis (m) of world positions seen by a camera."""
+    optical = (positions - np.asarray(position_world_m)) @ np.asarray(rotation_world_optical)
+    return optical[:, :, 2]
