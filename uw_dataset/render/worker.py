@@ -1,0 +1,200 @@
+# Copyright 2026 uw_dataset developers
+# Licensed under the Apache License, Version 2.0
+"""The render worker: ``python -m uw_dataset.render.worker JOB.json`` (design.md section 7).
+
+Runs inside a Python that has ``bpy`` (the bpy wheel, or a user's Blender via
+``blender --background --python-exit-code 2 --python worker.py -- JOB.json``) and
+needs only bpy, numpy and the standard library.
+
+Job (JSON): ``scene_blend`` (the .blend to open), ``output_dir``, ``settings``
+(``samples``, ``device``, ``view_transform``, ``denoise``), ``cameras`` (optics
+and resolution per camera name) and ``frames`` (``camera``, ``stamp_ns``,
+``rotation_world_optical`` 3x3, ``position_m``).
+
+Per frame it writes into ``output_dir/<camera>/``: ``<stamp>.A.exr`` (raw
+linear RGB), ``<stamp>.A.png`` (8-bit, the scene's view transform),
+``<stamp>.positions.npy`` and ``<stamp>.normals.npy`` (exact float32 ground
+truth, NaN where no surface) -- each under a temporary name, then renamed -- and
+last ``<stamp>.done.json`` (files, seconds). A rerun skips frames whose record
+and files exist, so a killed job resumes where it stopped. Progress: one line
+per frame on stdout. Exit codes: 0 done, 2 bad job, 3 render failure.
+"""
+from __future__ import annotations
+
+import json
+import os
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+__all__ = ['main', 'run_job', 'JobError', 'frame_files', 'EXIT_BAD_JOB', 'EXIT_RENDER_FAILED']
+
+EXIT_BAD_JOB = 2
+EXIT_RENDER_FAILED = 3
+_KINDS = ('A.exr', 'A.png', 'positions.npy', 'normals.npy')
+
+
+class JobError(ValueError):
+    """The job file is missing, malformed or inconsistent."""
+
+
+def frame_files(output_dir: Path, camera: str, stamp_ns: int) -> dict[str, Path]:
+    """Final paths of one frame's outputs, and its completion record under 'done'."""
+    folder = Path(output_dir) / camera
+    files = {kind: folder / f'{stamp_ns}.{kind}' for kind in _KINDS}
+    files['done'] = folder / f'{stamp_ns}.done.json'
+    return files
+
+
+def is_done(files: dict[str, Path]) -> bool:
+    """A frame is done when its record and every file it lists exist."""
+    if not files['done'].exists():
+        return False
+    try:
+        record = json.loads(files['done'].read_text())
+    except (OSError, ValueError):
+        return False
+    return all(Path(p).exists() for p in record.get('files', []))
+
+
+def _tmp(path: Path) -> Path:
+    return path.with_name(f'.{path.name}.tmp-{os.getpid()}{path.suffix}')
+
+
+def _load_job(path: Path) -> dict[str, Any]:
+    try:
+        job = json.loads(Path(path).read_text())
+    except FileNotFoundError:
+        raise JobError(f'{path}: no such job file') from None
+    except ValueError as exc:
+        raise JobError(f'{path}: malformed JSON: {exc}') from None
+    for key in ('scene_blend', 'output_dir', 'cameras', 'frames'):
+        if key not in job:
+            raise JobError(f'{path}: missing key {key!r}')
+    if not Path(job['scene_blend']).exists():
+        raise JobError(f'{path}: scene_blend {job["scene_blend"]}: no such file')
+    for i, frame in enumerate(job['frames']):
+        if frame.get('camera') not in job['cameras']:
+            raise JobError(f'{path}: frames[{i}].camera {frame.get("camera")!r} not in cameras')
+    return job
+
+
+def _configure(scene, settings: dict[str, Any]) -> None:
+    import bpy
+    scene.render.engine = 'CYCLES'
+    cycles = scene.cycles
+    cycles.samples = int(settings.get('samples', 16))
+    cycles.use_denoising = bool(settings.get('denoise', True))
+    cycles.seed = int(settings.get('seed', 0))
+    device = settings.get('device', 'CPU')
+    if device != 'CPU':
+        prefs = bpy.context.preferences.addons['cycles'].preferences
+        prefs.compute_device_type = device
+        prefs.get_devices()
+        if not any(d.type == device for d in prefs.devices):
+            known = sorted({d.type for d in prefs.devices})
+            raise JobError(f'device {device} not available (available: {", ".join(known)})')
+        for d in prefs.devices:
+            d.use = d.type == device
+        cycles.device = 'GPU'
+    else:
+        cycles.device = 'CPU'
+    scene.view_settings.view_transform = settings.get('view_transform', 'Standard')
+
+
+def _render_frame(scene, cam_obj, frame: dict[str, Any], files: dict[str, Path]) -> float:
+    import bpy
+    import mathutils
+
+    from uw_dataset.render.camera import blender_camera_matrix
+    from uw_dataset.render.ground_truth import render_ground_truth
+
+    start = time.monotonic()
+    cam_obj.matrix_world = mathutils.Matrix(
+        blender_camera_matrix(np.array(frame['rotation_world_optical']),
+                              np.array(frame['position_m'])).tolist())
+    scene.camera = cam_obj
+    files['A.exr'].parent.mkdir(parents=True, exist_ok=True)
+    settings = scene.render.image_settings
+    if hasattr(settings, 'media_type'):
+        settings.media_type = 'IMAGE'
+    settings.file_format = 'OPEN_EXR'
+    settings.color_depth = '32'
+    scene.render.filepath = str(_tmp(files['A.exr']))
+    bpy.ops.render.render(write_still=True)
+    settings.file_format = 'PNG'
+    settings.color_depth = '8'
+    settings.color_mode = 'RGB'
+    bpy.data.images['Render Result'].save_render(str(_tmp(files['A.png'])), scene=scene)
+    os.replace(_tmp(files['A.exr']), files['A.exr'])
+    os.replace(_tmp(files['A.png']), files['A.png'])
+    positions, normals = render_ground_truth(scene)
+    for kind, array in (('positions.npy', positions), ('normals.npy', normals)):
+        with open(_tmp(files[kind]), 'wb') as stream:
+            np.save(stream, array.astype(np.float32))
+        os.replace(_tmp(files[kind]), files[kind])
+    seconds = time.monotonic() - start
+    record = {'stamp_ns': frame['stamp_ns'], 'camera': frame['camera'], 'seconds': seconds,
+              'files': [str(files[k]) for k in _KINDS]}
+    _tmp(files['done']).write_text(json.dumps(record))
+    os.replace(_tmp(files['done']), files['done'])
+    return seconds
+
+
+def run_job(job_path: Path) -> int:
+    """Render every frame of a job that is not done yet; returns the number rendered."""
+    import bpy
+
+    from uw_dataset.render.camera import add_camera
+
+    job = _load_job(job_path)
+    bpy.ops.wm.open_mainfile(filepath=str(job['scene_blend']))
+    scene = bpy.context.scene
+    _configure(scene, job.get('settings', {}))
+    cams = {}
+    for name, optics in job['cameras'].items():
+        cams[name] = add_camera(scene, f'uw_{name}', lens_mm=optics['lens_mm'],
+                                sensor_width_mm=optics['sensor_width_mm'],
+                                width_px=optics['width'], height_px=optics['height'],
+                                f_stop=optics.get('f_stop'),
+                                focus_distance_m=optics.get('focus_distance_m'))
+    output = Path(job['output_dir'])
+    todo = [(f, frame_files(output, f['camera'], f['stamp_ns'])) for f in job['frames']]
+    todo = [(f, files) for f, files in todo if not is_done(files)]
+    total = len(job['frames'])
+    done = total - len(todo)
+    for frame, files in todo:
+        optics = job['cameras'][frame['camera']]
+        scene.render.resolution_x = optics['width']
+        scene.render.resolution_y = optics['height']
+        seconds = _render_frame(scene, cams[frame['camera']], frame, files)
+        done += 1
+        print(f'uw_dataset: frame {done}/{total} {frame["camera"]} stamp={frame["stamp_ns"]} '
+              f'{seconds:.2f} s', flush=True)
+    return len(todo)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point; the job path is the last argument (after ``--`` under Blender)."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if '--' in argv:
+        argv = argv[argv.index('--') + 1:]
+    if len(argv) != 1:
+        sys.stderr.write('usage: python -m uw_dataset.render.worker JOB.json\n')
+        return EXIT_BAD_JOB
+    try:
+        run_job(Path(argv[0]))
+    except JobError as exc:
+        sys.stderr.write(f'uw_dataset render worker: error: {exc}\n')
+        return EXIT_BAD_JOB
+    except Exception as exc:  # noqa: BLE001 - any Blender failure is a failed render
+        sys.stderr.write(f'uw_dataset render worker: render failed: {exc!r}\n')
+        return EXIT_RENDER_FAILED
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
