@@ -42,7 +42,7 @@ class JobError(ValueError):
 
 
 def frame_files(output_dir: Path, camera: str, stamp_ns: int) -> dict[str, Path]:
-    """Final paths of one frame's outputs, and its completion record under 'done'."""
+    """Return the final paths of one frame's outputs (completion record under "done")."""
     folder = Path(output_dir) / camera
     files = {kind: folder / f'{stamp_ns}.{kind}' for kind in _KINDS}
     files['done'] = folder / f'{stamp_ns}.done.json'
@@ -50,7 +50,7 @@ def frame_files(output_dir: Path, camera: str, stamp_ns: int) -> dict[str, Path]
 
 
 def is_done(files: dict[str, Path]) -> bool:
-    """A frame is done when its record and every file it lists exist."""
+    """Tell whether a frame is done: its record and every file it lists exist."""
     if not files['done'].exists():
         return False
     try:
