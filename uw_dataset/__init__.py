@@ -4,9 +4,12 @@
 from __future__ import annotations
 
 import logging
+import os
 
 __all__ = ['__version__']
 
 __version__ = '0.1.0'
 
 logging.getLogger(__name__).addHandler(logging.NullHandler())
+# OpenCV reads/writes EXR only when asked before cv2 is first imported.
+os.environ.setdefault('OPENCV_IO_ENABLE_OPENEXR', '1')

@@ -148,3 +148,81 @@ def run_info(bag: Path) -> int:
 
     sys.stdout.write(bag_summary(Path(bag)))
     return 0
+
+
+def run_render(out: Path, *, scene_blend: Path, blender: Path | None, samples: int,
+               device: str, progress: Any) -> int:
+    """Render every camera frame of a simulated dataset inside a Blender scene."""
+    import importlib.util
+    import json
+    import os
+    import subprocess
+    import sys
+
+    from uw_dataset.config.scenario import load_scenario
+    from uw_dataset.core.rotations import quaternion_wxyz_matrix
+    from uw_dataset.errors import ConfigError, DatasetError, UwDatasetError
+    from uw_dataset.io.euroc import CAM_GT_HEADER, mav_folder
+    from uw_dataset.io.fast_csv import read_table_file
+    from uw_dataset.io.output import atomic_write_text
+    from uw_dataset.io.render_export import export_camera_frames
+
+    out = Path(out)
+    if not (out / RESOLVED_FILE).exists():
+        raise DatasetError(f'{out}: no {RESOLVED_FILE}; run "uw-dataset simulate" first')
+    if not Path(scene_blend).exists():
+        raise ConfigError(f'{scene_blend}: no such scene file')
+    if blender is None and importlib.util.find_spec('bpy') is None:
+        raise ConfigError('no bpy and no Blender binary: pip install "uw_dataset[render]" '
+                          '(the bpy 5.0.1 wheel, Python 3.11) or pass --blender PATH')
+    scenario = load_scenario(out / RESOLVED_FILE)
+    frames, cameras, poses = [], {}, {}
+    for spec in scenario.vehicles:
+        for cam in spec.sensors.cameras:
+            key = f'mav{spec.id}_{cam.name}'
+            gt = read_table_file(mav_folder(out, spec.id) / cam.name / 'groundtruth.csv', 8,
+                                 header=CAM_GT_HEADER)
+            rot = np.array([quaternion_wxyz_matrix(q / np.linalg.norm(q)) for q in gt[:, 4:8]])
+            poses[key] = (spec, cam, gt[:, 0].astype(np.int64), rot, gt[:, 1:4])
+            cameras[key] = {'lens_mm': cam.lens_mm, 'sensor_width_mm': cam.sensor_width_mm,
+                            'width': cam.resolution[0], 'height': cam.resolution[1],
+                            'f_stop': cam.f_stop, 'focus_distance_m': cam.focus_distance_m}
+            frames += [{'camera': key, 'stamp_ns': int(s), 'rotation_world_optical': r.tolist(),
+                        'position_m': p.tolist()}
+                       for s, r, p in zip(gt[:, 0].astype(np.int64), rot, gt[:, 1:4])]
+    render_dir = out / 'render'
+    render_dir.mkdir(exist_ok=True)
+    job = {'scene_blend': str(Path(scene_blend).resolve()),
+           'output_dir': str((render_dir / 'worker').resolve()),
+           'settings': {'samples': samples, 'device': device, 'denoise': True,
+                        'seed': scenario.seed},
+           'cameras': cameras, 'frames': frames}
+    job_path = render_dir / 'job.json'
+    atomic_write_text(job_path, json.dumps(job, indent=1))
+    if blender is not None:
+        worker = Path(__file__).resolve().parents[1] / 'render' / 'worker.py'
+        env = dict(os.environ, PYTHONPATH=str(Path(__file__).resolve().parents[2]))
+        cmd = [str(blender), '--background', '--python-exit-code', '2', '--python',
+               str(worker), '--', str(job_path)]
+    else:
+        env = dict(os.environ)
+        cmd = [sys.executable, '-m', 'uw_dataset.render.worker', str(job_path)]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            env=env)
+    done = 0
+    for line in proc.stdout:
+        if line.startswith('uw_dataset: frame'):
+            done += 1
+            progress(done, len(frames))
+    err = proc.stderr.read()
+    code = proc.wait()
+    if code != 0:
+        last = [x for x in err.splitlines() if x.strip()][-1:] or [f'exit code {code}']
+        raise (ConfigError if code == 2 else UwDatasetError)(f'render worker: {last[0]}')
+    for key, (spec, cam, stamps, rot, pos) in poses.items():
+        export_camera_frames(out, render_dir / 'worker', sequence_id=scenario.sequence.id,
+                             vehicle_id=spec.id, camera=cam.name, camera_type=cam.type,
+                             camera_number=cam.number, stamps=[int(s) for s in stamps],
+                             r_world_optical=rot, p_world_optical=pos, render_key=key)
+    LOG.info('rendered %d frames into %s', len(frames), out)
+    return 0

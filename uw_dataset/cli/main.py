@@ -52,6 +52,16 @@ def build_parser() -> argparse.ArgumentParser:
     info = sub.add_parser('info', help='summarise a rosbag2 bag (topics, types, counts, rates)')
     info.add_argument('bag', type=Path, help='bag folder')
 
+    ren = sub.add_parser('render', help='render every camera frame of a simulated dataset in '
+                                        'a Blender scene (.blend)')
+    ren.add_argument('out', type=Path, help='dataset folder written by simulate')
+    ren.add_argument('--scene-blend', type=Path, required=True,
+                     help='the Blender scene to render the frames in')
+    ren.add_argument('--blender', type=Path, help='use this Blender binary instead of bpy')
+    ren.add_argument('--samples', type=int, default=16, help='Cycles samples per pixel')
+    ren.add_argument('--device', default='CPU',
+                     choices=('CPU', 'CUDA', 'OPTIX', 'HIP', 'METAL', 'ONEAPI'))
+
     conv = sub.add_parser('convert', help='EuRoC folder -> bag, bag -> EuRoC folder, '
                                           'rosbag2 -> ROS 1 bag')
     conv.add_argument('src', type=Path, help='EuRoC folder (with mav0/) or rosbag2 bag folder')
@@ -89,6 +99,16 @@ def _dispatch(args: argparse.Namespace) -> int:
                                 overwrite=args.overwrite, topics=args.topics)
     if args.command == 'info':
         return commands.run_info(args.bag)
+    if args.command == 'render':
+        from uw_dataset.cli.progress import ProgressBar
+
+        bar = ProgressBar('render', enabled=False if args.quiet else None)
+        try:
+            return commands.run_render(args.out, scene_blend=args.scene_blend,
+                                       blender=args.blender, samples=args.samples,
+                                       device=args.device, progress=bar)
+        finally:
+            bar.close()
     if args.command == 'convert':
         from uw_dataset.io.convert import convert, parse_renames
 

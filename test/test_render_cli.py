@@ -1,0 +1,79 @@
+# Copyright 2026 uw_dataset developers
+# Licensed under the Apache License, Version 2.0
+"""``uw-dataset render``: a simulated dataset rendered in a .blend, exported EuRoC-style."""
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from helpers import scenario
+from test_render_worker import BUILD_SCENE
+from uw_dataset.cli.main import main
+from uw_dataset.config.scenario import dump_scenario_yaml
+
+pytest.importorskip('bpy', reason='bpy (Blender 5.0 as a module) not installed')
+cv2 = pytest.importorskip('cv2')
+
+
+@pytest.fixture(scope='module')
+def rendered(tmp_path_factory) -> Path:
+    root = tmp_path_factory.mktemp('rcli')
+    sc = scenario([[0, 0, 0, 0, 0, 0], [0.3, 0.1, 0.0, 0.0, 0.0, 0.2]], duration_s=0.3,
+                  extra={'sensors': {'cameras': [{'resolution': [32, 18]}]}})
+    (root / 's.yaml').write_text(dump_scenario_yaml(sc))
+    out = root / 'out'
+    assert main(['-q', 'simulate', str(root / 's.yaml'), '-o', str(out)]) == 0
+    subprocess.run([sys.executable, '-c', BUILD_SCENE, str(root / 'scene.blend')], check=True,
+                   capture_output=True)
+    assert main(['-q', 'render', str(out), '--scene-blend', str(root / 'scene.blend'),
+                 '--samples', '2']) == 0
+    return out
+
+
+def test_euroc_image_folders_and_thesis_names(rendered):
+    mav = rendered / 'mav0'
+    stamps = [0, 100000000, 200000000, 300000000]
+    for folder, ext in (('cam0', 'png'), ('cam0_raw', 'exr'), ('cam0_depth', 'png'),
+                        ('cam0_depth_exr', 'exr'), ('cam0_normal', 'png'),
+                        ('cam0_normal_exr', 'exr')):
+        for s in stamps:
+            assert (mav / folder / 'data' / f'{s}.{ext}').exists(), (folder, s)
+        lines = (mav / folder / 'data.csv').read_text().splitlines()
+        assert lines[1:] == [f'{s},{s}.{ext}' for s in stamps]
+        assert (mav / folder / 'sensor.yaml').exists()
+    a = rendered / 'frames' / 'seqt1_veh0_camM0_A-00000002.png'
+    assert a.stat().st_ino == (mav / 'cam0' / 'data' / '200000000.png').stat().st_ino
+    assert (rendered / 'frames' / 'seqt1_veh0_camM0_D-00000003.png').exists()
+    assert (rendered / 'frames' / 'seqt1_veh0_camM0_C-00000000.exr').exists()
+
+
+def test_depth_png_and_exr_agree_and_match_the_wall(rendered):
+    mav = rendered / 'mav0'
+    kitti = cv2.imread(str(mav / 'cam0_depth' / 'data' / '0.png'), cv2.IMREAD_UNCHANGED)
+    exr = cv2.imread(str(mav / 'cam0_depth_exr' / 'data' / '0.exr'), cv2.IMREAD_UNCHANGED)
+    assert kitti.dtype == np.uint16 and exr.dtype == np.float32
+    valid = kitti > 0
+    assert valid.mean() > 0.5
+    np.testing.assert_allclose(kitti[valid] / 256.0, exr[valid], atol=1 / 512 + 1e-6)
+    # the wall is at x = 6 m and the camera 0.3 m ahead of the vehicle at the origin
+    assert abs(float(exr[9, 0]) - 5.7) < 1e-3
+    normals = cv2.imread(str(mav / 'cam0_normal_exr' / 'data' / '0.exr'), cv2.IMREAD_UNCHANGED)
+    assert np.allclose(np.linalg.norm(normals[valid], axis=1), 1.0, atol=1e-5)
+
+
+def test_the_bag_carries_the_rendered_images(rendered):
+    assert main(['-q', 'bag', str(rendered)]) == 0
+    from rosbags.highlevel import AnyReader
+    with AnyReader([rendered / 'bag']) as reader:
+        counts = {c.topic: c.msgcount for c in reader.connections}
+    assert counts['/cam0/image_raw'] == 4 and counts['/cam0/depth'] == 4
+    assert counts['/cam0/normal'] == 4
+
+
+def test_render_without_a_scene_file_is_one_line_error(rendered, capsys):
+    assert main(['render', str(rendered), '--scene-blend', '/nope.blend']) == 2
+    assert capsys.readouterr().err.strip().endswith('/nope.blend: no such scene file')

@@ -1,0 +1,127 @@
+# Copyright 2026 uw_dataset developers
+# Licensed under the Apache License, Version 2.0
+"""Turn render-worker output into the EuRoC image folders and the flat thesis-named frames.
+
+For each camera ``camK`` of vehicle ``mav<id>`` (design.md section 5, issue 6):
+
+* ``camK/data/<stamp>.png``            A, 8-bit RGB (scene view transform)
+* ``camK_raw/data/<stamp>.exr``        A, raw linear float RGB
+* ``camK_depth/data/<stamp>.png``      D, z-depth, KITTI uint16 = round(256 m), 0 = invalid
+* ``camK_depth_exr/data/<stamp>.exr``  D, float32 metres, NaN = invalid
+* ``camK_normal/data/<stamp>.png``     C, world normals, 16-bit (n + 1) / 2 (OpenGL encoding)
+* ``camK_normal_exr/data/<stamp>.exr`` C, float32 world normals
+
+each sibling folder with ``data.csv`` and a ``sensor.yaml`` (the camera's, plus the
+encoding). ``OUT/frames/`` holds a hard link per image under its thesis name
+(``seq01_veh0_camM0_A-00000000.png``).
+"""
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+
+from uw_dataset.core.naming import format_image_name
+from uw_dataset.errors import DatasetError
+from uw_dataset.io.euroc import CAM_HEADER
+from uw_dataset.io.opencv_yaml import read_opencv_yaml, write_opencv_yaml
+from uw_dataset.io.output import atomic_write, atomic_write_text
+
+__all__ = ['KITTI_DEPTH_SCALE', 'export_camera_frames', 'depth_to_kitti', 'normals_to_png16']
+
+KITTI_DEPTH_SCALE = 256.0
+
+
+def depth_to_kitti(depth_m: np.ndarray) -> np.ndarray:
+    """uint16 KITTI depth: round(256 d), 0 where invalid or beyond 255.996 m."""
+    scaled = np.round(np.nan_to_num(depth_m, nan=0.0) * KITTI_DEPTH_SCALE)
+    scaled[(scaled < 1) | (scaled > 65535)] = 0
+    return scaled.astype(np.uint16)
+
+
+def normals_to_png16(normals: np.ndarray) -> np.ndarray:
+    """(H, W, 3) unit normals -> uint16 (n + 1) / 2 * 65535; invalid pixels 0."""
+    valid = np.all(np.isfinite(normals), axis=2)
+    out = np.round((np.nan_to_num(normals) + 1.0) / 2.0 * 65535.0)
+    out[~valid] = 0
+    return np.clip(out, 0, 65535).astype(np.uint16)
+
+
+def _write_image(path: Path, pixels: np.ndarray) -> None:
+    import cv2
+    path.parent.mkdir(parents=True, exist_ok=True)
+    ext = path.suffix
+    if pixels.ndim == 3:
+        pixels = cv2.cvtColor(pixels, cv2.COLOR_RGB2BGR)
+    ok, encoded = cv2.imencode(ext, pixels)
+    if not ok:
+        raise DatasetError(f'{path}: cannot encode image')
+    atomic_write(path, lambda s: s.write(encoded.tobytes()))
+
+
+def _link(src: Path, dst: Path) -> None:
+    dst.parent.mkdir(parents=True, exist_ok=True)
+    if dst.exists():
+        dst.unlink()
+    os.link(src, dst)
+
+
+def export_camera_frames(out: Path, render_dir: Path, *, sequence_id: str, vehicle_id: str,
+                         camera: str, camera_type: str, camera_number: str,
+                         stamps: list[int], r_world_optical: np.ndarray,
+                         p_world_optical: np.ndarray, render_key: str | None = None) -> int:
+    """Convert the worker's files of one camera; returns the number of frames exported.
+
+    Args:
+        r_world_optical, p_world_optical: (N, 3, 3) and (N, 3) camera poses per stamp.
+        render_key: The camera's name in the render job (default ``camera``).
+    """
+    mav = Path(out) / f'mav{vehicle_id}'
+    src = Path(render_dir) / (render_key or camera)
+    base_yaml = read_opencv_yaml(mav / camera / 'sensor.yaml')
+    kinds = {'': ('A', 'png'), '_raw': ('A', 'exr'), '_depth': ('D', 'png'),
+             '_depth_exr': ('D', 'exr'), '_normal': ('C', 'png'), '_normal_exr': ('C', 'exr')}
+    for k, stamp in enumerate(stamps):
+        raw_a = src / f'{stamp}.A.exr'
+        if not (src / f'{stamp}.done.json').exists():
+            raise DatasetError(f'{src}: frame {stamp} was not rendered')
+        positions = np.load(src / f'{stamp}.positions.npy').astype(np.float64)
+        normals = np.load(src / f'{stamp}.normals.npy')
+        optical = (positions - p_world_optical[k]) @ r_world_optical[k]
+        depth = optical[:, :, 2].astype(np.float32)
+        targets = {'': src / f'{stamp}.A.png', '_raw': raw_a}
+        for suffix, kind_ext in kinds.items():
+            path = mav / f'{camera}{suffix}' / 'data' / f'{stamp}.{kind_ext[1]}'
+            if suffix in targets:
+                _link(targets[suffix], path)
+            elif suffix == '_depth':
+                _write_image(path, depth_to_kitti(depth))
+            elif suffix == '_depth_exr':
+                _write_image(path, depth)
+            elif suffix == '_normal':
+                _write_image(path, normals_to_png16(normals))
+            else:
+                _write_image(path, normals.astype(np.float32))
+            name = format_image_name(sequence_id, vehicle_id, camera_type, camera_number,
+                                     kind_ext[0], k, kind_ext[1])
+            _link(path, Path(out) / 'frames' / name)
+    encodings = {'': '8-bit sRGB RGB (type A)', '_raw': 'float RGB, scene linear (type A)',
+                 '_depth': f'uint16 z-depth * {KITTI_DEPTH_SCALE:g} (KITTI), 0 = invalid (type D)',
+                 '_depth_exr': 'float32 z-depth in metres, NaN = invalid (type D)',
+                 '_normal': 'uint16 world normals (n + 1) / 2 * 65535, 0 = invalid (type C)',
+                 '_normal_exr': 'float32 world normals, NaN = invalid (type C)'}
+    for suffix, kind_ext in kinds.items():
+        folder = mav / f'{camera}{suffix}'
+        atomic_write_text(folder / 'data.csv', CAM_HEADER + '\n' + ''.join(
+            f'{s},{s}.{kind_ext[1]}\n' for s in stamps))
+        if suffix:
+            fields = [(k, v, '') for k, v in base_yaml.items()
+                      if k not in ('comment', 'encoding', 'depth_scale')]
+            comment = f'{base_yaml.get("comment", camera)}; {encodings[suffix]}'
+            fields.insert(1, ('comment', comment, ''))
+            fields.append(('encoding', encodings[suffix], ''))
+            if suffix == '_depth':
+                fields.append(('depth_scale', KITTI_DEPTH_SCALE, 'pixel value per metre'))
+            write_opencv_yaml(folder / 'sensor.yaml', fields)
+    return len(stamps)
