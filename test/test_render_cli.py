@@ -37,7 +37,8 @@ def rendered(tmp_path_factory) -> Path:
 def test_euroc_image_folders_and_thesis_names(rendered):
     mav = rendered / 'mav0'
     stamps = [0, 100000000, 200000000, 300000000]
-    for folder, ext in (('cam0', 'png'), ('cam0_raw', 'exr'), ('cam0_depth', 'png'),
+    for folder, ext in (('cam0', 'png'), ('cam0_raw', 'exr'), ('cam0_uniform', 'png'),
+                        ('cam0_uniform_raw', 'exr'), ('cam0_depth', 'png'),
                         ('cam0_depth_exr', 'exr'), ('cam0_normal', 'png'),
                         ('cam0_normal_exr', 'exr')):
         for s in stamps:
@@ -49,6 +50,17 @@ def test_euroc_image_folders_and_thesis_names(rendered):
     assert a.stat().st_ino == (mav / 'cam0' / 'data' / '200000000.png').stat().st_ino
     assert (rendered / 'frames' / 'seqt1_veh0_camM0_D-00000003.png').exists()
     assert (rendered / 'frames' / 'seqt1_veh0_camM0_C-00000000.exr').exists()
+    assert (rendered / 'frames' / 'seqt1_veh0_camM0_B-00000001.png').exists()
+
+
+def test_uniform_light_image_differs_from_the_lit_one(rendered):
+    a = cv2.imread(str(rendered / 'mav0' / 'cam0_raw' / 'data' / '0.exr'), cv2.IMREAD_UNCHANGED)
+    b = cv2.imread(str(rendered / 'mav0' / 'cam0_uniform_raw' / 'data' / '0.exr'),
+                   cv2.IMREAD_UNCHANGED)
+    assert a.shape == b.shape == (18, 32, 3)
+    # white world light: grey diffuse surfaces, nearly equal channels, brighter than the sun
+    assert float(np.median(b)) > 0.05
+    assert not np.allclose(a, b)
 
 
 def test_depth_png_and_exr_agree_and_match_the_wall(rendered):
@@ -71,7 +83,7 @@ def test_the_bag_carries_the_rendered_images(rendered):
     with AnyReader([rendered / 'bag']) as reader:
         counts = {c.topic: c.msgcount for c in reader.connections}
     assert counts['/cam0/image_raw'] == 4 and counts['/cam0/depth'] == 4
-    assert counts['/cam0/normal'] == 4
+    assert counts['/cam0/normal'] == 4 and counts['/cam0/uniform'] == 4
 
 
 def test_render_without_a_scene_file_is_one_line_error(rendered, capsys):

@@ -56,7 +56,8 @@ def test_worker_renders_every_frame_then_resumes_only_missing_ones(job):
     out = Path(json.loads(job.read_text())['output_dir']) / 'cam0'
     for k in range(3):
         stamp = k * 100_000_000
-        for kind in ('A.exr', 'A.png', 'positions.npy', 'normals.npy', 'done.json'):
+        for kind in ('A.exr', 'A.png', 'B.exr', 'B.png', 'positions.npy', 'normals.npy',
+                     'done.json'):
             assert (out / f'{stamp}.{kind}').exists(), (stamp, kind)
         positions = np.load(out / f'{stamp}.positions.npy')
         assert positions.shape == (18, 32, 3) and positions.dtype == np.float32

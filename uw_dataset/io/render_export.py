@@ -6,6 +6,8 @@ For each camera ``camK`` of vehicle ``mav<id>`` (design.md section 5, issue 6):
 
 * ``camK/data/<stamp>.png``            A, 8-bit RGB (scene view transform)
 * ``camK_raw/data/<stamp>.exr``        A, raw linear float RGB
+* ``camK_uniform/data/<stamp>.png``    B, uniformly lit without water, 8-bit RGB
+* ``camK_uniform_raw/data/<stamp>.exr`` B, raw
 * ``camK_depth/data/<stamp>.png``      D, z-depth, KITTI uint16 = round(256 m), 0 = invalid
 * ``camK_depth_exr/data/<stamp>.exr``  D, float32 metres, NaN = invalid
 * ``camK_normal/data/<stamp>.png``     C, world normals, 16-bit (n + 1) / 2 (OpenGL encoding)
@@ -80,7 +82,8 @@ def export_camera_frames(out: Path, render_dir: Path, *, sequence_id: str, vehic
     mav = Path(out) / f'mav{vehicle_id}'
     src = Path(render_dir) / (render_key or camera)
     base_yaml = read_opencv_yaml(mav / camera / 'sensor.yaml')
-    kinds = {'': ('A', 'png'), '_raw': ('A', 'exr'), '_depth': ('D', 'png'),
+    kinds = {'': ('A', 'png'), '_raw': ('A', 'exr'), '_uniform': ('B', 'png'),
+             '_uniform_raw': ('B', 'exr'), '_depth': ('D', 'png'),
              '_depth_exr': ('D', 'exr'), '_normal': ('C', 'png'), '_normal_exr': ('C', 'exr')}
     for k, stamp in enumerate(stamps):
         raw_a = src / f'{stamp}.A.exr'
@@ -90,7 +93,8 @@ def export_camera_frames(out: Path, render_dir: Path, *, sequence_id: str, vehic
         normals = np.load(src / f'{stamp}.normals.npy')
         optical = (positions - p_world_optical[k]) @ r_world_optical[k]
         depth = optical[:, :, 2].astype(np.float32)
-        targets = {'': src / f'{stamp}.A.png', '_raw': raw_a}
+        targets = {'': src / f'{stamp}.A.png', '_raw': raw_a,
+                   '_uniform': src / f'{stamp}.B.png', '_uniform_raw': src / f'{stamp}.B.exr'}
         for suffix, kind_ext in kinds.items():
             path = mav / f'{camera}{suffix}' / 'data' / f'{stamp}.{kind_ext[1]}'
             if suffix in targets:
@@ -107,6 +111,8 @@ def export_camera_frames(out: Path, render_dir: Path, *, sequence_id: str, vehic
                                      kind_ext[0], k, kind_ext[1])
             _link(path, Path(out) / 'frames' / name)
     encodings = {'': '8-bit sRGB RGB (type A)', '_raw': 'float RGB, scene linear (type A)',
+                 '_uniform': '8-bit sRGB RGB, uniformly lit, no water (type B)',
+                 '_uniform_raw': 'float RGB, scene linear, uniformly lit, no water (type B)',
                  '_depth': f'uint16 z-depth * {KITTI_DEPTH_SCALE:g} (KITTI), 0 = invalid (type D)',
                  '_depth_exr': 'float32 z-depth in metres, NaN = invalid (type D)',
                  '_normal': 'uint16 world normals (n + 1) / 2 * 65535, 0 = invalid (type C)',

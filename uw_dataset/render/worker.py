@@ -12,7 +12,8 @@ and resolution per camera name) and ``frames`` (``camera``, ``stamp_ns``,
 ``rotation_world_optical`` 3x3, ``position_m``).
 
 Per frame it writes into ``output_dir/<camera>/``: ``<stamp>.A.exr`` (raw
-linear RGB), ``<stamp>.A.png`` (8-bit, the scene's view transform),
+linear RGB), ``<stamp>.A.png`` (8-bit, the scene's view transform), the same for
+``B`` (uniformly lit: white world light, no water volume, lamps off),
 ``<stamp>.positions.npy`` and ``<stamp>.normals.npy`` (exact float32 ground
 truth, NaN where no surface) -- each under a temporary name, then renamed -- and
 last ``<stamp>.done.json`` (files, seconds). A rerun skips frames whose record
@@ -21,6 +22,7 @@ per frame on stdout. Exit codes: 0 done, 2 bad job, 3 render failure.
 """
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import sys
@@ -34,7 +36,7 @@ __all__ = ['main', 'run_job', 'JobError', 'frame_files', 'EXIT_BAD_JOB', 'EXIT_R
 
 EXIT_BAD_JOB = 2
 EXIT_RENDER_FAILED = 3
-_KINDS = ('A.exr', 'A.png', 'positions.npy', 'normals.npy')
+_KINDS = ('A.exr', 'A.png', 'B.exr', 'B.png', 'positions.npy', 'normals.npy')
 
 
 class JobError(ValueError):
@@ -105,8 +107,48 @@ def _configure(scene, settings: dict[str, Any]) -> None:
     scene.view_settings.view_transform = settings.get('view_transform', 'Standard')
 
 
-def _render_frame(scene, cam_obj, frame: dict[str, Any], files: dict[str, Path]) -> float:
+def _render_rgb(scene, exr: Path, png: Path) -> None:
+    """Render the scene once; save raw float EXR and the view-transformed 8-bit PNG."""
     import bpy
+    settings = scene.render.image_settings
+    if hasattr(settings, 'media_type'):
+        settings.media_type = 'IMAGE'
+    settings.file_format = 'OPEN_EXR'
+    settings.color_depth = '32'
+    settings.color_mode = 'RGB'
+    scene.render.filepath = str(_tmp(exr))
+    bpy.ops.render.render(write_still=True)
+    settings.file_format = 'PNG'
+    settings.color_depth = '8'
+    settings.color_mode = 'RGB'
+    bpy.data.images['Render Result'].save_render(str(_tmp(png)), scene=scene)
+    os.replace(_tmp(exr), exr)
+    os.replace(_tmp(png), png)
+
+
+@contextlib.contextmanager
+def _uniform_light(scene, strength: float = 1.0):
+    """Thesis image type B: no water volume, no lamps, a uniform white world light."""
+    import bpy
+    world = bpy.data.worlds.get('uw_uniform_world') or bpy.data.worlds.new('uw_uniform_world')
+    world.use_nodes = True
+    background = world.node_tree.nodes.get('Background')
+    background.inputs['Color'].default_value = (1.0, 1.0, 1.0, 1.0)
+    background.inputs['Strength'].default_value = strength
+    saved_world = scene.world
+    lamps = [o for o in scene.objects if o.type == 'LIGHT' and not o.hide_render]
+    try:
+        scene.world = world
+        for lamp in lamps:
+            lamp.hide_render = True
+        yield
+    finally:
+        scene.world = saved_world
+        for lamp in lamps:
+            lamp.hide_render = False
+
+
+def _render_frame(scene, cam_obj, frame: dict[str, Any], files: dict[str, Path]) -> float:
     import mathutils
 
     from uw_dataset.render.camera import blender_camera_matrix
@@ -118,19 +160,9 @@ def _render_frame(scene, cam_obj, frame: dict[str, Any], files: dict[str, Path])
                               np.array(frame['position_m'])).tolist())
     scene.camera = cam_obj
     files['A.exr'].parent.mkdir(parents=True, exist_ok=True)
-    settings = scene.render.image_settings
-    if hasattr(settings, 'media_type'):
-        settings.media_type = 'IMAGE'
-    settings.file_format = 'OPEN_EXR'
-    settings.color_depth = '32'
-    scene.render.filepath = str(_tmp(files['A.exr']))
-    bpy.ops.render.render(write_still=True)
-    settings.file_format = 'PNG'
-    settings.color_depth = '8'
-    settings.color_mode = 'RGB'
-    bpy.data.images['Render Result'].save_render(str(_tmp(files['A.png'])), scene=scene)
-    os.replace(_tmp(files['A.exr']), files['A.exr'])
-    os.replace(_tmp(files['A.png']), files['A.png'])
+    _render_rgb(scene, files['A.exr'], files['A.png'])
+    with _uniform_light(scene):
+        _render_rgb(scene, files['B.exr'], files['B.png'])
     positions, normals = render_ground_truth(scene)
     for kind, array in (('positions.npy', positions), ('normals.npy', normals)):
         with open(_tmp(files[kind]), 'wb') as stream:
