@@ -192,7 +192,17 @@ def run_render(out: Path, *, scene_blend: Path, blender: Path | None, samples: i
                        for s, r, p in zip(gt[:, 0].astype(np.int64), rot, gt[:, 1:4])]
     render_dir = out / 'render'
     render_dir.mkdir(exist_ok=True)
-    job = {'scene_blend': str(Path(scene_blend).resolve()),
+    objects = []
+    if scenario.scene.markers:
+        from uw_dataset.core.markers import platform_matrix
+        from uw_dataset.io.markers import write_markers_csv, write_platform_texture
+        write_markers_csv(out / 'scene' / 'markers.csv', scenario.scene.markers)
+        for platform in scenario.scene.markers:
+            texture = write_platform_texture(out / 'scene' / f'{platform.name}.png', platform)
+            objects.append({'kind': 'image_plane', 'name': platform.name,
+                            'image': str(texture.resolve()), 'size_m': platform.size_m,
+                            'matrix_world': platform_matrix(platform).tolist()})
+    job = {'scene_blend': str(Path(scene_blend).resolve()), 'objects': objects,
            'output_dir': str((render_dir / 'worker').resolve()),
            'settings': {'samples': samples, 'device': device, 'denoise': True,
                         'seed': scenario.seed},

@@ -18,6 +18,7 @@ import yaml
 
 from uw_dataset.config.presets import CONTROLLER_PRESETS, VEHICLE_PRESETS
 from uw_dataset.config.reader import Section
+from uw_dataset.config.scene import SceneConfig, parse_scene, scene_to_dict
 from uw_dataset.config.sensors import (ALPHABET, EnvironmentConfig, SensorsConfig,
                                        environment_to_dict, parse_environment, parse_sensors,
                                        sensors_to_dict)
@@ -140,6 +141,7 @@ class Scenario:
     environment: EnvironmentConfig
     vehicles: tuple[VehicleSpec, ...]
     seed: int
+    scene: SceneConfig = SceneConfig(markers=())
 
     @property
     def vehicle(self) -> VehicleConfig:
@@ -303,6 +305,7 @@ def parse_scenario(data: object, source: str = '<scenario>') -> Scenario:
         environment=parse_environment(root.section('environment')),
         vehicles=_parse_vehicles(root, rates),
         seed=seed,
+        scene=parse_scene(root.section('scene')),
     )
     root.finish()
     steps = scenario.sequence.duration_s * scenario.rates.sim_hz
@@ -385,6 +388,7 @@ def scenario_to_dict(scenario: Scenario) -> dict[str, Any]:
         'rates': dataclasses.asdict(scenario.rates),
         'environment': environment_to_dict(scenario.environment),
         'vehicles': [_vehicle_spec_to_dict(spec) for spec in scenario.vehicles],
+        'scene': scene_to_dict(scenario.scene),
         'seed': scenario.seed,
     }
 

@@ -8,8 +8,10 @@ needs only bpy, numpy and the standard library.
 
 Job (JSON): ``scene_blend`` (the .blend to open), ``output_dir``, ``settings``
 (``samples``, ``device``, ``view_transform``, ``denoise``), ``cameras`` (optics
-and resolution per camera name) and ``frames`` (``camera``, ``stamp_ns``,
-``rotation_world_optical`` 3x3, ``position_m``).
+and resolution per camera name), ``frames`` (``camera``, ``stamp_ns``,
+``rotation_world_optical`` 3x3, ``position_m``) and optional ``objects`` to add
+(``image_plane``: ``image``, ``size_m``, ``matrix_world`` 4x4 -- e.g. ArUco
+platforms).
 
 Per frame it writes into ``output_dir/<camera>/``: ``<stamp>.A.exr`` (raw
 linear RGB), ``<stamp>.A.png`` (8-bit, the scene's view transform), the same for
@@ -107,6 +109,29 @@ def _configure(scene, settings: dict[str, Any]) -> None:
     scene.view_settings.view_transform = settings.get('view_transform', 'Standard')
 
 
+def _add_objects(scene, objects: list[dict[str, Any]]) -> None:
+    """Add the job's extra objects (so far ``image_plane``: a textured square)."""
+    import bpy
+    import mathutils
+    for obj in objects:
+        if obj.get('kind') != 'image_plane':
+            raise JobError(f'objects: unknown kind {obj.get("kind")!r}')
+        bpy.ops.mesh.primitive_plane_add(size=float(obj['size_m']))
+        plane = bpy.context.object
+        plane.name = obj.get('name', 'image_plane')
+        plane.matrix_world = mathutils.Matrix(obj['matrix_world'])
+        material = bpy.data.materials.new(f'{plane.name}_material')
+        material.use_nodes = True
+        tree = material.node_tree
+        bsdf = tree.nodes.get('Principled BSDF')
+        texture = tree.nodes.new('ShaderNodeTexImage')
+        texture.image = bpy.data.images.load(str(obj['image']))
+        texture.interpolation = 'Closest'
+        tree.links.new(texture.outputs['Color'], bsdf.inputs['Base Color'])
+        bsdf.inputs['Roughness'].default_value = 1.0
+        plane.data.materials.append(material)
+
+
 def _render_rgb(scene, exr: Path, png: Path) -> None:
     """Render the scene once; save raw float EXR and the view-transformed 8-bit PNG."""
     import bpy
@@ -186,6 +211,7 @@ def run_job(job_path: Path) -> int:
     bpy.ops.wm.open_mainfile(filepath=str(job['scene_blend']))
     scene = bpy.context.scene
     _configure(scene, job.get('settings', {}))
+    _add_objects(scene, job.get('objects', []))
     cams = {}
     for name, optics in job['cameras'].items():
         cams[name] = add_camera(scene, f'uw_{name}', lens_mm=optics['lens_mm'],

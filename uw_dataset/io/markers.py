@@ -1,0 +1,55 @@
+# Copyright 2026 uw_dataset developers
+# Licensed under the Apache License, Version 2.0
+"""ArUco platform texture (cv2.aruco) and ``markers.csv`` (``id,corner,x,y,z``)."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from uw_dataset.config.scene import MarkerPlatform
+from uw_dataset.core.markers import marker_centres_local, marker_corners_world
+from uw_dataset.io.output import atomic_write, atomic_write_text
+
+__all__ = ['platform_texture', 'write_platform_texture', 'write_markers_csv',
+           'MARKERS_HEADER']
+
+MARKERS_HEADER = 'id,corner,x,y,z'
+_PIXELS_PER_M = 512
+
+
+def platform_texture(platform: MarkerPlatform) -> np.ndarray:
+    """uint8 grey image of the plate: white, four markers (image x = local x, up = local y)."""
+    import cv2
+    size_px = int(round(platform.size_m * _PIXELS_PER_M))
+    marker_px = int(round(platform.marker_size_m * _PIXELS_PER_M))
+    image = np.full((size_px, size_px), 255, dtype=np.uint8)
+    dictionary = cv2.aruco.getPredefinedDictionary(getattr(cv2.aruco, platform.dictionary))
+    for marker_id, centre in zip(platform.ids, marker_centres_local(platform)):
+        marker = cv2.aruco.generateImageMarker(dictionary, marker_id, marker_px)
+        col = int(round((centre[0] + platform.size_m / 2) * _PIXELS_PER_M - marker_px / 2))
+        row = int(round((platform.size_m / 2 - centre[1]) * _PIXELS_PER_M - marker_px / 2))
+        image[row:row + marker_px, col:col + marker_px] = marker
+    return image
+
+
+def write_platform_texture(path: Path, platform: MarkerPlatform) -> Path:
+    """Write the platform texture as PNG; returns the path."""
+    import cv2
+    ok, encoded = cv2.imencode('.png', platform_texture(platform))
+    if not ok:
+        raise OSError(f'{path}: cannot encode PNG')
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    atomic_write(Path(path), lambda s: s.write(encoded.tobytes()))
+    return Path(path)
+
+
+def write_markers_csv(path: Path, platforms: tuple[MarkerPlatform, ...]) -> None:
+    """Every marker corner in world coordinates (m), corners 0-3 in OpenCV order."""
+    lines = [MARKERS_HEADER]
+    for platform in platforms:
+        for marker_id, corners in zip(platform.ids, marker_corners_world(platform)):
+            lines += [f'{marker_id},{k},{c[0]!r},{c[1]!r},{c[2]!r}'
+                      for k, c in enumerate(corners)]
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    atomic_write_text(Path(path), '\n'.join(lines) + '\n')
