@@ -71,7 +71,8 @@ def test_essential_matrix_recovers_the_relative_rotation(frames, i):
                          cv2.IMREAD_GRAYSCALE) for j in (i, i + 1)]
     sift = cv2.SIFT_create()
     (kp1, d1), (kp2, d2) = [sift.detectAndCompute(img, None) for img in images]
-    matches = [m for m, n in cv2.BFMatcher().knnMatch(d1, d2, k=2) if m.distance < 0.7 * n.distance]
+    pairs = cv2.BFMatcher().knnMatch(d1, d2, k=2)
+    matches = [m for m, n in pairs if m.distance < 0.7 * n.distance]
     assert len(matches) > 50
     p1 = np.float64([kp1[m.queryIdx].pt for m in matches])
     p2 = np.float64([kp2[m.trainIdx].pt for m in matches])
