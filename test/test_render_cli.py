@@ -37,8 +37,9 @@ def rendered(tmp_path_factory) -> Path:
 def test_euroc_image_folders_and_thesis_names(rendered):
     mav = rendered / 'mav0'
     stamps = [0, 100000000, 200000000, 300000000]
-    for folder, ext in (('cam0', 'png'), ('cam0_raw', 'exr'), ('cam0_uniform', 'png'),
-                        ('cam0_uniform_raw', 'exr'), ('cam0_depth', 'png'),
+    for folder, ext in (('cam0', 'png'), ('cam0_raw', 'exr'), ('cam0_exposed', 'png'),
+                        ('cam0_uniform', 'png'), ('cam0_uniform_raw', 'exr'),
+                        ('cam0_depth', 'png'),
                         ('cam0_depth_exr', 'exr'), ('cam0_normal', 'png'),
                         ('cam0_normal_exr', 'exr')):
         for s in stamps:
@@ -84,6 +85,7 @@ def test_the_bag_carries_the_rendered_images(rendered):
         counts = {c.topic: c.msgcount for c in reader.connections}
     assert counts['/cam0/image_raw'] == 4 and counts['/cam0/depth'] == 4
     assert counts['/cam0/normal'] == 4 and counts['/cam0/uniform'] == 4
+    assert counts['/cam0/exposed'] == 4
 
 
 def test_render_without_a_scene_file_is_one_line_error(rendered, capsys):

@@ -6,6 +6,7 @@ For each camera ``camK`` of vehicle ``mav<id>`` (design.md section 5, issue 6):
 
 * ``camK/data/<stamp>.png``            A, 8-bit RGB (scene view transform)
 * ``camK_raw/data/<stamp>.exr``        A, raw linear float RGB
+* ``camK_exposed/data/<stamp>.png``    A, auto-exposed from the raw EXR (core.exposure)
 * ``camK_uniform/data/<stamp>.png``    B, uniformly lit without water, 8-bit RGB
 * ``camK_uniform_raw/data/<stamp>.exr`` B, raw
 * ``camK_depth/data/<stamp>.png``      D, z-depth, KITTI uint16 = round(256 m), 0 = invalid
@@ -24,6 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
+from uw_dataset.core.exposure import auto_expose
 from uw_dataset.core.naming import format_image_name
 from uw_dataset.errors import DatasetError
 from uw_dataset.io.euroc import CAM_HEADER
@@ -82,7 +84,9 @@ def export_camera_frames(out: Path, render_dir: Path, *, sequence_id: str, vehic
     mav = Path(out) / f'mav{vehicle_id}'
     src = Path(render_dir) / (render_key or camera)
     base_yaml = read_opencv_yaml(mav / camera / 'sensor.yaml')
-    kinds = {'': ('A', 'png'), '_raw': ('A', 'exr'), '_uniform': ('B', 'png'),
+    import cv2
+    kinds = {'': ('A', 'png'), '_raw': ('A', 'exr'), '_exposed': ('A', 'png'),
+             '_uniform': ('B', 'png'),
              '_uniform_raw': ('B', 'exr'), '_depth': ('D', 'png'),
              '_depth_exr': ('D', 'exr'), '_normal': ('C', 'png'), '_normal_exr': ('C', 'exr')}
     for k, stamp in enumerate(stamps):
@@ -99,6 +103,11 @@ def export_camera_frames(out: Path, render_dir: Path, *, sequence_id: str, vehic
             path = mav / f'{camera}{suffix}' / 'data' / f'{stamp}.{kind_ext[1]}'
             if suffix in targets:
                 _link(targets[suffix], path)
+            elif suffix == '_exposed':
+                raw = cv2.imread(str(raw_a), cv2.IMREAD_UNCHANGED)
+                if raw is None:
+                    raise DatasetError(f'{raw_a}: cannot read EXR')
+                _write_image(path, auto_expose(cv2.cvtColor(raw[:, :, :3], cv2.COLOR_BGR2RGB)))
             elif suffix == '_depth':
                 _write_image(path, depth_to_kitti(depth))
             elif suffix == '_depth_exr':
@@ -107,10 +116,14 @@ def export_camera_frames(out: Path, render_dir: Path, *, sequence_id: str, vehic
                 _write_image(path, normals_to_png16(normals))
             else:
                 _write_image(path, normals.astype(np.float32))
+            if suffix == '_exposed':
+                continue                       # the thesis name of A belongs to cam0/data
             name = format_image_name(sequence_id, vehicle_id, camera_type, camera_number,
                                      kind_ext[0], k, kind_ext[1])
             _link(path, Path(out) / 'frames' / name)
     encodings = {'': '8-bit sRGB RGB (type A)', '_raw': 'float RGB, scene linear (type A)',
+                 '_exposed': '8-bit sRGB RGB after auto-exposure of the raw EXR (type A; '
+                             'key 0.18, 99.5th-percentile highlight limit)',
                  '_uniform': '8-bit sRGB RGB, uniformly lit, no water (type B)',
                  '_uniform_raw': 'float RGB, scene linear, uniformly lit, no water (type B)',
                  '_depth': f'uint16 z-depth * {KITTI_DEPTH_SCALE:g} (KITTI), 0 = invalid (type D)',
