@@ -47,3 +47,21 @@ def live_scenario(duration_s: float) -> Scenario:
                     threshold=0.1, duration_s=duration_s,
                     imu={'name': 'imu0', 'noise': 'adis16448',
                          'mount': {'translation_m': [0.2, 0.0, -0.1]}})
+
+
+def render_dataset(root, sc: Scenario, blend_script: str, samples: int):
+    """Simulate ``sc`` into root/out, build a .blend with ``blend_script``, render; return out."""
+    import subprocess
+    import sys
+
+    from uw_dataset.cli.main import main
+    from uw_dataset.config.scenario import dump_scenario_yaml
+
+    (root / 's.yaml').write_text(dump_scenario_yaml(sc))
+    out = root / 'out'
+    assert main(['-q', 'simulate', str(root / 's.yaml'), '-o', str(out)]) == 0
+    subprocess.run([sys.executable, '-c', blend_script, str(root / 'scene.blend')], check=True,
+                   capture_output=True)
+    assert main(['-q', 'render', str(out), '--scene-blend', str(root / 'scene.blend'),
+                 '--samples', str(samples)]) == 0
+    return out

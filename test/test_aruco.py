@@ -3,16 +3,11 @@
 """ArUco platforms: OpenCV finds the rendered markers where markers.csv says they are."""
 from __future__ import annotations
 
-import subprocess
-import sys
-
 import numpy as np
 import pytest
 
-from helpers import scenario
+from helpers import render_dataset, scenario
 from test_render_worker import BUILD_SCENE
-from uw_dataset.cli.main import main
-from uw_dataset.config.scenario import dump_scenario_yaml
 from uw_dataset.core.rotations import quaternion_wxyz_matrix
 from uw_dataset.errors import ConfigError
 
@@ -28,13 +23,7 @@ def test_markers_csv_corners_match_opencv_detection(tmp_path):
     sc = scenario([[0] * 6, [1e-6, 0, 0, 0, 0, 0]], duration_s=0.1,
                   extra={'sensors': {'cameras': [{'resolution': [640, 360]}]},
                          'scene': {'markers': [PLATFORM]}})
-    (tmp_path / 's.yaml').write_text(dump_scenario_yaml(sc))
-    out = tmp_path / 'out'
-    assert main(['-q', 'simulate', str(tmp_path / 's.yaml'), '-o', str(out)]) == 0
-    subprocess.run([sys.executable, '-c', BUILD_SCENE, str(tmp_path / 'scene.blend')],
-                   check=True, capture_output=True)
-    assert main(['-q', 'render', str(out), '--scene-blend', str(tmp_path / 'scene.blend'),
-                 '--samples', '4']) == 0
+    out = render_dataset(tmp_path, sc, BUILD_SCENE, samples=4)
     rows = np.loadtxt(out / 'scene' / 'markers.csv', delimiter=',', skiprows=1)
     assert rows.shape == (16, 5)
     world = {int(m): rows[rows[:, 0] == m][:, 2:5] for m in PLATFORM['ids']}

@@ -3,17 +3,14 @@
 """``uw-dataset render``: a simulated dataset rendered in a .blend, exported EuRoC-style."""
 from __future__ import annotations
 
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from helpers import scenario
+from helpers import render_dataset, scenario
 from test_render_worker import BUILD_SCENE
 from uw_dataset.cli.main import main
-from uw_dataset.config.scenario import dump_scenario_yaml
 
 pytest.importorskip('bpy', reason='bpy (Blender 5.0 as a module) not installed')
 cv2 = pytest.importorskip('cv2')
@@ -24,14 +21,7 @@ def rendered(tmp_path_factory) -> Path:
     root = tmp_path_factory.mktemp('rcli')
     sc = scenario([[0, 0, 0, 0, 0, 0], [0.3, 0.1, 0.0, 0.0, 0.0, 0.2]], duration_s=0.3,
                   extra={'sensors': {'cameras': [{'resolution': [32, 18]}]}})
-    (root / 's.yaml').write_text(dump_scenario_yaml(sc))
-    out = root / 'out'
-    assert main(['-q', 'simulate', str(root / 's.yaml'), '-o', str(out)]) == 0
-    subprocess.run([sys.executable, '-c', BUILD_SCENE, str(root / 'scene.blend')], check=True,
-                   capture_output=True)
-    assert main(['-q', 'render', str(out), '--scene-blend', str(root / 'scene.blend'),
-                 '--samples', '2']) == 0
-    return out
+    return render_dataset(root, sc, BUILD_SCENE, samples=2)
 
 
 def test_euroc_image_folders_and_thesis_names(rendered):

@@ -9,16 +9,12 @@
 """
 from __future__ import annotations
 
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from helpers import scenario
-from uw_dataset.cli.main import main
-from uw_dataset.config.scenario import dump_scenario_yaml
+from helpers import render_dataset, scenario
 from uw_dataset.core.rotations import quaternion_wxyz_matrix, rotation_angle_rad
 
 cv2 = pytest.importorskip('cv2')
@@ -49,13 +45,7 @@ def frames(tmp_path_factory) -> tuple[Path, np.ndarray, list]:
     # a far target saturates the torque: the vehicle turns fast within a few frames
     sc = scenario([[0, 0, 0, 0, 0, 0], [20, 5, 2, 30.0, -30.0, 100.0]], duration_s=0.9,
                   threshold=0.0, extra={'sensors': {'cameras': [{'resolution': [640, 360]}]}})
-    (root / 's.yaml').write_text(dump_scenario_yaml(sc))
-    out = root / 'out'
-    assert main(['-q', 'simulate', str(root / 's.yaml'), '-o', str(out)]) == 0
-    subprocess.run([sys.executable, '-c', TEXTURED_ROOM, str(root / 'room.blend')], check=True,
-                   capture_output=True)
-    assert main(['-q', 'render', str(out), '--scene-blend', str(root / 'room.blend'),
-                 '--samples', '4']) == 0
+    out = render_dataset(root, sc, TEXTURED_ROOM, samples=4)
     gt = np.loadtxt(out / 'mav0' / 'cam0' / 'groundtruth.csv', delimiter=',', comments='#')
     return out, sc.vehicles[0].sensors.cameras[0].camera_matrix, gt
 
