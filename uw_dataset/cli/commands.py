@@ -150,8 +150,8 @@ def run_info(bag: Path) -> int:
     return 0
 
 
-def run_render(out: Path, *, scene_blend: Path, blender: Path | None, samples: int,
-               device: str, progress: Any) -> int:
+def run_render(out: Path, *, scene_blend: Path, blender: Path | None, samples: int | None,
+               device: str, progress: Any, preset: str = 'balanced') -> int:
     """Render every camera frame of a simulated dataset inside a Blender scene."""
     import importlib.util
     import json
@@ -204,7 +204,7 @@ def run_render(out: Path, *, scene_blend: Path, blender: Path | None, samples: i
                             'matrix_world': platform_matrix(platform).tolist()})
     job = {'scene_blend': str(Path(scene_blend).resolve()), 'objects': objects,
            'output_dir': str((render_dir / 'worker').resolve()),
-           'settings': {'samples': samples, 'device': device, 'denoise': True,
+           'settings': {'preset': preset, 'samples': samples, 'device': device,
                         'seed': scenario.seed},
            'cameras': cameras, 'frames': frames}
     job_path = render_dir / 'job.json'

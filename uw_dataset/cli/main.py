@@ -58,7 +58,9 @@ def build_parser() -> argparse.ArgumentParser:
     ren.add_argument('--scene-blend', type=Path, required=True,
                      help='the Blender scene to render the frames in')
     ren.add_argument('--blender', type=Path, help='use this Blender binary instead of bpy')
-    ren.add_argument('--samples', type=int, default=16, help='Cycles samples per pixel')
+    ren.add_argument('--preset', choices=('thesis', 'fast', 'balanced'), default='balanced',
+                     help='Cycles quality preset (default balanced)')
+    ren.add_argument('--samples', type=int, help='override the preset\'s samples per pixel')
     ren.add_argument('--device', default='CPU',
                      choices=('CPU', 'CUDA', 'OPTIX', 'HIP', 'METAL', 'ONEAPI'))
 
@@ -106,7 +108,8 @@ def _dispatch(args: argparse.Namespace) -> int:
         try:
             return commands.run_render(args.out, scene_blend=args.scene_blend,
                                        blender=args.blender, samples=args.samples,
-                                       device=args.device, progress=bar)
+                                       device=args.device, progress=bar,
+                                       preset=args.preset)
         finally:
             bar.close()
     if args.command == 'convert':

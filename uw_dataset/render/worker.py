@@ -7,7 +7,7 @@ Runs inside a Python that has ``bpy`` (the bpy wheel, or a user's Blender via
 needs only bpy, numpy and the standard library.
 
 Job (JSON): ``scene_blend`` (the .blend to open), ``output_dir``, ``settings``
-(``samples``, ``device``, ``view_transform``, ``denoise``), ``cameras`` (optics
+(``preset``, ``samples``, ``device``, ``view_transform``, ``denoise``), ``cameras`` (optics
 and resolution per camera name), ``frames`` (``camera``, ``stamp_ns``,
 ``rotation_world_optical`` 3x3, ``position_m``) and optional ``objects`` to add
 (``image_plane``: ``image``, ``size_m``, ``matrix_world`` 4x4 -- e.g. ArUco
@@ -88,10 +88,16 @@ def _load_job(path: Path) -> dict[str, Any]:
 
 def _configure(scene, settings: dict[str, Any]) -> None:
     import bpy
+
+    from uw_dataset.render.presets import apply_preset
     scene.render.engine = 'CYCLES'
     cycles = scene.cycles
-    cycles.samples = int(settings.get('samples', 16))
-    cycles.use_denoising = bool(settings.get('denoise', True))
+    try:
+        apply_preset(scene, settings.get('preset', 'balanced'), settings.get('samples'))
+    except ValueError as exc:
+        raise JobError(str(exc)) from None
+    if 'denoise' in settings:
+        cycles.use_denoising = bool(settings['denoise'])
     cycles.seed = int(settings.get('seed', 0))
     device = settings.get('device', 'CPU')
     if device != 'CPU':

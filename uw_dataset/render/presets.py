@@ -1,0 +1,52 @@
+# Copyright 2026 uw_dataset developers
+# Licensed under the Apache License, Version 2.0
+"""Cycles quality presets (issue 6 item 5).
+
+* ``thesis``: thesis table 5.5/5.6 -- 375 samples, bounces total 16, diffuse 4,
+  glossy 4, transparency 2, transmission 2, volume 14; OpenImageDenoise on the
+  noisy pass without albedo/normal guiding (thesis 5.7.1).
+* ``fast``: the thesis's "Fast" sample count (20) with the same bounces.
+* ``balanced`` (ours): adaptive sampling (threshold 0.01) up to 32 samples,
+  volume bounces 4, OpenImageDenoise guided by albedo and normal. On the toy
+  scene of design.md section 8 this measured 3.6 s and 41.3 dB PSNR against a
+  2048-sample reference where ``thesis`` took 60.6 s for 43.2 dB; its quality on
+  the real scene is still to be measured (tools/bench_render.py, issue 6).
+"""
+from __future__ import annotations
+
+from typing import Any
+
+__all__ = ['PRESETS', 'apply_preset']
+
+_THESIS_BOUNCES = {'max_bounces': 16, 'diffuse_bounces': 4, 'glossy_bounces': 4,
+                   'transparent_max_bounces': 2, 'transmission_bounces': 2,
+                   'volume_bounces': 14}
+
+PRESETS: dict[str, dict[str, Any]] = {
+    'thesis': {'samples': 375, 'adaptive': False, 'denoise': True, 'guided': False,
+               **_THESIS_BOUNCES},
+    'fast': {'samples': 20, 'adaptive': False, 'denoise': True, 'guided': False,
+             **_THESIS_BOUNCES},
+    'balanced': {'samples': 32, 'adaptive': True, 'adaptive_threshold': 0.01, 'denoise': True,
+                 'guided': True, **{**_THESIS_BOUNCES, 'volume_bounces': 4}},
+}
+
+
+def apply_preset(scene, name: str, samples: int | None = None) -> dict[str, Any]:
+    """Set the Cycles settings of preset ``name`` (``samples`` overrides); returns them."""
+    if name not in PRESETS:
+        raise ValueError(f'unknown render preset {name!r} (known: {", ".join(PRESETS)})')
+    preset = dict(PRESETS[name])
+    if samples is not None:
+        preset['samples'] = int(samples)
+    cycles = scene.cycles
+    cycles.samples = preset['samples']
+    cycles.use_adaptive_sampling = preset['adaptive']
+    if preset['adaptive']:
+        cycles.adaptive_threshold = preset['adaptive_threshold']
+    cycles.use_denoising = preset['denoise']
+    cycles.denoiser = 'OPENIMAGEDENOISE'
+    cycles.denoising_input_passes = 'RGB_ALBEDO_NORMAL' if preset['guided'] else 'RGB'
+    for key in _THESIS_BOUNCES:
+        setattr(cycles, key, preset[key])
+    return preset
