@@ -16,7 +16,7 @@ from typing import BinaryIO, Callable, Iterator
 
 from uw_dataset.errors import OutputError
 
-__all__ = ['atomic_write', 'atomic_write_text', 'output_folder']
+__all__ = ['atomic_write', 'atomic_write_text', 'output_folder', 'remove_stale_temporaries']
 
 
 def atomic_write(path: Path, write: Callable[[BinaryIO], None]) -> None:
@@ -33,6 +33,19 @@ def atomic_write(path: Path, write: Callable[[BinaryIO], None]) -> None:
         with contextlib.suppress(FileNotFoundError):
             tmp.unlink()
         raise
+
+
+def remove_stale_temporaries(folder: Path) -> int:
+    """Delete temporary files a killed writer left in ``folder`` (``.<name>.tmp-<pid>``).
+
+    Only call this where no other process writes at the same time. Returns the count.
+    """
+    count = 0
+    for path in Path(folder).glob('.*.tmp-*'):
+        if path.is_file():
+            path.unlink()
+            count += 1
+    return count
 
 
 def atomic_write_text(path: Path, text: str) -> None:

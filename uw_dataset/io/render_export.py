@@ -30,7 +30,7 @@ from uw_dataset.core.naming import format_image_name
 from uw_dataset.errors import DatasetError
 from uw_dataset.io.euroc import CAM_HEADER
 from uw_dataset.io.opencv_yaml import read_opencv_yaml, write_opencv_yaml
-from uw_dataset.io.output import atomic_write, atomic_write_text
+from uw_dataset.io.output import atomic_write, atomic_write_text, remove_stale_temporaries
 
 __all__ = ['KITTI_DEPTH_SCALE', 'export_camera_frames', 'depth_to_kitti', 'normals_to_png16']
 
@@ -89,6 +89,10 @@ def export_camera_frames(out: Path, render_dir: Path, *, sequence_id: str, vehic
              '_uniform': ('B', 'png'),
              '_uniform_raw': ('B', 'exr'), '_depth': ('D', 'png'),
              '_depth_exr': ('D', 'exr'), '_normal': ('C', 'png'), '_normal_exr': ('C', 'exr')}
+    for suffix in kinds:                       # leftovers of a killed export
+        remove_stale_temporaries(mav / f'{camera}{suffix}' / 'data')
+        remove_stale_temporaries(mav / f'{camera}{suffix}')
+    remove_stale_temporaries(Path(out) / 'frames')
     for k, stamp in enumerate(stamps):
         raw_a = src / f'{stamp}.A.exr'
         if not (src / f'{stamp}.done.json').exists():

@@ -11,6 +11,11 @@
   scene of design.md section 8 this measured 3.6 s and 41.3 dB PSNR against a
   2048-sample reference where ``thesis`` took 60.6 s for 43.2 dB; its quality on
   the real scene is still to be measured (tools/bench_render.py, issue 6).
+
+Determinism (measured on CPU, bpy 5.0.1): with a fixed seed, renders without
+denoising and with unguided OpenImageDenoise (``thesis``, ``fast``) are
+bit-identical from run to run; OIDN guided by albedo and normal (``balanced``) is
+not (its output differs in the last bits between runs, whatever the prefilter).
 """
 from __future__ import annotations
 

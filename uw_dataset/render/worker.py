@@ -99,6 +99,10 @@ def _configure(scene, settings: dict[str, Any]) -> None:
     if 'denoise' in settings:
         cycles.use_denoising = bool(settings['denoise'])
     cycles.seed = int(settings.get('seed', 0))
+    # no date, render time or host name in the files: reruns give identical bytes
+    for attr in dir(scene.render):
+        if attr.startswith('use_stamp'):
+            setattr(scene.render, attr, False)
     device = settings.get('device', 'CPU')
     if device != 'CPU':
         prefs = bpy.context.preferences.addons['cycles'].preferences
@@ -226,6 +230,9 @@ def run_job(job_path: Path) -> int:
                                 f_stop=optics.get('f_stop'),
                                 focus_distance_m=optics.get('focus_distance_m'))
     output = Path(job['output_dir'])
+    for name in job['cameras']:              # leftovers of a killed render (one worker per job)
+        for stale in (output / name).glob('.*.tmp-*'):
+            stale.unlink()
     todo = [(f, frame_files(output, f['camera'], f['stamp_ns'])) for f in job['frames']]
     todo = [(f, files) for f, files in todo if not is_done(files)]
     total = len(job['frames'])

@@ -1,0 +1,66 @@
+# Copyright 2026 uw_dataset developers
+# Licensed under the Apache License, Version 2.0
+"""Kill ``uw-dataset render`` five times at random moments; the result equals an uninterrupted run.
+
+Uses the ``fast`` preset: its unguided denoising is bit-deterministic on CPU (guided
+OIDN, used by ``balanced``, is not -- see render/presets.py).
+"""
+from __future__ import annotations
+
+import hashlib
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from helpers import scenario
+from test_render_worker import BUILD_SCENE
+from uw_dataset.cli.main import main
+from uw_dataset.config.scenario import dump_scenario_yaml
+
+pytest.importorskip('bpy', reason='bpy (Blender 5.0 as a module) not installed')
+
+
+def _files(root: Path) -> dict[str, str]:
+    return {str(p.relative_to(root)): hashlib.sha256(p.read_bytes()).hexdigest()
+            for p in sorted(root.rglob('*')) if p.is_file() and 'render/job.json' not in str(p)
+            and not p.name.endswith('.done.json')}
+
+
+def test_killed_renders_resume_to_the_same_output(tmp_path):
+    sc = scenario([[0, 0, 0, 0, 0, 0], [0.3, 0.1, 0.0, 0.0, 0.0, 0.2]], duration_s=0.9,
+                  extra={'sensors': {'cameras': [{'resolution': [64, 36]}]}})
+    (tmp_path / 's.yaml').write_text(dump_scenario_yaml(sc))
+    subprocess.run([sys.executable, '-c', BUILD_SCENE, str(tmp_path / 'scene.blend')],
+                   check=True, capture_output=True)
+    outs = {}
+    for name in ('straight', 'killed'):
+        outs[name] = tmp_path / name
+        assert main(['-q', 'simulate', str(tmp_path / 's.yaml'), '-o', str(outs[name])]) == 0
+    cmd = ['-q', 'render', str(outs['killed']), '--scene-blend', str(tmp_path / 'scene.blend'),
+           '--preset', 'fast', '--samples', '2']
+    assert main(['-q', 'render', str(outs['straight']), *cmd[3:]]) == 0
+    rng = np.random.default_rng(4)
+    for _ in range(5):
+        proc = subprocess.Popen([sys.executable, '-m', 'uw_dataset.cli.main', *cmd],
+                                start_new_session=True)
+        time.sleep(float(rng.uniform(0.5, 4.0)))
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+        # never a truncated file under a final name: every final file is complete
+        for png in (outs['killed'] / 'render' / 'worker').rglob('*.npy'):
+            np.load(png)
+    assert main(cmd) == 0
+    straight, killed = _files(outs['straight']), _files(outs['killed'])
+    assert sorted(straight) == sorted(killed)
+    assert not [k for k in killed if '.tmp' in k]
+    different = [k for k in straight if straight[k] != killed[k]]
+    kinds = sorted({k.rsplit('.', 1)[-1] + ':' + k.split('/')[1] for k in different})
+    assert different == [], kinds
+    shutil.rmtree(tmp_path / 'straight')
