@@ -13,9 +13,11 @@
   the real scene is still to be measured (tools/bench_render.py, issue 6).
 
 Determinism (measured on CPU, bpy 5.0.1): with a fixed seed, renders without
-denoising and with unguided OpenImageDenoise (``thesis``, ``fast``) are
-bit-identical from run to run; OIDN guided by albedo and normal (``balanced``) is
-not (its output differs in the last bits between runs, whatever the prefilter).
+denoising are bit-identical from run to run. OpenImageDenoise is not guaranteed
+to be: guided by albedo and normal (``balanced``) it differed in the last bits
+between runs in most trials, whatever the prefilter; unguided (``thesis``,
+``fast``) it was identical in most trials but not all. For bit-identical reruns,
+render with ``--no-denoise``.
 """
 from __future__ import annotations
 
