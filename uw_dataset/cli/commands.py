@@ -152,7 +152,7 @@ def run_info(bag: Path) -> int:
 
 def run_render(out: Path, *, scene_blend: Path, blender: Path | None, samples: int | None,
                device: str, progress: Any, preset: str = 'balanced',
-               denoise: bool = True) -> int:
+               deterministic: bool = False) -> int:
     """Render every camera frame of a simulated dataset inside a Blender scene."""
     import importlib.util
     import json
@@ -206,7 +206,7 @@ def run_render(out: Path, *, scene_blend: Path, blender: Path | None, samples: i
     job = {'scene_blend': str(Path(scene_blend).resolve()), 'objects': objects,
            'output_dir': str((render_dir / 'worker').resolve()),
            'settings': {'preset': preset, 'samples': samples, 'device': device,
-                        'seed': scenario.seed, **({} if denoise else {'denoise': False})},
+                        'seed': scenario.seed, 'deterministic': deterministic},
            'cameras': cameras, 'frames': frames}
     job_path = render_dir / 'job.json'
     atomic_write_text(job_path, json.dumps(job, indent=1))

@@ -61,8 +61,8 @@ def build_parser() -> argparse.ArgumentParser:
     ren.add_argument('--preset', choices=('thesis', 'fast', 'balanced'), default='balanced',
                      help='Cycles quality preset (default balanced)')
     ren.add_argument('--samples', type=int, help='override the preset\'s samples per pixel')
-    ren.add_argument('--no-denoise', action='store_true',
-                     help='switch denoising off (bit-identical reruns)')
+    ren.add_argument('--deterministic', action='store_true',
+                     help='no denoising and no light tree: bit-identical reruns')
     ren.add_argument('--device', default='CPU',
                      choices=('CPU', 'CUDA', 'OPTIX', 'HIP', 'METAL', 'ONEAPI'))
 
@@ -111,7 +111,7 @@ def _dispatch(args: argparse.Namespace) -> int:
             return commands.run_render(args.out, scene_blend=args.scene_blend,
                                        blender=args.blender, samples=args.samples,
                                        device=args.device, progress=bar,
-                                       preset=args.preset, denoise=not args.no_denoise)
+                                       preset=args.preset, deterministic=args.deterministic)
         finally:
             bar.close()
     if args.command == 'convert':

@@ -12,12 +12,12 @@
   2048-sample reference where ``thesis`` took 60.6 s for 43.2 dB; its quality on
   the real scene is still to be measured (tools/bench_render.py, issue 6).
 
-Determinism (measured on CPU, bpy 5.0.1): with a fixed seed, renders without
-denoising are bit-identical from run to run. OpenImageDenoise is not guaranteed
-to be: guided by albedo and normal (``balanced``) it differed in the last bits
-between runs in most trials, whatever the prefilter; unguided (``thesis``,
-``fast``) it was identical in most trials but not all. For bit-identical reruns,
-render with ``--no-denoise``.
+Determinism (measured on CPU, bpy 5.0.1, fixed seed): two things vary between
+runs -- OpenImageDenoise (guided by albedo and normal: last-bit differences in
+most trials whatever the prefilter; unguided: in some) and the light tree (its
+multithreaded build changed the noise in 1 of 6 runs of a one-lamp scene; with
+``use_light_tree = False`` 6 of 6 were identical). ``--deterministic`` (job
+setting ``deterministic``) switches both off for bit-identical reruns.
 """
 from __future__ import annotations
 

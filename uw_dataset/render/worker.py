@@ -7,7 +7,8 @@ Runs inside a Python that has ``bpy`` (the bpy wheel, or a user's Blender via
 needs only bpy, numpy and the standard library.
 
 Job (JSON): ``scene_blend`` (the .blend to open), ``output_dir``, ``settings``
-(``preset``, ``samples``, ``device``, ``view_transform``, ``denoise``), ``cameras`` (optics
+(``preset``, ``samples``, ``device``, ``view_transform``, ``denoise``,
+``deterministic``), ``cameras`` (optics
 and resolution per camera name), ``frames`` (``camera``, ``stamp_ns``,
 ``rotation_world_optical`` 3x3, ``position_m``) and optional ``objects`` to add
 (``image_plane``: ``image``, ``size_m``, ``matrix_world`` 4x4 -- e.g. ArUco
@@ -98,6 +99,10 @@ def _configure(scene, settings: dict[str, Any]) -> None:
         raise JobError(str(exc)) from None
     if 'denoise' in settings:
         cycles.use_denoising = bool(settings['denoise'])
+    if settings.get('deterministic'):
+        # measured: OIDN and Cycles' multithreaded light-tree build vary between runs
+        cycles.use_denoising = False
+        cycles.use_light_tree = False
     cycles.seed = int(settings.get('seed', 0))
     # no date, render time or host name in the files: reruns give identical bytes
     for attr in dir(scene.render):
