@@ -31,9 +31,18 @@ from uw_dataset.io.bag_writer import LATCHED_QOS, SENSOR_QOS, BagWriter
 from uw_dataset.io.fast_csv import read_table_file
 from uw_dataset.io.opencv_yaml import read_opencv_yaml
 
-__all__ = ['build_bag']
+__all__ = ['build_bag', 'check_topics']
 
 _Item = tuple[int, int, str, Callable[[], Any]]
+
+
+def check_topics(available: set[str], select: list[str] | None, rename: dict[str, str],
+                 source: str) -> None:
+    """Raise ConfigError for a selected or renamed topic that ``source`` does not have."""
+    unknown = [t for t in list(select or []) + list(rename) if t not in available]
+    if unknown:
+        raise ConfigError(f'unknown topic {unknown[0]} ({source} has: '
+                          f'{", ".join(sorted(available))})')
 
 
 def _stamps(rows: np.ndarray) -> np.ndarray:
@@ -254,19 +263,14 @@ def build_bag(root: Path, bag_path: Path, *, compression: str = 'zstd',
     streams.append([(stamp0, -1, '/tf_static', lambda: static_msg)])
 
     rename = dict(rename or {})
-    unknown = [t for t in list(select or []) + list(rename) if t not in types]
-    if unknown:
-        raise ConfigError(f'unknown topic {unknown[0]} (the dataset has: '
-                          f'{", ".join(sorted(types))})')
+    check_topics(set(types), select, rename, 'the dataset')
     keep = set(select) if select else set(types)
-    digest = ''
     resolved = Path(root) / 'scenario.resolved.yaml'
     meta = {}
     if resolved.exists():
-        digest = hashlib.sha256(resolved.read_bytes()).hexdigest()
         import yaml
         meta['seed'] = str(yaml.safe_load(resolved.read_text()).get('seed', ''))
-        meta['scenario_sha256'] = digest
+        meta['scenario_sha256'] = hashlib.sha256(resolved.read_bytes()).hexdigest()
     from uw_dataset import __version__
     meta['uw_dataset_version'] = __version__
     meta['source'] = str(Path(root).resolve().name)

@@ -26,6 +26,7 @@ import numpy as np
 
 from uw_dataset.core.rotations import quaternion_wxyz_matrix
 from uw_dataset.errors import ConfigError, DatasetError, OutputError
+from uw_dataset.io.bag_export import build_bag, check_topics
 from uw_dataset.io.euroc import CAM_HEADER, GT_HEADER, IMU_HEADER, PRESSURE_HEADER
 from uw_dataset.io.fast_csv import write_table_file
 from uw_dataset.io.opencv_yaml import matrix_node, write_opencv_yaml
@@ -45,21 +46,13 @@ def parse_renames(items: list[str] | None) -> dict[str, str]:
     return out
 
 
-def _check_topics(available: set[str], select: list[str] | None,
-                  rename: dict[str, str]) -> None:
-    unknown = [t for t in list(select or []) + list(rename) if t not in available]
-    if unknown:
-        raise ConfigError(f'unknown topic {unknown[0]} (the bag has: '
-                          f'{", ".join(sorted(available))})')
-
-
 def bag_to_ros1(src: Path, dst: Path, *, select: list[str] | None = None) -> None:
     """Convert a rosbag2 bag into a ROS 1 ``.bag`` file with rosbags."""
     from rosbags.convert import convert as rosbags_convert
     from rosbags.highlevel import AnyReader
 
     with AnyReader([src]) as reader:
-        _check_topics({c.topic for c in reader.connections}, select, {})
+        check_topics({c.topic for c in reader.connections}, select, {}, 'the bag')
     rosbags_convert([Path(src)], Path(dst), dst_storage='sqlite3', dst_version=None,
                     compress=None, compress_mode='file', default_typestore=None,
                     typestore=None, exclude_topics=[], include_topics=list(select or []),
@@ -112,7 +105,7 @@ def bag_to_euroc(src: Path, dst: Path, *, select: list[str] | None = None,
     written: dict[str, int] = {}
     with AnyReader([Path(src)]) as reader:
         topics = {c.topic: c for c in reader.connections}
-        _check_topics(set(topics), select, rename)
+        check_topics(set(topics), select, rename, 'the bag')
         keep = [c for c in reader.connections if not select or c.topic in select]
         mounts = _tf_mounts(reader, [c for c in reader.connections if c.topic == '/tf_static'])
         imu_topics = sorted(c.topic for c in keep if c.msgtype == 'sensor_msgs/msg/Imu')
@@ -245,8 +238,6 @@ def _write_sensor_yaml(folder: Path, kind: str, mounts: dict[str, np.ndarray], f
 def convert(src: Path, dst: Path, *, to: str | None = None, select: list[str] | None = None,
             rename: dict[str, str] | None = None, compression: str = 'zstd') -> str:
     """Convert between an EuRoC folder, a rosbag2 bag and a ROS 1 bag; returns what it did."""
-    from uw_dataset.io.bag_export import build_bag
-
     src, dst = Path(src), Path(dst)
     if not src.exists():
         raise DatasetError(f'{src}: no such file or folder')
