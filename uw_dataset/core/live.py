@@ -16,7 +16,7 @@ import dataclasses
 import math
 from typing import Any
 
-from uw_dataset.core.timebase import NS_PER_S, divides
+from uw_dataset.core.timebase import NS_PER_S, decimation, divides
 from uw_dataset.errors import ConfigError
 
 __all__ = ['Decimator', 'Pacer', 'LockstepGate', 'NodeParameters', 'parse_node_parameters']
@@ -29,7 +29,7 @@ class Decimator:
         if not divides(rate_hz, sim_hz):
             raise ConfigError(f'rate {rate_hz:g} Hz does not divide sim_hz {sim_hz}')
         self.sim_hz = sim_hz
-        self.step = int(round(sim_hz / rate_hz))
+        self.step = decimation(sim_hz, rate_hz)
 
     def step_of(self, stamp_ns: int) -> int:
         """Sim step index of a stamp (stamps are round(k 1e9 / sim_hz))."""

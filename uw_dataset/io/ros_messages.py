@@ -67,13 +67,9 @@ def header(f: MessageFactory, stamp_ns: int, frame_id: str) -> Any:
     return f.make('std_msgs/msg/Header', stamp=stamp(f, stamp_ns), frame_id=frame_id)
 
 
-def _vector(f: MessageFactory, v: np.ndarray) -> Any:
-    return f.make('geometry_msgs/msg/Vector3', x=float(v[0]), y=float(v[1]), z=float(v[2]))
-
-
 def vector(f: MessageFactory, v: np.ndarray) -> Any:
     """geometry_msgs/Vector3."""
-    return _vector(f, v)
+    return f.make('geometry_msgs/msg/Vector3', x=float(v[0]), y=float(v[1]), z=float(v[2]))
 
 
 def _point(f: MessageFactory, v: np.ndarray) -> Any:
@@ -107,9 +103,9 @@ def imu_msg(f: MessageFactory, stamp_ns: int, frame_id: str, gyro: np.ndarray,
                   orientation=f.make('geometry_msgs/msg/Quaternion', x=0.0, y=0.0, z=0.0,
                                      w=1.0),
                   orientation_covariance=no_orientation,
-                  angular_velocity=_vector(f, gyro),
+                  angular_velocity=vector(f, gyro),
                   angular_velocity_covariance=np.asarray(gyro_cov, dtype=float),
-                  linear_acceleration=_vector(f, accel),
+                  linear_acceleration=vector(f, accel),
                   linear_acceleration_covariance=np.asarray(accel_cov, dtype=float))
 
 
@@ -138,8 +134,8 @@ def odometry_msg(f: MessageFactory, stamp_ns: int, frame_id: str, child_frame_id
                               pose=_pose(f, rotation, position), covariance=zeros),
                   twist=f.make('geometry_msgs/msg/TwistWithCovariance',
                                twist=f.make('geometry_msgs/msg/Twist',
-                                            linear=_vector(f, velocity_body),
-                                            angular=_vector(f, omega_body)),
+                                            linear=vector(f, velocity_body),
+                                            angular=vector(f, omega_body)),
                                covariance=zeros.copy()))
 
 
@@ -149,7 +145,7 @@ def transform_msg(f: MessageFactory, stamp_ns: int, parent: str, child: str,
     return f.make('geometry_msgs/msg/TransformStamped', header=header(f, stamp_ns, parent),
                   child_frame_id=child,
                   transform=f.make('geometry_msgs/msg/Transform',
-                                   translation=_vector(f, translation),
+                                   translation=vector(f, translation),
                                    rotation=_quaternion(f, rotation)))
 
 
