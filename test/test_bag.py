@@ -282,3 +282,11 @@ def test_bad_dataset_input_is_one_line_error_with_file_and_line(dataset, tmp_pat
     assert main(['bag', str(out)]) == 1
     err = capsys.readouterr().err.strip()
     assert 'no imu0/data.csv' in err
+
+
+def test_info_on_a_broken_bag_is_one_line_error(tmp_path, capsys):
+    (tmp_path / 'b').mkdir()
+    (tmp_path / 'b' / 'metadata.yaml').write_text('junk\n')
+    assert main(['info', str(tmp_path / 'b')]) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and 'cannot read bag' in err[0]

@@ -12,8 +12,9 @@ __all__ = ['bag_summary']
 
 def bag_summary(path: Path) -> str:
     """Return a human-readable summary of a rosbag2 (or ROS 1) bag, read with rosbags."""
-    from rosbags.highlevel import AnyReader
-    from rosbags.rosbag2.errors import ReaderError as Rosbag2Error
+    from rosbags.highlevel import AnyReader, AnyReaderError
+    from rosbags.rosbag1 import ReaderError as Rosbag1Error
+    from rosbags.rosbag2 import ReaderError as Rosbag2Error
 
     path = Path(path)
     if not path.exists():
@@ -37,8 +38,6 @@ def bag_summary(path: Path) -> str:
                 span = (last.get(conn.topic, 0) - first.get(conn.topic, 0)) / 1e9
                 rate = (count - 1) / span if count > 1 and span > 0 else 0.0
                 lines.append(f'{conn.topic:<32} {conn.msgtype:<34} {count:>8} {rate:>9.3f}')
-    except (Rosbag2Error, Exception) as exc:          # rosbags raises several reader errors
-        if isinstance(exc, DatasetError):
-            raise
+    except (AnyReaderError, Rosbag1Error, Rosbag2Error, OSError) as exc:
         raise DatasetError(f'{path}: cannot read bag: {exc}') from None
     return '\n'.join(lines) + '\n'
