@@ -70,6 +70,14 @@ class _Vehicle:
             if (mav / 'imu0' / 'sensor.yaml').exists() else {}
         # base_link <- imu0 (ours) ; for plain EuRoC, base_link := B = imu0 frame
         self.t_base_imu0 = _matrix(imu_yaml.get('T_base_link_S'), np.eye(4))
+        self._tables: dict[tuple[str, int], np.ndarray] = {}
+
+    def table(self, folder: str, columns: int) -> np.ndarray:
+        """``<folder>/data.csv`` of this vehicle, read once (several streams use imu0)."""
+        key = (folder, columns)
+        if key not in self._tables:
+            self._tables[key] = read_table_file(self.mav / folder / 'data.csv', columns)
+        return self._tables[key]
 
     def mount(self, folder: str) -> np.ndarray:
         """Pose of a sensor folder's frame in base_link."""
@@ -81,7 +89,7 @@ class _Vehicle:
 
 def _imu_stream(f: rm.RosbagsFactory, veh: _Vehicle, folder: str, topic: str,
                 order: int) -> tuple[Iterator[_Item], int | None]:
-    rows = read_table_file(veh.mav / folder / 'data.csv', 7)
+    rows = veh.table(folder, 7)
     doc = read_opencv_yaml(veh.mav / folder / 'sensor.yaml') \
         if (veh.mav / folder / 'sensor.yaml').exists() else {}
     rate = float(doc.get('rate_hz', 200.0))
@@ -98,7 +106,7 @@ def _imu_stream(f: rm.RosbagsFactory, veh: _Vehicle, folder: str, topic: str,
 
 def _pressure_stream(f: rm.RosbagsFactory, veh: _Vehicle, folder: str,
                      order: int) -> tuple[str, Iterator[_Item]]:
-    rows = read_table_file(veh.mav / folder / 'data.csv', 3)
+    rows = veh.table(folder, 3)
     doc = read_opencv_yaml(veh.mav / folder / 'sensor.yaml')
     variance = float(doc.get('noise_pa', 0.0)) ** 2
     name = folder.removesuffix('_clean')
@@ -119,9 +127,9 @@ def _image_stream(f: rm.RosbagsFactory, present: list, order: int, topic: str, o
 
 
 def _ground_truth(f: rm.RosbagsFactory, veh: _Vehicle, order: int) -> Iterator[_Item]:
-    gt = read_table_file(veh.mav / 'state_groundtruth_estimate0' / 'data.csv', 17)
-    clean = veh.mav / 'imu0_clean' / 'data.csv'
-    gyro = read_table_file(clean if clean.exists() else veh.mav / 'imu0' / 'data.csv', 7)
+    gt = veh.table('state_groundtruth_estimate0', 17)
+    gyro = veh.table('imu0_clean' if (veh.mav / 'imu0_clean' / 'data.csv').exists()
+                     else 'imu0', 7)
     by_stamp = dict(zip(_stamps(gyro), gyro[:, 1:4]))
     r_bs = veh.t_base_imu0[:3, :3]
     t_bs = veh.t_base_imu0[:3, 3]
