@@ -15,7 +15,7 @@ import numpy as np
 
 from uw_dataset.config.scenario import Scenario
 from uw_dataset.core.rotations import quaternion_wxyz_matrix
-from uw_dataset.io.euroc import mav_folder
+from uw_dataset.io.euroc import T_b_s, mav_folder
 
 __all__ = ['plot_sensors']
 
@@ -31,16 +31,11 @@ def _rotations(quat_wxyz: np.ndarray) -> np.ndarray:
     return np.array([quaternion_wxyz_matrix(q / np.linalg.norm(q)) for q in quat_wxyz])
 
 
-def _imu_figure(plt, folder: Path, mav: Path, name: str, gravity: float, title: str) -> Path:
+def _imu_figure(plt, folder: Path, mav: Path, name: str, r_ws: np.ndarray, gravity: float,
+                title: str) -> Path:
+    """Plot one IMU; ``r_ws`` (N, 3, 3) is its orientation at each sample."""
     clean = _load(mav / f'{name}_clean' / 'data.csv')
     noisy = _load(mav / name / 'data.csv')
-    gt = _load(mav / 'state_groundtruth_estimate0' / 'data.csv')
-    r_ws = _rotations(gt[:, 4:8])
-    if name != 'imu0':
-        # the ground truth is the pose of imu0: rotate into this IMU via the mounts
-        from uw_dataset.io.opencv_yaml import read_opencv_yaml
-        t_bs = np.array(read_opencv_yaml(mav / name / 'sensor.yaml')['T_BS']['data']).reshape(4, 4)
-        r_ws = r_ws @ t_bs[:3, :3]
     gravity_s = np.einsum('nji,j->ni', r_ws, [0.0, 0.0, -gravity])
     t_s = clean[:, 0] / 1e9
     fig, axes = plt.subplots(2, 1, figsize=(10, 7), sharex=True)
@@ -96,8 +91,12 @@ def plot_sensors(folder: Path, out: Path, scenario: Scenario) -> list[Path]:
     title = f'sequence {scenario.sequence.id}'
     for spec in scenario.vehicles:
         mav = mav_folder(out, spec.id)
+        gt = _load(mav / 'state_groundtruth_estimate0' / 'data.csv')
+        r_wb = _rotations(gt[:, 4:8])          # ground truth: the pose of B = the first IMU
         for imu in spec.sensors.imus:
-            written.append(_imu_figure(plt, folder, mav, imu.name, env.gravity_m_s2, title))
+            r_bs = T_b_s(spec.sensors.imus[0].mount, imu.mount)[:3, :3]
+            written.append(_imu_figure(plt, folder, mav, imu.name, r_wb @ r_bs,
+                                       env.gravity_m_s2, title))
         if spec.sensors.pressures:
             fig, axes = plt.subplots(2, 1, figsize=(10, 6), sharex=True)
             for i, pressure in enumerate(spec.sensors.pressures):
@@ -117,7 +116,6 @@ def plot_sensors(folder: Path, out: Path, scenario: Scenario) -> list[Path]:
             written.append(folder / f'mav{spec.id}_depth_pressure.png')
             fig.savefig(written[-1], dpi=110)
             plt.close(fig)
-        gt = _load(mav / 'state_groundtruth_estimate0' / 'data.csv')
         fig = plt.figure(figsize=(8, 7))
         ax = fig.add_subplot(projection='3d')
         ax.plot(gt[:, 1], gt[:, 2], gt[:, 3], lw=1.2, label=f'{spec.sensors.imus[0].name} path')
