@@ -20,6 +20,7 @@ import numpy as np
 from uw_dataset.config.presets import CAMERA_PRESETS, IMU_NOISE_PRESETS
 from uw_dataset.config.reader import Section
 from uw_dataset.core.naming import ALPHABET, CAMERA_TYPES
+from uw_dataset.core.rotations import euler_xyz_matrix, quaternion_wxyz_matrix
 from uw_dataset.core.timebase import divides
 from uw_dataset.errors import ConfigError
 
@@ -155,7 +156,6 @@ def _rotation_from(sec: Section, key: str, default: Any) -> tuple[tuple[float, .
                           'quaternion_wxyz')
     if given[0] == 'rpy_rad':
         roll, pitch, yaw = sub.vector('rpy_rad', 3)
-        from uw_dataset.core.rotations import euler_xyz_matrix
         matrix = euler_xyz_matrix(np.array([roll, pitch, yaw]))
     elif given[0] == 'quaternion_wxyz':
         quat = np.array(sub.vector('quaternion_wxyz', 4))
@@ -163,7 +163,6 @@ def _rotation_from(sec: Section, key: str, default: Any) -> tuple[tuple[float, .
         if abs(norm - 1.0) > 1e-6:
             raise ConfigError(f'{sec.source}: {where}.quaternion_wxyz: not a unit quaternion '
                               f'(norm {norm:.9g})')
-        from uw_dataset.core.rotations import quaternion_wxyz_matrix
         matrix = quaternion_wxyz_matrix(quat / norm)
     else:
         rows = sub.raw('matrix')
