@@ -55,7 +55,7 @@ def run_simulate(scenario_path: Path, out: Path, *, overwrite: bool, progress: A
     systems = [build_system(scenario, i) for i in range(len(scenario.vehicles))]
     with output_folder(out, markers=(RESOLVED_FILE, 'trajectory.csv'),
                        overwrite=overwrite) as folder:
-        trajs = simulate_all(scenario, progress=progress)
+        trajs = simulate_all(scenario, systems=systems, progress=progress)
         vehicles = [synthesize_vehicle(scenario, spec, traj)
                     for spec, traj in zip(scenario.vehicles, trajs)]
         write_dataset(folder, scenario, vehicles)

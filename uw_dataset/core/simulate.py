@@ -299,14 +299,16 @@ def simulate(scenario: Scenario, *, vehicle: int = 0, system: System | None = No
                       else 'duration', sim_hz=stepper.sim_hz)
 
 
-def simulate_all(scenario: Scenario, *,
+def simulate_all(scenario: Scenario, *, systems: list[System] | None = None,
                  progress: Callable[[int, int], None] | None = None) -> tuple[Trajectory, ...]:
     """Simulate every vehicle; all trajectories share the sequence's end.
 
     With several vehicles the sequence ends when the last of them ends; a vehicle
     that would have ended earlier keeps holding its final waypoint until then.
+    ``systems`` are the prebuilt plants and controllers, one per vehicle.
     """
-    systems = [build_system(scenario, i) for i in range(len(scenario.vehicles))]
+    if systems is None:
+        systems = [build_system(scenario, i) for i in range(len(scenario.vehicles))]
     trajs = [simulate(scenario, vehicle=i, system=s, progress=progress if i == 0 else None)
              for i, s in enumerate(systems)]
     end = max(t.stamps_ns.size for t in trajs) - 1
