@@ -161,7 +161,7 @@ def run_render(out: Path, *, scene_blend: Path, blender: Path | None, samples: i
     import sys
 
     from uw_dataset.config.scenario import load_scenario
-    from uw_dataset.core.rotations import quaternion_wxyz_matrix
+    from uw_dataset.core.rotations import quaternions_wxyz_matrices
     from uw_dataset.errors import ConfigError, DatasetError, UwDatasetError
     from uw_dataset.io.euroc import CAM_GT_HEADER, mav_folder
     from uw_dataset.io.fast_csv import read_table_file
@@ -183,7 +183,7 @@ def run_render(out: Path, *, scene_blend: Path, blender: Path | None, samples: i
             key = f'mav{spec.id}_{cam.name}'
             gt = read_table_file(mav_folder(out, spec.id) / cam.name / 'groundtruth.csv', 8,
                                  header=CAM_GT_HEADER)
-            rot = np.array([quaternion_wxyz_matrix(q / np.linalg.norm(q)) for q in gt[:, 4:8]])
+            rot = quaternions_wxyz_matrices(gt[:, 4:8])
             poses[key] = (spec, cam, gt[:, 0].astype(np.int64), rot, gt[:, 1:4])
             cameras[key] = {'lens_mm': cam.lens_mm, 'sensor_width_mm': cam.sensor_width_mm,
                             'width': cam.resolution[0], 'height': cam.resolution[1],

@@ -19,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 
 __all__ = ['euler_xyz_matrix', 'body_rates', 'matrix_quaternion_wxyz', 'quaternion_wxyz_matrix',
-           'skew', 'rotation_angle_rad']
+           'skew', 'rotation_angle_rad', 'quaternions_wxyz_matrices']
 
 
 def _axis_rotations(theta: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -128,6 +128,12 @@ def quaternion_wxyz_matrix(q: np.ndarray) -> np.ndarray:
         [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
         [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
     ])
+
+
+def quaternions_wxyz_matrices(quats: np.ndarray) -> np.ndarray:
+    """(N, 3, 3) rotation matrices of (N, 4) quaternions [w, x, y, z], normalised first."""
+    q = np.asarray(quats, dtype=float)
+    return np.array([quaternion_wxyz_matrix(row / np.linalg.norm(row)) for row in q])
 
 
 def rotation_angle_rad(r_a: np.ndarray, r_b: np.ndarray) -> np.ndarray:

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from uw_dataset.config.scenario import Scenario, load_scenario
-from uw_dataset.core.rotations import euler_xyz_matrix, quaternion_wxyz_matrix
+from uw_dataset.core.rotations import euler_xyz_matrix, quaternions_wxyz_matrices
 from uw_dataset.core.timebase import decimation, stamps_ns
 from uw_dataset.errors import DatasetError, UwDatasetError
 from uw_dataset.io.dataset_writer import trajectory_file
@@ -95,10 +95,6 @@ def integrate_windows(stamps: np.ndarray, gyro: np.ndarray, accel: np.ndarray,
     return err_p, err_r
 
 
-def _quats_to_matrices(q: np.ndarray) -> np.ndarray:
-    return np.array([quaternion_wxyz_matrix(row / np.linalg.norm(row)) for row in q])
-
-
 def _stamp_check(name: str, stamps: np.ndarray, expected: np.ndarray) -> Check:
     if stamps.shape != expected.shape:
         return Check(False, f'{name}: sample count', f'{stamps.size} rows, expected '
@@ -148,7 +144,7 @@ def _validate_vehicle(out: Path, scenario: Scenario, index: int) -> list[Check]:
     mount = imu0.mount.matrix
     r_ws = r_wb @ mount[:3, :3]
     p_ws = rows[:, 0:3] + r_wb @ mount[:3, 3]
-    r_gt = _quats_to_matrices(gt[:, 4:8])
+    r_gt = quaternions_wxyz_matrices(gt[:, 4:8])
     frame_err = max(float(np.max(np.abs(r_gt - r_ws))), float(np.max(np.abs(gt[:, 1:4] - p_ws))))
     checks.append(Check(frame_err < FRAME_TOLERANCE,
                         f'mav{spec.id}: ground truth = trajectory.csv pose x imu0 mount',

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from uw_dataset.config.scenario import Scenario
-from uw_dataset.core.rotations import quaternion_wxyz_matrix
+from uw_dataset.core.rotations import quaternion_wxyz_matrix, quaternions_wxyz_matrices
 from uw_dataset.io.euroc import T_b_s, mav_folder
 
 __all__ = ['plot_sensors']
@@ -25,10 +25,6 @@ _FRUSTUM_DEPTH_M = 0.4
 
 def _load(path: Path) -> np.ndarray:
     return np.loadtxt(path, delimiter=',', comments='#', ndmin=2)
-
-
-def _rotations(quat_wxyz: np.ndarray) -> np.ndarray:
-    return np.array([quaternion_wxyz_matrix(q / np.linalg.norm(q)) for q in quat_wxyz])
 
 
 def _imu_figure(plt, folder: Path, mav: Path, name: str, r_ws: np.ndarray, gravity: float,
@@ -92,7 +88,7 @@ def plot_sensors(folder: Path, out: Path, scenario: Scenario) -> list[Path]:
     for spec in scenario.vehicles:
         mav = mav_folder(out, spec.id)
         gt = _load(mav / 'state_groundtruth_estimate0' / 'data.csv')
-        r_wb = _rotations(gt[:, 4:8])          # ground truth: the pose of B = the first IMU
+        r_wb = quaternions_wxyz_matrices(gt[:, 4:8])   # ground truth: B = the first IMU
         for imu in spec.sensors.imus:
             r_bs = T_b_s(spec.sensors.imus[0].mount, imu.mount)[:3, :3]
             written.append(_imu_figure(plt, folder, mav, imu.name, r_wb @ r_bs,
