@@ -113,6 +113,28 @@ CASES = [
     ('vehicles_and_top_level_mixed', {**GOOD, 'vehicles': [{'waypoints': GOOD['waypoints']}]},
      'vehicle: give vehicle settings inside vehicles:'),
     ('no_imu', {**GOOD, 'sensors': {'imu': []}}, 'sensors.imu: needs at least one IMU'),
+    ('unknown_water_preset', {**GOOD, 'scene': {'water': {'preset': 'baltic'}}},
+     "scene.water.preset: unknown water preset 'baltic' (known: thesis, clear, coastal, "
+     'turbid)'),
+    ('unknown_marker_dictionary', {**GOOD, 'scene': {'markers': [{'pose': [0] * 6,
+                                                                  'dictionary': 'DICT_9X9'}]}},
+     'scene.markers[0].dictionary: must be one of DICT_4X4_50'),
+    ('marker_id_outside_dictionary',
+     {**GOOD, 'scene': {'markers': [{'pose': [0] * 6, 'ids': [0, 1, 2, 50]}]}},
+     'scene.markers[0].ids: DICT_4X4_50 has ids 0..49, got 50'),
+    ('negative_spotlight_power', {**GOOD, 'sensors': {'lights': [{'power_w': -5}]}},
+     'sensors.lights[0].power_w: must be >= 0'),
+    ('mesh_file_missing', {**GOOD, 'scene': {'terrain': {'mesh': {'path': 'nowhere.obj'}}}},
+     'nowhere.obj: no such mesh file'),
+    ('mesh_file_unreadable', {**GOOD, 'scene': {'terrain': {'mesh': {'path': 'folder.obj'}}}},
+     'folder.obj: cannot read'),
+    ('mesh_format_unknown', {**GOOD, 'scene': {'terrain': {'mesh': {'path': 'terrain.stl'}}}},
+     'terrain.stl: unsupported mesh format'),
+    ('terrain_size_not_whole_cells',
+     {**GOOD, 'scene': {'terrain': {'size_m': [10.3, 10], 'resolution_m': 0.5}}},
+     'scene.terrain.size_m: must be a whole multiple of resolution_m'),
+    ('pipeline_turns_mismatch', {**GOOD, 'scene': {'pipeline': {'runs': [2, 3], 'turns': []}}},
+     'scene.pipeline.turns: 2 runs need 1 turns, got 0'),
 ]
 
 
@@ -120,6 +142,7 @@ CASES = [
 def test_bad_scenario_is_one_line_error_exit_2_no_output(tmp_path: Path, capsys, case,
                                                          scenario, expected):
     path = tmp_path / 'scenario.yaml'
+    (tmp_path / 'folder.obj').mkdir()
     if isinstance(scenario, str):
         path.write_text(scenario)
     else:

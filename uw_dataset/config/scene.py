@@ -1,23 +1,63 @@
 # Copyright 2026 uw_dataset developers
 # Licensed under the Apache License, Version 2.0
-"""The ``scene:`` section of the scenario: what the scene builder adds to the world.
+"""The ``scene:`` section of the scenario: the underwater world the cameras see.
 
-So far: ArUco marker platforms (thesis table 5.1, issue 5 item 3). A platform is a
-square plate of ``size_m`` lying in its local x-y plane (normal +z) at ``pose``
-([x, y, z, roll, pitch, yaw], world frame, m and rad, R = Rz Ry Rx), carrying a
-2 x 2 grid of markers of ``marker_size_m`` from an OpenCV ArUco dictionary.
+Everything is optional; an absent ``scene:`` gives the default world: the
+procedural terrain on the thesis scale (191 m x 161 m x 17.5 m, thesis 5.4.1)
+with a sand zone in the middle third, rock slopes and cliffs in the east third
+and a boulder field with arches in the west third, a pipeline crossing all
+three (thesis table 5.1 assets), the thesis water (table 5.2), no markers.
+
+* ``seed``: layout seed (default: the scenario seed).
+* ``terrain``: ``kind`` procedural | mesh | none; extent ``size_m`` [x, y],
+  ``height_m``, ``center_m``; grid ``resolution_m`` with finer
+  ``detail_resolution_m`` tiles within ``detail_radius_m`` of any waypoint path
+  (``tile_m`` squares); counts of ``boulders``, ``pillars``, ``arches``.
+  ``mesh``: ``path`` (OBJ, PLY, glTF/GLB, FBX; relative to the scenario file),
+  ``scale`` [sx, sy, sz] (thesis 5.4.1: 0.302147, 0.268642, 0.302147),
+  OBJ/PLY coordinates are taken as written (z up), glTF is converted from its
+  y-up convention by Blender's importer;
+  ``rotation_rpy_rad``, ``translation_m``, ``merge_distance_m`` (weld, 5.4.2).
+* ``sand_rock_threshold``: n_z above which a surface is sand (thesis 5.4.5).
+* ``pipeline``: ``enabled``; ``start`` [x, y, yaw]; ``runs``: number of 3 m
+  pipes per straight run; ``turns``: left/right 90 degree bends between runs;
+  ``support_height_m`` (thesis: 2 m pillars).
+* ``markers``: ArUco platforms. A platform is a square plate of ``size_m`` in
+  its local x-y plane (normal +z) at ``pose`` ([x, y, z, roll, pitch, yaw],
+  world frame, m and rad, R = Rz Ry Rx), carrying a 2 x 2 grid of markers of
+  ``marker_size_m`` from an OpenCV ArUco dictionary.
+* ``water``: ``preset`` (thesis, clear, coastal, turbid) and any of ``color``,
+  ``density``, ``anisotropy``, ``absorption_color`` (Principled Volume inputs).
+* ``uniform_light``: ``strength`` of the white world light of the B images.
 """
 from __future__ import annotations
 
 import dataclasses
+from pathlib import Path
 from typing import Any
 
 from uw_dataset.config.reader import Section
 
-__all__ = ['MarkerPlatform', 'SceneConfig', 'parse_scene', 'scene_to_dict', 'ARUCO_DICTIONARIES']
+__all__ = ['MarkerPlatform', 'SceneConfig', 'TerrainConfig', 'TerrainMesh', 'PipelineConfig',
+           'WaterConfig', 'parse_scene', 'scene_to_dict', 'ARUCO_DICTIONARIES',
+           'WATER_PRESETS', 'MESH_SUFFIXES']
 
 ARUCO_DICTIONARIES = ('DICT_4X4_50', 'DICT_4X4_100', 'DICT_5X5_50', 'DICT_5X5_100',
                       'DICT_6X6_50', 'DICT_6X6_250', 'DICT_ARUCO_ORIGINAL')
+MESH_SUFFIXES = ('.obj', '.ply', '.gltf', '.glb', '.fbx')
+
+# Principled Volume settings of the world. thesis = table 5.2 (Trondheim fjord at
+# 90 m); the others are ours: clear ocean water, green coastal water, a turbid harbour.
+WATER_PRESETS: dict[str, dict[str, tuple[float, ...] | float]] = {
+    'thesis': {'color': (0.014061, 0.146473, 0.34509), 'density': 0.125, 'anisotropy': 0.8,
+               'absorption_color': (0.0, 0.394458, 1.0)},
+    'clear': {'color': (0.05, 0.35, 0.6), 'density': 0.04, 'anisotropy': 0.9,
+              'absorption_color': (0.05, 0.5, 1.0)},
+    'coastal': {'color': (0.04, 0.2, 0.16), 'density': 0.25, 'anisotropy': 0.8,
+                'absorption_color': (0.1, 0.7, 0.45)},
+    'turbid': {'color': (0.16, 0.17, 0.12), 'density': 0.6, 'anisotropy': 0.6,
+               'absorption_color': (0.35, 0.45, 0.3)},
+}
 
 
 @dataclasses.dataclass(frozen=True)
@@ -33,14 +73,70 @@ class MarkerPlatform:
 
 
 @dataclasses.dataclass(frozen=True)
+class TerrainMesh:
+    """A user's photogrammetry mesh used instead of the procedural terrain."""
+
+    path: str
+    scale: tuple[float, float, float]
+    rotation_rpy_rad: tuple[float, float, float]
+    translation_m: tuple[float, float, float]
+    merge_distance_m: float
+
+
+@dataclasses.dataclass(frozen=True)
+class TerrainConfig:
+    """The seafloor."""
+
+    kind: str
+    size_m: tuple[float, float]
+    height_m: float
+    center_m: tuple[float, float]
+    resolution_m: float
+    detail_resolution_m: float
+    detail_radius_m: float
+    tile_m: float
+    boulders: int
+    pillars: int
+    arches: int
+    mesh: TerrainMesh | None
+
+
+@dataclasses.dataclass(frozen=True)
+class PipelineConfig:
+    """A pipeline of 3 m pipes joined by 90 degree bends."""
+
+    enabled: bool
+    start: tuple[float, float, float]
+    runs: tuple[int, ...]
+    turns: tuple[str, ...]
+    support_height_m: float
+
+
+@dataclasses.dataclass(frozen=True)
+class WaterConfig:
+    """The world volume."""
+
+    preset: str
+    color: tuple[float, float, float]
+    density: float
+    anisotropy: float
+    absorption_color: tuple[float, float, float]
+
+
+@dataclasses.dataclass(frozen=True)
 class SceneConfig:
-    """Everything ``scene:`` adds."""
+    """Everything ``scene:`` describes."""
 
-    markers: tuple[MarkerPlatform, ...]
+    markers: tuple[MarkerPlatform, ...] = ()
+    seed: int | None = None
+    terrain: TerrainConfig | None = None
+    sand_rock_threshold: float = 0.836
+    pipeline: PipelineConfig | None = None
+    water: WaterConfig | None = None
+    uniform_light_strength: float = 1.0
 
 
-def parse_scene(sec: Section) -> SceneConfig:
-    """Parse ``scene:`` (absent: no markers)."""
+def _parse_markers(sec: Section) -> tuple[MarkerPlatform, ...]:
     raw = sec.raw('markers', [])
     if not isinstance(raw, list):
         raise sec.error(f'expected a list of marker platforms, got {raw!r}', 'markers')
@@ -59,6 +155,9 @@ def parse_scene(sec: Section) -> SceneConfig:
             raise sub.error(f'expected 4 marker ids (integers >= 0), got {ids!r}', 'ids')
         if len(set(ids)) != 4:
             raise sub.error(f'marker ids must differ, got {ids}', 'ids')
+        capacity = int(dictionary.rsplit('_', 1)[1]) if dictionary[-1].isdigit() else 1024
+        if max(ids) >= capacity:
+            raise sub.error(f'{dictionary} has ids 0..{capacity - 1}, got {max(ids)}', 'ids')
         size = sub.number('size_m', 2.0, exclusive_minimum=0.0)
         marker = sub.number('marker_size_m', 0.5, exclusive_minimum=0.0)
         if marker > size / 2:
@@ -68,12 +167,146 @@ def parse_scene(sec: Section) -> SceneConfig:
                                         pose=sub.vector('pose', 6), size_m=size,
                                         marker_size_m=marker))
         sub.finish()
+    return tuple(platforms)
+
+
+def _parse_mesh(sec: Section) -> TerrainMesh:
+    path = sec.string('path')
+    resolved = Path(path)
+    if not resolved.is_absolute() and sec.source not in ('', '<scenario>'):
+        resolved = Path(sec.source).parent / resolved
+    if resolved.suffix.lower() not in MESH_SUFFIXES:
+        raise sec.error(f'{path}: unsupported mesh format (use {", ".join(MESH_SUFFIXES)})',
+                        'path')
+    try:
+        with open(resolved, 'rb') as stream:
+            if not stream.read(1):
+                raise sec.error(f'{resolved}: empty file', 'path')
+    except FileNotFoundError:
+        raise sec.error(f'{resolved}: no such mesh file', 'path') from None
+    except OSError as exc:
+        raise sec.error(f'{resolved}: cannot read: {exc.strerror}', 'path') from None
+    mesh = TerrainMesh(path=str(resolved.resolve()),
+                       scale=sec.vector('scale', 3, (1.0, 1.0, 1.0), exclusive_minimum=0.0),
+                       rotation_rpy_rad=sec.vector('rotation_rpy_rad', 3, (0.0, 0.0, 0.0)),
+                       translation_m=sec.vector('translation_m', 3, (0.0, 0.0, 0.0)),
+                       merge_distance_m=sec.number('merge_distance_m', 0.0, minimum=0.0))
     sec.finish()
-    return SceneConfig(markers=tuple(platforms))
+    return mesh
+
+
+def _parse_terrain(sec: Section) -> TerrainConfig:
+    kind = sec.string('kind', 'mesh' if sec.has('mesh') else 'procedural',
+                      choices=('procedural', 'mesh', 'none'))
+    mesh = None
+    if kind == 'mesh':
+        if not sec.has('mesh'):
+            raise sec.error('kind mesh needs mesh: {path: ...}', 'mesh')
+        mesh = _parse_mesh(sec.section('mesh'))
+    elif sec.has('mesh'):
+        raise sec.error(f'mesh given but kind is {kind}', 'mesh')
+    resolution = sec.number('resolution_m', 0.5, exclusive_minimum=0.0)
+    detail = sec.number('detail_resolution_m', 0.125, exclusive_minimum=0.0)
+    if detail > resolution:
+        raise sec.error(f'must be <= resolution_m ({resolution:g}), got {detail:g}',
+                        'detail_resolution_m')
+    if abs(resolution / detail - round(resolution / detail)) > 1e-9:
+        raise sec.error(f'resolution_m ({resolution:g}) must be a whole multiple of it',
+                        'detail_resolution_m')
+    tile = sec.number('tile_m', 8.0, exclusive_minimum=0.0)
+    if abs(tile / resolution - round(tile / resolution)) > 1e-9:
+        raise sec.error(f'must be a whole multiple of resolution_m ({resolution:g})', 'tile_m')
+    size = sec.vector('size_m', 2, (191.0, 161.0), exclusive_minimum=0.0)
+    if any(abs(v / resolution - round(v / resolution)) > 1e-9 for v in size):
+        raise sec.error(f'must be a whole multiple of resolution_m ({resolution:g}), got '
+                        f'{list(size)}', 'size_m')
+    terrain = TerrainConfig(
+        kind=kind, size_m=size, height_m=sec.number('height_m', 17.5, exclusive_minimum=0.0),
+        center_m=sec.vector('center_m', 2, (0.0, 0.0)), resolution_m=resolution,
+        detail_resolution_m=detail,
+        detail_radius_m=sec.number('detail_radius_m', 15.0, minimum=0.0), tile_m=tile,
+        boulders=sec.integer('boulders', 400, minimum=0),
+        pillars=sec.integer('pillars', 8, minimum=0),
+        arches=sec.integer('arches', 3, minimum=0), mesh=mesh)
+    sec.finish()
+    return terrain
+
+
+def _parse_pipeline(sec: Section) -> PipelineConfig:
+    enabled = sec.boolean('enabled', True)
+    start = sec.vector('start', 3, (-80.0, 10.0, 0.0))
+    runs = sec.raw('runs', [30, 8, 25])
+    if not isinstance(runs, list) or not runs or not all(
+            isinstance(v, int) and not isinstance(v, bool) and v >= 1 for v in runs):
+        raise sec.error(f'expected a list of pipe counts (integers >= 1), got {runs!r}', 'runs')
+    turns = sec.raw('turns', ['right', 'left'][:len(runs) - 1])
+    if not isinstance(turns, list) or not all(t in ('left', 'right') for t in turns):
+        raise sec.error(f'expected a list of left/right, got {turns!r}', 'turns')
+    if len(turns) != len(runs) - 1:
+        raise sec.error(f'{len(runs)} runs need {len(runs) - 1} turns, got {len(turns)}',
+                        'turns')
+    pipeline = PipelineConfig(enabled=enabled, start=start, runs=tuple(runs),
+                              turns=tuple(turns),
+                              support_height_m=sec.number('support_height_m', 2.0,
+                                                          exclusive_minimum=0.0))
+    sec.finish()
+    return pipeline
+
+
+def _parse_water(sec: Section) -> WaterConfig:
+    preset = sec.string('preset', 'thesis')
+    if preset not in WATER_PRESETS:
+        raise sec.error(f'unknown water preset {preset!r} (known: {", ".join(WATER_PRESETS)})',
+                        'preset')
+    base = WATER_PRESETS[preset]
+    water = WaterConfig(
+        preset=preset,
+        color=sec.vector('color', 3, base['color'], minimum=0.0),
+        density=sec.number('density', base['density'], minimum=0.0),
+        anisotropy=sec.number('anisotropy', base['anisotropy'], minimum=-1.0, maximum=1.0),
+        absorption_color=sec.vector('absorption_color', 3, base['absorption_color'],
+                                    minimum=0.0))
+    sec.finish()
+    return water
+
+
+def parse_scene(sec: Section) -> SceneConfig:
+    """Parse ``scene:`` (absent: the default world without markers)."""
+    seed = sec.raw('seed', None)
+    if seed is not None:
+        seed = sec.integer('seed', minimum=0, maximum=2 ** 63 - 1)
+    light = sec.section('uniform_light')
+    strength = light.number('strength', 1.0, exclusive_minimum=0.0)
+    light.finish()
+    scene = SceneConfig(
+        markers=_parse_markers(sec), seed=seed, terrain=_parse_terrain(sec.section('terrain')),
+        sand_rock_threshold=sec.number('sand_rock_threshold', 0.836, minimum=0.0, maximum=1.0),
+        pipeline=_parse_pipeline(sec.section('pipeline')),
+        water=_parse_water(sec.section('water')), uniform_light_strength=strength)
+    sec.finish()
+    return scene
+
+
+def _plain(value: Any) -> Any:
+    if isinstance(value, (tuple, list)):
+        return [_plain(v) for v in value]
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items() if v is not None}
+    return value
 
 
 def scene_to_dict(scene: SceneConfig) -> dict[str, Any]:
-    """Return the resolved form of a SceneConfig."""
-    return {'markers': [{'name': p.name, 'dictionary': p.dictionary, 'ids': list(p.ids),
-                         'pose': list(p.pose), 'size_m': p.size_m,
-                         'marker_size_m': p.marker_size_m} for p in scene.markers]}
+    """Return the resolved form of a SceneConfig (loads back to an equal object)."""
+    out: dict[str, Any] = {}
+    if scene.seed is not None:
+        out['seed'] = scene.seed
+    if scene.terrain is not None:
+        out['terrain'] = _plain(dataclasses.asdict(scene.terrain))
+    out['sand_rock_threshold'] = scene.sand_rock_threshold
+    if scene.pipeline is not None:
+        out['pipeline'] = _plain(dataclasses.asdict(scene.pipeline))
+    out['markers'] = [_plain(dataclasses.asdict(p)) for p in scene.markers]
+    if scene.water is not None:
+        out['water'] = _plain(dataclasses.asdict(scene.water))
+    out['uniform_light'] = {'strength': scene.uniform_light_strength}
+    return out

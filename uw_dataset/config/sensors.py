@@ -13,6 +13,7 @@ composing their mounts with it.
 from __future__ import annotations
 
 import dataclasses
+import math
 from typing import Any
 
 import numpy as np
@@ -25,7 +26,8 @@ from uw_dataset.core.timebase import divides
 from uw_dataset.errors import ConfigError
 
 __all__ = ['Mount', 'ImuNoise', 'ImuConfig', 'PressureConfig', 'CameraConfig', 'SensorsConfig',
-           'EnvironmentConfig', 'CAMERA_TYPES', 'parse_sensors', 'parse_environment',
+           'EnvironmentConfig', 'LightConfig', 'CAMERA_TYPES', 'parse_sensors',
+           'parse_environment',
            'sensors_to_dict', 'environment_to_dict', 'FRONT_OPTICAL', 'IDENTITY_MOUNT']
 
 # Optical frame of a camera looking along base_link +x (columns: optical axes in base_link).
@@ -123,12 +125,26 @@ class CameraConfig:
 
 
 @dataclasses.dataclass(frozen=True)
+class LightConfig:
+    """A spotlight on the vehicle; its mount frame shines along +z (like an optical frame)."""
+
+    name: str
+    power_w: float
+    spot_angle_rad: float
+    blend: float
+    radius_m: float
+    color: tuple[float, float, float]
+    mount: Mount
+
+
+@dataclasses.dataclass(frozen=True)
 class SensorsConfig:
     """All sensors of one vehicle; imus[0] is the body frame B of the ground truth."""
 
     imus: tuple[ImuConfig, ...]
     pressures: tuple[PressureConfig, ...]
     cameras: tuple[CameraConfig, ...]
+    lights: tuple[LightConfig, ...] = ()
 
 
 @dataclasses.dataclass(frozen=True)
@@ -288,6 +304,25 @@ def _parse_camera(sec: Section, index: int, rates: Any, names: set[str],
                         focus_distance_m=focus, mount=mount)
 
 
+# Default lamps: a pair beside the front camera, 0.25 m to either side, aimed forward.
+_DEFAULT_LIGHTS = ({'name': 'light0', 'mount': {'translation_m': [0.3, 0.25, 0.0]}},
+                   {'name': 'light1', 'mount': {'translation_m': [0.3, -0.25, 0.0]}})
+
+
+def _parse_light(sec: Section, index: int, names: set[str]) -> LightConfig:
+    name = _name(sec, f'light{index}', names)
+    light = LightConfig(
+        name=name, power_w=sec.number('power_w', 150.0, minimum=0.0),
+        spot_angle_rad=sec.number('spot_angle_rad', 1.2, exclusive_minimum=0.0,
+                                  maximum=math.pi),
+        blend=sec.number('blend', 0.5, minimum=0.0, maximum=1.0),
+        radius_m=sec.number('radius_m', 0.05, minimum=0.0),
+        color=sec.vector('color', 3, (1.0, 1.0, 1.0), minimum=0.0),
+        mount=_parse_mount(sec, (0.3, 0.0, 0.0), FRONT_OPTICAL))
+    sec.finish()
+    return light
+
+
 def _items(sec: Section, key: str, default_count: int) -> list[Section]:
     raw = sec.raw(key, None)
     if raw is None:
@@ -308,8 +343,14 @@ def parse_sensors(sec: Section, rates: Any) -> SensorsConfig:
     slots: set[tuple[str, str]] = set()
     cameras = tuple(_parse_camera(s, i, rates, names, slots)
                     for i, s in enumerate(_items(sec, 'cameras', 1)))
+    if sec.raw('lights', None) is None:
+        light_secs = [Section(d, f'{sec.field("lights")}[{i}]', sec.source)
+                      for i, d in enumerate(_DEFAULT_LIGHTS)]
+    else:
+        light_secs = _items(sec, 'lights', 0)
+    lights = tuple(_parse_light(s, i, names) for i, s in enumerate(light_secs))
     sec.finish()
-    return SensorsConfig(imus=imus, pressures=pressures, cameras=cameras)
+    return SensorsConfig(imus=imus, pressures=pressures, cameras=cameras, lights=lights)
 
 
 def parse_environment(sec: Section) -> EnvironmentConfig:
@@ -350,7 +391,10 @@ def sensors_to_dict(sensors: SensorsConfig) -> dict[str, Any]:
                 'sensor_width_mm': c.sensor_width_mm, 'f_stop': c.f_stop,
                 'focus_distance_m': c.focus_distance_m, 'mount': _mount_dict(c.mount)}
                for c in sensors.cameras]
-    return {'imu': imus, 'pressure': pressures, 'cameras': cameras}
+    lights = [{'name': li.name, 'power_w': li.power_w, 'spot_angle_rad': li.spot_angle_rad,
+               'blend': li.blend, 'radius_m': li.radius_m, 'color': list(li.color),
+               'mount': _mount_dict(li.mount)} for li in sensors.lights]
+    return {'imu': imus, 'pressure': pressures, 'cameras': cameras, 'lights': lights}
 
 
 def environment_to_dict(env: EnvironmentConfig) -> dict[str, Any]:
