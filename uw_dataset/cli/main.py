@@ -55,8 +55,9 @@ def build_parser() -> argparse.ArgumentParser:
     ren = sub.add_parser('render', help='render every camera frame of a simulated dataset in '
                                         'a Blender scene (.blend)')
     ren.add_argument('out', type=Path, help='dataset folder written by simulate')
-    ren.add_argument('--scene-blend', type=Path, required=True,
-                     help='the Blender scene to render the frames in')
+    ren.add_argument('--scene-blend', type=Path,
+                     help='render in this Blender scene instead of the scenario\'s own world '
+                          '(OUT/scene, built when missing)')
     ren.add_argument('--blender', type=Path, help='use this Blender binary instead of bpy')
     ren.add_argument('--preset', choices=('thesis', 'fast', 'balanced'), default='balanced',
                      help='Cycles quality preset (default balanced)')
@@ -64,7 +65,19 @@ def build_parser() -> argparse.ArgumentParser:
     ren.add_argument('--deterministic', action='store_true',
                      help='no denoising and no light tree: bit-identical reruns')
     ren.add_argument('--device', default='CPU',
-                     choices=('CPU', 'CUDA', 'OPTIX', 'HIP', 'METAL', 'ONEAPI'))
+                     choices=('CPU', 'AUTO', 'CUDA', 'OPTIX', 'HIP', 'METAL', 'ONEAPI'),
+                     help='Cycles device (default CPU; AUTO: the best GPU backend present)')
+    ren.add_argument('--overwrite', action='store_true',
+                     help='discard frames (and the scene) of another scenario or settings')
+
+    scn = sub.add_parser('scene', help='build the underwater world of a scenario into '
+                                       'OUT/scene/ (scene.blend, scene.ply, objects.csv, '
+                                       'markers.csv)')
+    scn.add_argument('scenario', type=Path, help='scenario YAML file')
+    scn.add_argument('-o', '--out', type=Path, required=True, help='output folder')
+    scn.add_argument('--blender', type=Path, help='use this Blender binary instead of bpy')
+    scn.add_argument('--overwrite', action='store_true',
+                     help='replace a scene built from another scenario')
 
     conv = sub.add_parser('convert', help='EuRoC folder -> bag, bag -> EuRoC folder, '
                                           'rosbag2 -> ROS 1 bag')
@@ -103,15 +116,19 @@ def _dispatch(args: argparse.Namespace) -> int:
                                 overwrite=args.overwrite, topics=args.topics)
     if args.command == 'info':
         return commands.run_info(args.bag)
+    if args.command == 'scene':
+        from uw_dataset.cli.render_commands import run_scene
+        return run_scene(args.scenario, args.out, blender=args.blender, overwrite=args.overwrite)
     if args.command == 'render':
         from uw_dataset.cli.progress import ProgressBar
+        from uw_dataset.cli.render_commands import run_render
 
         bar = ProgressBar('render', enabled=False if args.quiet else None)
         try:
-            return commands.run_render(args.out, scene_blend=args.scene_blend,
-                                       blender=args.blender, samples=args.samples,
-                                       device=args.device, progress=bar,
-                                       preset=args.preset, deterministic=args.deterministic)
+            return run_render(args.out, scene_blend=args.scene_blend, blender=args.blender,
+                              samples=args.samples, device=args.device, progress=bar,
+                              preset=args.preset, deterministic=args.deterministic,
+                              overwrite=args.overwrite)
         finally:
             bar.close()
     if args.command == 'convert':

@@ -39,6 +39,7 @@ __all__ = ['main', 'run_job', 'JobError', 'frame_files', 'EXIT_BAD_JOB', 'EXIT_R
 
 EXIT_BAD_JOB = 2
 EXIT_RENDER_FAILED = 3
+_GPU_BACKENDS = ('OPTIX', 'CUDA', 'HIP', 'METAL', 'ONEAPI')   # AUTO takes the first present
 _KINDS = ('A.exr', 'A.png', 'B.exr', 'B.png', 'positions.npy', 'normals.npy')
 
 
@@ -108,43 +109,60 @@ def _configure(scene, settings: dict[str, Any]) -> None:
     for attr in dir(scene.render):
         if attr.startswith('use_stamp'):
             setattr(scene.render, attr, False)
-    device = settings.get('device', 'CPU')
+    device = str(settings.get('device', 'CPU')).upper()
     if device != 'CPU':
         prefs = bpy.context.preferences.addons['cycles'].preferences
+        available = []
+        for backend in _GPU_BACKENDS:
+            try:
+                prefs.compute_device_type = backend
+            except TypeError:       # backend not compiled into this Blender
+                continue
+            prefs.get_devices()
+            if any(d.type == backend for d in prefs.devices):
+                available.append(backend)
+        if device == 'AUTO':
+            device = available[0] if available else 'CPU'
+        elif device not in available:
+            raise JobError(f'device {device} not available (available: '
+                           f'{", ".join(["CPU", "AUTO"] + available)})')
+    if device != 'CPU':
         prefs.compute_device_type = device
         prefs.get_devices()
-        if not any(d.type == device for d in prefs.devices):
-            known = sorted({d.type for d in prefs.devices})
-            raise JobError(f'device {device} not available (available: {", ".join(known)})')
         for d in prefs.devices:
             d.use = d.type == device
         cycles.device = 'GPU'
     else:
         cycles.device = 'CPU'
+    print(f'uw_dataset: device {device}', flush=True)
     scene.view_settings.view_transform = settings.get('view_transform', 'Standard')
 
 
 def _add_objects(scene, objects: list[dict[str, Any]]) -> None:
     """Add the job's extra objects (so far ``image_plane``: a textured square)."""
-    import bpy
-    import mathutils
+    from uw_dataset.render.scene_builder import add_image_plane
     for obj in objects:
         if obj.get('kind') != 'image_plane':
             raise JobError(f'objects: unknown kind {obj.get("kind")!r}')
-        bpy.ops.mesh.primitive_plane_add(size=float(obj['size_m']))
-        plane = bpy.context.object
-        plane.name = obj.get('name', 'image_plane')
-        plane.matrix_world = mathutils.Matrix(obj['matrix_world'])
-        material = bpy.data.materials.new(f'{plane.name}_material')
-        material.use_nodes = True
-        tree = material.node_tree
-        bsdf = tree.nodes.get('Principled BSDF')
-        texture = tree.nodes.new('ShaderNodeTexImage')
-        texture.image = bpy.data.images.load(str(obj['image']))
-        texture.interpolation = 'Closest'
-        tree.links.new(texture.outputs['Color'], bsdf.inputs['Base Color'])
-        bsdf.inputs['Roughness'].default_value = 1.0
-        plane.data.materials.append(material)
+        add_image_plane(scene, obj.get('name', 'image_plane'), obj['image'],
+                        float(obj['size_m']), obj['matrix_world'])
+
+
+def _add_lights(scene, lights: dict[str, dict[str, Any]]) -> dict[str, Any]:
+    """Create the vehicle spotlights (posed per frame); Blender spots shine along local -z."""
+    import bpy
+    made = {}
+    for name, spec in lights.items():
+        data = bpy.data.lights.new(name, 'SPOT')
+        data.energy = float(spec['power_w'])
+        data.spot_size = float(spec['spot_angle_rad'])
+        data.spot_blend = float(spec['blend'])
+        data.shadow_soft_size = float(spec['radius_m'])
+        data.color = tuple(spec['color'])
+        obj = bpy.data.objects.new(name, data)
+        scene.collection.objects.link(obj)
+        made[name] = obj
+    return made
 
 
 def _render_rgb(scene, exr: Path, png: Path) -> None:
@@ -170,11 +188,13 @@ def _render_rgb(scene, exr: Path, png: Path) -> None:
 def _uniform_light(scene, strength: float = 1.0):
     """Thesis image type B: no water volume, no lamps, a uniform white world light."""
     import bpy
-    world = bpy.data.worlds.get('uw_uniform_world') or bpy.data.worlds.new('uw_uniform_world')
-    world.use_nodes = True
-    background = world.node_tree.nodes.get('Background')
-    background.inputs['Color'].default_value = (1.0, 1.0, 1.0, 1.0)
-    background.inputs['Strength'].default_value = strength
+    world = bpy.data.worlds.get('uw_uniform_world')     # the scene builder's, if any
+    if world is None:
+        world = bpy.data.worlds.new('uw_uniform_world')
+        world.use_nodes = True
+        background = world.node_tree.nodes.get('Background')
+        background.inputs['Color'].default_value = (1.0, 1.0, 1.0, 1.0)
+        background.inputs['Strength'].default_value = strength
     saved_world = scene.world
     lamps = [o for o in scene.objects if o.type == 'LIGHT' and not o.hide_render]
     try:
@@ -188,7 +208,8 @@ def _uniform_light(scene, strength: float = 1.0):
             lamp.hide_render = False
 
 
-def _render_frame(scene, cam_obj, frame: dict[str, Any], files: dict[str, Path]) -> float:
+def _render_frame(scene, cam_obj, frame: dict[str, Any], files: dict[str, Path],
+                  lamps: dict[str, Any]) -> float:
     import mathutils
 
     from uw_dataset.render.camera import blender_camera_matrix
@@ -199,6 +220,11 @@ def _render_frame(scene, cam_obj, frame: dict[str, Any], files: dict[str, Path])
         blender_camera_matrix(np.array(frame['rotation_world_optical']),
                               np.array(frame['position_m'])).tolist())
     scene.camera = cam_obj
+    placed = frame.get('lights', {})
+    for name, lamp in lamps.items():        # lamps of vehicles without a pose here stay dark
+        lamp.hide_render = name not in placed
+        if name in placed:
+            lamp.matrix_world = mathutils.Matrix(placed[name])
     files['A.exr'].parent.mkdir(parents=True, exist_ok=True)
     _render_rgb(scene, files['A.exr'], files['A.png'])
     with _uniform_light(scene):
@@ -227,6 +253,7 @@ def run_job(job_path: Path) -> int:
     scene = bpy.context.scene
     _configure(scene, job.get('settings', {}))
     _add_objects(scene, job.get('objects', []))
+    lamps = _add_lights(scene, job.get('lights', {}))
     cams = {}
     for name, optics in job['cameras'].items():
         cams[name] = add_camera(scene, f'uw_{name}', lens_mm=optics['lens_mm'],
@@ -246,7 +273,7 @@ def run_job(job_path: Path) -> int:
         optics = job['cameras'][frame['camera']]
         scene.render.resolution_x = optics['width']
         scene.render.resolution_y = optics['height']
-        seconds = _render_frame(scene, cams[frame['camera']], frame, files)
+        seconds = _render_frame(scene, cams[frame['camera']], frame, files, lamps)
         done += 1
         print(f'uw_dataset: frame {done}/{total} {frame["camera"]} stamp={frame["stamp_ns"]} '
               f'{seconds:.2f} s', flush=True)

@@ -1,0 +1,287 @@
+# Copyright 2026 uw_dataset developers
+# Licensed under the Apache License, Version 2.0
+"""``scene`` and ``render``: build the Blender world, render every camera frame.
+
+Both run Blender in its own process (design.md section 7): ``python -m
+uw_dataset.render.<module> JOB`` where ``bpy`` is importable, or the user's
+``blender --background --python <module>.py -- JOB``.
+
+Fingerprints keep outputs of different inputs apart: ``OUT/scene/scene.json``
+records the SHA-256 of what the scene was built from (scene section, seed,
+vehicle paths), ``OUT/render/job.json`` that of the frames, optics, lamps,
+settings and scene; a later run with other inputs refuses to mix its output
+with the old one unless told to replace it (``--overwrite``).
+"""
+from __future__ import annotations
+
+import hashlib
+import importlib.util
+import json
+import logging
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+from typing import Any, Callable
+
+import numpy as np
+
+from uw_dataset.errors import ConfigError, DatasetError, OutputError, UwDatasetError
+
+__all__ = ['run_scene', 'run_render', 'ensure_scene', 'scene_fingerprint']
+
+LOG = logging.getLogger(__name__)
+RESOLVED_FILE = 'scenario.resolved.yaml'
+_PACKAGE_ROOT = Path(__file__).resolve().parents[2]
+
+
+def _sha256(data: Any) -> str:
+    return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()
+
+
+def _check_blender(blender: Path | None) -> None:
+    if blender is None and importlib.util.find_spec('bpy') is None:
+        raise ConfigError('no bpy and no Blender binary: pip install "uw_dataset[render]" '
+                          '(the bpy 5.0.1 wheel, Python 3.11) or pass --blender PATH '
+                          '(a Blender 4.2+ from https://www.blender.org/download/)')
+    if blender is not None and not (Path(blender).is_file() and os.access(blender, os.X_OK)):
+        raise ConfigError(f'--blender {blender}: not an executable file')
+
+
+def run_blender(module: str, job_path: Path, blender: Path | None,
+                on_line: Callable[[str], None] = lambda line: None) -> None:
+    """Run ``uw_dataset.render.<module>`` on a job; raise with its last error line."""
+    if blender is not None:
+        script = _PACKAGE_ROOT / 'uw_dataset' / 'render' / f'{module}.py'
+        env = dict(os.environ, PYTHONPATH=str(_PACKAGE_ROOT))
+        cmd = [str(blender), '--background', '--python-exit-code', '2', '--python',
+               str(script), '--', str(job_path)]
+    else:
+        env = dict(os.environ)
+        cmd = [sys.executable, '-m', f'uw_dataset.render.{module}', str(job_path)]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            env=env)
+    for line in proc.stdout:
+        on_line(line)
+    err = proc.stderr.read()
+    code = proc.wait()
+    if code != 0:
+        ours = [x for x in err.splitlines() if x.startswith('uw_dataset')]
+        last = (ours or [x for x in err.splitlines() if x.strip()] or [f'exit code {code}'])[-1]
+        raise (ConfigError if code == 2 else UwDatasetError)(last)
+
+
+# -- scene --------------------------------------------------------------------------
+def _scene_inputs(scenario: Any) -> dict[str, Any]:
+    from uw_dataset.config.scene import scene_to_dict
+    seed = scenario.scene.seed if scenario.scene.seed is not None else scenario.seed
+    paths = [[list(w.pose[:3]) for w in spec.waypoints.poses] for spec in scenario.vehicles]
+    return {'scene': scene_to_dict(scenario.scene), 'seed': int(seed), 'paths': paths}
+
+
+def scene_fingerprint(scenario: Any) -> str:
+    """SHA-256 of everything the scene is built from."""
+    return _sha256(_scene_inputs(scenario))
+
+
+def _build_scene(scenario: Any, scene_dir: Path, blender: Path | None) -> dict[str, Any]:
+    from uw_dataset.io.markers import write_markers_csv, write_platform_texture
+    from uw_dataset.io.output import atomic_write_text
+
+    scene_dir.mkdir(parents=True, exist_ok=True)
+    inputs = _scene_inputs(scenario)
+    textures = {p.name: str(write_platform_texture(scene_dir / f'{p.name}.png', p).resolve())
+                for p in scenario.scene.markers}
+    write_markers_csv(scene_dir / 'markers.csv', scenario.scene.markers)
+    job = {**inputs, 'textures': textures, 'output_dir': str(scene_dir.resolve())}
+    job_path = scene_dir / 'scene_job.json'
+    atomic_write_text(job_path, json.dumps(job, indent=1))
+    stats: dict[str, Any] = {}
+
+    def on_line(line: str) -> None:
+        if line.startswith('uw_dataset: scene '):
+            stats.update(json.loads(line[len('uw_dataset: scene '):]))
+
+    _check_blender(blender)
+    try:
+        run_blender('scene_builder', job_path, blender, on_line)
+    except UwDatasetError as exc:
+        raise type(exc)(f'scene builder: {exc}') from None
+    record = {'fingerprint': _sha256(inputs), 'seed': inputs['seed'], **stats}
+    atomic_write_text(scene_dir / 'scene.json', json.dumps(record, indent=1) + '\n')
+    return record
+
+
+def _scene_record(scene_dir: Path) -> dict[str, Any] | None:
+    try:
+        record = json.loads((scene_dir / 'scene.json').read_text())
+    except (OSError, ValueError):
+        return None
+    files = ('scene.blend', 'scene.ply', 'objects.csv', 'markers.csv')
+    return record if all((scene_dir / f).exists() for f in files) else None
+
+
+def ensure_scene(scenario: Any, out: Path, blender: Path | None, *,
+                 overwrite: bool = False) -> dict[str, Any]:
+    """Build ``OUT/scene`` unless it already holds this scenario's scene; returns its record."""
+    scene_dir = Path(out) / 'scene'
+    record = _scene_record(scene_dir)
+    wanted = scene_fingerprint(scenario)
+    if record is not None and record.get('fingerprint') == wanted:
+        return record
+    if record is not None and not overwrite:
+        raise OutputError(f'{scene_dir}: holds the scene of another scenario (scene section, '
+                          'seed or waypoints differ); pass --overwrite to rebuild it')
+    return _build_scene(scenario, scene_dir, blender)
+
+
+def run_scene(scenario_path: Path, out: Path, *, blender: Path | None, overwrite: bool) -> int:
+    """``uw-dataset scene``: build OUT/scene/ from a scenario file."""
+    from uw_dataset.config.scenario import load_scenario
+    out = Path(out)
+    scenario = load_scenario(scenario_path)
+    _check_blender(blender)
+    if out.exists() and not out.is_dir():
+        raise OutputError(f'{out}: exists and is not a folder')
+    if out.exists() and any(out.iterdir()) and not (out / RESOLVED_FILE).exists() \
+            and not (out / 'scene').exists():
+        raise OutputError(f'{out}: folder is not empty and holds no dataset; refusing to '
+                          'write into it')
+    if (out / RESOLVED_FILE).exists():
+        existing = load_scenario(out / RESOLVED_FILE)
+        if scene_fingerprint(existing) != scene_fingerprint(scenario) and not overwrite:
+            raise OutputError(f'{out}: holds a dataset of another scenario; its scene would '
+                              'not match it (pass --overwrite to build it anyway)')
+    scene_dir = out / 'scene'
+    record = _scene_record(scene_dir)
+    if record is not None and record.get('fingerprint') != scene_fingerprint(scenario) \
+            and not overwrite:
+        raise OutputError(f'{scene_dir}: holds the scene of another scenario; pass '
+                          '--overwrite to replace it')
+    record = _build_scene(scenario, scene_dir, blender)
+    LOG.info('scene: %d objects, %d triangles in %s (%.1f s)', record.get('objects', 0),
+             record.get('triangles', 0), scene_dir, record.get('total_s', 0.0))
+    return 0
+
+
+# -- render -------------------------------------------------------------------------
+def _light_matrices(scenario: Any, poses: dict[str, Any]) -> dict[str, dict[int, np.ndarray]]:
+    """World poses of the vehicle lamps at every camera stamp of their own vehicle."""
+    from uw_dataset.render.camera import blender_camera_matrix
+    out: dict[str, dict[int, np.ndarray]] = {}
+    for spec in scenario.vehicles:
+        bodies: dict[int, np.ndarray] = {}
+        for key, (vspec, cam, stamps, rot, pos) in poses.items():
+            if vspec.id != spec.id:
+                continue
+            t_body_opt = cam.mount.matrix
+            inv = np.linalg.inv(t_body_opt)
+            for s, r, p in zip(stamps, rot, pos):
+                t_world_opt = np.eye(4)
+                t_world_opt[:3, :3], t_world_opt[:3, 3] = r, p
+                bodies.setdefault(int(s), t_world_opt @ inv)
+        for light in spec.sensors.lights:
+            name = f'mav{spec.id}_{light.name}'
+            out[name] = {}
+            for s, t_world_body in bodies.items():
+                t = t_world_body @ light.mount.matrix
+                out[name][s] = blender_camera_matrix(t[:3, :3], t[:3, 3])
+    return out
+
+
+def run_render(out: Path, *, scene_blend: Path | None, blender: Path | None,
+               samples: int | None, device: str, progress: Any, preset: str = 'balanced',
+               deterministic: bool = False, overwrite: bool = False) -> int:
+    """Render every camera frame of a simulated dataset (building OUT/scene if needed)."""
+    from uw_dataset.config.scenario import load_scenario
+    from uw_dataset.core.rotations import quaternions_wxyz_matrices
+    from uw_dataset.io.euroc import CAM_GT_HEADER, mav_folder
+    from uw_dataset.io.fast_csv import read_table_file
+    from uw_dataset.io.output import atomic_write_text
+    from uw_dataset.io.render_export import export_camera_frames
+
+    out = Path(out)
+    if not (out / RESOLVED_FILE).exists():
+        raise DatasetError(f'{out}: no {RESOLVED_FILE}; run "uw-dataset simulate" first')
+    if scene_blend is not None and not Path(scene_blend).exists():
+        raise ConfigError(f'{scene_blend}: no such scene file')
+    _check_blender(blender)
+    scenario = load_scenario(out / RESOLVED_FILE)
+    frames, cameras, poses = [], {}, {}
+    for spec in scenario.vehicles:
+        for cam in spec.sensors.cameras:
+            key = f'mav{spec.id}_{cam.name}'
+            gt = read_table_file(mav_folder(out, spec.id) / cam.name / 'groundtruth.csv', 8,
+                                 header=CAM_GT_HEADER)
+            rot = quaternions_wxyz_matrices(gt[:, 4:8])
+            stamps = gt[:, 0].astype(np.int64)
+            poses[key] = (spec, cam, stamps, rot, gt[:, 1:4])
+            cameras[key] = {'lens_mm': cam.lens_mm, 'sensor_width_mm': cam.sensor_width_mm,
+                            'width': cam.resolution[0], 'height': cam.resolution[1],
+                            'f_stop': cam.f_stop, 'focus_distance_m': cam.focus_distance_m}
+            frames += [{'camera': key, 'stamp_ns': int(s), 'rotation_world_optical': r.tolist(),
+                        'position_m': p.tolist()} for s, r, p in zip(stamps, rot, gt[:, 1:4])]
+    lamps = _light_matrices(scenario, poses)
+    for frame in frames:
+        frame['lights'] = {name: m[frame['stamp_ns']].tolist() for name, m in lamps.items()
+                           if frame['stamp_ns'] in m}
+    lights = {f'mav{spec.id}_{li.name}': {
+        'power_w': li.power_w, 'spot_angle_rad': li.spot_angle_rad, 'blend': li.blend,
+        'radius_m': li.radius_m, 'color': list(li.color)}
+        for spec in scenario.vehicles for li in spec.sensors.lights}
+    objects = []
+    if scene_blend is None:
+        record = ensure_scene(scenario, out, blender, overwrite=overwrite)
+        scene_blend = out / 'scene' / 'scene.blend'
+        scene_id = record['fingerprint']
+    else:       # a user's scene: add the scenario's marker platforms to it
+        from uw_dataset.core.markers import platform_matrix
+        from uw_dataset.io.markers import write_markers_csv, write_platform_texture
+        write_markers_csv(out / 'scene' / 'markers.csv', scenario.scene.markers)
+        for platform in scenario.scene.markers:
+            texture = write_platform_texture(out / 'scene' / f'{platform.name}.png', platform)
+            objects.append({'kind': 'image_plane', 'name': platform.name,
+                            'image': str(texture.resolve()), 'size_m': platform.size_m,
+                            'matrix_world': platform_matrix(platform).tolist()})
+        scene_id = hashlib.sha256(Path(scene_blend).read_bytes()).hexdigest()
+    settings = {'preset': preset, 'samples': samples, 'device': device, 'seed': scenario.seed,
+                'deterministic': deterministic}
+    fingerprint = _sha256({'cameras': cameras, 'frames': frames, 'lights': lights,
+                           'objects': objects, 'scene': scene_id,
+                           'settings': {k: v for k, v in settings.items() if k != 'device'}})
+    render_dir = out / 'render'
+    job_path = render_dir / 'job.json'
+    if job_path.exists():
+        try:
+            old = json.loads(job_path.read_text()).get('fingerprint')
+        except ValueError:
+            old = None
+        if old != fingerprint:
+            if not overwrite:
+                raise OutputError(f'{render_dir}: holds frames rendered for another scenario, '
+                                  'scene or settings; pass --overwrite to discard them')
+            shutil.rmtree(render_dir)
+    render_dir.mkdir(exist_ok=True)
+    job = {'scene_blend': str(Path(scene_blend).resolve()), 'objects': objects,
+           'output_dir': str((render_dir / 'worker').resolve()), 'settings': settings,
+           'cameras': cameras, 'lights': lights, 'frames': frames, 'fingerprint': fingerprint}
+    atomic_write_text(job_path, json.dumps(job, indent=1))
+    done = [0]
+
+    def on_line(line: str) -> None:
+        if line.startswith('uw_dataset: frame'):
+            done[0] += 1
+            progress(done[0], len(frames))
+
+    try:
+        run_blender('worker', job_path, blender, on_line)
+    except UwDatasetError as exc:
+        raise type(exc)(f'render worker: {exc}') from None
+    for key, (spec, cam, stamps, rot, pos) in poses.items():
+        export_camera_frames(out, render_dir / 'worker', sequence_id=scenario.sequence.id,
+                             vehicle_id=spec.id, camera=cam.name, camera_type=cam.type,
+                             camera_number=cam.number, stamps=[int(s) for s in stamps],
+                             r_world_optical=rot, p_world_optical=pos, render_key=key)
+    LOG.info('rendered %d frames into %s', len(frames), out)
+    return 0

@@ -1,0 +1,224 @@
+# Copyright 2026 uw_dataset developers
+# Licensed under the Apache License, Version 2.0
+"""Procedural materials of the scene (bpy only; thesis 5.4.5-5.4.7).
+
+Every texture is procedural noise in object coordinates offset by the object's
+world location (Object Info), so identical assets side by side differ and
+nothing repeats (thesis 5.4.7). Colours are the surfaces' own: the blue-green
+cast comes from the water volume only.
+
+* ``seafloor`` (terrain and rocks): sand where the shading normal's z exceeds
+  the threshold (0.836, thesis 5.4.5, blended over 0.06), rock elsewhere; sand
+  has ripples (distorted waves) and grain, rock cracks (Voronoi) and fractal
+  bumps; bump mapping only, so the geometry -- and the exported mesh -- stay exact.
+* ``pipe_paint``: yellow paint with slight roughness variation; rust only inside a
+  mask from a larger, blocky noise (noise of coordinates snapped to 0.25 m).
+* ``concrete``: grey with fractal variation and dirt growing towards the foot.
+* ``bolt_metal``: steel with rust patches. ``platform``: the grey marker plate.
+"""
+from __future__ import annotations
+
+__all__ = ['build_materials', 'image_material']
+
+
+class _Tree:
+    """Small helper around a material node tree."""
+
+    def __init__(self, name: str) -> None:
+        import bpy
+        self.material = bpy.data.materials.new(name)
+        self.material.use_nodes = True
+        self.tree = self.material.node_tree
+        self.tree.nodes.clear()
+        self.output = self.node('ShaderNodeOutputMaterial')
+        self.bsdf = self.node('ShaderNodeBsdfPrincipled')
+        self.link(self.bsdf.outputs['BSDF'], self.output.inputs['Surface'])
+
+    def node(self, kind: str, **inputs):
+        node = self.tree.nodes.new(kind)
+        for key, value in inputs.items():
+            if key.startswith('_'):
+                setattr(node, key[1:], value)
+            else:
+                node.inputs[key].default_value = value
+        return node
+
+    def link(self, out, into) -> None:
+        self.tree.links.new(out, into)
+
+    def coords(self):
+        """Object coordinates + the object's world location."""
+        tex = self.node('ShaderNodeTexCoord')
+        info = self.node('ShaderNodeObjectInfo')
+        add = self.node('ShaderNodeVectorMath', _operation='ADD')
+        self.link(tex.outputs['Object'], add.inputs[0])
+        self.link(info.outputs['Location'], add.inputs[1])
+        return add.outputs['Vector']
+
+    def noise(self, vector, scale: float, detail: float = 4.0, roughness: float = 0.5):
+        node = self.node('ShaderNodeTexNoise', Scale=scale, Detail=detail, Roughness=roughness)
+        node.noise_dimensions = '3D'
+        self.link(vector, node.inputs['Vector'])
+        return node
+
+    def map_range(self, value, a: float, b: float, lo: float = 0.0, hi: float = 1.0):
+        node = self.node('ShaderNodeMapRange')
+        node.clamp = True
+        node.inputs['From Min'].default_value = a
+        node.inputs['From Max'].default_value = b
+        node.inputs['To Min'].default_value = lo
+        node.inputs['To Max'].default_value = hi
+        self.link(value, node.inputs['Value'])
+        return node.outputs['Result']
+
+    def mix_color(self, factor, a, b):
+        node = self.node('ShaderNodeMix', _data_type='RGBA')
+        self.link(factor, node.inputs[0])
+        for socket, value in ((node.inputs[6], a), (node.inputs[7], b)):
+            if isinstance(value, tuple):
+                socket.default_value = (*value, 1.0)
+            else:
+                self.link(value, socket)
+        return node.outputs[2]
+
+    def mix_float(self, factor, a, b):
+        node = self.node('ShaderNodeMix', _data_type='FLOAT')
+        self.link(factor, node.inputs[0])
+        for socket, value in ((node.inputs[2], a), (node.inputs[3], b)):
+            if isinstance(value, (int, float)):
+                socket.default_value = value
+            else:
+                self.link(value, socket)
+        return node.outputs[0]
+
+    def math(self, operation: str, a, b):
+        node = self.node('ShaderNodeMath', _operation=operation)
+        for socket, value in ((node.inputs[0], a), (node.inputs[1], b)):
+            if isinstance(value, (int, float)):
+                socket.default_value = value
+            else:
+                self.link(value, socket)
+        return node.outputs[0]
+
+    def bump(self, height, strength, distance: float) -> None:
+        node = self.node('ShaderNodeBump', Distance=distance)
+        if isinstance(strength, (int, float)):
+            node.inputs['Strength'].default_value = strength
+        else:
+            self.link(strength, node.inputs['Strength'])
+        self.link(height, node.inputs['Height'])
+        self.link(node.outputs['Normal'], self.bsdf.inputs['Normal'])
+
+
+def _seafloor(threshold: float):
+    t = _Tree('seafloor')
+    co = t.coords()
+    geometry = t.node('ShaderNodeNewGeometry')
+    split = t.node('ShaderNodeSeparateXYZ')
+    t.link(geometry.outputs['Normal'], split.inputs[0])
+    sand_mask = t.map_range(split.outputs['Z'], threshold, min(threshold + 0.06, 1.0))
+    # sand: colour patches, ripples of ~0.6 m distorted by noise, fine grain
+    patches = t.noise(co, 0.35, 3.0)
+    sand_col = t.mix_color(patches.outputs['Fac'], (0.36, 0.31, 0.23), (0.52, 0.46, 0.35))
+    waves = t.node('ShaderNodeTexWave', Scale=1.6, Distortion=6.0, Detail=3.0)
+    waves.wave_type = 'BANDS'
+    t.link(co, waves.inputs['Vector'])
+    grain = t.noise(co, 40.0, 2.0)
+    sand_h = t.math('ADD', t.math('MULTIPLY', waves.outputs['Fac'], 0.6),
+                    t.math('MULTIPLY', grain.outputs['Fac'], 0.4))
+    # rock: fractal bumps, strata-like colour bands, sparse thin cracks in warped space
+    bumps = t.noise(co, 2.0, 10.0, 0.62)
+    warp = t.noise(co, 0.8, 3.0)
+    warped = t.node('ShaderNodeVectorMath', _operation='MULTIPLY_ADD')
+    t.link(warp.outputs['Color'], warped.inputs[0])
+    warped.inputs[1].default_value = (1.5, 1.5, 1.5)
+    t.link(co, warped.inputs[2])
+    cracks = t.node('ShaderNodeTexVoronoi', Scale=0.7)
+    cracks.feature = 'DISTANCE_TO_EDGE'
+    t.link(warped.outputs['Vector'], cracks.inputs['Vector'])
+    tone = t.noise(co, 0.5, 4.0)
+    rock_col = t.mix_color(tone.outputs['Fac'], (0.12, 0.11, 0.10), (0.33, 0.30, 0.26))
+    rock_col = t.mix_color(bumps.outputs['Fac'], (0.09, 0.085, 0.08), rock_col)
+    crack_dark = t.map_range(cracks.outputs['Distance'], 0.0, 0.015)
+    rock_col = t.mix_color(t.math('SUBTRACT', 1.0, crack_dark), rock_col, (0.06, 0.055, 0.05))
+    rock_h = t.math('ADD', bumps.outputs['Fac'], t.math('MULTIPLY', crack_dark, 0.3))
+    t.link(t.mix_color(sand_mask, rock_col, sand_col), t.bsdf.inputs['Base Color'])
+    t.link(t.mix_float(sand_mask, 0.8, 0.95), t.bsdf.inputs['Roughness'])
+    t.bump(t.mix_float(sand_mask, rock_h, sand_h), t.mix_float(sand_mask, 0.7, 0.3), 0.05)
+    return t.material
+
+
+def _pipe_paint():
+    t = _Tree('pipe_paint')
+    co = t.coords()
+    snap = t.node('ShaderNodeVectorMath', _operation='SNAP')
+    t.link(co, snap.inputs[0])
+    snap.inputs[1].default_value = (0.25, 0.25, 0.25)
+    blocky = t.noise(snap.outputs['Vector'], 0.7, 2.0)
+    edge = t.noise(co, 6.0, 6.0, 0.6)
+    block_mask = t.map_range(blocky.outputs['Fac'], 0.52, 0.56)
+    rust_mask = t.math('MULTIPLY', block_mask, t.map_range(edge.outputs['Fac'], 0.42, 0.5))
+    rust_tone = t.noise(co, 15.0, 4.0)
+    rust_col = t.mix_color(rust_tone.outputs['Fac'], (0.18, 0.07, 0.02), (0.42, 0.2, 0.06))
+    rough = t.noise(co, 4.0, 2.0)
+    paint_rough = t.map_range(rough.outputs['Fac'], 0.3, 0.7, 0.3, 0.45)
+    t.link(t.mix_color(rust_mask, (0.78, 0.5, 0.04), rust_col), t.bsdf.inputs['Base Color'])
+    t.link(t.mix_float(rust_mask, paint_rough, 0.9), t.bsdf.inputs['Roughness'])
+    t.bump(t.math('MULTIPLY', rust_mask, rust_tone.outputs['Fac']), 0.5, 0.01)
+    return t.material
+
+
+def _concrete():
+    t = _Tree('concrete')
+    co = t.coords()
+    tex = t.node('ShaderNodeTexCoord')
+    split = t.node('ShaderNodeSeparateXYZ')
+    t.link(tex.outputs['Object'], split.inputs[0])
+    foot = t.map_range(split.outputs['Z'], 0.5, -1.0)        # 0 at the top, 1 at the foot
+    variation = t.noise(co, 8.0, 6.0, 0.6)
+    dirt_noise = t.noise(co, 2.5, 5.0)
+    dirt = t.math('MULTIPLY', foot, t.map_range(dirt_noise.outputs['Fac'], 0.35, 0.65))
+    base = t.mix_color(variation.outputs['Fac'], (0.32, 0.32, 0.30), (0.5, 0.5, 0.47))
+    t.link(t.mix_color(dirt, base, (0.12, 0.1, 0.07)), t.bsdf.inputs['Base Color'])
+    t.bsdf.inputs['Roughness'].default_value = 0.9
+    grain = t.noise(co, 60.0, 2.0)
+    t.bump(grain.outputs['Fac'], 0.3, 0.005)
+    return t.material
+
+
+def _bolt_metal():
+    t = _Tree('bolt_metal')
+    co = t.coords()
+    patches = t.noise(co, 25.0, 4.0)
+    rust = t.map_range(patches.outputs['Fac'], 0.5, 0.6)
+    t.link(t.mix_color(rust, (0.55, 0.55, 0.56), (0.3, 0.13, 0.04)), t.bsdf.inputs['Base Color'])
+    t.link(t.mix_float(rust, 1.0, 0.0), t.bsdf.inputs['Metallic'])
+    t.link(t.mix_float(rust, 0.35, 0.85), t.bsdf.inputs['Roughness'])
+    return t.material
+
+
+def _platform():
+    t = _Tree('platform')
+    t.bsdf.inputs['Base Color'].default_value = (0.3, 0.3, 0.3, 1.0)
+    t.bsdf.inputs['Roughness'].default_value = 0.8
+    return t.material
+
+
+def build_materials(sand_rock_threshold: float) -> dict:
+    """Create every scene material; returns them by name."""
+    seafloor = _seafloor(sand_rock_threshold)
+    return {'seafloor': seafloor, 'rock': seafloor,
+            'pipe_paint': _pipe_paint(), 'concrete': _concrete(),
+            'bolt_metal': _bolt_metal(), 'platform': _platform()}
+
+
+def image_material(name: str, image_path: str):
+    """Make a matte material showing an image (nearest-pixel lookup: crisp marker edges)."""
+    import bpy
+    t = _Tree(name)
+    texture = t.node('ShaderNodeTexImage')
+    texture.image = bpy.data.images.load(str(image_path))
+    texture.interpolation = 'Closest'
+    t.link(texture.outputs['Color'], t.bsdf.inputs['Base Color'])
+    t.bsdf.inputs['Roughness'].default_value = 1.0
+    return t.material
