@@ -26,6 +26,7 @@ setup(
         'PyYAML>=6.0',
         'matplotlib>=3.7',
         'opencv-python-headless>=4.8,<4.12',
+        'OpenEXR>=3.2',         # the multi-part pass files Blender 5 writes (types F, G)
         'rosbags>=0.10,<0.12',
         'mcap>=1.1',
         'mcap-ros2-support>=0.5',

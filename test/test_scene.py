@@ -21,11 +21,11 @@ from uw_dataset.core.rotations import quaternion_wxyz_matrix
 cv2 = pytest.importorskip('cv2')
 
 # a 24 m x 16 m world: sand in the middle, rock to the east, boulders to the west; the
-# pipeline behind the camera, the marker platform 5 m ahead of it
+# marker platform 5 m ahead of the camera, the pipeline (on its 2 m pillars) behind it
 TINY_SCENE = {
     'terrain': {'size_m': [24, 16], 'resolution_m': 0.5, 'detail_resolution_m': 0.25,
                 'detail_radius_m': 2.0, 'tile_m': 4, 'boulders': 6, 'pillars': 1, 'arches': 1},
-    'pipeline': {'start': [-10, -6, 0], 'runs': [2, 1], 'turns': ['left']},
+    'pipeline': {'start': [5, -9, 1.5707963267948966], 'runs': [6], 'turns': []},
     'markers': [{'name': 'aruco0', 'ids': [3, 7, 11, 19], 'pose': [3.2, 0.0, 0.02, 0, 0, 0.3]}],
 }
 # hovering 4 m above the floor, nose 0.9 rad down: the optical axis meets the floor (and the
@@ -33,14 +33,23 @@ TINY_SCENE = {
 HOVER = [[0, 0, 4.0, 0, 0.9, 0], [1e-6, 0, 4.0, 0, 0.9, 0]]
 
 
+# two lamps 1.5 m to either side of the camera and 0.5 m above it: visible shadows
+LAMP_CONE_RAD = 1.2
+LAMPS = [{'power_w': 400, 'spot_angle_rad': LAMP_CONE_RAD,
+          'mount': {'translation_m': [0.3, 1.5, 0.5]}},
+         {'power_w': 400, 'spot_angle_rad': LAMP_CONE_RAD,
+          'mount': {'translation_m': [0.3, -1.5, 0.5]}}]
+
+
 def tiny(seed: int = 3, scene: dict | None = None, resolution=(640, 360)):
     """The tiny test scenario."""
-    sc = scenario(HOVER, duration_s=0.05, extra={
-        'scene': scene or TINY_SCENE,
-        'sensors': {'cameras': [{'resolution': list(resolution), 'focus_distance_m': 5.0}]}})
-    return sc if seed == 3 else scenario(HOVER, duration_s=0.05, extra={
-        'scene': {**(scene or TINY_SCENE), 'seed': seed},
-        'sensors': {'cameras': [{'resolution': list(resolution), 'focus_distance_m': 5.0}]}})
+    scene = dict(scene or TINY_SCENE)
+    if seed != 3:
+        scene['seed'] = seed
+    return scenario(HOVER, duration_s=0.05, extra={
+        'scene': scene,
+        'sensors': {'cameras': [{'resolution': list(resolution), 'focus_distance_m': 5.0}],
+                    'lights': LAMPS}})
 
 
 def _layout(sc):
@@ -96,7 +105,8 @@ def test_terrain_has_no_cracks_between_fine_and_coarse_tiles():
 
 
 def test_pipeline_follows_table_5_1():
-    layout = _layout(tiny())
+    pipeline = {'start': [-10, -6, 0], 'runs': [2, 1], 'turns': ['left']}
+    layout = _layout(tiny(scene={**TINY_SCENE, 'pipeline': pipeline}))
     pipes = [o for o in layout.objects if o.kind == 'pipe']
     bends = [o for o in layout.objects if o.kind == 'bend']
     supports = [o for o in layout.objects if o.kind == 'support']
@@ -145,8 +155,8 @@ def test_scene_files_are_complete_and_seeded(tmp_path):
     rows = (a / 'scene' / 'objects.csv').read_text().splitlines()
     assert rows[0] == 'index,name,kind,x,y,z,qw,qx,qy,qz'
     kinds = {r.split(',')[2] for r in rows[1:]}
-    assert {'terrain', 'pipe', 'bend', 'support', 'bolt', 'flange', 'marker_platform',
-            'aruco_markers', 'boulder', 'pillar', 'arch'} <= kinds
+    assert {'terrain', 'pipe', 'support', 'bolt', 'flange', 'marker_platform',
+            'aruco_markers', 'boulder', 'arch'} <= kinds
     record = json.loads((a / 'scene' / 'scene.json').read_text())
     assert len(mesh.faces) == record['triangles'] and len(mesh.vertices) == record['vertices']
     # the .blend opens and holds the world, both worlds and every object
@@ -253,6 +263,71 @@ def test_vehicle_spotlights_light_the_water_image(rendered):
     # the water tints everything blue-green: no red left at 5 m
     b, g, r = (raw[h // 3: 2 * h // 3, w // 3: 2 * w // 3, i].mean() for i in range(3))
     assert b > r and g > r
+
+
+@needs_bpy
+def test_shadow_mask_matches_ray_casts_to_the_lamps(rendered):
+    trimesh = pytest.importorskip('trimesh')
+    sc, out = rendered
+    stamp, r_wc, p_wc = _pose(out)
+    mask = cv2.imread(str(out / 'mav0' / 'cam0_shadow_exr' / 'data' / f'{stamp}.exr'),
+                      cv2.IMREAD_UNCHANGED)
+    normals = cv2.imread(str(out / 'mav0' / 'cam0_normal_exr' / 'data' / f'{stamp}.exr'),
+                         cv2.IMREAD_UNCHANGED)[:, :, ::-1]
+    depth = cv2.imread(str(out / 'mav0' / 'cam0_depth_exr' / 'data' / f'{stamp}.exr'),
+                       cv2.IMREAD_UNCHANGED)
+    job = json.loads((out / 'render' / 'job.json').read_text())
+    lamps = [np.array(m) for m in job['frames'][0]['lights'].values()]
+    assert len(lamps) == 2
+    half_cone = LAMP_CONE_RAD / 2
+    k = sc.vehicles[0].sensors.cameras[0].camera_matrix
+    v, u = np.mgrid[0:mask.shape[0]:4, 0:mask.shape[1]:4]
+    v, u = v.ravel(), u.ravel()
+    ok = np.isfinite(depth[v, u]) & np.isfinite(mask[v, u])
+    v, u = v[ok], u[ok]
+    rays = np.column_stack([u, v, np.ones(len(u))]) @ np.linalg.inv(k).T
+    points = p_wc + (rays * depth[v, u][:, None]) @ r_wc.T + normals[v, u] * 2e-3
+    mesh = trimesh.load(out / 'scene' / 'scene.ply', process=False)
+    lit_by, blocked = [], []
+    for lamp in lamps:
+        to_lamp = lamp[:3, 3] - points
+        dist = np.linalg.norm(to_lamp, axis=1)
+        beam = -lamp[:3, 2]                     # a Blender spot shines along its local -z
+        inside = np.arccos(np.clip(-(to_lamp / dist[:, None]) @ beam, -1, 1)) < half_cone
+        facing = np.sum(normals[v, u] * to_lamp, axis=1) > 0.0
+        locations, index, _ = mesh.ray.intersects_location(points, to_lamp / dist[:, None],
+                                                           multiple_hits=False)
+        hit = np.zeros(len(points), dtype=bool)
+        along = np.linalg.norm(locations - points[index], axis=1)   # ignore self-hits at edges
+        hit[index] = (along > 0.25) & (along < dist[index] - 0.06)
+        lit_by.append(inside & facing)
+        blocked.append(hit)
+    lit_by, blocked = np.array(lit_by), np.array(blocked)
+    reached = lit_by.any(axis=0)
+    full = reached & np.all(blocked | ~lit_by, axis=0)        # every lamp that reaches: blocked
+    free = reached & ~np.any(blocked & lit_by, axis=0)
+    values = mask[v, u]
+    print('shadow mask: in full shadow', full.sum(), np.percentile(values[full], [10, 50, 90]),
+          'unshadowed', free.sum(), np.percentile(values[free], [10, 50, 90]))
+    assert full.sum() > 50 and free.sum() > 1000            # shadows are in view
+    assert np.median(values[free]) > 0.95 and np.mean(values[free] > 0.8) > 0.95
+    assert np.median(values[full]) < 0.05 and np.mean(values[full] < 0.2) > 0.9
+
+
+@needs_bpy
+def test_volume_light_passes_are_part_of_the_water_image(rendered):
+    _, out = rendered
+    stamp, _, _ = _pose(out)
+    read = lambda folder: cv2.imread(  # noqa: E731
+        str(out / 'mav0' / folder / 'data' / f'{stamp}.exr'), cv2.IMREAD_UNCHANGED)
+    a, direct, indirect = read('cam0_raw'), read('cam0_voldirect'), read('cam0_volindirect')
+    assert a.shape == direct.shape == indirect.shape
+    assert direct.min() >= 0.0 and indirect.min() >= 0.0
+    assert 0.0 < direct.mean() and 0.0 < indirect.mean()
+    assert direct.mean() + indirect.mean() < a.mean()        # backscatter is part of A
+    for kind in ('E', 'F', 'G'):
+        assert (out / 'frames' / f'seqt1_veh0_camM0_{kind}-00000000.'
+                f'{"png" if kind == "E" else "exr"}').exists()
 
 
 @needs_bpy

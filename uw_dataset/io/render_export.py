@@ -13,6 +13,10 @@ For each camera ``camK`` of vehicle ``mav<id>`` (design.md section 5, issue 6):
 * ``camK_depth_exr/data/<stamp>.exr``  D, float32 metres, NaN = invalid
 * ``camK_normal/data/<stamp>.png``     C, world normals, 16-bit (n + 1) / 2 (OpenGL encoding)
 * ``camK_normal_exr/data/<stamp>.exr`` C, float32 world normals
+* ``camK_shadow/data/<stamp>.png``     E, shadow mask, 8-bit round(255 lit fraction)
+* ``camK_shadow_exr/data/<stamp>.exr`` E, float32 lit fraction, NaN = no lamp light
+* ``camK_voldirect/data/<stamp>.exr``  F, direct volumetric light of A (half float RGB)
+* ``camK_volindirect/data/<stamp>.exr`` G, indirect volumetric light of A
 
 each sibling folder with ``data.csv`` and a ``sensor.yaml`` (the camera's, plus the
 encoding). ``OUT/frames/`` holds a hard link per image under its thesis name
@@ -52,6 +56,21 @@ def normals_to_png16(normals: np.ndarray) -> np.ndarray:
     return np.clip(out, 0, 65535).astype(np.uint16)
 
 
+def read_passes(path: Path) -> dict[str, np.ndarray]:
+    """Read a Blender 5 multilayer EXR (one part per pass) into {pass name: (H, W, C)}."""
+    import OpenEXR
+    try:
+        with OpenEXR.File(str(path)) as exr:
+            out = {}
+            for part in exr.parts:
+                for name, channel in part.channels.items():   # 'ViewLayer.Volume Direct'
+                    out[name.split('.', 1)[1] if '.' in name else name] = \
+                        np.asarray(channel.pixels)
+    except Exception as exc:  # noqa: BLE001 - OpenEXR raises plain RuntimeErrors
+        raise DatasetError(f'{path}: cannot read the passes EXR: {exc}') from None
+    return out
+
+
 def _write_image(path: Path, pixels: np.ndarray) -> None:
     import cv2
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -88,7 +107,9 @@ def export_camera_frames(out: Path, render_dir: Path, *, sequence_id: str, vehic
     kinds = {'': ('A', 'png'), '_raw': ('A', 'exr'), '_exposed': ('A', 'png'),
              '_uniform': ('B', 'png'),
              '_uniform_raw': ('B', 'exr'), '_depth': ('D', 'png'),
-             '_depth_exr': ('D', 'exr'), '_normal': ('C', 'png'), '_normal_exr': ('C', 'exr')}
+             '_depth_exr': ('D', 'exr'), '_normal': ('C', 'png'), '_normal_exr': ('C', 'exr'),
+             '_shadow': ('E', 'png'), '_shadow_exr': ('E', 'exr'),
+             '_voldirect': ('F', 'exr'), '_volindirect': ('G', 'exr')}
     for suffix in kinds:                       # leftovers of a killed export
         remove_stale_temporaries(mav / f'{camera}{suffix}' / 'data')
         remove_stale_temporaries(mav / f'{camera}{suffix}')
@@ -99,6 +120,8 @@ def export_camera_frames(out: Path, render_dir: Path, *, sequence_id: str, vehic
             raise DatasetError(f'{src}: frame {stamp} was not rendered')
         positions = np.load(src / f'{stamp}.positions.npy').astype(np.float64)
         normals = np.load(src / f'{stamp}.normals.npy')
+        shadow = np.load(src / f'{stamp}.shadow.npy')
+        passes = read_passes(src / f'{stamp}.passes.exr')
         optical = (positions - p_world_optical[k]) @ r_world_optical[k]
         depth = optical[:, :, 2].astype(np.float32)
         targets = {'': src / f'{stamp}.A.png', '_raw': raw_a,
@@ -118,8 +141,15 @@ def export_camera_frames(out: Path, render_dir: Path, *, sequence_id: str, vehic
                 _write_image(path, depth)
             elif suffix == '_normal':
                 _write_image(path, normals_to_png16(normals))
-            else:
+            elif suffix == '_normal_exr':
                 _write_image(path, normals.astype(np.float32))
+            elif suffix == '_shadow':
+                _write_image(path, np.round(np.nan_to_num(shadow) * 255.0).astype(np.uint8))
+            elif suffix == '_shadow_exr':
+                _write_image(path, shadow.astype(np.float32))
+            else:
+                name = 'Volume Direct' if suffix == '_voldirect' else 'Volume Indirect'
+                _write_image(path, passes[name][:, :, :3].astype(np.float32))
             if suffix == '_exposed':
                 continue                       # the thesis name of A belongs to cam0/data
             name = format_image_name(sequence_id, vehicle_id, camera_type, camera_number,
@@ -133,7 +163,15 @@ def export_camera_frames(out: Path, render_dir: Path, *, sequence_id: str, vehic
                  '_depth': f'uint16 z-depth * {KITTI_DEPTH_SCALE:g} (KITTI), 0 = invalid (type D)',
                  '_depth_exr': 'float32 z-depth in metres, NaN = invalid (type D)',
                  '_normal': 'uint16 world normals (n + 1) / 2 * 65535, 0 = invalid (type C)',
-                 '_normal_exr': 'float32 world normals, NaN = invalid (type C)'}
+                 '_normal_exr': 'float32 world normals, NaN = invalid (type C)',
+                 '_shadow': '8-bit round(255 x lit fraction of the lamp light), 0 also where '
+                            'no lamp light arrives (type E)',
+                 '_shadow_exr': 'float32 lit fraction of the lamps\' direct light, 1 = lit, '
+                                '0 = shadow, NaN = no lamp light or no surface (type E)',
+                 '_voldirect': 'float RGB, scene linear: light single-scattered by the water '
+                               'volume (Cycles Volume Direct pass of A, type F)',
+                 '_volindirect': 'float RGB, scene linear: light scattered by the water after '
+                                 'other bounces (Cycles Volume Indirect pass of A, type G)'}
     for suffix, kind_ext in kinds.items():
         folder = mav / f'{camera}{suffix}'
         atomic_write_text(folder / 'data.csv', CAM_HEADER + '\n' + ''.join(

@@ -22,7 +22,9 @@ from typing import Iterator
 
 import numpy as np
 
-__all__ = ['render_ground_truth', 'depth_from_positions']
+__all__ = ['render_ground_truth', 'render_shadow_mask', 'depth_from_positions']
+
+SHADOW_SAMPLES = 16
 
 # Emitted colour = (position - camera position) + OFFSET: every hit within OFFSET
 # metres of the camera (per axis) is > 0, "no hit" (black world) is 0, and the
@@ -166,6 +168,61 @@ def render_ground_truth(scene) -> tuple[np.ndarray, np.ndarray]:
     with np.errstate(invalid='ignore', divide='ignore'):
         t = np.sum(normals * (positions - centre), axis=2) / np.sum(normals * rays, axis=2)
     return centre + rays * t[:, :, None], normals
+
+
+def _white_diffuse():
+    import bpy
+    material = bpy.data.materials.get('uw_shadow_white') or bpy.data.materials.new(
+        'uw_shadow_white')
+    material.use_nodes = True
+    tree = material.node_tree
+    tree.nodes.clear()
+    diffuse = tree.nodes.new('ShaderNodeBsdfDiffuse')
+    diffuse.inputs['Color'].default_value = (1.0, 1.0, 1.0, 1.0)
+    output = tree.nodes.new('ShaderNodeOutputMaterial')
+    tree.links.new(diffuse.outputs[0], output.inputs['Surface'])
+    return material
+
+
+def render_shadow_mask(scene) -> np.ndarray:
+    """Thesis image type E: the fraction of the lamps' direct light that is not shadowed.
+
+    Cycles has no shadow pass any more (design.md section 8), so the mask is
+    derived: two renders of direct light only (no bounces, no water, no world
+    light, every surface white diffuse, the pixel-centre rays of D), with the
+    lamps casting shadows and without; E = lit / unshadowed in [0, 1] (1 = fully
+    lit, 0 = in shadow), NaN where no lamp light arrives or no surface is hit.
+    Both renders share the seed, so their noise cancels in the ratio.
+    """
+    import bpy
+    lamps = [o for o in scene.objects if o.type == 'LIGHT' and not o.hide_render]
+    height, width = scene.render.resolution_y, scene.render.resolution_x
+    if not lamps:
+        return np.full((height, width), np.nan, dtype=np.float32)
+    material = _white_diffuse()
+    cycles = scene.cycles
+    bounces = {k: getattr(cycles, k) for k in ('max_bounces', 'diffuse_bounces',
+                                               'glossy_bounces', 'transmission_bounces',
+                                               'volume_bounces', 'transparent_max_bounces')}
+    shadows = {lamp.name: lamp.data.use_shadow for lamp in lamps}
+    with tempfile.TemporaryDirectory() as folder, _ground_truth_settings(scene):
+        try:
+            for key in bounces:
+                setattr(cycles, key, 0)
+            cycles.samples = SHADOW_SAMPLES
+            lit = _render_emission(scene, material, folder, 'lit')
+            for lamp in lamps:
+                lamp.data.use_shadow = False
+            free = _render_emission(scene, material, folder, 'free')
+        finally:
+            for key, value in bounces.items():
+                setattr(cycles, key, value)
+            for lamp in lamps:
+                lamp.data.use_shadow = shadows[lamp.name]
+    lit_y, free_y = lit.mean(axis=2), free.mean(axis=2)
+    with np.errstate(invalid='ignore', divide='ignore'):
+        mask = np.where(free_y > 1e-6, np.clip(lit_y / free_y, 0.0, 1.0), np.nan)
+    return mask.astype(np.float32)
 
 
 def depth_from_positions(positions: np.ndarray, rotation_world_optical: np.ndarray,

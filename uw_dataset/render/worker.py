@@ -15,10 +15,13 @@ and resolution per camera name), ``frames`` (``camera``, ``stamp_ns``,
 platforms).
 
 Per frame it writes into ``output_dir/<camera>/``: ``<stamp>.A.exr`` (raw
-linear RGB), ``<stamp>.A.png`` (8-bit, the scene's view transform), the same for
-``B`` (uniformly lit: white world light, no water volume, lamps off),
-``<stamp>.positions.npy`` and ``<stamp>.normals.npy`` (exact float32 ground
-truth, NaN where no surface) -- each under a temporary name, then renamed -- and
+linear RGB), ``<stamp>.A.png`` (8-bit, the scene's view transform),
+``<stamp>.passes.exr`` (the A render's passes, multi-part half-float EXR: Combined,
+Noisy Image, Volume Direct, Volume Indirect -- thesis types F and G), the same
+RGB pair for ``B`` (uniformly lit: white world light, no water volume, lamps
+off), ``<stamp>.positions.npy`` and ``<stamp>.normals.npy`` (exact float32 ground
+truth, NaN where no surface), ``<stamp>.shadow.npy`` (type E, see
+ground_truth.render_shadow_mask) -- each under a temporary name, then renamed -- and
 last ``<stamp>.done.json`` (files, seconds). A rerun skips frames whose record
 and files exist, so a killed job resumes where it stopped. Progress: one line
 per frame on stdout. Exit codes: 0 done, 2 bad job, 3 render failure.
@@ -40,7 +43,8 @@ __all__ = ['main', 'run_job', 'JobError', 'frame_files', 'EXIT_BAD_JOB', 'EXIT_R
 EXIT_BAD_JOB = 2
 EXIT_RENDER_FAILED = 3
 _GPU_BACKENDS = ('OPTIX', 'CUDA', 'HIP', 'METAL', 'ONEAPI')   # AUTO takes the first present
-_KINDS = ('A.exr', 'A.png', 'B.exr', 'B.png', 'positions.npy', 'normals.npy')
+_KINDS = ('A.exr', 'A.png', 'passes.exr', 'B.exr', 'B.png', 'positions.npy', 'normals.npy',
+          'shadow.npy')
 
 
 class JobError(ValueError):
@@ -136,6 +140,10 @@ def _configure(scene, settings: dict[str, Any]) -> None:
         cycles.device = 'CPU'
     print(f'uw_dataset: device {device}', flush=True)
     scene.view_settings.view_transform = settings.get('view_transform', 'Standard')
+    # thesis table 4.5 F and G: the volume light passes of the water image
+    layer = bpy.context.view_layer
+    layer.cycles.use_pass_volume_direct = True
+    layer.cycles.use_pass_volume_indirect = True
 
 
 def _add_objects(scene, objects: list[dict[str, Any]]) -> None:
@@ -165,23 +173,40 @@ def _add_lights(scene, lights: dict[str, dict[str, Any]]) -> dict[str, Any]:
     return made
 
 
-def _render_rgb(scene, exr: Path, png: Path) -> None:
-    """Render the scene once; save raw float EXR and the view-transformed 8-bit PNG."""
+def _render_rgb(scene, exr: Path, png: Path, passes: Path | None = None) -> None:
+    """Render the scene once; save raw float EXR and the view-transformed 8-bit PNG.
+
+    With ``passes``, also the multilayer EXR of every enabled pass (Blender 5 writes
+    it as a multi-part file: one part per pass).
+    """
     import bpy
     settings = scene.render.image_settings
-    if hasattr(settings, 'media_type'):
+    if passes is not None:
+        settings.media_type = 'MULTI_LAYER_IMAGE'
+        settings.file_format = 'OPEN_EXR_MULTILAYER'
+        settings.color_depth = '16'
+        scene.render.filepath = str(_tmp(passes))
+        bpy.ops.render.render(write_still=True)
         settings.media_type = 'IMAGE'
-    settings.file_format = 'OPEN_EXR'
-    settings.color_depth = '32'
-    settings.color_mode = 'RGB'
-    scene.render.filepath = str(_tmp(exr))
-    bpy.ops.render.render(write_still=True)
+        settings.file_format = 'OPEN_EXR'
+        settings.color_depth = '32'
+        settings.color_mode = 'RGB'
+        bpy.data.images['Render Result'].save_render(str(_tmp(exr)), scene=scene)
+    else:
+        settings.media_type = 'IMAGE'
+        settings.file_format = 'OPEN_EXR'
+        settings.color_depth = '32'
+        settings.color_mode = 'RGB'
+        scene.render.filepath = str(_tmp(exr))
+        bpy.ops.render.render(write_still=True)
     settings.file_format = 'PNG'
     settings.color_depth = '8'
     settings.color_mode = 'RGB'
     bpy.data.images['Render Result'].save_render(str(_tmp(png)), scene=scene)
     os.replace(_tmp(exr), exr)
     os.replace(_tmp(png), png)
+    if passes is not None:
+        os.replace(_tmp(passes), passes)
 
 
 @contextlib.contextmanager
@@ -213,7 +238,7 @@ def _render_frame(scene, cam_obj, frame: dict[str, Any], files: dict[str, Path],
     import mathutils
 
     from uw_dataset.render.camera import blender_camera_matrix
-    from uw_dataset.render.ground_truth import render_ground_truth
+    from uw_dataset.render.ground_truth import render_ground_truth, render_shadow_mask
 
     start = time.monotonic()
     cam_obj.matrix_world = mathutils.Matrix(
@@ -226,11 +251,13 @@ def _render_frame(scene, cam_obj, frame: dict[str, Any], files: dict[str, Path],
         if name in placed:
             lamp.matrix_world = mathutils.Matrix(placed[name])
     files['A.exr'].parent.mkdir(parents=True, exist_ok=True)
-    _render_rgb(scene, files['A.exr'], files['A.png'])
+    _render_rgb(scene, files['A.exr'], files['A.png'], files['passes.exr'])
+    shadow = render_shadow_mask(scene)
     with _uniform_light(scene):
         _render_rgb(scene, files['B.exr'], files['B.png'])
     positions, normals = render_ground_truth(scene)
-    for kind, array in (('positions.npy', positions), ('normals.npy', normals)):
+    for kind, array in (('positions.npy', positions), ('normals.npy', normals),
+                        ('shadow.npy', shadow)):
         with open(_tmp(files[kind]), 'wb') as stream:
             np.save(stream, array.astype(np.float32))
         os.replace(_tmp(files[kind]), files[kind])
