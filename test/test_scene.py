@@ -349,3 +349,25 @@ def test_user_mesh_replaces_the_terrain(tmp_path):
     bad = {**scene, 'terrain': {'mesh': {'path': str(tmp_path / 'broken.obj')}}}
     (tmp_path / 'bad.yaml').write_text(dump_scenario_yaml(tiny(scene=bad)))
     assert main(['-q', 'scene', str(tmp_path / 'bad.yaml'), '-o', str(tmp_path / 'bad')]) == 2
+
+
+@needs_bpy
+def test_generate_makes_the_whole_dataset_with_a_report(tmp_path):
+    sc = tiny(resolution=(160, 90))
+    (tmp_path / 's.yaml').write_text(dump_scenario_yaml(sc))
+    out = tmp_path / 'out'
+    args = ['-q', 'generate', str(tmp_path / 's.yaml'), '-o', str(out), '--samples', '2']
+    assert main(args) == 0
+    for path in ('scene/scene.blend', 'scene/scene.ply', 'mav0/cam0/data/0.png',
+                 'mav0/cam0_shadow/data/0.png', 'mav0/cam0_voldirect/data/0.exr',
+                 'bag/metadata.yaml', 'plots/states.png', 'report/report.md',
+                 'report/mosaic_mav0_cam0.png'):
+        assert (out / path).exists(), path
+    report = (out / 'report' / 'report.md').read_text()
+    assert '## Render' in report and '## Bag' in report and 'checks passed' in report
+    assert '`/cam0/image_raw`' in report and 'FAIL' not in report
+    tiles = cv2.imread(str(out / 'report' / 'mosaic_mav0_cam0.png'))
+    assert tiles.shape[1] == 7 * 240                          # A to G
+    # run again on the same folder: refused without --overwrite, nothing lost
+    assert main(args) == 2
+    assert (out / 'report' / 'report.md').read_text() == report

@@ -70,6 +70,20 @@ def build_parser() -> argparse.ArgumentParser:
     ren.add_argument('--overwrite', action='store_true',
                      help='discard frames (and the scene) of another scenario or settings')
 
+    gen = sub.add_parser('generate', help='scenario -> simulate -> scene -> render -> EuRoC '
+                                          'folder -> bag -> plots -> report, in one go')
+    gen.add_argument('scenario', type=Path, help='scenario YAML file')
+    gen.add_argument('-o', '--out', type=Path, required=True, help='output folder')
+    gen.add_argument('--overwrite', action='store_true',
+                     help='replace an existing dataset (and its scene, frames, bag) in OUT')
+    gen.add_argument('--blender', type=Path, help='use this Blender binary instead of bpy')
+    gen.add_argument('--preset', choices=('thesis', 'fast', 'balanced'), default='balanced')
+    gen.add_argument('--samples', type=int, help='override the preset\'s samples per pixel')
+    gen.add_argument('--deterministic', action='store_true',
+                     help='no denoising and no light tree: bit-identical reruns')
+    gen.add_argument('--device', default='CPU',
+                     choices=('CPU', 'AUTO', 'CUDA', 'OPTIX', 'HIP', 'METAL', 'ONEAPI'))
+
     scn = sub.add_parser('scene', help='build the underwater world of a scenario into '
                                        'OUT/scene/ (scene.blend, scene.ply, objects.csv, '
                                        'markers.csv)')
@@ -116,6 +130,18 @@ def _dispatch(args: argparse.Namespace) -> int:
                                 overwrite=args.overwrite, topics=args.topics)
     if args.command == 'info':
         return commands.run_info(args.bag)
+    if args.command == 'generate':
+        from uw_dataset.cli.progress import ProgressBar
+        from uw_dataset.cli.render_commands import run_generate
+
+        bar = ProgressBar('render', enabled=False if args.quiet else None)
+        try:
+            return run_generate(args.scenario, args.out, overwrite=args.overwrite,
+                                blender=args.blender, samples=args.samples, device=args.device,
+                                preset=args.preset, deterministic=args.deterministic,
+                                progress=bar)
+        finally:
+            bar.close()
     if args.command == 'scene':
         from uw_dataset.cli.render_commands import run_scene
         return run_scene(args.scenario, args.out, blender=args.blender, overwrite=args.overwrite)

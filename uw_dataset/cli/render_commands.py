@@ -285,3 +285,44 @@ def run_render(out: Path, *, scene_blend: Path | None, blender: Path | None,
                              r_world_optical=rot, p_world_optical=pos, render_key=key)
     LOG.info('rendered %d frames into %s', len(frames), out)
     return 0
+
+
+# -- generate -----------------------------------------------------------------------
+def run_generate(scenario_path: Path, out: Path, *, overwrite: bool, blender: Path | None,
+                 samples: int | None, device: str, preset: str, deterministic: bool,
+                 progress: Any) -> int:
+    """Scenario -> simulate -> scene -> render -> EuRoC -> bag -> plots -> report."""
+    from uw_dataset.cli import commands
+    from uw_dataset.config.scenario import load_scenario
+    from uw_dataset.io.report import write_report
+    from uw_dataset.io.validate import validate_dataset
+
+    out = Path(out)
+    _check_blender(blender)             # before anything is written
+    load_scenario(scenario_path)        # a bad scenario fails here, before any output
+    steps = ('simulate', 'scene', 'render', 'bag', 'plots', 'report')
+
+    def step(i: int) -> None:
+        LOG.info('generate: step %d/%d: %s', i + 1, len(steps), steps[i])
+
+    step(0)
+    commands.run_simulate(scenario_path, out, overwrite=overwrite, progress=lambda *a: None)
+    scenario = load_scenario(out / RESOLVED_FILE)
+    step(1)
+    ensure_scene(scenario, out, blender, overwrite=overwrite)
+    step(2)
+    run_render(out, scene_blend=None, blender=blender, samples=samples, device=device,
+               progress=progress, preset=preset, deterministic=deterministic,
+               overwrite=overwrite)
+    step(3)
+    commands.run_bag(out, compression='zstd', overwrite=True, topics=None)
+    step(4)
+    commands.run_plot(out)
+    step(5)
+    checks = validate_dataset(out)
+    path = write_report(out, scenario, checks)
+    LOG.info('generate: dataset in %s, report %s', out, path)
+    failed = [c for c in checks if not c.ok]
+    if failed:
+        raise DatasetError(f'{out}: {len(failed)} validation checks failed (see {path})')
+    return 0

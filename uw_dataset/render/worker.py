@@ -109,6 +109,8 @@ def _configure(scene, settings: dict[str, Any]) -> None:
         cycles.use_denoising = False
         cycles.use_light_tree = False
     cycles.seed = int(settings.get('seed', 0))
+    # keep the synced scene (BVH, images) between the renders of a frame and across frames
+    scene.render.use_persistent_data = bool(settings.get('persistent_data', True))
     # no date, render time or host name in the files: reruns give identical bytes
     for attr in dir(scene.render):
         if attr.startswith('use_stamp'):

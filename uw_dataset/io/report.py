@@ -1,0 +1,192 @@
+# Copyright 2026 uw_dataset developers
+# Licensed under the Apache License, Version 2.0
+"""``OUT/report/``: a Markdown dataset report with a preview mosaic.
+
+``report.md`` holds the sequence, the sensors of every vehicle (rates, counts,
+intrinsics, noise), the scene, the render (preset, seconds per frame), the bag
+(topics and message counts), the validation checks and links to the plots;
+``mosaic.png`` shows evenly spaced frames of every camera, one row per frame,
+one column per thesis image type (A to G) that exists.
+"""
+from __future__ import annotations
+
+import json
+import statistics
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from uw_dataset.io.output import atomic_write, atomic_write_text
+
+__all__ = ['write_report', 'mosaic']
+
+_TILE_WIDTH = 240
+# (folder suffix, thesis type, label)
+_COLUMNS = (('', 'A', 'A: water + lamps'), ('_uniform', 'B', 'B: uniform light'),
+            ('_normal', 'C', 'C: normals'), ('_depth_exr', 'D', 'D: depth'),
+            ('_shadow', 'E', 'E: shadow mask'), ('_voldirect', 'F', 'F: volume direct'),
+            ('_volindirect', 'G', 'G: volume indirect'))
+
+
+def _tile(path: Path, kind: str) -> np.ndarray | None:
+    import cv2
+    pixels = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
+    if pixels is None:
+        return None
+    if kind == 'D':                       # metres -> turbo colour map, 0-10 m
+        valid = np.isfinite(pixels)
+        scaled = np.clip(np.nan_to_num(pixels) / 10.0 * 255.0, 0, 255).astype(np.uint8)
+        pixels = cv2.applyColorMap(scaled, cv2.COLORMAP_TURBO)
+        pixels[~valid] = 0
+    elif kind in ('F', 'G'):              # scene-linear light: scale to the 99th percentile
+        rgb = np.nan_to_num(pixels[:, :, :3].astype(np.float64))
+        top = max(float(np.percentile(rgb, 99)), 1e-9)
+        pixels = (np.clip(rgb / top, 0, 1) ** (1 / 2.2) * 255).astype(np.uint8)
+    elif pixels.dtype == np.uint16:
+        pixels = (pixels >> 8).astype(np.uint8)
+    if pixels.ndim == 2:
+        pixels = cv2.cvtColor(pixels, cv2.COLOR_GRAY2BGR)
+    pixels = pixels[:, :, :3]
+    height = int(round(pixels.shape[0] * _TILE_WIDTH / pixels.shape[1]))
+    return cv2.resize(pixels, (_TILE_WIDTH, height), interpolation=cv2.INTER_AREA)
+
+
+def mosaic(mav: Path, camera: str, stamps: list[int], rows: int = 4) -> np.ndarray | None:
+    """BGR mosaic: ``rows`` evenly spaced frames x the image types present."""
+    import cv2
+    if not stamps:
+        return None
+    picks = sorted({stamps[int(round(i))] for i in np.linspace(0, len(stamps) - 1, rows)})
+    columns = [(s, k, label) for s, k, label in _COLUMNS
+               if (mav / f'{camera}{s}' / 'data').is_dir()]
+    lines = []
+    for stamp in picks:
+        tiles = []
+        for suffix, kind, _ in columns:
+            folder = mav / f'{camera}{suffix}' / 'data'
+            found = sorted(folder.glob(f'{stamp}.*'))
+            tile = _tile(found[0], kind) if found else None
+            tiles.append(tile)
+        shape = next((t.shape for t in tiles if t is not None), None)
+        if shape is None:
+            continue
+        lines.append(np.hstack([t if t is not None else np.zeros(shape, np.uint8)
+                                for t in tiles]))
+    if not lines:
+        return None
+    header = np.full((24, lines[0].shape[1], 3), 255, np.uint8)
+    for i, (_, _, label) in enumerate(columns):
+        cv2.putText(header, label, (i * _TILE_WIDTH + 4, 17), cv2.FONT_HERSHEY_SIMPLEX, 0.45,
+                    (0, 0, 0), 1, cv2.LINE_AA)
+    return np.vstack([header, *lines])
+
+
+def _render_summary(out: Path) -> dict[str, Any] | None:
+    job_path = out / 'render' / 'job.json'
+    if not job_path.exists():
+        return None
+    job = json.loads(job_path.read_text())
+    seconds = []
+    for record in (out / 'render' / 'worker').rglob('*.done.json'):
+        try:
+            seconds.append(float(json.loads(record.read_text())['seconds']))
+        except (OSError, ValueError, KeyError):
+            continue
+    return {'settings': job.get('settings', {}), 'frames': len(job.get('frames', [])),
+            'rendered': len(seconds), 'seconds': seconds}
+
+
+def _bag_summary(out: Path) -> list[tuple[str, str, int]]:
+    import yaml
+    meta = out / 'bag' / 'metadata.yaml'
+    if not meta.exists():
+        return []
+    info = yaml.safe_load(meta.read_text())['rosbag2_bagfile_information']
+    return [(t['topic_metadata']['name'], t['topic_metadata']['type'], t['message_count'])
+            for t in info['topics_with_message_count']]
+
+
+def write_report(out: Path, scenario: Any, checks: list | None = None) -> Path:
+    """Write ``OUT/report/report.md`` (+ ``mosaic_<vehicle>_<camera>.png``); returns the path."""
+    import cv2
+
+    from uw_dataset import __version__
+    out = Path(out)
+    folder = out / 'report'
+    folder.mkdir(exist_ok=True)
+    seq = scenario.sequence
+    lines = [f'# Dataset report: sequence {seq.id}', '',
+             f'uw_dataset {__version__}; seed {scenario.seed}; {seq.duration_s:g} s simulated at '
+             f'{scenario.rates.sim_hz} Hz; {len(scenario.vehicles)} vehicle(s).', '']
+    for spec in scenario.vehicles:
+        mav = out / f'mav{spec.id}'
+        lines += [f'## Vehicle {spec.id} (`mav{spec.id}/`)', '',
+                  '| sensor | rate | samples | details |', '|---|---|---|---|']
+        for imu in spec.sensors.imus:
+            n = _rows(mav / imu.name / 'data.csv')
+            lines.append(f'| {imu.name} (IMU) | {imu.rate_hz:g} Hz | {n} | noise '
+                         f'{imu.noise.profile}: gyro {imu.noise.gyroscope_noise_density:.3g} '
+                         f'rad/s/√Hz, accel {imu.noise.accelerometer_noise_density:.3g} '
+                         'm/s²/√Hz |')
+        for p in spec.sensors.pressures:
+            lines.append(f'| {p.name} (pressure) | {p.rate_hz:g} Hz | '
+                         f'{_rows(mav / p.name / "data.csv")} | noise {p.noise_pa:g} Pa |')
+        for cam in spec.sensors.cameras:
+            fu, fv, cu, cv = cam.intrinsics
+            lines.append(f'| {cam.name} (camera {cam.type}{cam.number}) | {cam.rate_hz:g} Hz | '
+                         f'{_rows(mav / cam.name / "data.csv")} | {cam.resolution[0]}×'
+                         f'{cam.resolution[1]}, f = {fu:.2f} px, c = ({cu:g}, {cv:g}) |')
+        lines.append('')
+        for cam in spec.sensors.cameras:
+            stamps = [int(r.split(',')[0]) for r in
+                      (mav / cam.name / 'data.csv').read_text().splitlines()[1:] if r]
+            image = mosaic(mav, cam.name, stamps)
+            if image is None:
+                continue
+            name = f'mosaic_mav{spec.id}_{cam.name}.png'
+            ok, encoded = cv2.imencode('.png', image)
+            if ok:
+                atomic_write(folder / name, lambda s, e=encoded: s.write(e.tobytes()))
+                lines += [f'![{cam.name} preview]({name})', '']
+    scene = out / 'scene' / 'scene.json'
+    if scene.exists():
+        record = json.loads(scene.read_text())
+        lines += ['## Scene', '', f'{record.get("objects", "?")} objects, '
+                  f'{record.get("triangles", "?")} triangles (`scene/scene.ply`), built in '
+                  f'{record.get("total_s", "?")} s; layout seed {record.get("seed")}.', '']
+    render = _render_summary(out)
+    if render is not None:
+        s = render['settings']
+        secs = render['seconds']
+        timing = (f'median {statistics.median(secs):.2f} s, total {sum(secs):.0f} s per frame '
+                  'of all image types' if secs else 'no timing records')
+        lines += ['## Render', '', f'{render["rendered"]} of {render["frames"]} frames; preset '
+                  f'{s.get("preset")}, samples {s.get("samples") or "preset"}, device '
+                  f'{s.get("device")}; {timing}.', '']
+    topics = _bag_summary(out)
+    if topics:
+        lines += ['## Bag (`bag/`)', '', '| topic | type | messages |', '|---|---|---|']
+        lines += [f'| `{t}` | `{k}` | {n} |' for t, k, n in topics]
+        lines.append('')
+    if checks is not None:
+        failed = [c for c in checks if not c.ok]
+        lines += ['## Validation', '', f'{len(checks) - len(failed)} of {len(checks)} checks '
+                  'passed (`uw-dataset validate`).', '']
+        lines += [f'- FAIL {c.what}: {c.detail}' for c in failed]
+        lines.append('')
+    plots = sorted((out / 'plots').glob('*.png')) if (out / 'plots').is_dir() else []
+    if plots:
+        lines += ['## Plots', '']
+        lines += [f'![{p.stem}](../plots/{p.name})' for p in plots]
+        lines.append('')
+    path = folder / 'report.md'
+    atomic_write_text(path, '\n'.join(lines))
+    return path
+
+
+def _rows(path: Path) -> int:
+    try:
+        return sum(1 for line in path.read_text().splitlines()[1:] if line.strip())
+    except OSError:
+        return 0
