@@ -194,7 +194,6 @@ def render_shadow_mask(scene) -> np.ndarray:
     lit, 0 = in shadow), NaN where no lamp light arrives or no surface is hit.
     Both renders share the seed, so their noise cancels in the ratio.
     """
-    import bpy
     lamps = [o for o in scene.objects if o.type == 'LIGHT' and not o.hide_render]
     height, width = scene.render.resolution_y, scene.render.resolution_x
     if not lamps:
