@@ -2,8 +2,9 @@
 # Licensed under the Apache License, Version 2.0
 """Kill ``uw-dataset render`` five times at random moments; the result equals an uninterrupted run.
 
-``--deterministic``: no denoising and no light tree. Measured: OpenImageDenoise and
-Cycles' multithreaded light-tree build vary between runs (see render/presets.py).
+With the default preset (guided OpenImageDenoise, light tree, adaptive sampling):
+once the render timings Blender writes into every file are zeroed
+(render/metadata.py), reruns give identical bytes (see render/presets.py).
 """
 from __future__ import annotations
 
@@ -44,7 +45,7 @@ def test_killed_renders_resume_to_the_same_output(tmp_path):
         outs[name] = tmp_path / name
         assert main(['-q', 'simulate', str(tmp_path / 's.yaml'), '-o', str(outs[name])]) == 0
     cmd = ['-q', 'render', str(outs['killed']), '--scene-blend', str(tmp_path / 'scene.blend'),
-           '--preset', 'fast', '--samples', '2', '--deterministic']
+           '--preset', 'balanced', '--samples', '4']
     assert main(['-q', 'render', str(outs['straight']), *cmd[3:]]) == 0
     rng = np.random.default_rng(4)
     for _ in range(5):

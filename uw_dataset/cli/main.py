@@ -63,7 +63,8 @@ def build_parser() -> argparse.ArgumentParser:
                      help='Cycles quality preset (default balanced)')
     ren.add_argument('--samples', type=int, help='override the preset\'s samples per pixel')
     ren.add_argument('--deterministic', action='store_true',
-                     help='no denoising and no light tree: bit-identical reruns')
+                     help='no denoising and no light tree (reruns are bit-identical on CPU '
+                          'without it too; for GPUs where they may not be)')
     ren.add_argument('--device', default='CPU',
                      choices=('CPU', 'AUTO', 'CUDA', 'OPTIX', 'HIP', 'METAL', 'ONEAPI'),
                      help='Cycles device (default CPU; AUTO: the best GPU backend present)')
@@ -80,7 +81,8 @@ def build_parser() -> argparse.ArgumentParser:
     gen.add_argument('--preset', choices=('thesis', 'fast', 'balanced'), default='balanced')
     gen.add_argument('--samples', type=int, help='override the preset\'s samples per pixel')
     gen.add_argument('--deterministic', action='store_true',
-                     help='no denoising and no light tree: bit-identical reruns')
+                     help='no denoising and no light tree (reruns are bit-identical on CPU '
+                          'without it too; for GPUs where they may not be)')
     gen.add_argument('--device', default='CPU',
                      choices=('CPU', 'AUTO', 'CUDA', 'OPTIX', 'HIP', 'METAL', 'ONEAPI'))
 

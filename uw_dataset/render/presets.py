@@ -12,12 +12,14 @@
   2048-sample reference where ``thesis`` took 60.6 s for 43.2 dB; its quality on
   the real scene is still to be measured (tools/bench_render.py, issue 6).
 
-Determinism (measured on CPU, bpy 5.0.1, fixed seed): two things vary between
-runs -- OpenImageDenoise (guided by albedo and normal: last-bit differences in
-most trials whatever the prefilter; unguided: in some) and the light tree (its
-multithreaded build changed the noise in 1 of 6 runs of a one-lamp scene; with
-``use_light_tree = False`` 6 of 6 were identical). ``--deterministic`` (job
-setting ``deterministic``) switches both off for bit-identical reruns.
+Determinism (measured on CPU, bpy 5.0.1, fixed seed): the pixels of reruns are
+identical, also with OpenImageDenoise (guided or not), the light tree and
+adaptive sampling, also with the CPU loaded by other processes. What differed
+between runs were the files' bytes: Cycles writes its render timings into every
+EXR header and PNG text chunk; the worker zeroes them (render/metadata.py).
+(An earlier note here blamed the denoiser and the light tree; that was this.)
+``--deterministic`` (job setting ``deterministic``) still switches denoising and
+the light tree off, for renderers or GPUs where they are not reproducible.
 """
 from __future__ import annotations
 

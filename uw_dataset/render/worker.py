@@ -182,6 +182,8 @@ def _render_rgb(scene, exr: Path, png: Path, passes: Path | None = None) -> None
     it as a multi-part file: one part per pass).
     """
     import bpy
+
+    from uw_dataset.render.metadata import scrub_render_times
     settings = scene.render.image_settings
     if passes is not None:
         settings.media_type = 'MULTI_LAYER_IMAGE'
@@ -205,6 +207,9 @@ def _render_rgb(scene, exr: Path, png: Path, passes: Path | None = None) -> None
     settings.color_depth = '8'
     settings.color_mode = 'RGB'
     bpy.data.images['Render Result'].save_render(str(_tmp(png)), scene=scene)
+    written = (exr, png) if passes is None else (exr, png, passes)
+    for path in written:                  # render timings in the files: load-dependent bytes
+        scrub_render_times(_tmp(path))
     os.replace(_tmp(exr), exr)
     os.replace(_tmp(png), png)
     if passes is not None:
