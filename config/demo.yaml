@@ -23,4 +23,15 @@ waypoints:
     - {pose: [0, 0, 2, 0, 0, 6.2832], threshold: 0.05}
 environment:
   depth_offset_m: 90    # seafloor (z = 0) at 90 m depth, as the thesis's Trondheim fjord footage
+# The front camera at a demo size: 320 x 180 at 0.5 Hz keeps `uw-dataset generate` to a
+# few minutes on two CPU cores. Full quality: drop resolution/rate_hz (EELY500: 1280 x 720,
+# thesis camera rate) and render with --preset thesis (README, "Rendering").
+sensors:
+  cameras:
+    - {name: cam0, resolution: [320, 180], rate_hz: 0.5, focus_distance_m: 4.0}
+# The default world (procedural terrain, pipeline, thesis water, two vehicle lamps)
+# plus an ArUco platform on the floor inside the lap.
+scene:
+  markers:
+    - {name: aruco0, dictionary: DICT_4X4_50, ids: [0, 1, 2, 3], pose: [4.0, 2.0, 0.02, 0, 0, 0.3]}
 seed: 1

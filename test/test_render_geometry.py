@@ -5,7 +5,8 @@
 * the essential matrix between consecutive uniformly lit (B) frames recovers the
   ground-truth relative rotation within 0.5 degrees;
 * the depth of frame i, reprojected into frame i+1 with our intrinsics and
-  ground-truth poses, matches frame i+1's depth (median relative error < 1 %).
+  ground-truth poses, matches frame i+1's depth (median relative error < 1 %) and
+  its colour (uniformly lit images: median difference a fraction of the unwarped one).
 """
 from __future__ import annotations
 
@@ -96,3 +97,30 @@ def test_depth_reprojects_into_the_next_frame(frames):
     observed = depth[1][vi[inside], ui[inside]]
     relative = np.abs(predicted - observed) / observed
     assert np.median(relative) < 0.01, np.median(relative)
+
+
+def test_colour_reprojects_into_the_next_frame(frames):
+    """Frame i's uniformly lit colours, moved into frame i+1 by its depth and the poses."""
+    out, k, gt = frames
+    i = 7
+    read = lambda folder, j, ext: cv2.imread(  # noqa: E731
+        str(out / 'mav0' / folder / 'data' / f'{int(gt[j, 0])}.{ext}'), cv2.IMREAD_UNCHANGED)
+    depth = read('cam0_depth_exr', i, 'exr')
+    colour = [read('cam0_uniform', j, 'png').astype(np.float32) for j in (i, i + 1)]
+    (r1, t1), (r2, t2) = _pose(gt, i), _pose(gt, i + 1)
+    h, w = depth.shape
+    cols, rows = np.meshgrid(np.arange(w), np.arange(h))
+    rays = np.stack([(cols - k[0, 2]) / k[0, 0], (rows - k[1, 2]) / k[1, 1], np.ones((h, w))], 2)
+    cam2 = (t1 + (rays * depth[:, :, None]) @ r1.T - t2) @ r2
+    u = (k[0, 0] * cam2[:, :, 0] / cam2[:, :, 2] + k[0, 2]).astype(np.float32)
+    v = (k[1, 1] * cam2[:, :, 1] / cam2[:, :, 2] + k[1, 2]).astype(np.float32)
+    warped = cv2.remap(colour[1], u, v, cv2.INTER_LINEAR, borderValue=np.nan)
+    inside = np.isfinite(warped).all(axis=2) & np.isfinite(depth)
+    inside[:8], inside[-8:], inside[:, :8], inside[:, -8:] = False, False, False, False
+    assert inside.mean() > 0.5
+    error = np.abs(warped - colour[0]).mean(axis=2)[inside]
+    unwarped = np.abs(colour[1] - colour[0]).mean(axis=2)[inside]     # no motion model
+    print('colour reprojection: median |diff|', np.median(error), 'without the poses',
+          np.median(unwarped))
+    assert np.median(error) < 6.0                   # 8-bit levels, textured surfaces
+    assert np.median(error) < np.median(unwarped) / 3

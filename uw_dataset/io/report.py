@@ -23,7 +23,7 @@ __all__ = ['write_report', 'mosaic']
 
 _TILE_WIDTH = 240
 # (folder suffix, thesis type, label)
-_COLUMNS = (('', 'A', 'A: water + lamps'), ('_uniform', 'B', 'B: uniform light'),
+_COLUMNS = (('_exposed', 'A', 'A: water + lamps (exposed)'), ('_uniform', 'B', 'B: uniform light'),
             ('_normal', 'C', 'C: normals'), ('_depth_exr', 'D', 'D: depth'),
             ('_shadow', 'E', 'E: shadow mask'), ('_voldirect', 'F', 'F: volume direct'),
             ('_volindirect', 'G', 'G: volume indirect'))
@@ -117,8 +117,9 @@ def write_report(out: Path, scenario: Any, checks: list | None = None) -> Path:
     folder.mkdir(exist_ok=True)
     seq = scenario.sequence
     lines = [f'# Dataset report: sequence {seq.id}', '',
-             f'uw_dataset {__version__}; seed {scenario.seed}; {seq.duration_s:g} s simulated at '
-             f'{scenario.rates.sim_hz} Hz; {len(scenario.vehicles)} vehicle(s).', '']
+             f'uw_dataset {__version__}; seed {scenario.seed}; at most {seq.duration_s:g} s '
+             f'simulated at {scenario.rates.sim_hz} Hz; {len(scenario.vehicles)} vehicle(s).',
+             '']
     for spec in scenario.vehicles:
         mav = out / f'mav{spec.id}'
         lines += [f'## Vehicle {spec.id} (`mav{spec.id}/`)', '',
@@ -159,8 +160,8 @@ def write_report(out: Path, scenario: Any, checks: list | None = None) -> Path:
     if render is not None:
         s = render['settings']
         secs = render['seconds']
-        timing = (f'median {statistics.median(secs):.2f} s, total {sum(secs):.0f} s per frame '
-                  'of all image types' if secs else 'no timing records')
+        timing = (f'median {statistics.median(secs):.2f} s per frame (all image types), '
+                  f'{sum(secs):.0f} s in all' if secs else 'no timing records')
         lines += ['## Render', '', f'{render["rendered"]} of {render["frames"]} frames; preset '
                   f'{s.get("preset")}, samples {s.get("samples") or "preset"}, device '
                   f'{s.get("device")}; {timing}.', '']

@@ -36,6 +36,9 @@ def _emission_material(name: str, socket: str, offset):
     import bpy
     material = bpy.data.materials.get(name) or bpy.data.materials.new(name)
     material.use_nodes = True
+    # not a light source: else Cycles builds a light tree over every emissive triangle
+    # (measured 4.6 s instead of 0.7 s per render in the 1.2 M-triangle default world)
+    material.cycles.emission_sampling = 'NONE'
     tree = material.node_tree
     tree.nodes.clear()
     geometry = tree.nodes.new('ShaderNodeNewGeometry')
