@@ -65,3 +65,27 @@ def test_killed_renders_resume_to_the_same_output(tmp_path):
     kinds = sorted({k.rsplit('.', 1)[-1] + ':' + k.split('/')[1] for k in different})
     assert different == [], kinds
     shutil.rmtree(tmp_path / 'straight')
+
+
+def test_shards_in_separate_processes_give_the_serial_output(tmp_path):
+    sc = scenario([[0, 0, 0, 0, 0, 0], [0.3, 0.1, 0.0, 0.0, 0.0, 0.2]], duration_s=0.5,
+                  extra={'sensors': {'cameras': [{'resolution': [64, 36]}]}})
+    (tmp_path / 's.yaml').write_text(dump_scenario_yaml(sc))
+    subprocess.run([sys.executable, '-c', BUILD_SCENE, str(tmp_path / 'scene.blend')],
+                   check=True, capture_output=True)
+    outs = {name: tmp_path / name for name in ('serial', 'sharded')}
+    for out in outs.values():
+        assert main(['-q', 'simulate', str(tmp_path / 's.yaml'), '-o', str(out)]) == 0
+    opts = ['--scene-blend', str(tmp_path / 'scene.blend'), '--samples', '2']
+    assert main(['-q', 'render', str(outs['serial']), *opts]) == 0
+    procs = [subprocess.Popen([sys.executable, '-m', 'uw_dataset.cli.main', '-q', 'render',
+                               str(outs['sharded']), *opts, '--shard', f'{k}/3'])
+             for k in range(3)]                     # three tasks of a job array, at once
+    assert [p.wait() for p in procs] == [0, 0, 0]
+    serial, sharded = _files(outs['serial']), _files(outs['sharded'])
+    serial = {k: v for k, v in serial.items() if 'job.shard' not in k and 'lock' not in k}
+    sharded = {k: v for k, v in sharded.items() if 'job.shard' not in k and 'lock' not in k}
+    assert sorted(serial) == sorted(sharded)
+    assert [k for k in serial if serial[k] != sharded[k]] == []
+    for bad in ('3/3', '1', 'a/b', '-1/2'):
+        assert main(['-q', 'render', str(outs['serial']), *opts, f'--shard={bad}']) == 2

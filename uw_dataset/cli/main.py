@@ -70,6 +70,17 @@ def build_parser() -> argparse.ArgumentParser:
                      help='Cycles device (default CPU; AUTO: the best GPU backend present)')
     ren.add_argument('--overwrite', action='store_true',
                      help='discard frames (and the scene) of another scenario or settings')
+    ren.add_argument('--workers', type=int, metavar='N',
+                     help='render on a local Dask cluster of N worker processes')
+    ren.add_argument('--scheduler', metavar='ADDRESS',
+                     help='render on an existing Dask cluster (e.g. tcp://host:8786)')
+    ren.add_argument('--slurm', type=Path, metavar='CONFIG.yaml',
+                     help='render on SLURM via dask-jobqueue (options file, README)')
+    ren.add_argument('--dry-run', action='store_true',
+                     help='print frames x measured seconds per frame / workers and stop')
+    ren.add_argument('--shard', metavar='K/N',
+                     help='render only frames K, K+N, K+2N, ... (job arrays: run K = 0..N-1 '
+                          'anywhere sharing OUT; the last one to finish exports)')
 
     gen = sub.add_parser('generate', help='scenario -> simulate -> scene -> render -> EuRoC '
                                           'folder -> bag -> plots -> report, in one go')
@@ -149,14 +160,16 @@ def _dispatch(args: argparse.Namespace) -> int:
         return run_scene(args.scenario, args.out, blender=args.blender, overwrite=args.overwrite)
     if args.command == 'render':
         from uw_dataset.cli.progress import ProgressBar
-        from uw_dataset.cli.render_commands import run_render
+        from uw_dataset.cli.render_commands import parse_shard, run_render
 
         bar = ProgressBar('render', enabled=False if args.quiet else None)
         try:
             return run_render(args.out, scene_blend=args.scene_blend, blender=args.blender,
                               samples=args.samples, device=args.device, progress=bar,
                               preset=args.preset, deterministic=args.deterministic,
-                              overwrite=args.overwrite)
+                              overwrite=args.overwrite, shard=parse_shard(args.shard),
+                              workers=args.workers, scheduler=args.scheduler, slurm=args.slurm,
+                              dry_run=args.dry_run)
         finally:
             bar.close()
     if args.command == 'convert':

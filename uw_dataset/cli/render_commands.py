@@ -19,6 +19,7 @@ import importlib.util
 import json
 import logging
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -190,10 +191,30 @@ def _light_matrices(scenario: Any, poses: dict[str, Any]) -> dict[str, dict[int,
     return out
 
 
+def parse_shard(spec: str | None) -> tuple[int, int] | None:
+    """``K/N`` -> (K, N) with 0 <= K < N; None stays None."""
+    if spec is None:
+        return None
+    match = re.fullmatch(r'(\d+)/(\d+)', spec.strip())
+    if not match or not int(match[1]) < int(match[2]):
+        raise ConfigError(f'--shard: expected K/N with 0 <= K < N (e.g. 0/4), got {spec!r}')
+    return int(match[1]), int(match[2])
+
+
 def run_render(out: Path, *, scene_blend: Path | None, blender: Path | None,
                samples: int | None, device: str, progress: Any, preset: str = 'balanced',
-               deterministic: bool = False, overwrite: bool = False) -> int:
-    """Render every camera frame of a simulated dataset (building OUT/scene if needed)."""
+               deterministic: bool = False, overwrite: bool = False,
+               shard: tuple[int, int] | None = None, workers: int | None = None,
+               scheduler: str | None = None, slurm: Path | None = None,
+               dry_run: bool = False) -> int:
+    """Render every camera frame of a simulated dataset (building OUT/scene if needed).
+
+    With ``shard`` = (K, N) only every N-th frame from the K-th on is rendered (a
+    job-array task); the export runs once every frame of the job is done. With
+    ``workers`` (a local Dask cluster), ``scheduler`` (an existing one) or ``slurm``
+    (dask-jobqueue options file) the frames go to a Dask cluster
+    (render/dask_render.py). ``dry_run``: print the estimate and stop.
+    """
     from uw_dataset.config.scenario import load_scenario
     from uw_dataset.core.rotations import quaternions_wxyz_matrices
     from uw_dataset.io.euroc import CAM_GT_HEADER, mav_folder
@@ -261,30 +282,135 @@ def run_render(out: Path, *, scene_blend: Path | None, blender: Path | None,
             if not overwrite:
                 raise OutputError(f'{render_dir}: holds frames rendered for another scenario, '
                                   'scene or settings; pass --overwrite to discard them')
+            if shard is not None:
+                raise OutputError(f'{render_dir}: --overwrite with --shard would let one task '
+                                  'delete the frames of the others; clear it once beforehand')
             shutil.rmtree(render_dir)
     render_dir.mkdir(exist_ok=True)
     job = {'scene_blend': str(Path(scene_blend).resolve()), 'objects': objects,
            'output_dir': str((render_dir / 'worker').resolve()), 'settings': settings,
            'cameras': cameras, 'lights': lights, 'frames': frames, 'fingerprint': fingerprint}
     atomic_write_text(job_path, json.dumps(job, indent=1))
+    run_path = job_path
+    total = len(frames)
+    if shard is not None:
+        run_path = render_dir / f'job.shard-{shard[0]}-of-{shard[1]}.json'
+        atomic_write_text(run_path, json.dumps({**job, 'shard': list(shard)}, indent=1))
+        total = len(frames[shard[0]::shard[1]])
     done = [0]
 
     def on_line(line: str) -> None:
         if line.startswith('uw_dataset: frame'):
             done[0] += 1
-            progress(done[0], len(frames))
+            progress(done[0], total)
 
-    try:
-        run_blender('worker', job_path, blender, on_line)
-    except UwDatasetError as exc:
-        raise type(exc)(f'render worker: {exc}') from None
-    for key, (spec, cam, stamps, rot, pos) in poses.items():
-        export_camera_frames(out, render_dir / 'worker', sequence_id=scenario.sequence.id,
-                             vehicle_id=spec.id, camera=cam.name, camera_type=cam.type,
-                             camera_number=cam.number, stamps=[int(s) for s in stamps],
-                             r_world_optical=rot, p_world_optical=pos, render_key=key)
+    if dry_run:
+        return _estimate(render_dir, frames, workers or 1, run_path, blender)
+    if workers is not None or scheduler is not None or slurm is not None:
+        _render_on_dask(render_dir, job, job_path, blender, progress, workers=workers,
+                        scheduler=scheduler, slurm=slurm)
+    else:
+        try:
+            run_blender('worker', run_path, blender, on_line)
+        except UwDatasetError as exc:
+            raise type(exc)(f'render worker: {exc}') from None
+    if shard is not None:
+        from uw_dataset.render.worker import frame_files, is_done
+        missing = sum(not is_done(frame_files(render_dir / 'worker', f['camera'], f['stamp_ns']))
+                      for f in frames)
+        if missing:
+            LOG.info('shard %d/%d done; %d of %d frames of the job are still to be rendered '
+                     'by other shards (the last one to finish exports)', shard[0], shard[1],
+                     missing, len(frames))
+            return 0
+    import fcntl
+    with open(render_dir / 'export.lock', 'w') as lock:     # shards finishing together
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        for key, (spec, cam, stamps, rot, pos) in poses.items():
+            export_camera_frames(out, render_dir / 'worker', sequence_id=scenario.sequence.id,
+                                 vehicle_id=spec.id, camera=cam.name, camera_type=cam.type,
+                                 camera_number=cam.number, stamps=[int(s) for s in stamps],
+                                 r_world_optical=rot, p_world_optical=pos, render_key=key)
     LOG.info('rendered %d frames into %s', len(frames), out)
     return 0
+
+
+def _done_seconds(render_dir: Path) -> list[float]:
+    seconds = []
+    for record in (render_dir / 'worker').rglob('*.done.json'):
+        try:
+            seconds.append(float(json.loads(record.read_text())['seconds']))
+        except (OSError, ValueError, KeyError):
+            continue
+    return seconds
+
+
+def _estimate(render_dir: Path, frames: list, workers: int, job_path: Path,
+              blender: Path | None) -> int:
+    """``--dry-run``: frames to go x measured seconds per frame / workers."""
+    import statistics
+    from uw_dataset.render.worker import frame_files, is_done
+    todo = [f for f in frames
+            if not is_done(frame_files(render_dir / 'worker', f['camera'], f['stamp_ns']))]
+    seconds = _done_seconds(render_dir)
+    if not seconds and todo:            # measure: render the first missing frame (kept)
+        one = json.loads(job_path.read_text())
+        index = frames.index(todo[0])
+        one['shard'] = [index, len(frames)]
+        probe = render_dir / 'job.probe.json'
+        probe.write_text(json.dumps(one))
+        run_blender('worker', probe, blender)
+        probe.unlink()
+        seconds = _done_seconds(render_dir)
+        todo = todo[1:]
+    per_frame = statistics.median(seconds) if seconds else 0.0
+    hours = len(todo) * per_frame / max(workers, 1) / 3600.0
+    rate = 3600.0 / per_frame if per_frame else 0.0
+    sys.stdout.write(f'{len(todo)} of {len(frames)} frames to render x {per_frame:.2f} s per '
+                     f'frame (median of {len(seconds)} measured) / {workers} worker(s) = '
+                     f'{hours:.2f} h ({hours * 60:.1f} min); {rate:.0f} frames/hour per '
+                     'worker\n')
+    return 0
+
+
+def _render_on_dask(render_dir: Path, job: dict, job_path: Path, blender: Path | None,
+                    progress: Any, *, workers: int | None, scheduler: str | None,
+                    slurm: Path | None) -> None:
+    import time
+
+    from uw_dataset.render import dask_render
+    from uw_dataset.render.worker import frame_files, is_done
+    _check_blender(blender)
+    if workers is not None and workers < 1:
+        raise ConfigError(f'--workers: must be >= 1, got {workers}')
+    frames = job['frames']
+    todo = [i for i, f in enumerate(frames)
+            if not is_done(frame_files(render_dir / 'worker', f['camera'], f['stamp_ns']))]
+    try:
+        client, cluster = dask_render.open_cluster(workers=workers, scheduler=scheduler,
+                                                   slurm=slurm)
+    except dask_render.ClusterError as exc:
+        raise ConfigError(str(exc)) from None
+    start = time.monotonic()
+    count = [len(frames) - len(todo)]
+
+    def on_done(result: dict) -> None:
+        count[0] += 1
+        progress(count[0], len(frames))
+
+    try:
+        results = dask_render.render_on_cluster(job_path, todo, client, on_done=on_done,
+                                                blender=str(blender) if blender else None)
+    except Exception as exc:  # noqa: BLE001 - a task that failed on every retry
+        raise UwDatasetError(f'render on Dask: {exc}') from None
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+    manifest = dask_render.write_manifest(render_dir, job, results, time.monotonic() - start)
+    LOG.info('rendered %d frames on %d Dask worker(s), %.0f frames/hour overall, %d re-run(s)',
+             manifest['frames_rendered'], len(manifest['workers']),
+             manifest['frames_per_hour'] or 0.0, manifest['reruns'])
 
 
 # -- generate -----------------------------------------------------------------------

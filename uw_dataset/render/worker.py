@@ -31,6 +31,7 @@ from __future__ import annotations
 import contextlib
 import json
 import os
+import socket
 import sys
 import time
 from pathlib import Path
@@ -70,8 +71,30 @@ def is_done(files: dict[str, Path]) -> bool:
     return all(Path(p).exists() for p in record.get('files', []))
 
 
+_HOST = socket.gethostname().replace('-', '_')
+
+
 def _tmp(path: Path) -> Path:
-    return path.with_name(f'.{path.name}.tmp-{os.getpid()}{path.suffix}')
+    """Temporary name: ``.<name>.tmp-<host>-<pid><suffix>`` (unique per writer)."""
+    return path.with_name(f'.{path.name}.tmp-{_HOST}-{os.getpid()}{path.suffix}')
+
+
+def _abandoned(path: Path) -> bool:
+    """Whether a temporary file's writer is gone (same host, no such process)."""
+    try:
+        host, pid = path.name.rsplit('.tmp-', 1)[1].split('.')[0].rsplit('-', 1)
+        pid_number = int(pid)
+    except ValueError:
+        return True                      # not our naming: an old leftover
+    if host != _HOST:
+        return False                     # another machine's writer: not ours to judge
+    try:
+        os.kill(pid_number, 0)
+    except ProcessLookupError:
+        return True
+    except PermissionError:
+        return False
+    return pid_number == os.getpid()
 
 
 def _load_job(path: Path) -> dict[str, Any]:
@@ -276,8 +299,8 @@ def _render_frame(scene, cam_obj, frame: dict[str, Any], files: dict[str, Path],
     return seconds
 
 
-def run_job(job_path: Path) -> int:
-    """Render every frame of a job that is not done yet; returns the number rendered."""
+def _open_job(job_path: Path):
+    """Load the job's scene with cameras and lamps; returns (job, scene, cameras, lamps)."""
     import bpy
 
     from uw_dataset.render.camera import add_camera
@@ -296,22 +319,70 @@ def run_job(job_path: Path) -> int:
                                 f_stop=optics.get('f_stop'),
                                 focus_distance_m=optics.get('focus_distance_m'))
     output = Path(job['output_dir'])
-    for name in job['cameras']:              # leftovers of a killed render (one worker per job)
+    for name in job['cameras']:   # leftovers of killed renders (not of running shards)
         for stale in (output / name).glob('.*.tmp-*'):
-            stale.unlink()
-    todo = [(f, frame_files(output, f['camera'], f['stamp_ns'])) for f in job['frames']]
-    todo = [(f, files) for f, files in todo if not is_done(files)]
-    total = len(job['frames'])
-    done = total - len(todo)
-    for frame, files in todo:
-        optics = job['cameras'][frame['camera']]
-        scene.render.resolution_x = optics['width']
-        scene.render.resolution_y = optics['height']
-        seconds = _render_frame(scene, cams[frame['camera']], frame, files, lamps)
+            if _abandoned(stale):
+                stale.unlink(missing_ok=True)
+    return job, scene, cams, lamps
+
+
+def _render_index(job, scene, cams, lamps, index: int) -> float | None:
+    """Render frame ``index`` of the job unless it is done; its seconds, or None if done."""
+    frame = job['frames'][index]
+    files = frame_files(Path(job['output_dir']), frame['camera'], frame['stamp_ns'])
+    if is_done(files):
+        return None
+    optics = job['cameras'][frame['camera']]
+    scene.render.resolution_x = optics['width']
+    scene.render.resolution_y = optics['height']
+    return _render_frame(scene, cams[frame['camera']], frame, files, lamps)
+
+
+def run_job(job_path: Path) -> int:
+    """Render every frame of a job (or of its ``shard``) not done yet; returns the count."""
+    job, scene, cams, lamps = _open_job(job_path)
+    shard, shards = (int(v) for v in job.get('shard', [0, 1]))
+    mine = [i for i in range(len(job['frames'])) if i % shards == shard]
+    total, done, rendered = len(mine), 0, 0
+    for index in mine:
+        seconds = _render_index(job, scene, cams, lamps, index)
         done += 1
+        if seconds is None:
+            continue
+        rendered += 1
+        frame = job['frames'][index]
         print(f'uw_dataset: frame {done}/{total} {frame["camera"]} stamp={frame["stamp_ns"]} '
               f'{seconds:.2f} s', flush=True)
-    return len(todo)
+    return rendered
+
+
+def serve(job_path: Path, requests=None, replies=None) -> int:
+    """Keep the job's scene loaded; render the frame index of every request line.
+
+    Replies one line per request: ``uw_dataset: served INDEX SECONDS`` (SECONDS -1
+    when the frame was already done) or ``uw_dataset: failed INDEX ERROR``. Used
+    by the Dask executor (render/dask_render.py): one such process per worker.
+    """
+    requests = requests or sys.stdin
+    replies = replies or sys.stdout
+    job, scene, cams, lamps = _open_job(job_path)
+    replies.write('uw_dataset: ready\n')
+    replies.flush()
+    count = 0
+    for line in requests:
+        if not line.strip():
+            continue
+        index = int(line)
+        try:
+            seconds = _render_index(job, scene, cams, lamps, index)
+        except Exception as exc:  # noqa: BLE001 - report and keep serving
+            replies.write(f'uw_dataset: failed {index} {exc!r}\n')
+        else:
+            replies.write(f'uw_dataset: served {index} '
+                          f'{-1.0 if seconds is None else seconds:.3f}\n')
+            count += 1
+        replies.flush()
+    return count
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -319,11 +390,17 @@ def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if '--' in argv:
         argv = argv[argv.index('--') + 1:]
+    serving = bool(argv) and argv[0] == '--serve'
+    if serving:
+        argv = argv[1:]
     if len(argv) != 1:
-        sys.stderr.write('usage: python -m uw_dataset.render.worker JOB.json\n')
+        sys.stderr.write('usage: python -m uw_dataset.render.worker [--serve] JOB.json\n')
         return EXIT_BAD_JOB
     try:
-        run_job(Path(argv[0]))
+        if serving:
+            serve(Path(argv[0]))
+        else:
+            run_job(Path(argv[0]))
     except JobError as exc:
         sys.stderr.write(f'uw_dataset render worker: error: {exc}\n')
         return EXIT_BAD_JOB

@@ -1,0 +1,181 @@
+# Copyright 2026 uw_dataset developers
+# Licensed under the Apache License, Version 2.0
+"""Render one job on a Dask cluster: local processes, an existing scheduler, or SLURM.
+
+Every Dask worker keeps one long-lived render process (``worker.py --serve JOB``)
+with the scene loaded (Blender persistent data) and renders the frames handed to
+it; there is one task per frame, so the scheduler gives more frames to faster
+workers. Frames are written by the worker's atomic per-frame protocol: a worker
+that dies mid-frame leaves only a temporary file, its task is run again
+elsewhere, and no final file is ever written twice (a frame whose completion
+record exists is skipped). Every attempt is logged to ``attempts.log`` (one
+line, appended), and ``manifest.json`` says per frame which worker rendered it,
+how long it took and how many attempts it needed, and per worker its frames and
+frames per hour.
+
+Only the client side (``render_on_cluster``) needs dask; the task
+(``render_frame``) runs inside Dask workers.
+"""
+from __future__ import annotations
+
+import json
+import os
+import socket
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+from typing import Any, Callable
+
+__all__ = ['render_frame', 'render_on_cluster', 'open_cluster', 'ClusterError']
+
+_PROCESSES: dict[tuple[str, str | None], subprocess.Popen] = {}
+_LOCK = threading.Lock()
+_PACKAGE_ROOT = Path(__file__).resolve().parents[2]
+
+
+class ClusterError(RuntimeError):
+    """The cluster could not be started or reached."""
+
+
+def _start(job_path: str, blender: str | None) -> subprocess.Popen:
+    if blender:
+        cmd = [blender, '--background', '--python-exit-code', '2', '--python',
+               str(_PACKAGE_ROOT / 'uw_dataset' / 'render' / 'worker.py'), '--', '--serve',
+               job_path]
+        env = dict(os.environ, PYTHONPATH=str(_PACKAGE_ROOT))
+    else:
+        cmd = [sys.executable, '-m', 'uw_dataset.render.worker', '--serve', job_path]
+        env = dict(os.environ)
+    proc = subprocess.Popen(cmd, stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True,
+                            env=env, bufsize=1)
+    for line in proc.stdout:
+        if line.startswith('uw_dataset: ready'):
+            return proc
+    raise RuntimeError(f'render process exited with {proc.wait()} before it was ready')
+
+
+def _worker_name() -> str:
+    try:
+        from distributed import get_worker
+        return str(get_worker().name)
+    except (ImportError, ValueError):
+        return f'{socket.gethostname()}-{os.getpid()}'
+
+
+def render_frame(job_path: str, index: int, blender: str | None = None) -> dict[str, Any]:
+    """Dask task: render frame ``index`` in this worker's long-lived render process."""
+    name = _worker_name()
+    log = Path(job_path).parent / 'attempts.log'
+    with open(log, 'a') as stream:            # one short line per attempt (O_APPEND)
+        stream.write(json.dumps({'index': index, 'worker': name, 'host': socket.gethostname(),
+                                 'pid': os.getpid(), 'start': time.time()}) + '\n')
+    with _LOCK:
+        key = (job_path, blender)
+        proc = _PROCESSES.get(key)
+        if proc is None or proc.poll() is not None:
+            proc = _PROCESSES[key] = _start(job_path, blender)
+        start = time.monotonic()
+        proc.stdin.write(f'{index}\n')
+        proc.stdin.flush()
+        reply = ''
+        for line in proc.stdout:          # Blender's own log lines come through too
+            if line.startswith(('uw_dataset: served', 'uw_dataset: failed')):
+                reply = line
+                break
+    if not reply:
+        _PROCESSES.pop(key, None)
+        raise RuntimeError(f'render process of {name} died during frame {index}')
+    words = reply.split()
+    if words[1] != 'served':
+        raise RuntimeError(f'frame {index} failed on {name}: {reply.strip()}')
+    seconds = float(words[3])
+    return {'index': index, 'worker': name, 'seconds': seconds if seconds >= 0 else None,
+            'wall_s': time.monotonic() - start}
+
+
+def open_cluster(*, workers: int | None = None, scheduler: str | None = None,
+                 slurm: Path | None = None):
+    """Return (client, cluster or None) for one of the three executors."""
+    try:
+        from distributed import Client, LocalCluster
+    except ImportError:
+        raise ClusterError('Dask is not installed: pip install "uw_dataset[cluster]"') from None
+    if scheduler is not None:
+        try:
+            return Client(scheduler, timeout='10s'), None
+        except (OSError, TimeoutError) as exc:
+            raise ClusterError(f'--scheduler {scheduler}: cannot reach the Dask scheduler '
+                               f'({type(exc).__name__}: {exc})') from None
+    if slurm is not None:
+        try:
+            from dask_jobqueue import SLURMCluster
+        except ImportError:
+            raise ClusterError('--slurm needs dask-jobqueue: pip install dask-jobqueue '
+                               '(or "uw_dataset[cluster]")') from None
+        import yaml
+        try:
+            options = yaml.safe_load(Path(slurm).read_text()) or {}
+        except (OSError, yaml.YAMLError) as exc:
+            raise ClusterError(f'--slurm {slurm}: cannot read: {exc}') from None
+        count = int(options.pop('workers', 1))
+        cluster = SLURMCluster(**options)
+        cluster.scale(count)
+        return Client(cluster), cluster
+    cluster = LocalCluster(n_workers=int(workers or 1), threads_per_worker=1, processes=True,
+                           dashboard_address=None)
+    return Client(cluster), cluster
+
+
+def render_on_cluster(job_path: Path, todo: list[int], client, *, blender: str | None,
+                      on_done: Callable[[dict[str, Any]], None] = lambda r: None,
+                      retries: int = 3) -> list[dict[str, Any]]:
+    """Render frames ``todo`` of a job on the client's cluster; returns one result per frame."""
+    from distributed import as_completed
+    futures = [client.submit(render_frame, str(job_path), i, blender, pure=False,
+                             retries=retries, key=f'uw-frame-{i}-{time.time_ns()}')
+               for i in todo]
+    results = []
+    for future in as_completed(futures):
+        result = future.result()
+        results.append(result)
+        on_done(result)
+    return results
+
+
+def write_manifest(render_dir: Path, job: dict[str, Any], results: list[dict[str, Any]],
+                   wall_s: float) -> dict[str, Any]:
+    """``manifest.json``: per frame worker, seconds, attempts; per worker frames per hour."""
+    attempts: dict[int, list[str]] = {}
+    log = render_dir / 'attempts.log'
+    if log.exists():
+        for line in log.read_text().splitlines():
+            try:
+                entry = json.loads(line)
+            except ValueError:
+                continue
+            attempts.setdefault(int(entry['index']), []).append(entry['worker'])
+    frames, workers = {}, {}
+    for result in results:
+        frame = job['frames'][result['index']]
+        key = f'{frame["camera"]}/{frame["stamp_ns"]}'
+        tried = attempts.get(result['index'], [result['worker']])
+        frames[key] = {'worker': result['worker'], 'seconds': result['seconds'],
+                       'attempts': len(tried), 'attempted_by': tried}
+        entry = workers.setdefault(result['worker'], {'frames': 0, 'busy_s': 0.0})
+        if result['seconds'] is not None:
+            entry['frames'] += 1
+            entry['busy_s'] += result['seconds']
+    for entry in workers.values():
+        entry['frames_per_hour'] = (3600.0 * entry['frames'] / entry['busy_s']
+                                    if entry['busy_s'] else None)
+    rendered = sum(w['frames'] for w in workers.values())
+    manifest = {'wall_s': wall_s, 'frames_rendered': rendered,
+                'frames_per_hour': 3600.0 * rendered / wall_s if wall_s > 0 else None,
+                'reruns': sum(1 for f in frames.values() if f['attempts'] > 1),
+                'workers': workers, 'frames': frames}
+    tmp = render_dir / f'.manifest.json.tmp-{os.getpid()}'
+    tmp.write_text(json.dumps(manifest, indent=1))
+    os.replace(tmp, render_dir / 'manifest.json')
+    return manifest
