@@ -54,7 +54,7 @@ def main() -> int:
             rows[name] = (wall, inner, frames)
             print(f'{name}: {wall:.1f} s for {frames} frames', flush=True)
     base = rows['serial'][0] / rows['serial'][2]
-    print(f'\n| run | s / frame (whole command) | s / frame (render loop) |')
+    print('\n| run | s / frame (whole command) | s / frame (render loop) |')
     print('|---|---|---|')
     for name, (wall, inner, frames) in rows.items():
         loop = f'{inner / frames:.2f}' if inner else '–'
