@@ -20,8 +20,13 @@ CONFIG = Path(__file__).resolve().parents[1] / 'config'
 
 @pytest.fixture(scope='module')
 def demo(tmp_path_factory) -> Path:
-    out = tmp_path_factory.mktemp('demo') / 'out'
-    assert main(['-q', 'simulate', str(CONFIG / 'demo.yaml'), '-o', str(out)]) == 0
+    """The demo survey with the default sensor set (EELY500 at 1280 x 720, 10 Hz)."""
+    root = tmp_path_factory.mktemp('demo')
+    data = yaml.safe_load((CONFIG / 'demo.yaml').read_text())
+    del data['sensors']                      # the demo's own camera is shrunk for rendering
+    (root / 'demo.yaml').write_text(yaml.safe_dump(data))
+    out = root / 'out'
+    assert main(['-q', 'simulate', str(root / 'demo.yaml'), '-o', str(out)]) == 0
     return out
 
 

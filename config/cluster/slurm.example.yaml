@@ -1,4 +1,4 @@
-# dask-jobqueue SLURMCluster options for `uw-dataset render OUT --slurm config/slurm.example.yaml`.
+# dask-jobqueue SLURMCluster options for `uw-dataset render OUT --slurm config/cluster/slurm.example.yaml`.
 # Every key except `workers` goes to dask_jobqueue.SLURMCluster(**options); `workers` is the
 # number of Dask workers (= SLURM jobs here, one GPU each) the cluster scales to.
 # OUT (the dataset folder) must be on a file system all nodes share.
