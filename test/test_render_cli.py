@@ -81,3 +81,23 @@ def test_the_bag_carries_the_rendered_images(rendered):
 def test_render_without_a_scene_file_is_one_line_error(rendered, capsys):
     assert main(['render', str(rendered), '--scene-blend', '/nope.blend']) == 2
     assert capsys.readouterr().err.strip().endswith('/nope.blend: no such scene file')
+
+
+def test_render_refuses_frames_of_another_scenario(tmp_path, capsys):
+    from uw_dataset.config.scenario import dump_scenario_yaml
+    sc = scenario([[0, 0, 0, 0, 0, 0], [0.3, 0.1, 0.0, 0.0, 0.0, 0.2]], duration_s=0.1,
+                  extra={'sensors': {'cameras': [{'resolution': [32, 18]}]}})
+    out = render_dataset(tmp_path, sc, BUILD_SCENE, samples=2)
+    before = sorted(p.name for p in (out / 'render' / 'worker').rglob('*.done.json'))
+    other = scenario([[0, 0, 0, 0, 0, 0], [0.0, 0.3, 0.0, 0.0, 0.0, -0.2]], duration_s=0.1,
+                     extra={'sensors': {'cameras': [{'resolution': [32, 18]}]}})
+    (tmp_path / 'other.yaml').write_text(dump_scenario_yaml(other))
+    assert main(['-q', 'simulate', str(tmp_path / 'other.yaml'), '-o', str(out),
+                 '--overwrite']) == 0
+    capsys.readouterr()
+    args = ['render', str(out), '--scene-blend', str(tmp_path / 'scene.blend'), '--samples', '2']
+    assert main(args) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and 'holds frames rendered for another scenario' in err[0], err
+    assert sorted(p.name for p in (out / 'render' / 'worker').rglob('*.done.json')) == before
+    assert main([*args, '--overwrite']) == 0                   # told to: re-rendered

@@ -34,7 +34,7 @@ def main() -> int:
     args = parser.parse_args()
     import yaml
     scenario = yaml.safe_load((ROOT / 'config' / 'demo.yaml').read_text())
-    scenario['sequence'] = {'id': '01', 'duration_s': (args.frames - 1) / 2.0,
+    scenario['sequence'] = {'id': '01', 'duration_s': (args.frames - 1) * 2.0,   # 0.5 Hz
                             'end_at_last_waypoint': False}
     scenario['sensors']['cameras'][0]['resolution'] = [args.width, args.width * 9 // 16]
     with tempfile.TemporaryDirectory(prefix='uw_bench_dask_') as tmp:

@@ -165,6 +165,16 @@ def write_report(out: Path, scenario: Any, checks: list | None = None) -> Path:
         lines += ['## Render', '', f'{render["rendered"]} of {render["frames"]} frames; preset '
                   f'{s.get("preset")}, samples {s.get("samples") or "preset"}, device '
                   f'{s.get("device")}; {timing}.', '']
+    manifest = out / 'render' / 'manifest.json'
+    if manifest.exists():
+        info = json.loads(manifest.read_text())
+        lines += [f'Rendered on {len(info["workers"])} Dask worker(s): '
+                  f'{info["frames_per_hour"] or 0:.0f} frames/hour overall, '
+                  f'{info["reruns"]} frame(s) re-run after a failure.', '',
+                  '| worker | frames | busy s | frames/hour |', '|---|---|---|---|']
+        lines += [f'| {name} | {w["frames"]} | {w["busy_s"]:.1f} | '
+                  f'{w["frames_per_hour"] or 0:.0f} |' for name, w in info['workers'].items()]
+        lines.append('')
     topics = _bag_summary(out)
     if topics:
         lines += ['## Bag (`bag/`)', '', '| topic | type | messages |', '|---|---|---|']

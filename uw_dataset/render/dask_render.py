@@ -98,6 +98,9 @@ def render_frame(job_path: str, index: int, blender: str | None = None) -> dict[
 def open_cluster(*, workers: int | None = None, scheduler: str | None = None,
                  slurm: Path | None = None):
     """Return (client, cluster or None) for one of the three executors."""
+    import logging
+    for name in ('distributed', 'dask'):          # their INFO lines would drown ours
+        logging.getLogger(name).setLevel(logging.WARNING)
     try:
         from distributed import Client, LocalCluster
     except ImportError:
@@ -124,7 +127,7 @@ def open_cluster(*, workers: int | None = None, scheduler: str | None = None,
         cluster.scale(count)
         return Client(cluster), cluster
     cluster = LocalCluster(n_workers=int(workers or 1), threads_per_worker=1, processes=True,
-                           dashboard_address=None)
+                           dashboard_address=None, silence_logs=logging.ERROR)
     return Client(cluster), cluster
 
 
