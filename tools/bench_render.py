@@ -3,7 +3,8 @@
 """Render benchmark: seconds per frame (all image types) and PSNR per quality preset.
 
 ``python tools/bench_render.py [--width 1280] [--reference-samples 2048]
-[--presets balanced fast thesis] [--view pipeline]``
+[--presets balanced fast thesis balanced:96] [--view pipeline] [--workdir DIR]``
+(``NAME:SAMPLES`` overrides a preset's samples).
 
 Builds the default world of config/demo.yaml (``uw-dataset scene``), then renders
 one frame of one view (tools/scene_previews.py VIEWS, EELY500 optics, the two
@@ -70,6 +71,10 @@ def _job(folder: Path, blend: Path, name: str, width: int, view: str, settings: 
 
 def _render(job: Path) -> tuple[float, np.ndarray]:
     import cv2
+    out = Path(json.loads(job.read_text())['output_dir']) / 'cam0'
+    if (out / '0.done.json').exists() and 'reference' in job.name:    # --workdir reuse
+        return float(json.loads((out / '0.done.json').read_text())['seconds']), \
+            cv2.imread(str(out / '0.A.png'))
     subprocess.run([sys.executable, '-m', 'uw_dataset.render.worker', str(job)], check=True,
                    capture_output=True)
     out = Path(json.loads(job.read_text())['output_dir']) / 'cam0'
@@ -83,13 +88,17 @@ def main() -> int:
     parser.add_argument('--reference-samples', type=int, default=2048)
     parser.add_argument('--presets', nargs='+', default=['balanced', 'fast', 'thesis'])
     parser.add_argument('--view', default='pipeline')
+    parser.add_argument('--workdir', type=Path,
+                        help='keep the scene and renders here; a reference found there is reused')
     args = parser.parse_args()
     with tempfile.TemporaryDirectory(prefix='uw_bench_render_') as tmp:
-        folder = Path(tmp)
+        folder = args.workdir or Path(tmp)
+        folder.mkdir(parents=True, exist_ok=True)
         start = time.monotonic()
-        subprocess.run([sys.executable, '-m', 'uw_dataset.cli.main', '-q', 'scene',
-                        str(ROOT / 'config' / 'demo.yaml'), '-o', str(folder / 'out')],
-                       check=True)
+        if not (folder / 'out' / 'scene' / 'scene.blend').exists():
+            subprocess.run([sys.executable, '-m', 'uw_dataset.cli.main', '-q', 'scene',
+                            str(ROOT / 'config' / 'demo.yaml'), '-o', str(folder / 'out')],
+                           check=True)
         blend = folder / 'out' / 'scene' / 'scene.blend'
         print(f'scene built in {time.monotonic() - start:.1f} s', flush=True)
         ref_job = _job(folder, blend, 'reference', args.width, args.view,
@@ -99,9 +108,12 @@ def main() -> int:
         print(f'reference ({args.reference_samples} samples, no denoising): {ref_s:.1f} s',
               flush=True)
         rows = []
-        for preset in args.presets:
-            seconds, image = _render(_job(folder, blend, preset, args.width, args.view,
-                                          {'preset': preset}))
+        for spec in args.presets:           # NAME or NAME:SAMPLES
+            preset, _, samples = spec.partition(':')
+            settings = {'preset': preset, 'samples': int(samples) if samples else None}
+            seconds, image = _render(_job(folder, blend, spec.replace(':', '_'), args.width,
+                                          args.view, settings))
+            preset = spec
             rows.append((preset, seconds, psnr(image, reference)))
             print(f'{preset}: {seconds:.1f} s, {rows[-1][2]:.2f} dB', flush=True)
     height = args.width * 9 // 16
