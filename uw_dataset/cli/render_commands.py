@@ -335,24 +335,16 @@ def run_render(out: Path, *, scene_blend: Path | None, blender: Path | None,
     return 0
 
 
-def _done_seconds(render_dir: Path) -> list[float]:
-    seconds = []
-    for record in (render_dir / 'worker').rglob('*.done.json'):
-        try:
-            seconds.append(float(json.loads(record.read_text())['seconds']))
-        except (OSError, ValueError, KeyError):
-            continue
-    return seconds
-
-
 def _estimate(render_dir: Path, frames: list, workers: int, job_path: Path,
               blender: Path | None) -> int:
     """``--dry-run``: frames to go x measured seconds per frame / workers."""
     import statistics
+
+    from uw_dataset.io.report import done_seconds
     from uw_dataset.render.worker import frame_files, is_done
     todo = [f for f in frames
             if not is_done(frame_files(render_dir / 'worker', f['camera'], f['stamp_ns']))]
-    seconds = _done_seconds(render_dir)
+    seconds = done_seconds(render_dir)
     if not seconds and todo:            # measure: render the first missing frame (kept)
         one = json.loads(job_path.read_text())
         index = frames.index(todo[0])
@@ -361,7 +353,7 @@ def _estimate(render_dir: Path, frames: list, workers: int, job_path: Path,
         probe.write_text(json.dumps(one))
         run_blender('worker', probe, blender)
         probe.unlink()
-        seconds = _done_seconds(render_dir)
+        seconds = done_seconds(render_dir)
         todo = todo[1:]
     per_frame = statistics.median(seconds) if seconds else 0.0
     hours = len(todo) * per_frame / max(workers, 1) / 3600.0

@@ -19,7 +19,7 @@ import numpy as np
 
 from uw_dataset.io.output import atomic_write, atomic_write_text
 
-__all__ = ['write_report', 'mosaic']
+__all__ = ['write_report', 'mosaic', 'done_seconds']
 
 _TILE_WIDTH = 240
 # (folder suffix, thesis type, label)
@@ -82,17 +82,23 @@ def mosaic(mav: Path, camera: str, stamps: list[int], rows: int = 4) -> np.ndarr
     return np.vstack([header, *lines])
 
 
+def done_seconds(render_dir: Path) -> list[float]:
+    """Render seconds of every finished frame (the worker's completion records)."""
+    seconds = []
+    for record in (Path(render_dir) / 'worker').rglob('*.done.json'):
+        try:
+            seconds.append(float(json.loads(record.read_text())['seconds']))
+        except (OSError, ValueError, KeyError):
+            continue
+    return seconds
+
+
 def _render_summary(out: Path) -> dict[str, Any] | None:
     job_path = out / 'render' / 'job.json'
     if not job_path.exists():
         return None
     job = json.loads(job_path.read_text())
-    seconds = []
-    for record in (out / 'render' / 'worker').rglob('*.done.json'):
-        try:
-            seconds.append(float(json.loads(record.read_text())['seconds']))
-        except (OSError, ValueError, KeyError):
-            continue
+    seconds = done_seconds(out / 'render')
     return {'settings': job.get('settings', {}), 'frames': len(job.get('frames', [])),
             'rendered': len(seconds), 'seconds': seconds}
 

@@ -208,22 +208,23 @@ def _render_rgb(scene, exr: Path, png: Path, passes: Path | None = None) -> None
 
     from uw_dataset.render.metadata import scrub_render_times
     settings = scene.render.image_settings
+
+    def single_exr() -> None:
+        settings.media_type = 'IMAGE'
+        settings.file_format = 'OPEN_EXR'
+        settings.color_depth = '32'
+        settings.color_mode = 'RGB'
+
     if passes is not None:
         settings.media_type = 'MULTI_LAYER_IMAGE'
         settings.file_format = 'OPEN_EXR_MULTILAYER'
         settings.color_depth = '16'
         scene.render.filepath = str(_tmp(passes))
         bpy.ops.render.render(write_still=True)
-        settings.media_type = 'IMAGE'
-        settings.file_format = 'OPEN_EXR'
-        settings.color_depth = '32'
-        settings.color_mode = 'RGB'
+        single_exr()
         bpy.data.images['Render Result'].save_render(str(_tmp(exr)), scene=scene)
     else:
-        settings.media_type = 'IMAGE'
-        settings.file_format = 'OPEN_EXR'
-        settings.color_depth = '32'
-        settings.color_mode = 'RGB'
+        single_exr()
         scene.render.filepath = str(_tmp(exr))
         bpy.ops.render.render(write_still=True)
     settings.file_format = 'PNG'
