@@ -132,8 +132,10 @@ def _configure(scene, settings: dict[str, Any]) -> None:
         cycles.use_denoising = False
         cycles.use_light_tree = False
     cycles.seed = int(settings.get('seed', 0))
-    # keep the synced scene (BVH, images) between the renders of a frame and across frames
-    scene.render.use_persistent_data = bool(settings.get('persistent_data', True))
+    # persistent data (scene kept synced between renders) is off by default: with it, the
+    # Dask kill test gave frame bytes that depended on what the process rendered before
+    # (2 of 3 runs); off, 3 of 3 identical. Job setting persistent_data turns it on.
+    scene.render.use_persistent_data = bool(settings.get('persistent_data', False))
     # no date, render time or host name in the files: reruns give identical bytes
     for attr in dir(scene.render):
         if attr.startswith('use_stamp'):
