@@ -40,7 +40,7 @@ setup(
         # and ray casters the tests check against
         'test': ['pytest>=7', 'flake8>=6', 'pydocstyle>=6', 'colcon-common-extensions',
                  'gtsam>=4.2', 'evo>=1.28', 'pandas<3', 'trimesh>=4', 'embreex>=2.17',
-                 'dask[distributed]>=2024.1',
+                 'dask[distributed]>=2024.1', 'dask-jobqueue>=0.8',
                  "bpy==5.0.1; python_version == '3.11'"],
         # Blender as a Python module, for the render worker (a user's own Blender works too)
         'render': ["bpy==5.0.1; python_version == '3.11'"],

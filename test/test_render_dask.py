@@ -3,13 +3,14 @@
 """Rendering on a Dask cluster (issue 7): same output as serial, survives a dead worker."""
 from __future__ import annotations
 
-import importlib.util
 import json
 import os
 import signal
 import subprocess
 import sys
+import threading
 import time
+from pathlib import Path
 
 import pytest
 
@@ -18,6 +19,8 @@ from test_render_resume import _files
 from test_render_worker import BUILD_SCENE
 from uw_dataset.cli.main import main
 from uw_dataset.config.scenario import dump_scenario_yaml
+
+ROOT = Path(__file__).resolve().parents[1]
 
 pytest.importorskip('bpy', reason='bpy (Blender 5.0 as a module) not installed')
 pytest.importorskip('distributed', reason='dask.distributed not installed')
@@ -95,15 +98,97 @@ def test_a_render_process_killed_mid_frame_is_rerun_elsewhere(tmp_path):
     assert any(f['attempts'] > 1 for f in manifest['frames'].values())
 
 
+class _InodeWatch(threading.Thread):
+    """Record every inode seen under each final name: two means written twice."""
+
+    def __init__(self, folder):
+        super().__init__(daemon=True)
+        self.folder, self.seen, self.stop = folder, {}, threading.Event()
+
+    def run(self):
+        while not self.stop.is_set():
+            for path in self.folder.rglob('*'):
+                if path.name.startswith('.'):
+                    continue                         # temporary names and locks
+                try:
+                    self.seen.setdefault(path.name, set()).add(path.stat().st_ino)
+                except FileNotFoundError:
+                    pass
+            time.sleep(0.02)
+
+
+def test_a_dask_worker_killed_mid_frame_loses_nothing_and_writes_nothing_twice(tmp_path):
+    outs, opts = _setup(tmp_path, ('serial', 'dask'), resolution=(160, 90), duration_s=0.9)
+    assert main(['-q', 'render', str(outs['serial']), *opts]) == 0
+    render = outs['dask'] / 'render'
+    proc = subprocess.Popen([sys.executable, '-m', 'uw_dataset.cli.main', '-q', 'render',
+                             str(outs['dask']), *opts, '--workers', '2'])
+    watch = _InodeWatch(render / 'worker')
+    watch.start()
+    killed = orphan = None
+    deadline = time.monotonic() + 120
+    while killed is None and time.monotonic() < deadline and proc.poll() is None:
+        time.sleep(0.05)
+        if not (render / 'attempts.log').exists():
+            continue
+        entries = [json.loads(line) for line in (render / 'attempts.log').read_text()
+                   .splitlines() if line]
+        latest = {e['pid']: e for e in entries}              # per Dask worker process
+        frames = json.loads((render / 'job.json').read_text())['frames']
+        for pid, entry in latest.items():
+            frame = frames[entry['index']]
+            record = render / 'worker' / frame['camera'] / f'{frame["stamp_ns"]}.done.json'
+            children = _serve_children(pid)
+            warm = sum(e['pid'] == pid for e in entries) > 1   # scene loaded, frame running
+            if children and warm and not record.exists():
+                time.sleep(0.3)
+                # the worst case, made certain: the Dask worker dies, and its orphaned render
+                # process (paused) is still mid-frame when the retried task starts elsewhere
+                os.kill(children[0], signal.SIGSTOP)
+                os.kill(pid, signal.SIGKILL)                  # the Dask worker, not Blender
+                killed, orphan = entry, children[0]
+                break
+    assert killed is not None, 'no frame in flight to interrupt'
+    while time.monotonic() < deadline and proc.poll() is None and sum(
+            json.loads(line)['index'] == killed['index']
+            for line in (render / 'attempts.log').read_text().splitlines() if line) < 2:
+        time.sleep(0.05)
+    time.sleep(2.0)                                   # the retry is under way
+    os.kill(orphan, signal.SIGCONT)
+    assert proc.wait(timeout=300) == 0
+    watch.stop.set()
+    watch.join()
+    twice = {name: inodes for name, inodes in watch.seen.items() if len(inodes) > 1}
+    assert twice == {}, f'final names written more than once: {sorted(twice)}'
+    serial, dask = _outputs(outs['serial']), _outputs(outs['dask'])
+    assert sorted(serial) == sorted(dask)                      # no frame missing or extra
+    assert [k for k in serial if serial[k] != dask[k]] == []
+    assert not [p for p in (render / 'worker').rglob('.*')]  # no temporaries, no locks left
+    manifest = json.loads((render / 'manifest.json').read_text())
+    assert manifest['frames_rendered'] == 10 == len(manifest['frames'])
+    frame = json.loads((render / 'job.json').read_text())['frames'][killed['index']]
+    entry = manifest['frames'][f'{frame["camera"]}/{frame["stamp_ns"]}']
+    assert entry['attempts'] >= 2 and killed['worker'] in entry['attempted_by']
+    assert entry['worker'] == killed['worker']      # the orphan finished it; the retry skipped
+    for _ in range(100):                             # and the orphan went away after it
+        if not os.path.exists(f'/proc/{orphan}') or \
+                open(f'/proc/{orphan}/stat').read().split()[2] == 'Z':
+            break
+        time.sleep(0.1)
+    else:
+        pytest.fail(f'orphaned render process {orphan} still running')
+
+
 def test_cluster_options_fail_with_one_line(tmp_path, capsys):
     outs, opts = _setup(tmp_path, ('out',))
     out = str(outs['out'])
     assert main(['render', out, *opts, '--scheduler', 'tcp://127.0.0.1:9']) == 2
     assert 'cannot reach the Dask scheduler' in capsys.readouterr().err
-    if importlib.util.find_spec('dask_jobqueue') is None:
-        (tmp_path / 'slurm.yaml').write_text('queue: gpu\n')
+    (tmp_path / 'slurm.yaml').write_text('queue: gpu\n')
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setitem(sys.modules, 'dask_jobqueue', None)      # as if not installed
         assert main(['render', out, *opts, '--slurm', str(tmp_path / 'slurm.yaml')]) == 2
-        assert 'needs dask-jobqueue' in capsys.readouterr().err
+    assert 'needs dask-jobqueue' in capsys.readouterr().err
     assert main(['render', out, *opts, '--workers', '0']) == 2
     assert '--workers: must be >= 1' in capsys.readouterr().err
 
@@ -114,3 +199,58 @@ def test_dry_run_estimates_from_a_measured_frame(tmp_path, capsys):
     line = capsys.readouterr().out
     assert '5 of 6 frames to render' in line and '/ 3 worker(s)' in line, line
     assert len(list((outs['out'] / 'render' / 'worker').rglob('*.done.json'))) == 1
+
+
+_FAKE_SBATCH = """#!/bin/sh
+# stands in for SLURM's sbatch: runs the job script here, in its own session
+setsid sh "$1" > "$1.log" 2>&1 < /dev/null &
+echo $! >> "%(jobs)s"
+echo "Submitted batch job $!"
+"""
+_FAKE_SCANCEL = """#!/bin/sh
+kill -TERM -- "-$1" 2>/dev/null || kill -TERM "$1" 2>/dev/null
+exit 0
+"""
+
+
+def test_the_example_slurm_config_makes_a_gpu_job_script():
+    jobqueue = pytest.importorskip('dask_jobqueue', reason='dask-jobqueue not installed')
+    import yaml
+    options = yaml.safe_load(
+        (ROOT / 'config' / 'cluster' / 'slurm.example.yaml').read_text())
+    options.pop('workers')
+    cluster = jobqueue.SLURMCluster(**options)
+    try:
+        script = cluster.job_script()
+    finally:
+        cluster.close()
+    assert '#SBATCH --gres=gpu:1' in script and '#SBATCH -p gpu' in script
+    assert '#SBATCH -A my_project' in script and 'source /path/to/venv/bin/activate' in script
+
+
+def test_slurm_renders_through_dask_jobqueue_job_scripts(tmp_path, monkeypatch):
+    """--slurm end to end with sbatch/scancel replaced by local stand-ins (no SLURM here)."""
+    pytest.importorskip('dask_jobqueue', reason='dask-jobqueue not installed')
+    outs, opts = _setup(tmp_path, ('serial', 'slurm'))
+    assert main(['-q', 'render', str(outs['serial']), *opts]) == 0
+    bin_dir, jobs = tmp_path / 'bin', tmp_path / 'jobs.txt'
+    bin_dir.mkdir()
+    for name, text in (('sbatch', _FAKE_SBATCH % {'jobs': jobs}), ('scancel', _FAKE_SCANCEL)):
+        (bin_dir / name).write_text(text)
+        (bin_dir / name).chmod(0o755)
+    monkeypatch.setenv('PATH', f'{bin_dir}{os.pathsep}{os.environ["PATH"]}')
+    (tmp_path / 'slurm.yaml').write_text(
+        'workers: 2\ncores: 1\nprocesses: 1\nmemory: 2GB\nwalltime: "00:10:00"\n'
+        f'job_script_prologue: ["cd {tmp_path}"]\nlog_directory: {tmp_path / "logs"}\n')
+    try:
+        assert main(['-q', 'render', str(outs['slurm']), *opts,
+                     '--slurm', str(tmp_path / 'slurm.yaml')]) == 0
+    finally:
+        for pid in jobs.read_text().split() if jobs.exists() else []:
+            subprocess.run(['sh', str(bin_dir / 'scancel'), pid], check=False)
+    assert len(jobs.read_text().split()) == 2                 # two job scripts submitted
+    serial, slurm = _outputs(outs['serial']), _outputs(outs['slurm'])
+    assert sorted(serial) == sorted(slurm)
+    assert [k for k in serial if serial[k] != slurm[k]] == []
+    manifest = json.loads((outs['slurm'] / 'render' / 'manifest.json').read_text())
+    assert manifest['frames_rendered'] == 6

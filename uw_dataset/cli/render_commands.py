@@ -29,12 +29,12 @@ from typing import Any, Callable
 import numpy as np
 
 from uw_dataset.errors import ConfigError, DatasetError, OutputError, UwDatasetError
+from uw_dataset.render.launch import blender_module_command
 
 __all__ = ['run_scene', 'run_render', 'ensure_scene', 'scene_fingerprint']
 
 LOG = logging.getLogger(__name__)
 RESOLVED_FILE = 'scenario.resolved.yaml'
-_PACKAGE_ROOT = Path(__file__).resolve().parents[2]
 
 
 def _sha256(data: Any) -> str:
@@ -53,14 +53,7 @@ def _check_blender(blender: Path | None) -> None:
 def run_blender(module: str, job_path: Path, blender: Path | None,
                 on_line: Callable[[str], None] = lambda line: None) -> None:
     """Run ``uw_dataset.render.<module>`` on a job; raise with its last error line."""
-    if blender is not None:
-        script = _PACKAGE_ROOT / 'uw_dataset' / 'render' / f'{module}.py'
-        env = dict(os.environ, PYTHONPATH=str(_PACKAGE_ROOT))
-        cmd = [str(blender), '--background', '--python-exit-code', '2', '--python',
-               str(script), '--', str(job_path)]
-    else:
-        env = dict(os.environ)
-        cmd = [sys.executable, '-m', f'uw_dataset.render.{module}', str(job_path)]
+    cmd, env = blender_module_command(module, [str(job_path)], blender)
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                             env=env)
     for line in proc.stdout:

@@ -3,15 +3,17 @@
 """Render one job on a Dask cluster: local processes, an existing scheduler, or SLURM.
 
 Every Dask worker keeps one long-lived render process (``worker.py --serve JOB``)
-with the scene loaded (Blender persistent data) and renders the frames handed to
-it; there is one task per frame, so the scheduler gives more frames to faster
-workers. Frames are written by the worker's atomic per-frame protocol: a worker
-that dies mid-frame leaves only a temporary file, its task is run again
-elsewhere, and no final file is ever written twice (a frame whose completion
-record exists is skipped). Every attempt is logged to ``attempts.log`` (one
-line, appended), and ``manifest.json`` says per frame which worker rendered it,
-how long it took and how many attempts it needed, and per worker its frames and
-frames per hour.
+with the scene loaded (loaded once; Blender's persistent data only when the job
+asks, see worker._configure) and renders the frames handed to it; there is one task
+per frame, so the scheduler gives more frames to faster workers. Frames are written
+by the worker's atomic per-frame protocol: a worker that dies mid-frame leaves only
+a temporary file, its task is run again elsewhere, and no final file is ever written
+twice: a frame whose completion record exists is skipped, and a frame is rendered
+under its lock (worker._claim), so when a Dask worker process dies, the retried task
+waits for the orphaned render process to finish the frame and then skips it. Every
+attempt is logged to ``attempts.log`` (one line, appended), and ``manifest.json``
+says per frame which worker rendered it, how long it took and how many attempts it
+needed, and per worker its frames and frames per hour.
 
 Only the client side (``render_on_cluster``) needs dask; the task
 (``render_frame``) runs inside Dask workers.
@@ -22,7 +24,6 @@ import json
 import os
 import socket
 import subprocess
-import sys
 import threading
 import time
 from pathlib import Path
@@ -32,22 +33,16 @@ __all__ = ['render_frame', 'render_on_cluster', 'open_cluster', 'ClusterError']
 
 _PROCESSES: dict[tuple[str, str | None], subprocess.Popen] = {}
 _LOCK = threading.Lock()
-_PACKAGE_ROOT = Path(__file__).resolve().parents[2]
 
 
 class ClusterError(RuntimeError):
     """The cluster could not be started or reached."""
 
 
-def _start(job_path: str, blender: str | None) -> subprocess.Popen:
-    if blender:
-        cmd = [blender, '--background', '--python-exit-code', '2', '--python',
-               str(_PACKAGE_ROOT / 'uw_dataset' / 'render' / 'worker.py'), '--', '--serve',
-               job_path]
-        env = dict(os.environ, PYTHONPATH=str(_PACKAGE_ROOT))
-    else:
-        cmd = [sys.executable, '-m', 'uw_dataset.render.worker', '--serve', job_path]
-        env = dict(os.environ)
+def _start(job_path: str, blender: str | None, name: str) -> subprocess.Popen:
+    from uw_dataset.render.launch import blender_module_command
+    cmd, env = blender_module_command('worker', ['--serve', job_path], blender)
+    env['UW_DATASET_WORKER'] = name            # the writer named in each frame's record
     proc = subprocess.Popen(cmd, stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True,
                             env=env, bufsize=1)
     for line in proc.stdout:
@@ -75,7 +70,7 @@ def render_frame(job_path: str, index: int, blender: str | None = None) -> dict[
         key = (job_path, blender)
         proc = _PROCESSES.get(key)
         if proc is None or proc.poll() is not None:
-            proc = _PROCESSES[key] = _start(job_path, blender)
+            proc = _PROCESSES[key] = _start(job_path, blender, name)
         start = time.monotonic()
         proc.stdin.write(f'{index}\n')
         proc.stdin.flush()
@@ -91,8 +86,23 @@ def render_frame(job_path: str, index: int, blender: str | None = None) -> dict[
     if words[1] != 'served':
         raise RuntimeError(f'frame {index} failed on {name}: {reply.strip()}')
     seconds = float(words[3])
-    return {'index': index, 'worker': name, 'seconds': seconds if seconds >= 0 else None,
-            'wall_s': time.monotonic() - start}
+    result = {'index': index, 'worker': name, 'seconds': seconds if seconds >= 0 else None,
+              'wall_s': time.monotonic() - start}
+    if seconds < 0:      # done meanwhile, e.g. by the orphan of a killed worker: say by whom
+        result.update(_record(job_path, index), skipped=True)
+    return result
+
+
+def _record(job_path: str, index: int) -> dict[str, Any]:
+    from uw_dataset.render.worker import frame_files
+    job = json.loads(Path(job_path).read_text())
+    frame = job['frames'][index]
+    done = frame_files(Path(job['output_dir']), frame['camera'], frame['stamp_ns'])['done']
+    try:
+        record = json.loads(done.read_text())
+    except (OSError, ValueError):
+        return {}
+    return {'worker': record.get('writer', '?'), 'seconds': record.get('seconds')}
 
 
 def open_cluster(*, workers: int | None = None, scheduler: str | None = None,

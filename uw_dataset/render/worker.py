@@ -29,6 +29,7 @@ per frame on stdout. Exit codes: 0 done, 2 bad job, 3 render failure.
 from __future__ import annotations
 
 import contextlib
+import fcntl
 import json
 import os
 import socket
@@ -296,7 +297,7 @@ def _render_frame(scene, cam_obj, frame: dict[str, Any], files: dict[str, Path],
         os.replace(_tmp(files[kind]), files[kind])
     seconds = time.monotonic() - start
     record = {'stamp_ns': frame['stamp_ns'], 'camera': frame['camera'], 'seconds': seconds,
-              'files': [str(files[k]) for k in _KINDS]}
+              'writer': writer_name(), 'files': [str(files[k]) for k in _KINDS]}
     _tmp(files['done']).write_text(json.dumps(record))
     os.replace(_tmp(files['done']), files['done'])
     return seconds
@@ -329,16 +330,45 @@ def _open_job(job_path: Path):
     return job, scene, cams, lamps
 
 
+def writer_name() -> str:
+    """Who renders here: the Dask worker's name (``UW_DATASET_WORKER``) or host-pid."""
+    return os.environ.get('UW_DATASET_WORKER') or f'{socket.gethostname()}-{os.getpid()}'
+
+
+@contextlib.contextmanager
+def _claim(files: dict[str, Path]):
+    """Hold the frame's lock (``.<stamp>.lock``, flock) while rendering it.
+
+    One renderer per frame, whatever runs them: a render process orphaned by a
+    dead Dask worker finishes its frame while the retried task waits here, then
+    finds the frame done and skips it -- so no final name is written twice. The
+    kernel releases the lock of a killed process. The lock file is removed only
+    once the frame is done (whoever takes the lock re-checks that first).
+    """
+    lock = files['done'].with_name(f'.{files["done"].name.split(".")[0]}.lock')
+    lock.parent.mkdir(parents=True, exist_ok=True)
+    with open(lock, 'a') as stream:
+        fcntl.flock(stream, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            if is_done(files):
+                lock.unlink(missing_ok=True)
+
+
 def _render_index(job, scene, cams, lamps, index: int) -> float | None:
     """Render frame ``index`` of the job unless it is done; its seconds, or None if done."""
     frame = job['frames'][index]
     files = frame_files(Path(job['output_dir']), frame['camera'], frame['stamp_ns'])
     if is_done(files):
         return None
-    optics = job['cameras'][frame['camera']]
-    scene.render.resolution_x = optics['width']
-    scene.render.resolution_y = optics['height']
-    return _render_frame(scene, cams[frame['camera']], frame, files, lamps)
+    with _claim(files):
+        if is_done(files):                 # rendered by another process while we waited
+            return None
+        optics = job['cameras'][frame['camera']]
+        scene.render.resolution_x = optics['width']
+        scene.render.resolution_y = optics['height']
+        return _render_frame(scene, cams[frame['camera']], frame, files, lamps)
 
 
 def run_job(job_path: Path) -> int:
@@ -379,12 +409,15 @@ def serve(job_path: Path, requests=None, replies=None) -> int:
         try:
             seconds = _render_index(job, scene, cams, lamps, index)
         except Exception as exc:  # noqa: BLE001 - report and keep serving
-            replies.write(f'uw_dataset: failed {index} {exc!r}\n')
+            reply = f'uw_dataset: failed {index} {exc!r}\n'
         else:
-            replies.write(f'uw_dataset: served {index} '
-                          f'{-1.0 if seconds is None else seconds:.3f}\n')
+            reply = f'uw_dataset: served {index} {-1.0 if seconds is None else seconds:.3f}\n'
             count += 1
-        replies.flush()
+        try:
+            replies.write(reply)
+            replies.flush()
+        except BrokenPipeError:     # our Dask worker died: the frame is done, stop here
+            break
     return count
 
 
