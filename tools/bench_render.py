@@ -3,17 +3,24 @@
 """Render benchmark: seconds per frame (all image types) and PSNR per quality preset.
 
 ``python tools/bench_render.py [--width 1280] [--reference-samples 2048]
-[--presets balanced fast thesis balanced:96] [--view pipeline] [--workdir DIR]``
-(``NAME:SAMPLES`` overrides a preset's samples).
+[--reference-seeds 2] [--presets balanced fast thesis balanced:96] [--view pipeline]
+[--workdir DIR]`` (``NAME:SAMPLES`` overrides a preset's samples).
 
 Builds the default world of config/demo.yaml (``uw-dataset scene``), then renders
 one frame of one view (tools/scene_previews.py VIEWS, EELY500 optics, the two
 default vehicle lamps) with the render worker once per preset -- A with the water,
 the E shadow renders, B, and the exact C/D ground truth, i.e. everything a frame
-costs -- and once as the reference: the thesis bounces, no denoising,
-``--reference-samples`` samples. Prints a Markdown table: wall seconds per frame
-(the worker's own per-frame time, Blender start-up excluded) and PSNR of the 8-bit
-sRGB A image against the reference.
+costs -- and ``--reference-seeds`` times as the reference: the thesis bounces, no
+denoising, ``--reference-samples`` samples, seeds 1, 2, ... (the presets render with
+seed 0: a reference with the same seed shares their noise and flatters them). Prints
+a Markdown table: wall seconds per frame (the worker's own per-frame time, Blender
+start-up excluded) and the PSNR of A.
+
+Quality is measured on the raw A (``A.exr``, sRGB-encoded, clipped to [0, 1], in
+float: no 8-bit rounding or dither) against the mean of the references. A
+reference has noise of its own, which caps every PSNR; two or more seeds measure
+it and the "corrected" column subtracts the noise left in their mean, which
+estimates the PSNR against the noise-free image (core/image_quality.py).
 """
 from __future__ import annotations
 
@@ -27,14 +34,16 @@ from pathlib import Path
 
 import numpy as np
 
+from uw_dataset.core.image_quality import psnr_db, ReferenceSet
+
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / 'tools'))
 
 
-def psnr(a: np.ndarray, b: np.ndarray) -> float:
-    """PSNR in dB of two 8-bit images."""
-    mse = np.mean((a.astype(np.float64) - b.astype(np.float64)) ** 2)
-    return float('inf') if mse == 0 else 10 * np.log10(255.0 ** 2 / mse)
+def encoded(linear: np.ndarray) -> np.ndarray:
+    """Return the display values of a raw render: sRGB-encoded, clipped to [0, 1]."""
+    from uw_dataset.core.exposure import srgb_encode
+    return srgb_encode(np.clip(linear.astype(np.float64), 0.0, 1.0))
 
 
 def _job(folder: Path, blend: Path, name: str, width: int, view: str, settings: dict) -> Path:
@@ -69,27 +78,28 @@ def _job(folder: Path, blend: Path, name: str, width: int, view: str, settings: 
     return path
 
 
-def _render(job: Path) -> tuple[float, np.ndarray]:
-    import cv2
+def _render(job: Path, reuse: bool = False) -> tuple[float, np.ndarray]:
+    """Render a job (or reuse its finished frame); its seconds and raw A (linear RGB)."""
+    from uw_dataset.io.render_export import read_passes
     out = Path(json.loads(job.read_text())['output_dir']) / 'cam0'
-    if (out / '0.done.json').exists() and 'reference' in job.name:    # --workdir reuse
-        return float(json.loads((out / '0.done.json').read_text())['seconds']), \
-            cv2.imread(str(out / '0.A.png'))
-    subprocess.run([sys.executable, '-m', 'uw_dataset.render.worker', str(job)], check=True,
-                   capture_output=True)
-    out = Path(json.loads(job.read_text())['output_dir']) / 'cam0'
+    if not (reuse and (out / '0.done.json').exists()):
+        subprocess.run([sys.executable, '-m', 'uw_dataset.render.worker', str(job)],
+                       check=True, capture_output=True)
     record = json.loads((out / '0.done.json').read_text())
-    return float(record['seconds']), cv2.imread(str(out / '0.A.png'))
+    return float(record['seconds']), read_passes(out / '0.A.exr')['RGB']
 
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--width', type=int, default=1280)
     parser.add_argument('--reference-samples', type=int, default=2048)
+    parser.add_argument('--reference-seeds', type=int, default=2,
+                        help='independent references (>= 2 measures their noise)')
     parser.add_argument('--presets', nargs='+', default=['balanced', 'fast', 'thesis'])
     parser.add_argument('--view', default='pipeline')
     parser.add_argument('--workdir', type=Path,
-                        help='keep the scene and renders here; a reference found there is reused')
+                        help='keep the scene and renders here; references found there are '
+                             'reused')
     args = parser.parse_args()
     with tempfile.TemporaryDirectory(prefix='uw_bench_render_') as tmp:
         folder = args.workdir or Path(tmp)
@@ -101,27 +111,37 @@ def main() -> int:
                            check=True)
         blend = folder / 'out' / 'scene' / 'scene.blend'
         print(f'scene built in {time.monotonic() - start:.1f} s', flush=True)
-        ref_job = _job(folder, blend, 'reference', args.width, args.view,
-                       {'preset': 'thesis', 'samples': args.reference_samples,
-                        'denoise': False})
-        ref_s, reference = _render(ref_job)
-        print(f'reference ({args.reference_samples} samples, no denoising): {ref_s:.1f} s',
-              flush=True)
+        references = []
+        for seed in range(1, args.reference_seeds + 1):   # the presets render with seed 0
+            name = f'reference_seed{seed}'
+            seconds, image = _render(_job(folder, blend, name, args.width, args.view,
+                                          {'preset': 'thesis', 'denoise': False, 'seed': seed,
+                                           'samples': args.reference_samples}), reuse=True)
+            references.append(encoded(image))
+            print(f'reference seed {seed} ({args.reference_samples} samples, no denoising): '
+                  f'{seconds:.1f} s', flush=True)
+        refs = ReferenceSet(references)
+        if refs.pair_mse is not None:
+            print(f'one reference vs another: {psnr_db(refs.pair_mse):.2f} dB; noise left in '
+                  f'their mean: {psnr_db(refs.noise_mse):.2f} dB', flush=True)
         rows = []
         for spec in args.presets:           # NAME or NAME:SAMPLES
             preset, _, samples = spec.partition(':')
             settings = {'preset': preset, 'samples': int(samples) if samples else None}
             seconds, image = _render(_job(folder, blend, spec.replace(':', '_'), args.width,
                                           args.view, settings))
-            preset = spec
-            rows.append((preset, seconds, psnr(image, reference)))
-            print(f'{preset}: {seconds:.1f} s, {rows[-1][2]:.2f} dB', flush=True)
+            value, corrected = refs.psnr_db(encoded(image))
+            rows.append((spec, seconds, value, corrected))
+            print(f'{spec}: {seconds:.1f} s, {rows[-1][2]:.2f} dB'
+                  + (f', corrected {corrected:.2f} dB' if corrected else ''), flush=True)
     height = args.width * 9 // 16
-    print(f'\n| preset | s / frame ({args.width}x{height}, A-E + C/D ground truth) | '
-          f'PSNR of A vs {args.reference_samples}-sample reference |')
-    print('|---|---|---|')
-    for preset, seconds, value in rows:
-        print(f'| {preset} | {seconds:.1f} | {value:.2f} dB |')
+    print(f'\n| preset | s / frame ({args.width}x{height}, A-E + C/D ground truth) | PSNR of A '
+          f'vs {args.reference_seeds}x{args.reference_samples}-sample reference | corrected '
+          f'for the reference\'s noise |')
+    print('|---|---|---|---|')
+    for spec, seconds, value, corrected in rows:
+        print(f'| {spec} | {seconds:.1f} | {value:.2f} dB | '
+              f'{"-" if corrected is None else f"{corrected:.2f} dB"} |')
     return 0
 
 

@@ -7,10 +7,11 @@
   noisy pass without albedo/normal guiding (thesis 5.7.1).
 * ``fast``: the thesis's "Fast" sample count (20) with the same bounces.
 * ``balanced`` (ours): adaptive sampling (threshold 0.01) up to 32 samples,
-  volume bounces 4, OpenImageDenoise guided by albedo and normal. On the toy
-  scene of design.md section 8 this measured 3.6 s and 41.3 dB PSNR against a
-  2048-sample reference where ``thesis`` took 60.6 s for 43.2 dB; its quality on
-  the real scene is still to be measured (tools/bench_render.py, issue 6).
+  volume bounces 4, OpenImageDenoise guided by albedo and normal. Measured in the
+  default world at 320x180 (tools/bench_render.py, README "Rendering"): 10.3x
+  faster than ``thesis``, 3.0 dB lower PSNR against a noise-corrected reference
+  (53.2 vs 56.3 dB); 64 samples: 6.4x faster, -1.6 dB. Guided denoising measured
+  better than unguided there (+0.7 dB at 64 samples).
 
 Determinism (measured on CPU, bpy 5.0.1, fixed seed): the pixels of reruns are
 identical, also with OpenImageDenoise (guided or not), the light tree and
