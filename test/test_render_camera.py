@@ -15,6 +15,7 @@ import pytest
 
 from helpers import scenario
 from uw_dataset.core.rotations import euler_xyz_matrix
+from uw_dataset.render.materials import use_nodes
 
 bpy = pytest.importorskip('bpy', reason='bpy (Blender 5.0 as a module) not installed')
 mathutils = pytest.importorskip('mathutils')
@@ -36,7 +37,7 @@ def _position_scene(tmp_path, width, height, lens, sensor_width, r_world_optical
     scene.cycles.filter_width = 0.01
     scene.view_settings.view_transform = 'Standard'
     material = bpy.data.materials.new('position')
-    material.use_nodes = True
+    use_nodes(material)
     nodes = material.node_tree.nodes
     nodes.clear()
     geometry = nodes.new('ShaderNodeNewGeometry')

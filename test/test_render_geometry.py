@@ -24,7 +24,8 @@ pytest.importorskip('bpy', reason='bpy (Blender 5.0 as a module) not installed')
 TEXTURED_ROOM = '''
 import bpy, sys
 bpy.ops.wm.read_factory_settings(use_empty=True)
-mat = bpy.data.materials.new('speckle'); mat.use_nodes = True
+from uw_dataset.render.materials import use_nodes
+mat = bpy.data.materials.new('speckle'); use_nodes(mat)
 tree = mat.node_tree; bsdf = tree.nodes['Principled BSDF']
 noise = tree.nodes.new('ShaderNodeTexNoise'); noise.inputs['Scale'].default_value = 30.0
 noise.inputs['Detail'].default_value = 15.0

@@ -15,6 +15,7 @@ FRONT = np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]])   # opti
 
 def _scene(tilt_rad: float):
     from uw_dataset.render.camera import add_camera, blender_camera_matrix
+    from uw_dataset.render.materials import use_nodes
 
     bpy.ops.wm.read_factory_settings(use_empty=True)
     scene = bpy.context.scene
@@ -26,7 +27,7 @@ def _scene(tilt_rad: float):
     bpy.ops.mesh.primitive_plane_add(size=30, location=(4.0, 0.0, 0.0),
                                      rotation=(0.0, np.pi / 2, tilt_rad))
     world = bpy.data.worlds.new('water')
-    world.use_nodes = True
+    use_nodes(world)
     volume = world.node_tree.nodes.new('ShaderNodeVolumePrincipled')
     volume.inputs['Density'].default_value = 0.5
     world.node_tree.links.new(volume.outputs[0],

@@ -22,6 +22,8 @@ from typing import Iterator
 
 import numpy as np
 
+from uw_dataset.render.materials import use_nodes
+
 __all__ = ['render_ground_truth', 'render_shadow_mask', 'depth_from_positions']
 
 SHADOW_SAMPLES = 16
@@ -35,7 +37,7 @@ OFFSET = 64.0
 def _emission_material(name: str, socket: str, offset):
     import bpy
     material = bpy.data.materials.get(name) or bpy.data.materials.new(name)
-    material.use_nodes = True
+    use_nodes(material)
     # not a light source: else Cycles builds a light tree over every emissive triangle
     # (measured 4.6 s instead of 0.7 s per render in the 1.2 M-triangle default world)
     material.cycles.emission_sampling = 'NONE'
@@ -73,7 +75,7 @@ def _ground_truth_settings(scene) -> Iterator[None]:
     }
     black = bpy.data.worlds.get('uw_ground_truth_world') or \
         bpy.data.worlds.new('uw_ground_truth_world')
-    black.use_nodes = True
+    use_nodes(black)
     background = black.node_tree.nodes.get('Background')
     if background is not None:
         background.inputs['Color'].default_value = (0.0, 0.0, 0.0, 1.0)
@@ -177,7 +179,7 @@ def _white_diffuse():
     import bpy
     material = bpy.data.materials.get('uw_shadow_white') or bpy.data.materials.new(
         'uw_shadow_white')
-    material.use_nodes = True
+    use_nodes(material)
     tree = material.node_tree
     tree.nodes.clear()
     diffuse = tree.nodes.new('ShaderNodeBsdfDiffuse')

@@ -18,7 +18,14 @@ cast comes from the water volume only.
 """
 from __future__ import annotations
 
-__all__ = ['build_materials', 'image_material']
+__all__ = ['build_materials', 'image_material', 'use_nodes']
+
+
+def use_nodes(block) -> None:
+    """Give a material or world its node tree (Blender 4.x; from 5.0 always there)."""
+    import bpy
+    if bpy.app.version < (5, 0, 0):
+        block.use_nodes = True
 
 
 class _Tree:
@@ -27,7 +34,7 @@ class _Tree:
     def __init__(self, name: str) -> None:
         import bpy
         self.material = bpy.data.materials.new(name)
-        self.material.use_nodes = True
+        use_nodes(self.material)
         self.tree = self.material.node_tree
         self.tree.nodes.clear()
         self.output = self.node('ShaderNodeOutputMaterial')

@@ -27,6 +27,8 @@ from typing import Any
 
 import numpy as np
 
+from uw_dataset.render.materials import use_nodes
+
 __all__ = ['main', 'build_scene', 'write_ply', 'read_ply']
 
 EXIT_BAD_JOB = 2
@@ -99,7 +101,7 @@ def _link(name: str, mesh, material, matrix, collection) -> Any:
 def _world(water: dict[str, Any], uniform_strength: float):
     import bpy
     world = bpy.data.worlds.new('uw_water_world')
-    world.use_nodes = True
+    use_nodes(world)
     tree = world.node_tree
     tree.nodes.clear()
     out = tree.nodes.new('ShaderNodeOutputWorld')
@@ -114,7 +116,7 @@ def _world(water: dict[str, Any], uniform_strength: float):
     tree.links.new(background.outputs[0], out.inputs['Surface'])
     tree.links.new(volume.outputs[0], out.inputs['Volume'])
     uniform = bpy.data.worlds.new('uw_uniform_world')
-    uniform.use_nodes = True
+    use_nodes(uniform)
     bg = uniform.node_tree.nodes.get('Background')
     bg.inputs['Color'].default_value = (1.0, 1.0, 1.0, 1.0)
     bg.inputs['Strength'].default_value = uniform_strength

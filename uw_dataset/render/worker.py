@@ -40,6 +40,8 @@ from typing import Any
 
 import numpy as np
 
+from uw_dataset.render.materials import use_nodes
+
 __all__ = ['main', 'run_job', 'JobError', 'frame_files', 'EXIT_BAD_JOB', 'EXIT_RENDER_FAILED']
 
 EXIT_BAD_JOB = 2
@@ -250,7 +252,7 @@ def _uniform_light(scene, strength: float = 1.0):
     world = bpy.data.worlds.get('uw_uniform_world')     # the scene builder's, if any
     if world is None:
         world = bpy.data.worlds.new('uw_uniform_world')
-        world.use_nodes = True
+        use_nodes(world)
         background = world.node_tree.nodes.get('Background')
         background.inputs['Color'].default_value = (1.0, 1.0, 1.0, 1.0)
         background.inputs['Strength'].default_value = strength
