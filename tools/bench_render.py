@@ -4,7 +4,8 @@
 
 ``python tools/bench_render.py [--width 1280] [--reference-samples 2048]
 [--reference-seeds 2] [--presets balanced fast thesis balanced:96] [--view pipeline]
-[--workdir DIR]`` (``NAME:SAMPLES`` overrides a preset's samples).
+[--device CPU|AUTO|CUDA|OPTIX|...] [--blender PATH] [--workdir DIR]``
+(``NAME:SAMPLES`` overrides a preset's samples).
 
 Builds the default world of config/demo.yaml (``uw-dataset scene``), then renders
 one frame of one view (tools/scene_previews.py VIEWS, EELY500 optics, the two
@@ -78,13 +79,17 @@ def _job(folder: Path, blend: Path, name: str, width: int, view: str, settings: 
     return path
 
 
-def _render(job: Path, reuse: bool = False) -> tuple[float, np.ndarray]:
+def _render(job: Path, blender: str | None, reuse: bool = False) -> tuple[float, np.ndarray]:
     """Render a job (or reuse its finished frame); its seconds and raw A (linear RGB)."""
+    from uw_dataset.cli.render_commands import run_blender
+    from uw_dataset.errors import UwDatasetError
     from uw_dataset.io.render_export import read_passes
     out = Path(json.loads(job.read_text())['output_dir']) / 'cam0'
     if not (reuse and (out / '0.done.json').exists()):
-        subprocess.run([sys.executable, '-m', 'uw_dataset.render.worker', str(job)],
-                       check=True, capture_output=True)
+        try:
+            run_blender('worker', job, Path(blender) if blender else None)
+        except UwDatasetError as exc:
+            raise SystemExit(f'bench_render: {job.name}: {exc}') from None
     record = json.loads((out / '0.done.json').read_text())
     return float(record['seconds']), read_passes(out / '0.A.exr')['RGB']
 
@@ -97,6 +102,10 @@ def main() -> int:
                         help='independent references (>= 2 measures their noise)')
     parser.add_argument('--presets', nargs='+', default=['balanced', 'fast', 'thesis'])
     parser.add_argument('--view', default='pipeline')
+    parser.add_argument('--device', default='CPU',
+                        help='CPU, AUTO (the first GPU backend found), CUDA, OPTIX, HIP, '
+                             'METAL, ONEAPI')
+    parser.add_argument('--blender', help='a Blender binary instead of the bpy module')
     parser.add_argument('--workdir', type=Path,
                         help='keep the scene and renders here; references found there are '
                              'reused')
@@ -107,8 +116,8 @@ def main() -> int:
         start = time.monotonic()
         if not (folder / 'out' / 'scene' / 'scene.blend').exists():
             subprocess.run([sys.executable, '-m', 'uw_dataset.cli.main', '-q', 'scene',
-                            str(ROOT / 'config' / 'demo.yaml'), '-o', str(folder / 'out')],
-                           check=True)
+                            str(ROOT / 'config' / 'demo.yaml'), '-o', str(folder / 'out')]
+                           + (['--blender', args.blender] if args.blender else []), check=True)
         blend = folder / 'out' / 'scene' / 'scene.blend'
         print(f'scene built in {time.monotonic() - start:.1f} s', flush=True)
         references = []
@@ -116,7 +125,8 @@ def main() -> int:
             name = f'reference_seed{seed}'
             seconds, image = _render(_job(folder, blend, name, args.width, args.view,
                                           {'preset': 'thesis', 'denoise': False, 'seed': seed,
-                                           'samples': args.reference_samples}), reuse=True)
+                                           'samples': args.reference_samples,
+                                           'device': args.device}), args.blender, reuse=True)
             references.append(encoded(image))
             print(f'reference seed {seed} ({args.reference_samples} samples, no denoising): '
                   f'{seconds:.1f} s', flush=True)
@@ -127,9 +137,10 @@ def main() -> int:
         rows = []
         for spec in args.presets:           # NAME or NAME:SAMPLES
             preset, _, samples = spec.partition(':')
-            settings = {'preset': preset, 'samples': int(samples) if samples else None}
+            settings = {'preset': preset, 'samples': int(samples) if samples else None,
+                        'device': args.device}
             seconds, image = _render(_job(folder, blend, spec.replace(':', '_'), args.width,
-                                          args.view, settings))
+                                          args.view, settings), args.blender)
             value, corrected = refs.psnr_db(encoded(image))
             rows.append((spec, seconds, value, corrected))
             print(f'{spec}: {seconds:.1f} s, {rows[-1][2]:.2f} dB'
