@@ -29,6 +29,7 @@ per frame on stdout. Exit codes: 0 done, 2 bad job, 3 render failure.
 from __future__ import annotations
 
 import contextlib
+import errno
 import fcntl
 import json
 import os
@@ -337,6 +338,15 @@ def writer_name() -> str:
     return os.environ.get('UW_DATASET_WORKER') or f'{socket.gethostname()}-{os.getpid()}'
 
 
+_WARNED: set[str] = set()
+
+
+def _warn_once(message: str) -> None:
+    if message not in _WARNED:
+        _WARNED.add(message)
+        sys.stderr.write(message + '\n')
+
+
 @contextlib.contextmanager
 def _claim(files: dict[str, Path]):
     """Hold the frame's lock (``.<stamp>.lock``, flock) while rendering it.
@@ -350,7 +360,13 @@ def _claim(files: dict[str, Path]):
     lock = files['done'].with_name(f'.{files["done"].name.split(".")[0]}.lock')
     lock.parent.mkdir(parents=True, exist_ok=True)
     with open(lock, 'a') as stream:
-        fcntl.flock(stream, fcntl.LOCK_EX)
+        try:
+            fcntl.flock(stream, fcntl.LOCK_EX)
+        except OSError as exc:      # e.g. an NFS mount without a lock daemon: ENOLCK
+            if exc.errno not in (errno.ENOLCK, errno.EOPNOTSUPP, errno.ENOSYS, errno.EINVAL):
+                raise
+            _warn_once(f'uw_dataset: warning: {lock.parent}: no file locks here ({exc.strerror});'
+                       ' frames are not protected against two renderers at once')
         try:
             yield
         finally:
