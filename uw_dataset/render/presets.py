@@ -11,7 +11,9 @@
   default world at 320x180 (tools/bench_render.py, README "Rendering"): 10.3x
   faster than ``thesis``, 3.0 dB lower PSNR against a noise-corrected reference
   (53.2 vs 56.3 dB); 64 samples: 6.4x faster, -1.6 dB. Guided denoising measured
-  better than unguided there (+0.7 dB at 64 samples).
+  better than unguided there (+0.7 dB at 64 samples), but in turbid water it draws
+  surface detail through the haze that a reference shows faint (thesis 5.7.1;
+  README): use ``fast`` or ``thesis`` there.
 
 Determinism (measured on CPU, bpy 5.0.1, fixed seed): the pixels of reruns are
 identical, also with OpenImageDenoise (guided or not), the light tree and
