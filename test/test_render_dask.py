@@ -202,8 +202,11 @@ def test_dry_run_estimates_from_a_measured_frame(tmp_path, capsys):
 
 
 _FAKE_SBATCH = """#!/bin/sh
-# stands in for SLURM's sbatch: runs the job script here, in its own session
-setsid sh "$1" > "$1.log" 2>&1 < /dev/null &
+# stands in for SLURM's sbatch: keeps a copy of the job script (as sbatch does: the caller
+# deletes its file at once) and runs it here, in its own session
+job="%(dir)s/job-$$.sh"
+cp "$1" "$job"
+setsid sh "$job" > "$job.log" 2>&1 < /dev/null &
 echo $! >> "%(jobs)s"
 echo "Submitted batch job $!"
 """
@@ -235,16 +238,19 @@ def test_slurm_renders_through_dask_jobqueue_job_scripts(tmp_path, monkeypatch):
     assert main(['-q', 'render', str(outs['serial']), *opts]) == 0
     bin_dir, jobs = tmp_path / 'bin', tmp_path / 'jobs.txt'
     bin_dir.mkdir()
-    for name, text in (('sbatch', _FAKE_SBATCH % {'jobs': jobs}), ('scancel', _FAKE_SCANCEL)):
+    sbatch = _FAKE_SBATCH % {'jobs': jobs, 'dir': bin_dir}
+    for name, text in (('sbatch', sbatch), ('scancel', _FAKE_SCANCEL)):
         (bin_dir / name).write_text(text)
         (bin_dir / name).chmod(0o755)
     monkeypatch.setenv('PATH', f'{bin_dir}{os.pathsep}{os.environ["PATH"]}')
     (tmp_path / 'slurm.yaml').write_text(
         'workers: 2\ncores: 1\nprocesses: 1\nmemory: 2GB\nwalltime: "00:10:00"\n'
         f'job_script_prologue: ["cd {tmp_path}"]\nlog_directory: {tmp_path / "logs"}\n')
-    try:
-        assert main(['-q', 'render', str(outs['slurm']), *opts,
-                     '--slurm', str(tmp_path / 'slurm.yaml')]) == 0
+    try:                    # a subprocess: a job script that never starts a worker must not
+        proc = subprocess.run([sys.executable, '-m', 'uw_dataset.cli.main', '-q', 'render',
+                               str(outs['slurm']), *opts, '--slurm', str(tmp_path / 'slurm.yaml')],
+                              timeout=300, capture_output=True, text=True)   # hang the suite
+        assert proc.returncode == 0, proc.stderr[-2000:]
     finally:
         for pid in jobs.read_text().split() if jobs.exists() else []:
             subprocess.run(['sh', str(bin_dir / 'scancel'), pid], check=False)
