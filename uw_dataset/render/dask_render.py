@@ -56,7 +56,8 @@ def _worker_name() -> str:
         from distributed import get_worker
         return str(get_worker().name)
     except (ImportError, ValueError):
-        return f'{socket.gethostname()}-{os.getpid()}'
+        from uw_dataset.render.worker import writer_name
+        return writer_name()
 
 
 def render_frame(job_path: str, index: int, blender: str | None = None) -> dict[str, Any]:

@@ -14,19 +14,18 @@ import os
 import sys
 from pathlib import Path
 
-__all__ = ['PACKAGE_ROOT', 'blender_module_command']
+__all__ = ['blender_module_command']
 
-PACKAGE_ROOT = Path(__file__).resolve().parents[2]
+_PACKAGE_ROOT = Path(__file__).resolve().parents[2]
 
 
-def blender_module_command(module: str, args: list[str], blender: str | os.PathLike | None,
-                           env: dict[str, str] | None = None
+def blender_module_command(module: str, args: list[str], blender: str | os.PathLike | None
                            ) -> tuple[list[str], dict[str, str]]:
     """Return (argv, environment) running ``uw_dataset.render.<module> ARGS``."""
-    env = dict(os.environ if env is None else env)
+    env = dict(os.environ)
     if blender is None:
         return [sys.executable, '-m', f'uw_dataset.render.{module}', *args], env
-    script = PACKAGE_ROOT / 'uw_dataset' / 'render' / f'{module}.py'
-    env['PYTHONPATH'] = str(PACKAGE_ROOT)   # only ours: not this Python's packages
+    script = _PACKAGE_ROOT / 'uw_dataset' / 'render' / f'{module}.py'
+    env['PYTHONPATH'] = str(_PACKAGE_ROOT)   # only ours: not this Python's packages
     return [str(blender), '--background', '--python-exit-code', '2', '--python', str(script),
             '--', *args], env
