@@ -178,3 +178,18 @@ def test_console_script_exit_code_and_no_traceback(tmp_path: Path):
     assert 'Traceback' not in proc.stderr
     assert proc.stderr.strip().endswith('vehicle.mass_kg: must be > 0, got -3')
     assert not (tmp_path / 'out').exists()
+
+
+@pytest.mark.parametrize('command', ['generate', 'render'])
+@pytest.mark.parametrize('option', ['--samples', '--uniform-samples'])
+def test_sample_counts_below_one_are_refused_before_any_output(tmp_path: Path, capsys, command,
+                                                               option):
+    path = tmp_path / 's.yaml'
+    path.write_text(yaml.safe_dump(GOOD))
+    out = tmp_path / 'out'
+    args = ['generate', str(path), '-o', str(out)] if command == 'generate' else \
+        ['render', str(out)]
+    assert main([*args, option, '0']) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == [f'uw-dataset: error: {option}: must be at least 1 sample per pixel, got 0']
+    assert not out.exists()

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from uw_dataset.core.image_quality import psnr_db, ReferenceSet
+from uw_dataset.core.image_quality import band_pass, psnr_db, ReferenceSet
 
 
 def _scene(rng):
@@ -35,3 +35,47 @@ def test_one_reference_gives_no_correction_and_bad_sets_are_refused():
         ReferenceSet([])
     with pytest.raises(ValueError, match='differ in shape'):
         ReferenceSet([truth, truth[:10]])
+
+
+def _textured(rng, contrast: float = 1.0):
+    """A smooth gradient plus a fine texture (rust / paint) of the given contrast."""
+    y, x = np.mgrid[0:180, 0:320]
+    texture = 0.05 * np.sin(x * 1.3) * np.sin(y * 0.9)
+    smooth = 0.3 + 0.2 * x / 320.0
+    return np.repeat((smooth + contrast * texture)[:, :, None], 3, axis=2)
+
+
+def test_detail_gain_tells_exaggerated_from_smoothed_texture_despite_noisy_references():
+    rng = np.random.default_rng(3)
+    truth = _textured(rng)
+    references = [band_pass(truth + rng.normal(0, 0.03, truth.shape)) for _ in range(2)]
+    refs = ReferenceSet(references)
+    assert band_pass(truth).std() > 0.015                    # the texture stays
+    assert np.abs(band_pass(np.full((40, 60), 0.7))).max() < 1e-12
+    # a reference's noise alone would inflate its own energy 1.4x; the pair product does not
+    assert refs.energy == pytest.approx(np.mean(band_pass(truth) ** 2), rel=0.03)
+    stamped = band_pass(_textured(rng, contrast=2.0))        # guided denoiser through haze
+    smoothed = band_pass(_textured(rng, contrast=0.3))       # an over-smoothing denoiser
+    right = band_pass(truth + rng.normal(0, 0.003, truth.shape))
+    assert refs.gain(stamped) == pytest.approx(2.0, abs=0.05)
+    assert refs.gain(smoothed) == pytest.approx(0.3, abs=0.05)
+    assert refs.gain(right) == pytest.approx(1.0, abs=0.05)
+    assert refs.relative_error(stamped) == pytest.approx(1.0, abs=0.1)   # (2 - 1)^2
+    assert refs.relative_error(smoothed) == pytest.approx(0.49, abs=0.05)
+    assert refs.relative_error(right) < 0.05
+
+
+def test_a_mask_restricts_every_measure_to_its_pixels():
+    rng = np.random.default_rng(5)
+    truth = band_pass(_textured(rng))
+    far = np.zeros(truth.shape[:2], bool)
+    far[:, 160:] = True
+    refs = ReferenceSet([truth + rng.normal(0, 0.01, truth.shape) for _ in range(2)], mask=far)
+    near_wrong = truth.copy()
+    near_wrong[:, :160] *= 5.0                  # only outside the mask
+    assert refs.gain(near_wrong) == pytest.approx(1.0, abs=0.05)
+    assert refs.relative_error(near_wrong) < 0.05
+    with pytest.raises(ValueError, match='selects no pixel'):
+        ReferenceSet([truth], mask=np.zeros_like(far))
+    with pytest.raises(ValueError, match='mask shape'):
+        ReferenceSet([truth], mask=far[:10])

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import pytest
 
-from uw_dataset.render.presets import PRESETS, apply_preset
+from uw_dataset.render.presets import apply_preset, DENOISE_GUIDING, PRESETS
 
 bpy = pytest.importorskip('bpy', reason='bpy (Blender 5.0 as a module) not installed')
 
@@ -36,3 +36,29 @@ def test_fast_and_balanced_and_override():
     with pytest.raises(ValueError, match='unknown render preset'):
         apply_preset(scene, 'ultra')
     assert set(PRESETS) == {'thesis', 'fast', 'balanced'}
+
+
+def test_denoise_guiding_overrides_the_preset_and_bad_values_are_named():
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    scene = bpy.context.scene
+    scene.render.engine = 'CYCLES'
+    for guiding, passes in DENOISE_GUIDING.items():
+        assert apply_preset(scene, 'thesis', guiding=guiding)['guided'] == guiding
+        assert scene.cycles.denoising_input_passes == passes
+    apply_preset(scene, 'balanced', guiding='none')
+    assert scene.cycles.denoising_input_passes == 'RGB'
+    with pytest.raises(ValueError, match="unknown denoise guiding 'normal' .*albedo_normal"):
+        apply_preset(scene, 'balanced', guiding='normal')
+
+
+def test_the_uniformly_lit_b_renders_with_its_own_sample_count():
+    from uw_dataset.render.worker import _configure, _uniform_light
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    scene = bpy.context.scene
+    _configure(scene, {'preset': 'thesis'})
+    assert scene['uw_uniform_samples'] == 375            # the thesis renders B like A
+    _configure(scene, {'preset': 'thesis', 'samples': 40, 'uniform_samples': 6})
+    assert scene['uw_uniform_samples'] == 6
+    with _uniform_light(scene, samples=scene['uw_uniform_samples']):
+        assert scene.cycles.samples == 6 and scene.world.name == 'uw_uniform_world'
+    assert scene.cycles.samples == 40

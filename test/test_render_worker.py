@@ -62,6 +62,9 @@ def test_worker_renders_every_frame_then_resumes_only_missing_ones(job):
         positions = np.load(out / f'{stamp}.positions.npy')
         assert positions.shape == (18, 32, 3) and positions.dtype == np.float32
     assert not list(out.glob('.*tmp*'))
+    record = json.loads((out / '0.done.json').read_text())   # where the frame's time went
+    assert list(record['stage_seconds']) == ['A_F_G', 'E', 'B', 'C_D']
+    assert 0 < sum(record['stage_seconds'].values()) <= record['seconds'] + 0.01
     # the wall at x = 6 is seen at z-depth 6 through the left image edge
     assert abs(float(np.load(out / '0.positions.npy')[9, 0, 0]) - 6.0) < 1e-4
     # second run: nothing to do; after losing one frame's record, only that frame

@@ -4,8 +4,10 @@
 
 ``python tools/bench_render.py [--width 1280] [--reference-samples 2048]
 [--reference-seeds 2] [--presets balanced fast thesis balanced:96] [--view pipeline]
-[--device CPU|AUTO|CUDA|OPTIX|...] [--blender PATH] [--workdir DIR]``
-(``NAME:SAMPLES`` overrides a preset's samples).
+[--water thesis|clear|coastal|turbid] [--far-m 3] [--detail-sigma-px 4]
+[--device CPU|AUTO|CUDA|OPTIX|...] [--blender PATH] [--workdir DIR] [--reuse-presets]``
+(``NAME:SAMPLES`` overrides a preset's samples, ``,KEY=VALUE`` any job setting, e.g.
+``balanced:64,denoise_guiding=none``).
 
 Builds the default world of config/demo.yaml (``uw-dataset scene``), then renders
 one frame of one view (tools/scene_previews.py VIEWS, EELY500 optics, the two
@@ -15,13 +17,24 @@ costs -- and ``--reference-seeds`` times as the reference: the thesis bounces, n
 denoising, ``--reference-samples`` samples, seeds 1, 2, ... (the presets render with
 seed 0: a reference with the same seed shares their noise and flatters them). Prints
 a Markdown table: wall seconds per frame (the worker's own per-frame time, Blender
-start-up excluded) and the PSNR of A.
+start-up excluded) and per image type, the PSNR of A and of B, and A's far-field
+detail.
 
 Quality is measured on the raw A (``A.exr``, sRGB-encoded, clipped to [0, 1], in
 float: no 8-bit rounding or dither) against the mean of the references. A
 reference has noise of its own, which caps every PSNR; two or more seeds measure
 it and the "corrected" column subtracts the noise left in their mean, which
-estimates the PSNR against the noise-free image (core/image_quality.py).
+estimates the PSNR against the noise-free image (core/image_quality.py). B is
+measured the same way against the references' B.
+
+PSNR cannot tell whether a denoiser keeps or invents fine texture seen through the
+water, so A's detail is measured too: the band-pass (image minus its Gaussian blur,
+``--detail-sigma-px``) over the pixels whose surface is at least ``--far-m`` away;
+"detail gain" 1 = the references' contrast of that detail, < 1 smoothed away, > 1
+exaggerated, "detail error" its noise-corrected squared error over the detail's
+energy. With three or more references each one's gain against the others is
+printed: their spread is the measure's own uncertainty (at 1 px the references'
+noise swamps the detail of turbid water, hence the 4 px default).
 """
 from __future__ import annotations
 
@@ -35,7 +48,7 @@ from pathlib import Path
 
 import numpy as np
 
-from uw_dataset.core.image_quality import psnr_db, ReferenceSet
+from uw_dataset.core.image_quality import band_pass, psnr_db, ReferenceSet
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / 'tools'))
@@ -79,19 +92,74 @@ def _job(folder: Path, blend: Path, name: str, width: int, view: str, settings: 
     return path
 
 
-def _render(job: Path, blender: str | None, reuse: bool = False) -> tuple[float, np.ndarray]:
-    """Render a job (or reuse its finished frame); its seconds and raw A (linear RGB)."""
+def _render(job: Path, blender: str | None, reuse: bool = False) -> tuple[dict, Path]:
+    """Render a job (or reuse its finished frame); its completion record and folder."""
     from uw_dataset.cli.render_commands import run_blender
     from uw_dataset.errors import UwDatasetError
-    from uw_dataset.io.render_export import read_passes
     out = Path(json.loads(job.read_text())['output_dir']) / 'cam0'
     if not (reuse and (out / '0.done.json').exists()):
         try:
             run_blender('worker', job, Path(blender) if blender else None)
         except UwDatasetError as exc:
             raise SystemExit(f'bench_render: {job.name}: {exc}') from None
-    record = json.loads((out / '0.done.json').read_text())
-    return float(record['seconds']), read_passes(out / '0.A.exr')['RGB']
+    return json.loads((out / '0.done.json').read_text()), out
+
+
+def _raw(out: Path, kind: str = 'A') -> np.ndarray:
+    """Read the raw linear RGB of image type ``kind`` (A: water and lamps, B: uniform)."""
+    from uw_dataset.io.render_export import read_passes
+    return read_passes(out / f'0.{kind}.exr')['RGB']
+
+
+def far_mask(out: Path, job: Path, far_m: float) -> np.ndarray:
+    """Pixels whose surface lies at least ``far_m`` from the camera (the hazed far field)."""
+    positions = np.load(out / '0.positions.npy').astype(np.float64)
+    camera = np.array(json.loads(job.read_text())['frames'][0]['position_m'])
+    with np.errstate(invalid='ignore'):
+        return np.linalg.norm(positions - camera, axis=2) >= far_m     # NaN (no surface): no
+
+
+def preset_settings(spec: str, device: str) -> dict:
+    """Job settings of a preset spec ``NAME[:SAMPLES][,KEY=VALUE...]``.
+
+    KEY is a job setting (render/worker.py), e.g. ``balanced:64,denoise_guiding=none``
+    or ``balanced,uniform_samples=8``; VALUE is read as JSON where it parses.
+    """
+    head, *pairs = spec.split(',')
+    preset, _, samples = head.partition(':')
+    settings = {'preset': preset, 'samples': int(samples) if samples else None,
+                'device': device}
+    for pair in pairs:
+        key, sep, value = pair.partition('=')
+        if not sep:
+            raise SystemExit(f'bench_render: preset spec {spec!r}: {pair!r} is not KEY=VALUE')
+        try:
+            settings[key] = json.loads(value)
+        except ValueError:
+            settings[key] = value
+    return settings
+
+
+def _folder_name(spec: str) -> str:
+    return spec.replace(':', '_').replace(',', '_').replace('=', '-')
+
+
+def _table(args, rows) -> None:
+    height = args.width * 9 // 16
+    water = args.water or 'thesis'
+    print(f'\n| preset | s / frame ({args.width}x{height}, A-E + C/D ground truth) | of which A '
+          f'/ E / B / C+D | PSNR of A vs {args.reference_seeds}x{args.reference_samples}-sample '
+          f'reference | corrected for the reference\'s noise | far-field detail gain '
+          f'({water} water, >= {args.far_m} m) | far-field detail error | PSNR of B, corrected |')
+    print('|---|---|---|---|---|---|---|---|')
+    for spec, record, value, corrected, gain, error, uniform in rows:
+        stages = ' / '.join(f'{v:.1f}' for v in record.get('stage_seconds', {}).values())
+        print(f'| {spec} | {record["seconds"]:.1f} | {stages or "-"} | {value:.2f} dB | '
+              f'{_db(corrected)} | {gain:.2f} | {error:.2f} | {_db(uniform)} |')
+
+
+def _db(value: float | None) -> str:
+    return '-' if value is None else f'{value:.2f} dB'
 
 
 def main() -> int:
@@ -102,6 +170,14 @@ def main() -> int:
                         help='independent references (>= 2 measures their noise)')
     parser.add_argument('--presets', nargs='+', default=['balanced', 'fast', 'thesis'])
     parser.add_argument('--view', default='pipeline')
+    parser.add_argument('--water', help='water preset (default: the demo scenario\'s, thesis); '
+                                        'use a fresh --workdir per water')
+    parser.add_argument('--far-m', type=float, default=3.0,
+                        help='the far field of the detail measure: surfaces this far or more')
+    parser.add_argument('--detail-sigma-px', type=float, default=4.0,
+                        help='band-pass of the detail measure: image minus Gaussian blur')
+    parser.add_argument('--reuse-presets', action='store_true',
+                        help='reuse finished preset renders in --workdir (their recorded time)')
     parser.add_argument('--device', default='CPU',
                         help='CPU, AUTO (the first GPU backend found), CUDA, OPTIX, HIP, '
                              'METAL, ONEAPI')
@@ -115,44 +191,61 @@ def main() -> int:
         folder.mkdir(parents=True, exist_ok=True)
         start = time.monotonic()
         if not (folder / 'out' / 'scene' / 'scene.blend').exists():
+            scenario = ROOT / 'config' / 'demo.yaml'
+            if args.water:                  # the demo scenario in another water preset
+                import yaml
+                doc = yaml.safe_load(scenario.read_text())
+                doc['scene']['water'] = {'preset': args.water}
+                scenario = folder / f'demo_{args.water}.yaml'
+                scenario.write_text(yaml.safe_dump(doc))
             subprocess.run([sys.executable, '-m', 'uw_dataset.cli.main', '-q', 'scene',
-                            str(ROOT / 'config' / 'demo.yaml'), '-o', str(folder / 'out')]
+                            str(scenario), '-o', str(folder / 'out')]
                            + (['--blender', args.blender] if args.blender else []), check=True)
         blend = folder / 'out' / 'scene' / 'scene.blend'
         print(f'scene built in {time.monotonic() - start:.1f} s', flush=True)
-        references = []
+        references, uniform, reference_job = [], [], None
         for seed in range(1, args.reference_seeds + 1):   # the presets render with seed 0
             name = f'reference_seed{seed}'
-            seconds, image = _render(_job(folder, blend, name, args.width, args.view,
-                                          {'preset': 'thesis', 'denoise': False, 'seed': seed,
-                                           'samples': args.reference_samples,
-                                           'device': args.device}), args.blender, reuse=True)
-            references.append(encoded(image))
+            job = _job(folder, blend, name, args.width, args.view,
+                       {'preset': 'thesis', 'denoise': False, 'seed': seed,
+                        'samples': args.reference_samples, 'device': args.device})
+            record, out = _render(job, args.blender, reuse=True)
+            references.append(encoded(_raw(out)))
+            uniform.append(encoded(_raw(out, 'B')))
+            reference_job = reference_job or (job, out)
             print(f'reference seed {seed} ({args.reference_samples} samples, no denoising): '
-                  f'{seconds:.1f} s', flush=True)
-        refs = ReferenceSet(references)
+                  f'{record["seconds"]:.1f} s', flush=True)
+        refs, uniform_refs = ReferenceSet(references), ReferenceSet(uniform)
         if refs.pair_mse is not None:
             print(f'one reference vs another: {psnr_db(refs.pair_mse):.2f} dB; noise left in '
                   f'their mean: {psnr_db(refs.noise_mse):.2f} dB', flush=True)
+        far = far_mask(reference_job[1], reference_job[0], args.far_m)
+        details = ReferenceSet([band_pass(r, args.detail_sigma_px) for r in references],
+                               mask=far)
+        print(f'far field (surface >= {args.far_m} m away): {far.mean():.1%} of the pixels',
+              flush=True)
+        if len(references) >= 3:            # the detail measure's own spread
+            gains = [ReferenceSet([band_pass(r, args.detail_sigma_px)
+                                   for j, r in enumerate(references) if j != k], mask=far)
+                     .gain(band_pass(references[k], args.detail_sigma_px))
+                     for k in range(len(references))]
+            print('far-field detail gain of each reference against the others (1 on average; '
+                  'the spread is the measure\'s uncertainty): '
+                  + ', '.join(f'{g:.2f}' for g in gains), flush=True)
         rows = []
-        for spec in args.presets:           # NAME or NAME:SAMPLES
-            preset, _, samples = spec.partition(':')
-            settings = {'preset': preset, 'samples': int(samples) if samples else None,
-                        'device': args.device}
-            seconds, image = _render(_job(folder, blend, spec.replace(':', '_'), args.width,
-                                          args.view, settings), args.blender)
-            value, corrected = refs.psnr_db(encoded(image))
-            rows.append((spec, seconds, value, corrected))
-            print(f'{spec}: {seconds:.1f} s, {rows[-1][2]:.2f} dB'
-                  + (f', corrected {corrected:.2f} dB' if corrected else ''), flush=True)
-    height = args.width * 9 // 16
-    print(f'\n| preset | s / frame ({args.width}x{height}, A-E + C/D ground truth) | PSNR of A '
-          f'vs {args.reference_seeds}x{args.reference_samples}-sample reference | corrected '
-          f'for the reference\'s noise |')
-    print('|---|---|---|---|')
-    for spec, seconds, value, corrected in rows:
-        print(f'| {spec} | {seconds:.1f} | {value:.2f} dB | '
-              f'{"-" if corrected is None else f"{corrected:.2f} dB"} |')
+        for spec in args.presets:           # NAME[:SAMPLES][,KEY=VALUE...]
+            record, out = _render(_job(folder, blend, _folder_name(spec), args.width,
+                                       args.view, preset_settings(spec, args.device)),
+                                  args.blender, reuse=args.reuse_presets)
+            image = encoded(_raw(out))
+            detail = band_pass(image, args.detail_sigma_px)
+            rows.append((spec, record, *refs.psnr_db(image), details.gain(detail),
+                         details.relative_error(detail),
+                         uniform_refs.psnr_db(encoded(_raw(out, 'B')))[-1]))
+            print(f'{spec}: {record["seconds"]:.1f} s, {rows[-1][2]:.2f} dB'
+                  + (f', corrected {rows[-1][3]:.2f} dB' if rows[-1][3] else '')
+                  + f', far-field detail gain {rows[-1][4]:.2f}', flush=True)
+    _table(args, rows)
     return 0
 
 

@@ -19,6 +19,24 @@ from uw_dataset.errors import ConfigError, OutputError, UwDatasetError
 __all__ = ['main', 'build_parser']
 
 
+def _add_render_quality(parser: argparse.ArgumentParser) -> None:
+    """Add the Cycles options shared by ``render`` and ``generate``."""
+    parser.add_argument('--preset', choices=('thesis', 'fast', 'balanced'), default='balanced',
+                        help='Cycles quality preset (default balanced)')
+    parser.add_argument('--samples', type=int, help='override the preset\'s samples per pixel')
+    parser.add_argument('--uniform-samples', type=int, metavar='N',
+                        help='samples of the uniformly lit B image (default: as A); fewer '
+                             'save time where B matters less (README, "Rendering")')
+    parser.add_argument('--denoise-guiding', choices=('none', 'albedo', 'albedo_normal'),
+                        help='override the preset\'s denoiser guide passes')
+    parser.add_argument('--deterministic', action='store_true',
+                        help='no denoising and no light tree (reruns are bit-identical on CPU '
+                             'without it too; for GPUs where they may not be)')
+    parser.add_argument('--device', default='CPU',
+                        choices=('CPU', 'AUTO', 'CUDA', 'OPTIX', 'HIP', 'METAL', 'ONEAPI'),
+                        help='Cycles device (default CPU; AUTO: the best GPU backend present)')
+
+
 def build_parser() -> argparse.ArgumentParser:
     """Build the argument parser with one subparser per command."""
     parser = argparse.ArgumentParser(
@@ -59,15 +77,7 @@ def build_parser() -> argparse.ArgumentParser:
                      help='render in this Blender scene instead of the scenario\'s own world '
                           '(OUT/scene, built when missing)')
     ren.add_argument('--blender', type=Path, help='use this Blender binary instead of bpy')
-    ren.add_argument('--preset', choices=('thesis', 'fast', 'balanced'), default='balanced',
-                     help='Cycles quality preset (default balanced)')
-    ren.add_argument('--samples', type=int, help='override the preset\'s samples per pixel')
-    ren.add_argument('--deterministic', action='store_true',
-                     help='no denoising and no light tree (reruns are bit-identical on CPU '
-                          'without it too; for GPUs where they may not be)')
-    ren.add_argument('--device', default='CPU',
-                     choices=('CPU', 'AUTO', 'CUDA', 'OPTIX', 'HIP', 'METAL', 'ONEAPI'),
-                     help='Cycles device (default CPU; AUTO: the best GPU backend present)')
+    _add_render_quality(ren)
     ren.add_argument('--overwrite', action='store_true',
                      help='discard frames (and the scene) of another scenario or settings')
     ren.add_argument('--workers', type=int, metavar='N',
@@ -89,13 +99,7 @@ def build_parser() -> argparse.ArgumentParser:
     gen.add_argument('--overwrite', action='store_true',
                      help='replace an existing dataset (and its scene, frames, bag) in OUT')
     gen.add_argument('--blender', type=Path, help='use this Blender binary instead of bpy')
-    gen.add_argument('--preset', choices=('thesis', 'fast', 'balanced'), default='balanced')
-    gen.add_argument('--samples', type=int, help='override the preset\'s samples per pixel')
-    gen.add_argument('--deterministic', action='store_true',
-                     help='no denoising and no light tree (reruns are bit-identical on CPU '
-                          'without it too; for GPUs where they may not be)')
-    gen.add_argument('--device', default='CPU',
-                     choices=('CPU', 'AUTO', 'CUDA', 'OPTIX', 'HIP', 'METAL', 'ONEAPI'))
+    _add_render_quality(gen)
 
     scn = sub.add_parser('scene', help='build the underwater world of a scenario into '
                                        'OUT/scene/ (scene.blend, scene.ply, objects.csv, '
@@ -152,7 +156,8 @@ def _dispatch(args: argparse.Namespace) -> int:
             return run_generate(args.scenario, args.out, overwrite=args.overwrite,
                                 blender=args.blender, samples=args.samples, device=args.device,
                                 preset=args.preset, deterministic=args.deterministic,
-                                progress=bar)
+                                progress=bar, denoise_guiding=args.denoise_guiding,
+                                uniform_samples=args.uniform_samples)
         finally:
             bar.close()
     if args.command == 'scene':
@@ -169,7 +174,8 @@ def _dispatch(args: argparse.Namespace) -> int:
                               preset=args.preset, deterministic=args.deterministic,
                               overwrite=args.overwrite, shard=parse_shard(args.shard),
                               workers=args.workers, scheduler=args.scheduler, slurm=args.slurm,
-                              dry_run=args.dry_run)
+                              dry_run=args.dry_run, denoise_guiding=args.denoise_guiding,
+                              uniform_samples=args.uniform_samples)
         finally:
             bar.close()
     if args.command == 'convert':

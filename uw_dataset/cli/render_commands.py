@@ -194,12 +194,19 @@ def parse_shard(spec: str | None) -> tuple[int, int] | None:
     return int(match[1]), int(match[2])
 
 
+def _check_samples(samples: int | None, uniform_samples: int | None) -> None:
+    for option, value in (('--samples', samples), ('--uniform-samples', uniform_samples)):
+        if value is not None and value < 1:
+            raise ConfigError(f'{option}: must be at least 1 sample per pixel, got {value}')
+
+
 def run_render(out: Path, *, scene_blend: Path | None, blender: Path | None,
                samples: int | None, device: str, progress: Any, preset: str = 'balanced',
                deterministic: bool = False, overwrite: bool = False,
                shard: tuple[int, int] | None = None, workers: int | None = None,
                scheduler: str | None = None, slurm: Path | None = None,
-               dry_run: bool = False) -> int:
+               dry_run: bool = False, denoise_guiding: str | None = None,
+               uniform_samples: int | None = None) -> int:
     """Render every camera frame of a simulated dataset (building OUT/scene if needed).
 
     With ``shard`` = (K, N) only every N-th frame from the K-th on is rendered (a
@@ -216,6 +223,7 @@ def run_render(out: Path, *, scene_blend: Path | None, blender: Path | None,
     from uw_dataset.io.render_export import export_camera_frames
 
     out = Path(out)
+    _check_samples(samples, uniform_samples)
     if not (out / RESOLVED_FILE).exists():
         raise DatasetError(f'{out}: no {RESOLVED_FILE}; run "uw-dataset simulate" first')
     if scene_blend is not None and not Path(scene_blend).exists():
@@ -261,6 +269,10 @@ def run_render(out: Path, *, scene_blend: Path | None, blender: Path | None,
         scene_id = hashlib.sha256(Path(scene_blend).read_bytes()).hexdigest()
     settings = {'preset': preset, 'samples': samples, 'device': device, 'seed': scenario.seed,
                 'deterministic': deterministic}
+    for key, value in (('denoise_guiding', denoise_guiding),
+                       ('uniform_samples', uniform_samples)):
+        if value is not None:           # absent when unset: older jobs keep their fingerprint
+            settings[key] = value
     fingerprint = _sha256({'cameras': cameras, 'frames': frames, 'lights': lights,
                            'objects': objects, 'scene': scene_id,
                            'settings': {k: v for k, v in settings.items() if k != 'device'}})
@@ -401,7 +413,8 @@ def _render_on_dask(render_dir: Path, job: dict, job_path: Path, blender: Path |
 # -- generate -----------------------------------------------------------------------
 def run_generate(scenario_path: Path, out: Path, *, overwrite: bool, blender: Path | None,
                  samples: int | None, device: str, preset: str, deterministic: bool,
-                 progress: Any) -> int:
+                 progress: Any, denoise_guiding: str | None = None,
+                 uniform_samples: int | None = None) -> int:
     """Scenario -> simulate -> scene -> render -> EuRoC -> bag -> plots -> report."""
     from uw_dataset.cli import commands
     from uw_dataset.config.scenario import load_scenario
@@ -409,6 +422,7 @@ def run_generate(scenario_path: Path, out: Path, *, overwrite: bool, blender: Pa
     from uw_dataset.io.validate import validate_dataset
 
     out = Path(out)
+    _check_samples(samples, uniform_samples)
     _check_blender(blender)             # before anything is written
     load_scenario(scenario_path)        # a bad scenario fails here, before any output
     steps = ('simulate', 'scene', 'render', 'bag', 'plots', 'report')
@@ -424,7 +438,8 @@ def run_generate(scenario_path: Path, out: Path, *, overwrite: bool, blender: Pa
     step(2)
     run_render(out, scene_blend=None, blender=blender, samples=samples, device=device,
                progress=progress, preset=preset, deterministic=deterministic,
-               overwrite=overwrite)
+               overwrite=overwrite, denoise_guiding=denoise_guiding,
+               uniform_samples=uniform_samples)
     step(3)
     commands.run_bag(out, compression='zstd', overwrite=True, topics=None)
     step(4)

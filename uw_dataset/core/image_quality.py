@@ -9,6 +9,16 @@ mean carries s2 / K. An image whose own error is independent of the references
 (a different seed) has expected MSE = e2 + s2 / K against the mean, so
 ``MSE - s2 / K`` estimates e2, its error against the noise-free image. Values are
 in [0, 1] (PSNR peak 1). Used by tools/bench_render.py.
+
+PSNR is blind to a denoiser that draws surface texture through turbid water
+(a crisp pattern a reference shows faint costs little squared error). The detail
+measure: band-pass every image (it minus its Gaussian blur), restrict to a mask
+(e.g. the hazed far field) and compare with the references' band-pass. The
+*detail gain* <D(I), D(R)> / <D(R1), D(R2)> projects the image's detail onto the
+true detail: 1 = right contrast, > 1 exaggerated, < 1 smoothed away. Reference
+noise is independent of the image and of the other references, so it drops out of
+both inner products on average; the relative detail error is the noise-corrected
+MSE of D(I) over the true detail energy <D(R1), D(R2)>.
 """
 from __future__ import annotations
 
@@ -17,7 +27,7 @@ from typing import Sequence
 
 import numpy as np
 
-__all__ = ['psnr_db', 'ReferenceSet']
+__all__ = ['psnr_db', 'band_pass', 'ReferenceSet']
 
 
 def psnr_db(mse: float) -> float:
@@ -25,24 +35,61 @@ def psnr_db(mse: float) -> float:
     return float('inf') if mse <= 0 else float(10.0 * np.log10(1.0 / mse))
 
 
-class ReferenceSet:
-    """The mean of independent reference renders and the noise left in it."""
+def band_pass(image: np.ndarray, sigma_px: float = 1.0) -> np.ndarray:
+    """Fine detail of an (H, W) or (H, W, C) image: it minus its Gaussian blur per channel."""
+    from scipy.ndimage import gaussian_filter
+    image = np.asarray(image, dtype=np.float64)
+    sigma = (sigma_px, sigma_px) + (0.0,) * (image.ndim - 2)
+    return image - gaussian_filter(image, sigma, mode='nearest')
 
-    def __init__(self, references: Sequence[np.ndarray]):
+
+class ReferenceSet:
+    """The mean of independent reference renders and the noise left in it.
+
+    ``mask`` (H, W) bool restricts every measure to the pixels it selects.
+    """
+
+    def __init__(self, references: Sequence[np.ndarray], mask: np.ndarray | None = None):
         if not references:
             raise ValueError('at least one reference image is needed')
         images = [np.asarray(r, dtype=np.float64) for r in references]
         if any(r.shape != images[0].shape for r in images):
             raise ValueError('reference images differ in shape')
+        if mask is not None:
+            mask = np.asarray(mask, dtype=bool)
+            if mask.shape != images[0].shape[:2]:
+                raise ValueError(f'mask shape {mask.shape} is not the images\' '
+                                 f'{images[0].shape[:2]}')
+            if not mask.any():
+                raise ValueError('mask selects no pixel')
+        self.mask = mask
         self.mean = np.mean(images, axis=0)
-        pairs = [float(np.mean((a - b) ** 2)) for a, b in itertools.combinations(images, 2)]
-        self.pair_mse = float(np.mean(pairs)) if pairs else None
+        pairs = list(itertools.combinations(images, 2))
+        self.pair_mse = float(np.mean([self._mean((a - b) ** 2) for a, b in pairs])) \
+            if pairs else None
         # one reference's noise variance is pair_mse / 2; the mean of K carries 1 / K of it
         self.noise_mse = self.pair_mse / 2 / len(images) if pairs else None
+        # energy of the noise-free image: the noise of two references is uncorrelated
+        self.energy = float(np.mean([self._mean(a * b) for a, b in pairs])) if pairs \
+            else self._mean(images[0] ** 2)
+
+    def _mean(self, values: np.ndarray) -> float:
+        return float(np.mean(values if self.mask is None else values[self.mask]))
+
+    def _mse(self, image: np.ndarray) -> float:
+        return self._mean((np.asarray(image, dtype=np.float64) - self.mean) ** 2)
 
     def psnr_db(self, image: np.ndarray) -> tuple[float, float | None]:
         """(PSNR against the mean, PSNR corrected for its noise or None if unknown)."""
-        mse = float(np.mean((np.asarray(image, dtype=np.float64) - self.mean) ** 2))
+        mse = self._mse(image)
         if self.noise_mse is None:
             return psnr_db(mse), None
         return psnr_db(mse), (psnr_db(mse - self.noise_mse) if mse > self.noise_mse else None)
+
+    def gain(self, image: np.ndarray) -> float:
+        """<image, truth> / <truth, truth>: 1 = the references' contrast (see module doc)."""
+        return self._mean(np.asarray(image, dtype=np.float64) * self.mean) / self.energy
+
+    def relative_error(self, image: np.ndarray) -> float:
+        """Noise-corrected MSE of the image over the energy of the noise-free reference."""
+        return max(self._mse(image) - (self.noise_mse or 0.0), 0.0) / self.energy

@@ -11,9 +11,14 @@
   default world at 320x180 (tools/bench_render.py, README "Rendering"): 10.3x
   faster than ``thesis``, 3.0 dB lower PSNR against a noise-corrected reference
   (53.2 vs 56.3 dB); 64 samples: 6.4x faster, -1.6 dB. Guided denoising measured
-  better than unguided there (+0.7 dB at 64 samples), but in turbid water it draws
-  surface detail through the haze that a reference shows faint (thesis 5.7.1;
-  README): use ``fast`` or ``thesis`` there.
+  better than unguided in every water preset tried: +0.7 dB (thesis water), +0.5
+  (coastal), and in turbid water it keeps 83 % of the far-field detail of three
+  512-sample references where unguided keeps 49 % (the thesis's fear, 5.7.1, that
+  guides stamp texture through the haze, measured not to hold here; README).
+
+Every preset renders the uniformly lit B with A's samples unless the job setting
+``uniform_samples`` (``--uniform-samples``) says otherwise; ``denoise_guiding``
+(``--denoise-guiding``, a key of DENOISE_GUIDING) overrides the guide passes.
 
 Determinism (measured on CPU, bpy 5.0.1, fixed seed): the pixels of reruns are
 identical, also with OpenImageDenoise (guided or not), the light tree and
@@ -28,7 +33,10 @@ from __future__ import annotations
 
 from typing import Any
 
-__all__ = ['PRESETS', 'apply_preset']
+__all__ = ['PRESETS', 'DENOISE_GUIDING', 'apply_preset']
+
+# denoiser guide passes: job setting / --denoise-guiding value -> Cycles input passes
+DENOISE_GUIDING = {'none': 'RGB', 'albedo': 'RGB_ALBEDO', 'albedo_normal': 'RGB_ALBEDO_NORMAL'}
 
 _THESIS_BOUNCES = {'max_bounces': 16, 'diffuse_bounces': 4, 'glossy_bounces': 4,
                    'transparent_max_bounces': 2, 'transmission_bounces': 2,
@@ -44,13 +52,22 @@ PRESETS: dict[str, dict[str, Any]] = {
 }
 
 
-def apply_preset(scene, name: str, samples: int | None = None) -> dict[str, Any]:
-    """Set the Cycles settings of preset ``name`` (``samples`` overrides); returns them."""
+def apply_preset(scene, name: str, samples: int | None = None,
+                 guiding: str | None = None) -> dict[str, Any]:
+    """Set the Cycles settings of preset ``name`` (``samples``, ``guiding`` override).
+
+    ``guiding`` is a key of DENOISE_GUIDING. Returns the settings applied.
+    """
     if name not in PRESETS:
         raise ValueError(f'unknown render preset {name!r} (known: {", ".join(PRESETS)})')
+    if guiding is not None and guiding not in DENOISE_GUIDING:
+        raise ValueError(f'unknown denoise guiding {guiding!r} '
+                         f'(known: {", ".join(DENOISE_GUIDING)})')
     preset = dict(PRESETS[name])
     if samples is not None:
         preset['samples'] = int(samples)
+    if guiding is not None:
+        preset['guided'] = guiding
     cycles = scene.cycles
     cycles.samples = preset['samples']
     cycles.use_adaptive_sampling = preset['adaptive']
@@ -58,7 +75,9 @@ def apply_preset(scene, name: str, samples: int | None = None) -> dict[str, Any]
         cycles.adaptive_threshold = preset['adaptive_threshold']
     cycles.use_denoising = preset['denoise']
     cycles.denoiser = 'OPENIMAGEDENOISE'
-    cycles.denoising_input_passes = 'RGB_ALBEDO_NORMAL' if preset['guided'] else 'RGB'
+    guide = preset['guided']
+    cycles.denoising_input_passes = DENOISE_GUIDING[
+        guide if isinstance(guide, str) else ('albedo_normal' if guide else 'none')]
     for key in _THESIS_BOUNCES:
         setattr(cycles, key, preset[key])
     return preset

@@ -7,8 +7,8 @@ Runs inside a Python that has ``bpy`` (the bpy wheel, or a user's Blender via
 needs only bpy, numpy and the standard library.
 
 Job (JSON): ``scene_blend`` (the .blend to open), ``output_dir``, ``settings``
-(``preset``, ``samples``, ``device``, ``view_transform``, ``denoise``,
-``deterministic``), ``cameras`` (optics
+(``preset``, ``samples``, ``uniform_samples`` (of B), ``device``,
+``view_transform``, ``denoise``, ``denoise_guiding``, ``deterministic``), ``cameras`` (optics
 and resolution per camera name), ``frames`` (``camera``, ``stamp_ns``,
 ``rotation_world_optical`` 3x3, ``position_m``) and optional ``objects`` to add
 (``image_plane``: ``image``, ``size_m``, ``matrix_world`` 4x4 -- e.g. ArUco
@@ -22,9 +22,9 @@ RGB pair for ``B`` (uniformly lit: white world light, no water volume, lamps
 off), ``<stamp>.positions.npy`` and ``<stamp>.normals.npy`` (exact float32 ground
 truth, NaN where no surface), ``<stamp>.shadow.npy`` (type E, see
 ground_truth.render_shadow_mask) -- each under a temporary name, then renamed -- and
-last ``<stamp>.done.json`` (files, seconds). A rerun skips frames whose record
-and files exist, so a killed job resumes where it stopped. Progress: one line
-per frame on stdout. Exit codes: 0 done, 2 bad job, 3 render failure.
+last ``<stamp>.done.json`` (files, seconds, ``stage_seconds`` per image type). A
+rerun skips frames whose record and files exist, so a killed job resumes where it
+stopped. Progress: one line per frame on stdout. Exit codes: 0 done, 2 bad job, 3 render failure.
 """
 from __future__ import annotations
 
@@ -126,9 +126,14 @@ def _configure(scene, settings: dict[str, Any]) -> None:
     scene.render.engine = 'CYCLES'
     cycles = scene.cycles
     try:
-        apply_preset(scene, settings.get('preset', 'balanced'), settings.get('samples'))
+        preset = apply_preset(scene, settings.get('preset', 'balanced'), settings.get('samples'),
+                              settings.get('denoise_guiding'))
     except ValueError as exc:
         raise JobError(str(exc)) from None
+    # samples of the uniformly lit B (no water: converges far sooner than A); kept on the
+    # scene for _render_frame
+    uniform = settings.get('uniform_samples') or preset.get('uniform_samples')
+    scene['uw_uniform_samples'] = int(uniform or preset['samples'])
     if 'denoise' in settings:
         cycles.use_denoising = bool(settings['denoise'])
     if settings.get('deterministic'):
@@ -247,7 +252,7 @@ def _render_rgb(scene, exr: Path, png: Path, passes: Path | None = None) -> None
 
 
 @contextlib.contextmanager
-def _uniform_light(scene, strength: float = 1.0):
+def _uniform_light(scene, strength: float = 1.0, samples: int | None = None):
     """Thesis image type B: no water volume, no lamps, a uniform white world light."""
     import bpy
     world = bpy.data.worlds.get('uw_uniform_world')     # the scene builder's, if any
@@ -257,15 +262,17 @@ def _uniform_light(scene, strength: float = 1.0):
         background = world.node_tree.nodes.get('Background')
         background.inputs['Color'].default_value = (1.0, 1.0, 1.0, 1.0)
         background.inputs['Strength'].default_value = strength
-    saved_world = scene.world
+    saved_world, saved_samples = scene.world, scene.cycles.samples
     lamps = [o for o in scene.objects if o.type == 'LIGHT' and not o.hide_render]
     try:
         scene.world = world
+        scene.cycles.samples = samples or saved_samples
         for lamp in lamps:
             lamp.hide_render = True
         yield
     finally:
         scene.world = saved_world
+        scene.cycles.samples = saved_samples
         for lamp in lamps:
             lamp.hide_render = False
 
@@ -288,19 +295,33 @@ def _render_frame(scene, cam_obj, frame: dict[str, Any], files: dict[str, Path],
         if name in placed:
             lamp.matrix_world = mathutils.Matrix(placed[name])
     files['A.exr'].parent.mkdir(parents=True, exist_ok=True)
+    stages = {}                             # seconds per image type: where a frame's time goes
+    lap = time.monotonic()
+
+    def timed(name: str) -> None:
+        nonlocal lap
+        now = time.monotonic()
+        stages[name] = round(now - lap, 3)
+        lap = now
+
     _render_rgb(scene, files['A.exr'], files['A.png'], files['passes.exr'])
+    timed('A_F_G')
     shadow = render_shadow_mask(scene)
-    with _uniform_light(scene):
+    timed('E')
+    with _uniform_light(scene, samples=scene.get('uw_uniform_samples')):
         _render_rgb(scene, files['B.exr'], files['B.png'])
+    timed('B')
     positions, normals = render_ground_truth(scene)
     for kind, array in (('positions.npy', positions), ('normals.npy', normals),
                         ('shadow.npy', shadow)):
         with open(_tmp(files[kind]), 'wb') as stream:
             np.save(stream, array.astype(np.float32))
         os.replace(_tmp(files[kind]), files[kind])
+    timed('C_D')
     seconds = time.monotonic() - start
     record = {'stamp_ns': frame['stamp_ns'], 'camera': frame['camera'], 'seconds': seconds,
-              'writer': writer_name(), 'files': [str(files[k]) for k in _KINDS]}
+              'stage_seconds': stages, 'writer': writer_name(),
+              'files': [str(files[k]) for k in _KINDS]}
     _tmp(files['done']).write_text(json.dumps(record))
     os.replace(_tmp(files['done']), files['done'])
     return seconds
