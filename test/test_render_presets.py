@@ -20,7 +20,7 @@ def test_thesis_preset_is_table_5_6():
             c.transparent_max_bounces, c.transmission_bounces, c.volume_bounces) == \
         (375, 16, 4, 4, 2, 2, 14)
     assert c.use_denoising and c.denoising_input_passes == 'RGB'
-    assert not c.use_adaptive_sampling
+    assert not c.use_adaptive_sampling and not c.volume_biased
 
 
 def test_fast_and_balanced_and_override():
@@ -32,6 +32,7 @@ def test_fast_and_balanced_and_override():
     apply_preset(scene, 'balanced', samples=8)
     c = scene.cycles
     assert c.samples == 8 and c.use_adaptive_sampling and c.volume_bounces == 4
+    assert c.volume_biased                       # ray-marched water: measured better
     assert c.denoising_input_passes == 'RGB_ALBEDO_NORMAL'
     with pytest.raises(ValueError, match='unknown render preset'):
         apply_preset(scene, 'ultra')
@@ -62,3 +63,19 @@ def test_the_uniformly_lit_b_renders_with_its_own_sample_count():
     with _uniform_light(scene, samples=scene['uw_uniform_samples']):
         assert scene.cycles.samples == 6 and scene.world.name == 'uw_uniform_world'
     assert scene.cycles.samples == 40
+
+
+def test_any_cycles_setting_can_be_overridden_by_name_and_bad_ones_are_named():
+    from uw_dataset.render.worker import _configure, JobError
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    scene = bpy.context.scene
+    scene.world = bpy.data.worlds.new('water')
+    _configure(scene, {'preset': 'balanced', 'cycles': {'volume_biased': True,
+                                                        'sample_clamp_indirect': 2.5},
+                       'world_cycles': {'volume_sampling': 'DISTANCE'}})
+    assert scene.cycles.volume_biased and scene.cycles.sample_clamp_indirect == 2.5
+    assert scene.world.cycles.volume_sampling == 'DISTANCE'
+    with pytest.raises(JobError, match=r'settings\.cycles\.warp_drive: no such Cycles setting'):
+        _configure(scene, {'cycles': {'warp_drive': 1}})
+    with pytest.raises(JobError, match=r'settings\.world_cycles\.volume_sampling: .*DISTANCE'):
+        _configure(scene, {'world_cycles': {'volume_sampling': 'TELEPORT'}})

@@ -40,6 +40,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -98,6 +99,7 @@ def _render(job: Path, blender: str | None, reuse: bool = False) -> tuple[dict, 
     from uw_dataset.errors import UwDatasetError
     out = Path(json.loads(job.read_text())['output_dir']) / 'cam0'
     if not (reuse and (out / '0.done.json').exists()):
+        shutil.rmtree(out.parent, ignore_errors=True)   # else the worker resumes: no render
         try:
             run_blender('worker', job, Path(blender) if blender else None)
         except UwDatasetError as exc:
@@ -111,19 +113,26 @@ def _raw(out: Path, kind: str = 'A') -> np.ndarray:
     return read_passes(out / f'0.{kind}.exr')['RGB']
 
 
-def far_mask(out: Path, job: Path, far_m: float) -> np.ndarray:
-    """Pixels whose surface lies at least ``far_m`` from the camera (the hazed far field)."""
+def surface_ranges(out: Path, job: Path) -> np.ndarray:
+    """Distance of every pixel's surface from the camera (m; NaN: open water)."""
     positions = np.load(out / '0.positions.npy').astype(np.float64)
     camera = np.array(json.loads(job.read_text())['frames'][0]['position_m'])
+    return np.linalg.norm(positions - camera, axis=2)
+
+
+def far_mask(out: Path, job: Path, far_m: float) -> np.ndarray:
+    """Pixels whose surface lies at least ``far_m`` from the camera (the hazed far field)."""
     with np.errstate(invalid='ignore'):
-        return np.linalg.norm(positions - camera, axis=2) >= far_m     # NaN (no surface): no
+        return surface_ranges(out, job) >= far_m                # NaN (no surface): no
 
 
 def preset_settings(spec: str, device: str) -> dict:
     """Job settings of a preset spec ``NAME[:SAMPLES][,KEY=VALUE...]``.
 
     KEY is a job setting (render/worker.py), e.g. ``balanced:64,denoise_guiding=none``
-    or ``balanced,uniform_samples=8``; VALUE is read as JSON where it parses.
+    or ``balanced,uniform_samples=8``, or ``cycles.NAME`` / ``world_cycles.NAME`` for
+    any Cycles property (``balanced,cycles.volume_biased=true``); VALUE is read as
+    JSON where it parses.
     """
     head, *pairs = spec.split(',')
     preset, _, samples = head.partition(':')
@@ -134,14 +143,39 @@ def preset_settings(spec: str, device: str) -> dict:
         if not sep:
             raise SystemExit(f'bench_render: preset spec {spec!r}: {pair!r} is not KEY=VALUE')
         try:
-            settings[key] = json.loads(value)
+            value = json.loads(value)
         except ValueError:
+            pass
+        group, dot, name = key.partition('.')     # cycles.NAME / world_cycles.NAME
+        if dot:
+            settings.setdefault(group, {})[name] = value
+        else:
             settings[key] = value
     return settings
 
 
 def _folder_name(spec: str) -> str:
     return spec.replace(':', '_').replace(',', '_').replace('=', '-')
+
+
+def error_split(image: np.ndarray, references: list[np.ndarray], ranges: np.ndarray) -> str:
+    """Where an image's noise-corrected squared error sits: by distance, scale, bias."""
+    from scipy.ndimage import gaussian_filter
+    stack = np.array(references)
+    mean = stack.mean(axis=0)
+    noise = stack.var(axis=0, ddof=1) / len(references)   # per pixel, in the mean
+    diff = image - mean
+    error = diff ** 2 - noise
+    total = error.sum()
+    with np.errstate(invalid='ignore'):
+        bins = {'open water': np.isnan(ranges), '< 3 m': ranges < 3.0,
+                '3-6 m': (ranges >= 3.0) & (ranges < 6.0), '>= 6 m': ranges >= 6.0}
+    parts = [f'{name} {mask.mean():.0%} of the pixels / {error[mask].sum() / total:.0%}'
+             for name, mask in bins.items() if mask.any()]
+    coarse = float(np.sum(gaussian_filter(diff, (3.0, 3.0, 0.0)) ** 2) / total)
+    bias = ', '.join(f'{v:+.1e}' for v in diff.mean(axis=(0, 1)))
+    return (f'error by distance: {"; ".join(parts)}; left after a 3 px blur {coarse:.0%}; '
+            f'mean bias RGB {bias}')
 
 
 def _table(args, rows) -> None:
@@ -220,6 +254,7 @@ def main() -> int:
             print(f'one reference vs another: {psnr_db(refs.pair_mse):.2f} dB; noise left in '
                   f'their mean: {psnr_db(refs.noise_mse):.2f} dB', flush=True)
         far = far_mask(reference_job[1], reference_job[0], args.far_m)
+        ranges = surface_ranges(reference_job[1], reference_job[0])
         details = ReferenceSet([band_pass(r, args.detail_sigma_px) for r in references],
                                mask=far)
         print(f'far field (surface >= {args.far_m} m away): {far.mean():.1%} of the pixels',
@@ -245,6 +280,8 @@ def main() -> int:
             print(f'{spec}: {record["seconds"]:.1f} s, {rows[-1][2]:.2f} dB'
                   + (f', corrected {rows[-1][3]:.2f} dB' if rows[-1][3] else '')
                   + f', far-field detail gain {rows[-1][4]:.2f}', flush=True)
+            if len(references) >= 2:
+                print(f'  {error_split(image, references, ranges)}', flush=True)
     _table(args, rows)
     return 0
 

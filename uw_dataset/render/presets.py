@@ -7,14 +7,17 @@
   noisy pass without albedo/normal guiding (thesis 5.7.1).
 * ``fast``: the thesis's "Fast" sample count (20) with the same bounces.
 * ``balanced`` (ours): adaptive sampling (threshold 0.01) up to 32 samples,
-  volume bounces 4, OpenImageDenoise guided by albedo and normal. Measured in the
-  default world at 320x180 (tools/bench_render.py, README "Rendering"): 10.3x
-  faster than ``thesis``, 3.0 dB lower PSNR against a noise-corrected reference
-  (53.2 vs 56.3 dB); 64 samples: 6.4x faster, -1.6 dB. Guided denoising measured
-  better than unguided in every water preset tried: +0.7 dB (thesis water), +0.5
-  (coastal), and in turbid water it keeps 83 % of the far-field detail of three
-  512-sample references where unguided keeps 49 % (the thesis's fear, 5.7.1, that
-  guides stamp texture through the haze, measured not to hold here; README).
+  volume bounces 4, OpenImageDenoise guided by albedo and normal, ray-marched
+  ("biased") water volume. Measured in the default world at 320x180
+  (tools/bench_render.py, README "Rendering"): 10.0x faster than ``thesis``,
+  2.25 dB lower PSNR against a noise-corrected reference (54.0 vs 56.3 dB); 64
+  samples: 5.9x faster, -1.2 dB. Ray marching instead of Blender 5's null
+  scattering, same time, 32 / 64 samples: +0.8 / +0.4 dB (thesis water), +0.8 /
+  +0.6 (coastal), -0.05 / -0.2 (turbid); reruns bit-identical. Guided denoising measured better than unguided
+  in every water preset tried: +0.7 dB (thesis water), +1.1 (coastal), and in
+  turbid water it keeps 94 % of the far-field detail of three 512-sample
+  references where unguided keeps 53 % (the thesis's fear, 5.7.1, that guides
+  stamp texture through the haze, measured not to hold here; README).
 
 Every preset renders the uniformly lit B with A's samples unless the job setting
 ``uniform_samples`` (``--uniform-samples``) says otherwise; ``denoise_guiding``
@@ -42,13 +45,15 @@ _THESIS_BOUNCES = {'max_bounces': 16, 'diffuse_bounces': 4, 'glossy_bounces': 4,
                    'transparent_max_bounces': 2, 'transmission_bounces': 2,
                    'volume_bounces': 14}
 
+# volume_biased: Cycles' ray-marched volumes instead of Blender 5's null scattering
 PRESETS: dict[str, dict[str, Any]] = {
     'thesis': {'samples': 375, 'adaptive': False, 'denoise': True, 'guided': False,
-               **_THESIS_BOUNCES},
+               'volume_biased': False, **_THESIS_BOUNCES},
     'fast': {'samples': 20, 'adaptive': False, 'denoise': True, 'guided': False,
-             **_THESIS_BOUNCES},
+             'volume_biased': False, **_THESIS_BOUNCES},
     'balanced': {'samples': 32, 'adaptive': True, 'adaptive_threshold': 0.01, 'denoise': True,
-                 'guided': True, **{**_THESIS_BOUNCES, 'volume_bounces': 4}},
+                 'guided': True, 'volume_biased': True,
+                 **{**_THESIS_BOUNCES, 'volume_bounces': 4}},
 }
 
 
@@ -78,6 +83,7 @@ def apply_preset(scene, name: str, samples: int | None = None,
     guide = preset['guided']
     cycles.denoising_input_passes = DENOISE_GUIDING[
         guide if isinstance(guide, str) else ('albedo_normal' if guide else 'none')]
+    cycles.volume_biased = preset['volume_biased']
     for key in _THESIS_BOUNCES:
         setattr(cycles, key, preset[key])
     return preset

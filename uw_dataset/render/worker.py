@@ -8,7 +8,8 @@ needs only bpy, numpy and the standard library.
 
 Job (JSON): ``scene_blend`` (the .blend to open), ``output_dir``, ``settings``
 (``preset``, ``samples``, ``uniform_samples`` (of B), ``device``,
-``view_transform``, ``denoise``, ``denoise_guiding``, ``deterministic``), ``cameras`` (optics
+``view_transform``, ``denoise``, ``denoise_guiding``, ``deterministic``, and
+``cycles`` / ``world_cycles``: any scene / world Cycles property by name), ``cameras`` (optics
 and resolution per camera name), ``frames`` (``camera``, ``stamp_ns``,
 ``rotation_world_optical`` 3x3, ``position_m``) and optional ``objects`` to add
 (``image_plane``: ``image``, ``size_m``, ``matrix_world`` 4x4 -- e.g. ArUco
@@ -136,6 +137,9 @@ def _configure(scene, settings: dict[str, Any]) -> None:
     scene['uw_uniform_samples'] = int(uniform or preset['samples'])
     if 'denoise' in settings:
         cycles.use_denoising = bool(settings['denoise'])
+    _override(cycles, 'cycles', settings.get('cycles', {}))
+    if scene.world is not None:
+        _override(scene.world.cycles, 'world_cycles', settings.get('world_cycles', {}))
     if settings.get('deterministic'):
         # measured: OIDN and Cycles' multithreaded light-tree build vary between runs
         cycles.use_denoising = False
@@ -180,6 +184,17 @@ def _configure(scene, settings: dict[str, Any]) -> None:
     layer = bpy.context.view_layer
     layer.cycles.use_pass_volume_direct = True
     layer.cycles.use_pass_volume_indirect = True
+
+
+def _override(target, key: str, values: dict[str, Any]) -> None:
+    """Set Blender properties by name (job settings ``cycles``, ``world_cycles``)."""
+    for name, value in values.items():
+        if name.startswith('_') or name not in target.bl_rna.properties:
+            raise JobError(f'settings.{key}.{name}: no such Cycles setting')
+        try:
+            setattr(target, name, value)
+        except (TypeError, ValueError, AttributeError) as exc:
+            raise JobError(f'settings.{key}.{name}: {exc}') from None
 
 
 def _add_objects(scene, objects: list[dict[str, Any]]) -> None:
