@@ -365,6 +365,7 @@ def test_generate_makes_the_whole_dataset_with_a_report(tmp_path):
         assert (out / path).exists(), path
     report = (out / 'report' / 'report.md').read_text()
     assert '## Render' in report and '## Bag' in report and 'checks passed' in report
+    assert 'median s by image type: A (with F, G) ' in report and ', C/D ' in report
     assert '`/cam0/image_raw`' in report and 'FAIL' not in report
     tiles = cv2.imread(str(out / 'report' / 'mosaic_mav0_cam0.png'))
     assert tiles.shape[1] == 7 * 240                          # A to G

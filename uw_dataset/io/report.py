@@ -82,15 +82,26 @@ def mosaic(mav: Path, camera: str, stamps: list[int], rows: int = 4) -> np.ndarr
     return np.vstack([header, *lines])
 
 
+def _done_records(render_dir: Path) -> list[dict[str, Any]]:
+    """Read the completion records of every finished frame (unreadable ones skipped)."""
+    records = []
+    for path in (Path(render_dir) / 'worker').rglob('*.done.json'):
+        try:
+            record = json.loads(path.read_text())
+            record['seconds'] = float(record['seconds'])
+        except (OSError, ValueError, KeyError, TypeError):
+            continue
+        records.append(record)
+    return records
+
+
 def done_seconds(render_dir: Path) -> list[float]:
     """Render seconds of every finished frame (the worker's completion records)."""
-    seconds = []
-    for record in (Path(render_dir) / 'worker').rglob('*.done.json'):
-        try:
-            seconds.append(float(json.loads(record.read_text())['seconds']))
-        except (OSError, ValueError, KeyError):
-            continue
-    return seconds
+    return [record['seconds'] for record in _done_records(render_dir)]
+
+
+# worker stage names -> the thesis image types they make
+_STAGES = {'A_F_G': 'A (with F, G)', 'E': 'E', 'B': 'B', 'C_D': 'C/D'}
 
 
 def _render_summary(out: Path) -> dict[str, Any] | None:
@@ -98,9 +109,16 @@ def _render_summary(out: Path) -> dict[str, Any] | None:
     if not job_path.exists():
         return None
     job = json.loads(job_path.read_text())
-    seconds = done_seconds(out / 'render')
+    records = _done_records(out / 'render')
+    stages = {}
+    for key, label in _STAGES.items():
+        values = [r['stage_seconds'][key] for r in records
+                  if isinstance(r.get('stage_seconds'), dict) and key in r['stage_seconds']]
+        if values:
+            stages[label] = statistics.median(values)
     return {'settings': job.get('settings', {}), 'frames': len(job.get('frames', [])),
-            'rendered': len(seconds), 'seconds': seconds}
+            'rendered': len(records), 'seconds': [r['seconds'] for r in records],
+            'stage_medians': stages}
 
 
 def _bag_summary(out: Path) -> list[tuple[str, str, int]]:
@@ -168,8 +186,14 @@ def write_report(out: Path, scenario: Any, checks: list | None = None) -> Path:
         secs = render['seconds']
         timing = (f'median {statistics.median(secs):.2f} s per frame (all image types), '
                   f'{sum(secs):.0f} s in all' if secs else 'no timing records')
+        if render['stage_medians']:
+            timing += ' (median s by image type: ' + ', '.join(
+                f'{label} {value:.2f}' for label, value in render['stage_medians'].items()) + ')'
+        extra = ''.join(f', {name} {s[key]}' for key, name in (
+            ('uniform_samples', 'B samples'), ('denoise_guiding', 'denoise guiding'))
+            if s.get(key) is not None)
         lines += ['## Render', '', f'{render["rendered"]} of {render["frames"]} frames; preset '
-                  f'{s.get("preset")}, samples {s.get("samples") or "preset"}, device '
+                  f'{s.get("preset")}, samples {s.get("samples") or "preset"}{extra}, device '
                   f'{s.get("device")}; {timing}.', '']
     manifest = out / 'render' / 'manifest.json'
     if manifest.exists():

@@ -13,11 +13,12 @@
   2.25 dB lower PSNR against a noise-corrected reference (54.0 vs 56.3 dB); 64
   samples: 5.9x faster, -1.2 dB. Ray marching instead of Blender 5's null
   scattering, same time, 32 / 64 samples: +0.8 / +0.4 dB (thesis water), +0.8 /
-  +0.6 (coastal), -0.05 / -0.2 (turbid); reruns bit-identical. Guided denoising measured better than unguided
-  in every water preset tried: +0.7 dB (thesis water), +1.1 (coastal), and in
-  turbid water it keeps 94 % of the far-field detail of three 512-sample
-  references where unguided keeps 53 % (the thesis's fear, 5.7.1, that guides
-  stamp texture through the haze, measured not to hold here; README).
+  +0.6 (coastal), -0.05 / -0.2 (turbid); reruns bit-identical. Guided denoising
+  measured better than unguided in every water preset tried: +0.7 dB (thesis
+  water), +1.1 (coastal), and in turbid water it keeps 94 % of the far-field
+  detail of three 512-sample references where unguided keeps 53 % (the thesis's
+  fear, 5.7.1, that guides stamp texture through the haze, measured not to hold
+  here; README).
 
 Every preset renders the uniformly lit B with A's samples unless the job setting
 ``uniform_samples`` (``--uniform-samples``) says otherwise; ``denoise_guiding``
