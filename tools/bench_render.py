@@ -120,6 +120,14 @@ def surface_ranges(out: Path, job: Path) -> np.ndarray:
     return np.linalg.norm(positions - camera, axis=2)
 
 
+def _volume_passes(out: Path) -> tuple[np.ndarray, np.ndarray]:
+    """Thesis types F and G: the A render's linear Volume Direct / Indirect passes."""
+    from uw_dataset.io.render_export import read_passes
+    passes = read_passes(out / '0.passes.exr')
+    return (passes['Volume Direct'].astype(np.float64),
+            passes['Volume Indirect'].astype(np.float64))
+
+
 def far_mask(out: Path, job: Path, far_m: float) -> np.ndarray:
     """Pixels whose surface lies at least ``far_m`` from the camera (the hazed far field)."""
     with np.errstate(invalid='ignore'):
@@ -184,12 +192,14 @@ def _table(args, rows) -> None:
     print(f'\n| preset | s / frame ({args.width}x{height}, A-E + C/D ground truth) | of which A '
           f'/ E / B / C+D | PSNR of A vs {args.reference_seeds}x{args.reference_samples}-sample '
           f'reference | corrected for the reference\'s noise | far-field detail gain '
-          f'({water} water, >= {args.far_m} m) | far-field detail error | PSNR of B, corrected |')
-    print('|---|---|---|---|---|---|---|---|')
-    for spec, record, value, corrected, gain, error, uniform in rows:
+          f'({water} water, >= {args.far_m} m) | far-field detail error | PSNR of B, corrected '
+          f'| F / G relative error (not denoised) |')
+    print('|---|---|---|---|---|---|---|---|---|')
+    for spec, record, value, corrected, gain, error, uniform, volume in rows:
         stages = ' / '.join(f'{v:.1f}' for v in record.get('stage_seconds', {}).values())
         print(f'| {spec} | {record["seconds"]:.1f} | {stages or "-"} | {value:.2f} dB | '
-              f'{_db(corrected)} | {gain:.2f} | {error:.2f} | {_db(uniform)} |')
+              f'{_db(corrected)} | {gain:.2f} | {error:.2f} | {_db(uniform)} | '
+              f'{volume[0]:.3f} / {volume[1]:.3f} |')
 
 
 def _db(value: float | None) -> str:
@@ -237,7 +247,7 @@ def main() -> int:
                            + (['--blender', args.blender] if args.blender else []), check=True)
         blend = folder / 'out' / 'scene' / 'scene.blend'
         print(f'scene built in {time.monotonic() - start:.1f} s', flush=True)
-        references, uniform, reference_job = [], [], None
+        references, uniform, volume, reference_job = [], [], [], None
         for seed in range(1, args.reference_seeds + 1):   # the presets render with seed 0
             name = f'reference_seed{seed}'
             job = _job(folder, blend, name, args.width, args.view,
@@ -246,10 +256,12 @@ def main() -> int:
             record, out = _render(job, args.blender, reuse=True)
             references.append(encoded(_raw(out)))
             uniform.append(encoded(_raw(out, 'B')))
+            volume.append(_volume_passes(out))
             reference_job = reference_job or (job, out)
             print(f'reference seed {seed} ({args.reference_samples} samples, no denoising): '
                   f'{record["seconds"]:.1f} s', flush=True)
         refs, uniform_refs = ReferenceSet(references), ReferenceSet(uniform)
+        volume_refs = [ReferenceSet([v[k] for v in volume]) for k in range(2)]
         if refs.pair_mse is not None:
             print(f'one reference vs another: {psnr_db(refs.pair_mse):.2f} dB; noise left in '
                   f'their mean: {psnr_db(refs.noise_mse):.2f} dB', flush=True)
@@ -276,7 +288,9 @@ def main() -> int:
             detail = band_pass(image, args.detail_sigma_px)
             rows.append((spec, record, *refs.psnr_db(image), details.gain(detail),
                          details.relative_error(detail),
-                         uniform_refs.psnr_db(encoded(_raw(out, 'B')))[-1]))
+                         uniform_refs.psnr_db(encoded(_raw(out, 'B')))[-1],
+                         [r.relative_error(v) for r, v in zip(volume_refs,
+                                                              _volume_passes(out))]))
             print(f'{spec}: {record["seconds"]:.1f} s, {rows[-1][2]:.2f} dB'
                   + (f', corrected {rows[-1][3]:.2f} dB' if rows[-1][3] else '')
                   + f', far-field detail gain {rows[-1][4]:.2f}', flush=True)
