@@ -202,6 +202,22 @@ def _table(args, rows) -> None:
               f'{volume[0]:.3f} / {volume[1]:.3f} |')
 
 
+def _timing_only(args, folder: Path, blend: Path) -> int:
+    """``--reference-seeds 0``: seconds per frame and per image type, no quality."""
+    height = args.width * 9 // 16
+    lines = [f'| preset | s / frame ({args.width}x{height}, A-E + C/D ground truth) | of which '
+             'A / E / B / C+D |', '|---|---|---|']
+    for spec in args.presets:
+        record, _ = _render(_job(folder, blend, _folder_name(spec), args.width, args.view,
+                                 preset_settings(spec, args.device)),
+                            args.blender, reuse=args.reuse_presets)
+        stages = ' / '.join(f'{v:.1f}' for v in record.get('stage_seconds', {}).values())
+        print(f'{spec}: {record["seconds"]:.1f} s ({stages})', flush=True)
+        lines.append(f'| {spec} | {record["seconds"]:.1f} | {stages or "-"} |')
+    print('\n' + '\n'.join(lines))
+    return 0
+
+
 def _db(value: float | None) -> str:
     return '-' if value is None else f'{value:.2f} dB'
 
@@ -211,7 +227,8 @@ def main() -> int:
     parser.add_argument('--width', type=int, default=1280)
     parser.add_argument('--reference-samples', type=int, default=2048)
     parser.add_argument('--reference-seeds', type=int, default=2,
-                        help='independent references (>= 2 measures their noise)')
+                        help='independent references (>= 2 measures their noise; '
+                             '0: time the presets only)')
     parser.add_argument('--presets', nargs='+', default=['balanced', 'fast', 'thesis'])
     parser.add_argument('--view', default='pipeline')
     parser.add_argument('--water', help='water preset (default: the demo scenario\'s, thesis); '
@@ -247,6 +264,8 @@ def main() -> int:
                            + (['--blender', args.blender] if args.blender else []), check=True)
         blend = folder / 'out' / 'scene' / 'scene.blend'
         print(f'scene built in {time.monotonic() - start:.1f} s', flush=True)
+        if args.reference_seeds == 0:
+            return _timing_only(args, folder, blend)
         references, uniform, volume, reference_job = [], [], [], None
         for seed in range(1, args.reference_seeds + 1):   # the presets render with seed 0
             name = f'reference_seed{seed}'
