@@ -128,12 +128,6 @@ def _volume_passes(out: Path) -> tuple[np.ndarray, np.ndarray]:
             passes['Volume Indirect'].astype(np.float64))
 
 
-def far_mask(out: Path, job: Path, far_m: float) -> np.ndarray:
-    """Pixels whose surface lies at least ``far_m`` from the camera (the hazed far field)."""
-    with np.errstate(invalid='ignore'):
-        return surface_ranges(out, job) >= far_m                # NaN (no surface): no
-
-
 def preset_settings(spec: str, device: str) -> dict:
     """Job settings of a preset spec ``NAME[:SAMPLES][,KEY=VALUE...]``.
 
@@ -196,8 +190,7 @@ def _table(args, rows) -> None:
           f'| F / G relative error (not denoised) |')
     print('|---|---|---|---|---|---|---|---|---|')
     for spec, record, value, corrected, gain, error, uniform, volume in rows:
-        stages = ' / '.join(f'{v:.1f}' for v in record.get('stage_seconds', {}).values())
-        print(f'| {spec} | {record["seconds"]:.1f} | {stages or "-"} | {value:.2f} dB | '
+        print(f'| {spec} | {record["seconds"]:.1f} | {_stages(record)} | {value:.2f} dB | '
               f'{_db(corrected)} | {gain:.2f} | {error:.2f} | {_db(uniform)} | '
               f'{volume[0]:.3f} / {volume[1]:.3f} |')
 
@@ -211,11 +204,15 @@ def _timing_only(args, folder: Path, blend: Path) -> int:
         record, _ = _render(_job(folder, blend, _folder_name(spec), args.width, args.view,
                                  preset_settings(spec, args.device)),
                             args.blender, reuse=args.reuse_presets)
-        stages = ' / '.join(f'{v:.1f}' for v in record.get('stage_seconds', {}).values())
-        print(f'{spec}: {record["seconds"]:.1f} s ({stages})', flush=True)
-        lines.append(f'| {spec} | {record["seconds"]:.1f} | {stages or "-"} |')
+        print(f'{spec}: {record["seconds"]:.1f} s ({_stages(record)})', flush=True)
+        lines.append(f'| {spec} | {record["seconds"]:.1f} | {_stages(record)} |')
     print('\n' + '\n'.join(lines))
     return 0
+
+
+def _stages(record: dict) -> str:
+    """Format a frame's seconds per image type, ``A / E / B / C+D`` (``-``: none recorded)."""
+    return ' / '.join(f'{v:.1f}' for v in record.get('stage_seconds', {}).values()) or '-'
 
 
 def _db(value: float | None) -> str:
@@ -284,17 +281,17 @@ def main() -> int:
         if refs.pair_mse is not None:
             print(f'one reference vs another: {psnr_db(refs.pair_mse):.2f} dB; noise left in '
                   f'their mean: {psnr_db(refs.noise_mse):.2f} dB', flush=True)
-        far = far_mask(reference_job[1], reference_job[0], args.far_m)
         ranges = surface_ranges(reference_job[1], reference_job[0])
-        details = ReferenceSet([band_pass(r, args.detail_sigma_px) for r in references],
-                               mask=far)
+        with np.errstate(invalid='ignore'):
+            far = ranges >= args.far_m          # the hazed far field; NaN (no surface): no
+        reference_details = [band_pass(r, args.detail_sigma_px) for r in references]
+        details = ReferenceSet(reference_details, mask=far)
         print(f'far field (surface >= {args.far_m} m away): {far.mean():.1%} of the pixels',
               flush=True)
         if len(references) >= 3:            # the detail measure's own spread
-            gains = [ReferenceSet([band_pass(r, args.detail_sigma_px)
-                                   for j, r in enumerate(references) if j != k], mask=far)
-                     .gain(band_pass(references[k], args.detail_sigma_px))
-                     for k in range(len(references))]
+            gains = [ReferenceSet([r for j, r in enumerate(reference_details) if j != k],
+                                  mask=far).gain(reference_details[k])
+                     for k in range(len(reference_details))]
             print('far-field detail gain of each reference against the others (1 on average; '
                   'the spread is the measure\'s uncertainty): '
                   + ', '.join(f'{g:.2f}' for g in gains), flush=True)

@@ -21,13 +21,14 @@ __all__ = ['main', 'build_parser']
 
 def _add_render_quality(parser: argparse.ArgumentParser) -> None:
     """Add the Cycles options shared by ``render`` and ``generate``."""
-    parser.add_argument('--preset', choices=('thesis', 'fast', 'balanced'), default='balanced',
+    from uw_dataset.render.presets import DENOISE_GUIDING, PRESETS
+    parser.add_argument('--preset', choices=tuple(PRESETS), default='balanced',
                         help='Cycles quality preset (default balanced)')
     parser.add_argument('--samples', type=int, help='override the preset\'s samples per pixel')
     parser.add_argument('--uniform-samples', type=int, metavar='N',
                         help='samples of the uniformly lit B image (default: as A); fewer '
                              'save time where B matters less (README, "Rendering")')
-    parser.add_argument('--denoise-guiding', choices=('none', 'albedo', 'albedo_normal'),
+    parser.add_argument('--denoise-guiding', choices=tuple(DENOISE_GUIDING),
                         help='override the preset\'s denoiser guide passes')
     parser.add_argument('--deterministic', action='store_true',
                         help='no denoising and no light tree (reruns are bit-identical on CPU '

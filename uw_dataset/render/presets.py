@@ -46,14 +46,15 @@ _THESIS_BOUNCES = {'max_bounces': 16, 'diffuse_bounces': 4, 'glossy_bounces': 4,
                    'transparent_max_bounces': 2, 'transmission_bounces': 2,
                    'volume_bounces': 14}
 
-# volume_biased: Cycles' ray-marched volumes instead of Blender 5's null scattering
+# guided: a key of DENOISE_GUIDING; volume_biased: Cycles' ray-marched volumes instead
+# of Blender 5's null scattering
 PRESETS: dict[str, dict[str, Any]] = {
-    'thesis': {'samples': 375, 'adaptive': False, 'denoise': True, 'guided': False,
+    'thesis': {'samples': 375, 'adaptive': False, 'denoise': True, 'guided': 'none',
                'volume_biased': False, **_THESIS_BOUNCES},
-    'fast': {'samples': 20, 'adaptive': False, 'denoise': True, 'guided': False,
+    'fast': {'samples': 20, 'adaptive': False, 'denoise': True, 'guided': 'none',
              'volume_biased': False, **_THESIS_BOUNCES},
     'balanced': {'samples': 32, 'adaptive': True, 'adaptive_threshold': 0.01, 'denoise': True,
-                 'guided': True, 'volume_biased': True,
+                 'guided': 'albedo_normal', 'volume_biased': True,
                  **{**_THESIS_BOUNCES, 'volume_bounces': 4}},
 }
 
@@ -81,9 +82,7 @@ def apply_preset(scene, name: str, samples: int | None = None,
         cycles.adaptive_threshold = preset['adaptive_threshold']
     cycles.use_denoising = preset['denoise']
     cycles.denoiser = 'OPENIMAGEDENOISE'
-    guide = preset['guided']
-    cycles.denoising_input_passes = DENOISE_GUIDING[
-        guide if isinstance(guide, str) else ('albedo_normal' if guide else 'none')]
+    cycles.denoising_input_passes = DENOISE_GUIDING[preset['guided']]
     cycles.volume_biased = preset['volume_biased']
     for key in _THESIS_BOUNCES:
         setattr(cycles, key, preset[key])

@@ -133,8 +133,7 @@ def _configure(scene, settings: dict[str, Any]) -> None:
         raise JobError(str(exc)) from None
     # samples of the uniformly lit B (no water: converges far sooner than A); kept on the
     # scene for _render_frame
-    uniform = settings.get('uniform_samples') or preset.get('uniform_samples')
-    scene['uw_uniform_samples'] = int(uniform or preset['samples'])
+    scene['uw_uniform_samples'] = int(settings.get('uniform_samples') or preset['samples'])
     if 'denoise' in settings:
         cycles.use_denoising = bool(settings['denoise'])
     _override(cycles, 'cycles', settings.get('cycles', {}))
