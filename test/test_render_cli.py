@@ -103,19 +103,28 @@ def test_render_refuses_frames_of_another_scenario(tmp_path, capsys):
     assert main([*args, '--overwrite']) == 0                   # told to: re-rendered
 
 
-def test_b_samples_and_denoise_guiding_reach_the_job_as_settings_of_their_own(tmp_path, capsys):
+def test_b_samples_denoise_guiding_and_split_reach_the_job_as_settings_of_their_own(
+        tmp_path, capsys, monkeypatch):
     import json
     sc = scenario([[0, 0, 0, 0, 0, 0], [0.3, 0.1, 0.0, 0.0, 0.0, 0.2]], duration_s=0.1,
                   extra={'sensors': {'cameras': [{'resolution': [32, 18]}]}})
     out = render_dataset(tmp_path, sc, BUILD_SCENE, samples=2)
     job = out / 'render' / 'job.json'
-    assert not {'uniform_samples', 'denoise_guiding'} & set(json.loads(job.read_text())
-                                                            ['settings'])
+    assert not {'uniform_samples', 'denoise_guiding', 'denoise_split'} & set(
+        json.loads(job.read_text())['settings'])
     capsys.readouterr()
     args = ['-q', 'render', str(out), '--scene-blend', str(tmp_path / 'scene.blend'),
-            '--samples', '2', '--uniform-samples', '1', '--denoise-guiding', 'none']
+            '--samples', '2', '--uniform-samples', '1', '--denoise-guiding', 'none',
+            '--denoise-split', 'off']
     assert main(args) == 2                    # frames of other settings are not mixed in
     assert 'another scenario, scene or settings' in capsys.readouterr().err
     assert main([*args, '--overwrite']) == 0
     settings = json.loads(job.read_text())['settings']
     assert settings['uniform_samples'] == 1 and settings['denoise_guiding'] == 'none'
+    assert settings['denoise_split'] is False
+    # the preset's settings changed (a new revision): its old frames are not resumed
+    from uw_dataset.render import presets
+    monkeypatch.setitem(presets.PRESET_REVISION, 'balanced', 99)
+    capsys.readouterr()
+    assert main(args) == 2
+    assert 'another scenario, scene or settings' in capsys.readouterr().err

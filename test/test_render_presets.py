@@ -1,6 +1,6 @@
 # Copyright 2026 uw_dataset developers
 # Licensed under the Apache License, Version 2.0
-"""Cycles presets: the thesis's bounces and samples, our balanced preset."""
+"""Cycles presets: the thesis's bounces and samples, our balanced and quick presets."""
 from __future__ import annotations
 
 import pytest
@@ -23,20 +23,27 @@ def test_thesis_preset_is_table_5_6():
     assert not c.use_adaptive_sampling and not c.volume_biased
 
 
-def test_fast_and_balanced_and_override():
+def test_fast_balanced_quick_and_override():
     bpy.ops.wm.read_factory_settings(use_empty=True)
     scene = bpy.context.scene
     scene.render.engine = 'CYCLES'
-    apply_preset(scene, 'fast')
+    assert apply_preset(scene, 'fast')['split'] is False
     assert scene.cycles.samples == 20
-    apply_preset(scene, 'balanced', samples=8)
+    applied = apply_preset(scene, 'balanced')
     c = scene.cycles
-    assert c.samples == 8 and c.use_adaptive_sampling and c.volume_bounces == 4
+    assert (c.samples, applied['uniform_samples']) == (96, 32)
+    assert c.adaptive_threshold == pytest.approx(0.005)      # a float32 property
+    assert c.use_adaptive_sampling and c.volume_bounces == 4
     assert c.volume_biased                       # ray-marched water: measured better
-    assert c.denoising_input_passes == 'RGB_ALBEDO_NORMAL'
+    assert c.denoising_input_passes == 'RGB_ALBEDO_NORMAL' and applied['split']
+    applied = apply_preset(scene, 'quick', samples=8)
+    assert (c.samples, applied['uniform_samples']) == (8, None)
+    assert c.adaptive_threshold == pytest.approx(0.01)
+    assert applied['split'] and not apply_preset(scene, 'quick', split=False)['split']
+    assert apply_preset(scene, 'thesis', split=True)['split']
     with pytest.raises(ValueError, match='unknown render preset'):
         apply_preset(scene, 'ultra')
-    assert set(PRESETS) == {'thesis', 'fast', 'balanced'}
+    assert set(PRESETS) == {'thesis', 'fast', 'balanced', 'quick'}
 
 
 def test_denoise_guiding_overrides_the_preset_and_bad_values_are_named():
@@ -58,6 +65,8 @@ def test_the_uniformly_lit_b_renders_with_its_own_sample_count():
     scene = bpy.context.scene
     _configure(scene, {'preset': 'thesis'})
     assert scene['uw_uniform_samples'] == 375            # the thesis renders B like A
+    _configure(scene, {'preset': 'balanced'})
+    assert scene['uw_uniform_samples'] == 32 and scene.cycles.samples == 96
     _configure(scene, {'preset': 'thesis', 'samples': 40, 'uniform_samples': 6})
     assert scene['uw_uniform_samples'] == 6
     with _uniform_light(scene, samples=scene['uw_uniform_samples']):
@@ -79,3 +88,20 @@ def test_any_cycles_setting_can_be_overridden_by_name_and_bad_ones_are_named():
         _configure(scene, {'cycles': {'warp_drive': 1}})
     with pytest.raises(JobError, match=r'settings\.world_cycles\.volume_sampling: .*DISTANCE'):
         _configure(scene, {'world_cycles': {'volume_sampling': 'TELEPORT'}})
+
+
+def test_split_denoising_follows_the_preset_denoising_and_bad_values_are_named():
+    from uw_dataset.render.worker import _configure, JobError
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    scene = bpy.context.scene
+    _configure(scene, {'preset': 'balanced'})
+    assert scene['uw_split_guiding'] == 'albedo_normal'
+    _configure(scene, {'preset': 'quick', 'denoise_guiding': 'albedo'})
+    assert scene['uw_split_guiding'] == 'albedo'
+    for settings in ({'preset': 'thesis'}, {'preset': 'balanced', 'denoise_split': False},
+                     {'preset': 'balanced', 'denoise': False},
+                     {'preset': 'balanced', 'deterministic': True}):
+        _configure(scene, settings)
+        assert scene['uw_split_guiding'] == '', settings      # nothing to split
+    with pytest.raises(JobError, match=r'settings\.denoise_split: .on. is not true or false'):
+        _configure(scene, {'denoise_split': 'on'})

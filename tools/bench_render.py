@@ -121,11 +121,15 @@ def surface_ranges(out: Path, job: Path) -> np.ndarray:
 
 
 def _volume_passes(out: Path) -> tuple[np.ndarray, np.ndarray]:
-    """Thesis types F and G: the A render's linear Volume Direct / Indirect passes."""
+    """Thesis types F and G: the A render's linear Volume Direct / Indirect passes.
+
+    The denoised ones where the preset splits denoising (what the dataset exports).
+    """
     from uw_dataset.io.render_export import read_passes
+    from uw_dataset.render.split_denoise import DENOISED_PASSES
     passes = read_passes(out / '0.passes.exr')
-    return (passes['Volume Direct'].astype(np.float64),
-            passes['Volume Indirect'].astype(np.float64))
+    return tuple(passes.get(DENOISED_PASSES[raw], passes[raw])[:, :, :3].astype(np.float64)
+                 for raw in ('Volume Direct', 'Volume Indirect'))
 
 
 def preset_settings(spec: str, device: str) -> dict:
@@ -187,7 +191,7 @@ def _table(args, rows) -> None:
           f'/ E / B / C+D | PSNR of A vs {args.reference_seeds}x{args.reference_samples}-sample '
           f'reference | corrected for the reference\'s noise | far-field detail gain '
           f'({water} water, >= {args.far_m} m) | far-field detail error | PSNR of B, corrected '
-          f'| F / G relative error (not denoised) |')
+          f'| F / G relative error (as exported) |')
     print('|---|---|---|---|---|---|---|---|---|')
     for spec, record, value, corrected, gain, error, uniform, volume in rows:
         print(f'| {spec} | {record["seconds"]:.1f} | {_stages(record)} | {value:.2f} dB | '

@@ -11,7 +11,7 @@ import argparse
 import logging
 import sys
 from pathlib import Path
-from typing import Sequence
+from typing import Any, Sequence
 
 from uw_dataset import __version__
 from uw_dataset.errors import ConfigError, OutputError, UwDatasetError
@@ -30,12 +30,23 @@ def _add_render_quality(parser: argparse.ArgumentParser) -> None:
                              'save time where B matters less (README, "Rendering")')
     parser.add_argument('--denoise-guiding', choices=tuple(DENOISE_GUIDING),
                         help='override the preset\'s denoiser guide passes')
+    parser.add_argument('--denoise-split', choices=('on', 'off'),
+                        help='denoise the water\'s light (F, G) apart from the surfaces\' and '
+                             'sum them into A (default: as the preset; balanced and quick: on)')
     parser.add_argument('--deterministic', action='store_true',
                         help='no denoising and no light tree (reruns are bit-identical on CPU '
                              'without it too; for GPUs where they may not be)')
     parser.add_argument('--device', default='CPU',
                         choices=('CPU', 'AUTO', 'CUDA', 'OPTIX', 'HIP', 'METAL', 'ONEAPI'),
                         help='Cycles device (default CPU; AUTO: the best GPU backend present)')
+
+
+def _quality(args: argparse.Namespace) -> dict[str, Any]:
+    """Return the render job settings given beyond the preset (only those set)."""
+    quality = {'uniform_samples': args.uniform_samples, 'denoise_guiding': args.denoise_guiding,
+               'denoise_split': None if args.denoise_split is None
+               else args.denoise_split == 'on'}
+    return {k: v for k, v in quality.items() if v is not None}
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -157,8 +168,7 @@ def _dispatch(args: argparse.Namespace) -> int:
             return run_generate(args.scenario, args.out, overwrite=args.overwrite,
                                 blender=args.blender, samples=args.samples, device=args.device,
                                 preset=args.preset, deterministic=args.deterministic,
-                                progress=bar, denoise_guiding=args.denoise_guiding,
-                                uniform_samples=args.uniform_samples)
+                                progress=bar, quality=_quality(args))
         finally:
             bar.close()
     if args.command == 'scene':
@@ -175,8 +185,7 @@ def _dispatch(args: argparse.Namespace) -> int:
                               preset=args.preset, deterministic=args.deterministic,
                               overwrite=args.overwrite, shard=parse_shard(args.shard),
                               workers=args.workers, scheduler=args.scheduler, slurm=args.slurm,
-                              dry_run=args.dry_run, denoise_guiding=args.denoise_guiding,
-                              uniform_samples=args.uniform_samples)
+                              dry_run=args.dry_run, quality=_quality(args))
         finally:
             bar.close()
     if args.command == 'convert':

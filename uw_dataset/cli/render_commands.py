@@ -205,9 +205,11 @@ def run_render(out: Path, *, scene_blend: Path | None, blender: Path | None,
                deterministic: bool = False, overwrite: bool = False,
                shard: tuple[int, int] | None = None, workers: int | None = None,
                scheduler: str | None = None, slurm: Path | None = None,
-               dry_run: bool = False, denoise_guiding: str | None = None,
-               uniform_samples: int | None = None) -> int:
+               dry_run: bool = False, quality: dict[str, Any] | None = None) -> int:
     """Render every camera frame of a simulated dataset (building OUT/scene if needed).
+
+    ``quality``: the job settings the user gave beyond the preset (``uniform_samples``,
+    ``denoise_guiding``, ``denoise_split``; render/worker.py), only those set.
 
     With ``shard`` = (K, N) only every N-th frame from the K-th on is rendered (a
     job-array task); the export runs once every frame of the job is done. With
@@ -221,9 +223,11 @@ def run_render(out: Path, *, scene_blend: Path | None, blender: Path | None,
     from uw_dataset.io.fast_csv import read_table_file
     from uw_dataset.io.output import atomic_write_text
     from uw_dataset.io.render_export import export_camera_frames
+    from uw_dataset.render.presets import PRESET_REVISION
 
     out = Path(out)
-    _check_samples(samples, uniform_samples)
+    quality = dict(quality or {})
+    _check_samples(samples, quality.get('uniform_samples'))
     if not (out / RESOLVED_FILE).exists():
         raise DatasetError(f'{out}: no {RESOLVED_FILE}; run "uw-dataset simulate" first')
     if scene_blend is not None and not Path(scene_blend).exists():
@@ -269,13 +273,14 @@ def run_render(out: Path, *, scene_blend: Path | None, blender: Path | None,
         scene_id = hashlib.sha256(Path(scene_blend).read_bytes()).hexdigest()
     settings = {'preset': preset, 'samples': samples, 'device': device, 'seed': scenario.seed,
                 'deterministic': deterministic}
-    for key, value in (('denoise_guiding', denoise_guiding),
-                       ('uniform_samples', uniform_samples)):
-        if value is not None:           # absent when unset: older jobs keep their fingerprint
-            settings[key] = value
-    fingerprint = _sha256({'cameras': cameras, 'frames': frames, 'lights': lights,
-                           'objects': objects, 'scene': scene_id,
-                           'settings': {k: v for k, v in settings.items() if k != 'device'}})
+    # absent when unset: older jobs keep their fingerprint
+    settings.update({k: v for k, v in quality.items() if v is not None})
+    identity = {'cameras': cameras, 'frames': frames, 'lights': lights, 'objects': objects,
+                'scene': scene_id,
+                'settings': {k: v for k, v in settings.items() if k != 'device'}}
+    if preset in PRESET_REVISION:       # a changed preset: its old frames are not mixed in
+        identity['preset_revision'] = PRESET_REVISION[preset]
+    fingerprint = _sha256(identity)
     render_dir = out / 'render'
     job_path = render_dir / 'job.json'
     if job_path.exists():
@@ -413,16 +418,18 @@ def _render_on_dask(render_dir: Path, job: dict, job_path: Path, blender: Path |
 # -- generate -----------------------------------------------------------------------
 def run_generate(scenario_path: Path, out: Path, *, overwrite: bool, blender: Path | None,
                  samples: int | None, device: str, preset: str, deterministic: bool,
-                 progress: Any, denoise_guiding: str | None = None,
-                 uniform_samples: int | None = None) -> int:
-    """Scenario -> simulate -> scene -> render -> EuRoC -> bag -> plots -> report."""
+                 progress: Any, quality: dict[str, Any] | None = None) -> int:
+    """Scenario -> simulate -> scene -> render -> EuRoC -> bag -> plots -> report.
+
+    ``quality``: job settings beyond the preset, as for run_render.
+    """
     from uw_dataset.cli import commands
     from uw_dataset.config.scenario import load_scenario
     from uw_dataset.io.report import write_report
     from uw_dataset.io.validate import validate_dataset
 
     out = Path(out)
-    _check_samples(samples, uniform_samples)
+    _check_samples(samples, (quality or {}).get('uniform_samples'))
     _check_blender(blender)             # before anything is written
     load_scenario(scenario_path)        # a bad scenario fails here, before any output
     steps = ('simulate', 'scene', 'render', 'bag', 'plots', 'report')
@@ -438,8 +445,7 @@ def run_generate(scenario_path: Path, out: Path, *, overwrite: bool, blender: Pa
     step(2)
     run_render(out, scene_blend=None, blender=blender, samples=samples, device=device,
                progress=progress, preset=preset, deterministic=deterministic,
-               overwrite=overwrite, denoise_guiding=denoise_guiding,
-               uniform_samples=uniform_samples)
+               overwrite=overwrite, quality=quality)
     step(3)
     commands.run_bag(out, compression='zstd', overwrite=True, topics=None)
     step(4)

@@ -15,8 +15,9 @@ For each camera ``camK`` of vehicle ``mav<id>`` (design.md section 5, issue 6):
 * ``camK_normal_exr/data/<stamp>.exr`` C, float32 world normals
 * ``camK_shadow/data/<stamp>.png``     E, shadow mask, 8-bit round(255 lit fraction)
 * ``camK_shadow_exr/data/<stamp>.exr`` E, float32 lit fraction, NaN = no lamp light
-* ``camK_voldirect/data/<stamp>.exr``  F, direct volumetric light of A (half float RGB)
-* ``camK_volindirect/data/<stamp>.exr`` G, indirect volumetric light of A
+* ``camK_voldirect/data/<stamp>.exr``  F, direct volumetric light of A (half float RGB;
+  denoised where the preset splits denoising, render/split_denoise.py)
+* ``camK_volindirect/data/<stamp>.exr`` G, indirect volumetric light of A (the same)
 
 each sibling folder with ``data.csv`` and a ``sensor.yaml`` (the camera's, plus the
 encoding). ``OUT/frames/`` holds a hard link per image under its thesis name
@@ -35,6 +36,7 @@ from uw_dataset.errors import DatasetError
 from uw_dataset.io.euroc import CAM_HEADER
 from uw_dataset.io.opencv_yaml import read_opencv_yaml, write_opencv_yaml
 from uw_dataset.io.output import atomic_write, atomic_write_text, remove_stale_temporaries
+from uw_dataset.render.split_denoise import DENOISED_PASSES
 
 __all__ = ['KITTI_DEPTH_SCALE', 'export_camera_frames', 'depth_to_kitti', 'normals_to_png16']
 
@@ -114,6 +116,7 @@ def export_camera_frames(out: Path, render_dir: Path, *, sequence_id: str, vehic
         remove_stale_temporaries(mav / f'{camera}{suffix}' / 'data')
         remove_stale_temporaries(mav / f'{camera}{suffix}')
     remove_stale_temporaries(Path(out) / 'frames')
+    denoised_volume = False             # F, G denoised by the split denoiser (any frame)
     for k, stamp in enumerate(stamps):
         raw_a = src / f'{stamp}.A.exr'
         if not (src / f'{stamp}.done.json').exists():
@@ -149,12 +152,16 @@ def export_camera_frames(out: Path, render_dir: Path, *, sequence_id: str, vehic
                 _write_image(path, shadow.astype(np.float32))
             else:
                 name = 'Volume Direct' if suffix == '_voldirect' else 'Volume Indirect'
+                name = DENOISED_PASSES[name] if DENOISED_PASSES[name] in passes else name
+                denoised_volume = denoised_volume or name in DENOISED_PASSES.values()
                 _write_image(path, passes[name][:, :, :3].astype(np.float32))
             if suffix == '_exposed':
                 continue                       # the thesis name of A belongs to cam0/data
             name = format_image_name(sequence_id, vehicle_id, camera_type, camera_number,
                                      kind_ext[0], k, kind_ext[1])
             _link(path, Path(out) / 'frames' / name)
+    volume_note = (', denoised apart from the surfaces\' light; raw pass in the render '
+                   'folder\'s passes.exr' if denoised_volume else ', not denoised')
     encodings = {'': '8-bit sRGB RGB (type A)', '_raw': 'float RGB, scene linear (type A)',
                  '_exposed': '8-bit sRGB RGB after auto-exposure of the raw EXR (type A; '
                              'key 0.18, 99.5th-percentile highlight limit)',
@@ -169,9 +176,10 @@ def export_camera_frames(out: Path, render_dir: Path, *, sequence_id: str, vehic
                  '_shadow_exr': 'float32 lit fraction of the lamps\' direct light, 1 = lit, '
                                 '0 = shadow, NaN = no lamp light or no surface (type E)',
                  '_voldirect': 'float RGB, scene linear: light single-scattered by the water '
-                               'volume (Cycles Volume Direct pass of A, type F)',
+                               f'volume (Cycles Volume Direct pass of A{volume_note}, type F)',
                  '_volindirect': 'float RGB, scene linear: light scattered by the water after '
-                                 'other bounces (Cycles Volume Indirect pass of A, type G)'}
+                                 f'other bounces (Cycles Volume Indirect pass of A{volume_note}, '
+                                 'type G)'}
     for suffix, kind_ext in kinds.items():
         folder = mav / f'{camera}{suffix}'
         atomic_write_text(folder / 'data.csv', CAM_HEADER + '\n' + ''.join(

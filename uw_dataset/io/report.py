@@ -190,7 +190,8 @@ def write_report(out: Path, scenario: Any, checks: list | None = None) -> Path:
             timing += ' (median s by image type: ' + ', '.join(
                 f'{label} {value:.2f}' for label, value in render['stage_medians'].items()) + ')'
         extra = ''.join(f', {name} {s[key]}' for key, name in (
-            ('uniform_samples', 'B samples'), ('denoise_guiding', 'denoise guiding'))
+            ('uniform_samples', 'B samples'), ('denoise_guiding', 'denoise guiding'),
+            ('denoise_split', 'split denoising'))
             if s.get(key) is not None)
         lines += ['## Render', '', f'{render["rendered"]} of {render["frames"]} frames; preset '
                   f'{s.get("preset")}, samples {s.get("samples") or "preset"}{extra}, device '

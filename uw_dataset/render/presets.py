@@ -6,23 +6,33 @@
   glossy 4, transparency 2, transmission 2, volume 14; OpenImageDenoise on the
   noisy pass without albedo/normal guiding (thesis 5.7.1).
 * ``fast``: the thesis's "Fast" sample count (20) with the same bounces.
-* ``balanced`` (ours): adaptive sampling (threshold 0.01) up to 32 samples,
-  volume bounces 4, OpenImageDenoise guided by albedo and normal, ray-marched
-  ("biased") water volume. Measured in the default world at 320x180
-  (tools/bench_render.py, README "Rendering"): 10.0x faster than ``thesis``,
-  2.25 dB lower PSNR against a noise-corrected reference (54.0 vs 56.3 dB); 64
-  samples: 5.9x faster, -1.2 dB. Ray marching instead of Blender 5's null
-  scattering, same time, 32 / 64 samples: +0.8 / +0.4 dB (thesis water), +0.8 /
-  +0.6 (coastal), -0.05 / -0.2 (turbid); reruns bit-identical. Guided denoising
-  measured better than unguided in every water preset tried: +0.7 dB (thesis
-  water), +1.1 (coastal), and in turbid water it keeps 94 % of the far-field
-  detail of three 512-sample references where unguided keeps 53 % (the thesis's
-  fear, 5.7.1, that guides stamp texture through the haze, measured not to hold
-  here; README).
+* ``balanced`` (ours, the default): adaptive sampling (threshold 0.005) up to 96
+  samples, the uniformly lit B at 32, volume bounces 4, ray-marched ("biased")
+  water volume, and *split denoising*: the light of the water volume (Cycles'
+  Volume Direct and Volume Indirect passes, thesis types F and G) is denoised
+  apart from the rest (the surfaces' light), the surfaces guided by albedo and
+  normal, the volume unguided, and A is their sum (render/split_denoise.py).
+  Measured in the default world (tools/bench_render.py, README "Rendering").
+* ``quick`` (ours): the same at 32 samples, threshold 0.01, B at A's samples.
 
-Every preset renders the uniformly lit B with A's samples unless the job setting
-``uniform_samples`` (``--uniform-samples``) says otherwise; ``denoise_guiding``
-(``--denoise-guiding``, a key of DENOISE_GUIDING) overrides the guide passes.
+Measured against a noise-corrected reference (README): ``balanced`` 56.94 dB in
+45.5 s per frame at 320x180, ``thesis`` 56.27 dB in 210.7 s; 640x360: 58.90 dB in
+153.6 s vs 58.49 dB in 841.4 s. Split denoising +1.4 dB at 32 samples and +1.3 dB
+at 96 over denoising the sum at the same time; G's noise falls from 17x its
+energy to 0.6 % (32 samples).
+Ray marching instead of Blender 5's null scattering, same time, 32 / 64 samples:
++0.8 / +0.4 dB (thesis water), +0.8 / +0.6 (coastal), -0.05 / -0.2 (turbid);
+reruns bit-identical. Guided denoising measured better than unguided in every
+water preset tried: +0.7 dB (thesis water), +1.1 (coastal), and in turbid water
+it keeps 94 % of the far-field detail of three 512-sample references where
+unguided keeps 53 % (the thesis's fear, 5.7.1, that guides stamp texture
+through the haze, measured not to hold here; README).
+
+A preset renders the uniformly lit B with its ``uniform_samples`` (None: A's
+samples) unless the job setting ``uniform_samples`` (``--uniform-samples``) says
+otherwise; ``denoise_split`` (``--denoise-split on|off``) overrides the split,
+``denoise_guiding`` (``--denoise-guiding``, a key of DENOISE_GUIDING) the guide
+passes (with split denoising: the surface part's).
 
 Determinism (measured on CPU, bpy 5.0.1, fixed seed): the pixels of reruns are
 identical, also with OpenImageDenoise (guided or not), the light tree and
@@ -37,7 +47,7 @@ from __future__ import annotations
 
 from typing import Any
 
-__all__ = ['PRESETS', 'DENOISE_GUIDING', 'apply_preset']
+__all__ = ['PRESETS', 'PRESET_REVISION', 'DENOISE_GUIDING', 'apply_preset']
 
 # denoiser guide passes: job setting / --denoise-guiding value -> Cycles input passes
 DENOISE_GUIDING = {'none': 'RGB', 'albedo': 'RGB_ALBEDO', 'albedo_normal': 'RGB_ALBEDO_NORMAL'}
@@ -46,24 +56,32 @@ _THESIS_BOUNCES = {'max_bounces': 16, 'diffuse_bounces': 4, 'glossy_bounces': 4,
                    'transparent_max_bounces': 2, 'transmission_bounces': 2,
                    'volume_bounces': 14}
 
-# guided: a key of DENOISE_GUIDING; volume_biased: Cycles' ray-marched volumes instead
-# of Blender 5's null scattering
+# guided: a key of DENOISE_GUIDING (the surface part's guides when split); split: denoise
+# the water volume's light apart from the surfaces'; volume_biased: Cycles' ray-marched
+# volumes instead of Blender 5's null scattering; uniform_samples: B's (None: A's)
+_THESIS = {'adaptive': False, 'denoise': True, 'guided': 'none', 'split': False,
+           'volume_biased': False, 'uniform_samples': None, **_THESIS_BOUNCES}
+_OURS = {'adaptive': True, 'denoise': True, 'guided': 'albedo_normal', 'split': True,
+         'volume_biased': True, **{**_THESIS_BOUNCES, 'volume_bounces': 4}}
 PRESETS: dict[str, dict[str, Any]] = {
-    'thesis': {'samples': 375, 'adaptive': False, 'denoise': True, 'guided': 'none',
-               'volume_biased': False, **_THESIS_BOUNCES},
-    'fast': {'samples': 20, 'adaptive': False, 'denoise': True, 'guided': 'none',
-             'volume_biased': False, **_THESIS_BOUNCES},
-    'balanced': {'samples': 32, 'adaptive': True, 'adaptive_threshold': 0.01, 'denoise': True,
-                 'guided': 'albedo_normal', 'volume_biased': True,
-                 **{**_THESIS_BOUNCES, 'volume_bounces': 4}},
+    'thesis': {**_THESIS, 'samples': 375},
+    'fast': {**_THESIS, 'samples': 20},
+    'balanced': {**_OURS, 'samples': 96, 'adaptive_threshold': 0.005, 'uniform_samples': 32},
+    'quick': {**_OURS, 'samples': 32, 'adaptive_threshold': 0.01, 'uniform_samples': None},
 }
+
+# bumped when a preset's settings change: part of a render job's fingerprint, so that
+# `uw-dataset render` never resumes frames of the old settings with the new ones (a preset
+# without an entry is at revision 1, which stays out of the fingerprints written before)
+PRESET_REVISION = {'balanced': 2}       # 2: 96 samples, threshold 0.005, B 32, split
 
 
 def apply_preset(scene, name: str, samples: int | None = None,
-                 guiding: str | None = None) -> dict[str, Any]:
-    """Set the Cycles settings of preset ``name`` (``samples``, ``guiding`` override).
+                 guiding: str | None = None, split: bool | None = None) -> dict[str, Any]:
+    """Set the Cycles settings of preset ``name`` (``samples``, ``guiding``, ``split`` override).
 
-    ``guiding`` is a key of DENOISE_GUIDING. Returns the settings applied.
+    ``guiding`` is a key of DENOISE_GUIDING. Returns the preset's settings as applied
+    (``split`` is carried out by the worker, render/split_denoise.py).
     """
     if name not in PRESETS:
         raise ValueError(f'unknown render preset {name!r} (known: {", ".join(PRESETS)})')
@@ -75,6 +93,8 @@ def apply_preset(scene, name: str, samples: int | None = None,
         preset['samples'] = int(samples)
     if guiding is not None:
         preset['guided'] = guiding
+    if split is not None:
+        preset['split'] = bool(split)
     cycles = scene.cycles
     cycles.samples = preset['samples']
     cycles.use_adaptive_sampling = preset['adaptive']

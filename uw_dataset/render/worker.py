@@ -8,7 +8,7 @@ needs only bpy, numpy and the standard library.
 
 Job (JSON): ``scene_blend`` (the .blend to open), ``output_dir``, ``settings``
 (``preset``, ``samples``, ``uniform_samples`` (of B), ``device``,
-``view_transform``, ``denoise``, ``denoise_guiding``, ``deterministic``, and
+``view_transform``, ``denoise``, ``denoise_guiding``, ``denoise_split``, ``deterministic``, and
 ``cycles`` / ``world_cycles``: any scene / world Cycles property by name), ``cameras`` (optics
 and resolution per camera name), ``frames`` (``camera``, ``stamp_ns``,
 ``rotation_world_optical`` 3x3, ``position_m``) and optional ``objects`` to add
@@ -18,7 +18,8 @@ platforms).
 Per frame it writes into ``output_dir/<camera>/``: ``<stamp>.A.exr`` (raw
 linear RGB), ``<stamp>.A.png`` (8-bit, the scene's view transform),
 ``<stamp>.passes.exr`` (the A render's passes, multi-part half-float EXR: Combined,
-Noisy Image, Volume Direct, Volume Indirect -- thesis types F and G), the same
+Noisy Image, Volume Direct, Volume Indirect -- thesis types F and G -- and, with
+split denoising (render/split_denoise.py), Volume Direct / Indirect Denoised), the same
 RGB pair for ``B`` (uniformly lit: white world light, no water volume, lamps
 off), ``<stamp>.positions.npy`` and ``<stamp>.normals.npy`` (exact float32 ground
 truth, NaN where no surface), ``<stamp>.shadow.npy`` (type E, see
@@ -126,14 +127,18 @@ def _configure(scene, settings: dict[str, Any]) -> None:
     from uw_dataset.render.presets import apply_preset
     scene.render.engine = 'CYCLES'
     cycles = scene.cycles
+    split = settings.get('denoise_split')
+    if split is not None and not isinstance(split, bool):
+        raise JobError(f'settings.denoise_split: {split!r} is not true or false')
     try:
         preset = apply_preset(scene, settings.get('preset', 'balanced'), settings.get('samples'),
-                              settings.get('denoise_guiding'))
+                              settings.get('denoise_guiding'), split)
     except ValueError as exc:
         raise JobError(str(exc)) from None
     # samples of the uniformly lit B (no water: converges far sooner than A); kept on the
     # scene for _render_frame
-    scene['uw_uniform_samples'] = int(settings.get('uniform_samples') or preset['samples'])
+    scene['uw_uniform_samples'] = int(settings.get('uniform_samples')
+                                      or preset['uniform_samples'] or preset['samples'])
     if 'denoise' in settings:
         cycles.use_denoising = bool(settings['denoise'])
     _override(cycles, 'cycles', settings.get('cycles', {}))
@@ -143,6 +148,9 @@ def _configure(scene, settings: dict[str, Any]) -> None:
         # measured: OIDN and Cycles' multithreaded light-tree build vary between runs
         cycles.use_denoising = False
         cycles.use_light_tree = False
+    # split denoising of A (render/split_denoise.py): the surface part's guides, or '' (off)
+    scene['uw_split_guiding'] = preset['guided'] if preset['split'] and cycles.use_denoising \
+        else ''
     cycles.seed = int(settings.get('seed', 0))
     # persistent data (scene kept synced between renders) is off by default: with it, the
     # Dask kill test gave frame bytes that depended on what the process rendered before
@@ -183,6 +191,9 @@ def _configure(scene, settings: dict[str, Any]) -> None:
     layer = bpy.context.view_layer
     layer.cycles.use_pass_volume_direct = True
     layer.cycles.use_pass_volume_indirect = True
+    if scene['uw_split_guiding']:
+        from uw_dataset.render.split_denoise import store_guides
+        store_guides(layer)
 
 
 def _override(target, key: str, values: dict[str, Any]) -> None:
@@ -232,6 +243,7 @@ def _render_rgb(scene, exr: Path, png: Path, passes: Path | None = None) -> None
     import bpy
 
     from uw_dataset.render.metadata import scrub_render_times
+    from uw_dataset.render.split_denoise import split_denoising
     settings = scene.render.image_settings
 
     def single_exr() -> None:
@@ -240,7 +252,12 @@ def _render_rgb(scene, exr: Path, png: Path, passes: Path | None = None) -> None
         settings.color_depth = '32'
         settings.color_mode = 'RGB'
 
-    if passes is not None:
+    if passes is not None and scene.get('uw_split_guiding'):
+        single_exr()                    # the composite: A denoised split; passes: compositor
+        scene.render.filepath = str(_tmp(exr))
+        with split_denoising(scene, scene['uw_split_guiding'], _tmp(passes)):
+            bpy.ops.render.render(write_still=True)
+    elif passes is not None:
         settings.media_type = 'MULTI_LAYER_IMAGE'
         settings.file_format = 'OPEN_EXR_MULTILAYER'
         settings.color_depth = '16'
