@@ -67,6 +67,8 @@ def test_the_uniformly_lit_b_renders_with_its_own_sample_count():
     assert scene['uw_uniform_samples'] == 375            # the thesis renders B like A
     _configure(scene, {'preset': 'balanced'})
     assert scene['uw_uniform_samples'] == 32 and scene.cycles.samples == 96
+    _configure(scene, {'preset': 'balanced', 'samples': 8})
+    assert scene['uw_uniform_samples'] == 8               # never more than A's
     _configure(scene, {'preset': 'thesis', 'samples': 40, 'uniform_samples': 6})
     assert scene['uw_uniform_samples'] == 6
     with _uniform_light(scene, samples=scene['uw_uniform_samples']):

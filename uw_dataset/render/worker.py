@@ -135,10 +135,11 @@ def _configure(scene, settings: dict[str, Any]) -> None:
                               settings.get('denoise_guiding'), split)
     except ValueError as exc:
         raise JobError(str(exc)) from None
-    # samples of the uniformly lit B (no water: converges far sooner than A); kept on the
-    # scene for _render_frame
-    scene['uw_uniform_samples'] = int(settings.get('uniform_samples')
-                                      or preset['uniform_samples'] or preset['samples'])
+    # samples of the uniformly lit B (no water: converges far sooner than A): the preset's,
+    # never more than A's (so --samples 8 renders B with 8 too); kept on the scene for
+    # _render_frame
+    scene['uw_uniform_samples'] = int(settings.get('uniform_samples') or min(
+        preset['uniform_samples'] or preset['samples'], preset['samples']))
     if 'denoise' in settings:
         cycles.use_denoising = bool(settings['denoise'])
     _override(cycles, 'cycles', settings.get('cycles', {}))
