@@ -30,7 +30,8 @@ through the haze, measured not to hold here; README).
 
 A preset renders the uniformly lit B with its ``uniform_samples`` (None: A's
 samples; never more than A's, so ``--samples 8`` renders B with 8) unless the job
-setting ``uniform_samples`` (``--uniform-samples``) says otherwise; ``denoise_split`` (``--denoise-split on|off``) overrides the split,
+setting ``uniform_samples`` (``--uniform-samples``) says otherwise;
+``denoise_split`` (``--denoise-split on|off``) overrides the split,
 ``denoise_guiding`` (``--denoise-guiding``, a key of DENOISE_GUIDING) the guide
 passes (with split denoising: the surface part's).
 
