@@ -79,3 +79,23 @@ def test_a_mask_restricts_every_measure_to_its_pixels():
         ReferenceSet([truth], mask=np.zeros_like(far))
     with pytest.raises(ValueError, match='mask shape'):
         ReferenceSet([truth], mask=far[:10])
+
+
+def test_difference_of_two_images_and_its_sigma_match_repeated_reference_draws():
+    rng = np.random.default_rng(3)
+    truth = _scene(rng)
+    better = truth + rng.normal(0, 0.0015, truth.shape)          # 56.5 dB
+    worse = truth + rng.normal(0, 0.0020, truth.shape)           # 54.0 dB: 2.5 dB apart
+    truth_diff = 10 * np.log10(np.mean((worse - truth) ** 2) / np.mean((better - truth) ** 2))
+    for count in (2, 3):
+        draws = []
+        for _ in range(80):                                       # fresh references each time
+            refs = ReferenceSet([truth + rng.normal(0, 0.01, truth.shape)
+                                 for _ in range(count)])
+            draws.append(refs.difference_db(better, worse))
+        values, sigmas = np.array(draws).T
+        # the stated sigma is the spread the references' noise really causes
+        assert np.std(values) == pytest.approx(np.mean(sigmas), rel=0.25), count
+        assert np.mean(values) == pytest.approx(truth_diff, abs=3 * np.std(values) / 8), count
+    with pytest.raises(ValueError, match='two or more references'):
+        ReferenceSet([truth]).difference_db(better, worse)

@@ -25,7 +25,9 @@ float: no 8-bit rounding or dither) against the mean of the references. A
 reference has noise of its own, which caps every PSNR; two or more seeds measure
 it and the "corrected" column subtracts the noise left in their mean, which
 estimates the PSNR against the noise-free image (core/image_quality.py). B is
-measured the same way against the references' B.
+measured the same way against the references' B. With ``thesis`` among the
+presets, each other preset's corrected PSNR difference to it is printed with its
+1-sigma uncertainty from the references' noise (ReferenceSet.difference_db).
 
 PSNR cannot tell whether a denoiser keeps or invents fine texture seen through the
 water, so A's detail is measured too: the band-pass (image minus its Gaussian blur,
@@ -299,12 +301,12 @@ def main() -> int:
             print('far-field detail gain of each reference against the others (1 on average; '
                   'the spread is the measure\'s uncertainty): '
                   + ', '.join(f'{g:.2f}' for g in gains), flush=True)
-        rows = []
+        rows, images = [], {}
         for spec in args.presets:           # NAME[:SAMPLES][,KEY=VALUE...]
             record, out = _render(_job(folder, blend, _folder_name(spec), args.width,
                                        args.view, preset_settings(spec, args.device)),
                                   args.blender, reuse=args.reuse_presets)
-            image = encoded(_raw(out))
+            image = images[spec] = encoded(_raw(out))
             detail = band_pass(image, args.detail_sigma_px)
             rows.append((spec, record, *refs.psnr_db(image), details.gain(detail),
                          details.relative_error(detail),
@@ -316,6 +318,12 @@ def main() -> int:
                   + f', far-field detail gain {rows[-1][4]:.2f}', flush=True)
             if len(references) >= 2:
                 print(f'  {error_split(image, references, ranges)}', flush=True)
+        if 'thesis' in images and len(references) >= 2:
+            for spec, image in images.items():
+                if spec != 'thesis':
+                    diff, sigma = refs.difference_db(image, images['thesis'])
+                    print(f'{spec} vs thesis: {diff:+.2f} dB, 1 sigma {sigma:.2f} dB (what the '
+                          'references\' noise leaves in the difference)', flush=True)
     _table(args, rows)
     return 0
 

@@ -63,7 +63,11 @@ class ReferenceSet:
             if not mask.any():
                 raise ValueError('mask selects no pixel')
         self.mask = mask
+        self.count = len(images)
         self.mean = np.mean(images, axis=0)
+        # per value: the variance of the noise left in the mean (None with one reference)
+        self._noise_var = np.var(images, axis=0, ddof=1) / len(images) \
+            if len(images) > 1 else None
         pairs = list(itertools.combinations(images, 2))
         self.pair_mse = float(np.mean([self._mean((a - b) ** 2) for a, b in pairs])) \
             if pairs else None
@@ -85,6 +89,39 @@ class ReferenceSet:
         if self.noise_mse is None:
             return psnr_db(mse), None
         return psnr_db(mse), (psnr_db(mse - self.noise_mse) if mse > self.noise_mse else None)
+
+    def difference_db(self, image: np.ndarray, base: np.ndarray) -> tuple[float, float]:
+        """(corrected PSNR of ``image`` minus that of ``base``, its 1-sigma uncertainty, dB).
+
+        The uncertainty is what the references' own noise leaves in the measured
+        difference (both images against the same references): with m = t + N the
+        references' mean and e the true errors, each measured error is e - 2 <x - t, N>
+        + c, c the error of the noise correction (common to both), so the difference in
+        dB moves by 10 / ln 10 * mean(-2 N w + c u), w = (base - t) / e_base - (image - t)
+        / e_image, u = 1 / e_base - 1 / e_image. Its variance is estimated from the
+        references' spread per value (unbiased for Gaussian noise independent between
+        pixels; t is unknown, so w is taken with m and the bias that brings removed).
+        Needs two or more references.
+        """
+        if self._noise_var is None:
+            raise ValueError('a difference with its uncertainty needs two or more references')
+        select = slice(None) if self.mask is None else self.mask
+        image = np.asarray(image, dtype=np.float64)[select]
+        base = np.asarray(base, dtype=np.float64)[select]
+        mean, var = self.mean[select], self._noise_var[select]
+        e_image, e_base = (float(np.mean((x - mean) ** 2)) - self.noise_mse
+                           for x in (image, base))
+        if min(e_image, e_base) <= 0.0:
+            raise ValueError('an image is within the references\' noise: no difference in dB')
+        k = self.count
+        w = (base - mean) / e_base - (image - mean) / e_image     # holds -N u: see below
+        u = 1.0 / e_base - 1.0 / e_image
+        # E[var w^2] = v (w_t^2 + v u^2) (the spread of K Gaussian draws is independent
+        # of their mean); the true variance is 4 v w_t^2 + 2 v^2 u^2 K / (K - 1), and
+        # E[var^2] = v^2 (K + 1) / (K - 1): for K = 2 the u terms cancel exactly
+        variance = np.sum(4.0 * var * w ** 2 - 2.0 * (k - 2) / (k + 1) * var ** 2 * u ** 2)
+        return (10.0 * np.log10(e_base / e_image),
+                10.0 / np.log(10.0) * float(np.sqrt(variance)) / image.size)
 
     def gain(self, image: np.ndarray) -> float:
         """<image, truth> / <truth, truth>: 1 = the references' contrast (see module doc)."""
