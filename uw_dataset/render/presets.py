@@ -17,7 +17,8 @@
 
 Measured against a noise-corrected reference (README): ``balanced`` 56.94 dB in
 45.5 s per frame at 320x180, ``thesis`` 56.27 dB in 210.7 s; 640x360: 58.90 dB in
-153.6 s vs 58.49 dB in 841.4 s. Split denoising +1.4 dB at 32 samples and +1.3 dB
+153.6 s vs 58.49 dB in 841.4 s; 1280x720: 60.21 dB in 612.7 s vs 59.41 dB in
+3463.9 s (5.7x faster, +0.80 dB, 1 sigma 0.27). Split denoising +1.4 dB at 32 samples and +1.3 dB
 at 96 over denoising the sum at the same time; G's noise falls from 17x its
 energy to 0.6 % (32 samples).
 Ray marching instead of Blender 5's null scattering, same time, 32 / 64 samples:
