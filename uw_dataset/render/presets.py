@@ -18,9 +18,9 @@
 Measured against a noise-corrected reference (README): ``balanced`` 56.94 dB in
 45.5 s per frame at 320x180, ``thesis`` 56.27 dB in 210.7 s; 640x360: 58.90 dB in
 153.6 s vs 58.49 dB in 841.4 s; 1280x720: 60.21 dB in 612.7 s vs 59.41 dB in
-3463.9 s (5.7x faster, +0.80 dB, 1 sigma 0.27). Split denoising +1.4 dB at 32 samples and +1.3 dB
-at 96 over denoising the sum at the same time; G's noise falls from 17x its
-energy to 0.6 % (32 samples).
+3463.9 s (5.7x faster, +0.80 dB, 1 sigma 0.27). Split denoising +1.4 dB at 32
+samples and +1.3 dB at 96 over denoising the sum at the same time; G's noise falls
+from 17x its energy to 0.6 % (32 samples).
 Ray marching instead of Blender 5's null scattering, same time, 32 / 64 samples:
 +0.8 / +0.4 dB (thesis water), +0.8 / +0.6 (coastal), -0.05 / -0.2 (turbid);
 reruns bit-identical. Guided denoising measured better than unguided in every
@@ -64,12 +64,13 @@ _THESIS_BOUNCES = {'max_bounces': 16, 'diffuse_bounces': 4, 'glossy_bounces': 4,
 _THESIS = {'adaptive': False, 'denoise': True, 'guided': 'none', 'split': False,
            'volume_biased': False, 'uniform_samples': None, **_THESIS_BOUNCES}
 _OURS = {'adaptive': True, 'denoise': True, 'guided': 'albedo_normal', 'split': True,
-         'volume_biased': True, **{**_THESIS_BOUNCES, 'volume_bounces': 4}}
+         'volume_biased': True, 'uniform_samples': None,
+         **{**_THESIS_BOUNCES, 'volume_bounces': 4}}
 PRESETS: dict[str, dict[str, Any]] = {
     'thesis': {**_THESIS, 'samples': 375},
     'fast': {**_THESIS, 'samples': 20},
     'balanced': {**_OURS, 'samples': 96, 'adaptive_threshold': 0.005, 'uniform_samples': 32},
-    'quick': {**_OURS, 'samples': 32, 'adaptive_threshold': 0.01, 'uniform_samples': None},
+    'quick': {**_OURS, 'samples': 32, 'adaptive_threshold': 0.01},
 }
 
 # bumped when a preset's settings change: part of a render job's fingerprint, so that

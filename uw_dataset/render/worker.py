@@ -253,12 +253,8 @@ def _render_rgb(scene, exr: Path, png: Path, passes: Path | None = None) -> None
         settings.color_depth = '32'
         settings.color_mode = 'RGB'
 
-    if passes is not None and scene.get('uw_split_guiding'):
-        single_exr()                    # the composite: A denoised split; passes: compositor
-        scene.render.filepath = str(_tmp(exr))
-        with split_denoising(scene, scene['uw_split_guiding'], _tmp(passes)):
-            bpy.ops.render.render(write_still=True)
-    elif passes is not None:
+    split = passes is not None and bool(scene.get('uw_split_guiding'))
+    if passes is not None and not split:
         settings.media_type = 'MULTI_LAYER_IMAGE'
         settings.file_format = 'OPEN_EXR_MULTILAYER'
         settings.color_depth = '16'
@@ -266,10 +262,12 @@ def _render_rgb(scene, exr: Path, png: Path, passes: Path | None = None) -> None
         bpy.ops.render.render(write_still=True)
         single_exr()
         bpy.data.images['Render Result'].save_render(str(_tmp(exr)), scene=scene)
-    else:
+    else:                               # split: the composite is A, the compositor the passes
         single_exr()
         scene.render.filepath = str(_tmp(exr))
-        bpy.ops.render.render(write_still=True)
+        with split_denoising(scene, scene['uw_split_guiding'], _tmp(passes)) if split \
+                else contextlib.nullcontext():
+            bpy.ops.render.render(write_still=True)
     settings.file_format = 'PNG'
     settings.color_depth = '8'
     settings.color_mode = 'RGB'
