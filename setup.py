@@ -22,7 +22,6 @@ setup(
     install_requires=[
         'numpy>=1.26,<2',
         'scipy>=1.10',
-        'control>=0.10.2,<0.11',
         'numba>=0.59',
         'PyYAML>=6.0',
         'matplotlib>=3.7',
@@ -36,9 +35,9 @@ setup(
         'setuptools',
     ],
     extras_require={
-        # gtsam, evo, OpenCV and trimesh (+ Embree) are independent readers, integrators
-        # and ray casters the tests check against
-        'test': ['pytest>=7', 'flake8>=6', 'pydocstyle>=6', 'colcon-common-extensions',
+        # gtsam, evo, OpenCV, python-control and trimesh (+ Embree) are independent
+        # readers, integrators, LQR designs and ray casters the tests check against
+        'test': ['pytest>=7', 'control>=0.10.2,<0.11', 'flake8>=6', 'pydocstyle>=6', 'colcon-common-extensions',
                  'gtsam>=4.2', 'evo>=1.28', 'pandas<3', 'trimesh>=4', 'embreex>=2.17',
                  'dask[distributed]>=2024.1', 'dask-jobqueue>=0.8',
                  "bpy==5.0.1; python_version == '3.11'"],

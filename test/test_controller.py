@@ -118,3 +118,19 @@ def test_seawater_controller_gives_a_stable_well_damped_loop():
     for i in range(6):
         assert settling_time_s(t_s, traj.pose[:, i], 1.0, 0.0) < 25.0
         assert overshoot(traj.pose[:, i], 1.0, 0.0) < 0.05
+
+
+@pytest.mark.parametrize('preset', ['thesis', 'seawater'])
+def test_lqr_is_bit_identical_to_python_control(preset):
+    """Our SciPy steps give control.lqr's K to the last bit (outputs stay byte-identical)."""
+    control = pytest.importorskip('control')
+    from uw_dataset.core.controller import lqr
+    data = scenario_to_dict(load_scenario('config/unit_step.yaml'))
+    data['vehicles'][0]['vehicle'] = {'preset': preset}
+    data['vehicles'][0]['controller'] = {'preset': preset}
+    spec = parse_scenario(data, 'test').vehicles[0]
+    plant = vehicle_model(spec.vehicle)
+    q_mat, r_mat = np.diag(spec.controller.Q), np.diag(spec.controller.R)
+    expected = np.asarray(control.lqr(plant.A, plant.B, q_mat, r_mat)[0])
+    ours = lqr(plant.A, plant.B, q_mat, r_mat)
+    assert ours.tobytes() == expected.tobytes()

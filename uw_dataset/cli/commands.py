@@ -47,7 +47,8 @@ def run_simulate(scenario_path: Path, out: Path, *, overwrite: bool, progress: A
     from uw_dataset import __version__
     from uw_dataset.config.scenario import dump_scenario_yaml, load_scenario
     from uw_dataset.core.dataset import synthesize_vehicle
-    from uw_dataset.core.simulate import build_system, simulate_all
+    from uw_dataset.core.simulate import simulate_all
+    from uw_dataset.core.system import build_system
     from uw_dataset.io.dataset_writer import write_dataset
     from uw_dataset.io.output import atomic_write_text, output_folder
 

@@ -197,7 +197,7 @@ def _dispatch(args: argparse.Namespace) -> int:
         return 0
     if args.command == 'check':
         from uw_dataset.config.scenario import dump_scenario_yaml, load_scenario
-        from uw_dataset.core.simulate import build_system
+        from uw_dataset.core.system import build_system
 
         scenario = load_scenario(args.scenario)
         build_system(scenario)

@@ -8,6 +8,7 @@ so the user can find the offending line at once. Unknown keys are errors.
 """
 from __future__ import annotations
 
+import difflib
 import math
 from typing import Any, Sequence
 
@@ -71,7 +72,7 @@ class Section:
         value = self._data.get(key)
         if value is None:
             if default is REQUIRED:
-                raise self.error('missing required field', key)
+                raise self.error('missing required field' + self._misspelt(key), key)
             return default
         return value
 
@@ -129,8 +130,16 @@ class Section:
         unknown = sorted(set(self._data) - self._seen)
         if unknown:
             known = sorted(self._seen)
-            hint = f' (known keys: {", ".join(known)})' if known else ''
-            raise self.error(f'unknown key{hint}', unknown[0])
+            close = difflib.get_close_matches(unknown[0], known, n=1)
+            hint = f'; did you mean {close[0]}?' if close else ''
+            listing = f' (known keys: {", ".join(known)})' if known else ''
+            raise self.error(f'unknown key{hint}{listing}', unknown[0])
+
+    def _misspelt(self, key: str) -> str:
+        """' (found unknown key X: a misspelling?)' for a key of the file close to ``key``."""
+        others = [k for k in self._data if k not in self._seen and k != key]
+        close = difflib.get_close_matches(key, others, n=1)
+        return f" (found unknown key '{close[0]}': a misspelling of {key}?)" if close else ''
 
     # -- value checks usable on list items ---------------------------------
     def check_number(self, value: object, where: str, *, minimum: float | None = None,

@@ -8,6 +8,10 @@ The controller of thesis section 2.4 is taken literally:
 * v0 = P eta_ref - K eta drives the second-order input filter
   dv1/dt = V v1 + v0, du/dt = V u + v1, with |v1| <= v1_max.
 
+K is python-control's ``lqr`` (its SciPy method, used when slycot is absent)
+computed with the same SciPy calls in the same order, so it is bit-identical to
+``control.lqr`` (test_controller) without importing python-control (1.5 s).
+
 The filter's DC gain is 1/lambda^2, not 1; with the thesis weights that is what
 keeps the loop stable (design.md section 2). Because the plant is decoupled and
 Q, R are diagonal, K and P are block diagonal: each DOF closes its own
@@ -20,7 +24,6 @@ from __future__ import annotations
 
 import dataclasses
 
-import control
 import numpy as np
 import scipy.linalg
 
@@ -28,7 +31,7 @@ from uw_dataset.config.scenario import ControllerConfig
 from uw_dataset.core.vehicle import VehicleModel, controllability_matrix
 from uw_dataset.errors import ConfigError
 
-__all__ = ['ControllerDesign', 'design_controller', 'AxisDiscretisation', 'discretise_axes']
+__all__ = ['ControllerDesign', 'design_controller', 'lqr', 'AxisDiscretisation', 'discretise_axes']
 
 DOF_NAMES = ('s_x', 's_y', 's_z', 'theta_x', 'theta_y', 'theta_z')
 # Off-block entries of K and P below this fraction of the largest entry are
@@ -41,7 +44,7 @@ class ControllerDesign:
     """Gains and per-DOF closed-loop matrices.
 
     Attributes:
-        K: 6x12 state feedback from control.lqr.
+        K: 6x12 state feedback (:func:`lqr`, = control.lqr).
         P: 6x6 reference feed-forward.
         C: 6x12 output matrix (eq. 2.11).
         controllability_rank: Rank of [B AB ... A^11 B].
@@ -84,6 +87,23 @@ def _diagonal_blocks(matrix: np.ndarray, cols_per_dof: int, name: str) -> np.nda
     return np.array([matrix[i, cols_per_dof * i:cols_per_dof * (i + 1)] for i in range(6)])
 
 
+def lqr(a_mat: np.ndarray, b_mat: np.ndarray, q_mat: np.ndarray,
+        r_mat: np.ndarray) -> np.ndarray:
+    """State feedback K of the continuous LQR, as ``control.lqr(A, B, Q, R)[0]``.
+
+    The steps of python-control 0.10's ``care(A, B, Q, R, method='scipy')``
+    (no cross term, E = I): the stabilising Riccati solution X, then
+    K = R^-1 B^T X.
+
+    Raises:
+        ValueError, numpy.linalg.LinAlgError: Weights without a stabilising solution.
+    """
+    a_mat, b_mat = (np.array(m, ndmin=2, dtype=float) for m in (a_mat, b_mat))
+    q_mat, r_mat = (np.array(m, ndmin=2, dtype=float) for m in (q_mat, r_mat))
+    x_mat = scipy.linalg.solve_continuous_are(a_mat, b_mat, q_mat, r_mat)
+    return np.linalg.solve(r_mat, b_mat.T @ x_mat)
+
+
 def design_controller(plant: VehicleModel, cfg: ControllerConfig) -> ControllerDesign:
     """Run the LQR design of thesis 2.4 and check the closed loop is stable.
 
@@ -97,8 +117,8 @@ def design_controller(plant: VehicleModel, cfg: ControllerConfig) -> ControllerD
     q_mat = np.diag(cfg.Q)
     r_mat = np.diag(cfg.R)
     try:
-        k_mat, _, _ = control.lqr(plant.A, plant.B, q_mat, r_mat)
-    except Exception as exc:  # python-control raises several types for bad weights
+        k_mat = lqr(plant.A, plant.B, q_mat, r_mat)
+    except (ValueError, np.linalg.LinAlgError) as exc:
         raise ConfigError(f'controller.Q: LQR design failed: {exc}') from None
     k_mat = np.asarray(k_mat, dtype=float)
     c_mat = output_matrix()

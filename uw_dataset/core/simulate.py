@@ -24,10 +24,9 @@ from numba import njit
 
 from uw_dataset.config.scenario import Scenario
 from uw_dataset.core import waypoints as wp
-from uw_dataset.core.controller import ControllerDesign, design_controller, discretise_axes
+from uw_dataset.core.controller import discretise_axes
+from uw_dataset.core.system import System, build_system
 from uw_dataset.core.timebase import stamps_ns
-from uw_dataset.core.vehicle import VehicleModel, vehicle_model
-from uw_dataset.errors import ConfigError
 
 __all__ = ['TRAJECTORY_COLUMNS', 'WaypointEvent', 'Trajectory', 'VehicleStepper', 'simulate',
            'simulate_all', 'build_system']
@@ -161,26 +160,6 @@ def _run_chunk(k_first, k_limit, z, mode, hstate, sstate, waypoints, thresholds,
                 z[i, r] = znew[r]
         k += 1
     return k
-
-
-@dataclasses.dataclass(frozen=True)
-class System:
-    """Plant and controller built from a scenario (validated, stable)."""
-
-    plant: VehicleModel
-    design: ControllerDesign
-
-
-def build_system(scenario: Scenario, vehicle: int = 0) -> System:
-    """Build the plant and controller of a vehicle; raises ConfigError if unusable."""
-    spec = scenario.vehicles[vehicle]
-    try:
-        plant = vehicle_model(spec.vehicle)
-        return System(plant=plant, design=design_controller(plant, spec.controller))
-    except ConfigError as exc:
-        if len(scenario.vehicles) == 1:
-            raise
-        raise ConfigError(f'vehicles[{vehicle}].{exc}') from None
 
 
 def duration_steps(scenario: Scenario) -> int:

@@ -1,0 +1,38 @@
+# Copyright 2026 uw_dataset developers
+# Licensed under the Apache License, Version 2.0
+"""Plant and controller of one vehicle, built and checked from a scenario.
+
+Kept apart from :mod:`uw_dataset.core.simulate` (numba) so that ``uw-dataset
+check`` validates a scenario, controller design included, without compiling or
+importing the simulation kernels.
+"""
+from __future__ import annotations
+
+import dataclasses
+
+from uw_dataset.config.scenario import Scenario
+from uw_dataset.core.controller import ControllerDesign, design_controller
+from uw_dataset.core.vehicle import VehicleModel, vehicle_model
+from uw_dataset.errors import ConfigError
+
+__all__ = ['System', 'build_system']
+
+
+@dataclasses.dataclass(frozen=True)
+class System:
+    """Plant and controller built from a scenario (validated, stable)."""
+
+    plant: VehicleModel
+    design: ControllerDesign
+
+
+def build_system(scenario: Scenario, vehicle: int = 0) -> System:
+    """Build the plant and controller of a vehicle; raises ConfigError if unusable."""
+    spec = scenario.vehicles[vehicle]
+    try:
+        plant = vehicle_model(spec.vehicle)
+        return System(plant=plant, design=design_controller(plant, spec.controller))
+    except ConfigError as exc:
+        if len(scenario.vehicles) == 1:
+            raise
+        raise ConfigError(f'vehicles[{vehicle}].{exc}') from None
