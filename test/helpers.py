@@ -6,6 +6,8 @@ from __future__ import annotations
 import copy
 from typing import Any
 
+import numpy as np
+
 from uw_dataset.config.scenario import Scenario, parse_scenario
 
 # Thesis vehicle frame v (z forward, x right, y down) in base_link: columns are
@@ -65,3 +67,52 @@ def render_dataset(root, sc: Scenario, blend_script: str, samples: int):
     assert main(['-q', 'render', str(out), '--scene-blend', str(root / 'scene.blend'),
                  '--samples', str(samples)]) == 0
     return out
+
+
+def _fields(msg):
+    """A rosbags message as nested plain values (arrays as float arrays)."""
+    import dataclasses
+    if dataclasses.is_dataclass(msg):
+        return {f.name: _fields(getattr(msg, f.name)) for f in dataclasses.fields(msg)
+                if f.name != '__msgtype__'}
+    if isinstance(msg, list):
+        return [_fields(m) for m in msg]
+    if isinstance(msg, np.ndarray):
+        return msg.astype(float)
+    return msg
+
+
+def _assert_same(a, b, where):
+    if isinstance(a, dict):
+        assert a.keys() == b.keys(), where
+        for key in a:
+            _assert_same(a[key], b[key], f'{where}.{key}')
+    elif isinstance(a, list):
+        assert len(a) == len(b), where
+        for i, (x, y) in enumerate(zip(a, b)):
+            _assert_same(x, y, f'{where}[{i}]')
+    elif isinstance(a, (np.ndarray, float)):
+        np.testing.assert_allclose(b, a, rtol=1e-12, atol=1e-12, err_msg=where)
+    else:
+        assert a == b, where
+
+
+def _messages(bag) -> dict[str, tuple[str, list]]:
+    from rosbags.highlevel import AnyReader
+    out: dict[str, tuple[str, list]] = {}
+    with AnyReader([bag]) as reader:
+        for conn, _, raw in reader.messages():
+            out.setdefault(conn.topic, (conn.msgtype, []))[1].append(
+                _fields(reader.deserialize(raw, conn.msgtype)))
+    return out
+
+
+def assert_same_bags(first_bag, second_bag) -> None:
+    """Both bags hold the same topics, types and messages (floats to 1e-12)."""
+    first, second = _messages(first_bag), _messages(second_bag)
+    assert sorted(first) == sorted(second)
+    for topic, (msgtype, messages) in first.items():
+        assert second[topic][0] == msgtype, topic
+        assert len(second[topic][1]) == len(messages), topic
+        for i, (a, b) in enumerate(zip(messages, second[topic][1])):
+            _assert_same(a, b, f'{topic}[{i}]')

@@ -118,3 +118,85 @@ def test_convert_bad_input(bag, tmp_path, capsys):
     assert '--rename imu0: expected OLD:NEW' in capsys.readouterr().err
     assert main(['convert', str(tmp_path), str(tmp_path / 'z')]) == 1
     assert 'neither a rosbag2 bag' in capsys.readouterr().err
+
+
+def test_bag_to_euroc_puts_ground_truth_in_the_imu_frame_and_round_trips(tmp_path):
+    """An IMU on a lever arm with noise: EuRoC ground truth is the IMU's, every topic returns."""
+    from helpers import assert_same_bags
+    import yaml
+    data = yaml.safe_load((CONFIG / 'imu_lever_arm.yaml').read_text())
+    data['sensors']['imu'][0]['noise'] = 'adis16448'
+    (tmp_path / 's.yaml').write_text(yaml.safe_dump(data))
+    out = tmp_path / 'out'
+    assert main(['-q', 'simulate', str(tmp_path / 's.yaml'), '-o', str(out)]) == 0
+    assert main(['-q', 'bag', str(out)]) == 0
+    euroc, again = tmp_path / 'euroc', tmp_path / 'again'
+    assert main(['-q', 'convert', str(out / 'bag'), str(euroc)]) == 0
+    gt = np.loadtxt(out / 'mav0' / 'state_groundtruth_estimate0' / 'data.csv', delimiter=',')
+    back = np.loadtxt(euroc / 'mav0' / 'state_groundtruth_estimate0' / 'data.csv',
+                      delimiter=',')
+    assert np.abs(gt[:, 1:4] - gt[0, 1:4]).max() > 0.1         # it moves
+    np.testing.assert_allclose(back[:, :4], gt[:, :4], atol=1e-9)
+    sign = np.sign(np.sum(back[:, 4:8] * gt[:, 4:8], axis=1))[:, None]
+    np.testing.assert_allclose(back[:, 4:8] * sign, gt[:, 4:8], atol=1e-12)
+    np.testing.assert_allclose(back[:, 8:11], gt[:, 8:11], atol=1e-9)
+    assert main(['-q', 'convert', str(euroc), str(again)]) == 0
+    assert_same_bags(out / 'bag', again)
+
+
+def _one_line_error(capsys, args) -> str:
+    code = main(args)
+    err = capsys.readouterr().err
+    assert code in (1, 2), (args, code)
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith('uw-dataset: error: '), err
+    return lines[0]
+
+
+def _broken_inputs(bag: Path, root: Path) -> list[Path]:
+    """Random bytes under every bag name, truncated bags, and a truncated EuRoC folder."""
+    import shutil
+    rng = np.random.default_rng(7)
+    out = []
+    for name in ('rnd.bag', 'rnd.mcap', 'rnd.db3', 'rnd.yaml'):
+        (root / name).write_bytes(rng.bytes(300))
+        out.append(root / name)
+    folder = root / 'rnd_bag'
+    folder.mkdir()
+    (folder / 'metadata.yaml').write_bytes(rng.bytes(300))
+    (folder / 'rnd_bag_0.mcap').write_bytes(rng.bytes(3000))
+    out.append(folder)
+    mcap = next((bag / 'bag').glob('*.mcap'))
+    size = mcap.stat().st_size
+    for k, cut in enumerate([8, 100, size // 3, size // 2, size - 40]):
+        copy = root / f'cut{k}'
+        shutil.copytree(bag / 'bag', copy)
+        with open(copy / mcap.name, 'r+b') as stream:
+            stream.truncate(cut)
+        out.append(copy)
+    meta = root / 'cut_meta'
+    shutil.copytree(bag / 'bag', meta)
+    text = (meta / 'metadata.yaml').read_text()
+    (meta / 'metadata.yaml').write_text(text[:len(text) // 2])
+    out.append(meta)
+    for k, cut in enumerate([10, 1000]):
+        euroc = root / f'euroc_cut{k}'
+        shutil.copytree(bag / 'mav0', euroc / 'mav0')
+        data = euroc / 'mav0' / 'imu0' / 'data.csv'
+        data.write_bytes(data.read_bytes()[:cut] + rng.bytes(50))
+        out.append(euroc)
+    return out
+
+
+def test_info_and_convert_never_show_a_traceback(bag, tmp_path, capsys):
+    """Every broken input: one error line, exit 1 or 2, nothing under the destination."""
+    broken = tmp_path / 'broken'
+    broken.mkdir()
+    for path in _broken_inputs(bag, broken):
+        if not path.name.startswith('euroc'):
+            _one_line_error(capsys, ['info', str(path)])
+        for to in ('euroc', 'ros1', 'bag'):
+            dst = tmp_path / f'dst_{path.name}_{to}{".bag" if to == "ros1" else ""}'
+            line = _one_line_error(capsys, ['convert', str(path), str(dst), '--to', to])
+            assert not dst.exists(), line
+    assert sorted(p.name for p in tmp_path.iterdir()) == ['broken']

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from helpers import render_dataset, scenario
+from helpers import assert_same_bags, render_dataset, scenario
 from test_render_worker import BUILD_SCENE
 from uw_dataset.cli.main import main
 
@@ -128,3 +128,67 @@ def test_b_samples_denoise_guiding_and_split_reach_the_job_as_settings_of_their_
     capsys.readouterr()
     assert main(args) == 2
     assert 'another scenario, scene or settings' in capsys.readouterr().err
+
+
+def test_progress_in_a_log_file_is_a_line_per_frame_and_counts_kept_frames(tmp_path):
+    """Without a terminal: one line per frame with done/total and an ETA, right after a resume."""
+    import re
+    import subprocess
+    import sys
+
+    from uw_dataset.config.scenario import dump_scenario_yaml
+    sc = scenario([[0, 0, 0, 0, 0, 0], [0.3, 0.1, 0.0, 0.0, 0.0, 0.2]], duration_s=0.3,
+                  extra={'sensors': {'cameras': [{'resolution': [32, 18]}]}})
+    (tmp_path / 's.yaml').write_text(dump_scenario_yaml(sc))
+    subprocess.run([sys.executable, '-c', BUILD_SCENE, str(tmp_path / 'scene.blend')],
+                   check=True, capture_output=True)
+    out = tmp_path / 'out'
+    assert main(['-q', 'simulate', str(tmp_path / 's.yaml'), '-o', str(out)]) == 0
+    opts = ['render', str(out), '--scene-blend', str(tmp_path / 'scene.blend'), '--samples', '1']
+    assert main(['-q', *opts, '--shard', '0/2']) == 0        # frames 0 and 2 of 4: kept
+    with open(tmp_path / 'render.log', 'w') as log:
+        subprocess.run([sys.executable, '-m', 'uw_dataset.cli.main', *opts], stderr=log,
+                       check=True, timeout=300)
+    lines = (tmp_path / 'render.log').read_text().splitlines()
+    progress = [x for x in lines if x.startswith('render: ')]
+    assert progress[0] == 'render: 2/4 frames kept from an earlier run'
+    assert re.fullmatch(r'render: 3/4 frames \(75\.0%\), \d+s elapsed, ETA \d+s', progress[1])
+    assert re.fullmatch(r'render: 4/4 frames \(100\.0%\), \d+s elapsed', progress[2])
+    assert len(progress) == 3
+    assert any(x.endswith('(2 kept from an earlier run)') and x.startswith('rendered 2 frames')
+               for x in lines), lines
+
+
+def test_convert_round_trips_every_topic_of_a_rendered_bag(rendered, tmp_path):
+    """generate's full bag (images, 32FC1 depth, normals) -> EuRoC -> bag: the same messages."""
+    assert main(['-q', 'bag', str(rendered), '--overwrite']) == 0
+    euroc, again = tmp_path / 'euroc', tmp_path / 'again'
+    assert main(['-q', 'convert', str(rendered / 'bag'), str(euroc)]) == 0
+    mav = euroc / 'mav0'
+    for folder in ('cam0', 'cam0_depth', 'cam0_depth_exr', 'cam0_normal', 'cam0_uniform',
+                   'cam0_exposed', 'cam0_shadow'):
+        assert len(list((mav / folder / 'data').iterdir())) == 4, folder
+    # depth: KITTI PNG as written by the render export, the exact metres beside it
+    kitti = cv2.imread(str(mav / 'cam0_depth' / 'data' / '0.png'), cv2.IMREAD_UNCHANGED)
+    ours = cv2.imread(str(rendered / 'mav0' / 'cam0_depth' / 'data' / '0.png'),
+                      cv2.IMREAD_UNCHANGED)
+    assert kitti.dtype == np.uint16 and np.array_equal(kitti, ours)
+    exr = cv2.imread(str(mav / 'cam0_depth_exr' / 'data' / '0.exr'), cv2.IMREAD_UNCHANGED)
+    np.testing.assert_array_equal(np.nan_to_num(exr), ours.astype(np.float32) / 256.0)
+    assert main(['-q', 'convert', str(euroc), str(again)]) == 0
+    assert_same_bags(rendered / 'bag', again)
+
+
+def test_validate_checks_every_image_folder(rendered, tmp_path, capsys):
+    import shutil
+    out = tmp_path / 'copy'
+    shutil.copytree(rendered, out, symlinks=True)
+    assert main(['validate', str(out)]) == 0
+    assert 'mav0/cam0_depth: type D images present -- 4 images' in capsys.readouterr().out
+    (out / 'mav0' / 'cam0_depth' / 'data' / '100000000.png').unlink()
+    (out / 'mav0' / 'cam0_normal' / 'data' / '0.png').unlink()
+    assert main(['validate', str(out)]) == 1
+    report = capsys.readouterr().out
+    assert 'FAIL mav0/cam0_depth: type D images present -- 1 missing, first 100000000.png' \
+        in report
+    assert 'FAIL mav0/cam0_normal: type C images present -- 1 missing, first 0.png' in report

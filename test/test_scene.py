@@ -352,12 +352,20 @@ def test_user_mesh_replaces_the_terrain(tmp_path):
 
 
 @needs_bpy
-def test_generate_makes_the_whole_dataset_with_a_report(tmp_path):
+def test_generate_makes_the_whole_dataset_with_a_report(tmp_path, capsys):
     sc = tiny(resolution=(160, 90))
     (tmp_path / 's.yaml').write_text(dump_scenario_yaml(sc))
     out = tmp_path / 'out'
     args = ['-q', 'generate', str(tmp_path / 's.yaml'), '-o', str(out), '--samples', '2']
-    assert main(args) == 0
+    import re
+    import subprocess
+    import sys
+    done = subprocess.run([sys.executable, '-m', 'uw_dataset.cli.main', *args[1:]],
+                          capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr
+    # the render time is measured on the first frame and said before the rest is rendered
+    assert re.search(r'render: estimate: 0 of 1 frames to render x [\d.]+ s per frame',
+                     done.stderr), done.stderr
     for path in ('scene/scene.blend', 'scene/scene.ply', 'mav0/cam0/data/0.png',
                  'mav0/cam0_shadow/data/0.png', 'mav0/cam0_voldirect/data/0.exr',
                  'bag/metadata.yaml', 'plots/states.png', 'report/report.md',
@@ -369,6 +377,14 @@ def test_generate_makes_the_whole_dataset_with_a_report(tmp_path):
     assert '`/cam0/image_raw`' in report and 'FAIL' not in report
     tiles = cv2.imread(str(out / 'report' / 'mosaic_mav0_cam0.png'))
     assert tiles.shape[1] == 7 * 240                          # A to G
-    # run again on the same folder: refused without --overwrite, nothing lost
-    assert main(args) == 2
+    # run again on the same folder: resumes without --overwrite, every frame kept
+    records = {p: p.stat().st_mtime_ns for p in (out / 'render' / 'worker').rglob('*.done.json')}
+    assert records
+    assert main(args) == 0
+    assert {p: p.stat().st_mtime_ns for p in records} == records
+    assert (out / 'report' / 'report.md').read_text() == report
+    # another scenario in the same folder: refused, naming what would be discarded
+    (tmp_path / 'other.yaml').write_text(dump_scenario_yaml(tiny(seed=4, resolution=(160, 90))))
+    assert main(['-q', 'generate', str(tmp_path / 'other.yaml'), '-o', str(out)]) == 2
+    assert 'rendered frames); pass --overwrite to replace it' in capsys.readouterr().err
     assert (out / 'report' / 'report.md').read_text() == report

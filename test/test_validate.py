@@ -95,3 +95,20 @@ def test_validate_catches_missing_file_header_and_row(tumble, tmp_path, capsys):
 def test_validate_on_a_folder_without_dataset(tmp_path, capsys):
     code, report = _validate(tmp_path, capsys)
     assert code == 1 and 'missing (not a finished dataset)' in report
+
+
+def test_report_states_the_simulated_duration_not_the_limit(tmp_path):
+    """A run that ends at its last waypoint reports how long it ran, not duration_s."""
+    import yaml
+
+    from uw_dataset.config.scenario import load_scenario
+    from uw_dataset.io.report import write_report
+    out = tmp_path / 'out'
+    config = Path(__file__).resolve().parents[1] / 'config' / 'waypoints_single.yaml'
+    assert main(['-q', 'simulate', str(config), '-o', str(out)]) == 0
+    ran = yaml.safe_load((out / 'simulation_summary.yaml').read_text())['duration_s']
+    assert ran < 89.0
+    text = write_report(out, load_scenario(out / 'scenario.resolved.yaml')).read_text()
+    assert f'; {ran:g} s simulated (ended at the last waypoint; sequence.duration_s 90) at ' \
+        '1000 Hz' in text
+    assert 'at most' not in text

@@ -109,7 +109,9 @@ def build_parser() -> argparse.ArgumentParser:
     gen.add_argument('scenario', type=Path, help='scenario YAML file')
     gen.add_argument('-o', '--out', type=Path, required=True, help='output folder')
     gen.add_argument('--overwrite', action='store_true',
-                     help='replace an existing dataset (and its scene, frames, bag) in OUT')
+                     help='replace a dataset of another scenario in OUT (its scene and '
+                          'frames too). Not needed to resume: a rerun on the same scenario '
+                          'keeps the simulation and every rendered frame')
     gen.add_argument('--blender', type=Path, help='use this Blender binary instead of bpy')
     _add_render_quality(gen)
 
@@ -143,8 +145,8 @@ def _dispatch(args: argparse.Namespace) -> int:
     if args.command == 'simulate':
         from uw_dataset.cli.progress import ProgressBar
 
-        bar = ProgressBar('simulate', enabled=False if (args.no_progress or args.quiet)
-                          else None)
+        bar = ProgressBar('simulate', unit='steps', line_interval_s=5.0,
+                          enabled=False if (args.no_progress or args.quiet) else None)
         try:
             return commands.run_simulate(args.scenario, args.out, overwrite=args.overwrite,
                                          progress=bar)
@@ -163,7 +165,7 @@ def _dispatch(args: argparse.Namespace) -> int:
         from uw_dataset.cli.progress import ProgressBar
         from uw_dataset.cli.render_commands import run_generate
 
-        bar = ProgressBar('render', enabled=False if args.quiet else None)
+        bar = ProgressBar('render', unit='frames', enabled=False if args.quiet else None)
         try:
             return run_generate(args.scenario, args.out, overwrite=args.overwrite,
                                 blender=args.blender, samples=args.samples, device=args.device,
@@ -178,7 +180,7 @@ def _dispatch(args: argparse.Namespace) -> int:
         from uw_dataset.cli.progress import ProgressBar
         from uw_dataset.cli.render_commands import parse_shard, run_render
 
-        bar = ProgressBar('render', enabled=False if args.quiet else None)
+        bar = ProgressBar('render', unit='frames', enabled=False if args.quiet else None)
         try:
             return run_render(args.out, scene_blend=args.scene_blend, blender=args.blender,
                               samples=args.samples, device=args.device, progress=bar,

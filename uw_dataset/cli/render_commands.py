@@ -205,8 +205,11 @@ def run_render(out: Path, *, scene_blend: Path | None, blender: Path | None,
                deterministic: bool = False, overwrite: bool = False,
                shard: tuple[int, int] | None = None, workers: int | None = None,
                scheduler: str | None = None, slurm: Path | None = None,
-               dry_run: bool = False, quality: dict[str, Any] | None = None) -> int:
+               dry_run: bool = False, quality: dict[str, Any] | None = None,
+               announce: bool = False) -> int:
     """Render every camera frame of a simulated dataset (building OUT/scene if needed).
+
+    ``announce``: before rendering, log the time it will take (measured on one frame).
 
     ``quality``: the job settings the user gave beyond the preset (``uniform_samples``,
     ``denoise_guiding``, ``denoise_split``; render/worker.py), only those set.
@@ -307,25 +310,33 @@ def run_render(out: Path, *, scene_blend: Path | None, blender: Path | None,
         run_path = render_dir / f'job.shard-{shard[0]}-of-{shard[1]}.json'
         atomic_write_text(run_path, json.dumps({**job, 'shard': list(shard)}, indent=1))
         total = len(frames[shard[0]::shard[1]])
-    done = [0]
+    if dry_run:
+        return _estimate(render_dir, frames, workers or 1, run_path, blender)
+    if announce and shard is None:
+        LOG.info('render: measuring a frame to estimate the render time ...')
+        todo, seconds = _measure(render_dir, frames, run_path, blender)
+        LOG.info('render: estimate: %s', _estimate_text(todo, frames, seconds, workers or 1))
+    from uw_dataset.render.worker import frame_files, is_done
+    mine = frames if shard is None else frames[shard[0]::shard[1]]
+    kept = sum(is_done(frame_files(render_dir / 'worker', f['camera'], f['stamp_ns']))
+               for f in mine)
+    done = [kept]
 
     def on_line(line: str) -> None:
         if line.startswith('uw_dataset: frame'):
             done[0] += 1
             progress(done[0], total)
 
-    if dry_run:
-        return _estimate(render_dir, frames, workers or 1, run_path, blender)
     if workers is not None or scheduler is not None or slurm is not None:
         _render_on_dask(render_dir, job, job_path, blender, progress, workers=workers,
                         scheduler=scheduler, slurm=slurm)
     else:
+        progress(kept, total)
         try:
             run_blender('worker', run_path, blender, on_line)
         except UwDatasetError as exc:
             raise type(exc)(f'render worker: {exc}') from None
     if shard is not None:
-        from uw_dataset.render.worker import frame_files, is_done
         missing = sum(not is_done(frame_files(render_dir / 'worker', f['camera'], f['stamp_ns']))
                       for f in frames)
         if missing:
@@ -341,21 +352,23 @@ def run_render(out: Path, *, scene_blend: Path | None, blender: Path | None,
                                  vehicle_id=spec.id, camera=cam.name, camera_type=cam.type,
                                  camera_number=cam.number, stamps=[int(s) for s in stamps],
                                  r_world_optical=rot, p_world_optical=pos, render_key=key)
-    LOG.info('rendered %d frames into %s', len(frames), out)
+    LOG.info('rendered %d frames into %s%s', total - kept, out,
+             f' ({kept} kept from an earlier run)' if kept else '')
     return 0
 
 
-def _estimate(render_dir: Path, frames: list, workers: int, job_path: Path,
-              blender: Path | None) -> int:
-    """``--dry-run``: frames to go x measured seconds per frame / workers."""
-    import statistics
+def _measure(render_dir: Path, frames: list, job_path: Path,
+             blender: Path | None) -> tuple[list, list[float]]:
+    """Frames still to render and the measured seconds per frame of those done.
 
+    With none done yet, the first missing frame is rendered (and kept) to measure.
+    """
     from uw_dataset.io.report import done_seconds
     from uw_dataset.render.worker import frame_files, is_done
     todo = [f for f in frames
             if not is_done(frame_files(render_dir / 'worker', f['camera'], f['stamp_ns']))]
     seconds = done_seconds(render_dir)
-    if not seconds and todo:            # measure: render the first missing frame (kept)
+    if not seconds and todo:
         one = json.loads(job_path.read_text())
         index = frames.index(todo[0])
         one['shard'] = [index, len(frames)]
@@ -365,13 +378,28 @@ def _estimate(render_dir: Path, frames: list, workers: int, job_path: Path,
         probe.unlink()
         seconds = done_seconds(render_dir)
         todo = todo[1:]
+    return todo, seconds
+
+
+def _estimate_text(todo: list, frames: list, seconds: list[float], workers: int) -> str:
+    """'36 of 37 frames to render x 9.10 s per frame (median of 1 measured) / 1 ...'."""
+    import statistics
+
+    from uw_dataset.cli.progress import format_duration
     per_frame = statistics.median(seconds) if seconds else 0.0
-    hours = len(todo) * per_frame / max(workers, 1) / 3600.0
+    total_s = len(todo) * per_frame / max(workers, 1)
     rate = 3600.0 / per_frame if per_frame else 0.0
-    sys.stdout.write(f'{len(todo)} of {len(frames)} frames to render x {per_frame:.2f} s per '
-                     f'frame (median of {len(seconds)} measured) / {workers} worker(s) = '
-                     f'{hours:.2f} h ({hours * 60:.1f} min); {rate:.0f} frames/hour per '
-                     'worker\n')
+    return (f'{len(todo)} of {len(frames)} frames to render x {per_frame:.2f} s per frame '
+            f'(median of {len(seconds)} measured) / {workers} worker(s) = '
+            f'{total_s / 3600.0:.2f} h ({format_duration(total_s)}); {rate:.0f} frames/hour '
+            'per worker')
+
+
+def _estimate(render_dir: Path, frames: list, workers: int, job_path: Path,
+              blender: Path | None) -> int:
+    """``--dry-run``: frames to go x measured seconds per frame / workers."""
+    todo, seconds = _measure(render_dir, frames, job_path, blender)
+    sys.stdout.write(_estimate_text(todo, frames, seconds, workers) + '\n')
     return 0
 
 
@@ -395,6 +423,7 @@ def _render_on_dask(render_dir: Path, job: dict, job_path: Path, blender: Path |
         raise ConfigError(str(exc)) from None
     start = time.monotonic()
     count = [len(frames) - len(todo)]
+    progress(count[0], len(frames))
 
     def on_done(result: dict) -> None:
         count[0] += 1
@@ -416,6 +445,21 @@ def _render_on_dask(render_dir: Path, job: dict, job_path: Path, blender: Path |
 
 
 # -- generate -----------------------------------------------------------------------
+def _holds_simulation_of(out: Path, scenario: Any) -> bool:
+    """Whether ``out`` holds a finished simulation of exactly this (resolved) scenario."""
+    from uw_dataset.config.scenario import dump_scenario_yaml
+    try:
+        return (out / RESOLVED_FILE).read_text() == dump_scenario_yaml(scenario)
+    except OSError:
+        return False
+
+
+def _rendered_frames(out: Path) -> int:
+    """Frames with a completion record under ``out/render/worker``."""
+    worker = out / 'render' / 'worker'
+    return sum(1 for _ in worker.glob('*/*.done.json')) if worker.is_dir() else 0
+
+
 def run_generate(scenario_path: Path, out: Path, *, overwrite: bool, blender: Path | None,
                  samples: int | None, device: str, preset: str, deterministic: bool,
                  progress: Any, quality: dict[str, Any] | None = None) -> int:
@@ -431,21 +475,29 @@ def run_generate(scenario_path: Path, out: Path, *, overwrite: bool, blender: Pa
     out = Path(out)
     _check_samples(samples, (quality or {}).get('uniform_samples'))
     _check_blender(blender)             # before anything is written
-    load_scenario(scenario_path)        # a bad scenario fails here, before any output
+    wanted = load_scenario(scenario_path)   # a bad scenario fails here, before any output
     steps = ('simulate', 'scene', 'render', 'bag', 'plots', 'report')
 
     def step(i: int) -> None:
         LOG.info('generate: step %d/%d: %s', i + 1, len(steps), steps[i])
 
     step(0)
-    commands.run_simulate(scenario_path, out, overwrite=overwrite, progress=lambda *a: None)
+    if not overwrite and _holds_simulation_of(out, wanted):
+        LOG.info('generate: resuming %s: its simulation is of this scenario (kept); %d '
+                 'rendered frames are kept', out, _rendered_frames(out))
+    else:
+        if (out / RESOLVED_FILE).exists() and not overwrite:
+            raise OutputError(f'{out}: holds a dataset of another scenario '
+                              f'({_rendered_frames(out)} rendered frames); pass --overwrite '
+                              'to replace it and discard them, or choose another -o')
+        commands.run_simulate(scenario_path, out, overwrite=overwrite, progress=lambda *a: None)
     scenario = load_scenario(out / RESOLVED_FILE)
     step(1)
     ensure_scene(scenario, out, blender, overwrite=overwrite)
     step(2)
     run_render(out, scene_blend=None, blender=blender, samples=samples, device=device,
                progress=progress, preset=preset, deterministic=deterministic,
-               overwrite=overwrite, quality=quality)
+               overwrite=overwrite, quality=quality, announce=True)
     step(3)
     commands.run_bag(out, compression='zstd', overwrite=True, topics=None)
     step(4)

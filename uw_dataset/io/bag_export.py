@@ -76,7 +76,10 @@ class _Vehicle:
         """``<folder>/data.csv`` of this vehicle, read once (several streams use imu0)."""
         key = (folder, columns)
         if key not in self._tables:
-            self._tables[key] = read_table_file(self.mav / folder / 'data.csv', columns)
+            table = read_table_file(self.mav / folder / 'data.csv', columns)
+            if not table.size:
+                raise DatasetError(f'{self.mav / folder / "data.csv"}: no data rows')
+            self._tables[key] = table
         return self._tables[key]
 
     def mount(self, folder: str) -> np.ndarray:
@@ -205,7 +208,8 @@ def _camera_streams(f: rm.RosbagsFactory, veh: _Vehicle, cam: str,
 def _static_tf(f: rm.RosbagsFactory, veh: _Vehicle, stamp: int) -> list:
     mounts = []
     for folder in sorted(p.name for p in veh.mav.iterdir() if (p / 'sensor.yaml').exists()):
-        if folder.endswith('_clean') or folder.startswith('state_groundtruth'):
+        if folder.endswith('_clean') or folder.startswith('state_groundtruth') or \
+                re.fullmatch(r'cam\d+_.+', folder):    # a camera's image streams: its frame
             continue
         doc = read_opencv_yaml(veh.mav / folder / 'sensor.yaml')
         mounts.append((veh.frame(folder), doc.get('sensor_type') == 'camera', veh.mount(folder)))

@@ -3,11 +3,36 @@
 """``uw-dataset info BAG``: topics, types, counts, rates and duration of a bag."""
 from __future__ import annotations
 
+import contextlib
 from pathlib import Path
+from typing import Iterator
 
-from uw_dataset.errors import DatasetError
+from uw_dataset.errors import DatasetError, OutputError, UwDatasetError
 
-__all__ = ['bag_summary']
+__all__ = ['bag_summary', 'reading_bag']
+
+
+@contextlib.contextmanager
+def reading_bag(path: Path, dst: Path | None = None) -> Iterator[None]:
+    """Turn whatever a malformed bag makes its reader raise into one DatasetError line.
+
+    A bag is untrusted input: random bytes, a truncated chunk or a hostile
+    ``metadata.yaml`` make rosbags (and the YAML, zstd, lz4 and SQLite below it)
+    raise anything from UnicodeDecodeError to struct.error. Our own errors pass
+    through; a failure to write ``dst`` (disk full) is an OutputError.
+    """
+    try:
+        yield
+    except UwDatasetError:
+        raise
+    except OSError as exc:
+        if dst is not None and exc.filename and str(exc.filename).startswith(str(dst)):
+            raise OutputError(f'{dst}: cannot write: {exc.strerror or exc}') from None
+        raise DatasetError(f'{path}: cannot read bag: {exc.strerror or exc}') from None
+    except Exception as exc:  # noqa: BLE001 - any decoder error of untrusted bytes
+        text = str(exc).splitlines()[0] if str(exc) else ''
+        raise DatasetError(f'{path}: cannot read bag ({type(exc).__name__}'
+                           f'{": " + text if text else ""})') from None
 
 
 def bag_summary(path: Path) -> str:
@@ -20,7 +45,7 @@ def bag_summary(path: Path) -> str:
     if not path.exists():
         raise DatasetError(f'{path}: no such bag')
     try:
-        with AnyReader([path]) as reader:
+        with reading_bag(path), AnyReader([path]) as reader:
             duration_ns = reader.duration if reader.message_count else 0
             lines = [f'bag:      {path}',
                      f'duration: {duration_ns / 1e9:.3f} s',

@@ -20,16 +20,23 @@ from __future__ import annotations
 import re
 import shutil
 from pathlib import Path
-from typing import Any
+from typing import Any, Iterator
 
 import numpy as np
 
-from uw_dataset.core.rotations import quaternion_wxyz_matrix
+from uw_dataset.core.rotations import matrix_quaternion_wxyz, quaternion_wxyz_matrix
 from uw_dataset.errors import ConfigError, DatasetError, OutputError
 from uw_dataset.io.bag_export import build_bag, check_topics
+from uw_dataset.io.bag_info import reading_bag
 from uw_dataset.io.euroc import CAM_HEADER, GT_HEADER, IMU_HEADER, PRESSURE_HEADER
 from uw_dataset.io.fast_csv import write_table_file
 from uw_dataset.io.opencv_yaml import matrix_node, write_opencv_yaml
+from uw_dataset.io.render_export import KITTI_DEPTH_SCALE, depth_to_kitti
+
+# what the depth column of a converted pressure stream assumes (a bag does not say)
+ATMOSPHERE_PA = 101325.0
+WATER_DENSITY_KG_M3 = 1025.0
+GRAVITY_M_S2 = 9.81
 
 __all__ = ['convert', 'bag_to_euroc', 'bag_to_ros1', 'parse_renames']
 
@@ -94,10 +101,211 @@ def _tf_mounts(reader: Any, conns: list) -> dict[str, np.ndarray]:
     return mounts
 
 
+def _deserialized(reader: Any, conn: Any) -> Iterator[Any]:
+    for c2, _, raw in reader.messages(connections=[conn]):
+        yield reader.deserialize(raw, c2.msgtype)
+
+
+def _folder_name(topic: str) -> str:
+    return topic.strip('/').replace('/', '_')
+
+
+def _write_imus(reader: Any, conns: list, mav: Path, mounts: dict, rename: dict,
+                written: dict[str, int]) -> str | None:
+    """sensor_msgs/Imu topics -> ``imu*/``; returns the body frame (the first IMU's)."""
+    body_frame = None
+    for conn in sorted(conns, key=lambda c: c.topic):
+        stamps, rows, frame, cov = [], [], '', (0.0, 0.0)
+        for m in _deserialized(reader, conn):
+            frame = m.header.frame_id
+            stamps.append(_stamp(m))
+            rows.append([m.angular_velocity.x, m.angular_velocity.y, m.angular_velocity.z,
+                         m.linear_acceleration.x, m.linear_acceleration.y,
+                         m.linear_acceleration.z])
+            cov = (float(m.angular_velocity_covariance[0]),
+                   float(m.linear_acceleration_covariance[0]))
+        name = _folder_name(rename.get(conn.topic, conn.topic))
+        _table(mav / name / 'data.csv', IMU_HEADER, stamps, rows)
+        body_frame = body_frame or frame
+        written[name] = len(stamps)
+        rate = _rate(stamps)
+        # the per-sample covariance N^2 rate (ros_messages.imu_covariances), back to N
+        density = [float(np.sqrt(max(c, 0.0) / rate)) if rate else 0.0 for c in cov]
+        _write_sensor_yaml(mav / name, 'imu', mounts, frame, body_frame,
+                           [('rate_hz', rate, ''), ('gyroscope_noise_density', density[0], ''),
+                            ('accelerometer_noise_density', density[1], '')])
+    return body_frame
+
+
+def _write_ground_truth(reader: Any, topics: dict, mav: Path, t_base_body: np.ndarray,
+                        written: dict[str, int]) -> None:
+    """/ground_truth/pose (+ /ground_truth/odom) -> the body (first IMU) frame's ground truth.
+
+    The bag holds base_link's pose; EuRoC's ground truth is that of B, the IMU
+    frame: T_WS = T_WB T_BS, v_S = v_B + w x (R_WB t_BS).
+    """
+    odom = {}
+    if '/ground_truth/odom' in topics:
+        odom = {_stamp(m): m for m in _deserialized(reader, topics['/ground_truth/odom'])}
+    stamps, rows = [], []
+    for m in _deserialized(reader, topics['/ground_truth/pose']):
+        s = _stamp(m)
+        o, p = m.pose.orientation, m.pose.position
+        r_wb = quaternion_wxyz_matrix(np.array([o.w, o.x, o.y, o.z]))
+        lever = r_wb @ t_base_body[:3, 3]
+        v_w = np.zeros(3)
+        if s in odom:
+            tw = odom[s].twist.twist
+            omega_w = r_wb @ np.array([tw.angular.x, tw.angular.y, tw.angular.z])
+            v_w = r_wb @ np.array([tw.linear.x, tw.linear.y, tw.linear.z]) + \
+                np.cross(omega_w, lever)
+        q_ws = matrix_quaternion_wxyz(r_wb @ t_base_body[:3, :3])
+        rows.append([*(np.array([p.x, p.y, p.z]) + lever), *q_ws, *v_w, 0, 0, 0, 0, 0, 0])
+        stamps.append(s)
+    _table(mav / 'state_groundtruth_estimate0' / 'data.csv', GT_HEADER, stamps, rows)
+    written['state_groundtruth_estimate0'] = len(stamps)
+
+
+def _write_pressures(reader: Any, conns: list, mav: Path, mounts: dict, body_frame: str | None,
+                     rename: dict, written: dict[str, int]) -> None:
+    for k, conn in enumerate(conns):
+        stamps, rows, frame, variance = [], [], '', 0.0
+        for m in _deserialized(reader, conn):
+            frame = m.header.frame_id
+            variance = float(m.variance)
+            stamps.append(_stamp(m))
+            rows.append([m.fluid_pressure, (m.fluid_pressure - ATMOSPHERE_PA)
+                         / (WATER_DENSITY_KG_M3 * GRAVITY_M_S2)])
+        name = _folder_name(rename.get(conn.topic, conn.topic))
+        match = re.fullmatch(r'pressure(\d*)(_clean)?', name)
+        name = (f'pressure{match.group(1) or 0}{match.group(2) or ""}' if match
+                else f'pressure{k}')
+        _table(mav / name / 'data.csv', PRESSURE_HEADER, stamps, rows)
+        _write_sensor_yaml(mav / name, 'pressure', mounts, frame, body_frame,
+                           [('rate_hz', _rate(stamps), ''),
+                            ('noise_pa', float(np.sqrt(max(variance, 0.0))), ''),
+                            ('comment_depth', f'depth assumes {ATMOSPHERE_PA:g} Pa, '
+                                              f'{WATER_DENSITY_KG_M3:g} kg/m^3, '
+                                              f'{GRAVITY_M_S2:g} m/s^2', '')])
+        written[name] = len(stamps)
+
+
+def _camera_groups(conns: list, rename: dict) -> list[tuple[str, list[tuple[str, Any]]]]:
+    """Image topics by camera: [(camK, [(folder suffix, connection), ...])], primary first.
+
+    ``/cam0/image_raw`` is the camera's own folder ``cam0/``; ``/cam0/<kind>`` its
+    sibling ``cam0_<kind>/`` (our depth, normal, uniform ... streams).
+    """
+    spaces: dict[str, list[tuple[str, Any]]] = {}
+    for conn in conns:
+        space, _, leaf = rename.get(conn.topic, conn.topic).rpartition('/')
+        spaces.setdefault(space, []).append((leaf, conn))
+    groups = []
+    for k, space in enumerate(sorted(spaces)):
+        leaves = sorted(spaces[space], key=lambda lc: (lc[0] != 'image_raw', lc[0]))
+        name = _folder_name(space)
+        name = name if re.fullmatch(r'cam\d+', name) else f'cam{k}'
+        groups.append((name, [('' if i == 0 else '_' + _folder_name(leaf), conn)
+                              for i, (leaf, conn) in enumerate(leaves)]))
+    return groups
+
+
+def _camera_fields(reader: Any, info_conn: Any | None) -> list:
+    if info_conn is None:
+        return []
+    for info in _deserialized(reader, info_conn):
+        coeffs = [float(v) for v in list(info.d)[:4]]
+        return [('resolution', [int(info.width), int(info.height)], ''),
+                ('camera_model', 'pinhole', ''),
+                ('intrinsics', [float(info.k[0]), float(info.k[4]), float(info.k[2]),
+                                float(info.k[5])], ''),
+                ('distortion_model', 'radial-tangential', ''),
+                ('distortion_coefficients', coeffs + [0.0] * (4 - len(coeffs)), '')]
+    return []
+
+
+def _write_image_folder(reader: Any, conn: Any, folder: Path, float_folder: Path) -> list[int]:
+    """One Image topic -> ``folder/data/<stamp>.png`` (+ exact float EXRs); returns stamps."""
+    stamps = []
+    for m in _deserialized(reader, conn):
+        s = _stamp(m)
+        pixels = _image_pixels(m, conn.topic)
+        if pixels.dtype == np.float32:          # depth (REP-118 metres): KITTI PNG + EXR
+            (float_folder / 'data').mkdir(parents=True, exist_ok=True)
+            _write_png(float_folder / 'data' / f'{s}.exr', pixels, conn.topic)
+            pixels = depth_to_kitti(pixels)
+        (folder / 'data').mkdir(parents=True, exist_ok=True)
+        _write_png(folder / 'data' / f'{s}.png', pixels, conn.topic)
+        stamps.append(s)
+    return stamps
+
+
+def _write_png(path: Path, pixels: np.ndarray, topic: str) -> None:
+    import cv2
+    if not cv2.imwrite(str(path), pixels):
+        raise DatasetError(f'{topic}: cannot write image {path}')
+
+
+def _write_camera_info_only(reader: Any, name: str, info: Any, mav: Path, mounts: dict,
+                            body_frame: str | None) -> int:
+    """A camera with CameraInfo but no images (not rendered): ``camK/data.csv`` and yaml."""
+    stamps, frame = [], ''
+    for m in _deserialized(reader, info):
+        stamps.append(_stamp(m))
+        frame = m.header.frame_id
+    folder = mav / name
+    folder.mkdir(parents=True, exist_ok=True)
+    (folder / 'data.csv').write_text(CAM_HEADER + '\n'
+                                     + ''.join(f'{s},{s}.png\n' for s in stamps))
+    _write_sensor_yaml(folder, 'camera', mounts, frame, body_frame,
+                       [('rate_hz', _rate(stamps), '')] + _camera_fields(reader, info))
+    return len(stamps)
+
+
+def _write_cameras(reader: Any, conns: list, infos: dict, mav: Path, mounts: dict,
+                   body_frame: str | None, rename: dict, written: dict[str, int]) -> None:
+    groups = _camera_groups(conns, rename)
+    with_images = {members[0][1].topic.rsplit('/', 1)[0] for _, members in groups}
+    for space in sorted(set(infos) - with_images):
+        name = _folder_name(rename.get(space, space))
+        if re.fullmatch(r'cam\d+', name) and not (mav / name).exists():
+            written[name] = _write_camera_info_only(reader, name, infos[space], mav, mounts,
+                                                    body_frame)
+    for name, members in groups:
+        first = members[0][1]
+        fields = _camera_fields(reader, infos.get(first.topic.rsplit('/', 1)[0]))
+        frame = ''
+        for m in _deserialized(reader, first):
+            frame = m.header.frame_id
+            break
+        for suffix, conn in members:
+            folder = mav / f'{name}{suffix}'
+            float_folder = mav / f'{name}{suffix}_exr'
+            stamps = _write_image_folder(reader, conn, folder, float_folder)
+            outputs = [(folder, 'png', f'{conn.msgtype} {conn.topic}')]
+            if float_folder.exists():
+                outputs.append((float_folder, 'exr', f'float32 metres of {conn.topic} '
+                                                     '(exact; the PNG is KITTI uint16 256 m)'))
+            for out_folder, ext, encoding in outputs:
+                (out_folder / 'data.csv').write_text(
+                    CAM_HEADER + '\n' + ''.join(f'{s},{s}.{ext}\n' for s in stamps))
+                extra = [('rate_hz', _rate(stamps), '')] + fields
+                if out_folder.name != name:
+                    extra.append(('encoding', encoding, ''))
+                if out_folder == folder and float_folder.exists():
+                    extra.append(('depth_scale', KITTI_DEPTH_SCALE, 'pixel value per metre'))
+                _write_sensor_yaml(out_folder, 'camera', mounts, frame, body_frame, extra)
+                written[out_folder.name] = len(stamps)
+
+
 def bag_to_euroc(src: Path, dst: Path, *, select: list[str] | None = None,
                  rename: dict[str, str] | None = None) -> dict[str, int]:
-    """Write a rosbag2 bag as an EuRoC folder ``dst/mav0``; returns rows per folder."""
-    import cv2
+    """Write a rosbag2 bag as an EuRoC folder ``dst/mav0``; returns rows per folder.
+
+    Images: ``/camK/image_raw`` -> ``camK/``, ``/camK/<kind>`` -> ``camK_<kind>/``
+    (8/16-bit PNGs); 32FC1 depth -> KITTI uint16 PNG (256 per metre, 0 = invalid)
+    in ``camK_depth/`` and the exact float32 metres as EXR in ``camK_depth_exr/``.
+    """
     from rosbags.highlevel import AnyReader
 
     rename = rename or {}
@@ -108,97 +316,18 @@ def bag_to_euroc(src: Path, dst: Path, *, select: list[str] | None = None,
         check_topics(set(topics), select, rename, 'the bag')
         keep = [c for c in reader.connections if not select or c.topic in select]
         mounts = _tf_mounts(reader, [c for c in reader.connections if c.topic == '/tf_static'])
-        imu_topics = sorted(c.topic for c in keep if c.msgtype == 'sensor_msgs/msg/Imu')
-        cams = sorted(c.topic for c in keep if c.msgtype == 'sensor_msgs/msg/Image')
+        body_frame = _write_imus(reader, [c for c in keep if c.msgtype == 'sensor_msgs/msg/Imu'],
+                                 mav, mounts, rename, written)
+        if '/ground_truth/pose' in {c.topic for c in keep}:
+            _write_ground_truth(reader, topics, mav, mounts.get(body_frame or '', np.eye(4)),
+                                written)
+        _write_pressures(reader, [c for c in keep
+                                  if c.msgtype == 'sensor_msgs/msg/FluidPressure'],
+                         mav, mounts, body_frame, rename, written)
         infos = {c.topic.rsplit('/', 1)[0]: c for c in reader.connections
                  if c.msgtype == 'sensor_msgs/msg/CameraInfo'}
-        body_frame = None
-        for k, topic in enumerate(imu_topics):
-            stamps, rows, frame = [], [], ''
-            for conn, _, raw in reader.messages(connections=[topics[topic]]):
-                m = reader.deserialize(raw, conn.msgtype)
-                frame = m.header.frame_id
-                stamps.append(_stamp(m))
-                rows.append([m.angular_velocity.x, m.angular_velocity.y, m.angular_velocity.z,
-                             m.linear_acceleration.x, m.linear_acceleration.y,
-                             m.linear_acceleration.z])
-            name = rename.get(topic, topic).strip('/').replace('/', '_')
-            _table(mav / name / 'data.csv', IMU_HEADER, stamps, rows)
-            body_frame = body_frame or frame
-            written[name] = len(stamps)
-            _write_sensor_yaml(mav / name, 'imu', mounts, frame, body_frame,
-                               [('rate_hz', _rate(stamps), '')])
-        gt_topic = next((t for t in ('/ground_truth/pose',) if t in topics and
-                         (not select or t in select)), None)
-        if gt_topic:
-            odom = {}
-            if '/ground_truth/odom' in topics:
-                for conn, _, raw in reader.messages(connections=[topics['/ground_truth/odom']]):
-                    m = reader.deserialize(raw, conn.msgtype)
-                    odom[_stamp(m)] = m
-            stamps, rows = [], []
-            for conn, _, raw in reader.messages(connections=[topics[gt_topic]]):
-                m = reader.deserialize(raw, conn.msgtype)
-                s = _stamp(m)
-                o = m.pose.orientation
-                r = quaternion_wxyz_matrix(np.array([o.w, o.x, o.y, o.z]))
-                v = np.zeros(3)
-                if s in odom:
-                    tw = odom[s].twist.twist.linear
-                    v = r @ np.array([tw.x, tw.y, tw.z])
-                p = m.pose.position
-                rows.append([p.x, p.y, p.z, o.w, o.x, o.y, o.z, *v, 0, 0, 0, 0, 0, 0])
-                stamps.append(s)
-            _table(mav / 'state_groundtruth_estimate0' / 'data.csv', GT_HEADER, stamps, rows)
-            written['state_groundtruth_estimate0'] = len(stamps)
-        for k, conn in enumerate(c for c in keep if c.msgtype == 'sensor_msgs/msg/FluidPressure'):
-            stamps, rows, frame = [], [], ''
-            for c2, _, raw in reader.messages(connections=[conn]):
-                m = reader.deserialize(raw, c2.msgtype)
-                frame = m.header.frame_id
-                stamps.append(_stamp(m))
-                rows.append([m.fluid_pressure, (m.fluid_pressure - 101325.0) / (1025.0 * 9.81)])
-            name = rename.get(conn.topic, conn.topic).strip('/').replace('/', '_')
-            match = re.fullmatch(r'pressure(\d*)(_clean)?', name)
-            name = (f'pressure{match.group(1) or 0}{match.group(2) or ""}' if match
-                    else f'pressure{k}')
-            _table(mav / name / 'data.csv', PRESSURE_HEADER, stamps, rows)
-            _write_sensor_yaml(mav / name, 'pressure', mounts, frame, body_frame,
-                               [('rate_hz', _rate(stamps), ''),
-                                ('comment_depth', 'depth assumes 101325 Pa, 1025 kg/m^3, '
-                                                  '9.81 m/s^2', '')])
-            written[name] = len(stamps)
-        for k, topic in enumerate(cams):
-            name = f'cam{k}'
-            folder = mav / name
-            (folder / 'data').mkdir(parents=True, exist_ok=True)
-            stamps, frame = [], ''
-            for conn, _, raw in reader.messages(connections=[topics[topic]]):
-                m = reader.deserialize(raw, conn.msgtype)
-                frame = m.header.frame_id
-                s = _stamp(m)
-                pixels = _image_pixels(m)
-                if not cv2.imwrite(str(folder / 'data' / f'{s}.png'), pixels):
-                    raise DatasetError(f'{topic}: cannot write image {s}')
-                stamps.append(s)
-            (folder / 'data.csv').write_text(CAM_HEADER + '\n'
-                                             + ''.join(f'{s},{s}.png\n' for s in stamps))
-            extra = [('rate_hz', _rate(stamps), '')]
-            info_conn = infos.get(topic.rsplit('/', 1)[0])
-            if info_conn is not None:
-                for c2, _, raw in reader.messages(connections=[info_conn]):
-                    info = reader.deserialize(raw, c2.msgtype)
-                    coeffs = [float(v) for v in list(info.d)[:4]]
-                    extra += [('resolution', [int(info.width), int(info.height)], ''),
-                              ('camera_model', 'pinhole', ''),
-                              ('intrinsics', [float(info.k[0]), float(info.k[4]),
-                                              float(info.k[2]), float(info.k[5])], ''),
-                              ('distortion_model', 'radial-tangential', ''),
-                              ('distortion_coefficients', coeffs + [0.0] * (4 - len(coeffs)),
-                               '')]
-                    break
-            _write_sensor_yaml(folder, 'camera', mounts, frame, body_frame, extra)
-            written[name] = len(stamps)
+        _write_cameras(reader, [c for c in keep if c.msgtype == 'sensor_msgs/msg/Image'], infos,
+                       mav, mounts, body_frame, rename, written)
     if not written:
         raise DatasetError(f'{src}: no topic that maps to an EuRoC folder')
     return written
@@ -210,19 +339,35 @@ def _rate(stamps: list[int]) -> float:
     return float(round(1e9 * (len(stamps) - 1) / (stamps[-1] - stamps[0]), 6))
 
 
-def _image_pixels(msg: Any) -> np.ndarray:
+_PNG_ENCODINGS = {'rgb8': (np.uint8, 3), 'bgr8': (np.uint8, 3), 'mono8': (np.uint8, 1),
+                  '8UC1': (np.uint8, 1), '8UC3': (np.uint8, 3), 'rgba8': (np.uint8, 4),
+                  'bgra8': (np.uint8, 4), 'rgb16': (np.uint16, 3), 'bgr16': (np.uint16, 3),
+                  'mono16': (np.uint16, 1), '16UC1': (np.uint16, 1), '32FC1': (np.float32, 1)}
+
+
+def _image_pixels(msg: Any, topic: str) -> np.ndarray:
+    """Image message -> array in OpenCV's channel order (BGR), as written to PNG."""
     import cv2
-    shapes = {'rgb8': (np.uint8, 3), 'bgr8': (np.uint8, 3), 'mono8': (np.uint8, 1),
-              'rgb16': (np.uint16, 3), 'mono16': (np.uint16, 1)}
-    if msg.encoding not in shapes:
-        raise DatasetError(f'image encoding {msg.encoding} has no PNG mapping')
-    dtype, channels = shapes[msg.encoding]
-    row_items = msg.step // np.dtype(dtype).itemsize
-    pixels = np.frombuffer(bytes(msg.data), dtype=dtype).reshape(msg.height, row_items)
-    pixels = pixels[:, :msg.width * channels].reshape(msg.height, msg.width, channels)
+    if msg.encoding not in _PNG_ENCODINGS:
+        raise DatasetError(f'{topic}: image encoding {msg.encoding} has no EuRoC mapping '
+                           f'(supported: {", ".join(_PNG_ENCODINGS)}); leave the topic out '
+                           'with --topics')
+    dtype, channels = _PNG_ENCODINGS[msg.encoding]
+    item = np.dtype(dtype).itemsize
+    data = bytes(msg.data)
+    if msg.step < msg.width * channels * item or len(data) < msg.step * msg.height:
+        raise DatasetError(f'{topic}: image {msg.width}x{msg.height} {msg.encoding} with step '
+                           f'{msg.step} does not fit its {len(data)} bytes')
+    order = '>' if msg.is_bigendian else '<'
+    rows = np.frombuffer(data[:msg.step * msg.height], dtype=np.uint8).reshape(msg.height,
+                                                                               msg.step)
+    pixels = rows[:, :msg.width * channels * item].copy().view(np.dtype(dtype).newbyteorder(
+        order)).astype(dtype).reshape(msg.height, msg.width, channels)
     if channels == 1:
         return pixels[:, :, 0]
-    return pixels if msg.encoding == 'bgr8' else cv2.cvtColor(pixels, cv2.COLOR_RGB2BGR)
+    if msg.encoding.startswith('rgb'):
+        return cv2.cvtColor(pixels, cv2.COLOR_RGBA2BGRA if channels == 4 else cv2.COLOR_RGB2BGR)
+    return pixels
 
 
 def _write_sensor_yaml(folder: Path, kind: str, mounts: dict[str, np.ndarray], frame: str,
@@ -255,19 +400,29 @@ def convert(src: Path, dst: Path, *, to: str | None = None, select: list[str] | 
             raise ConfigError(f'--to {to}: an EuRoC folder converts to a bag only')
         build_bag(src, dst, compression=compression, select=select, rename=rename)
         return f'EuRoC folder {src} -> rosbag2 bag {dst}'
-    if to == 'ros1':
-        if rename:
-            raise ConfigError('--rename: not supported for ROS 1 output')
-        bag_to_ros1(src, dst, select=select)
-        return f'rosbag2 bag {src} -> ROS 1 bag {dst}'
-    if to == 'euroc':
-        staging = dst.parent / f'.{dst.name}.partial'
-        shutil.rmtree(staging, ignore_errors=True)
-        try:
-            bag_to_euroc(src, staging, select=select, rename=rename)
-        except BaseException:
-            shutil.rmtree(staging, ignore_errors=True)
-            raise
-        staging.rename(dst)
-        return f'rosbag2 bag {src} -> EuRoC folder {dst}'
-    raise ConfigError(f'--to {to}: a rosbag2 bag converts to euroc or ros1')
+    if to not in ('ros1', 'euroc'):
+        raise ConfigError(f'--to {to}: a rosbag2 bag converts to euroc or ros1')
+    if to == 'ros1' and rename:
+        raise ConfigError('--rename: not supported for ROS 1 output')
+    # written under a hidden name, renamed when complete: no half output under DST
+    staging = dst.parent / f'.{dst.name}.partial'
+    _remove(staging)
+    try:
+        with reading_bag(src, staging):
+            if to == 'ros1':
+                bag_to_ros1(src, staging, select=select)
+            else:
+                bag_to_euroc(src, staging, select=select, rename=rename)
+    except BaseException:
+        _remove(staging)
+        raise
+    staging.rename(dst)
+    kind = 'ROS 1 bag' if to == 'ros1' else 'EuRoC folder'
+    return f'rosbag2 bag {src} -> {kind} {dst}'
+
+
+def _remove(path: Path) -> None:
+    if path.is_dir():
+        shutil.rmtree(path, ignore_errors=True)
+    elif path.exists() or path.is_symlink():
+        path.unlink()

@@ -38,9 +38,18 @@ from uw_dataset.io.opencv_yaml import read_opencv_yaml, write_opencv_yaml
 from uw_dataset.io.output import atomic_write, atomic_write_text, remove_stale_temporaries
 from uw_dataset.render.split_denoise import DENOISED_PASSES
 
-__all__ = ['KITTI_DEPTH_SCALE', 'export_camera_frames', 'depth_to_kitti', 'normals_to_png16']
+__all__ = ['KITTI_DEPTH_SCALE', 'IMAGE_FOLDERS', 'export_camera_frames', 'depth_to_kitti',
+           'normals_to_png16']
 
 KITTI_DEPTH_SCALE = 256.0
+# folder suffix after camK -> (thesis image type, file extension); '' is camK/data itself
+IMAGE_FOLDERS: dict[str, tuple[str, str]] = {
+    '': ('A', 'png'), '_raw': ('A', 'exr'), '_exposed': ('A', 'png'),
+    '_uniform': ('B', 'png'), '_uniform_raw': ('B', 'exr'),
+    '_depth': ('D', 'png'), '_depth_exr': ('D', 'exr'),
+    '_normal': ('C', 'png'), '_normal_exr': ('C', 'exr'),
+    '_shadow': ('E', 'png'), '_shadow_exr': ('E', 'exr'),
+    '_voldirect': ('F', 'exr'), '_volindirect': ('G', 'exr')}
 
 
 def depth_to_kitti(depth_m: np.ndarray) -> np.ndarray:
@@ -106,12 +115,7 @@ def export_camera_frames(out: Path, render_dir: Path, *, sequence_id: str, vehic
     src = Path(render_dir) / (render_key or camera)
     base_yaml = read_opencv_yaml(mav / camera / 'sensor.yaml')
     import cv2
-    kinds = {'': ('A', 'png'), '_raw': ('A', 'exr'), '_exposed': ('A', 'png'),
-             '_uniform': ('B', 'png'),
-             '_uniform_raw': ('B', 'exr'), '_depth': ('D', 'png'),
-             '_depth_exr': ('D', 'exr'), '_normal': ('C', 'png'), '_normal_exr': ('C', 'exr'),
-             '_shadow': ('E', 'png'), '_shadow_exr': ('E', 'exr'),
-             '_voldirect': ('F', 'exr'), '_volindirect': ('G', 'exr')}
+    kinds = IMAGE_FOLDERS
     for suffix in kinds:                       # leftovers of a killed export
         remove_stale_temporaries(mav / f'{camera}{suffix}' / 'data')
         remove_stale_temporaries(mav / f'{camera}{suffix}')

@@ -131,6 +131,20 @@ def _bag_summary(out: Path) -> list[tuple[str, str, int]]:
             for t in info['topics_with_message_count']]
 
 
+def _simulated(out: Path, seq: Any) -> str:
+    """'73.25 s simulated (ended at the last waypoint; sequence.duration_s 90)'."""
+    import yaml
+    try:
+        summary = yaml.safe_load((out / 'simulation_summary.yaml').read_text())
+        duration = float(summary['duration_s'])
+        reasons = sorted({str(v.get('end_reason')) for v in summary.get('vehicles', [])})
+    except (OSError, KeyError, TypeError, ValueError, yaml.YAMLError):
+        return f'up to {seq.duration_s:g} s simulated (no simulation_summary.yaml)'
+    why = {'last_waypoint': 'ended at the last waypoint', 'duration': 'ended at the duration'}
+    ended = ', '.join(why.get(r, r) for r in reasons)
+    return f'{duration:g} s simulated ({ended}; sequence.duration_s {seq.duration_s:g})'
+
+
 def write_report(out: Path, scenario: Any, checks: list | None = None) -> Path:
     """Write ``OUT/report/report.md`` (+ ``mosaic_<vehicle>_<camera>.png``); returns the path."""
     import cv2
@@ -141,9 +155,8 @@ def write_report(out: Path, scenario: Any, checks: list | None = None) -> Path:
     folder.mkdir(exist_ok=True)
     seq = scenario.sequence
     lines = [f'# Dataset report: sequence {seq.id}', '',
-             f'uw_dataset {__version__}; seed {scenario.seed}; at most {seq.duration_s:g} s '
-             f'simulated at {scenario.rates.sim_hz} Hz; {len(scenario.vehicles)} vehicle(s).',
-             '']
+             f'uw_dataset {__version__}; seed {scenario.seed}; {_simulated(out, seq)} at '
+             f'{scenario.rates.sim_hz} Hz; {len(scenario.vehicles)} vehicle(s).', '']
     for spec in scenario.vehicles:
         mav = out / f'mav{spec.id}'
         lines += [f'## Vehicle {spec.id} (`mav{spec.id}/`)', '',

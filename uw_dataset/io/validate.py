@@ -198,9 +198,40 @@ def _validate_vehicle(out: Path, scenario: Scenario, index: int) -> list[Check]:
                                 else f'{len(entries)} images'))
         else:
             checks.append(Check(True, f'mav{spec.id}/{cam.name}/data: not rendered yet'))
+        checks += _image_folder_checks(mav, f'mav{spec.id}', cam.name, stamps,
+                                       rendered=image_dir.is_dir())
         cam_gt = _read_csv(folder / 'groundtruth.csv', CAM_GT_HEADER)
         checks.append(_stamp_check(f'mav{spec.id}/{cam.name}/groundtruth.csv',
                                    cam_gt[:, 0].astype(np.int64), expected_stamps(cam.rate_hz)))
+    return checks
+
+
+def _image_folder_checks(mav: Path, label: str, camera: str, stamps: np.ndarray, *,
+                         rendered: bool) -> list[Check]:
+    """Every image folder beside ``camera/`` (depth, normals, ...): rows and files."""
+    from uw_dataset.io.render_export import IMAGE_FOLDERS
+    checks = []
+    for suffix, (kind, ext) in IMAGE_FOLDERS.items():
+        folder = mav / f'{camera}{suffix}'
+        if not suffix or not (rendered or folder.exists()):
+            continue
+        where = f'{label}/{camera}{suffix}'
+        if not (folder / 'data.csv').exists():
+            checks.append(Check(False, f'{where}: type {kind} images present',
+                                'folder or data.csv missing'))
+            continue
+        lines = (folder / 'data.csv').read_text().splitlines()
+        entries = [line.split(',') for line in lines[1:] if line.strip()]
+        rows_ok = bool(lines) and lines[0] == CAM_HEADER and \
+            [e[0] for e in entries] == [str(int(s)) for s in stamps] and \
+            all(len(e) == 2 and e[1] == f'{e[0]}.{ext}' for e in entries)
+        missing = [e[-1] for e in entries if not (folder / 'data' / e[-1]).is_file()]
+        detail = (f'{len(missing)} missing, first {missing[0]}' if missing
+                  else f'{len(entries)} images')
+        if not rows_ok:
+            detail = f'data.csv rows differ from {camera}/data.csv (<stamp>.{ext}); {detail}'
+        checks.append(Check(rows_ok and not missing, f'{where}: type {kind} images present',
+                            detail))
     return checks
 
 
