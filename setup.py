@@ -37,7 +37,8 @@ setup(
     extras_require={
         # gtsam, evo, OpenCV, python-control and trimesh (+ Embree) are independent
         # readers, integrators, LQR designs and ray casters the tests check against
-        'test': ['pytest>=7', 'control>=0.10.2,<0.11', 'flake8>=6', 'pydocstyle>=6', 'colcon-common-extensions',
+        'test': ['pytest>=7', 'control>=0.10.2,<0.11', 'flake8>=6', 'pydocstyle>=6',
+                 'colcon-common-extensions',
                  'gtsam>=4.2', 'evo>=1.28', 'pandas<3', 'trimesh>=4', 'embreex>=2.17',
                  'dask[distributed]>=2024.1', 'dask-jobqueue>=0.8',
                  "bpy==5.0.1; python_version == '3.11'"],

@@ -70,7 +70,7 @@ def render_dataset(root, sc: Scenario, blend_script: str, samples: int):
 
 
 def _fields(msg):
-    """A rosbags message as nested plain values (arrays as float arrays)."""
+    """Return a rosbags message as nested plain values (arrays as float arrays)."""
     import dataclasses
     if dataclasses.is_dataclass(msg):
         return {f.name: _fields(getattr(msg, f.name)) for f in dataclasses.fields(msg)

@@ -89,7 +89,7 @@ def _diagonal_blocks(matrix: np.ndarray, cols_per_dof: int, name: str) -> np.nda
 
 def lqr(a_mat: np.ndarray, b_mat: np.ndarray, q_mat: np.ndarray,
         r_mat: np.ndarray) -> np.ndarray:
-    """State feedback K of the continuous LQR, as ``control.lqr(A, B, Q, R)[0]``.
+    """Return the state feedback K of the continuous LQR (python-control's ``lqr``).
 
     The steps of python-control 0.10's ``care(A, B, Q, R, method='scipy')``
     (no cross term, E = I): the stabilising Riccati solution X, then

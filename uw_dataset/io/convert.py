@@ -248,7 +248,7 @@ def _write_png(path: Path, pixels: np.ndarray, topic: str) -> None:
 
 def _write_camera_info_only(reader: Any, name: str, info: Any, mav: Path, mounts: dict,
                             body_frame: str | None) -> int:
-    """A camera with CameraInfo but no images (not rendered): ``camK/data.csv`` and yaml."""
+    """Write a camera with CameraInfo but no images (not rendered): data.csv and yaml."""
     stamps, frame = [], ''
     for m in _deserialized(reader, info):
         stamps.append(_stamp(m))
@@ -326,8 +326,8 @@ def bag_to_euroc(src: Path, dst: Path, *, select: list[str] | None = None,
                          mav, mounts, body_frame, rename, written)
         infos = {c.topic.rsplit('/', 1)[0]: c for c in reader.connections
                  if c.msgtype == 'sensor_msgs/msg/CameraInfo'}
-        _write_cameras(reader, [c for c in keep if c.msgtype == 'sensor_msgs/msg/Image'], infos,
-                       mav, mounts, body_frame, rename, written)
+        images = [c for c in keep if c.msgtype == 'sensor_msgs/msg/Image' and c.msgcount]
+        _write_cameras(reader, images, infos, mav, mounts, body_frame, rename, written)
     if not written:
         raise DatasetError(f'{src}: no topic that maps to an EuRoC folder')
     return written
@@ -405,7 +405,7 @@ def convert(src: Path, dst: Path, *, to: str | None = None, select: list[str] | 
     if to == 'ros1' and rename:
         raise ConfigError('--rename: not supported for ROS 1 output')
     # written under a hidden name, renamed when complete: no half output under DST
-    staging = dst.parent / f'.{dst.name}.partial'
+    staging = dst.parent / f'.{dst.stem}.partial{dst.suffix}'
     _remove(staging)
     try:
         with reading_bag(src, staging):
