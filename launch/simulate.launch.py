@@ -6,9 +6,11 @@ ros2 launch uw_dataset simulate.launch.py scenario:=/path/scenario.yaml out:=/tm
     [real_time_factor:=1.0] [render_folder:=/path/render]
 
 real_time_factor 0 runs as fast as possible; the vehicle then waits for the
-sensor nodes (lockstep), so nothing is dropped. When the vehicle simulator
-finishes the sequence, the whole launch shuts down and the recorder closes the
-bag and writes the EuRoC folder.
+sensor nodes (lockstep), so nothing is dropped. At the end of the sequence every
+node acknowledges the final step, the recorder closes the bag, writes the EuRoC
+folder and exits on its own once the vehicle has left; the launch shuts down when
+the recorder exits (so it is never signalled mid-export; sigterm_timeout covers a
+long export should the launch be stopped by hand).
 """
 import os
 
@@ -42,20 +44,23 @@ def generate_launch_description():
              parameters=[{'scenario': scenario}]),
         Node(package='uw_dataset', executable='camera_publisher', output='screen',
              parameters=[{'scenario': scenario}]),
-        Node(package='uw_dataset', executable='recorder', output='screen',
-             parameters=[{'scenario': scenario,
-                          'out': ParameterValue(LaunchConfiguration('out'), value_type=str),
-                          'render_folder': ParameterValue(LaunchConfiguration('render_folder'),
-                                                          value_type=str)}]),
     ]
+    recorder = Node(package='uw_dataset', executable='recorder', output='screen',
+                    sigterm_timeout='120',
+                    parameters=[{'scenario': scenario,
+                                 'out': ParameterValue(LaunchConfiguration('out'),
+                                                       value_type=str),
+                                 'render_folder': ParameterValue(
+                                     LaunchConfiguration('render_folder'), value_type=str)}])
     return LaunchDescription([
         DeclareLaunchArgument('scenario', default_value=os.path.join(share, 'config',
                                                                      'demo.yaml')),
         DeclareLaunchArgument('out', default_value='/tmp/uw_dataset_run'),
         DeclareLaunchArgument('real_time_factor', default_value='1.0'),
         DeclareLaunchArgument('render_folder', default_value=''),
+        recorder,
         *nodes,
         vehicle,
-        RegisterEventHandler(OnProcessExit(target_action=vehicle,
+        RegisterEventHandler(OnProcessExit(target_action=recorder,
                                            on_exit=[EmitEvent(event=Shutdown())])),
     ])

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from conftest import simulated
+from helpers import live_scenario, scenario
 from uw_dataset.core.live import Decimator, LockstepGate, Pacer, parse_node_parameters
 from uw_dataset.core.simulate import VehicleStepper
 from uw_dataset.core.timebase import stamps_ns
@@ -72,3 +73,29 @@ def test_node_parameters():
                          ({'scenario': 'a', 'speed': 2}, 'parameter speed: unknown')):
         with pytest.raises(ConfigError, match=message):
             parse_node_parameters(bad)
+
+
+def test_ground_truth_step_is_the_gcd_of_the_sensor_decimations():
+    from uw_dataset.core.live import ground_truth_step
+    sc = live_scenario(1.0)                       # sim 1000 Hz, imu 200 Hz, camera 10 Hz
+    assert ground_truth_step(sc) == 5              # imu0's: the offline ground truth's rate
+    odd = scenario([[0, 0, 0, 0, 0, 0], [1, 0, 0, 0, 0, 0]],
+                   extra={'sensors': {'pressure': [{'rate_hz': 125}]}})
+    assert ground_truth_step(odd) == 1             # 200 Hz and 125 Hz: only every step is common
+
+
+def test_stream_completeness_knows_when_every_stream_reached_a_step():
+    from uw_dataset.core.live import StreamCompleteness
+    done = StreamCompleteness({'/imu0': 5, '/cam0/camera_info': 100, '/tf_static': None})
+    assert done.complete_until() == -1
+    done.received('/imu0', 0)
+    done.received('/cam0/camera_info', 0)
+    assert done.complete_until() == -1             # /tf_static not yet
+    done.received('/tf_static', 0)
+    assert done.complete_until() == 4
+    for step in range(5, 105, 5):
+        done.received('/imu0', step)
+    assert done.complete_until() == 99             # the camera's next frame is due at 100
+    assert done.missing(100) == ['/cam0/camera_info']
+    done.received('/cam0/camera_info', 100)
+    assert done.complete_until() == 104 and done.missing(100) == []

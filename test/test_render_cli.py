@@ -151,7 +151,7 @@ def test_progress_in_a_log_file_is_a_line_per_frame_and_counts_kept_frames(tmp_p
                        check=True, timeout=300)
     lines = (tmp_path / 'render.log').read_text().splitlines()
     progress = [x for x in lines if x.startswith('render: ')]
-    assert progress[0] == 'render: 2/4 frames kept from an earlier run'
+    assert progress[0] == 'render: 2/4 frames already done'
     assert re.fullmatch(r'render: 3/4 frames \(75\.0%\), \d+s elapsed, ETA \d+s', progress[1])
     assert re.fullmatch(r'render: 4/4 frames \(100\.0%\), \d+s elapsed', progress[2])
     assert len(progress) == 3

@@ -134,6 +134,18 @@ def build_parser() -> argparse.ArgumentParser:
     conv.add_argument('--rename', nargs='+', metavar='OLD:NEW', help='rename topics')
     conv.add_argument('--compression', choices=('zstd', 'lz4', 'none'), default='zstd')
 
+    live = sub.add_parser('live', help='run the ROS 2 node suite (six processes, rclpy) on a '
+                                       'scenario and record OUT/bag and OUT/euroc')
+    live.add_argument('scenario', type=Path, help='scenario YAML file')
+    live.add_argument('-o', '--out', type=Path, required=True, help='output folder')
+    live.add_argument('--real-time-factor', type=float, default=0.0, metavar='X',
+                      help='pace the vehicle at X times real time (default 0: as fast as '
+                           'possible, in lockstep with the sensor nodes)')
+    live.add_argument('--render-folder', type=Path,
+                      help='a rendered dataset whose cam images the recorder adds to the bag')
+    live.add_argument('--timeout', type=float, default=3600.0, metavar='S',
+                      help='give up after S seconds (default 3600)')
+
     check = sub.add_parser('check', help='validate a scenario and print it resolved')
     check.add_argument('scenario', type=Path, help='scenario YAML file')
     return parser
@@ -197,6 +209,10 @@ def _dispatch(args: argparse.Namespace) -> int:
                        rename=parse_renames(args.rename), compression=args.compression)
         logging.getLogger(__name__).info('%s', done)
         return 0
+    if args.command == 'live':
+        from uw_dataset.cli.live import run_live
+        return run_live(args.scenario, args.out, real_time_factor=args.real_time_factor,
+                        render_folder=args.render_folder, timeout_s=args.timeout)
     if args.command == 'check':
         from uw_dataset.config.scenario import dump_scenario_yaml, load_scenario
         from uw_dataset.core.system import build_system

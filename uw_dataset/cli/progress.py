@@ -3,8 +3,9 @@
 """Progress on stderr: a redrawn bar on a terminal, plain lines in a log file.
 
 ``progress(done, total)`` is called by the stages; the first call sets the
-baseline, so work kept from an earlier run (a resumed render starting at 9/19)
-counts as done but not into the speed behind the ETA.
+baseline, so work already done (a resumed render starting at 9/19, or the
+frame ``generate`` rendered to estimate the time) counts as done but not into
+the speed behind the ETA.
 """
 from __future__ import annotations
 
@@ -73,8 +74,7 @@ class ProgressBar:
             self._baseline = done
             self._start = now
             if done and self.enabled:
-                self._write_line(f'{self.label}: {done}/{total} {self.unit} kept from an '
-                                 'earlier run')
+                self._write_line(f'{self.label}: {done}/{total} {self.unit} already done')
         if not self.enabled:
             return
         if self.terminal:

@@ -312,15 +312,19 @@ def run_render(out: Path, *, scene_blend: Path | None, blender: Path | None,
         total = len(frames[shard[0]::shard[1]])
     if dry_run:
         return _estimate(render_dir, frames, workers or 1, run_path, blender)
+    from uw_dataset.render.worker import frame_files, is_done
+    mine = frames if shard is None else frames[shard[0]::shard[1]]
+
+    def done_now() -> int:
+        return sum(is_done(frame_files(render_dir / 'worker', f['camera'], f['stamp_ns']))
+                   for f in mine)
+
+    kept = done_now()
     if announce and shard is None:
         LOG.info('render: measuring a frame to estimate the render time ...')
         todo, seconds = _measure(render_dir, frames, run_path, blender)
         LOG.info('render: estimate: %s', _estimate_text(todo, frames, seconds, workers or 1))
-    from uw_dataset.render.worker import frame_files, is_done
-    mine = frames if shard is None else frames[shard[0]::shard[1]]
-    kept = sum(is_done(frame_files(render_dir / 'worker', f['camera'], f['stamp_ns']))
-               for f in mine)
-    done = [kept]
+    done = [done_now()]
 
     def on_line(line: str) -> None:
         if line.startswith('uw_dataset: frame'):
@@ -331,7 +335,7 @@ def run_render(out: Path, *, scene_blend: Path | None, blender: Path | None,
         _render_on_dask(render_dir, job, job_path, blender, progress, workers=workers,
                         scheduler=scheduler, slurm=slurm)
     else:
-        progress(kept, total)
+        progress(done[0], total)
         try:
             run_blender('worker', run_path, blender, on_line)
         except UwDatasetError as exc:

@@ -8,18 +8,29 @@
 * :class:`LockstepGate`: the vehicle may run at most ``window`` steps ahead of
   the slowest acknowledging sensor node, so nothing is lost when running as
   fast as possible.
+* :func:`ground_truth_step`: the sim-step decimation of the live ground truth.
+* :class:`StreamCompleteness`: up to which sim step a recorder holds every stream.
 * :func:`parse_node_parameters`: validated node parameters.
+
+Shutdown without loss: the vehicle publishes the last step it published on
+``/uw_dataset/end``; every lockstep peer acknowledges that step once it has
+handled it (the recorder: once every stream it records is complete up to it),
+and the vehicle ends only when all have, or fails naming those that did not.
 """
 from __future__ import annotations
 
 import dataclasses
 import math
+from functools import reduce
 from typing import Any
 
 from uw_dataset.core.timebase import NS_PER_S, decimation, divides
 from uw_dataset.errors import ConfigError
 
-__all__ = ['Decimator', 'Pacer', 'LockstepGate', 'NodeParameters', 'parse_node_parameters']
+__all__ = ['Decimator', 'Pacer', 'LockstepGate', 'NodeParameters', 'parse_node_parameters',
+           'ground_truth_step', 'StreamCompleteness', 'DEFAULT_WINDOW_STEPS']
+
+DEFAULT_WINDOW_STEPS = 1000
 
 
 class Decimator:
@@ -87,6 +98,56 @@ class LockstepGate:
         return min(self.acked.values()) + self.window
 
 
+def ground_truth_step(scenario: Any, vehicle: int = 0) -> int:
+    """Sim steps between live ground-truth samples: the gcd of the sensors' decimations.
+
+    With the usual rates this is imu0's decimation, so the live ground truth has
+    the samples of the offline ``state_groundtruth_estimate0`` (imu0's stamps);
+    every sensor's sample instant is one of them.
+    """
+    sim_hz = scenario.rates.sim_hz
+    sensors = scenario.vehicles[vehicle].sensors
+    rates = [s.rate_hz for s in list(sensors.imus) + list(sensors.pressures)
+             + list(sensors.cameras)]
+    steps = [decimation(sim_hz, r) for r in rates] or [1]
+    return int(reduce(math.gcd, steps))
+
+
+class StreamCompleteness:
+    """Track, per recorded stream of a known decimation, the last sim step received.
+
+    ``complete_until()`` is the last sim step up to which every stream has
+    delivered all its samples: a stream whose last sample is step L and which
+    samples every d steps holds everything up to L + d - 1.
+    """
+
+    def __init__(self, steps: dict[str, int | None]) -> None:
+        self.steps = dict(steps)            # topic -> decimation (None: once, latched)
+        self.last: dict[str, int] = {}
+
+    def received(self, topic: str, step: int) -> None:
+        """Record a sample of ``topic`` at sim step ``step``."""
+        if topic in self.steps:
+            self.last[topic] = max(self.last.get(topic, -1), step)
+
+    def complete_until(self) -> int:
+        """Last sim step for which every stream is complete (-1 before any)."""
+        if not self.steps:
+            return 2 ** 62
+        ends = []
+        for topic, step in self.steps.items():
+            if topic not in self.last:
+                return -1
+            ends.append(2 ** 62 if step is None else self.last[topic] + step - 1)
+        return min(ends)
+
+    def missing(self, final_step: int) -> list[str]:
+        """Streams not yet complete up to ``final_step``."""
+        return sorted(t for t, step in self.steps.items()
+                      if t not in self.last or (step is not None
+                                                and self.last[t] + step - 1 < final_step))
+
+
 @dataclasses.dataclass(frozen=True)
 class NodeParameters:
     """Parameters every uw_dataset node accepts (ROS parameters of the same names)."""
@@ -122,7 +183,7 @@ def parse_node_parameters(values: dict[str, Any]) -> NodeParameters:
         peers = [p for p in peers.split(',') if p]
     if not all(isinstance(p, str) and p for p in peers):
         raise ConfigError(f'parameter lockstep_peers: expected node names, got {peers!r}')
-    window = values.get('lockstep_window', 50)
+    window = values.get('lockstep_window', DEFAULT_WINDOW_STEPS)
     if isinstance(window, bool) or not isinstance(window, int) or window < 1:
         raise ConfigError(f'parameter lockstep_window: expected an integer >= 1, got {window!r}')
     return NodeParameters(scenario=scenario, vehicle=vehicle, real_time_factor=float(rtf),

@@ -34,19 +34,24 @@ class CameraPublisher(StateFollower):
         cams = self.spec.sensors.cameras
         return cams[0].rate_hz if cams else self.scenario.rates.camera_hz
 
-    def on_state(self, stamp_ns, kin) -> None:
-        """Publish one frame's camera_info and pose of every camera."""
+    def on_states(self, stamps_ns, kin) -> None:
+        """Publish camera_info and pose of every camera for a batch of frames."""
         f = self.factory
         for cfg, pub_info, pub_pose in self._cams:
             motion = sensor_motion(kin, cfg.mount)
             optical = self.frame(f'{cfg.name}_optical')
             width, height = cfg.resolution
-            pub_info.publish(rm.camera_info_msg(f, stamp_ns, optical, width, height,
-                                                cfg.intrinsics))
-            pub_pose.publish(rm.pose_stamped_msg(f, stamp_ns, 'world', motion.rotation[0],
-                                                 motion.position_m[0]))
+            for k, stamp in enumerate(stamps_ns):
+                pub_info.publish(rm.camera_info_msg(f, int(stamp), optical, width, height,
+                                                    cfg.intrinsics))
+                pub_pose.publish(rm.pose_stamped_msg(f, int(stamp), 'world',
+                                                     motion.rotation[k], motion.position_m[k]))
 
 
 def main() -> None:
     """Entry point."""
     run_node(CameraPublisher)
+
+
+if __name__ == '__main__':
+    main()

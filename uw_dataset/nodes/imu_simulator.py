@@ -8,10 +8,12 @@ All IMUs of a vehicle are sampled at imu0's rate.
 """
 from __future__ import annotations
 
+import numpy as np
+
 from uw_dataset.core.noise import ImuNoiseStream, sensor_rng
 from uw_dataset.core.sensors import imu_clean
 from uw_dataset.io import ros_messages as rm
-from uw_dataset.nodes._common import SENSOR_QOS, run_node
+from uw_dataset.nodes._common import SENSOR_QOS, run_node, set_stamp, set_vector
 from uw_dataset.nodes._follower import StateFollower
 
 __all__ = ['ImuSimulator', 'main']
@@ -29,32 +31,46 @@ class ImuSimulator(StateFollower):
                                                      cfg.noise.accelerometer_noise_density,
                                                      cfg.rate_hz)
             rng = sensor_rng(self.scenario.seed, self.spec.id, cfg.name)
+            frame = self.frame(cfg.name)
+            # one message per stream, filled in place (rclpy copies on publish)
+            noisy = rm.imu_msg(f, 0, frame, np.zeros(3), np.zeros(3), gyro_cov, accel_cov)
+            clean = rm.imu_msg(f, 0, frame, np.zeros(3), np.zeros(3), 0.0 * gyro_cov,
+                               0.0 * accel_cov)
             self._imus.append((
                 cfg, ImuNoiseStream(cfg, rng),
                 self.create_publisher(f.cls('sensor_msgs/msg/Imu'),
-                                      f'{self.prefix}/{cfg.name}', SENSOR_QOS),
+                                      f'{self.prefix}/{cfg.name}', SENSOR_QOS), noisy,
                 self.create_publisher(f.cls('sensor_msgs/msg/Imu'),
-                                      f'{self.prefix}/{cfg.name}_clean', SENSOR_QOS),
-                gyro_cov, accel_cov))
+                                      f'{self.prefix}/{cfg.name}_clean', SENSOR_QOS), clean))
 
     def rate_hz(self) -> float:
         """Return imu0's rate."""
         return self.spec.sensors.imus[0].rate_hz
 
-    def on_state(self, stamp_ns, kin) -> None:
-        """Publish one sample of every IMU."""
-        f = self.factory
+    def on_states(self, stamps_ns, kin) -> None:
+        """Publish a batch of samples of every IMU."""
         gravity = self.scenario.environment.gravity_m_s2
-        for cfg, noise, pub, pub_clean, gyro_cov, accel_cov in self._imus:
+        for cfg, noise, pub, noisy_msg, pub_clean, clean_msg in self._imus:
             gyro, accel = imu_clean(kin, cfg.mount, gravity)
             noisy_g, noisy_a, _, _ = noise.apply(gyro, accel)
-            frame = self.frame(cfg.name)
-            pub.publish(rm.imu_msg(f, stamp_ns, frame, noisy_g[0], noisy_a[0], gyro_cov,
-                                   accel_cov))
-            pub_clean.publish(rm.imu_msg(f, stamp_ns, frame, gyro[0], accel[0],
-                                         0.0 * gyro_cov, 0.0 * accel_cov))
+            for k, stamp in enumerate(stamps_ns):
+                fill_imu(noisy_msg, int(stamp), noisy_g[k], noisy_a[k])
+                pub.publish(noisy_msg)
+                fill_imu(clean_msg, int(stamp), gyro[k], accel[k])
+                pub_clean.publish(clean_msg)
+
+
+def fill_imu(msg, stamp_ns: int, gyro: np.ndarray, accel: np.ndarray) -> None:
+    """Set the stamp and the readings of a kept sensor_msgs/Imu."""
+    set_stamp(msg.header, stamp_ns)
+    set_vector(msg.angular_velocity, gyro)
+    set_vector(msg.linear_acceleration, accel)
 
 
 def main() -> None:
     """Entry point."""
     run_node(ImuSimulator)
+
+
+if __name__ == '__main__':
+    main()

@@ -6,7 +6,7 @@ from __future__ import annotations
 from uw_dataset.core.noise import quantise, sensor_rng, white_noise
 from uw_dataset.core.sensors import depth_pressure, sensor_motion
 from uw_dataset.io import ros_messages as rm
-from uw_dataset.nodes._common import SENSOR_QOS, run_node
+from uw_dataset.nodes._common import SENSOR_QOS, run_node, set_stamp
 from uw_dataset.nodes._follower import StateFollower
 
 __all__ = ['PressureSimulator', 'main']
@@ -21,29 +21,39 @@ class PressureSimulator(StateFollower):
         self._sensors = []
         for k, cfg in enumerate(self.spec.sensors.pressures):
             topic = f'{self.prefix}/pressure{k if k else ""}'
+            frame = self.frame(cfg.name)
             self._sensors.append((
                 cfg, sensor_rng(self.scenario.seed, self.spec.id, cfg.name),
                 self.create_publisher(f.cls('sensor_msgs/msg/FluidPressure'), topic,
                                       SENSOR_QOS),
+                rm.fluid_pressure_msg(f, 0, frame, 0.0, cfg.noise_pa ** 2),
                 self.create_publisher(f.cls('sensor_msgs/msg/FluidPressure'), f'{topic}_clean',
-                                      SENSOR_QOS)))
+                                      SENSOR_QOS),
+                rm.fluid_pressure_msg(f, 0, frame, 0.0, 0.0)))
 
     def rate_hz(self) -> float:
         """Return the first pressure sensor's rate (imu0's when there is none)."""
         sensors = self.spec.sensors
         return sensors.pressures[0].rate_hz if sensors.pressures else sensors.imus[0].rate_hz
 
-    def on_state(self, stamp_ns, kin) -> None:
-        """Publish one sample of every pressure sensor."""
-        f = self.factory
-        for cfg, rng, pub, pub_clean in self._sensors:
+    def on_states(self, stamps_ns, kin) -> None:
+        """Publish a batch of samples of every pressure sensor."""
+        for cfg, rng, pub, msg, pub_clean, clean_msg in self._sensors:
             _, clean = depth_pressure(sensor_motion(kin, cfg.mount), self.scenario.environment)
             noisy = quantise(white_noise(clean, cfg.noise_pa, rng), cfg.resolution_pa)
-            frame = self.frame(cfg.name)
-            pub.publish(rm.fluid_pressure_msg(f, stamp_ns, frame, noisy[0], cfg.noise_pa ** 2))
-            pub_clean.publish(rm.fluid_pressure_msg(f, stamp_ns, frame, clean[0], 0.0))
+            for k, stamp in enumerate(stamps_ns):
+                set_stamp(msg.header, int(stamp))
+                msg.fluid_pressure = float(noisy[k])
+                pub.publish(msg)
+                set_stamp(clean_msg.header, int(stamp))
+                clean_msg.fluid_pressure = float(clean[k])
+                pub_clean.publish(clean_msg)
 
 
 def main() -> None:
     """Entry point."""
     run_node(PressureSimulator)
+
+
+if __name__ == '__main__':
+    main()

@@ -4,25 +4,54 @@
 
 Subscribes to every stream of the scenario's vehicle with reliable keep-all QoS
 (/tf_static transient_local) and writes the serialised messages unchanged.
-When a camera_info arrives, the rendered image of the same stamp (looked up as
-``<render_folder>/mav<id>/<cam>/data/<stamp>.png``, the EuRoC layout of a render
-output, or ``<render_folder>/<cam>/<stamp>.png``) is added as
-``/<cam>/image_raw``. On shutdown the bag is closed (renamed into place only
-when complete) and exported as an EuRoC folder.
+Without tf2_msgs (no PyPI wheel) it writes /tf_static from the scenario's
+mounts and one /tf per ground-truth pose itself, the same messages the vehicle
+would publish. When a camera_info arrives, the rendered image of the same stamp
+(``<render_folder>/mav<id>/<cam>/data/<stamp>.png``, the EuRoC layout of a render
+output, or ``<render_folder>/<cam>/<stamp>.png``) is added as ``/<cam>/image_raw``.
+
+A lockstep peer of the vehicle: it acknowledges the step up to which every stream
+it records is complete, and when the vehicle announces the final step it waits
+for every stream to reach it, acknowledges, closes the bag (renamed into place
+only when complete), exports the EuRoC folder, and exits once the vehicle,
+which waits for that acknowledgement, has left.
 """
 from __future__ import annotations
 
+import struct
 from pathlib import Path
 
-from uw_dataset.errors import UwDatasetError
+from uw_dataset.core.live import StreamCompleteness, ground_truth_step
+from uw_dataset.core.timebase import decimation
+from uw_dataset.errors import OutputError, UwDatasetError
 from uw_dataset.io import ros_messages as rm
 from uw_dataset.io.bag_writer import LATCHED_QOS as BAG_LATCHED
 from uw_dataset.io.bag_writer import SENSOR_QOS as BAG_SENSOR
 from uw_dataset.io.bag_writer import BagWriter
-from uw_dataset.nodes._common import (LATCHED_QOS, RECORD_QOS, LockstepPeer, UwNode, run_node,
-                                      stamp_ns_of)
+from uw_dataset.io.convert import convert     # imported now: nothing heavy at shutdown
+from uw_dataset.nodes._common import (LATCHED_QOS, RECORD_QOS, LockstepPeer, UwNode,
+                                      has_tf2_msgs, run_node, stamp_ns_of)
 
 __all__ = ['Recorder', 'main']
+
+_TF = 'tf2_msgs/msg/TFMessage'
+
+
+def header_stamp_ns(data: bytes, msgtype: str) -> int | None:
+    """Stamp of a little-endian CDR message whose first field is a Header (or TFMessage).
+
+    Reads sec/nanosec straight from the bytes (a full deserialisation in Python
+    costs more than the rest of recording a message); None if it cannot.
+    """
+    if len(data) < 16 or data[1] != 1:      # encapsulation CDR_LE
+        return None
+    offset = 4
+    if msgtype == _TF:
+        if struct.unpack_from('<I', data, 4)[0] == 0:
+            return 0
+        offset = 8
+    sec, nanosec = struct.unpack_from('<iI', data, offset)
+    return sec * 1_000_000_000 + nanosec
 
 
 class Recorder(LockstepPeer, UwNode):
@@ -33,57 +62,140 @@ class Recorder(LockstepPeer, UwNode):
         if not self.params.out:
             raise UwDatasetError('parameter out: output folder is required')
         self.out = Path(self.params.out)
-        self.out.mkdir(parents=True, exist_ok=True)
+        for name in ('bag', 'euroc'):
+            if (self.out / name).exists():
+                raise OutputError(f'{self.out / name}: exists; refusing to overwrite')
+        self.live_tf = has_tf2_msgs()
         self.bag_factory = rm.RosbagsFactory()
+        streams = self._streams()
+        self.types = {topic: msgtype for topic, msgtype, _ in streams}
+        self.out.mkdir(parents=True, exist_ok=True)
         self.bag = BagWriter(self.out / 'bag', self.bag_factory.typestore, compression='zstd',
                              metadata={'seed': str(self.scenario.seed), 'source': 'recorder'})
         self.bag.__enter__()
         self._closed = False
-        p = self.prefix
+        try:
+            self._open_topics(streams)
+        except BaseException as exc:
+            self.bag.__exit__(type(exc), exc, None)     # no orphaned partial bag
+            self._closed = True
+            raise
+        self.complete = StreamCompleteness({t: step for t, _, step in streams
+                                            if self.live_tf or t not in ('/tf', '/tf_static')})
+        self.sim_hz = self.scenario.rates.sim_hz
+        self.init_lockstep()
+        self.exit_when_vehicle_gone()
+        self.get_logger().info(f'recording {len(streams)} topics into {self.out / "bag"}')
+
+    def _streams(self) -> list[tuple[str, str, int | None]]:
+        """(topic, type, sim steps between samples; None = latched once) of every stream."""
+        p, sim_hz = self.prefix, self.scenario.rates.sim_hz
         sensors = self.spec.sensors
-        topics = [(f'{p}/ground_truth/pose', 'geometry_msgs/msg/PoseStamped'),
-                  (f'{p}/ground_truth/odom', 'nav_msgs/msg/Odometry'),
-                  (f'{p}/ground_truth/accel', 'geometry_msgs/msg/AccelStamped'),
-                  ('/tf', 'tf2_msgs/msg/TFMessage'), ('/tf_static', 'tf2_msgs/msg/TFMessage')]
-        for imu in sensors.imus:
-            topics += [(f'{p}/{imu.name}', 'sensor_msgs/msg/Imu'),
-                       (f'{p}/{imu.name}_clean', 'sensor_msgs/msg/Imu')]
-        for k, _ in enumerate(sensors.pressures):
-            base = f'{p}/pressure{k if k else ""}'
-            topics += [(base, 'sensor_msgs/msg/FluidPressure'),
-                       (f'{base}_clean', 'sensor_msgs/msg/FluidPressure')]
+        gt = ground_truth_step(self.scenario, self.params.vehicle)
+        streams = [(f'{p}/ground_truth/pose', 'geometry_msgs/msg/PoseStamped', gt),
+                   (f'{p}/ground_truth/odom', 'nav_msgs/msg/Odometry', gt),
+                   (f'{p}/ground_truth/accel', 'geometry_msgs/msg/AccelStamped', gt),
+                   ('/tf', _TF, gt), ('/tf_static', _TF, None)]
+        if sensors.imus:
+            imu = decimation(sim_hz, sensors.imus[0].rate_hz)
+            for cfg in sensors.imus:
+                streams += [(f'{p}/{cfg.name}', 'sensor_msgs/msg/Imu', imu),
+                            (f'{p}/{cfg.name}_clean', 'sensor_msgs/msg/Imu', imu)]
+        if sensors.pressures:
+            step = decimation(sim_hz, sensors.pressures[0].rate_hz)
+            for k, _ in enumerate(sensors.pressures):
+                base = f'{p}/pressure{k if k else ""}'
+                streams += [(base, 'sensor_msgs/msg/FluidPressure', step),
+                            (f'{base}_clean', 'sensor_msgs/msg/FluidPressure', step)]
         self.cameras = {f'{p}/{c.name}/camera_info': c for c in sensors.cameras}
-        for cam in sensors.cameras:
-            topics += [(f'{p}/{cam.name}/camera_info', 'sensor_msgs/msg/CameraInfo'),
-                       (f'{p}/{cam.name}/pose', 'geometry_msgs/msg/PoseStamped')]
-            self.bag.add_topic(f'{p}/{cam.name}/image_raw', 'sensor_msgs/msg/Image', BAG_SENSOR)
-        self.types = dict(topics)
-        for topic, msgtype in topics:
+        if sensors.cameras:
+            step = decimation(sim_hz, sensors.cameras[0].rate_hz)
+            for cam in sensors.cameras:
+                streams += [(f'{p}/{cam.name}/camera_info', 'sensor_msgs/msg/CameraInfo', step),
+                            (f'{p}/{cam.name}/pose', 'geometry_msgs/msg/PoseStamped', step)]
+        return streams
+
+    def _open_topics(self, streams: list) -> None:
+        for cam in self.spec.sensors.cameras:
+            self.bag.add_topic(f'{self.prefix}/{cam.name}/image_raw', 'sensor_msgs/msg/Image',
+                               BAG_SENSOR)
+        for topic, msgtype, _ in streams:
             latched = topic == '/tf_static'
             self.bag.add_topic(topic, msgtype, BAG_LATCHED if latched else BAG_SENSOR)
+            if topic in ('/tf', '/tf_static') and not self.live_tf:
+                continue
             self.create_subscription(self.factory.cls(msgtype), topic,
                                      lambda data, t=topic: self._on_message(t, data),
                                      LATCHED_QOS if latched else RECORD_QOS, raw=True)
-        # a lockstep peer of the vehicle too: it acknowledges the odometry it has written
-        self.odom_topic = f'{p}/ground_truth/odom'
-        self.init_lockstep()
-        self.get_logger().info(f'recording {len(topics)} topics into {self.out / "bag"}')
+        if not self.live_tf:
+            f = self.bag_factory
+            mounts = self._mounts()
+            self.bag.write('/tf_static', 0, rm.tf_msg(f, rm.static_transforms(
+                f, 0, self.frame('base_link'), mounts)))
+
+    def _mounts(self) -> list:
+        sensors = self.spec.sensors
+        return ([(self.frame(s.name), False, s.mount.matrix) for s in sensors.imus]
+                + [(self.frame(s.name), False, s.mount.matrix) for s in sensors.pressures]
+                + [(self.frame(s.name), True, s.mount.matrix) for s in sensors.cameras])
 
     def _stamp(self, topic: str, data: bytes) -> int:
+        stamp = header_stamp_ns(data, self.types[topic])
+        if stamp is not None:
+            return stamp
         msg = self.bag_factory.typestore.deserialize_cdr(data, self.types[topic])
-        if self.types[topic] == 'tf2_msgs/msg/TFMessage':
+        if self.types[topic] == _TF:
             return stamp_ns_of(msg.transforms[0].header.stamp) if msg.transforms else 0
         return stamp_ns_of(msg.header.stamp)
 
     def _on_message(self, topic: str, data: bytes) -> None:
+        if self._closed:
+            return
         stamp = self._stamp(topic, data)
         self.bag.write_raw(topic, stamp, data)
-        if topic == self.odom_topic:
-            self.data_started()
-            self.ack(stamp)
+        if topic.endswith('/ground_truth/pose') and not self.live_tf:
+            self._write_tf(data)
         cam = self.cameras.get(topic)
         if cam is not None and self.params.render_folder:
             self._add_image(cam, stamp)
+        self.complete.received(topic, int(round(stamp * self.sim_hz / 1e9)))
+        self.progress()
+
+    def _write_tf(self, data: bytes) -> None:
+        """/tf world -> base_link from a ground-truth pose (what the vehicle would send)."""
+        f = self.bag_factory
+        pose = f.typestore.deserialize_cdr(data, 'geometry_msgs/msg/PoseStamped')
+        position = pose.pose.position
+        transform = f.make('geometry_msgs/msg/TransformStamped', header=pose.header,
+                           child_frame_id=self.frame('base_link'),
+                           transform=f.make('geometry_msgs/msg/Transform',
+                                            translation=f.make('geometry_msgs/msg/Vector3',
+                                                               x=position.x, y=position.y,
+                                                               z=position.z),
+                                            rotation=pose.pose.orientation))
+        self.bag.write('/tf', stamp_ns_of(pose.header.stamp), rm.tf_msg(f, [transform]))
+
+    def handled_until(self) -> int:
+        """Return the last sim step up to which every recorded stream is complete."""
+        return self.complete.complete_until()
+
+    def on_final(self) -> None:
+        """Every stream reached the final step: finish the files (leave with the vehicle).
+
+        The recorder stays until the vehicle has left, so that its final
+        acknowledgement is delivered before its process ends.
+        """
+        self.close()
+
+    def on_vehicle_gone(self) -> None:
+        """Leave with the vehicle; if it left before the end was complete, say what is missing."""
+        if not self._closed:
+            final = self.final_step if self.final_step is not None else -1
+            missing = self.complete.missing(final) if final >= 0 else ['(no end announced)']
+            self.get_logger().error('the vehicle left before every stream was complete: '
+                                    + ', '.join(missing))
+            self.exit_code = 1
+        super().on_vehicle_gone()
 
     def _add_image(self, cam, stamp: int) -> None:
         import cv2
@@ -101,15 +213,19 @@ class Recorder(LockstepPeer, UwNode):
                 return
 
     def close(self) -> None:
-        """Finish the bag and export the EuRoC folder (called once at shutdown)."""
+        """Finish the bag and export the EuRoC folder (once; at the end or at shutdown)."""
         if self._closed:
             return
         self._closed = True
         self.bag.__exit__(None, None, None)
-        from uw_dataset.io.convert import bag_to_euroc
-        bag_to_euroc(self.out / 'bag', self.out / 'euroc')
+        convert(self.out / 'bag', self.out / 'euroc', to='euroc')
+        self.get_logger().info(f'wrote {self.out / "bag"} and {self.out / "euroc"}')
 
 
 def main() -> None:
     """Entry point."""
     run_node(Recorder)
+
+
+if __name__ == '__main__':
+    main()

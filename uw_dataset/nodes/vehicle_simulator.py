@@ -2,13 +2,19 @@
 # Licensed under the Apache License, Version 2.0
 """``vehicle_simulator``: the LQR vehicle at sim rate (same kernel as the CLI).
 
-Publishes /clock, /ground_truth/pose, /ground_truth/odom (twist in base_link),
+Steps at sim rate and publishes, at the ground-truth rate (core.live.
+ground_truth_step: imu0's rate with the usual rates, the offline ground truth's),
+/clock, /ground_truth/pose, /ground_truth/odom (twist in base_link),
 /ground_truth/accel (AccelStamped in base_link: linear acceleration without
 gravity, angular acceleration), /tf (world -> base_link) and /tf_static (the
-sensor mounts). ``real_time_factor`` paces it (0 = as fast as possible); with
-``lockstep_peers`` it never runs more than ``lockstep_window`` steps ahead of
-the slowest sensor node's acknowledgement on /uw_dataset/ack, so no sample is
-lost however fast it runs. Exits when the sequence ends.
+sensor mounts) -- the last two only where tf2_msgs is installed (it has no PyPI
+wheel; the recorder then writes them into the bag itself).
+``real_time_factor`` paces it (0 = as fast as possible); with ``lockstep_peers``
+it never runs more than ``lockstep_window`` steps ahead of the slowest peer's
+acknowledgement on /uw_dataset/ack, so no sample is lost however fast it runs.
+When the sequence ends it publishes the last step on /uw_dataset/end and exits
+once every peer has acknowledged it (exit 1 naming the peers that did not within
+``final_ack_timeout_s``).
 """
 from __future__ import annotations
 
@@ -17,17 +23,19 @@ import time
 import numpy as np
 import rclpy
 
-from uw_dataset.core.live import LockstepGate, Pacer
-from uw_dataset.core.rotations import body_rates, euler_xyz_matrix
+from uw_dataset.core.live import LockstepGate, Pacer, ground_truth_step
+from uw_dataset.core.rotations import body_rates, euler_xyz_matrix, matrix_quaternion_wxyz
 from uw_dataset.core.simulate import VehicleStepper
 from uw_dataset.core.timebase import stamps_ns
 from uw_dataset.io import ros_messages as rm
-from uw_dataset.nodes._common import (ACK_TOPIC, LATCHED_QOS, SENSOR_QOS, UwNode, run_node,
-                                      stamp_ns_of)
+from uw_dataset.nodes._common import (ACK_TOPIC, END_TOPIC, LATCHED_QOS, SENSOR_QOS, UwNode,
+                                      has_tf2_msgs, run_node, set_quaternion, set_stamp,
+                                      set_vector, stamp_ns_of)
 
-__all__ = ['VehicleSimulator', 'main']
+__all__ = ['VehicleSimulator', 'GroundTruthMessages', 'main']
 
 _CHUNK = 200
+FINAL_ACK_TIMEOUT_S = 60.0
 
 
 class VehicleSimulator(UwNode):
@@ -48,20 +56,37 @@ class VehicleSimulator(UwNode):
                                               f'{p}/ground_truth/odom', SENSOR_QOS)
         self.pub_accel = self.create_publisher(f.cls('geometry_msgs/msg/AccelStamped'),
                                                f'{p}/ground_truth/accel', SENSOR_QOS)
-        self.pub_tf = self.create_publisher(f.cls('tf2_msgs/msg/TFMessage'), '/tf', SENSOR_QOS)
-        self.pub_static = self.create_publisher(f.cls('tf2_msgs/msg/TFMessage'), '/tf_static',
-                                                LATCHED_QOS)
+        self.pub_end = self.create_publisher(f.cls('std_msgs/msg/Header'), END_TOPIC,
+                                             LATCHED_QOS)
         self.create_subscription(f.cls('std_msgs/msg/Header'), ACK_TOPIC, self._on_ack,
                                  SENSOR_QOS)
-        sensors = self.spec.sensors
-        mounts = ([(self.frame(s.name), False, s.mount.matrix) for s in sensors.imus]
-                  + [(self.frame(s.name), False, s.mount.matrix) for s in sensors.pressures]
-                  + [(self.frame(s.name), True, s.mount.matrix) for s in sensors.cameras])
-        self.pub_static.publish(rm.tf_msg(f, rm.static_transforms(f, 0, self.frame('base_link'),
-                                                                  mounts)))
+        self.gt_step = ground_truth_step(self.scenario, self.params.vehicle)
+        self.final_step: int | None = None
+        self._end_wall: float | None = None
+        self.pub_tf = self.pub_static = None
+        if has_tf2_msgs():
+            self.pub_tf = self.create_publisher(f.cls('tf2_msgs/msg/TFMessage'), '/tf',
+                                                SENSOR_QOS)
+            self.pub_static = self.create_publisher(f.cls('tf2_msgs/msg/TFMessage'),
+                                                    '/tf_static', LATCHED_QOS)
+            self.pub_static.publish(rm.tf_msg(f, rm.static_transforms(
+                f, 0, self.frame('base_link'), self.mounts())))
+        else:
+            self.get_logger().info('tf2_msgs is not installed: /tf and /tf_static are not '
+                                   'published live (the recorder writes them into the bag)')
+        self.messages = GroundTruthMessages(f, 'world', self.frame('base_link'),
+                                            self.pub_tf is not None)
         self.buffer = np.zeros((_CHUNK, 24))
         self.start: float | None = None      # wall clock of step 0, once the peers are up
+        self.lateness_s: list[float] = []    # paced runs: wall time behind schedule
         self.timer = self.create_timer(0.005, self._tick)
+
+    def mounts(self) -> list:
+        """(frame, is_camera, pose in base_link) of every sensor, for /tf_static."""
+        sensors = self.spec.sensors
+        return ([(self.frame(s.name), False, s.mount.matrix) for s in sensors.imus]
+                + [(self.frame(s.name), False, s.mount.matrix) for s in sensors.pressures]
+                + [(self.frame(s.name), True, s.mount.matrix) for s in sensors.cameras])
 
     def _on_ack(self, msg) -> None:
         step = int(round(stamp_ns_of(msg.stamp) * self.scenario.rates.sim_hz / 1e9))
@@ -82,30 +107,105 @@ class VehicleSimulator(UwNode):
             n = self.stepper.advance(self.buffer[:min(_CHUNK, due - first + 1)])
             self._publish(first, self.buffer[:n])
         if self.stepper.done:
-            self.get_logger().info(f'sequence finished at step {self.stepper.k - 1}')
-            self.timer.cancel()
-            rclpy.try_shutdown()
+            self._finish()
+
+    def _finish(self) -> None:
+        """Announce the last published step; end once every peer has acknowledged it."""
+        if self.final_step is None:
+            last = self.stepper.k - 1
+            self.final_step = last - last % self.gt_step
+            self.pub_end.publish(rm.header(self.factory, self._stamp(self.final_step),
+                                           self.get_name()))
+            self._end_wall = time.monotonic()
+            self.get_logger().info(f'sequence finished at step {last}; waiting for the '
+                                   f'peers to acknowledge step {self.final_step}')
+            if self.lateness_s:
+                late = np.array(self.lateness_s) * 1e3
+                self.get_logger().info(
+                    f'lateness of the published ground truth (and /clock) behind the wall '
+                    f'clock at real_time_factor {self.pacer.rtf:g}: median '
+                    f'{np.median(late):.2f} ms, p99 {np.percentile(late, 99):.2f} ms, max '
+                    f'{late.max():.2f} ms over {late.size} samples')
+        late = sorted(p for p, step in self.gate.acked.items() if step < self.final_step)
+        if late and time.monotonic() - self._end_wall < FINAL_ACK_TIMEOUT_S:
+            return
+        self.timer.cancel()
+        if late:
+            self.get_logger().error(f'{", ".join(late)} did not acknowledge the final step '
+                                    f'{self.final_step} within {FINAL_ACK_TIMEOUT_S:g} s')
+            self.exit_code = 1
+        rclpy.try_shutdown()
+
+    def _stamp(self, step: int) -> int:
+        return int(stamps_ns(step + 1, self.scenario.rates.sim_hz)[step])
 
     def _publish(self, first: int, rows: np.ndarray) -> None:
-        f = self.factory
         stamps = stamps_ns(first + rows.shape[0], self.scenario.rates.sim_hz)[first:]
+        keep = (first + np.arange(rows.shape[0])) % self.gt_step == 0
+        stamps, rows = stamps[keep], rows[keep]
         rot = euler_xyz_matrix(rows[:, 3:6])
         omega, domega = body_rates(rows[:, 3:6], rows[:, 9:12], rows[:, 15:18])
-        world, base = 'world', self.frame('base_link')
+        if self.pacer.rtf > 0 and self.start is not None:
+            wall = time.monotonic() - self.start
+            self.lateness_s += [wall - s / 1e9 / self.pacer.rtf for s in stamps]
+        quats = matrix_quaternion_wxyz(rot)
+        v_body = np.einsum('nji,nj->ni', rot, rows[:, 6:9])
+        a_body = np.einsum('nji,nj->ni', rot, rows[:, 12:15])
+        m = self.messages
         for i, stamp in enumerate(stamps):
-            r, p = rot[i], rows[i, 0:3]
-            self.pub_clock.publish(f.make('rosgraph_msgs/msg/Clock', clock=rm.stamp(f, stamp)))
-            self.pub_pose.publish(rm.pose_stamped_msg(f, stamp, world, r, p))
-            self.pub_odom.publish(rm.odometry_msg(f, stamp, world, base, r, p,
-                                                  r.T @ rows[i, 6:9], omega[i]))
-            accel = f.make('geometry_msgs/msg/Accel',
-                           linear=rm.vector(f, r.T @ rows[i, 12:15]),
-                           angular=rm.vector(f, domega[i]))
-            self.pub_accel.publish(f.make('geometry_msgs/msg/AccelStamped',
-                                          header=rm.header(f, stamp, base), accel=accel))
-            self.pub_tf.publish(rm.tf_msg(f, [rm.transform_msg(f, stamp, world, base, r, p)]))
+            m.fill(int(stamp), quats[i], rows[i, 0:3], v_body[i], omega[i], a_body[i],
+                   domega[i])
+            self.pub_clock.publish(m.clock)
+            self.pub_pose.publish(m.pose)
+            self.pub_odom.publish(m.odom)
+            self.pub_accel.publish(m.accel)
+            if self.pub_tf is not None:
+                self.pub_tf.publish(m.tf)
+
+
+class GroundTruthMessages:
+    """The vehicle's messages, kept and filled in place per sample (rclpy copies on publish).
+
+    Building an Odometry through the message factory costs about 100 us in
+    rclpy's field checks; setting the scalars of a kept one about 2 us.
+    """
+
+    def __init__(self, f, world: str, base: str, with_tf: bool) -> None:
+        zero, eye = np.zeros(3), np.eye(3)
+        self.clock = f.make('rosgraph_msgs/msg/Clock', clock=rm.stamp(f, 0))
+        self.pose = rm.pose_stamped_msg(f, 0, world, eye, zero)
+        self.odom = rm.odometry_msg(f, 0, world, base, eye, zero, zero, zero)
+        self.accel = f.make('geometry_msgs/msg/AccelStamped', header=rm.header(f, 0, base),
+                            accel=f.make('geometry_msgs/msg/Accel', linear=rm.vector(f, zero),
+                                         angular=rm.vector(f, zero)))
+        self.tf = rm.tf_msg(f, [rm.transform_msg(f, 0, world, base, eye, zero)]) \
+            if with_tf else None
+
+    def fill(self, stamp_ns: int, q_wxyz: np.ndarray, p_m: np.ndarray, v_body: np.ndarray,
+             omega_body: np.ndarray, a_body: np.ndarray, domega_body: np.ndarray) -> None:
+        """Set every message to one sample (pose in world, rates in base_link)."""
+        self.clock.clock.sec = stamp_ns // 1_000_000_000
+        self.clock.clock.nanosec = stamp_ns % 1_000_000_000
+        for header in (self.pose.header, self.odom.header, self.accel.header):
+            set_stamp(header, stamp_ns)
+        for pose in (self.pose.pose, self.odom.pose.pose):
+            set_vector(pose.position, p_m)
+            set_quaternion(pose.orientation, q_wxyz)
+        set_vector(self.odom.twist.twist.linear, v_body)
+        set_vector(self.odom.twist.twist.angular, omega_body)
+        set_vector(self.accel.accel.linear, a_body)
+        set_vector(self.accel.accel.angular, domega_body)
+        if self.tf is not None:
+            transform = self.tf.transforms[0]
+            set_stamp(transform.header, stamp_ns)
+            set_vector(transform.transform.translation, p_m)
+            set_quaternion(transform.transform.rotation, q_wxyz)
 
 
 def main() -> None:
     """Entry point."""
     run_node(VehicleSimulator)
+
+
+if __name__ == '__main__':
+    main()

@@ -27,8 +27,13 @@ class WaypointPublisher(UwNode):
         self.publisher.publish(f.make('nav_msgs/msg/Path', header=rm.header(f, 0, 'world'),
                                       poses=poses))
         self.get_logger().info(f'published {len(poses)} waypoints')
+        self.exit_when_vehicle_gone()
 
 
 def main() -> None:
     """Entry point."""
     run_node(WaypointPublisher)
+
+
+if __name__ == '__main__':
+    main()

@@ -1,0 +1,96 @@
+# Copyright 2026 uw_dataset developers
+# Licensed under the Apache License, Version 2.0
+"""Benchmark the ROS 2 node suite (``uw-dataset live``) against the offline CLI.
+
+    python tools/bench_live.py [--scenario config/demo.yaml] [--paced-s 60]
+                               [--workdir /tmp/bench_live]
+
+1. offline ``simulate`` + ``bag`` of the scenario (the reference);
+2. the six nodes in lockstep as fast as possible: wall time, real-time factor,
+   and lost messages (per topic of the offline bag: offline count - live count);
+3. the same scenario cut to ``--paced-s`` seconds at real_time_factor 1: lost
+   messages and the vehicle's lateness behind the wall clock (median, p99, max).
+
+Wall times include starting the six Python processes (about 2 s each here).
+Needs rclpy (pip install -e '.[ros]').
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import re
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _counts(bag: Path) -> dict[str, int]:
+    info = yaml.safe_load((bag / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
+    return {t['topic_metadata']['name']: t['message_count']
+            for t in info['topics_with_message_count']}
+
+
+def _run(args: list[str], env: dict) -> tuple[float, str]:
+    start = time.monotonic()
+    done = subprocess.run([sys.executable, '-m', 'uw_dataset.cli.main', *args],
+                          capture_output=True, text=True, env=env)
+    if done.returncode:
+        raise SystemExit(f'{" ".join(args)}: exit {done.returncode}: {done.stderr[-2000:]}')
+    return time.monotonic() - start, done.stderr
+
+
+def _lost(offline: dict[str, int], live: dict[str, int]) -> int:
+    return sum(abs(n - live.get(topic, 0)) for topic, n in offline.items())
+
+
+def _case(name: str, scenario: Path, work: Path, rtf: float, env: dict) -> dict:
+    out = work / name
+    _, _ = _run(['-q', 'simulate', str(scenario), '-o', str(out / 'offline')], env)
+    _run(['-q', 'bag', str(out / 'offline')], env)
+    wall, err = _run(['live', str(scenario), '-o', str(out / 'live'), '--real-time-factor',
+                      str(rtf)], env)
+    line = next(x for x in err.splitlines() if x.startswith('live: '))
+    sim_s = float(re.search(r'live: ([\d.]+) s simulated', line)[1])
+    suite_s = float(re.search(r'in ([\d.]+) s wall', line)[1])
+    vehicle_log = (out / 'live' / 'logs' / 'vehicle_simulator.log').read_text()
+    late = re.search(r'median ([\d.]+) ms, p99 ([\d.]+) ms, max ([\d.]+) ms', vehicle_log)
+    return {'case': name, 'rtf_asked': rtf, 'sim_s': sim_s, 'wall_s': suite_s,
+            'rtf': sim_s / suite_s, 'lost': _lost(_counts(out / 'offline' / 'bag'),
+                                                  _counts(out / 'live' / 'bag')),
+            'lateness_ms': late.groups() if late else None}
+
+
+def main() -> int:
+    """Run the benchmark and print one row per case."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument('--scenario', type=Path, default=ROOT / 'config' / 'demo.yaml')
+    parser.add_argument('--paced-s', type=float, default=60.0)
+    parser.add_argument('--workdir', type=Path, default=Path('/tmp/bench_live'))
+    args = parser.parse_args()
+    shutil.rmtree(args.workdir, ignore_errors=True)
+    args.workdir.mkdir(parents=True)
+    env = {**os.environ, 'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}
+    env.setdefault('ROS_DOMAIN_ID', '91')
+    data = yaml.safe_load(args.scenario.read_text())
+    data['sequence'].update({'duration_s': args.paced_s, 'end_at_last_waypoint': False})
+    paced = args.workdir / 'paced.yaml'
+    paced.write_text(yaml.safe_dump(data))
+    rows = [_case('lockstep', args.scenario, args.workdir, 0.0, env),
+            _case('paced', paced, args.workdir, 1.0, env)]
+    print(f'{"case":<9} {"rtf asked":>9} {"sim s":>7} {"wall s":>7} {"x real time":>11} '
+          f'{"lost":>5}  lateness median / p99 / max (ms)')
+    for r in rows:
+        late = ' / '.join(r['lateness_ms']) if r['lateness_ms'] else '-'
+        print(f'{r["case"]:<9} {r["rtf_asked"]:>9g} {r["sim_s"]:>7.2f} {r["wall_s"]:>7.2f} '
+              f'{r["rtf"]:>11.2f} {r["lost"]:>5}  {late}')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
