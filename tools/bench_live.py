@@ -60,9 +60,10 @@ def _case(name: str, scenario: Path, work: Path, rtf: float, env: dict) -> dict:
     suite_s = float(re.search(r'in ([\d.]+) s wall', line)[1])
     vehicle_log = (out / 'live' / 'logs' / 'vehicle_simulator.log').read_text()
     late = re.search(r'median ([\d.]+) ms, p99 ([\d.]+) ms, max ([\d.]+) ms', vehicle_log)
+    ran = re.search(r'simulated in ([\d.]+) s \(([\d.]+)x real time\)', vehicle_log)
     return {'case': name, 'rtf_asked': rtf, 'sim_s': sim_s, 'wall_s': suite_s,
-            'rtf': sim_s / suite_s, 'lost': _lost(_counts(out / 'offline' / 'bag'),
-                                                  _counts(out / 'live' / 'bag')),
+            'rtf': sim_s / suite_s, 'run_s': float(ran[1]), 'run_rtf': float(ran[2]),
+            'lost': _lost(_counts(out / 'offline' / 'bag'), _counts(out / 'live' / 'bag')),
             'lateness_ms': late.groups() if late else None}
 
 
@@ -83,12 +84,14 @@ def main() -> int:
     paced.write_text(yaml.safe_dump(data))
     rows = [_case('lockstep', args.scenario, args.workdir, 0.0, env),
             _case('paced', paced, args.workdir, 1.0, env)]
-    print(f'{"case":<9} {"rtf asked":>9} {"sim s":>7} {"wall s":>7} {"x real time":>11} '
-          f'{"lost":>5}  lateness median / p99 / max (ms)')
+    print(f'{"case":<9} {"rtf asked":>9} {"sim s":>7} {"suite s":>8} {"x rt":>6} '
+          f'{"run s":>7} {"x rt":>6} {"lost":>5}  lateness median / p99 / max (ms)')
     for r in rows:
         late = ' / '.join(r['lateness_ms']) if r['lateness_ms'] else '-'
-        print(f'{r["case"]:<9} {r["rtf_asked"]:>9g} {r["sim_s"]:>7.2f} {r["wall_s"]:>7.2f} '
-              f'{r["rtf"]:>11.2f} {r["lost"]:>5}  {late}')
+        print(f'{r["case"]:<9} {r["rtf_asked"]:>9g} {r["sim_s"]:>7.2f} {r["wall_s"]:>8.2f} '
+              f'{r["rtf"]:>6.2f} {r["run_s"]:>7.2f} {r["run_rtf"]:>6.2f} {r["lost"]:>5}  {late}')
+    print('suite s: the whole `uw-dataset live` (starting six processes included); run s: '
+          'the vehicle from its first step to its last')
     return 0
 
 

@@ -116,6 +116,7 @@ class Recorder(LockstepPeer, UwNode):
         return streams
 
     def _open_topics(self, streams: list) -> None:
+        self._recorded_subs: list = []
         for cam in self.spec.sensors.cameras:
             self.bag.add_topic(f'{self.prefix}/{cam.name}/image_raw', 'sensor_msgs/msg/Image',
                                BAG_SENSOR)
@@ -124,9 +125,9 @@ class Recorder(LockstepPeer, UwNode):
             self.bag.add_topic(topic, msgtype, BAG_LATCHED if latched else BAG_SENSOR)
             if topic in ('/tf', '/tf_static') and not self.live_tf:
                 continue
-            self.create_subscription(self.factory.cls(msgtype), topic,
-                                     lambda data, t=topic: self._on_message(t, data),
-                                     LATCHED_QOS if latched else RECORD_QOS, raw=True)
+            self._recorded_subs.append(self.create_subscription(
+                self.factory.cls(msgtype), topic, lambda data, t=topic: self._on_message(t, data),
+                LATCHED_QOS if latched else RECORD_QOS, raw=True))
         if not self.live_tf:
             f = self.bag_factory
             mounts = self._mounts()
@@ -174,6 +175,15 @@ class Recorder(LockstepPeer, UwNode):
                                                                z=position.z),
                                             rotation=pose.pose.orientation))
         self.bag.write('/tf', stamp_ns_of(pose.header.stamp), rm.tf_msg(f, [transform]))
+
+    def ready_to_start(self) -> bool:
+        """Let the vehicle start only once every recorded stream has its publisher.
+
+        A sample published before the recorder is matched would be lost, and a
+        stream missing its first sample holds the lockstep back for good.
+        """
+        waiting = [s.topic_name for s in self._recorded_subs if not s.get_publisher_count()]
+        return not waiting
 
     def handled_until(self) -> int:
         """Return the last sim step up to which every recorded stream is complete."""

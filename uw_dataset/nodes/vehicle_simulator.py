@@ -12,6 +12,8 @@ wheel; the recorder then writes them into the bag itself).
 ``real_time_factor`` paces it (0 = as fast as possible); with ``lockstep_peers``
 it never runs more than ``lockstep_window`` steps ahead of the slowest peer's
 acknowledgement on /uw_dataset/ack, so no sample is lost however fast it runs.
+The sensor nodes follow /uw_dataset/state instead: the same samples in batches
+(one message per simulated chunk), which spares them a callback per sample.
 When the sequence ends it publishes the last step on /uw_dataset/end and exits
 once every peer has acknowledged it (exit 1 naming the peers that did not within
 ``final_ack_timeout_s``).
@@ -19,6 +21,7 @@ once every peer has acknowledged it (exit 1 naming the peers that did not within
 from __future__ import annotations
 
 import time
+from typing import Any
 
 import numpy as np
 import rclpy
@@ -28,7 +31,8 @@ from uw_dataset.core.rotations import body_rates, euler_xyz_matrix, matrix_quate
 from uw_dataset.core.simulate import VehicleStepper
 from uw_dataset.core.timebase import stamps_ns
 from uw_dataset.io import ros_messages as rm
-from uw_dataset.nodes._common import (ACK_TOPIC, END_TOPIC, LATCHED_QOS, SENSOR_QOS, UwNode,
+from uw_dataset.nodes._common import (ACK_TOPIC, END_TOPIC, LATCHED_QOS, SENSOR_QOS,
+                                      STATE_TOPIC, STATE_TYPE, UwNode,
                                       has_tf2_msgs, run_node, set_quaternion, set_stamp,
                                       set_vector, stamp_ns_of)
 
@@ -36,6 +40,7 @@ __all__ = ['VehicleSimulator', 'GroundTruthMessages', 'main']
 
 _CHUNK = 200
 FINAL_ACK_TIMEOUT_S = 60.0
+_SETTLE_S = 0.5
 
 
 class VehicleSimulator(UwNode):
@@ -58,6 +63,7 @@ class VehicleSimulator(UwNode):
                                                f'{p}/ground_truth/accel', SENSOR_QOS)
         self.pub_end = self.create_publisher(f.cls('std_msgs/msg/Header'), END_TOPIC,
                                              LATCHED_QOS)
+        self.pub_state = self.create_publisher(f.cls(STATE_TYPE), STATE_TOPIC, SENSOR_QOS)
         self.create_subscription(f.cls('std_msgs/msg/Header'), ACK_TOPIC, self._on_ack,
                                  SENSOR_QOS)
         self.gt_step = ground_truth_step(self.scenario, self.params.vehicle)
@@ -79,6 +85,7 @@ class VehicleSimulator(UwNode):
         self.buffer = np.zeros((_CHUNK, 24))
         self.start: float | None = None      # wall clock of step 0, once the peers are up
         self.lateness_s: list[float] = []    # paced runs: wall time behind schedule
+        self._ready_since: float | None = None
         self.timer = self.create_timer(0.005, self._tick)
 
     def mounts(self) -> list:
@@ -95,11 +102,18 @@ class VehicleSimulator(UwNode):
     def _tick(self) -> None:
         peers = len(self.params.lockstep_peers)
         if self.start is None:
-            listeners = min(self.pub_odom.get_subscription_count(),
-                            self.pub_accel.get_subscription_count())
-            if self.gate.allowed_until() < 0 or listeners < peers:
+            followers = peers - ('recorder' in self.params.lockstep_peers)
+            recorder = peers - followers
+            if self.gate.allowed_until() < 0 or \
+                    self.pub_state.get_subscription_count() < followers or \
+                    self.pub_odom.get_subscription_count() < recorder:
+                self._ready_since = None
                 return                      # wait until every lockstep peer listens
-            self.start = time.monotonic()
+            now = time.monotonic()
+            self._ready_since = self._ready_since or now
+            if now - self._ready_since < _SETTLE_S:
+                return                      # discovery of the peers' own streams settles
+            self.start = now
         due = self.pacer.due(time.monotonic() - self.start,
                              min(self.gate.allowed_until(), self.stepper.n_max))
         while self.stepper.k <= due and not self.stepper.done:
@@ -117,8 +131,12 @@ class VehicleSimulator(UwNode):
             self.pub_end.publish(rm.header(self.factory, self._stamp(self.final_step),
                                            self.get_name()))
             self._end_wall = time.monotonic()
-            self.get_logger().info(f'sequence finished at step {last}; waiting for the '
-                                   f'peers to acknowledge step {self.final_step}')
+            ran_s = self._end_wall - (self.start or self._end_wall)
+            sim_s = last / self.scenario.rates.sim_hz
+            self.get_logger().info(f'sequence finished at step {last}: {sim_s:.3f} s simulated '
+                                   f'in {ran_s:.3f} s ({sim_s / max(ran_s, 1e-9):.2f}x real '
+                                   f'time); waiting for the peers to acknowledge step '
+                                   f'{self.final_step}')
             if self.lateness_s:
                 late = np.array(self.lateness_s) * 1e3
                 self.get_logger().info(
@@ -152,6 +170,9 @@ class VehicleSimulator(UwNode):
         v_body = np.einsum('nji,nj->ni', rot, rows[:, 6:9])
         a_body = np.einsum('nji,nj->ni', rot, rows[:, 12:15])
         m = self.messages
+        if stamps.size:
+            self.pub_state.publish(m.state(stamps, quats, rows[:, 0:3], v_body, omega, a_body,
+                                           domega))
         for i, stamp in enumerate(stamps):
             m.fill(int(stamp), quats[i], rows[i, 0:3], v_body[i], omega[i], a_body[i],
                    domega[i])
@@ -180,6 +201,39 @@ class GroundTruthMessages:
                                          angular=rm.vector(f, zero)))
         self.tf = rm.tf_msg(f, [rm.transform_msg(f, 0, world, base, eye, zero)]) \
             if with_tf else None
+        self._state = f.make(STATE_TYPE, header=rm.header(f, 0, world), joint_names=[base])
+        self._points = []
+        self._factory = f
+
+    def state(self, stamps: np.ndarray, quats: np.ndarray, p_m: np.ndarray,
+              v_body: np.ndarray, omega_body: np.ndarray, a_body: np.ndarray,
+              domega_body: np.ndarray) -> Any:
+        """A batch of samples as one MultiDOFJointTrajectory (see core.live, STATE_TOPIC)."""
+        f = self._factory
+        while len(self._points) < stamps.size:
+            zero = rm.vector(f, np.zeros(3))
+            self._points.append(f.make(
+                'trajectory_msgs/msg/MultiDOFJointTrajectoryPoint',
+                transforms=[f.make('geometry_msgs/msg/Transform', translation=zero,
+                                   rotation=f.make('geometry_msgs/msg/Quaternion'))],
+                velocities=[f.make('geometry_msgs/msg/Twist')],
+                accelerations=[f.make('geometry_msgs/msg/Twist')]))
+        first = int(stamps[0])
+        set_stamp(self._state.header, first)
+        for k in range(stamps.size):
+            point = self._points[k]
+            transform = point.transforms[0]
+            set_vector(transform.translation, p_m[k])
+            set_quaternion(transform.rotation, quats[k])
+            set_vector(point.velocities[0].linear, v_body[k])
+            set_vector(point.velocities[0].angular, omega_body[k])
+            set_vector(point.accelerations[0].linear, a_body[k])
+            set_vector(point.accelerations[0].angular, domega_body[k])
+            offset = int(stamps[k]) - first
+            point.time_from_start.sec = offset // 1_000_000_000
+            point.time_from_start.nanosec = offset % 1_000_000_000
+        self._state.points = self._points[:stamps.size]
+        return self._state
 
     def fill(self, stamp_ns: int, q_wxyz: np.ndarray, p_m: np.ndarray, v_body: np.ndarray,
              omega_body: np.ndarray, a_body: np.ndarray, domega_body: np.ndarray) -> None:
