@@ -10,7 +10,7 @@ from typing import Any, Callable
 
 import numpy as np
 import rclpy
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
@@ -237,6 +237,50 @@ class LockstepPeer:
         """Run once the final step is acknowledged (default: nothing)."""
 
 
+_DRAIN = 256
+
+
+class DrainingExecutor(SingleThreadedExecutor):
+    """A single-threaded executor that takes every waiting message of a ready subscription.
+
+    rclpy's executor rebuilds its wait set for each message it takes; at the
+    message rates of a lockstep run that, not our callbacks, is most of a
+    node's time (py-spy: ~70 % in the recorder). Taking up to 256 queued messages
+    per wake-up keeps the callbacks and their order per topic unchanged. Relies
+    on ``Executor._take_subscription`` of rclpy 7.1 (Jazzy); elsewhere it falls
+    back to the stock behaviour.
+    """
+
+    def _take_subscription(self, sub):  # noqa: D102 - rclpy's hook
+        take = getattr(super(), '_take_subscription')
+        first = take(sub)
+        if first is None:
+            return None
+        more = []
+        try:
+            with sub.handle:
+                while len(more) < _DRAIN:
+                    info = sub.handle.take_message(sub.msg_type, sub.raw)
+                    if info is None:
+                        break
+                    more.append(info[0])
+        except Exception:  # noqa: BLE001 - a destroyed subscription: deliver what we have
+            pass
+
+        async def _execute():
+            await first()
+            for msg in more:
+                sub.callback(msg)
+
+        return _execute
+
+
+def _executor() -> Any:
+    if hasattr(SingleThreadedExecutor, '_take_subscription'):
+        return DrainingExecutor()
+    return SingleThreadedExecutor()
+
+
 def run_node(factory: Callable[[], Node]) -> None:
     """Spin a node until shutdown (every main()); one-line errors for bad configuration."""
     rclpy.init(args=sys.argv)
@@ -244,7 +288,9 @@ def run_node(factory: Callable[[], Node]) -> None:
     code = 0
     try:
         node = factory()
-        rclpy.spin(node)
+        executor = _executor()
+        executor.add_node(node)
+        executor.spin()
     except UwDatasetError as exc:
         sys.stderr.write(f'uw_dataset: error: {exc}\n')
         code = 2 if node is None else 1

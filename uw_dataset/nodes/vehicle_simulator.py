@@ -170,13 +170,15 @@ class VehicleSimulator(UwNode):
         v_body = np.einsum('nji,nj->ni', rot, rows[:, 6:9])
         a_body = np.einsum('nji,nj->ni', rot, rows[:, 12:15])
         m = self.messages
+        clock = self.pub_clock.get_subscription_count() > 0     # nobody listening: skip
         if stamps.size:
             self.pub_state.publish(m.state(stamps, quats, rows[:, 0:3], v_body, omega, a_body,
                                            domega))
         for i, stamp in enumerate(stamps):
             m.fill(int(stamp), quats[i], rows[i, 0:3], v_body[i], omega[i], a_body[i],
                    domega[i])
-            self.pub_clock.publish(m.clock)
+            if clock:
+                self.pub_clock.publish(m.clock)
             self.pub_pose.publish(m.pose)
             self.pub_odom.publish(m.odom)
             self.pub_accel.publish(m.accel)
