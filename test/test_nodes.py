@@ -9,6 +9,7 @@ launch file starts them): the recorder's bag and EuRoC folder equal the offline
 from __future__ import annotations
 
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -152,8 +153,11 @@ def test_launch_file_records_a_complete_bag_and_euroc_folder(offline, tmp_path):
     proc = subprocess.run(['ros2', 'launch', 'uw_dataset', 'simulate.launch.py',
                            f'scenario:={path}', f'out:={run}', 'real_time_factor:=0.0'],
                           capture_output=True, text=True, timeout=300, check=False)
-    assert (run / 'bag' / 'metadata.yaml').exists(), proc.stdout + proc.stderr
-    assert 'sending signal' not in proc.stdout + proc.stderr     # nothing was killed
+    text = proc.stdout + proc.stderr
+    assert (run / 'bag' / 'metadata.yaml').exists(), text
+    # the recorder finished on its own: launch never signalled it
+    assert re.search(r'\[recorder-\d+\]: process has finished cleanly', text), text
+    assert not re.search(r"sending signal '\w+' to process\[recorder", text), text
     assert_live_equals_offline(run / 'bag', out / 'bag')
     for folder in ('imu0', 'imu0_clean', 'pressure0', 'state_groundtruth_estimate0', 'cam0'):
         assert (run / 'euroc' / 'mav0' / folder / 'data.csv').exists(), folder
