@@ -91,7 +91,10 @@ def test_suite_in_one_process_records_the_offline_bag(offline, tmp_path):
         thread.start()
         thread.join(timeout=120)
         assert not thread.is_alive(), 'the suite did not finish'
-        assert nodes[-1].stepper.done and nodes[0]._closed
+        assert nodes[-1].stepper.done
+        # the vehicle ends the shared context once all acknowledged the final step; the
+        # recorder, which acknowledged when every stream was complete, may still be writing
+        assert nodes[0].finished.wait(120), 'the recorder did not finish its files'
     finally:
         for node in nodes:      # gone from the graph: later runs must not see this vehicle
             node.destroy_node()

@@ -19,6 +19,7 @@ which waits for that acknowledgement, has left.
 from __future__ import annotations
 
 import struct
+import threading
 from pathlib import Path
 
 from uw_dataset.core.live import StreamCompleteness, ground_truth_step
@@ -74,6 +75,7 @@ class Recorder(LockstepPeer, UwNode):
                              metadata={'seed': str(self.scenario.seed), 'source': 'recorder'})
         self.bag.__enter__()
         self._closed = False
+        self.finished = threading.Event()     # set once the bag and EuRoC folder are written
         try:
             self._open_topics(streams)
         except BaseException as exc:
@@ -227,9 +229,12 @@ class Recorder(LockstepPeer, UwNode):
         if self._closed:
             return
         self._closed = True
-        self.bag.__exit__(None, None, None)
-        convert(self.out / 'bag', self.out / 'euroc', to='euroc')
-        self.get_logger().info(f'wrote {self.out / "bag"} and {self.out / "euroc"}')
+        try:
+            self.bag.__exit__(None, None, None)
+            convert(self.out / 'bag', self.out / 'euroc', to='euroc')
+            self.get_logger().info(f'wrote {self.out / "bag"} and {self.out / "euroc"}')
+        finally:
+            self.finished.set()
 
 
 def main() -> None:

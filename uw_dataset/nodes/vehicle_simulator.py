@@ -210,7 +210,7 @@ class GroundTruthMessages:
     def state(self, stamps: np.ndarray, quats: np.ndarray, p_m: np.ndarray,
               v_body: np.ndarray, omega_body: np.ndarray, a_body: np.ndarray,
               domega_body: np.ndarray) -> Any:
-        """A batch of samples as one MultiDOFJointTrajectory (see core.live, STATE_TOPIC)."""
+        """Return a batch of samples as one MultiDOFJointTrajectory (see STATE_TOPIC)."""
         f = self._factory
         while len(self._points) < stamps.size:
             zero = rm.vector(f, np.zeros(3))
