@@ -99,3 +99,18 @@ def test_stream_completeness_knows_when_every_stream_reached_a_step():
     assert done.missing(100) == ['/cam0/camera_info']
     done.received('/cam0/camera_info', 100)
     assert done.complete_until() == 104 and done.missing(100) == []
+
+
+def test_live_without_rclpy_is_one_line_naming_the_install(tmp_path, capsys, monkeypatch):
+    import importlib.util
+
+    from uw_dataset.cli.main import main
+    real = importlib.util.find_spec
+    monkeypatch.setattr(importlib.util, 'find_spec',
+                        lambda name, *a: None if name == 'rclpy' else real(name, *a))
+    code = main(['live', 'config/demo.yaml', '-o', str(tmp_path / 'run')])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(err) == 1
+    assert err[0].startswith("uw-dataset: error: ROS 2 package rclpy is not installed: pip "
+                             "install 'uw_dataset[ros]'")
+    assert not (tmp_path / 'run').exists()
