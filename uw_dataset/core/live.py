@@ -30,7 +30,7 @@ from uw_dataset.errors import ConfigError
 __all__ = ['Decimator', 'Pacer', 'LockstepGate', 'NodeParameters', 'parse_node_parameters',
            'ground_truth_step', 'StreamCompleteness', 'DEFAULT_WINDOW_STEPS']
 
-DEFAULT_WINDOW_STEPS = 1000
+DEFAULT_WINDOW_STEPS = 4000
 
 
 class Decimator:

@@ -19,15 +19,23 @@ from uw_dataset.core.live import DEFAULT_WINDOW_STEPS, parse_node_parameters
 from uw_dataset.errors import UwDatasetError
 from uw_dataset.nodes import MESSAGE_PACKAGES
 
-__all__ = ['RclpyFactory', 'UwNode', 'LockstepPeer', 'SENSOR_QOS', 'LATCHED_QOS', 'RECORD_QOS',
+__all__ = ['RclpyFactory', 'UwNode', 'LockstepPeer', 'sensor_qos', 'LATCHED_QOS', 'RECORD_QOS',
            'run_node', 'stamp_ns_of', 'ACK_TOPIC', 'END_TOPIC', 'STATE_TOPIC',
            'STATE_TYPE', 'require_packages',
            'has_tf2_msgs', 'set_stamp', 'set_vector', 'set_quaternion']
 
-# Sensor streams: reliable so that nothing is lost (lockstep), bounded depth.
-SENSOR_QOS = QoSProfile(reliability=ReliabilityPolicy.RELIABLE,
-                        durability=DurabilityPolicy.VOLATILE,
-                        history=HistoryPolicy.KEEP_LAST, depth=1000)
+
+def sensor_qos(window_steps: int) -> QoSProfile:
+    """Sensor streams: reliable, keep-last deep enough for a lockstep window.
+
+    A stream has at most one sample per sim step and the vehicle runs at most
+    ``window_steps`` ahead of the slowest acknowledgement, so nothing is dropped.
+    """
+    return QoSProfile(reliability=ReliabilityPolicy.RELIABLE,
+                      durability=DurabilityPolicy.VOLATILE,
+                      history=HistoryPolicy.KEEP_LAST, depth=max(1000, window_steps + 64))
+
+
 LATCHED_QOS = QoSProfile(reliability=ReliabilityPolicy.RELIABLE,
                          durability=DurabilityPolicy.TRANSIENT_LOCAL,
                          history=HistoryPolicy.KEEP_LAST, depth=1)
@@ -135,6 +143,7 @@ class UwNode(Node):
         self.spec = self.scenario.vehicles[self.params.vehicle]
         self.prefix = f'/mav{self.spec.id}' if len(self.scenario.vehicles) > 1 else ''
         self.factory = RclpyFactory()
+        self.sensor_qos = sensor_qos(self.params.lockstep_window)
         self.exit_code = 0
         self.add_on_set_parameters_callback(self._refuse_changes)
 
@@ -178,7 +187,7 @@ class LockstepPeer:
         """Create the ack publisher, the end subscription and the ready timer."""
         f = self.factory
         self.pub_ack = self.create_publisher(f.cls('std_msgs/msg/Header'), ACK_TOPIC,
-                                             SENSOR_QOS)
+                                             self.sensor_qos)
         self.ack_every_steps = max(1, self.params.lockstep_window // 4)
         self._lockstep_started = False
         self._last_ack = -1

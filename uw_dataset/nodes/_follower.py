@@ -12,7 +12,7 @@ import numpy as np
 from uw_dataset.core.live import Decimator
 from uw_dataset.core.rotations import quaternion_wxyz_matrix
 from uw_dataset.core.sensors import BodyKinematics
-from uw_dataset.nodes._common import (SENSOR_QOS, STATE_TOPIC, STATE_TYPE, LockstepPeer, UwNode,
+from uw_dataset.nodes._common import (STATE_TOPIC, STATE_TYPE, LockstepPeer, UwNode,
                                       stamp_ns_of)
 
 __all__ = ['StateFollower']
@@ -33,7 +33,7 @@ class StateFollower(LockstepPeer, UwNode):
         self.init_lockstep()
         self.exit_when_vehicle_gone()
         self.create_subscription(self.factory.cls(STATE_TYPE), STATE_TOPIC, self._on_state,
-                                 SENSOR_QOS)
+                                 self.sensor_qos)
 
     def _on_state(self, msg) -> None:
         first = stamp_ns_of(msg.header.stamp)

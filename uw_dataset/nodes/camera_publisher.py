@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from uw_dataset.core.sensors import sensor_motion
 from uw_dataset.io import ros_messages as rm
-from uw_dataset.nodes._common import SENSOR_QOS, run_node
+from uw_dataset.nodes._common import run_node
 from uw_dataset.nodes._follower import StateFollower
 
 __all__ = ['CameraPublisher', 'main']
@@ -24,9 +24,9 @@ class CameraPublisher(StateFollower):
         self._cams = [(cfg,
                        self.create_publisher(f.cls('sensor_msgs/msg/CameraInfo'),
                                              f'{self.prefix}/{cfg.name}/camera_info',
-                                             SENSOR_QOS),
+                                             self.sensor_qos),
                        self.create_publisher(f.cls('geometry_msgs/msg/PoseStamped'),
-                                             f'{self.prefix}/{cfg.name}/pose', SENSOR_QOS))
+                                             f'{self.prefix}/{cfg.name}/pose', self.sensor_qos))
                       for cfg in self.spec.sensors.cameras]
 
     def rate_hz(self) -> float:

@@ -13,7 +13,7 @@ import numpy as np
 from uw_dataset.core.noise import ImuNoiseStream, sensor_rng
 from uw_dataset.core.sensors import imu_clean
 from uw_dataset.io import ros_messages as rm
-from uw_dataset.nodes._common import SENSOR_QOS, run_node, set_stamp, set_vector
+from uw_dataset.nodes._common import run_node, set_stamp, set_vector
 from uw_dataset.nodes._follower import StateFollower
 
 __all__ = ['ImuSimulator', 'main']
@@ -39,9 +39,9 @@ class ImuSimulator(StateFollower):
             self._imus.append((
                 cfg, ImuNoiseStream(cfg, rng),
                 self.create_publisher(f.cls('sensor_msgs/msg/Imu'),
-                                      f'{self.prefix}/{cfg.name}', SENSOR_QOS), noisy,
+                                      f'{self.prefix}/{cfg.name}', self.sensor_qos), noisy,
                 self.create_publisher(f.cls('sensor_msgs/msg/Imu'),
-                                      f'{self.prefix}/{cfg.name}_clean', SENSOR_QOS), clean))
+                                      f'{self.prefix}/{cfg.name}_clean', self.sensor_qos), clean))
 
     def rate_hz(self) -> float:
         """Return imu0's rate."""

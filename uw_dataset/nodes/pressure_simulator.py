@@ -6,7 +6,7 @@ from __future__ import annotations
 from uw_dataset.core.noise import quantise, sensor_rng, white_noise
 from uw_dataset.core.sensors import depth_pressure, sensor_motion
 from uw_dataset.io import ros_messages as rm
-from uw_dataset.nodes._common import SENSOR_QOS, run_node, set_stamp
+from uw_dataset.nodes._common import run_node, set_stamp
 from uw_dataset.nodes._follower import StateFollower
 
 __all__ = ['PressureSimulator', 'main']
@@ -25,10 +25,10 @@ class PressureSimulator(StateFollower):
             self._sensors.append((
                 cfg, sensor_rng(self.scenario.seed, self.spec.id, cfg.name),
                 self.create_publisher(f.cls('sensor_msgs/msg/FluidPressure'), topic,
-                                      SENSOR_QOS),
+                                      self.sensor_qos),
                 rm.fluid_pressure_msg(f, 0, frame, 0.0, cfg.noise_pa ** 2),
                 self.create_publisher(f.cls('sensor_msgs/msg/FluidPressure'), f'{topic}_clean',
-                                      SENSOR_QOS),
+                                      self.sensor_qos),
                 rm.fluid_pressure_msg(f, 0, frame, 0.0, 0.0)))
 
     def rate_hz(self) -> float:

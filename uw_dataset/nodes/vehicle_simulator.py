@@ -31,7 +31,7 @@ from uw_dataset.core.rotations import body_rates, euler_xyz_matrix, matrix_quate
 from uw_dataset.core.simulate import VehicleStepper
 from uw_dataset.core.timebase import stamps_ns
 from uw_dataset.io import ros_messages as rm
-from uw_dataset.nodes._common import (ACK_TOPIC, END_TOPIC, LATCHED_QOS, SENSOR_QOS,
+from uw_dataset.nodes._common import (ACK_TOPIC, END_TOPIC, LATCHED_QOS,
                                       STATE_TOPIC, STATE_TYPE, UwNode,
                                       has_tf2_msgs, run_node, set_quaternion, set_stamp,
                                       set_vector, stamp_ns_of)
@@ -54,25 +54,25 @@ class VehicleSimulator(UwNode):
         self.gate = LockstepGate(list(self.params.lockstep_peers), self.params.lockstep_window)
         p = self.prefix
         self.pub_clock = self.create_publisher(f.cls('rosgraph_msgs/msg/Clock'), '/clock',
-                                               SENSOR_QOS)
+                                               self.sensor_qos)
         self.pub_pose = self.create_publisher(f.cls('geometry_msgs/msg/PoseStamped'),
-                                              f'{p}/ground_truth/pose', SENSOR_QOS)
+                                              f'{p}/ground_truth/pose', self.sensor_qos)
         self.pub_odom = self.create_publisher(f.cls('nav_msgs/msg/Odometry'),
-                                              f'{p}/ground_truth/odom', SENSOR_QOS)
+                                              f'{p}/ground_truth/odom', self.sensor_qos)
         self.pub_accel = self.create_publisher(f.cls('geometry_msgs/msg/AccelStamped'),
-                                               f'{p}/ground_truth/accel', SENSOR_QOS)
+                                               f'{p}/ground_truth/accel', self.sensor_qos)
         self.pub_end = self.create_publisher(f.cls('std_msgs/msg/Header'), END_TOPIC,
                                              LATCHED_QOS)
-        self.pub_state = self.create_publisher(f.cls(STATE_TYPE), STATE_TOPIC, SENSOR_QOS)
+        self.pub_state = self.create_publisher(f.cls(STATE_TYPE), STATE_TOPIC, self.sensor_qos)
         self.create_subscription(f.cls('std_msgs/msg/Header'), ACK_TOPIC, self._on_ack,
-                                 SENSOR_QOS)
+                                 self.sensor_qos)
         self.gt_step = ground_truth_step(self.scenario, self.params.vehicle)
         self.final_step: int | None = None
         self._end_wall: float | None = None
         self.pub_tf = self.pub_static = None
         if has_tf2_msgs():
             self.pub_tf = self.create_publisher(f.cls('tf2_msgs/msg/TFMessage'), '/tf',
-                                                SENSOR_QOS)
+                                                self.sensor_qos)
             self.pub_static = self.create_publisher(f.cls('tf2_msgs/msg/TFMessage'),
                                                     '/tf_static', LATCHED_QOS)
             self.pub_static.publish(rm.tf_msg(f, rm.static_transforms(
