@@ -28,7 +28,7 @@ LOG = logging.getLogger(__name__)
 PEERS = ('imu_simulator', 'pressure_simulator', 'camera_publisher', 'recorder')
 NODES = ('recorder', 'waypoint_publisher', 'imu_simulator', 'pressure_simulator',
          'camera_publisher', 'vehicle_simulator')
-_LEAVE_S = 30.0          # how long the other nodes get to leave after the recorder
+_LEAVE_S = 5.0           # how long the other nodes get to leave on their own
 
 
 def _check_ros() -> None:
@@ -94,13 +94,22 @@ def _supervise(procs: dict[str, subprocess.Popen], logs: Path, timeout_s: float)
     if recorder.returncode != 0:
         raise UwDatasetError(f'node recorder failed (exit {recorder.returncode}): '
                              f'{_last_line(logs / "recorder.log")}')
+    # the recorder leaves last of the lockstep peers (after the vehicle, which waited for
+    # everyone's final acknowledgement): what is still running has nothing left to lose;
+    # a node that missed the vehicle in the graph (a short run) is asked to stop
     deadline = time.monotonic() + _LEAVE_S
+    while time.monotonic() < deadline and any(p.poll() is None for p in procs.values()):
+        time.sleep(0.1)
+    for proc in procs.values():
+        if proc.poll() is None:
+            proc.send_signal(signal.SIGINT)
     for name, proc in procs.items():
         try:
-            code = proc.wait(timeout=max(0.1, deadline - time.monotonic()))
+            code = proc.wait(timeout=10.0)
         except subprocess.TimeoutExpired:
-            raise UwDatasetError(f'node {name} did not leave {_LEAVE_S:g} s after the '
-                                 'recorder finished') from None
+            proc.kill()
+            raise UwDatasetError(f'node {name} did not stop after the recorder finished') \
+                from None
         if code != 0:
             raise UwDatasetError(f'node {name} failed (exit {code}): '
                                  f'{_last_line(logs / f"{name}.log")}')

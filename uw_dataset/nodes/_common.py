@@ -151,6 +151,12 @@ class UwNode(Node):
         """Shut down once the vehicle simulator, seen before, has left (the run is over)."""
         self._vehicle_seen = False
         self._vehicle_watch = self.create_timer(0.5, self._watch_vehicle)
+        # the latched end message proves the vehicle existed even if the graph never showed it
+        self.create_subscription(self.factory.cls('std_msgs/msg/Header'), END_TOPIC,
+                                 self._saw_vehicle, LATCHED_QOS)
+
+    def _saw_vehicle(self, msg) -> None:
+        self._vehicle_seen = True
 
     def _watch_vehicle(self) -> None:
         if not rclpy.ok():
