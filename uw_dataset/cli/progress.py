@@ -86,8 +86,11 @@ class ProgressBar:
             bar = '#' * int(frac * width)
             self.stream.write(f'\r{self.label} [{bar:<{width}}] '
                               f'{self.status(done, total, now)}\x1b[K')
-            self.stream.flush()
             self._drawn = True
+            if done >= total:           # finished: end the line before anything else prints
+                self.stream.write('\n')
+                self._drawn = False
+            self.stream.flush()
             return
         if done == self._baseline and done < total:
             return

@@ -258,7 +258,8 @@ def simulate(scenario: Scenario, *, vehicle: int = 0, system: System | None = No
         scenario: A validated scenario.
         vehicle: Index into ``scenario.vehicles``.
         system: Prebuilt plant and controller (built from the scenario if None).
-        progress: Called as progress(steps_done, steps_max) between chunks.
+        progress: Called as progress(steps_done, steps_max) before, between chunks and
+            as progress(steps, steps) at the end.
         end_step: Run exactly to this sim step (overrides the scenario's end rule).
 
     Returns:
@@ -266,11 +267,15 @@ def simulate(scenario: Scenario, *, vehicle: int = 0, system: System | None = No
     """
     stepper = VehicleStepper(scenario, vehicle, system=system, end_step=end_step)
     out = np.zeros((stepper.n_max + 1, 24))
+    if progress is not None:
+        progress(0, stepper.n_max + 1)
     while not stepper.done:
         stepper.advance(out[stepper.k:stepper.k + _CHUNK_STEPS])
-        if progress is not None:
+        if progress is not None and not stepper.done:
             progress(stepper.k, stepper.n_max + 1)
     k = stepper.k
+    if progress is not None:
+        progress(k, k)          # done: the end rule may stop it before the longest duration
     data = out if k == out.shape[0] else out[:k].copy()
     return Trajectory(stamps_ns=stamps_ns(k, stepper.sim_hz), data=data,
                       events=stepper.events(), last_waypoint_reached=stepper.last_waypoint_reached,
