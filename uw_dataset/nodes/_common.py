@@ -157,6 +157,10 @@ class UwNode(Node):
 
     def _saw_vehicle(self, msg) -> None:
         self._vehicle_seen = True
+        self.on_end(msg)
+
+    def on_end(self, msg) -> None:
+        """Handle the vehicle's end message (its last step); default: nothing."""
 
     def _watch_vehicle(self) -> None:
         if not rclpy.ok():
@@ -170,6 +174,13 @@ class UwNode(Node):
     def on_vehicle_gone(self) -> None:
         """End this node's spin: the vehicle has left."""
         rclpy.try_shutdown()
+
+    def sensor_mounts(self) -> list:
+        """(frame, is_camera, pose in base_link) of every sensor, for /tf_static."""
+        sensors = self.spec.sensors
+        return ([(self.frame(s.name), False, s.mount.matrix) for s in sensors.imus]
+                + [(self.frame(s.name), False, s.mount.matrix) for s in sensors.pressures]
+                + [(self.frame(s.name), True, s.mount.matrix) for s in sensors.cameras])
 
     def frame(self, name: str) -> str:
         """Frame id, prefixed with the vehicle when the scenario has several."""
@@ -190,7 +201,7 @@ class LockstepPeer:
     """
 
     def init_lockstep(self) -> None:
-        """Create the ack publisher, the end subscription and the ready timer."""
+        """Create the ack publisher, the ready timer and the watch on the vehicle."""
         f = self.factory
         self.pub_ack = self.create_publisher(f.cls('std_msgs/msg/Header'), ACK_TOPIC,
                                              self.sensor_qos)
@@ -200,8 +211,7 @@ class LockstepPeer:
         self.final_step: int | None = None
         self._final_acked = False
         self._hello = self.create_timer(0.2, self._say_ready)
-        self.create_subscription(f.cls('std_msgs/msg/Header'), END_TOPIC, self._on_end,
-                                 LATCHED_QOS)
+        self.exit_when_vehicle_gone()       # its end-message subscription calls on_end
 
     def _say_ready(self) -> None:
         if self._lockstep_started:
@@ -228,7 +238,8 @@ class LockstepPeer:
             self._publish_ack(done)
         self._try_final_ack()
 
-    def _on_end(self, msg) -> None:
+    def on_end(self, msg) -> None:
+        """Note the final step announced by the vehicle; acknowledge it once handled."""
         self.final_step = int(round(stamp_ns_of(msg.stamp) * self.scenario.rates.sim_hz / 1e9))
         self._try_final_ack()
 

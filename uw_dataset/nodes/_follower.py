@@ -31,7 +31,6 @@ class StateFollower(LockstepPeer, UwNode):
         self.decimator = Decimator(self.scenario.rates.sim_hz, self.rate_hz())
         self._handled = -1          # last ground-truth step whose samples are published
         self.init_lockstep()
-        self.exit_when_vehicle_gone()
         self.create_subscription(self.factory.cls(STATE_TYPE), STATE_TOPIC, self._on_state,
                                  self.sensor_qos)
 

@@ -86,7 +86,6 @@ class Recorder(LockstepPeer, UwNode):
                                             if self.live_tf or t not in ('/tf', '/tf_static')})
         self.sim_hz = self.scenario.rates.sim_hz
         self.init_lockstep()
-        self.exit_when_vehicle_gone()
         self.get_logger().info(f'recording {len(streams)} topics into {self.out / "bag"}')
 
     def _streams(self) -> list[tuple[str, str, int | None]]:
@@ -132,15 +131,8 @@ class Recorder(LockstepPeer, UwNode):
                 LATCHED_QOS if latched else RECORD_QOS, raw=True))
         if not self.live_tf:
             f = self.bag_factory
-            mounts = self._mounts()
             self.bag.write('/tf_static', 0, rm.tf_msg(f, rm.static_transforms(
-                f, 0, self.frame('base_link'), mounts)))
-
-    def _mounts(self) -> list:
-        sensors = self.spec.sensors
-        return ([(self.frame(s.name), False, s.mount.matrix) for s in sensors.imus]
-                + [(self.frame(s.name), False, s.mount.matrix) for s in sensors.pressures]
-                + [(self.frame(s.name), True, s.mount.matrix) for s in sensors.cameras])
+                f, 0, self.frame('base_link'), self.sensor_mounts())))
 
     def _stamp(self, topic: str, data: bytes) -> int:
         stamp = header_stamp_ns(data, self.types[topic])

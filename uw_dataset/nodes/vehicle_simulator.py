@@ -76,7 +76,7 @@ class VehicleSimulator(UwNode):
             self.pub_static = self.create_publisher(f.cls('tf2_msgs/msg/TFMessage'),
                                                     '/tf_static', LATCHED_QOS)
             self.pub_static.publish(rm.tf_msg(f, rm.static_transforms(
-                f, 0, self.frame('base_link'), self.mounts())))
+                f, 0, self.frame('base_link'), self.sensor_mounts())))
         else:
             self.get_logger().info('tf2_msgs is not installed: /tf and /tf_static are not '
                                    'published live (the recorder writes them into the bag)')
@@ -87,13 +87,6 @@ class VehicleSimulator(UwNode):
         self.lateness_s: list[float] = []    # paced runs: wall time behind schedule
         self._ready_since: float | None = None
         self.timer = self.create_timer(0.005, self._tick)
-
-    def mounts(self) -> list:
-        """(frame, is_camera, pose in base_link) of every sensor, for /tf_static."""
-        sensors = self.spec.sensors
-        return ([(self.frame(s.name), False, s.mount.matrix) for s in sensors.imus]
-                + [(self.frame(s.name), False, s.mount.matrix) for s in sensors.pressures]
-                + [(self.frame(s.name), True, s.mount.matrix) for s in sensors.cameras])
 
     def _on_ack(self, msg) -> None:
         step = int(round(stamp_ns_of(msg.stamp) * self.scenario.rates.sim_hz / 1e9))
