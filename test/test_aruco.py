@@ -8,7 +8,7 @@ import pytest
 
 from helpers import render_dataset, scenario
 from test_render_worker import BUILD_SCENE
-from uw_dataset.core.rotations import quaternion_wxyz_matrix
+from uw_dataset.base.rotations import quaternion_wxyz_matrix
 from uw_dataset.errors import ConfigError
 
 cv2 = pytest.importorskip('cv2')

@@ -17,7 +17,7 @@ import yaml
 from helpers import scenario
 from uw_dataset.cli.main import main
 from uw_dataset.config.scenario import dump_scenario_yaml
-from uw_dataset.core.rotations import quaternion_wxyz_matrix
+from uw_dataset.base.rotations import quaternion_wxyz_matrix
 
 pytest.importorskip('rosbags', reason='rosbags not installed')
 pytest.importorskip('mcap_ros2', reason='mcap-ros2-support not installed')

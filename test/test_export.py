@@ -12,7 +12,7 @@ import yaml
 
 from uw_dataset.cli.main import main
 from uw_dataset.config.scenario import load_scenario, scenario_to_dict
-from uw_dataset.core.rotations import quaternion_wxyz_matrix
+from uw_dataset.base.rotations import quaternion_wxyz_matrix
 from uw_dataset.io.euroc import GT_HEADER, IMU_HEADER
 
 CONFIG = Path(__file__).resolve().parents[1] / 'config'

@@ -3,10 +3,14 @@
 """PSNR against noisy references (the render benchmark's quality measure)."""
 from __future__ import annotations
 
+import sys
+from pathlib import Path
+
 import numpy as np
 import pytest
 
-from uw_dataset.core.image_quality import band_pass, psnr_db, ReferenceSet
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'tools'))
+from image_quality import band_pass, psnr_db, ReferenceSet  # noqa: E402 (tools/)
 
 
 def _scene(rng):

@@ -8,7 +8,7 @@ import pytest
 
 from helpers import R_B_V, scenario
 from uw_dataset.core.dataset import synthesize_vehicle
-from uw_dataset.core.rotations import body_rates, euler_xyz_matrix
+from uw_dataset.base.rotations import body_rates, euler_xyz_matrix
 from uw_dataset.core.simulate import simulate
 
 

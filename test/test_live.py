@@ -10,7 +10,7 @@ from conftest import simulated
 from helpers import live_scenario, scenario
 from uw_dataset.core.live import Decimator, LockstepGate, Pacer, parse_node_parameters
 from uw_dataset.core.simulate import VehicleStepper
-from uw_dataset.core.timebase import stamps_ns
+from uw_dataset.base.timebase import stamps_ns
 from uw_dataset.errors import ConfigError
 
 

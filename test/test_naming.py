@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import pytest
 
-from uw_dataset.core.naming import ALPHABET, ImageName, format_image_name, parse_image_name
+from uw_dataset.base.naming import ALPHABET, ImageName, format_image_name, parse_image_name
 from uw_dataset.errors import ConfigError
 
 

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from helpers import scenario
-from uw_dataset.core.rotations import euler_xyz_matrix
+from uw_dataset.base.rotations import euler_xyz_matrix
 from uw_dataset.render.materials import use_nodes
 
 bpy = pytest.importorskip('bpy', reason='bpy (Blender 5.0 as a module) not installed')

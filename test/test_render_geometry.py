@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 from helpers import render_dataset, scenario
-from uw_dataset.core.rotations import quaternion_wxyz_matrix, rotation_angle_rad
+from uw_dataset.base.rotations import quaternion_wxyz_matrix, rotation_angle_rad
 
 cv2 = pytest.importorskip('cv2')
 pytest.importorskip('bpy', reason='bpy (Blender 5.0 as a module) not installed')

@@ -75,7 +75,8 @@ def _passes(folder: Path) -> dict[str, np.ndarray]:
 
 def _fine(image: np.ndarray) -> float:
     """Energy of the finest scale (pixel noise): image minus its 1 px blur."""
-    from uw_dataset.core.image_quality import band_pass
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'tools'))
+    from image_quality import band_pass
     return float(np.mean(band_pass(image, 1.0) ** 2))
 
 

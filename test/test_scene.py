@@ -15,8 +15,8 @@ from helpers import scenario
 from uw_dataset.cli.main import main
 from uw_dataset.config.scenario import dump_scenario_yaml
 from uw_dataset.config.scene import scene_to_dict
-from uw_dataset.core.scene_layout import PIPE_LENGTH_M, build_layout
-from uw_dataset.core.rotations import quaternion_wxyz_matrix
+from uw_dataset.world.scene_layout import PIPE_LENGTH_M, build_layout
+from uw_dataset.base.rotations import quaternion_wxyz_matrix
 
 cv2 = pytest.importorskip('cv2')
 

@@ -24,7 +24,7 @@ Quality is measured on the raw A (``A.exr``, sRGB-encoded, clipped to [0, 1], in
 float: no 8-bit rounding or dither) against the mean of the references. A
 reference has noise of its own, which caps every PSNR; two or more seeds measure
 it and the "corrected" column subtracts the noise left in their mean, which
-estimates the PSNR against the noise-free image (core/image_quality.py). B is
+estimates the PSNR against the noise-free image (tools/image_quality.py). B is
 measured the same way against the references' B. With ``thesis`` among the
 presets, each other preset's corrected PSNR difference to it is printed with its
 1-sigma uncertainty from the references' noise (ReferenceSet.difference_db).
@@ -51,10 +51,10 @@ from pathlib import Path
 
 import numpy as np
 
-from uw_dataset.core.image_quality import band_pass, psnr_db, ReferenceSet
-
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / 'tools'))
+
+from image_quality import band_pass, psnr_db, ReferenceSet  # noqa: E402 (tools/)
 
 
 def encoded(linear: np.ndarray) -> np.ndarray:

@@ -39,7 +39,7 @@ def view_pose(name: str, objects_csv: Path) -> tuple[np.ndarray, np.ndarray]:
         fields = line.split(',')
         if fields[1] == target:
             at = np.array([float(v) for v in fields[3:6]])
-            from uw_dataset.core.rotations import quaternion_wxyz_matrix
+            from uw_dataset.base.rotations import quaternion_wxyz_matrix
             rot = quaternion_wxyz_matrix(np.array([float(v) for v in fields[6:10]]))
             return at + rot @ np.array(spec[0]), at + rot @ np.array(spec[1])
     raise SystemExit(f'{objects_csv}: no object {target}')

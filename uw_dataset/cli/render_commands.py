@@ -221,7 +221,7 @@ def run_render(out: Path, *, scene_blend: Path | None, blender: Path | None,
     (render/dask_render.py). ``dry_run``: print the estimate and stop.
     """
     from uw_dataset.config.scenario import load_scenario
-    from uw_dataset.core.rotations import quaternions_wxyz_matrices
+    from uw_dataset.base.rotations import quaternions_wxyz_matrices
     from uw_dataset.io.euroc import CAM_GT_HEADER, mav_folder
     from uw_dataset.io.fast_csv import read_table_file
     from uw_dataset.io.output import atomic_write_text

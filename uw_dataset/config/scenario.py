@@ -22,7 +22,7 @@ from uw_dataset.config.scene import SceneConfig, parse_scene, scene_to_dict
 from uw_dataset.config.sensors import (ALPHABET, EnvironmentConfig, SensorsConfig,
                                        environment_to_dict, parse_environment, parse_sensors,
                                        sensors_to_dict)
-from uw_dataset.core.timebase import divides
+from uw_dataset.base.timebase import divides
 from uw_dataset.errors import ConfigError
 
 __all__ = [

@@ -20,9 +20,9 @@ import numpy as np
 
 from uw_dataset.config.presets import CAMERA_PRESETS, IMU_NOISE_PRESETS
 from uw_dataset.config.reader import Section
-from uw_dataset.core.naming import ALPHABET, CAMERA_TYPES
-from uw_dataset.core.rotations import euler_xyz_matrix, quaternion_wxyz_matrix
-from uw_dataset.core.timebase import divides
+from uw_dataset.base.naming import ALPHABET, CAMERA_TYPES
+from uw_dataset.base.rotations import euler_xyz_matrix, quaternion_wxyz_matrix
+from uw_dataset.base.timebase import divides
 from uw_dataset.errors import ConfigError
 
 __all__ = ['Mount', 'ImuNoise', 'ImuConfig', 'PressureConfig', 'CameraConfig', 'SensorsConfig',

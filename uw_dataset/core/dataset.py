@@ -13,7 +13,7 @@ from uw_dataset.core.noise import imu_noise, quantise, sensor_rng, white_noise
 from uw_dataset.core.sensors import (SensorMotion, body_kinematics, depth_pressure, imu_clean,
                                      sensor_motion)
 from uw_dataset.core.simulate import Trajectory
-from uw_dataset.core.timebase import decimation
+from uw_dataset.base.timebase import decimation
 
 __all__ = ['ImuStream', 'PressureStream', 'CameraStream', 'VehicleData', 'synthesize_vehicle']
 

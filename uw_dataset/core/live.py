@@ -24,7 +24,7 @@ import math
 from functools import reduce
 from typing import Any
 
-from uw_dataset.core.timebase import NS_PER_S, decimation, divides
+from uw_dataset.base.timebase import NS_PER_S, decimation, divides
 from uw_dataset.errors import ConfigError
 
 __all__ = ['Decimator', 'Pacer', 'LockstepGate', 'NodeParameters', 'parse_node_parameters',

@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from uw_dataset.config.scene import MarkerPlatform
-from uw_dataset.core.rotations import euler_xyz_matrix
+from uw_dataset.base.rotations import euler_xyz_matrix
 
 __all__ = ['marker_centres_local', 'marker_corners_world', 'platform_matrix']
 

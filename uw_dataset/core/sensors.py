@@ -22,7 +22,7 @@ import dataclasses
 import numpy as np
 
 from uw_dataset.config.sensors import EnvironmentConfig, Mount
-from uw_dataset.core.rotations import body_rates, euler_xyz_matrix
+from uw_dataset.base.rotations import body_rates, euler_xyz_matrix
 
 __all__ = ['BodyKinematics', 'body_kinematics', 'SensorMotion', 'sensor_motion', 'imu_clean',
            'depth_pressure']

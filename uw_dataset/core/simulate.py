@@ -26,7 +26,7 @@ from uw_dataset.config.scenario import Scenario
 from uw_dataset.core import waypoints as wp
 from uw_dataset.core.controller import discretise_axes
 from uw_dataset.core.system import System, build_system
-from uw_dataset.core.timebase import stamps_ns
+from uw_dataset.base.timebase import stamps_ns
 
 __all__ = ['TRAJECTORY_COLUMNS', 'WaypointEvent', 'Trajectory', 'VehicleStepper', 'simulate',
            'simulate_all', 'build_system']

@@ -24,7 +24,7 @@ from typing import Any, Callable, Iterator
 
 import numpy as np
 
-from uw_dataset.core.rotations import quaternion_wxyz_matrix
+from uw_dataset.base.rotations import quaternion_wxyz_matrix
 from uw_dataset.errors import ConfigError, DatasetError
 from uw_dataset.io import ros_messages as rm
 from uw_dataset.io.bag_writer import LATCHED_QOS, SENSOR_QOS, BagWriter

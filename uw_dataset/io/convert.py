@@ -24,7 +24,7 @@ from typing import Any, Iterator
 
 import numpy as np
 
-from uw_dataset.core.rotations import matrix_quaternion_wxyz, quaternion_wxyz_matrix
+from uw_dataset.base.rotations import matrix_quaternion_wxyz, quaternion_wxyz_matrix
 from uw_dataset.errors import ConfigError, DatasetError, OutputError
 from uw_dataset.io.bag_export import build_bag, check_topics
 from uw_dataset.io.bag_info import reading_bag

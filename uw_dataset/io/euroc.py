@@ -16,7 +16,7 @@ import numpy as np
 from uw_dataset.config.scenario import Scenario
 from uw_dataset.config.sensors import Mount
 from uw_dataset.core.dataset import VehicleData
-from uw_dataset.core.rotations import matrix_quaternion_wxyz
+from uw_dataset.base.rotations import matrix_quaternion_wxyz
 from uw_dataset.io.fast_csv import write_table_file
 from uw_dataset.io.opencv_yaml import matrix_node, write_opencv_yaml
 from uw_dataset.io.output import atomic_write_text

@@ -31,7 +31,7 @@ from pathlib import Path
 import numpy as np
 
 from uw_dataset.core.exposure import auto_expose
-from uw_dataset.core.naming import format_image_name
+from uw_dataset.base.naming import format_image_name
 from uw_dataset.errors import DatasetError
 from uw_dataset.io.euroc import CAM_HEADER
 from uw_dataset.io.opencv_yaml import read_opencv_yaml, write_opencv_yaml

@@ -13,7 +13,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from uw_dataset.core.rotations import matrix_quaternion_wxyz
+from uw_dataset.base.rotations import matrix_quaternion_wxyz
 
 __all__ = ['MessageFactory', 'RosbagsFactory', 'OPTICAL_TO_CAMERA_BODY', 'stamp', 'header',
            'vector', 'imu_msg', 'fluid_pressure_msg', 'pose_stamped_msg', 'odometry_msg',

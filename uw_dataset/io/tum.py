@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from uw_dataset.core.rotations import matrix_quaternion_wxyz
+from uw_dataset.base.rotations import matrix_quaternion_wxyz
 from uw_dataset.errors import DatasetError
 from uw_dataset.io.fast_csv import format_table
 from uw_dataset.io.output import atomic_write

@@ -16,8 +16,8 @@ from pathlib import Path
 import numpy as np
 
 from uw_dataset.config.scenario import Scenario, load_scenario
-from uw_dataset.core.rotations import euler_xyz_matrix, quaternions_wxyz_matrices
-from uw_dataset.core.timebase import decimation, stamps_ns
+from uw_dataset.base.rotations import euler_xyz_matrix, quaternions_wxyz_matrices
+from uw_dataset.base.timebase import decimation, stamps_ns
 from uw_dataset.errors import DatasetError, UwDatasetError
 from uw_dataset.io.dataset_writer import trajectory_file
 from uw_dataset.io.euroc import (CAM_GT_HEADER, CAM_HEADER, GT_HEADER, IMU_HEADER,

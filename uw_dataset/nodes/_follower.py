@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from uw_dataset.core.live import Decimator
-from uw_dataset.core.rotations import quaternion_wxyz_matrix
+from uw_dataset.base.rotations import quaternion_wxyz_matrix
 from uw_dataset.core.sensors import BodyKinematics
 from uw_dataset.nodes._common import (STATE_TOPIC, STATE_TYPE, LockstepPeer, UwNode,
                                       stamp_ns_of)

@@ -23,7 +23,7 @@ import threading
 from pathlib import Path
 
 from uw_dataset.core.live import StreamCompleteness, ground_truth_step
-from uw_dataset.core.timebase import decimation
+from uw_dataset.base.timebase import decimation
 from uw_dataset.errors import OutputError, UwDatasetError
 from uw_dataset.io import ros_messages as rm
 from uw_dataset.io.bag_writer import LATCHED_QOS as BAG_LATCHED

@@ -27,9 +27,9 @@ import numpy as np
 import rclpy
 
 from uw_dataset.core.live import LockstepGate, Pacer, ground_truth_step
-from uw_dataset.core.rotations import body_rates, euler_xyz_matrix, matrix_quaternion_wxyz
+from uw_dataset.base.rotations import body_rates, euler_xyz_matrix, matrix_quaternion_wxyz
 from uw_dataset.core.simulate import VehicleStepper
-from uw_dataset.core.timebase import stamps_ns
+from uw_dataset.base.timebase import stamps_ns
 from uw_dataset.io import ros_messages as rm
 from uw_dataset.nodes._common import (ACK_TOPIC, END_TOPIC, LATCHED_QOS,
                                       STATE_TOPIC, STATE_TYPE, UwNode,

@@ -7,7 +7,7 @@ the total (unwrapped) angles from the same scenario file, which a Path cannot ca
 """
 from __future__ import annotations
 
-from uw_dataset.core.rotations import euler_xyz_matrix
+from uw_dataset.base.rotations import euler_xyz_matrix
 from uw_dataset.io import ros_messages as rm
 from uw_dataset.nodes._common import LATCHED_QOS, UwNode, run_node
 

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from uw_dataset.config.scenario import Scenario
-from uw_dataset.core.rotations import quaternion_wxyz_matrix, quaternions_wxyz_matrices
+from uw_dataset.base.rotations import quaternion_wxyz_matrix, quaternions_wxyz_matrices
 from uw_dataset.io.euroc import T_b_s, mav_folder
 
 __all__ = ['plot_sensors']

@@ -181,7 +181,7 @@ def _import_mesh(spec: dict[str, Any], collection) -> Any:
     for obj in set(bpy.data.objects) - before:
         bpy.data.objects.remove(obj, do_unlink=True)
     scale = mathutils.Matrix.Diagonal((*spec['scale'], 1.0))
-    from uw_dataset.core.rotations import euler_xyz_matrix
+    from uw_dataset.base.rotations import euler_xyz_matrix
     pose = np.eye(4)
     pose[:3, :3] = euler_xyz_matrix(np.array(spec['rotation_rpy_rad']))
     pose[:3, 3] = spec['translation_m']
@@ -202,7 +202,7 @@ def build_scene(job: dict[str, Any]) -> dict[str, Any]:
     """Build the scene of a job into the current (emptied) Blender file; returns stats."""
     import bpy
 
-    from uw_dataset.core.scene_layout import build_layout
+    from uw_dataset.world.scene_layout import build_layout
     from uw_dataset.render.materials import build_materials
 
     bpy.ops.wm.read_factory_settings(use_empty=True)
@@ -238,7 +238,7 @@ def build_scene(job: dict[str, Any]) -> dict[str, Any]:
         rows.append((obj.name, obj.kind, _link(obj.name, data[obj.mesh], materials[obj.material],
                                                obj.matrix, collection), obj.matrix))
     for platform in spec.get('markers', []):
-        from uw_dataset.core.rotations import euler_xyz_matrix
+        from uw_dataset.base.rotations import euler_xyz_matrix
         matrix = np.eye(4)
         matrix[:3, :3] = euler_xyz_matrix(np.array(platform['pose'][3:]))
         matrix[:3, 3] = platform['pose'][:3]
@@ -299,7 +299,7 @@ def read_ply(path: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 def _export(rows: list, output_dir: Path) -> dict[str, Any]:
-    from uw_dataset.core.rotations import matrix_quaternion_wxyz
+    from uw_dataset.base.rotations import matrix_quaternion_wxyz
     cache: dict = {}
     all_v, all_t, all_o, lines, offset = [], [], [], ['index,name,kind,x,y,z,qw,qx,qy,qz'], 0
     for index, (name, kind, obj, m) in enumerate(rows):

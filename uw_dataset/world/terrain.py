@@ -23,7 +23,7 @@ from typing import Sequence
 
 import numpy as np
 
-from uw_dataset.core.gradient_noise import GradientNoise
+from uw_dataset.world.gradient_noise import GradientNoise
 
 __all__ = ['HeightField', 'TerrainMesh', 'mesh_terrain', 'Flatten']
 

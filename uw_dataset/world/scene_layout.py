@@ -21,10 +21,10 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from uw_dataset.core import meshes
-from uw_dataset.core.gradient_noise import GradientNoise
-from uw_dataset.core.rotations import euler_xyz_matrix
-from uw_dataset.core.terrain import Flatten, HeightField, TerrainMesh, mesh_terrain
+from uw_dataset.world import meshes
+from uw_dataset.world.gradient_noise import GradientNoise
+from uw_dataset.base.rotations import euler_xyz_matrix
+from uw_dataset.world.terrain import Flatten, HeightField, TerrainMesh, mesh_terrain
 
 __all__ = ['SceneObject', 'SceneLayout', 'build_layout', 'PIPE_LENGTH_M', 'PIPE_RADIUS_M']
 
@@ -151,7 +151,7 @@ def _asset_meshes() -> dict[str, meshes.Mesh]:
 
 
 def _free(x: float, y: float, clearance: float, keep_out: Sequence[Flatten]) -> bool:
-    from uw_dataset.core.terrain import segment_distance
+    from uw_dataset.world.terrain import segment_distance
     return all(float(segment_distance(np.array(x), np.array(y), f.start, f.end))
                > f.radius_m + f.blend_m + clearance for f in keep_out)
 
