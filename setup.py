@@ -40,6 +40,7 @@ setup(
         # gtsam, evo, OpenCV, python-control and trimesh (+ Embree) are independent
         # readers, integrators, LQR designs and ray casters the tests check against
         'test': ['pytest>=7', 'control>=0.10.2,<0.11', 'flake8>=6', 'pydocstyle>=6',
+                 'mypy>=1.8', 'types-PyYAML', 'jsonschema>=4', 'mkdocs>=1.5',
                  'colcon-common-extensions',
                  'gtsam>=4.2', 'evo>=1.28', 'pandas<3', 'trimesh>=4', 'embreex>=2.17',
                  'dask[distributed]>=2024.1', 'dask-jobqueue>=0.8',
@@ -48,6 +49,8 @@ setup(
         # `uw-dataset live` without a ROS install; tf2_msgs has no wheel (the recorder then
         # writes /tf and /tf_static itself)
         'ros': ROS_WHEELS,
+        # the documentation site: mkdocs build (docs/ and mkdocs.yml)
+        'docs': ['mkdocs>=1.5'],
         # Blender as a Python module, for the render worker (a user's own Blender works too)
         'render': ["bpy==5.0.1; python_version == '3.11'"],
         # rendering one sequence on many workers / machines (render --workers/--scheduler/--slurm)

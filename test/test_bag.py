@@ -255,7 +255,7 @@ def test_kill_9_during_bag_writing_then_rerun(dataset, tmp_path):
 
 
 def test_topic_selection_writes_only_those(dataset, tmp_path):
-    from uw_dataset.io.bag_export import build_bag
+    from uw_dataset.io.bag.export import build_bag
     counts = build_bag(dataset, tmp_path / 'sel', select=['/imu0', '/tf_static'],
                        rename={'/imu0': '/vehicle/imu'})
     assert set(counts) == {'/vehicle/imu', '/tf_static'}

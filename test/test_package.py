@@ -77,6 +77,14 @@ def test_docstrings_follow_pep257_as_ament_checks_them():
     assert proc.returncode == 0, proc.stdout + proc.stderr
 
 
+def test_mypy_finds_no_type_errors_in_the_package():
+    """mypy at the strictness of setup.cfg [mypy] (check_untyped_defs) on uw_dataset/."""
+    pytest.importorskip('mypy')
+    proc = subprocess.run([sys.executable, '-m', 'mypy', '--config-file', 'setup.cfg'],
+                          cwd=ROOT, capture_output=True, text=True, check=False)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+
+
 def test_every_source_file_carries_the_license_header():
     folders = ('uw_dataset', 'test', 'tools', 'launch')
     missing = [str(p.relative_to(ROOT)) for d in folders for p in (ROOT / d).rglob('*.py')

@@ -5,9 +5,14 @@ from __future__ import annotations
 
 import pytest
 
+from uw_dataset.render.job import Settings
 from uw_dataset.render.presets import apply_preset, DENOISE_GUIDING, PRESETS
 
 bpy = pytest.importorskip('bpy', reason='bpy (Blender 5.0 as a module) not installed')
+
+
+def _settings(data: dict) -> Settings:
+    return Settings.from_dict(data)
 
 
 def test_thesis_preset_is_table_5_6():
@@ -63,13 +68,13 @@ def test_the_uniformly_lit_b_renders_with_its_own_sample_count():
     from uw_dataset.render.worker import _configure, _uniform_light
     bpy.ops.wm.read_factory_settings(use_empty=True)
     scene = bpy.context.scene
-    _configure(scene, {'preset': 'thesis'})
+    _configure(scene, _settings({'preset': 'thesis'}))
     assert scene['uw_uniform_samples'] == 375            # the thesis renders B like A
-    _configure(scene, {'preset': 'balanced'})
+    _configure(scene, _settings({'preset': 'balanced'}))
     assert scene['uw_uniform_samples'] == 32 and scene.cycles.samples == 96
-    _configure(scene, {'preset': 'balanced', 'samples': 8})
+    _configure(scene, _settings({'preset': 'balanced', 'samples': 8}))
     assert scene['uw_uniform_samples'] == 8               # never more than A's
-    _configure(scene, {'preset': 'thesis', 'samples': 40, 'uniform_samples': 6})
+    _configure(scene, _settings({'preset': 'thesis', 'samples': 40, 'uniform_samples': 6}))
     assert scene['uw_uniform_samples'] == 6
     with _uniform_light(scene, samples=scene['uw_uniform_samples']):
         assert scene.cycles.samples == 6 and scene.world.name == 'uw_uniform_world'
@@ -81,29 +86,29 @@ def test_any_cycles_setting_can_be_overridden_by_name_and_bad_ones_are_named():
     bpy.ops.wm.read_factory_settings(use_empty=True)
     scene = bpy.context.scene
     scene.world = bpy.data.worlds.new('water')
-    _configure(scene, {'preset': 'balanced', 'cycles': {'volume_biased': True,
-                                                        'sample_clamp_indirect': 2.5},
-                       'world_cycles': {'volume_sampling': 'DISTANCE'}})
+    _configure(scene, _settings({'preset': 'balanced',
+                                 'cycles': {'volume_biased': True, 'sample_clamp_indirect': 2.5},
+                                 'world_cycles': {'volume_sampling': 'DISTANCE'}}))
     assert scene.cycles.volume_biased and scene.cycles.sample_clamp_indirect == 2.5
     assert scene.world.cycles.volume_sampling == 'DISTANCE'
     with pytest.raises(JobError, match=r'settings\.cycles\.warp_drive: no such Cycles setting'):
-        _configure(scene, {'cycles': {'warp_drive': 1}})
+        _configure(scene, _settings({'cycles': {'warp_drive': 1}}))
     with pytest.raises(JobError, match=r'settings\.world_cycles\.volume_sampling: .*DISTANCE'):
-        _configure(scene, {'world_cycles': {'volume_sampling': 'TELEPORT'}})
+        _configure(scene, _settings({'world_cycles': {'volume_sampling': 'TELEPORT'}}))
 
 
 def test_split_denoising_follows_the_preset_denoising_and_bad_values_are_named():
     from uw_dataset.render.worker import _configure, JobError
     bpy.ops.wm.read_factory_settings(use_empty=True)
     scene = bpy.context.scene
-    _configure(scene, {'preset': 'balanced'})
+    _configure(scene, _settings({'preset': 'balanced'}))
     assert scene['uw_split_guiding'] == 'albedo_normal'
-    _configure(scene, {'preset': 'quick', 'denoise_guiding': 'albedo'})
+    _configure(scene, _settings({'preset': 'quick', 'denoise_guiding': 'albedo'}))
     assert scene['uw_split_guiding'] == 'albedo'
     for settings in ({'preset': 'thesis'}, {'preset': 'balanced', 'denoise_split': False},
                      {'preset': 'balanced', 'denoise': False},
                      {'preset': 'balanced', 'deterministic': True}):
-        _configure(scene, settings)
+        _configure(scene, _settings(settings))
         assert scene['uw_split_guiding'] == '', settings      # nothing to split
-    with pytest.raises(JobError, match=r'settings\.denoise_split: .on. is not true or false'):
-        _configure(scene, {'denoise_split': 'on'})
+    with pytest.raises(JobError, match=r"settings\.denoise_split: expected bool, got 'on'"):
+        _configure(scene, _settings({'denoise_split': 'on'}))

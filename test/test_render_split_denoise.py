@@ -68,7 +68,7 @@ def renders(tmp_path_factory) -> dict[str, Path]:
 
 
 def _passes(folder: Path) -> dict[str, np.ndarray]:
-    from uw_dataset.io.render_export import read_passes
+    from uw_dataset.io.images import read_passes
     return {k: v[:, :, :3].astype(np.float64) for k, v in
             read_passes(folder / '0.passes.exr').items()}
 
@@ -81,7 +81,7 @@ def _fine(image: np.ndarray) -> float:
 
 
 def test_passes_hold_raw_and_denoised_volume_light_and_a_is_the_composite(renders):
-    from uw_dataset.io.render_export import read_passes
+    from uw_dataset.io.images import read_passes
     split, whole = _passes(renders['split']), _passes(renders['whole'])
     assert set(split) == {'Combined', 'Noisy Image', 'Volume Direct', 'Volume Indirect',
                           'Volume Direct Denoised', 'Volume Indirect Denoised'}

@@ -102,7 +102,7 @@ def test_report_states_the_simulated_duration_not_the_limit(tmp_path):
     import yaml
 
     from uw_dataset.config.scenario import load_scenario
-    from uw_dataset.io.report import write_report
+    from uw_dataset.pipeline.report import write_report
     out = tmp_path / 'out'
     config = Path(__file__).resolve().parents[1] / 'config' / 'waypoints_single.yaml'
     assert main(['-q', 'simulate', str(config), '-o', str(out)]) == 0

@@ -33,8 +33,8 @@ WIDTH, HEIGHT, CAM_HZ, IMU_HZ = 1280, 720, 10, 200
 
 
 def _run(mode: str, minutes: float, folder: Path) -> dict:
-    from uw_dataset.io import ros_messages as rm
-    from uw_dataset.io.bag_writer import BagWriter
+    from uw_dataset.io.bag import messages as rm
+    from uw_dataset.io.bag.writer import BagWriter
 
     f = rm.RosbagsFactory()
     rng = np.random.default_rng(0)

@@ -18,6 +18,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from uw_dataset.pipeline.layout import DatasetLayout
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
@@ -46,11 +48,12 @@ def main() -> int:
                             ('dask, 2 workers', ['--workers', '2'])):
             out = root / name.replace(' ', '').replace(',', '_')
             _cli('simulate', str(root / 's.yaml'), '-o', str(out))
-            (out / 'scene').symlink_to(root / 'world' / 'scene')
+            layout = DatasetLayout(out)
+            layout.scene.symlink_to(DatasetLayout(root / 'world').scene)
             wall = _cli('render', str(out), '--preset', 'fast', '--samples', '8', *extra)
-            manifest = out / 'render' / 'manifest.json'
+            manifest = layout.manifest
             inner = json.loads(manifest.read_text())['wall_s'] if manifest.exists() else None
-            frames = len(list((out / 'render' / 'worker').rglob('*.done.json')))
+            frames = len(list(layout.frames_raw.rglob('*.done.json')))
             rows[name] = (wall, inner, frames)
             print(f'{name}: {wall:.1f} s for {frames} frames', flush=True)
     base = rows['serial'][0] / rows['serial'][2]

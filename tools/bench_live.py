@@ -27,6 +27,8 @@ from pathlib import Path
 
 import yaml
 
+from uw_dataset.pipeline.layout import DatasetLayout
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
@@ -63,7 +65,8 @@ def _case(name: str, scenario: Path, work: Path, rtf: float, env: dict) -> dict:
     ran = re.search(r'simulated in ([\d.]+) s \(([\d.]+)x real time\)', vehicle_log)
     return {'case': name, 'rtf_asked': rtf, 'sim_s': sim_s, 'wall_s': suite_s,
             'rtf': sim_s / suite_s, 'run_s': float(ran[1]), 'run_rtf': float(ran[2]),
-            'lost': _lost(_counts(out / 'offline' / 'bag'), _counts(out / 'live' / 'bag')),
+            'lost': _lost(_counts(DatasetLayout(out / 'offline').bag),
+                          _counts(DatasetLayout(out / 'live').bag)),
             'lateness_ms': late.groups() if late else None}
 
 

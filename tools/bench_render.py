@@ -51,6 +51,8 @@ from pathlib import Path
 
 import numpy as np
 
+from uw_dataset.pipeline.layout import SCENE_OBJECTS, DatasetLayout
+
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / 'tools'))
 
@@ -67,51 +69,53 @@ def _job(folder: Path, blend: Path, name: str, width: int, view: str, settings: 
     from scene_previews import look_at, view_pose
     from uw_dataset.config.scenario import load_scenario
     from uw_dataset.render.camera import blender_camera_matrix
+    from uw_dataset.render.job import Camera, Frame, Light, RenderJob, Settings
 
     scenario = load_scenario(ROOT / 'config' / 'demo.yaml')
     spec = scenario.vehicles[0]
     cam = spec.sensors.cameras[0]
-    rot, pos = look_at(*view_pose(view, blend.parent / 'objects.csv'))
+    rot, pos = look_at(*view_pose(view, blend.parent / SCENE_OBJECTS))
     t_world_opt = np.eye(4)
     t_world_opt[:3, :3], t_world_opt[:3, 3] = rot, pos
     t_world_body = t_world_opt @ np.linalg.inv(cam.mount.matrix)
     lights, placed = {}, {}
     for light in spec.sensors.lights:
         t = t_world_body @ light.mount.matrix
-        lights[light.name] = {'power_w': light.power_w, 'spot_angle_rad': light.spot_angle_rad,
-                              'blend': light.blend, 'radius_m': light.radius_m,
-                              'color': list(light.color)}
+        lights[light.name] = Light(power_w=light.power_w, spot_angle_rad=light.spot_angle_rad,
+                                   blend=light.blend, radius_m=light.radius_m,
+                                   color=list(light.color))
         placed[light.name] = blender_camera_matrix(t[:3, :3], t[:3, 3]).tolist()
     height = width * cam.resolution[1] // cam.resolution[0]
-    job = {'scene_blend': str(blend), 'output_dir': str(folder / name), 'settings': settings,
-           'cameras': {'cam0': {'lens_mm': cam.lens_mm, 'sensor_width_mm': cam.sensor_width_mm,
-                                'width': width, 'height': height, 'f_stop': cam.f_stop,
-                                'focus_distance_m': 4.0}},
-           'lights': lights,
-           'frames': [{'camera': 'cam0', 'stamp_ns': 0, 'rotation_world_optical': rot.tolist(),
-                       'position_m': pos.tolist(), 'lights': placed}]}
+    job = RenderJob(scene_blend=str(blend), output_dir=str(folder / name),
+                    settings=Settings(**settings),
+                    cameras={'cam0': Camera(lens_mm=cam.lens_mm,
+                                            sensor_width_mm=cam.sensor_width_mm, width=width,
+                                            height=height, f_stop=cam.f_stop,
+                                            focus_distance_m=4.0)},
+                    lights=lights,
+                    frames=[Frame(camera='cam0', stamp_ns=0, rotation_world_optical=rot.tolist(),
+                                  position_m=pos.tolist(), lights=placed)])
     path = folder / f'{name}.json'
-    path.write_text(json.dumps(job))
+    path.write_text(job.to_json())
     return path
 
 
 def _render(job: Path, blender: str | None, reuse: bool = False) -> tuple[dict, Path]:
     """Render a job (or reuse its finished frame); its completion record and folder."""
-    from uw_dataset.cli.render_commands import run_blender
-    from uw_dataset.errors import UwDatasetError
+    from uw_dataset.render.launch import BlenderFailed, run_blender
     out = Path(json.loads(job.read_text())['output_dir']) / 'cam0'
     if not (reuse and (out / '0.done.json').exists()):
         shutil.rmtree(out.parent, ignore_errors=True)   # else the worker resumes: no render
         try:
             run_blender('worker', job, Path(blender) if blender else None)
-        except UwDatasetError as exc:
+        except BlenderFailed as exc:
             raise SystemExit(f'bench_render: {job.name}: {exc}') from None
     return json.loads((out / '0.done.json').read_text()), out
 
 
 def _raw(out: Path, kind: str = 'A') -> np.ndarray:
     """Read the raw linear RGB of image type ``kind`` (A: water and lamps, B: uniform)."""
-    from uw_dataset.io.render_export import read_passes
+    from uw_dataset.io.images import read_passes
     return read_passes(out / f'0.{kind}.exr')['RGB']
 
 
@@ -127,7 +131,7 @@ def _volume_passes(out: Path) -> tuple[np.ndarray, np.ndarray]:
 
     The denoised ones where the preset splits denoising (what the dataset exports).
     """
-    from uw_dataset.io.render_export import read_passes
+    from uw_dataset.io.images import read_passes
     from uw_dataset.render.split_denoise import DENOISED_PASSES
     passes = read_passes(out / '0.passes.exr')
     return tuple(passes.get(DENOISED_PASSES[raw], passes[raw])[:, :, :3].astype(np.float64)
@@ -254,7 +258,7 @@ def main() -> int:
         folder = args.workdir or Path(tmp)
         folder.mkdir(parents=True, exist_ok=True)
         start = time.monotonic()
-        if not (folder / 'out' / 'scene' / 'scene.blend').exists():
+        if not DatasetLayout(folder / 'out').scene_blend.exists():
             scenario = ROOT / 'config' / 'demo.yaml'
             if args.water:                  # the demo scenario in another water preset
                 import yaml
@@ -265,7 +269,7 @@ def main() -> int:
             subprocess.run([sys.executable, '-m', 'uw_dataset.cli.main', '-q', 'scene',
                             str(scenario), '-o', str(folder / 'out')]
                            + (['--blender', args.blender] if args.blender else []), check=True)
-        blend = folder / 'out' / 'scene' / 'scene.blend'
+        blend = DatasetLayout(folder / 'out').scene_blend
         print(f'scene built in {time.monotonic() - start:.1f} s', flush=True)
         if args.reference_seeds == 0:
             return _timing_only(args, folder, blend)

@@ -23,6 +23,8 @@ from pathlib import Path
 
 import yaml
 
+from uw_dataset.pipeline.layout import DatasetLayout
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
@@ -51,7 +53,7 @@ def main() -> int:
     from uw_dataset.config.scenario import parse_scenario
     from uw_dataset.core.dataset import synthesize_vehicle
     from uw_dataset.core.simulate import build_system, simulate, simulate_all
-    from uw_dataset.io.dataset_writer import write_dataset
+    from uw_dataset.pipeline.dataset_writer import write_dataset
 
     data = bench_scenario(args.duration_s, args.sim_hz)
     t0 = time.perf_counter()
@@ -74,7 +76,7 @@ def main() -> int:
         t_write = time.perf_counter() - t0
         sizes = {p.name: p.stat().st_size for p in Path(tmp).rglob('*') if p.is_file()}
         total_mb = sum(sizes.values()) / 1e6
-        traj_mb = sizes['trajectory.csv'] / 1e6
+        traj_mb = sizes[DatasetLayout(Path(tmp)).trajectory('0').name] / 1e6
     n = traj.stamps_ns.size
     print(f'scenario: {args.duration_s:g} s at {args.sim_hz} Hz, {n} samples, '
           f'{len(traj.events)} handovers')

@@ -20,6 +20,8 @@ from pathlib import Path
 
 import numpy as np
 
+from uw_dataset.pipeline.layout import SCENE_OBJECTS
+
 # zone -> (object of objects.csv, camera and look-at offsets in its local frame, m);
 # sand: the demo's start pose
 VIEWS = {
@@ -87,7 +89,7 @@ def main() -> int:
     full = Path(tempfile.mkdtemp(prefix='uw_previews_'))
     import cv2
     for name in args.views:
-        rot, pos = look_at(*view_pose(name, args.blend.parent / 'objects.csv'))
+        rot, pos = look_at(*view_pose(name, args.blend.parent / SCENE_OBJECTS))
         cam.matrix_world = mathutils.Matrix(blender_camera_matrix(rot, pos).tolist())
         for lamp, side in lamps:
             lamp.matrix_world = mathutils.Matrix(

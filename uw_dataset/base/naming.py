@@ -1,6 +1,6 @@
 # Copyright 2026 uw_dataset developers
 # Licensed under the Apache License, Version 2.0
-"""Image file names of thesis section 4.4, as a small library.
+"""Names: the thesis's image file names (section 4.4) and the vehicle prefix ``mav<id>``.
 
     seq<SS>_veh<V>_cam<T><N>_<I>-<FFFFFFFF>.<ext>      e.g. seq02_veh0_camM0_A-00000000.png
 
@@ -18,7 +18,7 @@ import re
 from uw_dataset.errors import ConfigError
 
 __all__ = ['ALPHABET', 'CAMERA_TYPES', 'IMAGE_TYPES', 'FRAME_DIGITS', 'ImageName',
-           'format_image_name', 'parse_image_name']
+           'format_image_name', 'parse_image_name', 'mav_name', 'MAV_GLOB']
 
 ALPHABET = '0123456789abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ'
 FRAME_DIGITS = 8
@@ -28,6 +28,14 @@ IMAGE_TYPES = {'A': 'RGB with water and spotlights', 'B': 'RGB uniformly lit, no
                'C': 'world-space normals', 'D': 'depth', 'E': 'shadow mask',
                'F': 'direct volumetric light', 'G': 'indirect volumetric light'}
 _SYMBOL = '[0-9a-zA-Z]'
+MAV_GLOB = 'mav*'           # every vehicle folder of an EuRoC dataset
+
+
+def mav_name(vehicle_id: str) -> str:
+    """``mav<id>``: EuRoC's vehicle folder, and our frame prefix and topic namespace."""
+    return f'mav{vehicle_id}'
+
+
 _PATTERN = re.compile(rf'^seq(?P<sequence>{_SYMBOL}{{2}})_veh(?P<vehicle>{_SYMBOL})'
                       rf'_cam(?P<camera_type>{_SYMBOL})(?P<camera_number>{_SYMBOL})'
                       rf'_(?P<image_type>{_SYMBOL})-(?P<frame>\d{{{FRAME_DIGITS}}})'

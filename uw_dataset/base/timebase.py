@@ -1,11 +1,11 @@
 # Copyright 2026 uw_dataset developers
 # Licensed under the Apache License, Version 2.0
-"""Integer-nanosecond sim time (thesis table 3.1: f_sim drives every stream)."""
+"""Integer-nanosecond sim time (thesis table 3.1: f_sim drives every stream), durations."""
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ['NS_PER_S', 'stamps_ns', 'decimation', 'divides']
+__all__ = ['NS_PER_S', 'stamps_ns', 'decimation', 'divides', 'format_duration']
 
 NS_PER_S = 1_000_000_000
 
@@ -29,3 +29,13 @@ def divides(rate_hz: float, sim_hz: float) -> bool:
     """Whether ``sim_hz`` is an integer multiple (>= 1) of ``rate_hz`` (to 1e-9)."""
     ratio = sim_hz / rate_hz
     return round(ratio) >= 1 and abs(ratio - round(ratio)) <= 1e-9 * max(1.0, ratio)
+
+
+def format_duration(seconds: float) -> str:
+    """``75.0`` -> ``'1m15s'``; ``3725`` -> ``'1h02m'``; under a minute ``'42s'``."""
+    seconds = max(0.0, float(seconds))
+    if seconds < 60:
+        return f'{seconds:.0f}s'
+    if seconds < 3600:
+        return f'{int(seconds // 60)}m{int(seconds % 60):02d}s'
+    return f'{int(seconds // 3600)}h{int(seconds % 3600 // 60):02d}m'

@@ -21,6 +21,7 @@ import time
 from pathlib import Path
 
 from uw_dataset.errors import ConfigError, OutputError, UwDatasetError
+from uw_dataset.pipeline.layout import DatasetLayout
 
 __all__ = ['run_live', 'NODES', 'PEERS']
 
@@ -131,9 +132,10 @@ def run_live(scenario_path: Path, out: Path, *, real_time_factor: float = 0.0,
                           f'{real_time_factor:g}')
     _check_ros()
     out = Path(out)
-    for name in ('bag', 'euroc'):
-        if (out / name).exists():
-            raise OutputError(f'{out / name}: exists; choose another -o or remove it')
+    layout = DatasetLayout(out)
+    for path in (layout.bag, layout.euroc):
+        if path.exists():
+            raise OutputError(f'{path}: exists; choose another -o or remove it')
     logs = out / 'logs'
     logs.mkdir(parents=True, exist_ok=True)
     env = dict(os.environ)
@@ -156,10 +158,10 @@ def run_live(scenario_path: Path, out: Path, *, real_time_factor: float = 0.0,
 
 def _report(out: Path, wall_s: float) -> None:
     import yaml
-    info = yaml.safe_load((out / 'bag' / 'metadata.yaml').read_text())[
-        'rosbag2_bagfile_information']
+    layout = DatasetLayout(out)
+    info = yaml.safe_load(layout.bag_metadata.read_text())['rosbag2_bagfile_information']
     sim_s = info['duration']['nanoseconds'] / 1e9
     LOG.info('live: %.2f s simulated in %.2f s wall (%.2fx real time, all six nodes), %d '
              'messages; bag %s, EuRoC folder %s', sim_s, wall_s,
-             sim_s / wall_s if wall_s else 0.0, info['message_count'], out / 'bag',
-             out / 'euroc')
+             sim_s / wall_s if wall_s else 0.0, info['message_count'], layout.bag,
+             layout.euroc)

@@ -8,6 +8,7 @@ dataset that fails a check exits 1. Anything else is a bug and shows a traceback
 from __future__ import annotations
 
 import argparse
+import contextlib
 import logging
 import sys
 from pathlib import Path
@@ -16,7 +17,7 @@ from typing import Any, Sequence
 from uw_dataset import __version__
 from uw_dataset.errors import ConfigError, OutputError, UwDatasetError
 
-__all__ = ['main', 'build_parser']
+__all__ = ['main', 'build_parser', 'parse_shard']
 
 
 def _add_render_quality(parser: argparse.ArgumentParser) -> None:
@@ -39,25 +40,44 @@ def _add_render_quality(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--device', default='CPU',
                         choices=('CPU', 'AUTO', 'CUDA', 'OPTIX', 'HIP', 'METAL', 'ONEAPI'),
                         help='Cycles device (default CPU; AUTO: the best GPU backend present)')
+    parser.add_argument('--set', action='append', metavar='NAME=VALUE',
+                        help='any further render job setting (render/job.py Settings), e.g. '
+                             '--set view_transform=AgX; repeatable')
 
 
-def _quality(args: argparse.Namespace) -> dict[str, Any]:
-    """Return the render job settings given beyond the preset (only those set)."""
-    quality = {'uniform_samples': args.uniform_samples, 'denoise_guiding': args.denoise_guiding,
-               'denoise_split': None if args.denoise_split is None
-               else args.denoise_split == 'on'}
-    return {k: v for k, v in quality.items() if v is not None}
+def _render_options(args: argparse.Namespace) -> Any:
+    """Return the render options of ``render`` / ``generate`` (job settings beyond the preset)."""
+    from uw_dataset.pipeline.render import RenderOptions
+    from uw_dataset.render.job import JobError, setting_from_text
+    extra: dict[str, Any] = {}
+    for text in args.set or []:
+        try:
+            name, value = setting_from_text(text)
+        except JobError as exc:
+            raise ConfigError(str(exc)) from None
+        extra[name] = value
+    given = {'uniform_samples': args.uniform_samples, 'denoise_guiding': args.denoise_guiding,
+             'denoise_split': None if args.denoise_split is None else args.denoise_split == 'on'}
+    extra.update({k: v for k, v in given.items() if v is not None})
+    return RenderOptions(preset=args.preset, samples=args.samples, device=args.device,
+                         deterministic=args.deterministic, extra=extra, blender=args.blender,
+                         scene_blend=getattr(args, 'scene_blend', None),
+                         overwrite=args.overwrite)
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """Build the argument parser with one subparser per command."""
-    parser = argparse.ArgumentParser(
-        prog='uw-dataset',
-        description='Synthetic underwater visual-inertial benchmark generator.')
-    parser.add_argument('--version', action='version', version=f'%(prog)s {__version__}')
-    parser.add_argument('-q', '--quiet', action='store_true', help='only print errors')
-    sub = parser.add_subparsers(dest='command', required=True, metavar='COMMAND')
+def parse_shard(spec: str | None) -> tuple[int, int] | None:
+    """``K/N`` -> (K, N) with 0 <= K < N; None stays None."""
+    import re
+    if spec is None:
+        return None
+    match = re.fullmatch(r'(\d+)/(\d+)', spec.strip())
+    if not match or not int(match[1]) < int(match[2]):
+        raise ConfigError(f'--shard: expected K/N with 0 <= K < N (e.g. 0/4), got {spec!r}')
+    return int(match[1]), int(match[2])
 
+
+def _add_dataset_commands(sub: Any) -> None:
+    """simulate, plot, validate, bag, info, convert, check, schema."""
     sim = sub.add_parser('simulate', help='run the vehicle control system on a scenario')
     sim.add_argument('scenario', type=Path, help='scenario YAML file')
     sim.add_argument('-o', '--out', type=Path, required=True, help='output folder')
@@ -82,6 +102,28 @@ def build_parser() -> argparse.ArgumentParser:
     info = sub.add_parser('info', help='summarise a rosbag2 bag (topics, types, counts, rates)')
     info.add_argument('bag', type=Path, help='bag folder')
 
+    conv = sub.add_parser('convert', help='EuRoC folder -> bag, bag -> EuRoC folder, '
+                                          'rosbag2 -> ROS 1 bag')
+    conv.add_argument('src', type=Path, help='EuRoC folder (with mav0/) or rosbag2 bag folder')
+    conv.add_argument('dst', type=Path, help='output (must not exist); *.bag means ROS 1')
+    conv.add_argument('--to', choices=('bag', 'euroc', 'ros1'),
+                      help='output kind (default: from the input and the output name)')
+    conv.add_argument('--topics', nargs='+', metavar='TOPIC', help='only these topics')
+    conv.add_argument('--rename', nargs='+', metavar='OLD:NEW', help='rename topics')
+    conv.add_argument('--compression', choices=('zstd', 'lz4', 'none'), default='zstd')
+
+    check = sub.add_parser('check', help='validate a scenario and print it resolved')
+    check.add_argument('scenario', type=Path, help='scenario YAML file')
+
+    schema = sub.add_parser('schema', help='print the scenario file\'s schema: JSON Schema '
+                                           '(for YAML editors) or the Markdown reference')
+    schema.add_argument('--markdown', action='store_true',
+                        help='the reference of every key (docs/scenario.md)')
+    schema.add_argument('--json', action='store_true', help='JSON Schema (the default)')
+
+
+def _add_render_commands(sub: Any) -> None:
+    """scene, render, generate."""
     ren = sub.add_parser('render', help='render every camera frame of a simulated dataset in '
                                         'a Blender scene (.blend)')
     ren.add_argument('out', type=Path, help='dataset folder written by simulate')
@@ -97,7 +139,7 @@ def build_parser() -> argparse.ArgumentParser:
     ren.add_argument('--scheduler', metavar='ADDRESS',
                      help='render on an existing Dask cluster (e.g. tcp://host:8786)')
     ren.add_argument('--slurm', type=Path, metavar='CONFIG.yaml',
-                     help='render on SLURM via dask-jobqueue (options file, README)')
+                     help='render on SLURM via dask-jobqueue (options file, docs/cluster.md)')
     ren.add_argument('--dry-run', action='store_true',
                      help='print frames x measured seconds per frame / workers and stop')
     ren.add_argument('--shard', metavar='K/N',
@@ -124,16 +166,8 @@ def build_parser() -> argparse.ArgumentParser:
     scn.add_argument('--overwrite', action='store_true',
                      help='replace a scene built from another scenario')
 
-    conv = sub.add_parser('convert', help='EuRoC folder -> bag, bag -> EuRoC folder, '
-                                          'rosbag2 -> ROS 1 bag')
-    conv.add_argument('src', type=Path, help='EuRoC folder (with mav0/) or rosbag2 bag folder')
-    conv.add_argument('dst', type=Path, help='output (must not exist); *.bag means ROS 1')
-    conv.add_argument('--to', choices=('bag', 'euroc', 'ros1'),
-                      help='output kind (default: from the input and the output name)')
-    conv.add_argument('--topics', nargs='+', metavar='TOPIC', help='only these topics')
-    conv.add_argument('--rename', nargs='+', metavar='OLD:NEW', help='rename topics')
-    conv.add_argument('--compression', choices=('zstd', 'lz4', 'none'), default='zstd')
 
+def _add_live_command(sub: Any) -> None:
     live = sub.add_parser('live', help='run the ROS 2 node suite (six processes, rclpy) on a '
                                        'scenario and record OUT/bag and OUT/euroc')
     live.add_argument('scenario', type=Path, help='scenario YAML file')
@@ -146,82 +180,91 @@ def build_parser() -> argparse.ArgumentParser:
     live.add_argument('--timeout', type=float, default=3600.0, metavar='S',
                       help='give up after S seconds (default 3600)')
 
-    check = sub.add_parser('check', help='validate a scenario and print it resolved')
-    check.add_argument('scenario', type=Path, help='scenario YAML file')
+
+def build_parser() -> argparse.ArgumentParser:
+    """Build the argument parser with one subparser per command."""
+    parser = argparse.ArgumentParser(
+        prog='uw-dataset',
+        description='Synthetic underwater visual-inertial benchmark generator.')
+    parser.add_argument('--version', action='version', version=f'%(prog)s {__version__}')
+    parser.add_argument('-q', '--quiet', action='store_true', help='only print errors')
+    sub = parser.add_subparsers(dest='command', required=True, metavar='COMMAND')
+    _add_dataset_commands(sub)
+    _add_render_commands(sub)
+    _add_live_command(sub)
     return parser
 
 
-def _dispatch(args: argparse.Namespace) -> int:
-    from uw_dataset.cli import commands
+def _progress(args: argparse.Namespace, label: str, unit: str, *, off: bool = False,
+              **kw: Any) -> Any:
+    from uw_dataset.cli.progress import ProgressBar
+    return ProgressBar(label, unit=unit, enabled=False if (args.quiet or off) else None, **kw)
 
+
+def _print_checks(checks: list) -> int:
+    failed = sum(not c.ok for c in checks)
+    for check in checks:
+        detail = f' -- {check.detail}' if check.detail else ''
+        sys.stdout.write(f'{"ok  " if check.ok else "FAIL"} {check.what}{detail}\n')
+    sys.stdout.write(f'{len(checks) - failed} of {len(checks)} checks passed\n')
+    return 1 if failed else 0
+
+
+def _dispatch(args: argparse.Namespace) -> int:  # noqa: C901 - one branch per command
+    log = logging.getLogger(__name__)
     if args.command == 'simulate':
-        from uw_dataset.cli.progress import ProgressBar
-
-        bar = ProgressBar('simulate', unit='steps', line_interval_s=5.0,
-                          enabled=False if (args.no_progress or args.quiet) else None)
-        try:
-            return commands.run_simulate(args.scenario, args.out, overwrite=args.overwrite,
-                                         progress=bar)
-        finally:
-            bar.close()
-    if args.command == 'plot':
-        return commands.run_plot(args.out)
-    if args.command == 'validate':
-        return commands.run_validate(args.out)
-    if args.command == 'bag':
-        return commands.run_bag(args.out, compression=args.compression,
-                                overwrite=args.overwrite, topics=args.topics)
-    if args.command == 'info':
-        return commands.run_info(args.bag)
-    if args.command == 'generate':
-        from uw_dataset.cli.progress import ProgressBar
-        from uw_dataset.cli.render_commands import run_generate
-
-        bar = ProgressBar('render', unit='frames', enabled=False if args.quiet else None)
-        try:
-            return run_generate(args.scenario, args.out, overwrite=args.overwrite,
-                                blender=args.blender, samples=args.samples, device=args.device,
-                                preset=args.preset, deterministic=args.deterministic,
-                                progress=bar, quality=_quality(args))
-        finally:
-            bar.close()
-    if args.command == 'scene':
-        from uw_dataset.cli.render_commands import run_scene
-        return run_scene(args.scenario, args.out, blender=args.blender, overwrite=args.overwrite)
-    if args.command == 'render':
-        from uw_dataset.cli.progress import ProgressBar
-        from uw_dataset.cli.render_commands import parse_shard, run_render
-
-        bar = ProgressBar('render', unit='frames', enabled=False if args.quiet else None)
-        try:
-            return run_render(args.out, scene_blend=args.scene_blend, blender=args.blender,
-                              samples=args.samples, device=args.device, progress=bar,
-                              preset=args.preset, deterministic=args.deterministic,
-                              overwrite=args.overwrite, shard=parse_shard(args.shard),
-                              workers=args.workers, scheduler=args.scheduler, slurm=args.slurm,
-                              dry_run=args.dry_run, quality=_quality(args))
-        finally:
-            bar.close()
-    if args.command == 'convert':
-        from uw_dataset.io.convert import convert, parse_renames
-
-        done = convert(args.src, args.dst, to=args.to, select=args.topics,
-                       rename=parse_renames(args.rename), compression=args.compression)
-        logging.getLogger(__name__).info('%s', done)
-        return 0
-    if args.command == 'live':
+        from uw_dataset.pipeline.simulate import simulate
+        with contextlib.closing(_progress(args, 'simulate', 'steps', off=args.no_progress,
+                                          line_interval_s=5.0)) as bar:
+            simulate(args.scenario, args.out, overwrite=args.overwrite, progress=bar)
+    elif args.command == 'plot':
+        from uw_dataset.pipeline.plots import plot
+        for path in plot(args.out):
+            log.info('wrote %s', path)
+    elif args.command == 'validate':
+        from uw_dataset.pipeline.validate import validate_dataset
+        return _print_checks(validate_dataset(args.out))
+    elif args.command == 'bag':
+        from uw_dataset.pipeline.bag import bag
+        bag(args.out, compression=args.compression, overwrite=args.overwrite, topics=args.topics)
+    elif args.command == 'info':
+        from uw_dataset.io.bag.info import bag_summary
+        sys.stdout.write(bag_summary(args.bag))
+    elif args.command == 'generate':
+        from uw_dataset.pipeline.generate import generate
+        with contextlib.closing(_progress(args, 'render', 'frames')) as bar:
+            generate(args.scenario, args.out, _render_options(args), progress=bar)
+    elif args.command == 'scene':
+        from uw_dataset.pipeline.scene import build_scene_of
+        build_scene_of(args.scenario, args.out, blender=args.blender, overwrite=args.overwrite)
+    elif args.command == 'render':
+        from uw_dataset.pipeline.render import Executor, render
+        executor = Executor(shard=parse_shard(args.shard), workers=args.workers,
+                            scheduler=args.scheduler, slurm=args.slurm)
+        with contextlib.closing(_progress(args, 'render', 'frames')) as bar:
+            render(args.out, _render_options(args), executor=executor, progress=bar,
+                   dry_run=args.dry_run)
+    elif args.command == 'convert':
+        from uw_dataset.pipeline.convert import convert, parse_renames
+        log.info('%s', convert(args.src, args.dst, to=args.to, select=args.topics,
+                               rename=parse_renames(args.rename),
+                               compression=args.compression))
+    elif args.command == 'live':
         from uw_dataset.cli.live import run_live
         return run_live(args.scenario, args.out, real_time_factor=args.real_time_factor,
                         render_folder=args.render_folder, timeout_s=args.timeout)
-    if args.command == 'check':
+    elif args.command == 'check':
         from uw_dataset.config.scenario import dump_scenario_yaml, load_scenario
         from uw_dataset.core.system import build_system
-
         scenario = load_scenario(args.scenario)
         build_system(scenario)
         sys.stdout.write(dump_scenario_yaml(scenario))
-        return 0
-    raise AssertionError(args.command)
+    elif args.command == 'schema':
+        from uw_dataset.config.schema import schema_json, schema_markdown
+        sys.stdout.write(schema_markdown() if args.markdown else schema_json())
+    else:
+        raise AssertionError(args.command)
+    return 0
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -13,17 +13,9 @@ import sys
 import time
 from typing import TextIO
 
-__all__ = ['ProgressBar', 'format_duration']
+from uw_dataset.base.timebase import format_duration
 
-
-def format_duration(seconds: float) -> str:
-    """``75.0`` -> ``'1m15s'``; ``3725`` -> ``'1h02m'``; under a minute ``'42s'``."""
-    seconds = max(0.0, float(seconds))
-    if seconds < 60:
-        return f'{seconds:.0f}s'
-    if seconds < 3600:
-        return f'{int(seconds // 60)}m{int(seconds % 60):02d}s'
-    return f'{int(seconds // 3600)}h{int(seconds % 3600 // 60):02d}m'
+__all__ = ['ProgressBar', 'format_duration']  # format_duration: from base.timebase
 
 
 class ProgressBar:

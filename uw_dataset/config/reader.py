@@ -8,13 +8,14 @@ so the user can find the offending line at once. Unknown keys are errors.
 """
 from __future__ import annotations
 
+import contextlib
 import difflib
 import math
-from typing import Any, Sequence
+from typing import Any, Iterator, Sequence
 
 from uw_dataset.errors import ConfigError
 
-__all__ = ['Section', 'REQUIRED']
+__all__ = ['Section', 'REQUIRED', 'recording']
 
 
 class _Required:
@@ -23,6 +24,27 @@ class _Required:
 
 
 REQUIRED: Any = _Required()
+
+
+# set by recording(): every typed read appends (field, kind, default, constraints) here
+_RECORD: list[tuple[str, str, Any, dict[str, Any]]] | None = None
+
+
+@contextlib.contextmanager
+def recording() -> Iterator[list[tuple[str, str, Any, dict[str, Any]]]]:
+    """Record every key the parser reads (config/schema.py builds the schema from it)."""
+    global _RECORD
+    saved, _RECORD = _RECORD, []
+    try:
+        yield _RECORD
+    finally:
+        _RECORD = saved
+
+
+def _note(field: str, kind: str, default: Any, **constraints: Any) -> None:
+    if _RECORD is not None:
+        _RECORD.append((field, kind, default,
+                        {k: v for k, v in constraints.items() if v is not None}))
 
 
 def _is_number(value: object) -> bool:
@@ -66,8 +88,9 @@ class Section:
         """Whether the file sets ``key`` (to anything but null)."""
         return self._data.get(key) is not None
 
-    def raw(self, key: str, default: Any = REQUIRED) -> Any:
+    def raw(self, key: str, default: Any = REQUIRED, *, kind: str = 'any') -> Any:
         """Return the raw value of ``key``, marking it as consumed."""
+        _note(self.field(key), kind, default)
         self._seen.add(key)
         value = self._data.get(key)
         if value is None:
@@ -78,19 +101,22 @@ class Section:
 
     def section(self, key: str) -> 'Section':
         """Return the sub-mapping ``key`` (empty when absent)."""
-        return Section(self.raw(key, None), self.field(key), self.source)
+        return Section(self.raw(key, None, kind='mapping'), self.field(key), self.source)
 
     def number(self, key: str, default: Any = REQUIRED, *, minimum: float | None = None,
                exclusive_minimum: float | None = None, maximum: float | None = None) -> float:
         """Read a finite real number with optional bounds."""
-        value = self.raw(key, default)
+        value = self.raw(key, default, kind='number')
+        _note(self.field(key), 'number', default, minimum=minimum,
+              exclusive_minimum=exclusive_minimum, maximum=maximum)
         return self.check_number(value, self.field(key), minimum=minimum,
                                  exclusive_minimum=exclusive_minimum, maximum=maximum)
 
     def integer(self, key: str, default: Any = REQUIRED, *, minimum: int | None = None,
                 maximum: int | None = None) -> int:
         """Read an integer; a float such as 4.0 is refused."""
-        value = self.raw(key, default)
+        value = self.raw(key, default, kind='integer')
+        _note(self.field(key), 'integer', default, minimum=minimum, maximum=maximum)
         if isinstance(value, bool) or not isinstance(value, int):
             raise self.error(f'expected an integer, got {value!r}', key)
         if minimum is not None and value < minimum:
@@ -101,7 +127,7 @@ class Section:
 
     def boolean(self, key: str, default: Any = REQUIRED) -> bool:
         """Read a YAML boolean."""
-        value = self.raw(key, default)
+        value = self.raw(key, default, kind='boolean')
         if not isinstance(value, bool):
             raise self.error(f'expected true or false, got {value!r}', key)
         return value
@@ -109,7 +135,8 @@ class Section:
     def string(self, key: str, default: Any = REQUIRED, *,
                choices: Sequence[str] | None = None) -> str:
         """Read a string, optionally one of ``choices``."""
-        value = self.raw(key, default)
+        value = self.raw(key, default, kind='string')
+        _note(self.field(key), 'string', default, choices=list(choices) if choices else None)
         if not isinstance(value, str):
             raise self.error(f'expected a string, got {value!r}', key)
         if choices is not None and value not in choices:
@@ -120,7 +147,9 @@ class Section:
                minimum: float | None = None, exclusive_minimum: float | None = None,
                exclusive_maximum: float | None = None) -> tuple[float, ...]:
         """Read a list of exactly ``length`` finite numbers."""
-        value = self.raw(key, default)
+        value = self.raw(key, default, kind='vector')
+        _note(self.field(key), 'vector', default, length=length, minimum=minimum,
+              exclusive_minimum=exclusive_minimum, exclusive_maximum=exclusive_maximum)
         return self.check_vector(value, self.field(key), length, minimum=minimum,
                                  exclusive_minimum=exclusive_minimum,
                                  exclusive_maximum=exclusive_maximum)

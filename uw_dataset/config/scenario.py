@@ -160,7 +160,7 @@ class Scenario:
 
 
 def _parse_sequence(sec: Section) -> SequenceConfig:
-    seq_id = sec.raw('id')
+    seq_id = sec.raw('id', kind='identifier')
     if isinstance(seq_id, int) and not isinstance(seq_id, bool):
         raise sec.error(f'write the id as a quoted string (YAML read {seq_id!r} as a number)',
                         'id')
@@ -220,7 +220,7 @@ def _parse_waypoints(sec: Section) -> WaypointsConfig:
     degree = sec.integer('degree', 4, minimum=1)
     threshold = sec.number('threshold', 0.3, minimum=0.0)
     distance_condition = sec.boolean('distance_condition', handover == 'soft')
-    raw_poses = sec.raw('poses')
+    raw_poses = sec.raw('poses', kind='list')
     where = sec.field('poses')
     if not isinstance(raw_poses, list):
         raise sec.error(f'expected a list of waypoints, got {raw_poses!r}', 'poses')
@@ -268,13 +268,13 @@ def _parse_vehicles(root: Section, rates: RatesConfig) -> tuple[VehicleSpec, ...
         if root.has(key):
             raise root.error('give vehicle settings inside vehicles: when vehicles: is used',
                              key)
-    raw = root.raw('vehicles')
+    raw = root.raw('vehicles', kind='list')
     if not isinstance(raw, list) or not raw:
         raise root.error(f'expected a non-empty list of vehicles, got {raw!r}', 'vehicles')
     specs: list[VehicleSpec] = []
     for i, item in enumerate(raw):
         sec = Section(item, f'vehicles[{i}]', root.source)
-        vid = sec.raw('id', str(i))
+        vid = sec.raw('id', str(i), kind='identifier')
         vid = str(vid) if isinstance(vid, int) and not isinstance(vid, bool) else vid
         if not isinstance(vid, str) or len(vid) != 1 or vid not in ALPHABET:
             raise sec.error(f'must be one character of [0-9a-zA-Z], got {vid!r}', 'id')

@@ -77,9 +77,9 @@ class TerrainMesh:
     """A user's photogrammetry mesh used instead of the procedural terrain."""
 
     path: str
-    scale: tuple[float, float, float]
-    rotation_rpy_rad: tuple[float, float, float]
-    translation_m: tuple[float, float, float]
+    scale: tuple[float, ...]
+    rotation_rpy_rad: tuple[float, ...]
+    translation_m: tuple[float, ...]
     merge_distance_m: float
 
 
@@ -88,9 +88,9 @@ class TerrainConfig:
     """The seafloor."""
 
     kind: str
-    size_m: tuple[float, float]
+    size_m: tuple[float, ...]
     height_m: float
-    center_m: tuple[float, float]
+    center_m: tuple[float, ...]
     resolution_m: float
     detail_resolution_m: float
     detail_radius_m: float
@@ -106,7 +106,7 @@ class PipelineConfig:
     """A pipeline of 3 m pipes joined by 90 degree bends."""
 
     enabled: bool
-    start: tuple[float, float, float]
+    start: tuple[float, ...]
     runs: tuple[int, ...]
     turns: tuple[str, ...]
     support_height_m: float
@@ -117,10 +117,10 @@ class WaterConfig:
     """The world volume."""
 
     preset: str
-    color: tuple[float, float, float]
+    color: tuple[float, ...]
     density: float
     anisotropy: float
-    absorption_color: tuple[float, float, float]
+    absorption_color: tuple[float, ...]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -137,7 +137,7 @@ class SceneConfig:
 
 
 def _parse_markers(sec: Section) -> tuple[MarkerPlatform, ...]:
-    raw = sec.raw('markers', [])
+    raw = sec.raw('markers', [], kind='list')
     if not isinstance(raw, list):
         raise sec.error(f'expected a list of marker platforms, got {raw!r}', 'markers')
     platforms = []
@@ -149,7 +149,7 @@ def _parse_markers(sec: Section) -> tuple[MarkerPlatform, ...]:
             raise sub.error(f'duplicate platform name {name!r}', 'name')
         names.add(name)
         dictionary = sub.string('dictionary', 'DICT_4X4_50', choices=ARUCO_DICTIONARIES)
-        ids = sub.raw('ids', [4 * i, 4 * i + 1, 4 * i + 2, 4 * i + 3])
+        ids = sub.raw('ids', [4 * i, 4 * i + 1, 4 * i + 2, 4 * i + 3], kind='integers')
         if not isinstance(ids, list) or len(ids) != 4 or not all(
                 isinstance(v, int) and not isinstance(v, bool) and v >= 0 for v in ids):
             raise sub.error(f'expected 4 marker ids (integers >= 0), got {ids!r}', 'ids')
@@ -235,11 +235,11 @@ def _parse_terrain(sec: Section) -> TerrainConfig:
 def _parse_pipeline(sec: Section) -> PipelineConfig:
     enabled = sec.boolean('enabled', True)
     start = sec.vector('start', 3, (-80.0, 10.0, 0.0))
-    runs = sec.raw('runs', [30, 8, 25])
+    runs = sec.raw('runs', [30, 8, 25], kind='integers')
     if not isinstance(runs, list) or not runs or not all(
             isinstance(v, int) and not isinstance(v, bool) and v >= 1 for v in runs):
         raise sec.error(f'expected a list of pipe counts (integers >= 1), got {runs!r}', 'runs')
-    turns = sec.raw('turns', ['right', 'left'][:len(runs) - 1])
+    turns = sec.raw('turns', ['right', 'left'][:len(runs) - 1], kind='strings')
     if not isinstance(turns, list) or not all(t in ('left', 'right') for t in turns):
         raise sec.error(f'expected a list of left/right, got {turns!r}', 'turns')
     if len(turns) != len(runs) - 1:
@@ -272,7 +272,7 @@ def _parse_water(sec: Section) -> WaterConfig:
 
 def parse_scene(sec: Section) -> SceneConfig:
     """Parse ``scene:`` (absent: the default world without markers)."""
-    seed = sec.raw('seed', None)
+    seed = sec.raw('seed', None, kind='integer')
     if seed is not None:
         seed = sec.integer('seed', minimum=0, maximum=2 ** 63 - 1)
     light = sec.section('uniform_light')

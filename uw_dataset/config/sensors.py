@@ -28,8 +28,13 @@ from uw_dataset.errors import ConfigError
 __all__ = ['Mount', 'ImuNoise', 'ImuConfig', 'PressureConfig', 'CameraConfig', 'SensorsConfig',
            'EnvironmentConfig', 'LightConfig', 'CAMERA_TYPES', 'parse_sensors',
            'parse_environment',
-           'sensors_to_dict', 'environment_to_dict', 'FRONT_OPTICAL', 'IDENTITY_MOUNT']
+           'sensors_to_dict', 'environment_to_dict', 'FRONT_OPTICAL', 'IDENTITY_MOUNT',
+           'GRAVITY_M_S2', 'WATER_DENSITY_KG_M3', 'ATMOSPHERE_PA']
 
+# the environment's defaults (section ``environment``)
+GRAVITY_M_S2 = 9.81
+WATER_DENSITY_KG_M3 = 1025.0
+ATMOSPHERE_PA = 101325.0
 # Optical frame of a camera looking along base_link +x (columns: optical axes in base_link).
 FRONT_OPTICAL = ((0.0, 0.0, 1.0), (-1.0, 0.0, 0.0), (0.0, -1.0, 0.0))
 _ROTATION_TOLERANCE = 1e-9
@@ -40,8 +45,8 @@ _IDENTITY = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
 class Mount:
     """Pose of a sensor frame in base_link: p_B = R p_S + t."""
 
-    translation_m: tuple[float, float, float]
-    rotation: tuple[tuple[float, float, float], ...]
+    translation_m: tuple[float, ...]
+    rotation: tuple[tuple[float, ...], ...]
 
     @property
     def matrix(self) -> np.ndarray:
@@ -73,8 +78,8 @@ class ImuConfig:
     noise: ImuNoise
     gyroscope_resolution_rad_s: float
     accelerometer_resolution_m_s2: float
-    initial_gyroscope_bias_rad_s: tuple[float, float, float]
-    initial_accelerometer_bias_m_s2: tuple[float, float, float]
+    initial_gyroscope_bias_rad_s: tuple[float, ...]
+    initial_accelerometer_bias_m_s2: tuple[float, ...]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -111,7 +116,7 @@ class CameraConfig:
     mount: Mount
 
     @property
-    def intrinsics(self) -> tuple[float, float, float, float]:
+    def intrinsics(self) -> tuple[float, ...]:
         """[fu, fv, cu, cv] in pixels."""
         width, height = self.resolution
         focal = self.lens_mm / self.sensor_width_mm * width
@@ -133,7 +138,7 @@ class LightConfig:
     spot_angle_rad: float
     blend: float
     radius_m: float
-    color: tuple[float, float, float]
+    color: tuple[float, ...]
     mount: Mount
 
 
@@ -161,7 +166,7 @@ IDENTITY_MOUNT = Mount(translation_m=(0.0, 0.0, 0.0), rotation=_IDENTITY)
 
 
 def _rotation_from(sec: Section, key: str, default: Any) -> tuple[tuple[float, ...], ...]:
-    raw = sec.raw(key, None)
+    raw = sec.raw(key, None, kind='mapping')
     where = sec.field(key)
     if raw is None:
         return default
@@ -181,7 +186,7 @@ def _rotation_from(sec: Section, key: str, default: Any) -> tuple[tuple[float, .
                               f'(norm {norm:.9g})')
         matrix = quaternion_wxyz_matrix(quat / norm)
     else:
-        rows = sub.raw('matrix')
+        rows = sub.raw('matrix', kind='matrix')
         if not isinstance(rows, list) or len(rows) != 3:
             raise ConfigError(f'{sec.source}: {where}.matrix: expected 3 rows of 3 numbers')
         matrix = np.array([sub.check_vector(r, f'{where}.matrix[{i}]', 3)
@@ -224,7 +229,7 @@ def _name(sec: Section, default: str, names: set[str]) -> str:
 
 
 def _parse_noise(sec: Section) -> ImuNoise:
-    raw = sec.raw('noise', 'adis16448')
+    raw = sec.raw('noise', 'adis16448', kind='string')
     where = sec.field('noise')
     if isinstance(raw, str):
         if raw not in IMU_NOISE_PRESETS:
@@ -278,7 +283,7 @@ def _parse_camera(sec: Section, index: int, rates: Any, names: set[str],
     if cam_type not in CAMERA_TYPES:
         raise sec.error(f'unknown camera type {cam_type!r} (known: '
                         + ', '.join(f'{k} = {v}' for k, v in CAMERA_TYPES.items()) + ')', 'type')
-    number = sec.raw('number', 0)
+    number = sec.raw('number', 0, kind='identifier')
     number = str(number) if isinstance(number, int) and not isinstance(number, bool) else number
     if not isinstance(number, str) or len(number) != 1 or number not in ALPHABET:
         raise sec.error(f'must be one character of [0-9a-zA-Z], got {number!r}', 'number')
@@ -324,7 +329,7 @@ def _parse_light(sec: Section, index: int, names: set[str]) -> LightConfig:
 
 
 def _items(sec: Section, key: str, default_count: int) -> list[Section]:
-    raw = sec.raw(key, None)
+    raw = sec.raw(key, None, kind='list')
     if raw is None:
         return [Section({}, f'{sec.field(key)}[{i}]', sec.source) for i in range(default_count)]
     if not isinstance(raw, list):
@@ -343,7 +348,7 @@ def parse_sensors(sec: Section, rates: Any) -> SensorsConfig:
     slots: set[tuple[str, str]] = set()
     cameras = tuple(_parse_camera(s, i, rates, names, slots)
                     for i, s in enumerate(_items(sec, 'cameras', 1)))
-    if sec.raw('lights', None) is None:
+    if sec.raw('lights', None, kind='list') is None:
         light_secs = [Section(d, f'{sec.field("lights")}[{i}]', sec.source)
                       for i, d in enumerate(_DEFAULT_LIGHTS)]
     else:
@@ -356,9 +361,10 @@ def parse_sensors(sec: Section, rates: Any) -> SensorsConfig:
 def parse_environment(sec: Section) -> EnvironmentConfig:
     """Parse ``environment:`` (gravity, water density, atmosphere, depth offset)."""
     env = EnvironmentConfig(
-        gravity_m_s2=sec.number('gravity_m_s2', 9.81, exclusive_minimum=0.0),
-        water_density_kg_m3=sec.number('water_density_kg_m3', 1025.0, exclusive_minimum=0.0),
-        atmosphere_pa=sec.number('atmosphere_pa', 101325.0, minimum=0.0),
+        gravity_m_s2=sec.number('gravity_m_s2', GRAVITY_M_S2, exclusive_minimum=0.0),
+        water_density_kg_m3=sec.number('water_density_kg_m3', WATER_DENSITY_KG_M3,
+                                       exclusive_minimum=0.0),
+        atmosphere_pa=sec.number('atmosphere_pa', ATMOSPHERE_PA, minimum=0.0),
         depth_offset_m=sec.number('depth_offset_m', 0.0),
     )
     sec.finish()

@@ -93,13 +93,13 @@ def synthesize_vehicle(scenario: Scenario, spec: VehicleSpec, traj: Trajectory) 
                               gyro_clean=gyro_c, accel_clean=accel_c, gyro=gyro, accel=accel,
                               gyro_bias=bias_g, accel_bias=bias_a))
     pressures = []
-    for cfg in spec.sensors.pressures:
-        motion = sensor_motion(kinematics(cfg.rate_hz), cfg.mount)
+    for pcfg in spec.sensors.pressures:
+        motion = sensor_motion(kinematics(pcfg.rate_hz), pcfg.mount)
         depth_c, pressure_c = depth_pressure(motion, env)
-        rng = sensor_rng(scenario.seed, spec.id, cfg.name)
-        pressure = quantise(white_noise(pressure_c, cfg.noise_pa, rng), cfg.resolution_pa)
+        rng = sensor_rng(scenario.seed, spec.id, pcfg.name)
+        pressure = quantise(white_noise(pressure_c, pcfg.noise_pa, rng), pcfg.resolution_pa)
         depth = (pressure - env.atmosphere_pa) / (env.water_density_kg_m3 * env.gravity_m_s2)
-        pressures.append(PressureStream(config=cfg, stamps_ns=motion.stamps_ns,
+        pressures.append(PressureStream(config=pcfg, stamps_ns=motion.stamps_ns,
                                         pressure_clean_pa=pressure_c, depth_clean_m=depth_c,
                                         pressure_pa=pressure, depth_m=depth))
     cameras = tuple(CameraStream(config=cfg, motion=sensor_motion(kinematics(cfg.rate_hz),

@@ -25,6 +25,7 @@ from functools import reduce
 from typing import Any
 
 from uw_dataset.base.timebase import NS_PER_S, decimation, divides
+from uw_dataset.config.scenario import Scenario
 from uw_dataset.errors import ConfigError
 
 __all__ = ['Decimator', 'Pacer', 'LockstepGate', 'NodeParameters', 'parse_node_parameters',
@@ -98,7 +99,7 @@ class LockstepGate:
         return min(self.acked.values()) + self.window
 
 
-def ground_truth_step(scenario: Any, vehicle: int = 0) -> int:
+def ground_truth_step(scenario: Scenario, vehicle: int = 0) -> int:
     """Sim steps between live ground-truth samples: the gcd of the sensors' decimations.
 
     With the usual rates this is imu0's decimation, so the live ground truth has

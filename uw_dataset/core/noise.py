@@ -82,6 +82,7 @@ class ImuNoiseStream:
             start_g = np.asarray(self.cfg.initial_gyroscope_bias_rad_s, dtype=float)
             start_a = np.asarray(self.cfg.initial_accelerometer_bias_m_s2, dtype=float)
         else:
+            assert self._bias_a is not None
             start_g, start_a = self._bias_g, self._bias_a
         bias_g = start_g + np.cumsum(walk_g, axis=0)
         bias_a = start_a + np.cumsum(walk_a, axis=0)

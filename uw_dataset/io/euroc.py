@@ -1,6 +1,6 @@
 # Copyright 2026 uw_dataset developers
 # Licensed under the Apache License, Version 2.0
-"""The EuRoC-style folder of one vehicle, ``OUT/mav<id>/`` (design.md section 5).
+"""The EuRoC-style folder of one vehicle, ``OUT/mav<id>/`` (design.md section 5): its writer.
 
 The body frame B of EuRoC is the frame of the vehicle's first IMU (imu0): the
 ground truth is the pose of B in the world frame R = W, and each sensor's
@@ -10,19 +10,24 @@ the sensor's mount on the REP-103 base_link.
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from uw_dataset.config.scenario import Scenario
 from uw_dataset.config.sensors import Mount
 from uw_dataset.core.dataset import VehicleData
-from uw_dataset.base.rotations import matrix_quaternion_wxyz
-from uw_dataset.io.fast_csv import write_table_file
+from uw_dataset.base.rotations import matrix_quaternion_wxyz, quaternions_wxyz_matrices
+from uw_dataset.io.fast_csv import read_table_file, write_table_file
 from uw_dataset.io.opencv_yaml import matrix_node, write_opencv_yaml
 from uw_dataset.io.output import atomic_write_text
 
 __all__ = ['IMU_HEADER', 'GT_HEADER', 'CAM_HEADER', 'PRESSURE_HEADER', 'CAM_GT_HEADER',
-           'write_vehicle_folder', 'mav_folder', 'T_b_s']
+           'GROUND_TRUTH_FOLDER', 'T_b_s', 'write_vehicle_folder', 'write_sensor_yaml',
+           'write_imu_csv', 'write_ground_truth', 'write_pressure_csv', 'write_image_list',
+           'write_camera_ground_truth', 'read_table', 'read_camera_ground_truth']
+
+GROUND_TRUTH_FOLDER = 'state_groundtruth_estimate0'
 
 IMU_HEADER = ('#timestamp [ns],w_RS_S_x [rad s^-1],w_RS_S_y [rad s^-1],w_RS_S_z [rad s^-1],'
               'a_RS_S_x [m s^-2],a_RS_S_y [m s^-2],a_RS_S_z [m s^-2]')
@@ -36,26 +41,82 @@ CAM_GT_HEADER = ('#timestamp [ns],p_RC_R_x [m],p_RC_R_y [m],p_RC_R_z [m],q_RC_w 
                  'q_RC_y [],q_RC_z []')
 
 
-def mav_folder(out: Path, vehicle_id: str) -> Path:
-    """``OUT/mav<id>``."""
-    return Path(out) / f'mav{vehicle_id}'
-
-
 def T_b_s(body: Mount, sensor: Mount) -> np.ndarray:  # noqa: N802 (the frame names)
     """Pose of ``sensor`` in the frame of ``body`` (both mounted on base_link)."""
     return np.linalg.inv(body.matrix) @ sensor.matrix
 
 
-def _common(kind: str, comment: str, t_bs: np.ndarray, mount: Mount) -> list:
-    return [('sensor_type', kind, ''), ('comment', comment, ''),
-            ('T_BS', matrix_node(t_bs), 'sensor pose in the body frame B (= imu0)'),
-            ('T_base_link_S', matrix_node(mount.matrix), 'sensor pose in base_link (REP-103)')]
+# -- the one writer of every EuRoC file (simulate and convert both use these) -------------
+def write_sensor_yaml(folder: Path, kind: str, comment: str, t_bs: np.ndarray,
+                      t_base_s: np.ndarray, extra: list) -> None:
+    """``sensor.yaml``: type, comment, ``T_BS``, ``T_base_link_S`` and ``extra`` entries."""
+    write_opencv_yaml(Path(folder) / 'sensor.yaml', [
+        ('sensor_type', kind, ''), ('comment', comment, ''),
+        ('T_BS', matrix_node(t_bs), 'sensor pose in the body frame B (= imu0)'),
+        ('T_base_link_S', matrix_node(t_base_s), 'sensor pose in base_link (REP-103)')]
+        + extra)
 
 
-def write_vehicle_folder(out: Path, scenario: Scenario, data: VehicleData) -> list[Path]:
-    """Write ``OUT/mav<id>/`` and return the written sensor folders."""
-    root = mav_folder(out, data.spec.id)
+def write_imu_csv(folder: Path, stamps_ns: np.ndarray, gyro: np.ndarray,
+                  accel: np.ndarray) -> None:
+    """``data.csv`` of an IMU (rad/s, m/s^2 in the sensor frame)."""
+    write_table_file(Path(folder) / 'data.csv', IMU_HEADER, stamps_ns, np.hstack([gyro, accel]))
+
+
+def write_ground_truth(folder: Path, stamps_ns: np.ndarray, position_m: np.ndarray,
+                       quaternion_wxyz: np.ndarray, velocity_m_s: np.ndarray,
+                       gyro_bias: np.ndarray, accel_bias: np.ndarray, comment: str) -> None:
+    """``state_groundtruth_estimate0/``: pose and velocity of B in W, the IMU biases."""
+    folder = Path(folder)
+    write_table_file(folder / 'data.csv', GT_HEADER, stamps_ns,
+                     np.hstack([position_m, quaternion_wxyz, velocity_m_s, gyro_bias,
+                                accel_bias]))
+    write_opencv_yaml(folder / 'sensor.yaml', [
+        ('sensor_type', 'visual-inertial', ''), ('comment', comment, ''),
+        ('T_BS', matrix_node(np.eye(4)), '')])
+
+
+def write_pressure_csv(folder: Path, stamps_ns: np.ndarray, pressure_pa: np.ndarray,
+                       depth_m: np.ndarray) -> None:
+    """``data.csv`` of a pressure sensor (absolute Pa and the depth it means)."""
+    write_table_file(Path(folder) / 'data.csv', PRESSURE_HEADER, stamps_ns,
+                     np.column_stack([pressure_pa, depth_m]))
+
+
+def write_image_list(folder: Path, stamps_ns: Any, ext: str = 'png') -> None:
+    """``data.csv`` of an image folder: one ``<stamp>.<ext>`` per stamp."""
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    atomic_write_text(folder / 'data.csv', CAM_HEADER + '\n'
+                      + ''.join(f'{s},{s}.{ext}\n' for s in stamps_ns))
+
+
+def write_camera_ground_truth(folder: Path, stamps_ns: np.ndarray, position_m: np.ndarray,
+                              rotation: np.ndarray) -> None:
+    """``groundtruth.csv``: the camera's optical frame in the world at its stamps."""
+    write_table_file(Path(folder) / 'groundtruth.csv', CAM_GT_HEADER, stamps_ns,
+                     np.hstack([position_m, matrix_quaternion_wxyz(rotation)]))
+
+
+def read_table(path: Path, header: str) -> np.ndarray:
+    """Read one of the tables above, checking its exact header."""
+    return read_table_file(path, header.count(',') + 1, header=header)
+
+
+def read_camera_ground_truth(folder: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(stamps, rotations world <- optical, positions) of a camera's ``groundtruth.csv``."""
+    gt = read_table(Path(folder) / 'groundtruth.csv', CAM_GT_HEADER)
+    return gt[:, 0].astype(np.int64), quaternions_wxyz_matrices(gt[:, 4:8]), gt[:, 1:4]
+
+
+def write_vehicle_folder(root: Path, scenario: Scenario, data: VehicleData) -> list[Path]:
+    """Write one vehicle's EuRoC folder ``root`` and return the written sensor folders."""
     body = data.spec.sensors.imus[0].mount
+    return (_write_imus(root, data, body) + _write_ground_truth_of(root, data)
+            + _write_pressures(root, scenario, data, body) + _write_cameras(root, data, body))
+
+
+def _write_imus(root: Path, data: VehicleData, body: Mount) -> list[Path]:
     folders = []
     for imu in data.imus:
         cfg = imu.config
@@ -63,13 +124,11 @@ def write_vehicle_folder(out: Path, scenario: Scenario, data: VehicleData) -> li
         for suffix, gyro, accel, noise_on in (('', imu.gyro, imu.accel, True),
                                               ('_clean', imu.gyro_clean, imu.accel_clean, False)):
             folder = root / f'{cfg.name}{suffix}'
-            write_table_file(folder / 'data.csv', IMU_HEADER, imu.motion.stamps_ns,
-                             np.hstack([gyro, accel]))
+            write_imu_csv(folder, imu.motion.stamps_ns, gyro, accel)
             scale = 1.0 if noise_on else 0.0
             what = (f'noise profile {noise.profile}' if noise_on
                     else 'clean: no noise, bias or quantisation')
-            write_opencv_yaml(folder / 'sensor.yaml', _common(
-                'imu', f'uw_dataset {cfg.name} ({what})', T_b_s(body, cfg.mount), cfg.mount) + [
+            fields = [
                 ('rate_hz', cfg.rate_hz, ''),
                 ('gyroscope_noise_density', scale * noise.gyroscope_noise_density,
                  '[ rad / s / sqrt(Hz) ]'),
@@ -81,66 +140,72 @@ def write_vehicle_folder(out: Path, scenario: Scenario, data: VehicleData) -> li
                  '[ m / s^3 / sqrt(Hz) ]'),
                 ('gyroscope_resolution', scale * cfg.gyroscope_resolution_rad_s, '[ rad / s ]'),
                 ('accelerometer_resolution', scale * cfg.accelerometer_resolution_m_s2,
-                 '[ m / s^2 ]'),
-            ])
+                 '[ m / s^2 ]')]
+            write_sensor_yaml(folder, 'imu', f'uw_dataset {cfg.name} ({what})',
+                              T_b_s(body, cfg.mount), cfg.mount.matrix, fields)
             folders.append(folder)
+    return folders
+
+
+def _write_ground_truth_of(root: Path, data: VehicleData) -> list[Path]:
     imu0 = data.imus[0]
-    gt = root / 'state_groundtruth_estimate0'
-    quat = matrix_quaternion_wxyz(imu0.motion.rotation)
-    write_table_file(gt / 'data.csv', GT_HEADER, imu0.motion.stamps_ns,
-                     np.hstack([imu0.motion.position_m, quat, imu0.motion.velocity_m_s,
-                                imu0.gyro_bias, imu0.accel_bias]))
-    write_opencv_yaml(gt / 'sensor.yaml', [
-        ('sensor_type', 'visual-inertial', ''),
-        ('comment', 'uw_dataset exact ground truth: pose and velocity of B (imu0) in the world '
-                    'frame, and the simulated biases of the imu0 stream', ''),
-        ('T_BS', matrix_node(np.eye(4)), ''),
-    ])
-    folders.append(gt)
+    gt = root / GROUND_TRUTH_FOLDER
+    write_ground_truth(gt, imu0.motion.stamps_ns, imu0.motion.position_m,
+                       matrix_quaternion_wxyz(imu0.motion.rotation), imu0.motion.velocity_m_s,
+                       imu0.gyro_bias, imu0.accel_bias,
+                       'uw_dataset exact ground truth: pose and velocity of B (imu0) in the '
+                       'world frame, and the simulated biases of the imu0 stream')
+    return [gt]
+
+
+def _write_pressures(root: Path, scenario: Scenario, data: VehicleData,
+                     body: Mount) -> list[Path]:
+    folders = []
     env = scenario.environment
     for pressure in data.pressures:
-        cfg = pressure.config
+        pcfg = pressure.config
         for suffix, p_pa, depth, noise_on in (
                 ('', pressure.pressure_pa, pressure.depth_m, True),
                 ('_clean', pressure.pressure_clean_pa, pressure.depth_clean_m, False)):
-            folder = root / f'{cfg.name}{suffix}'
-            write_table_file(folder / 'data.csv', PRESSURE_HEADER, pressure.stamps_ns,
-                             np.column_stack([p_pa, depth]))
-            write_opencv_yaml(folder / 'sensor.yaml', _common(
-                'pressure', f'uw_dataset {cfg.name}: absolute pressure = atmosphere + rho g depth'
-                + ('' if noise_on else ' (clean)'), T_b_s(body, cfg.mount), cfg.mount) + [
-                ('rate_hz', cfg.rate_hz, ''),
-                ('noise_pa', cfg.noise_pa if noise_on else 0.0, '[ Pa ] white noise std'),
-                ('resolution_pa', cfg.resolution_pa if noise_on else 0.0, '[ Pa ]'),
-                ('water_density_kg_m3', env.water_density_kg_m3, ''),
-                ('gravity_m_s2', env.gravity_m_s2, ''),
-                ('atmosphere_pa', env.atmosphere_pa, ''),
-                ('depth_offset_m', env.depth_offset_m, 'depth = depth_offset_m - z_world'),
-            ])
+            folder = root / f'{pcfg.name}{suffix}'
+            write_pressure_csv(folder, pressure.stamps_ns, p_pa, depth)
+            write_sensor_yaml(
+                folder, 'pressure', f'uw_dataset {pcfg.name}: absolute pressure = atmosphere + '
+                'rho g depth' + ('' if noise_on else ' (clean)'), T_b_s(body, pcfg.mount),
+                pcfg.mount.matrix, [
+                    ('rate_hz', pcfg.rate_hz, ''),
+                    ('noise_pa', pcfg.noise_pa if noise_on else 0.0, '[ Pa ] white noise std'),
+                    ('resolution_pa', pcfg.resolution_pa if noise_on else 0.0, '[ Pa ]'),
+                    ('water_density_kg_m3', env.water_density_kg_m3, ''),
+                    ('gravity_m_s2', env.gravity_m_s2, ''),
+                    ('atmosphere_pa', env.atmosphere_pa, ''),
+                    ('depth_offset_m', env.depth_offset_m, 'depth = depth_offset_m - z_world'),
+                ])
             folders.append(folder)
+    return folders
+
+
+def _write_cameras(root: Path, data: VehicleData, body: Mount) -> list[Path]:
+    folders = []
     for cam in data.cameras:
-        cfg = cam.config
-        folder = root / cfg.name
-        folder.mkdir(parents=True, exist_ok=True)
-        stamps = cam.motion.stamps_ns
-        atomic_write_text(folder / 'data.csv', CAM_HEADER + '\n'
-                          + ''.join(f'{s},{s}.png\n' for s in stamps))
-        write_table_file(folder / 'groundtruth.csv', CAM_GT_HEADER, stamps,
-                         np.hstack([cam.motion.position_m,
-                                    matrix_quaternion_wxyz(cam.motion.rotation)]))
-        write_opencv_yaml(folder / 'sensor.yaml', _common(
-            'camera', f'uw_dataset {cfg.name}: type {cfg.type}{cfg.number}, preset {cfg.preset}',
-            T_b_s(body, cfg.mount), cfg.mount) + [
-            ('rate_hz', cfg.rate_hz, ''),
-            ('resolution', list(cfg.resolution), '[ width, height ] pixels'),
-            ('camera_model', 'pinhole', ''),
-            ('intrinsics', list(cfg.intrinsics), 'fu, fv, cu, cv'),
-            ('distortion_model', 'radial-tangential', ''),
-            ('distortion_coefficients', [0.0, 0.0, 0.0, 0.0], 'k1, k2, p1, p2'),
-            ('lens_mm', cfg.lens_mm, ''),
-            ('sensor_width_mm', cfg.sensor_width_mm, ''),
-            ('f_stop', cfg.f_stop, ''),
-            ('focus_distance_m', cfg.focus_distance_m, ''),
-        ])
+        ccfg = cam.config
+        folder = root / ccfg.name
+        write_image_list(folder, cam.motion.stamps_ns)
+        write_camera_ground_truth(folder, cam.motion.stamps_ns, cam.motion.position_m,
+                                  cam.motion.rotation)
+        write_sensor_yaml(
+            folder, 'camera', f'uw_dataset {ccfg.name}: type {ccfg.type}{ccfg.number}, preset '
+            f'{ccfg.preset}', T_b_s(body, ccfg.mount), ccfg.mount.matrix, [
+                ('rate_hz', ccfg.rate_hz, ''),
+                ('resolution', list(ccfg.resolution), '[ width, height ] pixels'),
+                ('camera_model', 'pinhole', ''),
+                ('intrinsics', list(ccfg.intrinsics), 'fu, fv, cu, cv'),
+                ('distortion_model', 'radial-tangential', ''),
+                ('distortion_coefficients', [0.0, 0.0, 0.0, 0.0], 'k1, k2, p1, p2'),
+                ('lens_mm', ccfg.lens_mm, ''),
+                ('sensor_width_mm', ccfg.sensor_width_mm, ''),
+                ('f_stop', ccfg.f_stop, ''),
+                ('focus_distance_m', ccfg.focus_distance_m, ''),
+            ])
         folders.append(folder)
     return folders

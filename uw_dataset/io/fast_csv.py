@@ -201,7 +201,7 @@ def _write_rows(stream: BinaryIO, first: np.ndarray, values: np.ndarray, separat
     starts = range(0, first.shape[0], _ROW_CHUNK)
     # the compiled formatter releases the GIL: format chunks on all cores, write in order
     workers = max(1, min(len(starts), os.cpu_count() or 1, _MAX_THREADS))
-    buffers = queue.SimpleQueue()
+    buffers: queue.SimpleQueue[np.ndarray] = queue.SimpleQueue()
     for _ in range(workers + 1):
         buffers.put(np.empty(size, dtype=np.uint8))
 

@@ -19,7 +19,7 @@ from uw_dataset.errors import OutputError
 __all__ = ['atomic_write', 'atomic_write_text', 'output_folder', 'remove_stale_temporaries']
 
 
-def atomic_write(path: Path, write: Callable[[BinaryIO], None]) -> None:
+def atomic_write(path: Path, write: Callable[[BinaryIO], object]) -> None:
     """Call ``write(stream)`` on a temporary file, then rename it to ``path``."""
     path = Path(path)
     tmp = path.with_name(f'.{path.name}.tmp-{os.getpid()}')

@@ -13,11 +13,9 @@ from uw_dataset.errors import DatasetError
 from uw_dataset.io.fast_csv import write_table_file
 from uw_dataset.io.output import atomic_write_text
 
-__all__ = ['TRAJECTORY_FILE', 'EVENTS_FILE', 'EVENTS_COLUMNS', 'write_trajectory',
-           'read_trajectory', 'write_events', 'read_events']
+__all__ = ['EVENTS_COLUMNS', 'write_trajectory', 'read_trajectory', 'write_events',
+           'read_events']
 
-TRAJECTORY_FILE = 'trajectory.csv'
-EVENTS_FILE = 'waypoint_events.csv'
 EVENTS_COLUMNS = ('t_ns', 'waypoint_index', 'reason')
 
 

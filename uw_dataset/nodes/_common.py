@@ -14,7 +14,8 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-from uw_dataset.config.scenario import load_scenario
+from uw_dataset.base.naming import mav_name
+from uw_dataset.config.scenario import Scenario, load_scenario
 from uw_dataset.core.live import DEFAULT_WINDOW_STEPS, parse_node_parameters
 from uw_dataset.errors import UwDatasetError
 from uw_dataset.nodes import MESSAGE_PACKAGES
@@ -77,7 +78,7 @@ def has_tf2_msgs() -> bool:
 
 
 class RclpyFactory:
-    """ros_messages factory building rclpy message classes."""
+    """io.bag.messages factory building rclpy message classes."""
 
     def __init__(self) -> None:
         self._classes: dict[str, type] = {}
@@ -141,7 +142,7 @@ class UwNode(Node):
             raise UwDatasetError(f'parameter vehicle: scenario has '
                                  f'{len(self.scenario.vehicles)} vehicle(s)')
         self.spec = self.scenario.vehicles[self.params.vehicle]
-        self.prefix = f'/mav{self.spec.id}' if len(self.scenario.vehicles) > 1 else ''
+        self.prefix = f'/{mav_name(self.spec.id)}' if len(self.scenario.vehicles) > 1 else ''
         self.factory = RclpyFactory()
         self.sensor_qos = sensor_qos(self.params.lockstep_window)
         self.exit_code = 0
@@ -184,7 +185,7 @@ class UwNode(Node):
 
     def frame(self, name: str) -> str:
         """Frame id, prefixed with the vehicle when the scenario has several."""
-        return f'mav{self.spec.id}/{name}' if self.prefix else name
+        return f'{mav_name(self.spec.id)}/{name}' if self.prefix else name
 
     def _refuse_changes(self, params: list) -> Any:
         from rcl_interfaces.msg import SetParametersResult
@@ -199,6 +200,16 @@ class LockstepPeer:
     Subclasses implement ``handled_until()`` (the last sim step fully handled) and
     may override ``on_final()`` (called once the final step is acknowledged).
     """
+
+    # provided by the UwNode (an rclpy Node) the mixin is combined with
+    factory: Any
+    params: Any
+    scenario: Scenario
+    sensor_qos: Any
+    create_publisher: Any
+    create_timer: Any
+    get_name: Any
+    exit_when_vehicle_gone: Any
 
     def init_lockstep(self) -> None:
         """Create the ack publisher, the ready timer and the watch on the vehicle."""
@@ -225,7 +236,7 @@ class LockstepPeer:
         return True
 
     def _publish_ack(self, step: int) -> None:
-        from uw_dataset.io.ros_messages import header
+        from uw_dataset.io.bag.messages import header
         stamp = int(round(step * 1e9 / self.scenario.rates.sim_hz))
         self.pub_ack.publish(header(self.factory, stamp, self.get_name()))
 
@@ -282,7 +293,7 @@ class DrainingExecutor(SingleThreadedExecutor):
         first = take(sub)
         if first is None:
             return None
-        more = []
+        more: list[Any] = []
         try:
             with sub.handle:
                 while len(more) < _DRAIN:

@@ -8,7 +8,7 @@ with the same stamp into the bag. All cameras share the first camera's rate.
 from __future__ import annotations
 
 from uw_dataset.core.sensors import sensor_motion
-from uw_dataset.io import ros_messages as rm
+from uw_dataset.io.bag import messages as rm
 from uw_dataset.nodes._common import run_node
 from uw_dataset.nodes._follower import StateFollower
 

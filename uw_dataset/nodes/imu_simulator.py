@@ -12,7 +12,7 @@ import numpy as np
 
 from uw_dataset.core.noise import ImuNoiseStream, sensor_rng
 from uw_dataset.core.sensors import imu_clean
-from uw_dataset.io import ros_messages as rm
+from uw_dataset.io.bag import messages as rm
 from uw_dataset.nodes._common import run_node, set_stamp, set_vector
 from uw_dataset.nodes._follower import StateFollower
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from uw_dataset.core.noise import quantise, sensor_rng, white_noise
 from uw_dataset.core.sensors import depth_pressure, sensor_motion
-from uw_dataset.io import ros_messages as rm
+from uw_dataset.io.bag import messages as rm
 from uw_dataset.nodes._common import run_node, set_stamp
 from uw_dataset.nodes._follower import StateFollower
 

@@ -18,18 +18,21 @@ which waits for that acknowledgement, has left.
 """
 from __future__ import annotations
 
+import functools
 import struct
 import threading
 from pathlib import Path
+from typing import Any
 
 from uw_dataset.core.live import StreamCompleteness, ground_truth_step
 from uw_dataset.base.timebase import decimation
 from uw_dataset.errors import OutputError, UwDatasetError
-from uw_dataset.io import ros_messages as rm
-from uw_dataset.io.bag_writer import LATCHED_QOS as BAG_LATCHED
-from uw_dataset.io.bag_writer import SENSOR_QOS as BAG_SENSOR
-from uw_dataset.io.bag_writer import BagWriter
-from uw_dataset.io.convert import convert     # imported now: nothing heavy at shutdown
+from uw_dataset.io.bag import messages as rm
+from uw_dataset.io.bag.writer import LATCHED_QOS as BAG_LATCHED
+from uw_dataset.io.bag.writer import SENSOR_QOS as BAG_SENSOR
+from uw_dataset.io.bag.writer import BagWriter
+from uw_dataset.pipeline.convert import convert     # imported now: nothing heavy at shutdown
+from uw_dataset.pipeline.layout import DatasetLayout
 from uw_dataset.nodes._common import (LATCHED_QOS, RECORD_QOS, LockstepPeer, UwNode,
                                       has_tf2_msgs, run_node, stamp_ns_of)
 
@@ -63,15 +66,16 @@ class Recorder(LockstepPeer, UwNode):
         if not self.params.out:
             raise UwDatasetError('parameter out: output folder is required')
         self.out = Path(self.params.out)
-        for name in ('bag', 'euroc'):
-            if (self.out / name).exists():
-                raise OutputError(f'{self.out / name}: exists; refusing to overwrite')
+        self.layout = DatasetLayout(self.out)
+        for path in (self.layout.bag, self.layout.euroc):
+            if path.exists():
+                raise OutputError(f'{path}: exists; refusing to overwrite')
         self.live_tf = has_tf2_msgs()
         self.bag_factory = rm.RosbagsFactory()
         streams = self._streams()
         self.types = {topic: msgtype for topic, msgtype, _ in streams}
         self.out.mkdir(parents=True, exist_ok=True)
-        self.bag = BagWriter(self.out / 'bag', self.bag_factory.typestore, compression='zstd',
+        self.bag = BagWriter(self.layout.bag, self.bag_factory.typestore, compression='zstd',
                              metadata={'seed': str(self.scenario.seed), 'source': 'recorder'})
         self.bag.__enter__()
         self._closed = False
@@ -86,7 +90,7 @@ class Recorder(LockstepPeer, UwNode):
                                             if self.live_tf or t not in ('/tf', '/tf_static')})
         self.sim_hz = self.scenario.rates.sim_hz
         self.init_lockstep()
-        self.get_logger().info(f'recording {len(streams)} topics into {self.out / "bag"}')
+        self.get_logger().info(f'recording {len(streams)} topics into {self.layout.bag}')
 
     def _streams(self) -> list[tuple[str, str, int | None]]:
         """(topic, type, sim steps between samples; None = latched once) of every stream."""
@@ -127,7 +131,7 @@ class Recorder(LockstepPeer, UwNode):
             if topic in ('/tf', '/tf_static') and not self.live_tf:
                 continue
             self._recorded_subs.append(self.create_subscription(
-                self.factory.cls(msgtype), topic, lambda data, t=topic: self._on_message(t, data),
+                self.factory.cls(msgtype), topic, functools.partial(self._on_message, topic),
                 LATCHED_QOS if latched else RECORD_QOS, raw=True))
         if not self.live_tf:
             f = self.bag_factory
@@ -138,7 +142,7 @@ class Recorder(LockstepPeer, UwNode):
         stamp = header_stamp_ns(data, self.types[topic])
         if stamp is not None:
             return stamp
-        msg = self.bag_factory.typestore.deserialize_cdr(data, self.types[topic])
+        msg: Any = self.bag_factory.typestore.deserialize_cdr(data, self.types[topic])
         if self.types[topic] == _TF:
             return stamp_ns_of(msg.transforms[0].header.stamp) if msg.transforms else 0
         return stamp_ns_of(msg.header.stamp)
@@ -159,7 +163,7 @@ class Recorder(LockstepPeer, UwNode):
     def _write_tf(self, data: bytes) -> None:
         """/tf world -> base_link from a ground-truth pose (what the vehicle would send)."""
         f = self.bag_factory
-        pose = f.typestore.deserialize_cdr(data, 'geometry_msgs/msg/PoseStamped')
+        pose: Any = f.typestore.deserialize_cdr(data, 'geometry_msgs/msg/PoseStamped')
         position = pose.pose.position
         transform = f.make('geometry_msgs/msg/TransformStamped', header=pose.header,
                            child_frame_id=self.frame('base_link'),
@@ -204,7 +208,7 @@ class Recorder(LockstepPeer, UwNode):
     def _add_image(self, cam, stamp: int) -> None:
         import cv2
         root = Path(self.params.render_folder)
-        for path in (root / f'mav{self.spec.id}' / cam.name / 'data' / f'{stamp}.png',
+        for path in (DatasetLayout(root).mav(self.spec.id) / cam.name / 'data' / f'{stamp}.png',
                      root / cam.name / f'{stamp}.png'):
             if path.exists():
                 bgr = cv2.imread(str(path), cv2.IMREAD_COLOR)
@@ -223,8 +227,8 @@ class Recorder(LockstepPeer, UwNode):
         self._closed = True
         try:
             self.bag.__exit__(None, None, None)
-            convert(self.out / 'bag', self.out / 'euroc', to='euroc')
-            self.get_logger().info(f'wrote {self.out / "bag"} and {self.out / "euroc"}')
+            convert(self.layout.bag, self.layout.euroc, to='euroc')
+            self.get_logger().info(f'wrote {self.layout.bag} and {self.layout.euroc}')
         finally:
             self.finished.set()
 

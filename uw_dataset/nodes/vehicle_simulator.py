@@ -30,7 +30,7 @@ from uw_dataset.core.live import LockstepGate, Pacer, ground_truth_step
 from uw_dataset.base.rotations import body_rates, euler_xyz_matrix, matrix_quaternion_wxyz
 from uw_dataset.core.simulate import VehicleStepper
 from uw_dataset.base.timebase import stamps_ns
-from uw_dataset.io import ros_messages as rm
+from uw_dataset.io.bag import messages as rm
 from uw_dataset.nodes._common import (ACK_TOPIC, END_TOPIC, LATCHED_QOS,
                                       STATE_TOPIC, STATE_TYPE, UwNode,
                                       has_tf2_msgs, run_node, set_quaternion, set_stamp,
@@ -137,12 +137,14 @@ class VehicleSimulator(UwNode):
                     f'clock at real_time_factor {self.pacer.rtf:g}: median '
                     f'{np.median(late):.2f} ms, p99 {np.percentile(late, 99):.2f} ms, max '
                     f'{late.max():.2f} ms over {late.size} samples')
-        late = sorted(p for p, step in self.gate.acked.items() if step < self.final_step)
-        if late and time.monotonic() - self._end_wall < FINAL_ACK_TIMEOUT_S:
+        final = self.final_step if self.final_step is not None else 0
+        silent = sorted(p for p, step in self.gate.acked.items() if step < final)
+        end_wall = self._end_wall if self._end_wall is not None else time.monotonic()
+        if silent and time.monotonic() - end_wall < FINAL_ACK_TIMEOUT_S:
             return
         self.timer.cancel()
-        if late:
-            self.get_logger().error(f'{", ".join(late)} did not acknowledge the final step '
+        if silent:
+            self.get_logger().error(f'{", ".join(silent)} did not acknowledge the final step '
                                     f'{self.final_step} within {FINAL_ACK_TIMEOUT_S:g} s')
             self.exit_code = 1
         rclpy.try_shutdown()
@@ -197,7 +199,7 @@ class GroundTruthMessages:
         self.tf = rm.tf_msg(f, [rm.transform_msg(f, 0, world, base, eye, zero)]) \
             if with_tf else None
         self._state = f.make(STATE_TYPE, header=rm.header(f, 0, world), joint_names=[base])
-        self._points = []
+        self._points: list[Any] = []
         self._factory = f
 
     def state(self, stamps: np.ndarray, quats: np.ndarray, p_m: np.ndarray,

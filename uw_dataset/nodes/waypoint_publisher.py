@@ -7,8 +7,10 @@ the total (unwrapped) angles from the same scenario file, which a Path cannot ca
 """
 from __future__ import annotations
 
+import numpy as np
+
 from uw_dataset.base.rotations import euler_xyz_matrix
-from uw_dataset.io import ros_messages as rm
+from uw_dataset.io.bag import messages as rm
 from uw_dataset.nodes._common import LATCHED_QOS, UwNode, run_node
 
 __all__ = ['WaypointPublisher', 'main']
@@ -22,7 +24,8 @@ class WaypointPublisher(UwNode):
         f = self.factory
         self.publisher = self.create_publisher(f.cls('nav_msgs/msg/Path'),
                                                f'{self.prefix}/waypoints', LATCHED_QOS)
-        poses = [rm.pose_stamped_msg(f, 0, 'world', euler_xyz_matrix(w.pose[3:]), w.pose[:3])
+        poses = [rm.pose_stamped_msg(f, 0, 'world', euler_xyz_matrix(np.array(w.pose[3:])),
+                                     np.array(w.pose[:3]))
                  for w in self.spec.waypoints.poses]
         self.publisher.publish(f.make('nav_msgs/msg/Path', header=rm.header(f, 0, 'world'),
                                       poses=poses))

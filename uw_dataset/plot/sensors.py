@@ -15,7 +15,8 @@ import numpy as np
 
 from uw_dataset.config.scenario import Scenario
 from uw_dataset.base.rotations import quaternion_wxyz_matrix, quaternions_wxyz_matrices
-from uw_dataset.io.euroc import T_b_s, mav_folder
+from uw_dataset.io.euroc import GROUND_TRUTH_FOLDER, T_b_s
+from uw_dataset.pipeline.layout import DatasetLayout, mav_name
 
 __all__ = ['plot_sensors']
 
@@ -72,22 +73,22 @@ def _frusta(ax, cam_gt: np.ndarray, intrinsics: list, resolution: list) -> None:
         ax.plot(loop[:, 0], loop[:, 1], loop[:, 2], color='C2', lw=0.6)
 
 
-def plot_sensors(folder: Path, out: Path, scenario: Scenario) -> list[Path]:
-    """Write the sensor plots of every vehicle into ``folder``; returns the paths."""
+def plot_sensors(layout: DatasetLayout, scenario: Scenario) -> list[Path]:
+    """Write the sensor plots of every vehicle into the plots folder; returns the paths."""
     import matplotlib
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
 
     from uw_dataset.io.opencv_yaml import read_opencv_yaml
 
-    folder = Path(folder)
+    folder = layout.plots
     folder.mkdir(parents=True, exist_ok=True)
     written = []
     env = scenario.environment
     title = f'sequence {scenario.sequence.id}'
     for spec in scenario.vehicles:
-        mav = mav_folder(out, spec.id)
-        gt = _load(mav / 'state_groundtruth_estimate0' / 'data.csv')
+        mav = layout.mav(spec.id)
+        gt = _load(mav / GROUND_TRUTH_FOLDER / 'data.csv')
         r_wb = quaternions_wxyz_matrices(gt[:, 4:8])   # ground truth: B = the first IMU
         for imu in spec.sensors.imus:
             r_bs = T_b_s(spec.sensors.imus[0].mount, imu.mount)[:3, :3]
@@ -107,9 +108,9 @@ def plot_sensors(folder: Path, out: Path, scenario: Scenario) -> list[Path]:
             for ax in axes:
                 ax.grid(alpha=0.3)
                 ax.legend(loc='best', fontsize=8)
-            fig.suptitle(f'{title}: depth gauge, mav{spec.id}')
+            fig.suptitle(f'{title}: depth gauge, {mav_name(spec.id)}')
             fig.tight_layout()
-            written.append(folder / f'mav{spec.id}_depth_pressure.png')
+            written.append(folder / f'{mav_name(spec.id)}_depth_pressure.png')
             fig.savefig(written[-1], dpi=110)
             plt.close(fig)
         fig = plt.figure(figsize=(8, 7))
@@ -127,8 +128,8 @@ def plot_sensors(folder: Path, out: Path, scenario: Scenario) -> list[Path]:
         ax.set_zlabel('z [m]')
         ax.set_box_aspect(np.ptp(np.vstack([gt[:, 1:4], wps[:, :3]]), axis=0) + 0.5)
         ax.legend(loc='best', fontsize=8)
-        ax.set_title(f'{title}: mav{spec.id} trajectory and cameras')
-        written.append(folder / f'mav{spec.id}_trajectory_3d.png')
+        ax.set_title(f'{title}: {mav_name(spec.id)} trajectory and cameras')
+        written.append(folder / f'{mav_name(spec.id)}_trajectory_3d.png')
         fig.savefig(written[-1], dpi=110)
         plt.close(fig)
     return written

@@ -29,6 +29,9 @@ import time
 from pathlib import Path
 from typing import Any, Callable
 
+from uw_dataset.pipeline.layout import ATTEMPTS_LOG, MANIFEST
+from uw_dataset.render.job import FrameRecord, RenderJob, frame_files, parse_line
+
 __all__ = ['render_frame', 'render_on_cluster', 'open_cluster', 'ClusterError']
 
 _PROCESSES: dict[tuple[str, str | None], subprocess.Popen] = {}
@@ -45,8 +48,10 @@ def _start(job_path: str, blender: str | None, name: str) -> subprocess.Popen:
     env['UW_DATASET_WORKER'] = name            # the writer named in each frame's record
     proc = subprocess.Popen(cmd, stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True,
                             env=env, bufsize=1)
+    assert proc.stdout is not None
     for line in proc.stdout:
-        if line.startswith('uw_dataset: ready'):
+        parsed = parse_line(line)
+        if parsed is not None and parsed.event == 'ready':
             return proc
     raise RuntimeError(f'render process exited with {proc.wait()} before it was ready')
 
@@ -63,7 +68,7 @@ def _worker_name() -> str:
 def render_frame(job_path: str, index: int, blender: str | None = None) -> dict[str, Any]:
     """Dask task: render frame ``index`` in this worker's long-lived render process."""
     name = _worker_name()
-    log = Path(job_path).parent / 'attempts.log'
+    log = Path(job_path).parent / ATTEMPTS_LOG
     with open(log, 'a') as stream:            # one short line per attempt (O_APPEND)
         stream.write(json.dumps({'index': index, 'worker': name, 'host': socket.gethostname(),
                                  'pid': os.getpid(), 'start': time.time()}) + '\n')
@@ -73,37 +78,34 @@ def render_frame(job_path: str, index: int, blender: str | None = None) -> dict[
         if proc is None or proc.poll() is not None:
             proc = _PROCESSES[key] = _start(job_path, blender, name)
         start = time.monotonic()
+        assert proc.stdin is not None and proc.stdout is not None
         proc.stdin.write(f'{index}\n')
         proc.stdin.flush()
-        reply = ''
+        reply = None
         for line in proc.stdout:          # Blender's own log lines come through too
-            if line.startswith(('uw_dataset: served', 'uw_dataset: failed')):
-                reply = line
+            reply = parse_line(line)
+            if reply is not None and reply.event in ('served', 'failed'):
                 break
-    if not reply:
+            reply = None
+    if reply is None:
         _PROCESSES.pop(key, None)
         raise RuntimeError(f'render process of {name} died during frame {index}')
-    words = reply.split()
-    if words[1] != 'served':
-        raise RuntimeError(f'frame {index} failed on {name}: {reply.strip()}')
-    seconds = float(words[3])
-    result = {'index': index, 'worker': name, 'seconds': seconds if seconds >= 0 else None,
+    if reply.event != 'served':
+        raise RuntimeError(f'frame {index} failed on {name}: {reply.fields["error"]}')
+    seconds = reply.fields['seconds']
+    result = {'index': index, 'worker': name, 'seconds': seconds,
               'wall_s': time.monotonic() - start}
-    if seconds < 0:      # done meanwhile, e.g. by the orphan of a killed worker: say by whom
+    if seconds is None:  # done meanwhile, e.g. by the orphan of a killed worker: say by whom
         result.update(_record(job_path, index), skipped=True)
     return result
 
 
 def _record(job_path: str, index: int) -> dict[str, Any]:
-    from uw_dataset.render.worker import frame_files
-    job = json.loads(Path(job_path).read_text())
-    frame = job['frames'][index]
-    done = frame_files(Path(job['output_dir']), frame['camera'], frame['stamp_ns'])['done']
-    try:
-        record = json.loads(done.read_text())
-    except (OSError, ValueError):
-        return {}
-    return {'worker': record.get('writer', '?'), 'seconds': record.get('seconds')}
+    job = RenderJob.load(Path(job_path))
+    frame = job.frames[index]
+    record = FrameRecord.read(frame_files(Path(job.output_dir), frame.camera,
+                                          frame.stamp_ns)['done'])
+    return {} if record is None else {'worker': record.writer, 'seconds': record.seconds}
 
 
 def open_cluster(*, workers: int | None = None, scheduler: str | None = None,
@@ -134,9 +136,9 @@ def open_cluster(*, workers: int | None = None, scheduler: str | None = None,
         except (OSError, yaml.YAMLError) as exc:
             raise ClusterError(f'--slurm {slurm}: cannot read: {exc}') from None
         count = int(options.pop('workers', 1))
-        cluster = SLURMCluster(**options)
-        cluster.scale(count)
-        return Client(cluster), cluster
+        slurm_cluster = SLURMCluster(**options)
+        slurm_cluster.scale(count)
+        return Client(slurm_cluster), slurm_cluster
     cluster = LocalCluster(n_workers=int(workers or 1), threads_per_worker=1, processes=True,
                            dashboard_address=None, silence_logs=logging.ERROR)
     return Client(cluster), cluster
@@ -158,11 +160,11 @@ def render_on_cluster(job_path: Path, todo: list[int], client, *, blender: str |
     return results
 
 
-def write_manifest(render_dir: Path, job: dict[str, Any], results: list[dict[str, Any]],
+def write_manifest(render_dir: Path, job: RenderJob, results: list[dict[str, Any]],
                    wall_s: float) -> dict[str, Any]:
     """``manifest.json``: per frame worker, seconds, attempts; per worker frames per hour."""
     attempts: dict[int, list[str]] = {}
-    log = render_dir / 'attempts.log'
+    log = render_dir / ATTEMPTS_LOG
     if log.exists():
         for line in log.read_text().splitlines():
             try:
@@ -170,10 +172,11 @@ def write_manifest(render_dir: Path, job: dict[str, Any], results: list[dict[str
             except ValueError:
                 continue
             attempts.setdefault(int(entry['index']), []).append(entry['worker'])
-    frames, workers = {}, {}
+    frames: dict[str, dict[str, Any]] = {}
+    workers: dict[str, dict[str, Any]] = {}
     for result in results:
-        frame = job['frames'][result['index']]
-        key = f'{frame["camera"]}/{frame["stamp_ns"]}'
+        frame = job.frames[result['index']]
+        key = f'{frame.camera}/{frame.stamp_ns}'
         tried = attempts.get(result['index'], [result['worker']])
         frames[key] = {'worker': result['worker'], 'seconds': result['seconds'],
                        'attempts': len(tried), 'attempted_by': tried}
@@ -191,5 +194,5 @@ def write_manifest(render_dir: Path, job: dict[str, Any], results: list[dict[str
                 'workers': workers, 'frames': frames}
     tmp = render_dir / f'.manifest.json.tmp-{os.getpid()}'
     tmp.write_text(json.dumps(manifest, indent=1))
-    os.replace(tmp, render_dir / 'manifest.json')
+    os.replace(tmp, render_dir / MANIFEST)
     return manifest

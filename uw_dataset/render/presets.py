@@ -12,22 +12,8 @@
   Volume Direct and Volume Indirect passes, thesis types F and G) is denoised
   apart from the rest (the surfaces' light), the surfaces guided by albedo and
   normal, the volume unguided, and A is their sum (render/split_denoise.py).
-  Measured in the default world (tools/bench_render.py, README "Rendering").
+  Why these: the measurements behind them are in docs/benchmarks.md.
 * ``quick`` (ours): the same at 32 samples, threshold 0.01, B at A's samples.
-
-Measured against a noise-corrected reference (README): ``balanced`` 56.94 dB in
-45.5 s per frame at 320x180, ``thesis`` 56.27 dB in 210.7 s; 640x360: 58.90 dB in
-153.6 s vs 58.49 dB in 841.4 s; 1280x720: 60.21 dB in 612.7 s vs 59.41 dB in
-3463.9 s (5.7x faster, +0.80 dB, 1 sigma 0.27). Split denoising +1.4 dB at 32
-samples and +1.3 dB at 96 over denoising the sum at the same time; G's noise falls
-from 17x its energy to 0.6 % (32 samples).
-Ray marching instead of Blender 5's null scattering, same time, 32 / 64 samples:
-+0.8 / +0.4 dB (thesis water), +0.8 / +0.6 (coastal), -0.05 / -0.2 (turbid);
-reruns bit-identical. Guided denoising measured better than unguided in every
-water preset tried: +0.7 dB (thesis water), +1.1 (coastal), and in turbid water
-it keeps 94 % of the far-field detail of three 512-sample references where
-unguided keeps 53 % (the thesis's fear, 5.7.1, that guides stamp texture
-through the haze, measured not to hold here; README).
 
 A preset renders the uniformly lit B with its ``uniform_samples`` (None: A's
 samples; never more than A's, so ``--samples 8`` renders B with 8) unless the job
@@ -36,12 +22,7 @@ setting ``uniform_samples`` (``--uniform-samples``) says otherwise;
 ``denoise_guiding`` (``--denoise-guiding``, a key of DENOISE_GUIDING) the guide
 passes (with split denoising: the surface part's).
 
-Determinism (measured on CPU, bpy 5.0.1, fixed seed): the pixels of reruns are
-identical, also with OpenImageDenoise (guided or not), the light tree and
-adaptive sampling, also with the CPU loaded by other processes. What differed
-between runs were the files' bytes: Cycles writes its render timings into every
-EXR header and PNG text chunk; the worker zeroes them (render/metadata.py).
-(An earlier note here blamed the denoiser and the light tree; that was this.)
+Reruns give identical bytes on CPU (docs/benchmarks.md, "Determinism").
 ``--deterministic`` (job setting ``deterministic``) still switches denoising and
 the light tree off, for renderers or GPUs where they are not reproducible.
 """

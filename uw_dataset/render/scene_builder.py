@@ -18,7 +18,6 @@ renamed. Exit codes: 0 done, 2 bad job or unreadable mesh, 3 failure.
 """
 from __future__ import annotations
 
-import json
 import os
 import sys
 import time
@@ -27,6 +26,8 @@ from typing import Any
 
 import numpy as np
 
+from uw_dataset.pipeline.layout import SCENE_BLEND, SCENE_MESH, SCENE_OBJECTS
+from uw_dataset.render.job import JobError, SceneJob, scene_line
 from uw_dataset.render.materials import use_nodes
 
 __all__ = ['main', 'build_scene', 'write_ply', 'read_ply']
@@ -198,7 +199,7 @@ def _import_mesh(spec: dict[str, Any], collection) -> Any:
     return mesh
 
 
-def build_scene(job: dict[str, Any]) -> dict[str, Any]:
+def build_scene(job: SceneJob) -> dict[str, Any]:
     """Build the scene of a job into the current (emptied) Blender file; returns stats."""
     import bpy
 
@@ -208,9 +209,9 @@ def build_scene(job: dict[str, Any]) -> dict[str, Any]:
     bpy.ops.wm.read_factory_settings(use_empty=True)
     scene = bpy.context.scene
     scene.name = 'uw_dataset'
-    spec = job['scene']
+    spec = job.scene
     start = time.monotonic()
-    layout = build_layout(spec, int(job['seed']), [np.asarray(p) for p in job.get('paths', [])])
+    layout = build_layout(spec, job.seed, [np.asarray(p) for p in job.paths])
     layout_s = time.monotonic() - start
     materials = build_materials(float(spec.get('sand_rock_threshold', 0.836)))
     collection = bpy.data.collections.new('uw_world')
@@ -242,7 +243,7 @@ def build_scene(job: dict[str, Any]) -> dict[str, Any]:
         matrix = np.eye(4)
         matrix[:3, :3] = euler_xyz_matrix(np.array(platform['pose'][3:]))
         matrix[:3, 3] = platform['pose'][:3]
-        plane = add_image_plane(scene, platform['name'], job['textures'][platform['name']],
+        plane = add_image_plane(scene, platform['name'], job.textures[platform['name']],
                                 platform['size_m'], matrix)
         rows.append((platform['name'], 'aruco_markers', plane, matrix))
     water = spec.get('water')
@@ -312,10 +313,10 @@ def _export(rows: list, output_dir: Path) -> dict[str, Any]:
         lines.append(f'{index},{name},{kind},' + ','.join(repr(float(c)) for c in
                                                           (*m[:3, 3], *q)))
     vertices, triangles = np.concatenate(all_v), np.concatenate(all_t)
-    ply = output_dir / 'scene.ply'
+    ply = output_dir / SCENE_MESH
     write_ply(_tmp(ply), vertices, triangles, np.concatenate(all_o))
     os.replace(_tmp(ply), ply)
-    csv = output_dir / 'objects.csv'
+    csv = output_dir / SCENE_OBJECTS
     _tmp(csv).write_text('\n'.join(lines) + '\n')
     os.replace(_tmp(csv), csv)
     return {'vertices': len(vertices), 'triangles': len(triangles), 'objects': len(rows)}
@@ -324,21 +325,15 @@ def _export(rows: list, output_dir: Path) -> dict[str, Any]:
 def run_job(job_path: Path) -> dict[str, Any]:
     """Build, save and export the scene of a job file; returns statistics."""
     import bpy
-    try:
-        job = json.loads(Path(job_path).read_text())
-    except (OSError, ValueError) as exc:
-        raise SceneJobError(f'{job_path}: cannot read job: {exc}') from None
-    for key in ('scene', 'seed', 'output_dir'):
-        if key not in job:
-            raise SceneJobError(f'{job_path}: missing key {key!r}')
-    output_dir = Path(job['output_dir'])
+    job = SceneJob.load(job_path)
+    output_dir = Path(job.output_dir)
     output_dir.mkdir(parents=True, exist_ok=True)
     for stale in output_dir.glob('.*.tmp-*'):
         stale.unlink()
     start = time.monotonic()
     stats = build_scene(job)
     build_s = time.monotonic() - start
-    blend = output_dir / 'scene.blend'
+    blend = output_dir / SCENE_BLEND
     bpy.ops.wm.save_as_mainfile(filepath=str(_tmp(blend)), check_existing=False, compress=True)
     os.replace(_tmp(blend), blend)
     exported = _export(stats['rows'], output_dir)
@@ -357,13 +352,13 @@ def main(argv: list[str] | None = None) -> int:
         return EXIT_BAD_JOB
     try:
         stats = run_job(Path(argv[0]))
-    except SceneJobError as exc:
+    except (SceneJobError, JobError) as exc:
         sys.stderr.write(f'uw_dataset scene builder: error: {exc}\n')
         return EXIT_BAD_JOB
     except Exception as exc:  # noqa: BLE001 - any Blender failure is a failed build
         sys.stderr.write(f'uw_dataset scene builder: failed: {exc!r}\n')
         return EXIT_FAILED
-    sys.stdout.write('uw_dataset: scene ' + json.dumps(stats) + '\n')
+    sys.stdout.write(scene_line(stats) + '\n')
     return 0
 
 

@@ -6,14 +6,8 @@ Runs inside a Python that has ``bpy`` (the bpy wheel, or a user's Blender via
 ``blender --background --python-exit-code 2 --python worker.py -- JOB.json``) and
 needs only bpy, numpy and the standard library.
 
-Job (JSON): ``scene_blend`` (the .blend to open), ``output_dir``, ``settings``
-(``preset``, ``samples``, ``uniform_samples`` (of B), ``device``,
-``view_transform``, ``denoise``, ``denoise_guiding``, ``denoise_split``, ``deterministic``, and
-``cycles`` / ``world_cycles``: any scene / world Cycles property by name), ``cameras`` (optics
-and resolution per camera name), ``frames`` (``camera``, ``stamp_ns``,
-``rotation_world_optical`` 3x3, ``position_m``) and optional ``objects`` to add
-(``image_plane``: ``image``, ``size_m``, ``matrix_world`` 4x4 -- e.g. ArUco
-platforms).
+The job is a :class:`uw_dataset.render.job.RenderJob` (render/job.py: the schema,
+the frame file names, the completion record and the stdout protocol).
 
 Per frame it writes into ``output_dir/<camera>/``: ``<stamp>.A.exr`` (raw
 linear RGB), ``<stamp>.A.png`` (8-bit, the scene's view transform),
@@ -33,7 +27,6 @@ from __future__ import annotations
 import contextlib
 import errno
 import fcntl
-import json
 import os
 import socket
 import sys
@@ -43,38 +36,16 @@ from typing import Any
 
 import numpy as np
 
+from uw_dataset.render.job import (FRAME_KINDS, READY_LINE, Frame, FrameRecord, ImagePlane,
+                                   JobError, Light, RenderJob, Settings, failed_line,
+                                   frame_files, frame_line, is_done, served_line)
 from uw_dataset.render.materials import use_nodes
 
-__all__ = ['main', 'run_job', 'JobError', 'frame_files', 'EXIT_BAD_JOB', 'EXIT_RENDER_FAILED']
+__all__ = ['main', 'run_job', 'serve', 'writer_name', 'EXIT_BAD_JOB', 'EXIT_RENDER_FAILED']
 
 EXIT_BAD_JOB = 2
 EXIT_RENDER_FAILED = 3
 _GPU_BACKENDS = ('OPTIX', 'CUDA', 'HIP', 'METAL', 'ONEAPI')   # AUTO takes the first present
-_KINDS = ('A.exr', 'A.png', 'passes.exr', 'B.exr', 'B.png', 'positions.npy', 'normals.npy',
-          'shadow.npy')
-
-
-class JobError(ValueError):
-    """The job file is missing, malformed or inconsistent."""
-
-
-def frame_files(output_dir: Path, camera: str, stamp_ns: int) -> dict[str, Path]:
-    """Return the final paths of one frame's outputs (completion record under "done")."""
-    folder = Path(output_dir) / camera
-    files = {kind: folder / f'{stamp_ns}.{kind}' for kind in _KINDS}
-    files['done'] = folder / f'{stamp_ns}.done.json'
-    return files
-
-
-def is_done(files: dict[str, Path]) -> bool:
-    """Tell whether a frame is done: its record and every file it lists exist."""
-    if not files['done'].exists():
-        return False
-    try:
-        record = json.loads(files['done'].read_text())
-    except (OSError, ValueError):
-        return False
-    return all(Path(p).exists() for p in record.get('files', []))
 
 
 _HOST = socket.gethostname().replace('-', '_')
@@ -103,65 +74,65 @@ def _abandoned(path: Path) -> bool:
     return pid_number == os.getpid()
 
 
-def _load_job(path: Path) -> dict[str, Any]:
-    try:
-        job = json.loads(Path(path).read_text())
-    except FileNotFoundError:
-        raise JobError(f'{path}: no such job file') from None
-    except ValueError as exc:
-        raise JobError(f'{path}: malformed JSON: {exc}') from None
-    for key in ('scene_blend', 'output_dir', 'cameras', 'frames'):
-        if key not in job:
-            raise JobError(f'{path}: missing key {key!r}')
-    if not Path(job['scene_blend']).exists():
-        raise JobError(f'{path}: scene_blend {job["scene_blend"]}: no such file')
-    for i, frame in enumerate(job['frames']):
-        if frame.get('camera') not in job['cameras']:
-            raise JobError(f'{path}: frames[{i}].camera {frame.get("camera")!r} not in cameras')
+def _load_job(path: Path) -> RenderJob:
+    job = RenderJob.load(path)
+    if not Path(job.scene_blend).exists():
+        raise JobError(f'{path}: scene_blend {job.scene_blend}: no such file')
     return job
 
 
-def _configure(scene, settings: dict[str, Any]) -> None:
+def _configure(scene, settings: Settings) -> None:
     import bpy
 
     from uw_dataset.render.presets import apply_preset
     scene.render.engine = 'CYCLES'
     cycles = scene.cycles
-    split = settings.get('denoise_split')
-    if split is not None and not isinstance(split, bool):
-        raise JobError(f'settings.denoise_split: {split!r} is not true or false')
     try:
-        preset = apply_preset(scene, settings.get('preset', 'balanced'), settings.get('samples'),
-                              settings.get('denoise_guiding'), split)
+        preset = apply_preset(scene, settings.preset, settings.samples,
+                              settings.denoise_guiding, settings.denoise_split)
     except ValueError as exc:
         raise JobError(str(exc)) from None
     # samples of the uniformly lit B (no water: converges far sooner than A): the preset's,
     # never more than A's (so --samples 8 renders B with 8 too); kept on the scene for
     # _render_frame
-    scene['uw_uniform_samples'] = int(settings.get('uniform_samples') or min(
+    scene['uw_uniform_samples'] = int(settings.uniform_samples or min(
         preset['uniform_samples'] or preset['samples'], preset['samples']))
-    if 'denoise' in settings:
-        cycles.use_denoising = bool(settings['denoise'])
-    _override(cycles, 'cycles', settings.get('cycles', {}))
+    if settings.denoise is not None:
+        cycles.use_denoising = settings.denoise
+    _override(cycles, 'cycles', settings.cycles)
     if scene.world is not None:
-        _override(scene.world.cycles, 'world_cycles', settings.get('world_cycles', {}))
-    if settings.get('deterministic'):
+        _override(scene.world.cycles, 'world_cycles', settings.world_cycles)
+    if settings.deterministic:
         # measured: OIDN and Cycles' multithreaded light-tree build vary between runs
         cycles.use_denoising = False
         cycles.use_light_tree = False
     # split denoising of A (render/split_denoise.py): the surface part's guides, or '' (off)
     scene['uw_split_guiding'] = preset['guided'] if preset['split'] and cycles.use_denoising \
         else ''
-    cycles.seed = int(settings.get('seed', 0))
+    cycles.seed = settings.seed
     # persistent data (scene kept synced between renders) is off by default: with it, the
     # Dask kill test gave frame bytes that depended on what the process rendered before
     # (2 of 3 runs); off, 3 of 3 identical. Job setting persistent_data turns it on.
-    scene.render.use_persistent_data = bool(settings.get('persistent_data', False))
+    scene.render.use_persistent_data = settings.persistent_data
     # no date, render time or host name in the files: reruns give identical bytes
     for attr in dir(scene.render):
         if attr.startswith('use_stamp'):
             setattr(scene.render, attr, False)
-    device = str(settings.get('device', 'CPU')).upper()
+    device = _select_device(cycles, settings.device.upper())
+    print(f'uw_dataset: device {device}', flush=True)
+    scene.view_settings.view_transform = settings.view_transform
+    # thesis table 4.5 F and G: the volume light passes of the water image
+    layer = bpy.context.view_layer
+    layer.cycles.use_pass_volume_direct = True
+    layer.cycles.use_pass_volume_indirect = True
+    if scene['uw_split_guiding']:
+        from uw_dataset.render.split_denoise import store_guides
+        store_guides(layer)
+
+
+def _select_device(cycles, device: str) -> str:
+    """Point Cycles at ``device`` (CPU, AUTO or a GPU backend); returns the one used."""
+    import bpy
     if device != 'CPU':
         prefs = bpy.context.preferences.addons['cycles'].preferences
         available = []
@@ -186,15 +157,7 @@ def _configure(scene, settings: dict[str, Any]) -> None:
         cycles.device = 'GPU'
     else:
         cycles.device = 'CPU'
-    print(f'uw_dataset: device {device}', flush=True)
-    scene.view_settings.view_transform = settings.get('view_transform', 'Standard')
-    # thesis table 4.5 F and G: the volume light passes of the water image
-    layer = bpy.context.view_layer
-    layer.cycles.use_pass_volume_direct = True
-    layer.cycles.use_pass_volume_indirect = True
-    if scene['uw_split_guiding']:
-        from uw_dataset.render.split_denoise import store_guides
-        store_guides(layer)
+    return device
 
 
 def _override(target, key: str, values: dict[str, Any]) -> None:
@@ -208,27 +171,24 @@ def _override(target, key: str, values: dict[str, Any]) -> None:
             raise JobError(f'settings.{key}.{name}: {exc}') from None
 
 
-def _add_objects(scene, objects: list[dict[str, Any]]) -> None:
+def _add_objects(scene, objects: list[ImagePlane]) -> None:
     """Add the job's extra objects (so far ``image_plane``: a textured square)."""
     from uw_dataset.render.scene_builder import add_image_plane
     for obj in objects:
-        if obj.get('kind') != 'image_plane':
-            raise JobError(f'objects: unknown kind {obj.get("kind")!r}')
-        add_image_plane(scene, obj.get('name', 'image_plane'), obj['image'],
-                        float(obj['size_m']), obj['matrix_world'])
+        add_image_plane(scene, obj.name, obj.image, float(obj.size_m), obj.matrix_world)
 
 
-def _add_lights(scene, lights: dict[str, dict[str, Any]]) -> dict[str, Any]:
+def _add_lights(scene, lights: dict[str, Light]) -> dict[str, Any]:
     """Create the vehicle spotlights (posed per frame); Blender spots shine along local -z."""
     import bpy
     made = {}
     for name, spec in lights.items():
         data = bpy.data.lights.new(name, 'SPOT')
-        data.energy = float(spec['power_w'])
-        data.spot_size = float(spec['spot_angle_rad'])
-        data.spot_blend = float(spec['blend'])
-        data.shadow_soft_size = float(spec['radius_m'])
-        data.color = tuple(spec['color'])
+        data.energy = float(spec.power_w)
+        data.spot_size = float(spec.spot_angle_rad)
+        data.spot_blend = float(spec.blend)
+        data.shadow_soft_size = float(spec.radius_m)
+        data.color = tuple(spec.color)
         obj = bpy.data.objects.new(name, data)
         scene.collection.objects.link(obj)
         made[name] = obj
@@ -265,8 +225,8 @@ def _render_rgb(scene, exr: Path, png: Path, passes: Path | None = None) -> None
     else:                               # split: the composite is A, the compositor the passes
         single_exr()
         scene.render.filepath = str(_tmp(exr))
-        with split_denoising(scene, scene['uw_split_guiding'], _tmp(passes)) if split \
-                else contextlib.nullcontext():
+        with split_denoising(scene, scene['uw_split_guiding'], _tmp(passes)) \
+                if split and passes is not None else contextlib.nullcontext():
             bpy.ops.render.render(write_still=True)
     settings.file_format = 'PNG'
     settings.color_depth = '8'
@@ -307,7 +267,7 @@ def _uniform_light(scene, strength: float = 1.0, samples: int | None = None):
             lamp.hide_render = False
 
 
-def _render_frame(scene, cam_obj, frame: dict[str, Any], files: dict[str, Path],
+def _render_frame(scene, cam_obj, frame: Frame, files: dict[str, Path],
                   lamps: dict[str, Any]) -> float:
     import mathutils
 
@@ -316,10 +276,10 @@ def _render_frame(scene, cam_obj, frame: dict[str, Any], files: dict[str, Path],
 
     start = time.monotonic()
     cam_obj.matrix_world = mathutils.Matrix(
-        blender_camera_matrix(np.array(frame['rotation_world_optical']),
-                              np.array(frame['position_m'])).tolist())
+        blender_camera_matrix(np.array(frame.rotation_world_optical),
+                              np.array(frame.position_m)).tolist())
     scene.camera = cam_obj
-    placed = frame.get('lights', {})
+    placed = frame.lights
     for name, lamp in lamps.items():        # lamps of vehicles without a pose here stay dark
         lamp.hide_render = name not in placed
         if name in placed:
@@ -349,10 +309,10 @@ def _render_frame(scene, cam_obj, frame: dict[str, Any], files: dict[str, Path],
         os.replace(_tmp(files[kind]), files[kind])
     timed('C_D')
     seconds = time.monotonic() - start
-    record = {'stamp_ns': frame['stamp_ns'], 'camera': frame['camera'], 'seconds': seconds,
-              'stage_seconds': stages, 'writer': writer_name(),
-              'files': [str(files[k]) for k in _KINDS]}
-    _tmp(files['done']).write_text(json.dumps(record))
+    record = FrameRecord(stamp_ns=frame.stamp_ns, camera=frame.camera, seconds=seconds,
+                         stage_seconds=stages, writer=writer_name(),
+                         files=[str(files[k]) for k in FRAME_KINDS])
+    _tmp(files['done']).write_text(record.to_json())
     os.replace(_tmp(files['done']), files['done'])
     return seconds
 
@@ -364,20 +324,19 @@ def _open_job(job_path: Path):
     from uw_dataset.render.camera import add_camera
 
     job = _load_job(job_path)
-    bpy.ops.wm.open_mainfile(filepath=str(job['scene_blend']))
+    bpy.ops.wm.open_mainfile(filepath=str(job.scene_blend))
     scene = bpy.context.scene
-    _configure(scene, job.get('settings', {}))
-    _add_objects(scene, job.get('objects', []))
-    lamps = _add_lights(scene, job.get('lights', {}))
+    _configure(scene, job.settings)
+    _add_objects(scene, job.objects)
+    lamps = _add_lights(scene, job.lights)
     cams = {}
-    for name, optics in job['cameras'].items():
-        cams[name] = add_camera(scene, f'uw_{name}', lens_mm=optics['lens_mm'],
-                                sensor_width_mm=optics['sensor_width_mm'],
-                                width_px=optics['width'], height_px=optics['height'],
-                                f_stop=optics.get('f_stop'),
-                                focus_distance_m=optics.get('focus_distance_m'))
-    output = Path(job['output_dir'])
-    for name in job['cameras']:   # leftovers of killed renders (not of running shards)
+    for name, optics in job.cameras.items():
+        cams[name] = add_camera(scene, f'uw_{name}', lens_mm=optics.lens_mm,
+                                sensor_width_mm=optics.sensor_width_mm,
+                                width_px=optics.width, height_px=optics.height,
+                                f_stop=optics.f_stop, focus_distance_m=optics.focus_distance_m)
+    output = Path(job.output_dir)
+    for name in job.cameras:   # leftovers of killed renders (not of running shards)
         for stale in (output / name).glob('.*.tmp-*'):
             if _abandoned(stale):
                 stale.unlink(missing_ok=True)
@@ -427,24 +386,23 @@ def _claim(files: dict[str, Path]):
 
 def _render_index(job, scene, cams, lamps, index: int) -> float | None:
     """Render frame ``index`` of the job unless it is done; its seconds, or None if done."""
-    frame = job['frames'][index]
-    files = frame_files(Path(job['output_dir']), frame['camera'], frame['stamp_ns'])
+    frame = job.frames[index]
+    files = frame_files(Path(job.output_dir), frame.camera, frame.stamp_ns)
     if is_done(files):
         return None
     with _claim(files):
         if is_done(files):                 # rendered by another process while we waited
             return None
-        optics = job['cameras'][frame['camera']]
-        scene.render.resolution_x = optics['width']
-        scene.render.resolution_y = optics['height']
-        return _render_frame(scene, cams[frame['camera']], frame, files, lamps)
+        optics = job.cameras[frame.camera]
+        scene.render.resolution_x = optics.width
+        scene.render.resolution_y = optics.height
+        return _render_frame(scene, cams[frame.camera], frame, files, lamps)
 
 
 def run_job(job_path: Path) -> int:
     """Render every frame of a job (or of its ``shard``) not done yet; returns the count."""
     job, scene, cams, lamps = _open_job(job_path)
-    shard, shards = (int(v) for v in job.get('shard', [0, 1]))
-    mine = [i for i in range(len(job['frames'])) if i % shards == shard]
+    mine = job.mine()
     total, done, rendered = len(mine), 0, 0
     for index in mine:
         seconds = _render_index(job, scene, cams, lamps, index)
@@ -452,9 +410,8 @@ def run_job(job_path: Path) -> int:
         if seconds is None:
             continue
         rendered += 1
-        frame = job['frames'][index]
-        print(f'uw_dataset: frame {done}/{total} {frame["camera"]} stamp={frame["stamp_ns"]} '
-              f'{seconds:.2f} s', flush=True)
+        frame = job.frames[index]
+        print(frame_line(done, total, frame.camera, frame.stamp_ns, seconds), flush=True)
     return rendered
 
 
@@ -468,7 +425,7 @@ def serve(job_path: Path, requests=None, replies=None) -> int:
     requests = requests or sys.stdin
     replies = replies or sys.stdout
     job, scene, cams, lamps = _open_job(job_path)
-    replies.write('uw_dataset: ready\n')
+    replies.write(READY_LINE + '\n')
     replies.flush()
     count = 0
     for line in requests:
@@ -478,9 +435,9 @@ def serve(job_path: Path, requests=None, replies=None) -> int:
         try:
             seconds = _render_index(job, scene, cams, lamps, index)
         except Exception as exc:  # noqa: BLE001 - report and keep serving
-            reply = f'uw_dataset: failed {index} {exc!r}\n'
+            reply = failed_line(index, repr(exc)) + '\n'
         else:
-            reply = f'uw_dataset: served {index} {-1.0 if seconds is None else seconds:.3f}\n'
+            reply = served_line(index, seconds) + '\n'
             count += 1
         try:
             replies.write(reply)

@@ -9,7 +9,7 @@ scene is built (render.scene_builder).
 """
 from __future__ import annotations
 
-from typing import Sequence
+from typing import Any, Sequence
 
 import numpy as np
 
@@ -17,7 +17,7 @@ from uw_dataset.world.gradient_noise import GradientNoise
 
 __all__ = ['icosphere', 'rock', 'arch', 'tube', 'box', 'hex_bolt', 'bend_path', 'Mesh']
 
-Mesh = tuple[np.ndarray, np.ndarray]
+Mesh = tuple[np.ndarray, Any]          # vertices (N, 3); faces: (M, k) array or n-gon lists
 
 
 def icosphere(subdivisions: int) -> Mesh:

@@ -63,7 +63,7 @@ class SceneLayout:
     field: HeightField | None
 
 
-def _pose(rotation: np.ndarray, translation: Sequence[float]) -> np.ndarray:
+def _pose(rotation: np.ndarray, translation: Sequence[float] | np.ndarray) -> np.ndarray:
     out = np.eye(4)
     out[:3, :3] = rotation
     out[:3, 3] = translation

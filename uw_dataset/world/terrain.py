@@ -73,7 +73,7 @@ class HeightField:
         u = (np.asarray(x, dtype=np.float64) - self.center_m[0]) / self.size_m[0]
         return _smoothstep(0.12, 0.22, u), _smoothstep(0.12, 0.22, -u)
 
-    def height(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    def height(self, x: np.ndarray | float, y: np.ndarray | float) -> np.ndarray:
         """Seafloor height at (x, y)."""
         x, y = np.broadcast_arrays(np.atleast_1d(np.asarray(x, dtype=np.float64)),
                                    np.atleast_1d(np.asarray(y, dtype=np.float64)))

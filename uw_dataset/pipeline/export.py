@@ -27,21 +27,23 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from uw_dataset.core.exposure import auto_expose
 from uw_dataset.base.naming import format_image_name
 from uw_dataset.errors import DatasetError
-from uw_dataset.io.euroc import CAM_HEADER
+from uw_dataset.io.euroc import write_image_list
+from uw_dataset.io.images import KITTI_DEPTH_SCALE, depth_to_kitti, normals_to_png16, read_passes
 from uw_dataset.io.opencv_yaml import read_opencv_yaml, write_opencv_yaml
-from uw_dataset.io.output import atomic_write, atomic_write_text, remove_stale_temporaries
+from uw_dataset.io.output import atomic_write, remove_stale_temporaries
+from uw_dataset.pipeline.layout import DatasetLayout, render_key
+from uw_dataset.render.job import frame_files
 from uw_dataset.render.split_denoise import DENOISED_PASSES
 
-__all__ = ['KITTI_DEPTH_SCALE', 'IMAGE_FOLDERS', 'export_camera_frames', 'depth_to_kitti',
-           'normals_to_png16']
+__all__ = ['IMAGE_FOLDERS', 'export_camera_frames']
 
-KITTI_DEPTH_SCALE = 256.0
 # folder suffix after camK -> (thesis image type, file extension); '' is camK/data itself
 IMAGE_FOLDERS: dict[str, tuple[str, str]] = {
     '': ('A', 'png'), '_raw': ('A', 'exr'), '_exposed': ('A', 'png'),
@@ -50,36 +52,6 @@ IMAGE_FOLDERS: dict[str, tuple[str, str]] = {
     '_normal': ('C', 'png'), '_normal_exr': ('C', 'exr'),
     '_shadow': ('E', 'png'), '_shadow_exr': ('E', 'exr'),
     '_voldirect': ('F', 'exr'), '_volindirect': ('G', 'exr')}
-
-
-def depth_to_kitti(depth_m: np.ndarray) -> np.ndarray:
-    """uint16 KITTI depth: round(256 d), 0 where invalid or beyond 255.996 m."""
-    scaled = np.round(np.nan_to_num(depth_m, nan=0.0) * KITTI_DEPTH_SCALE)
-    scaled[(scaled < 1) | (scaled > 65535)] = 0
-    return scaled.astype(np.uint16)
-
-
-def normals_to_png16(normals: np.ndarray) -> np.ndarray:
-    """(H, W, 3) unit normals -> uint16 (n + 1) / 2 * 65535; invalid pixels 0."""
-    valid = np.all(np.isfinite(normals), axis=2)
-    out = np.round((np.nan_to_num(normals) + 1.0) / 2.0 * 65535.0)
-    out[~valid] = 0
-    return np.clip(out, 0, 65535).astype(np.uint16)
-
-
-def read_passes(path: Path) -> dict[str, np.ndarray]:
-    """Read a Blender 5 multilayer EXR (one part per pass) into {pass name: (H, W, C)}."""
-    import OpenEXR
-    try:
-        with OpenEXR.File(str(path)) as exr:
-            out = {}
-            for part in exr.parts:
-                for name, channel in part.channels.items():   # 'ViewLayer.Volume Direct'
-                    out[name.split('.', 1)[1] if '.' in name else name] = \
-                        np.asarray(channel.pixels)
-    except Exception as exc:  # noqa: BLE001 - OpenEXR raises plain RuntimeErrors
-        raise DatasetError(f'{path}: cannot read the passes EXR: {exc}') from None
-    return out
 
 
 def _write_image(path: Path, pixels: np.ndarray) -> None:
@@ -101,69 +73,74 @@ def _link(src: Path, dst: Path) -> None:
     os.link(src, dst)
 
 
-def export_camera_frames(out: Path, render_dir: Path, *, sequence_id: str, vehicle_id: str,
+def export_camera_frames(layout: DatasetLayout, *, sequence_id: str, vehicle_id: str,
                          camera: str, camera_type: str, camera_number: str,
                          stamps: list[int], r_world_optical: np.ndarray,
-                         p_world_optical: np.ndarray, render_key: str | None = None) -> int:
+                         p_world_optical: np.ndarray) -> int:
     """Convert the worker's files of one camera; returns the number of frames exported.
 
     Args:
         r_world_optical, p_world_optical: (N, 3, 3) and (N, 3) camera poses per stamp.
-        render_key: The camera's name in the render job (default ``camera``).
     """
-    mav = Path(out) / f'mav{vehicle_id}'
-    src = Path(render_dir) / (render_key or camera)
-    base_yaml = read_opencv_yaml(mav / camera / 'sensor.yaml')
-    import cv2
-    kinds = IMAGE_FOLDERS
-    for suffix in kinds:                       # leftovers of a killed export
+    mav = layout.mav(vehicle_id)
+    for suffix in IMAGE_FOLDERS:               # leftovers of a killed export
         remove_stale_temporaries(mav / f'{camera}{suffix}' / 'data')
         remove_stale_temporaries(mav / f'{camera}{suffix}')
-    remove_stale_temporaries(Path(out) / 'frames')
+    remove_stale_temporaries(layout.frames)
+    key = render_key(vehicle_id, camera)
     denoised_volume = False             # F, G denoised by the split denoiser (any frame)
     for k, stamp in enumerate(stamps):
-        raw_a = src / f'{stamp}.A.exr'
-        if not (src / f'{stamp}.done.json').exists():
-            raise DatasetError(f'{src}: frame {stamp} was not rendered')
-        positions = np.load(src / f'{stamp}.positions.npy').astype(np.float64)
-        normals = np.load(src / f'{stamp}.normals.npy')
-        shadow = np.load(src / f'{stamp}.shadow.npy')
-        passes = read_passes(src / f'{stamp}.passes.exr')
-        optical = (positions - p_world_optical[k]) @ r_world_optical[k]
-        depth = optical[:, :, 2].astype(np.float32)
-        targets = {'': src / f'{stamp}.A.png', '_raw': raw_a,
-                   '_uniform': src / f'{stamp}.B.png', '_uniform_raw': src / f'{stamp}.B.exr'}
-        for suffix, kind_ext in kinds.items():
-            path = mav / f'{camera}{suffix}' / 'data' / f'{stamp}.{kind_ext[1]}'
-            if suffix in targets:
-                _link(targets[suffix], path)
-            elif suffix == '_exposed':
-                raw = cv2.imread(str(raw_a), cv2.IMREAD_UNCHANGED)
-                if raw is None:
-                    raise DatasetError(f'{raw_a}: cannot read EXR')
-                _write_image(path, auto_expose(cv2.cvtColor(raw[:, :, :3], cv2.COLOR_BGR2RGB)))
-            elif suffix == '_depth':
-                _write_image(path, depth_to_kitti(depth))
-            elif suffix == '_depth_exr':
-                _write_image(path, depth)
-            elif suffix == '_normal':
-                _write_image(path, normals_to_png16(normals))
-            elif suffix == '_normal_exr':
-                _write_image(path, normals.astype(np.float32))
-            elif suffix == '_shadow':
-                _write_image(path, np.round(np.nan_to_num(shadow) * 255.0).astype(np.uint8))
-            elif suffix == '_shadow_exr':
-                _write_image(path, shadow.astype(np.float32))
+        files = frame_files(layout.frames_raw, key, stamp)
+        if not files['done'].exists():
+            raise DatasetError(f'{files["done"].parent}: frame {stamp} was not rendered')
+        images = _frame_images(files, r_world_optical[k], p_world_optical[k])
+        denoised_volume |= images.pop('denoised_volume')
+        for suffix, (kind, ext) in IMAGE_FOLDERS.items():
+            path = mav / f'{camera}{suffix}' / 'data' / f'{stamp}.{ext}'
+            source = images[suffix]
+            if isinstance(source, Path):
+                _link(source, path)
             else:
-                name = 'Volume Direct' if suffix == '_voldirect' else 'Volume Indirect'
-                name = DENOISED_PASSES[name] if DENOISED_PASSES[name] in passes else name
-                denoised_volume = denoised_volume or name in DENOISED_PASSES.values()
-                _write_image(path, passes[name][:, :, :3].astype(np.float32))
+                _write_image(path, source)
             if suffix == '_exposed':
                 continue                       # the thesis name of A belongs to cam0/data
             name = format_image_name(sequence_id, vehicle_id, camera_type, camera_number,
-                                     kind_ext[0], k, kind_ext[1])
-            _link(path, Path(out) / 'frames' / name)
+                                     kind, k, ext)
+            _link(path, layout.frames / name)
+    _write_folder_files(mav, camera, stamps, denoised_volume)
+    return len(stamps)
+
+
+def _frame_images(files: dict[str, Path], r_world_optical: np.ndarray,
+                  p_world_optical: np.ndarray) -> dict[str, Any]:
+    """Every image folder's image of one frame: a file to link, or pixels to write."""
+    import cv2
+    positions = np.load(files['positions.npy']).astype(np.float64)
+    normals = np.load(files['normals.npy'])
+    shadow = np.load(files['shadow.npy'])
+    passes = read_passes(files['passes.exr'])
+    depth = ((positions - p_world_optical) @ r_world_optical)[:, :, 2].astype(np.float32)
+    raw = cv2.imread(str(files['A.exr']), cv2.IMREAD_UNCHANGED)
+    if raw is None:
+        raise DatasetError(f'{files["A.exr"]}: cannot read EXR')
+    images: dict[str, Any] = {
+        '': files['A.png'], '_raw': files['A.exr'], '_uniform': files['B.png'],
+        '_uniform_raw': files['B.exr'],
+        '_exposed': auto_expose(cv2.cvtColor(raw[:, :, :3], cv2.COLOR_BGR2RGB)),
+        '_depth': depth_to_kitti(depth), '_depth_exr': depth,
+        '_normal': normals_to_png16(normals), '_normal_exr': normals.astype(np.float32),
+        '_shadow': np.round(np.nan_to_num(shadow) * 255.0).astype(np.uint8),
+        '_shadow_exr': shadow.astype(np.float32), 'denoised_volume': False}
+    for suffix, name in (('_voldirect', 'Volume Direct'), ('_volindirect', 'Volume Indirect')):
+        name = DENOISED_PASSES[name] if DENOISED_PASSES[name] in passes else name
+        images['denoised_volume'] |= name in DENOISED_PASSES.values()
+        images[suffix] = passes[name][:, :, :3].astype(np.float32)
+    return images
+
+
+def _write_folder_files(mav: Path, camera: str, stamps: list[int], denoised_volume: bool) -> None:
+    """``data.csv`` and ``sensor.yaml`` (the camera's, plus the encoding) of every folder."""
+    base_yaml = read_opencv_yaml(mav / camera / 'sensor.yaml')
     volume_note = (', denoised apart from the surfaces\' light; raw pass in the render '
                    'folder\'s passes.exr' if denoised_volume else ', not denoised')
     encodings = {'': '8-bit sRGB RGB (type A)', '_raw': 'float RGB, scene linear (type A)',
@@ -184,10 +161,9 @@ def export_camera_frames(out: Path, render_dir: Path, *, sequence_id: str, vehic
                  '_volindirect': 'float RGB, scene linear: light scattered by the water after '
                                  f'other bounces (Cycles Volume Indirect pass of A{volume_note}, '
                                  'type G)'}
-    for suffix, kind_ext in kinds.items():
+    for suffix, (_, ext) in IMAGE_FOLDERS.items():
         folder = mav / f'{camera}{suffix}'
-        atomic_write_text(folder / 'data.csv', CAM_HEADER + '\n' + ''.join(
-            f'{s},{s}.{kind_ext[1]}\n' for s in stamps))
+        write_image_list(folder, stamps, ext)
         if suffix:
             fields = [(k, v, '') for k, v in base_yaml.items()
                       if k not in ('comment', 'encoding', 'depth_scale')]
@@ -197,4 +173,3 @@ def export_camera_frames(out: Path, render_dir: Path, *, sequence_id: str, vehic
             if suffix == '_depth':
                 fields.append(('depth_scale', KITTI_DEPTH_SCALE, 'pixel value per metre'))
             write_opencv_yaml(folder / 'sensor.yaml', fields)
-    return len(stamps)

@@ -17,9 +17,12 @@ from typing import Any
 
 import numpy as np
 
+from uw_dataset.config.scenario import Scenario, VehicleSpec
 from uw_dataset.io.output import atomic_write, atomic_write_text
+from uw_dataset.pipeline.layout import DatasetLayout
+from uw_dataset.pipeline.validate import Check
 
-__all__ = ['write_report', 'mosaic', 'done_seconds']
+__all__ = ['write_report', 'mosaic']
 
 _TILE_WIDTH = 240
 # (folder suffix, thesis type, label)
@@ -44,7 +47,7 @@ def _tile(path: Path, kind: str) -> np.ndarray | None:
         top = max(float(np.percentile(rgb, 99)), 1e-9)
         pixels = (np.clip(rgb / top, 0, 1) ** (1 / 2.2) * 255).astype(np.uint8)
     elif pixels.dtype == np.uint16:
-        pixels = (pixels >> 8).astype(np.uint8)
+        pixels = np.right_shift(pixels, 8).astype(np.uint8)
     if pixels.ndim == 2:
         pixels = cv2.cvtColor(pixels, cv2.COLOR_GRAY2BGR)
     pixels = pixels[:, :, :3]
@@ -82,118 +85,97 @@ def mosaic(mav: Path, camera: str, stamps: list[int], rows: int = 4) -> np.ndarr
     return np.vstack([header, *lines])
 
 
-def _done_records(render_dir: Path) -> list[dict[str, Any]]:
-    """Read the completion records of every finished frame (unreadable ones skipped)."""
-    records = []
-    for path in (Path(render_dir) / 'worker').rglob('*.done.json'):
-        try:
-            record = json.loads(path.read_text())
-            record['seconds'] = float(record['seconds'])
-        except (OSError, ValueError, KeyError, TypeError):
-            continue
-        records.append(record)
-    return records
-
-
-def done_seconds(render_dir: Path) -> list[float]:
-    """Render seconds of every finished frame (the worker's completion records)."""
-    return [record['seconds'] for record in _done_records(render_dir)]
-
-
 # worker stage names -> the thesis image types they make
 _STAGES = {'A_F_G': 'A (with F, G)', 'E': 'E', 'B': 'B', 'C_D': 'C/D'}
 
 
-def _render_summary(out: Path) -> dict[str, Any] | None:
-    job_path = out / 'render' / 'job.json'
-    if not job_path.exists():
+def _render_summary(layout: DatasetLayout) -> dict[str, Any] | None:
+    from uw_dataset.pipeline.estimate import done_records
+    if not layout.render_job.exists():
         return None
-    job = json.loads(job_path.read_text())
-    records = _done_records(out / 'render')
+    job = json.loads(layout.render_job.read_text())
+    records = done_records(layout)
     stages = {}
     for key, label in _STAGES.items():
-        values = [r['stage_seconds'][key] for r in records
-                  if isinstance(r.get('stage_seconds'), dict) and key in r['stage_seconds']]
+        values = [r.stage_seconds[key] for r in records if key in r.stage_seconds]
         if values:
             stages[label] = statistics.median(values)
     return {'settings': job.get('settings', {}), 'frames': len(job.get('frames', [])),
-            'rendered': len(records), 'seconds': [r['seconds'] for r in records],
+            'rendered': len(records), 'seconds': [r.seconds for r in records],
             'stage_medians': stages}
 
 
-def _bag_summary(out: Path) -> list[tuple[str, str, int]]:
+def _bag_summary(layout: DatasetLayout) -> list[tuple[str, str, int]]:
     import yaml
-    meta = out / 'bag' / 'metadata.yaml'
-    if not meta.exists():
+    if not layout.bag_metadata.exists():
         return []
-    info = yaml.safe_load(meta.read_text())['rosbag2_bagfile_information']
+    info = yaml.safe_load(layout.bag_metadata.read_text())['rosbag2_bagfile_information']
     return [(t['topic_metadata']['name'], t['topic_metadata']['type'], t['message_count'])
             for t in info['topics_with_message_count']]
 
 
-def _simulated(out: Path, seq: Any) -> str:
+def _simulated(layout: DatasetLayout, seq: Any) -> str:
     """'73.25 s simulated (ended at the last waypoint; sequence.duration_s 90)'."""
     import yaml
     try:
-        summary = yaml.safe_load((out / 'simulation_summary.yaml').read_text())
+        summary = yaml.safe_load(layout.summary.read_text())
         duration = float(summary['duration_s'])
         reasons = sorted({str(v.get('end_reason')) for v in summary.get('vehicles', [])})
     except (OSError, KeyError, TypeError, ValueError, yaml.YAMLError):
-        return f'up to {seq.duration_s:g} s simulated (no simulation_summary.yaml)'
+        return f'up to {seq.duration_s:g} s simulated (no {layout.summary.name})'
     why = {'last_waypoint': 'ended at the last waypoint', 'duration': 'ended at the duration'}
     ended = ', '.join(why.get(r, r) for r in reasons)
     return f'{duration:g} s simulated ({ended}; sequence.duration_s {seq.duration_s:g})'
 
 
-def write_report(out: Path, scenario: Any, checks: list | None = None) -> Path:
-    """Write ``OUT/report/report.md`` (+ ``mosaic_<vehicle>_<camera>.png``); returns the path."""
+def _vehicle_section(layout: DatasetLayout, spec: VehicleSpec) -> list[str]:
     import cv2
+    mav = layout.mav(spec.id)
+    lines = [f'## Vehicle {spec.id} (`{mav.name}/`)', '',
+             '| sensor | rate | samples | details |', '|---|---|---|---|']
+    for imu in spec.sensors.imus:
+        n = _rows(mav / imu.name / 'data.csv')
+        lines.append(f'| {imu.name} (IMU) | {imu.rate_hz:g} Hz | {n} | noise '
+                     f'{imu.noise.profile}: gyro {imu.noise.gyroscope_noise_density:.3g} '
+                     f'rad/s/√Hz, accel {imu.noise.accelerometer_noise_density:.3g} '
+                     'm/s²/√Hz |')
+    for p in spec.sensors.pressures:
+        lines.append(f'| {p.name} (pressure) | {p.rate_hz:g} Hz | '
+                     f'{_rows(mav / p.name / "data.csv")} | noise {p.noise_pa:g} Pa |')
+    for cam in spec.sensors.cameras:
+        fu, fv, cu, cv = cam.intrinsics
+        lines.append(f'| {cam.name} (camera {cam.type}{cam.number}) | {cam.rate_hz:g} Hz | '
+                     f'{_rows(mav / cam.name / "data.csv")} | {cam.resolution[0]}×'
+                     f'{cam.resolution[1]}, f = {fu:.2f} px, c = ({cu:g}, {cv:g}) |')
+    lines.append('')
+    for cam in spec.sensors.cameras:
+        stamps = [int(r.split(',')[0]) for r in
+                  (mav / cam.name / 'data.csv').read_text().splitlines()[1:] if r]
+        image = mosaic(mav, cam.name, stamps)
+        if image is None:
+            continue
+        name = f'mosaic_{mav.name}_{cam.name}.png'
+        ok, encoded = cv2.imencode('.png', image)
+        if ok:
+            data = encoded.tobytes()
+            atomic_write(layout.report / name, lambda stream: stream.write(data))
+            lines += [f'![{cam.name} preview]({name})', '']
+    return lines
 
-    from uw_dataset import __version__
-    out = Path(out)
-    folder = out / 'report'
-    folder.mkdir(exist_ok=True)
-    seq = scenario.sequence
-    lines = [f'# Dataset report: sequence {seq.id}', '',
-             f'uw_dataset {__version__}; seed {scenario.seed}; {_simulated(out, seq)} at '
-             f'{scenario.rates.sim_hz} Hz; {len(scenario.vehicles)} vehicle(s).', '']
-    for spec in scenario.vehicles:
-        mav = out / f'mav{spec.id}'
-        lines += [f'## Vehicle {spec.id} (`mav{spec.id}/`)', '',
-                  '| sensor | rate | samples | details |', '|---|---|---|---|']
-        for imu in spec.sensors.imus:
-            n = _rows(mav / imu.name / 'data.csv')
-            lines.append(f'| {imu.name} (IMU) | {imu.rate_hz:g} Hz | {n} | noise '
-                         f'{imu.noise.profile}: gyro {imu.noise.gyroscope_noise_density:.3g} '
-                         f'rad/s/√Hz, accel {imu.noise.accelerometer_noise_density:.3g} '
-                         'm/s²/√Hz |')
-        for p in spec.sensors.pressures:
-            lines.append(f'| {p.name} (pressure) | {p.rate_hz:g} Hz | '
-                         f'{_rows(mav / p.name / "data.csv")} | noise {p.noise_pa:g} Pa |')
-        for cam in spec.sensors.cameras:
-            fu, fv, cu, cv = cam.intrinsics
-            lines.append(f'| {cam.name} (camera {cam.type}{cam.number}) | {cam.rate_hz:g} Hz | '
-                         f'{_rows(mav / cam.name / "data.csv")} | {cam.resolution[0]}×'
-                         f'{cam.resolution[1]}, f = {fu:.2f} px, c = ({cu:g}, {cv:g}) |')
-        lines.append('')
-        for cam in spec.sensors.cameras:
-            stamps = [int(r.split(',')[0]) for r in
-                      (mav / cam.name / 'data.csv').read_text().splitlines()[1:] if r]
-            image = mosaic(mav, cam.name, stamps)
-            if image is None:
-                continue
-            name = f'mosaic_mav{spec.id}_{cam.name}.png'
-            ok, encoded = cv2.imencode('.png', image)
-            if ok:
-                atomic_write(folder / name, lambda s, e=encoded: s.write(e.tobytes()))
-                lines += [f'![{cam.name} preview]({name})', '']
-    scene = out / 'scene' / 'scene.json'
-    if scene.exists():
-        record = json.loads(scene.read_text())
-        lines += ['## Scene', '', f'{record.get("objects", "?")} objects, '
-                  f'{record.get("triangles", "?")} triangles (`scene/scene.ply`), built in '
-                  f'{record.get("total_s", "?")} s; layout seed {record.get("seed")}.', '']
-    render = _render_summary(out)
+
+def _scene_section(layout: DatasetLayout) -> list[str]:
+    if not layout.scene_record.exists():
+        return []
+    record = json.loads(layout.scene_record.read_text())
+    mesh = layout.scene_mesh.relative_to(layout.root)
+    return ['## Scene', '', f'{record.get("objects", "?")} objects, '
+            f'{record.get("triangles", "?")} triangles (`{mesh}`), built in '
+            f'{record.get("total_s", "?")} s; layout seed {record.get("seed")}.', '']
+
+
+def _render_section(layout: DatasetLayout) -> list[str]:
+    render = _render_summary(layout)
+    lines: list[str] = []
     if render is not None:
         s = render['settings']
         secs = render['seconds']
@@ -209,9 +191,8 @@ def write_report(out: Path, scenario: Any, checks: list | None = None) -> Path:
         lines += ['## Render', '', f'{render["rendered"]} of {render["frames"]} frames; preset '
                   f'{s.get("preset")}, samples {s.get("samples") or "preset"}{extra}, device '
                   f'{s.get("device")}; {timing}.', '']
-    manifest = out / 'render' / 'manifest.json'
-    if manifest.exists():
-        info = json.loads(manifest.read_text())
+    if layout.manifest.exists():
+        info = json.loads(layout.manifest.read_text())
         lines += [f'Rendered on {len(info["workers"])} Dask worker(s): '
                   f'{info["frames_per_hour"] or 0:.0f} frames/hour overall, '
                   f'{info["reruns"]} frame(s) re-run after a failure.', '',
@@ -219,9 +200,25 @@ def write_report(out: Path, scenario: Any, checks: list | None = None) -> Path:
         lines += [f'| {name} | {w["frames"]} | {w["busy_s"]:.1f} | '
                   f'{w["frames_per_hour"] or 0:.0f} |' for name, w in info['workers'].items()]
         lines.append('')
-    topics = _bag_summary(out)
+    return lines
+
+
+def write_report(out: Path, scenario: Scenario, checks: list[Check] | None = None) -> Path:
+    """Write ``OUT/report/report.md`` (+ ``mosaic_<vehicle>_<camera>.png``); returns the path."""
+    from uw_dataset import __version__
+    layout = DatasetLayout(out)
+    layout.report.mkdir(exist_ok=True)
+    seq = scenario.sequence
+    lines = [f'# Dataset report: sequence {seq.id}', '',
+             f'uw_dataset {__version__}; seed {scenario.seed}; {_simulated(layout, seq)} at '
+             f'{scenario.rates.sim_hz} Hz; {len(scenario.vehicles)} vehicle(s).', '']
+    for spec in scenario.vehicles:
+        lines += _vehicle_section(layout, spec)
+    lines += _scene_section(layout) + _render_section(layout)
+    topics = _bag_summary(layout)
     if topics:
-        lines += ['## Bag (`bag/`)', '', '| topic | type | messages |', '|---|---|---|']
+        lines += [f'## Bag (`{layout.bag.name}/`)', '', '| topic | type | messages |',
+                  '|---|---|---|']
         lines += [f'| `{t}` | `{k}` | {n} |' for t, k, n in topics]
         lines.append('')
     if checks is not None:
@@ -230,14 +227,13 @@ def write_report(out: Path, scenario: Any, checks: list | None = None) -> Path:
                   'passed (`uw-dataset validate`).', '']
         lines += [f'- FAIL {c.what}: {c.detail}' for c in failed]
         lines.append('')
-    plots = sorted((out / 'plots').glob('*.png')) if (out / 'plots').is_dir() else []
+    plots = sorted(layout.plots.glob('*.png')) if layout.plots.is_dir() else []
     if plots:
         lines += ['## Plots', '']
-        lines += [f'![{p.stem}](../plots/{p.name})' for p in plots]
+        lines += [f'![{p.stem}](../{layout.plots.name}/{p.name})' for p in plots]
         lines.append('')
-    path = folder / 'report.md'
-    atomic_write_text(path, '\n'.join(lines))
-    return path
+    atomic_write_text(layout.report_md, '\n'.join(lines))
+    return layout.report_md
 
 
 def _rows(path: Path) -> int:

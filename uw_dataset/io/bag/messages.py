@@ -175,7 +175,7 @@ def tf_msg(f: MessageFactory, transforms: list) -> Any:
 
 
 def camera_info_msg(f: MessageFactory, stamp_ns: int, frame_id: str, width: int, height: int,
-                    intrinsics: tuple[float, float, float, float]) -> Any:
+                    intrinsics: tuple[float, ...]) -> Any:
     """sensor_msgs/CameraInfo of an undistorted pinhole camera."""
     fu, fv, cu, cv = intrinsics
     k = np.array([fu, 0.0, cu, 0.0, fv, cv, 0.0, 0.0, 1.0])

@@ -4,7 +4,7 @@
 
 * EuRoC -> rosbag2 (MCAP): our datasets and real EuRoC sequences in the standard
   layout (``mav0/imu0``, ``cam0``, ``state_groundtruth_estimate0`` ...), through
-  :func:`uw_dataset.io.bag_export.build_bag`.
+  :func:`uw_dataset.io.bag.export.build_bag`.
 * rosbag2 -> EuRoC: sensor_msgs/Imu topics become ``imu<k>/``,
   ``/ground_truth/pose`` (with ``/ground_truth/odom`` for velocity) becomes
   ``state_groundtruth_estimate0/``, FluidPressure ``pressure<k>/`` and Image
@@ -20,23 +20,21 @@ from __future__ import annotations
 import re
 import shutil
 from pathlib import Path
-from typing import Any, Iterator
+from typing import Any, Iterator, Literal
 
 import numpy as np
 
 from uw_dataset.base.rotations import matrix_quaternion_wxyz, quaternion_wxyz_matrix
 from uw_dataset.errors import ConfigError, DatasetError, OutputError
-from uw_dataset.io.bag_export import build_bag, check_topics
-from uw_dataset.io.bag_info import reading_bag
-from uw_dataset.io.euroc import CAM_HEADER, GT_HEADER, IMU_HEADER, PRESSURE_HEADER
-from uw_dataset.io.fast_csv import write_table_file
-from uw_dataset.io.opencv_yaml import matrix_node, write_opencv_yaml
-from uw_dataset.io.render_export import KITTI_DEPTH_SCALE, depth_to_kitti
-
-# what the depth column of a converted pressure stream assumes (a bag does not say)
-ATMOSPHERE_PA = 101325.0
-WATER_DENSITY_KG_M3 = 1025.0
-GRAVITY_M_S2 = 9.81
+from uw_dataset.io.bag.export import build_bag, check_topics
+from uw_dataset.io.bag.info import reading_bag
+# what the depth column of a converted pressure stream assumes (a bag does not say):
+# the scenario defaults of section ``environment``
+from uw_dataset.config.sensors import ATMOSPHERE_PA, GRAVITY_M_S2, WATER_DENSITY_KG_M3
+from uw_dataset.io.euroc import (GROUND_TRUTH_FOLDER, write_ground_truth, write_image_list,
+                                 write_imu_csv, write_pressure_csv, write_sensor_yaml)
+from uw_dataset.io.images import KITTI_DEPTH_SCALE, depth_to_kitti
+from uw_dataset.pipeline.layout import DatasetLayout
 
 __all__ = ['convert', 'bag_to_euroc', 'bag_to_ros1', 'parse_renames']
 
@@ -60,15 +58,17 @@ def bag_to_ros1(src: Path, dst: Path, *, select: list[str] | None = None) -> Non
 
     with AnyReader([src]) as reader:
         check_topics({c.topic for c in reader.connections}, select, {}, 'the bag')
-    rosbags_convert([Path(src)], Path(dst), dst_storage='sqlite3', dst_version=None,
+    # rosbags takes dst_version None (its newest) though its annotation says int
+    rosbags_convert([Path(src)], Path(dst), dst_storage='sqlite3',
+                    dst_version=None,  # type: ignore[arg-type]
                     compress=None, compress_mode='file', default_typestore=None,
                     typestore=None, exclude_topics=[], include_topics=list(select or []),
                     exclude_msgtypes=[], include_msgtypes=[])
 
 
-def _table(path: Path, header: str, stamps: list[int], rows: list) -> None:
-    write_table_file(path, header, np.array(stamps, dtype=np.int64),
-                     np.array(rows, dtype=float).reshape(len(stamps), -1))
+def _columns(stamps: list[int], rows: list) -> tuple[np.ndarray, np.ndarray]:
+    return (np.array(stamps, dtype=np.int64),
+            np.array(rows, dtype=float).reshape(len(stamps), -1))
 
 
 def _stamp(msg: Any) -> int:
@@ -125,11 +125,12 @@ def _write_imus(reader: Any, conns: list, mav: Path, mounts: dict, rename: dict,
             cov = (float(m.angular_velocity_covariance[0]),
                    float(m.linear_acceleration_covariance[0]))
         name = _folder_name(rename.get(conn.topic, conn.topic))
-        _table(mav / name / 'data.csv', IMU_HEADER, stamps, rows)
+        times, table = _columns(stamps, rows)
+        write_imu_csv(mav / name, times, table[:, :3], table[:, 3:])
         body_frame = body_frame or frame
         written[name] = len(stamps)
         rate = _rate(stamps)
-        # the per-sample covariance N^2 rate (ros_messages.imu_covariances), back to N
+        # the per-sample covariance N^2 rate (io/bag/messages.py imu_covariances), back to N
         density = [float(np.sqrt(max(c, 0.0) / rate)) if rate else 0.0 for c in cov]
         _write_sensor_yaml(mav / name, 'imu', mounts, frame, body_frame,
                            [('rate_hz', rate, ''), ('gyroscope_noise_density', density[0], ''),
@@ -162,8 +163,12 @@ def _write_ground_truth(reader: Any, topics: dict, mav: Path, t_base_body: np.nd
         q_ws = matrix_quaternion_wxyz(r_wb @ t_base_body[:3, :3])
         rows.append([*(np.array([p.x, p.y, p.z]) + lever), *q_ws, *v_w, 0, 0, 0, 0, 0, 0])
         stamps.append(s)
-    _table(mav / 'state_groundtruth_estimate0' / 'data.csv', GT_HEADER, stamps, rows)
-    written['state_groundtruth_estimate0'] = len(stamps)
+    times, table = _columns(stamps, rows)
+    write_ground_truth(mav / GROUND_TRUTH_FOLDER, times, table[:, 0:3], table[:, 3:7],
+                       table[:, 7:10], table[:, 10:13], table[:, 13:16],
+                       'converted from a rosbag2 bag: /ground_truth/pose (+ odom twist) moved '
+                       'from base_link to B (the first IMU); biases unknown (0)')
+    written[GROUND_TRUTH_FOLDER] = len(stamps)
 
 
 def _write_pressures(reader: Any, conns: list, mav: Path, mounts: dict, body_frame: str | None,
@@ -180,7 +185,8 @@ def _write_pressures(reader: Any, conns: list, mav: Path, mounts: dict, body_fra
         match = re.fullmatch(r'pressure(\d*)(_clean)?', name)
         name = (f'pressure{match.group(1) or 0}{match.group(2) or ""}' if match
                 else f'pressure{k}')
-        _table(mav / name / 'data.csv', PRESSURE_HEADER, stamps, rows)
+        times, table = _columns(stamps, rows)
+        write_pressure_csv(mav / name, times, table[:, 0], table[:, 1])
         _write_sensor_yaml(mav / name, 'pressure', mounts, frame, body_frame,
                            [('rate_hz', _rate(stamps), ''),
                             ('noise_pa', float(np.sqrt(max(variance, 0.0))), ''),
@@ -254,9 +260,7 @@ def _write_camera_info_only(reader: Any, name: str, info: Any, mav: Path, mounts
         stamps.append(_stamp(m))
         frame = m.header.frame_id
     folder = mav / name
-    folder.mkdir(parents=True, exist_ok=True)
-    (folder / 'data.csv').write_text(CAM_HEADER + '\n'
-                                     + ''.join(f'{s},{s}.png\n' for s in stamps))
+    write_image_list(folder, stamps)
     _write_sensor_yaml(folder, 'camera', mounts, frame, body_frame,
                        [('rate_hz', _rate(stamps), '')] + _camera_fields(reader, info))
     return len(stamps)
@@ -287,8 +291,7 @@ def _write_cameras(reader: Any, conns: list, infos: dict, mav: Path, mounts: dic
                 outputs.append((float_folder, 'exr', f'float32 metres of {conn.topic} '
                                                      '(exact; the PNG is KITTI uint16 256 m)'))
             for out_folder, ext, encoding in outputs:
-                (out_folder / 'data.csv').write_text(
-                    CAM_HEADER + '\n' + ''.join(f'{s},{s}.{ext}\n' for s in stamps))
+                write_image_list(out_folder, stamps, ext)
                 extra = [('rate_hz', _rate(stamps), '')] + fields
                 if out_folder.name != name:
                     extra.append(('encoding', encoding, ''))
@@ -309,7 +312,7 @@ def bag_to_euroc(src: Path, dst: Path, *, select: list[str] | None = None,
     from rosbags.highlevel import AnyReader
 
     rename = rename or {}
-    mav = Path(dst) / 'mav0'
+    mav = DatasetLayout(dst).mav('0')
     written: dict[str, int] = {}
     with AnyReader([Path(src)]) as reader:
         topics = {c.topic: c for c in reader.connections}
@@ -358,7 +361,7 @@ def _image_pixels(msg: Any, topic: str) -> np.ndarray:
     if msg.step < msg.width * channels * item or len(data) < msg.step * msg.height:
         raise DatasetError(f'{topic}: image {msg.width}x{msg.height} {msg.encoding} with step '
                            f'{msg.step} does not fit its {len(data)} bytes')
-    order = '>' if msg.is_bigendian else '<'
+    order: Literal['<', '>'] = '>' if msg.is_bigendian else '<'
     rows = np.frombuffer(data[:msg.step * msg.height], dtype=np.uint8).reshape(msg.height,
                                                                                msg.step)
     pixels = rows[:, :msg.width * channels * item].copy().view(np.dtype(dtype).newbyteorder(
@@ -375,9 +378,8 @@ def _write_sensor_yaml(folder: Path, kind: str, mounts: dict[str, np.ndarray], f
     t_base_s = mounts.get(frame, np.eye(4))
     t_base_b = mounts.get(body or '', np.eye(4))
     t_bs = np.linalg.inv(t_base_b) @ t_base_s
-    write_opencv_yaml(folder / 'sensor.yaml', [
-        ('sensor_type', kind, ''), ('comment', f'converted from a rosbag2 bag, frame {frame}', ''),
-        ('T_BS', matrix_node(t_bs), ''), ('T_base_link_S', matrix_node(t_base_s), '')] + extra)
+    write_sensor_yaml(folder, kind, f'converted from a rosbag2 bag, frame {frame}', t_bs,
+                      t_base_s, extra)
 
 
 def convert(src: Path, dst: Path, *, to: str | None = None, select: list[str] | None = None,
@@ -389,7 +391,8 @@ def convert(src: Path, dst: Path, *, to: str | None = None, select: list[str] | 
     if dst.exists():
         raise OutputError(f'{dst}: exists; refusing to overwrite')
     is_bag = (src / 'metadata.yaml').exists()
-    is_euroc = src.is_dir() and any(src.glob('mav*/imu0'))
+    is_euroc = src.is_dir() and any((p / 'imu0').is_dir()
+                                    for p in DatasetLayout(src).mav_folders())
     if not is_bag and not is_euroc:
         raise DatasetError(f'{src}: neither a rosbag2 bag (metadata.yaml) nor an EuRoC folder '
                            '(mav0/imu0)')
@@ -398,7 +401,8 @@ def convert(src: Path, dst: Path, *, to: str | None = None, select: list[str] | 
     if is_euroc:
         if to != 'bag':
             raise ConfigError(f'--to {to}: an EuRoC folder converts to a bag only')
-        build_bag(src, dst, compression=compression, select=select, rename=rename)
+        build_bag(src, dst, compression=compression, select=select, rename=rename,
+                  scenario_file=DatasetLayout(src).resolved)
         return f'EuRoC folder {src} -> rosbag2 bag {dst}'
     if to not in ('ros1', 'euroc'):
         raise ConfigError(f'--to {to}: a rosbag2 bag converts to euroc or ros1')

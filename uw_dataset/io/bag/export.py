@@ -16,6 +16,7 @@ sequence.
 """
 from __future__ import annotations
 
+import functools
 import hashlib
 import heapq
 import re
@@ -24,10 +25,12 @@ from typing import Any, Callable, Iterator
 
 import numpy as np
 
+from uw_dataset.base.naming import MAV_GLOB
 from uw_dataset.base.rotations import quaternion_wxyz_matrix
 from uw_dataset.errors import ConfigError, DatasetError
-from uw_dataset.io import ros_messages as rm
-from uw_dataset.io.bag_writer import LATCHED_QOS, SENSOR_QOS, BagWriter
+from uw_dataset.io.bag import messages as rm
+from uw_dataset.io.bag.writer import LATCHED_QOS, SENSOR_QOS, BagWriter
+from uw_dataset.io.euroc import GROUND_TRUTH_FOLDER
 from uw_dataset.io.fast_csv import read_table_file
 from uw_dataset.io.opencv_yaml import read_opencv_yaml
 
@@ -122,15 +125,24 @@ def _pressure_stream(f: rm.RosbagsFactory, veh: _Vehicle, folder: str,
                    for r in rows)
 
 
+def _image_msg(f: rm.RosbagsFactory, stamp: int, optical: str, path: Path, depth: bool) -> Any:
+    return rm.image_msg(f, stamp, optical, _read_png(path, depth))
+
+
+def _tf_of(f: rm.RosbagsFactory, stamp: int, world: str, base: str, r: np.ndarray,
+           p: np.ndarray) -> Any:
+    return rm.tf_msg(f, [rm.transform_msg(f, stamp, world, base, r, p)])
+
+
 def _image_stream(f: rm.RosbagsFactory, present: list, order: int, topic: str, optical: str,
                   depth: bool) -> Iterator[_Item]:
     for s, p in present:
         yield (s, order, topic,
-               lambda s=s, p=p: rm.image_msg(f, s, optical, _read_png(p, depth)))
+               functools.partial(_image_msg, f, s, optical, p, depth))
 
 
 def _ground_truth(f: rm.RosbagsFactory, veh: _Vehicle, order: int) -> Iterator[_Item]:
-    gt = veh.table('state_groundtruth_estimate0', 17)
+    gt = veh.table(GROUND_TRUTH_FOLDER, 17)
     gyro = veh.table('imu0_clean' if (veh.mav / 'imu0_clean' / 'data.csv').exists()
                      else 'imu0', 7)
     by_stamp = dict(zip(_stamps(gyro), gyro[:, 1:4]))
@@ -146,13 +158,12 @@ def _ground_truth(f: rm.RosbagsFactory, veh: _Vehicle, order: int) -> Iterator[_
         v_wb = row[8:11] - np.cross(r_wb @ omega_b, r_wb @ t_bs)
         v_body = r_wb.T @ v_wb
         yield (stamp, order, f'{veh.prefix}/ground_truth/pose',
-               lambda s=stamp, r=r_wb, p=p_wb: rm.pose_stamped_msg(f, s, world, r, p))
+               functools.partial(rm.pose_stamped_msg, f, stamp, world, r_wb, p_wb))
         yield (stamp, order + 1, f'{veh.prefix}/ground_truth/odom',
-               lambda s=stamp, r=r_wb, p=p_wb, v=v_body, w=omega_b:
-               rm.odometry_msg(f, s, world, base, r, p, v, w))
+               functools.partial(rm.odometry_msg, f, stamp, world, base, r_wb, p_wb, v_body,
+                                 omega_b))
         yield (stamp, order + 2, '/tf',
-               lambda s=stamp, r=r_wb, p=p_wb:
-               rm.tf_msg(f, [rm.transform_msg(f, s, world, base, r, p)]))
+               functools.partial(_tf_of, f, stamp, world, base, r_wb, p_wb))
 
 
 def _read_png(path: Path, depth: bool) -> np.ndarray:
@@ -188,7 +199,7 @@ def _camera_streams(f: rm.RosbagsFactory, veh: _Vehicle, cam: str,
     base = f'{veh.prefix}/{cam}'
     streams: list[Iterator[_Item]] = [
         ((s, order, f'{base}/camera_info',
-          lambda s=s: rm.camera_info_msg(f, s, optical, width, height, intrinsics))
+          functools.partial(rm.camera_info_msg, f, s, optical, width, height, intrinsics))
          for s, _ in entries)]
     topics = [{'topic': f'{base}/camera_info', 'type': 'sensor_msgs/msg/CameraInfo'}]
     sources = [(veh.mav / cam / 'data', f'{base}/image_raw', False)]
@@ -219,16 +230,64 @@ def _static_tf(f: rm.RosbagsFactory, veh: _Vehicle, stamp: int) -> list:
 def _vehicles(root: Path) -> list[_Vehicle]:
     """Return the vehicle folders of a dataset (topics get /mav<id> when there are several)."""
     root = Path(root)
-    mavs = sorted(p for p in root.glob('mav*') if p.is_dir())
+    mavs = sorted(p for p in root.glob(MAV_GLOB) if p.is_dir())
     if not mavs:
         raise DatasetError(f'{root}: no mav*/ folder (not an EuRoC dataset)')
     return [_Vehicle(m, f'/{m.name}' if len(mavs) > 1 else '') for m in mavs]
 
 
+def _vehicle_streams(f: rm.RosbagsFactory, veh: _Vehicle, streams: list[Iterator[_Item]],
+                     types: dict[str, str]) -> int | None:
+    """Add one vehicle's streams and topic types; returns its first IMU stamp."""
+    order, first_stamp = 0, None
+    for folder in sorted(p.name for p in veh.mav.glob('imu*') if (p / 'data.csv').exists()):
+        items, first = _imu_stream(f, veh, folder, f'{veh.prefix}/{folder}', order)
+        streams.append(items)
+        types[f'{veh.prefix}/{folder}'] = 'sensor_msgs/msg/Imu'
+        order += 1
+        if first is not None:
+            first_stamp = first if first_stamp is None else min(first_stamp, first)
+    for folder in sorted(p.name for p in veh.mav.glob('pressure*')
+                         if (p / 'data.csv').exists()):
+        topic, items = _pressure_stream(f, veh, folder, order)
+        streams.append(items)
+        types[topic] = 'sensor_msgs/msg/FluidPressure'
+        order += 1
+    if (veh.mav / GROUND_TRUTH_FOLDER / 'data.csv').exists():
+        streams.append(_ground_truth(f, veh, order))
+        types[f'{veh.prefix}/ground_truth/pose'] = 'geometry_msgs/msg/PoseStamped'
+        types[f'{veh.prefix}/ground_truth/odom'] = 'nav_msgs/msg/Odometry'
+        order += 3
+    for cam in sorted(p.name for p in veh.mav.glob('cam*')
+                      if re.fullmatch(r'cam\d+', p.name) and (p / 'data.csv').exists()):
+        cam_streams, topics = _camera_streams(f, veh, cam, order)
+        streams += cam_streams
+        for t in topics:
+            types[t['topic']] = t['type']
+        order += 10
+    return first_stamp
+
+
+def _metadata(root: Path, scenario_file: Path | None) -> dict[str, str]:
+    """Return the bag's ``uw_dataset`` metadata record: scenario seed and hash, version, source."""
+    from uw_dataset import __version__
+    meta = {}
+    if scenario_file is not None and scenario_file.exists():
+        import yaml
+        meta['seed'] = str(yaml.safe_load(scenario_file.read_text()).get('seed', ''))
+        meta['scenario_sha256'] = hashlib.sha256(scenario_file.read_bytes()).hexdigest()
+    meta['uw_dataset_version'] = __version__
+    meta['source'] = str(Path(root).resolve().name)
+    return meta
+
+
 def build_bag(root: Path, bag_path: Path, *, compression: str = 'zstd',
               select: list[str] | None = None, rename: dict[str, str] | None = None,
-              overwrite: bool = False) -> dict:
+              overwrite: bool = False, scenario_file: Path | None = None) -> dict:
     """Write the bag of dataset folder ``root`` to ``bag_path``; returns topic counts.
+
+    ``scenario_file``: the resolved scenario, if any (its seed and SHA-256 go into the
+    bag's metadata).
 
     Raises:
         DatasetError: Missing or malformed input files.
@@ -240,55 +299,16 @@ def build_bag(root: Path, bag_path: Path, *, compression: str = 'zstd',
     streams: list[Iterator[_Item]] = []
     types: dict[str, str] = {'/tf': 'tf2_msgs/msg/TFMessage',
                              '/tf_static': 'tf2_msgs/msg/TFMessage'}
-    first_stamp: int | None = None
-    static = []
-    for veh in vehicles:
-        order = 0
-        for folder in sorted(p.name for p in veh.mav.glob('imu*') if (p / 'data.csv').exists()):
-            items, first = _imu_stream(f, veh, folder, f'{veh.prefix}/{folder}', order)
-            streams.append(items)
-            types[f'{veh.prefix}/{folder}'] = 'sensor_msgs/msg/Imu'
-            order += 1
-            if first is not None:
-                first_stamp = first if first_stamp is None else min(first_stamp, first)
-        for folder in sorted(p.name for p in veh.mav.glob('pressure*')
-                             if (p / 'data.csv').exists()):
-            topic, items = _pressure_stream(f, veh, folder, order)
-            streams.append(items)
-            types[topic] = 'sensor_msgs/msg/FluidPressure'
-            order += 1
-        if (veh.mav / 'state_groundtruth_estimate0' / 'data.csv').exists():
-            streams.append(_ground_truth(f, veh, order))
-            types[f'{veh.prefix}/ground_truth/pose'] = 'geometry_msgs/msg/PoseStamped'
-            types[f'{veh.prefix}/ground_truth/odom'] = 'nav_msgs/msg/Odometry'
-            order += 3
-        for cam in sorted(p.name for p in veh.mav.glob('cam*')
-                          if re.fullmatch(r'cam\d+', p.name) and (p / 'data.csv').exists()):
-            cam_streams, topics = _camera_streams(f, veh, cam, order)
-            streams += cam_streams
-            for t in topics:
-                types[t['topic']] = t['type']
-            order += 10
-        static.append(veh)
-    stamp0 = first_stamp or 0
-    static_msg = rm.tf_msg(f, [t for veh in static for t in _static_tf(f, veh, stamp0)])
-    streams.append([(stamp0, -1, '/tf_static', lambda: static_msg)])
-
+    firsts = [_vehicle_streams(f, veh, streams, types) for veh in vehicles]
+    stamp0 = min((s for s in firsts if s is not None), default=0)
+    static_msg = rm.tf_msg(f, [t for veh in vehicles for t in _static_tf(f, veh, stamp0)])
+    streams.append(iter([(stamp0, -1, '/tf_static', lambda: static_msg)]))
     rename = dict(rename or {})
     check_topics(set(types), select, rename, 'the dataset')
     keep = set(select) if select else set(types)
-    resolved = Path(root) / 'scenario.resolved.yaml'
-    meta = {}
-    if resolved.exists():
-        import yaml
-        meta['seed'] = str(yaml.safe_load(resolved.read_text()).get('seed', ''))
-        meta['scenario_sha256'] = hashlib.sha256(resolved.read_bytes()).hexdigest()
-    from uw_dataset import __version__
-    meta['uw_dataset_version'] = __version__
-    meta['source'] = str(Path(root).resolve().name)
     counts: dict[str, int] = {}
-    with BagWriter(bag_path, f.typestore, compression=compression, metadata=meta,
-                   overwrite=overwrite) as bag:
+    with BagWriter(bag_path, f.typestore, compression=compression,
+                   metadata=_metadata(root, scenario_file), overwrite=overwrite) as bag:
         for topic in sorted(keep):
             bag.add_topic(rename.get(topic, topic), types[topic],
                           LATCHED_QOS if topic == '/tf_static' else SENSOR_QOS)

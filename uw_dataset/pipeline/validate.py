@@ -19,12 +19,11 @@ from uw_dataset.config.scenario import Scenario, load_scenario
 from uw_dataset.base.rotations import euler_xyz_matrix, quaternions_wxyz_matrices
 from uw_dataset.base.timebase import decimation, stamps_ns
 from uw_dataset.errors import DatasetError, UwDatasetError
-from uw_dataset.io.dataset_writer import trajectory_file
-from uw_dataset.io.euroc import (CAM_GT_HEADER, CAM_HEADER, GT_HEADER, IMU_HEADER,
-                                 PRESSURE_HEADER, mav_folder)
-from uw_dataset.io.fast_csv import read_table_file
+from uw_dataset.io.euroc import (CAM_GT_HEADER, CAM_HEADER, GROUND_TRUTH_FOLDER, GT_HEADER,
+                                 IMU_HEADER, PRESSURE_HEADER, read_table)
 from uw_dataset.io.opencv_yaml import read_opencv_yaml
 from uw_dataset.io.trajectory_csv import read_trajectory
+from uw_dataset.pipeline.layout import DatasetLayout
 
 __all__ = ['Check', 'validate_dataset', 'integrate_windows', 'POSITION_TOLERANCE_M',
            'ROTATION_TOLERANCE_DEG']
@@ -42,10 +41,6 @@ class Check:
     ok: bool
     what: str
     detail: str = ''
-
-
-def _read_csv(path: Path, header: str) -> np.ndarray:
-    return read_table_file(path, header.count(',') + 1, header=header)
 
 
 def _exp_so3(phi: np.ndarray) -> np.ndarray:
@@ -106,40 +101,49 @@ def _stamp_check(name: str, stamps: np.ndarray, expected: np.ndarray) -> Check:
     return Check(True, f'{name}: {stamps.size} samples, stamps exact')
 
 
-def _validate_vehicle(out: Path, scenario: Scenario, index: int) -> list[Check]:
-    spec = scenario.vehicles[index]
-    mav = mav_folder(out, spec.id)
-    sim_hz = scenario.rates.sim_hz
-    checks: list[Check] = []
-    traj_stamps, traj = read_trajectory(out / trajectory_file(spec.id, index))
-    n_sim = traj_stamps.size
-    if not np.array_equal(traj_stamps, stamps_ns(n_sim, sim_hz)):
-        checks.append(Check(False, f'{trajectory_file(spec.id, index)}: stamps',
-                            'not at sim_hz'))
-    else:
-        checks.append(Check(True, f'{trajectory_file(spec.id, index)}: {n_sim} samples '
-                                  f'at {sim_hz} Hz'))
+class _Vehicle:
+    """One vehicle's folder and the stamps its streams must have."""
 
-    def expected_stamps(rate_hz: float) -> np.ndarray:
-        return traj_stamps[::decimation(sim_hz, rate_hz)]
+    def __init__(self, layout: DatasetLayout, scenario: Scenario, index: int) -> None:
+        self.spec = scenario.vehicles[index]
+        self.scenario = scenario
+        self.mav = layout.mav(self.spec.id)
+        self.label = self.mav.name
+        self.trajectory_file = layout.trajectory(self.spec.id, index)
+        self.traj_stamps, self.traj = read_trajectory(self.trajectory_file)
 
-    imu_data = {}
-    for imu in spec.sensors.imus:
+    def expected_stamps(self, rate_hz: float) -> np.ndarray:
+        return self.traj_stamps[::decimation(self.scenario.rates.sim_hz, rate_hz)]
+
+
+def _trajectory_checks(v: _Vehicle) -> list[Check]:
+    sim_hz, n_sim, name = v.scenario.rates.sim_hz, v.traj_stamps.size, v.trajectory_file.name
+    if not np.array_equal(v.traj_stamps, stamps_ns(n_sim, sim_hz)):
+        return [Check(False, f'{name}: stamps', 'not at sim_hz')]
+    return [Check(True, f'{name}: {n_sim} samples at {sim_hz} Hz')]
+
+
+def _imu_checks(v: _Vehicle) -> tuple[list[Check], dict[str, np.ndarray]]:
+    checks, imu_data = [], {}
+    for imu in v.spec.sensors.imus:
         for suffix in ('', '_clean'):
-            name = f'mav{spec.id}/{imu.name}{suffix}'
-            rows = _read_csv(mav / f'{imu.name}{suffix}' / 'data.csv', IMU_HEADER)
-            read_opencv_yaml(mav / f'{imu.name}{suffix}' / 'sensor.yaml')
-            checks.append(_stamp_check(name, rows[:, 0].astype(np.int64),
-                                       expected_stamps(imu.rate_hz)))
+            rows = read_table(v.mav / f'{imu.name}{suffix}' / 'data.csv', IMU_HEADER)
+            read_opencv_yaml(v.mav / f'{imu.name}{suffix}' / 'sensor.yaml')
+            checks.append(_stamp_check(f'{v.label}/{imu.name}{suffix}',
+                                       rows[:, 0].astype(np.int64),
+                                       v.expected_stamps(imu.rate_hz)))
             imu_data[imu.name + suffix] = rows
-    imu0 = spec.sensors.imus[0]
-    gt = _read_csv(mav / 'state_groundtruth_estimate0' / 'data.csv', GT_HEADER)
+    return checks, imu_data
+
+
+def _ground_truth_checks(v: _Vehicle, imu_data: dict[str, np.ndarray]) -> list[Check]:
+    imu0 = v.spec.sensors.imus[0]
+    gt = read_table(v.mav / GROUND_TRUTH_FOLDER / 'data.csv', GT_HEADER)
     gt_stamps = gt[:, 0].astype(np.int64)
-    checks.append(_stamp_check(f'mav{spec.id}/state_groundtruth_estimate0', gt_stamps,
-                               expected_stamps(imu0.rate_hz)))
+    checks = [_stamp_check(f'{v.label}/{GROUND_TRUTH_FOLDER}', gt_stamps,
+                           v.expected_stamps(imu0.rate_hz))]
     # ground truth = base_link pose from trajectory.csv composed with the imu0 mount
-    step = decimation(sim_hz, imu0.rate_hz)
-    rows = traj[::step]
+    rows = v.traj[::decimation(v.scenario.rates.sim_hz, imu0.rate_hz)]
     r_wb = euler_xyz_matrix(rows[:, 3:6])
     mount = imu0.mount.matrix
     r_ws = r_wb @ mount[:3, :3]
@@ -147,37 +151,48 @@ def _validate_vehicle(out: Path, scenario: Scenario, index: int) -> list[Check]:
     r_gt = quaternions_wxyz_matrices(gt[:, 4:8])
     frame_err = max(float(np.max(np.abs(r_gt - r_ws))), float(np.max(np.abs(gt[:, 1:4] - p_ws))))
     checks.append(Check(frame_err < FRAME_TOLERANCE,
-                        f'mav{spec.id}: ground truth = trajectory.csv pose x imu0 mount',
+                        f'{v.label}: ground truth = {v.trajectory_file.name} pose x imu0 mount',
                         f'largest difference {frame_err:.2e}'))
     clean = imu_data[imu0.name + '_clean']
     window = int(round(WINDOW_S * imu0.rate_hz))
     err_p, err_r = integrate_windows(gt_stamps, clean[:, 1:4], clean[:, 4:7], r_gt, gt[:, 1:4],
-                                     gt[:, 8:11], scenario.environment.gravity_m_s2, window)
+                                     gt[:, 8:11], v.scenario.environment.gravity_m_s2, window)
     if err_p.size:
         worst = int(np.argmax(err_p))
         ok = float(err_p.max()) < POSITION_TOLERANCE_M and \
             float(err_r.max()) < ROTATION_TOLERANCE_DEG
-        checks.append(Check(ok, f'mav{spec.id}: {imu0.name}_clean integrated over '
+        checks.append(Check(ok, f'{v.label}: {imu0.name}_clean integrated over '
                                 f'{err_p.size} windows of {WINDOW_S:g} s matches ground truth',
                             f'largest error {err_p.max() * 1e3:.3g} mm (window at '
                             f'{gt_stamps[worst * window] / 1e9:.1f} s), '
                             f'{err_r.max():.3g} deg (limits {POSITION_TOLERANCE_M * 1e3:g} mm, '
                             f'{ROTATION_TOLERANCE_DEG:g} deg)'))
-    env = scenario.environment
-    for pressure in spec.sensors.pressures:
+    return checks
+
+
+def _pressure_checks(v: _Vehicle) -> list[Check]:
+    env, checks = v.scenario.environment, []
+    for pressure in v.spec.sensors.pressures:
         for suffix in ('', '_clean'):
-            rows_p = _read_csv(mav / f'{pressure.name}{suffix}' / 'data.csv', PRESSURE_HEADER)
-            read_opencv_yaml(mav / f'{pressure.name}{suffix}' / 'sensor.yaml')
-            checks.append(_stamp_check(f'mav{spec.id}/{pressure.name}{suffix}',
+            rows_p = read_table(v.mav / f'{pressure.name}{suffix}' / 'data.csv',
+                                PRESSURE_HEADER)
+            read_opencv_yaml(v.mav / f'{pressure.name}{suffix}' / 'sensor.yaml')
+            checks.append(_stamp_check(f'{v.label}/{pressure.name}{suffix}',
                                        rows_p[:, 0].astype(np.int64),
-                                       expected_stamps(pressure.rate_hz)))
+                                       v.expected_stamps(pressure.rate_hz)))
             implied = env.atmosphere_pa + env.water_density_kg_m3 * env.gravity_m_s2 * rows_p[:, 2]
             err = float(np.max(np.abs(implied - rows_p[:, 1]) / rows_p[:, 1]))
-            checks.append(Check(err < 1e-12, f'mav{spec.id}/{pressure.name}{suffix}: p = '
+            checks.append(Check(err < 1e-12, f'{v.label}/{pressure.name}{suffix}: p = '
                                              'atmosphere + rho g depth',
                                 f'largest relative difference {err:.2e}'))
-    for cam in spec.sensors.cameras:
-        folder = mav / cam.name
+    return checks
+
+
+def _camera_checks(v: _Vehicle) -> list[Check]:
+    checks = []
+    for cam in v.spec.sensors.cameras:
+        folder = v.mav / cam.name
+        where = f'{v.label}/{cam.name}'
         read_opencv_yaml(folder / 'sensor.yaml')
         if not (folder / 'data.csv').exists():
             raise DatasetError(f'{folder / "data.csv"}: missing')
@@ -186,30 +201,36 @@ def _validate_vehicle(out: Path, scenario: Scenario, index: int) -> list[Check]:
             raise DatasetError(f'{folder / "data.csv"}: header differs from the format')
         entries = [line.split(',') for line in lines[1:]]
         stamps = np.array([int(e[0]) for e in entries], dtype=np.int64)
-        checks.append(_stamp_check(f'mav{spec.id}/{cam.name}', stamps,
-                                   expected_stamps(cam.rate_hz)))
+        checks.append(_stamp_check(where, stamps, v.expected_stamps(cam.rate_hz)))
         names_ok = all(len(e) == 2 and e[1] == f'{e[0]}.png' for e in entries)
-        checks.append(Check(names_ok, f'mav{spec.id}/{cam.name}: file names are <stamp>.png'))
+        checks.append(Check(names_ok, f'{where}: file names are <stamp>.png'))
         image_dir = folder / 'data'
         if image_dir.is_dir():
             missing = [e[1] for e in entries if not (image_dir / e[1]).exists()]
-            checks.append(Check(not missing, f'mav{spec.id}/{cam.name}/data: images present',
+            checks.append(Check(not missing, f'{where}/data: images present',
                                 f'{len(missing)} missing, first {missing[0]}' if missing
                                 else f'{len(entries)} images'))
         else:
-            checks.append(Check(True, f'mav{spec.id}/{cam.name}/data: not rendered yet'))
-        checks += _image_folder_checks(mav, f'mav{spec.id}', cam.name, stamps,
+            checks.append(Check(True, f'{where}/data: not rendered yet'))
+        checks += _image_folder_checks(v.mav, v.label, cam.name, stamps,
                                        rendered=image_dir.is_dir())
-        cam_gt = _read_csv(folder / 'groundtruth.csv', CAM_GT_HEADER)
-        checks.append(_stamp_check(f'mav{spec.id}/{cam.name}/groundtruth.csv',
-                                   cam_gt[:, 0].astype(np.int64), expected_stamps(cam.rate_hz)))
+        cam_gt = read_table(folder / 'groundtruth.csv', CAM_GT_HEADER)
+        checks.append(_stamp_check(f'{where}/groundtruth.csv', cam_gt[:, 0].astype(np.int64),
+                                   v.expected_stamps(cam.rate_hz)))
     return checks
+
+
+def _validate_vehicle(layout: DatasetLayout, scenario: Scenario, index: int) -> list[Check]:
+    v = _Vehicle(layout, scenario, index)
+    imu_checks, imu_data = _imu_checks(v)
+    return (_trajectory_checks(v) + imu_checks + _ground_truth_checks(v, imu_data)
+            + _pressure_checks(v) + _camera_checks(v))
 
 
 def _image_folder_checks(mav: Path, label: str, camera: str, stamps: np.ndarray, *,
                          rendered: bool) -> list[Check]:
     """Every image folder beside ``camera/`` (depth, normals, ...): rows and files."""
-    from uw_dataset.io.render_export import IMAGE_FOLDERS
+    from uw_dataset.pipeline.export import IMAGE_FOLDERS
     checks = []
     for suffix, (kind, ext) in IMAGE_FOLDERS.items():
         folder = mav / f'{camera}{suffix}'
@@ -237,19 +258,19 @@ def _image_folder_checks(mav: Path, label: str, camera: str, stamps: np.ndarray,
 
 def validate_dataset(out: Path) -> list[Check]:
     """Run every check on a dataset folder; a missing or malformed file is a failed check."""
-    out = Path(out)
-    resolved = out / 'scenario.resolved.yaml'
+    layout = DatasetLayout(out)
+    resolved = layout.resolved
     if not resolved.exists():
         return [Check(False, f'{resolved}: missing (not a finished dataset)')]
     try:
         scenario = load_scenario(resolved)
     except UwDatasetError as exc:
-        return [Check(False, 'scenario.resolved.yaml', str(exc))]
-    checks = [Check(True, f'scenario.resolved.yaml: sequence {scenario.sequence.id}, '
+        return [Check(False, resolved.name, str(exc))]
+    checks = [Check(True, f'{resolved.name}: sequence {scenario.sequence.id}, '
                           f'{len(scenario.vehicles)} vehicle(s)')]
-    for index in range(len(scenario.vehicles)):
+    for index, spec in enumerate(scenario.vehicles):
         try:
-            checks += _validate_vehicle(out, scenario, index)
+            checks += _validate_vehicle(layout, scenario, index)
         except UwDatasetError as exc:
-            checks.append(Check(False, f'mav{scenario.vehicles[index].id}', str(exc)))
+            checks.append(Check(False, layout.mav(spec.id).name, str(exc)))
     return checks

@@ -1,0 +1,392 @@
+# Copyright 2026 uw_dataset developers
+# Licensed under the Apache License, Version 2.0
+"""The scenario file's schema, taken from the parser itself: JSON Schema and Markdown.
+
+The parser (config/scenario.py through config/reader.py) is the only definition of
+the file: :func:`keys` runs it under :func:`~uw_dataset.config.reader.recording` on
+documents that use every form (the bundled demo, several vehicles, every rotation
+form, an IMU noise mapping, a mesh terrain) and collects each key it reads with its
+type, default and bounds. :data:`DESCRIPTIONS` says what each key means; a key the
+parser reads without a description is an error (test/test_schema.py), so the
+reference cannot fall behind the code.
+
+``uw-dataset schema --json`` is a JSON Schema (draft 2020-12) for YAML editors
+(yaml-language-server: ``# yaml-language-server: $schema=docs/scenario.schema.json``);
+``--markdown`` is docs/scenario.md.
+"""
+from __future__ import annotations
+
+import copy
+import json
+import math
+import re
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from uw_dataset.config.reader import REQUIRED, recording
+
+__all__ = ['Key', 'keys', 'schema_json', 'schema_markdown', 'DESCRIPTIONS']
+
+_DEMO = Path(__file__).resolve().parents[2] / 'config' / 'demo.yaml'
+
+DESCRIPTIONS: dict[str, str] = {
+    'seed': 'Seeds every noise stream (independently per vehicle and sensor) and, by '
+            'default, the world layout.',
+    'sequence': 'The sequence: id, length and when it ends.',
+    'sequence.id': 'Two characters of [0-9a-zA-Z] (quote it: 01 is a number in YAML); the '
+                   '`seq<id>` of the thesis file names.',
+    'sequence.duration_s': 'Longest sequence length, seconds.',
+    'sequence.end_at_last_waypoint': 'End `hold_s` after the last waypoint is reached (else '
+                                     'run the full `duration_s`).',
+    'sequence.hold_s': 'Seconds held at the last waypoint before the end.',
+    'rates': 'Rates of the simulation and the default sensor rates (thesis table 3.1).',
+    'rates.sim_hz': 'Simulation rate, integer; the rate of trajectory.csv.',
+    'rates.imu_hz': 'Default IMU rate; `sim_hz` must be an integer multiple of it.',
+    'rates.camera_hz': 'Default camera rate; `sim_hz` must be an integer multiple of it.',
+    'vehicle': 'The vehicle model (a preset, then any key overrides it; the defaults below '
+               'are the `thesis` preset\'s).',
+    'vehicle.preset': '`thesis` (the thesis model exactly) or `seawater` (a neutrally '
+                      'buoyant sphere in sea water).',
+    'vehicle.mass_kg': 'Mass.',
+    'vehicle.radius_m': 'Sphere radius.',
+    'vehicle.added_mass_kg': 'Added to the translational inertia only.',
+    'vehicle.fluid_density_kg_m3': 'Density of the fluid in the drag model.',
+    'vehicle.drag_coefficient': 'C_d of the sphere.',
+    'vehicle.drag_reference_speed_m_s': 'Linear drag d = 1/2 rho C_d A v_ref (the secant at '
+                                        'v_ref).',
+    'vehicle.dynamic_viscosity_pa_s': 'Rotational drag c = 6 pi zeta r, torque c r^2 dtheta.',
+    'controller': 'The LQR controller (a preset, then any key overrides it; the defaults '
+                  'below are the `thesis` preset\'s).',
+    'controller.preset': '`thesis` (thesis 2.4.4-2.4.5) or `seawater`.',
+    'controller.Q': 'Diagonal of Q, (s, ds) per degree of freedom.',
+    'controller.R': 'Diagonal of R: (u_x, u_y, u_z, tau_x, tau_y, tau_z).',
+    'controller.input_poles': 'Diagonal of V in eq. (2.16), 1/s, all < 0.',
+    'controller.v1_max': '|v1| limits; |u| <= v1_max / |pole|.',
+    'waypoints': 'The path: poses to visit and how the controller hands over between them.',
+    'waypoints.handover': '`hard` (eq. 2.18-2.19) or `soft` (eq. 2.20-2.22).',
+    'waypoints.degree': 'n of p_n(x) = x^n (soft handover only).',
+    'waypoints.threshold': 'Default e_threshold (6-DOF L2 norm, m and rad mixed as in the '
+                           'thesis).',
+    'waypoints.distance_condition': 'Second handover condition, eq. (2.23); default true for '
+                                    'soft, false for hard.',
+    'waypoints.poses': '[x, y, z, roll, pitch, yaw] in m and rad, or {pose: [...], threshold: '
+                       '...}; the first is the start pose.',
+    'waypoints.poses[].pose': 'The pose [x, y, z, roll, pitch, yaw].',
+    'waypoints.poses[].threshold': 'This waypoint\'s e_threshold.',
+    'vehicles': 'Several vehicles: a list of {id, vehicle, controller, waypoints, sensors} '
+                'instead of the top-level keys.',
+    'vehicles[].id': 'One character of [0-9a-zA-Z], unique; the folder `mav<id>`.',
+    'environment': 'Gravity and water.',
+    'environment.gravity_m_s2': 'Gravity, along world -z.',
+    'environment.water_density_kg_m3': 'Water density of the pressure model.',
+    'environment.atmosphere_pa': 'Pressure at the surface.',
+    'environment.depth_offset_m': 'depth = depth_offset_m - z_world (positive down).',
+    'sensors': 'The vehicle\'s sensors (default: one IMU, one pressure sensor, one front '
+               'camera, two lamps).',
+    'sensors.imu': 'One or more IMUs; the first is the body frame B of the ground truth.',
+    'sensors.imu[].name': 'Folder and frame name (default imu<k>).',
+    'sensors.imu[].rate_hz': 'Rate (default `rates.imu_hz`); must divide `sim_hz`.',
+    'sensors.imu[].noise': 'A noise profile (`none`, `adis16448`) or {profile, '
+                           'gyroscope_noise_density, ...}.',
+    'sensors.imu[].noise.profile': 'The profile the other values override.',
+    'sensors.imu[].noise.gyroscope_noise_density': 'rad / s / sqrt(Hz) (Kalibr).',
+    'sensors.imu[].noise.gyroscope_random_walk': 'rad / s^2 / sqrt(Hz) (Kalibr).',
+    'sensors.imu[].noise.accelerometer_noise_density': 'm / s^2 / sqrt(Hz) (Kalibr).',
+    'sensors.imu[].noise.accelerometer_random_walk': 'm / s^3 / sqrt(Hz) (Kalibr).',
+    'sensors.imu[].resolution': 'Quantisation steps; 0 = none.',
+    'sensors.imu[].resolution.gyroscope_rad_s': 'Gyroscope quantisation step.',
+    'sensors.imu[].resolution.accelerometer_m_s2': 'Accelerometer quantisation step.',
+    'sensors.imu[].initial_bias': 'Biases at t = 0.',
+    'sensors.imu[].initial_bias.gyroscope_rad_s': 'Initial gyroscope bias.',
+    'sensors.imu[].initial_bias.accelerometer_m_s2': 'Initial accelerometer bias.',
+    'sensors.pressure': 'Pressure (depth) sensors.',
+    'sensors.pressure[].name': 'Folder and frame name (default pressure<k>).',
+    'sensors.pressure[].rate_hz': 'Rate (default `rates.imu_hz`); must divide `sim_hz`.',
+    'sensors.pressure[].noise_pa': 'White noise standard deviation.',
+    'sensors.pressure[].resolution_pa': 'Quantisation step; 0 = none.',
+    'sensors.cameras': 'Cameras.',
+    'sensors.cameras[].name': 'Folder and frame name (default cam<k>).',
+    'sensors.cameras[].type': 'Thesis 4.4.4: M mono, L/R stereo left/right, D down, A/B '
+                              'multi-camera.',
+    'sensors.cameras[].number': 'One character of [0-9a-zA-Z]; (type, number) unique per '
+                                'vehicle.',
+    'sensors.cameras[].preset': 'Camera preset (`eely500`); the optics below override it.',
+    'sensors.cameras[].rate_hz': 'Rate (default `rates.camera_hz`).',
+    'sensors.cameras[].lens_mm': 'Focal length of the lens.',
+    'sensors.cameras[].sensor_width_mm': 'Width of the sensor.',
+    'sensors.cameras[].resolution': '[width, height] in pixels.',
+    'sensors.cameras[].f_stop': 'Aperture (depth of field).',
+    'sensors.cameras[].focus_distance_m': 'Focus distance.',
+    'sensors.lights': 'Vehicle spotlights (default: a pair); [] for none.',
+    'sensors.lights[].name': 'Lamp name (default light<k>).',
+    'sensors.lights[].power_w': 'Blender watts, >= 0.',
+    'sensors.lights[].spot_angle_rad': 'Full cone angle.',
+    'sensors.lights[].blend': 'Soft cone edge, 0..1.',
+    'sensors.lights[].radius_m': 'Lamp size (soft shadows).',
+    'sensors.lights[].color': 'Linear RGB.',
+    'mount': 'Pose of the sensor frame in base_link: p_B = R p_S + t.',
+    'mount.translation_m': 't, metres.',
+    'mount.rotation': 'R as exactly one of matrix, rpy_rad, quaternion_wxyz.',
+    'mount.rotation.matrix': '3 rows of 3 numbers; checked to be a rotation to 1e-9.',
+    'mount.rotation.rpy_rad': 'R = Rz Ry Rx of [roll, pitch, yaw].',
+    'mount.rotation.quaternion_wxyz': 'A unit quaternion [w, x, y, z].',
+    'scene': 'The underwater world (optional; the defaults are the thesis-like world).',
+    'scene.seed': 'Layout seed; default: the top-level seed.',
+    'scene.terrain': 'The seafloor.',
+    'scene.terrain.kind': '`procedural`, `mesh` (your photogrammetry mesh) or `none`.',
+    'scene.terrain.size_m': 'Extent [x, y]; whole multiples of `resolution_m` (thesis 5.4.1 '
+                            'scale by default).',
+    'scene.terrain.height_m': 'Relief height.',
+    'scene.terrain.center_m': 'Centre [x, y].',
+    'scene.terrain.resolution_m': 'Triangle grid far from the vehicles.',
+    'scene.terrain.detail_resolution_m': 'Triangle grid within `detail_radius_m` of any '
+                                         'waypoint path.',
+    'scene.terrain.detail_radius_m': 'Radius of the fine grid around the paths.',
+    'scene.terrain.tile_m': 'Tile size of the terrain mesh.',
+    'scene.terrain.boulders': 'Boulders (west third).',
+    'scene.terrain.pillars': 'Rock pillars (east third).',
+    'scene.terrain.arches': 'Rock arches (west third).',
+    'scene.terrain.mesh': 'A mesh instead of the procedural terrain (kind mesh).',
+    'scene.terrain.mesh.path': 'OBJ, PLY, glTF/GLB or FBX; relative to the scenario file.',
+    'scene.terrain.mesh.scale': 'Scale per axis.',
+    'scene.terrain.mesh.rotation_rpy_rad': 'Rotation R = Rz Ry Rx.',
+    'scene.terrain.mesh.translation_m': 'Translation.',
+    'scene.terrain.mesh.merge_distance_m': 'Merge vertices closer than this (0: off).',
+    'scene.sand_rock_threshold': 'Sand where the surface normal\'s z exceeds it (thesis '
+                                 '5.4.5).',
+    'scene.pipeline': 'The pipeline on the seafloor.',
+    'scene.pipeline.enabled': 'Whether there is one.',
+    'scene.pipeline.start': 'x, y, heading (rad) of the first pipe\'s start.',
+    'scene.pipeline.runs': '3 m pipes per straight run.',
+    'scene.pipeline.turns': '`right` or `left`: a 90 degree bend between runs.',
+    'scene.pipeline.support_height_m': 'Pillar height (thesis table 5.1); the pipe rests on '
+                                       'them.',
+    'scene.markers': 'ArUco platforms (default: none).',
+    'scene.markers[].name': 'Platform name.',
+    'scene.markers[].dictionary': 'An OpenCV ArUco dictionary (e.g. DICT_4X4_50).',
+    'scene.markers[].ids': 'Marker ids: top-left, top-right, bottom-left, bottom-right.',
+    'scene.markers[].pose': 'World pose of the plate [x, y, z, roll, pitch, yaw] (x-y plane, '
+                            'normal +z).',
+    'scene.markers[].size_m': 'Plate size.',
+    'scene.markers[].marker_size_m': 'Marker size.',
+    'scene.water': 'The water volume (a preset, then overrides; the defaults below are the '
+                   '`thesis` preset\'s).',
+    'scene.water.preset': '`thesis` (table 5.2), `clear`, `coastal` or `turbid`.',
+    'scene.water.color': 'Scattering colour (linear RGB).',
+    'scene.water.density': 'Volume density.',
+    'scene.water.anisotropy': 'Henyey-Greenstein anisotropy of the scattering.',
+    'scene.water.absorption_color': 'Absorption colour (linear RGB).',
+    'scene.uniform_light': 'The white world light of the uniformly lit B images.',
+    'scene.uniform_light.strength': 'Its strength.',
+}
+
+# documents that, parsed, visit every key and form of the file (beside the demo)
+_MOUNT_FORMS = ({'matrix': [[1, 0, 0], [0, 1, 0], [0, 0, 1]]}, {'rpy_rad': [0, 0, 0]},
+                {'quaternion_wxyz': [1, 0, 0, 0]})
+
+
+def _coverage_documents(mesh: Path) -> list[dict[str, Any]]:
+    base = {'sequence': {'id': '01', 'duration_s': 5},
+            'waypoints': {'poses': [[0, 0, 0, 0, 0, 0], {'pose': [1, 0, 0, 0, 0, 0]}]}}
+    docs = []
+    for form in _MOUNT_FORMS:
+        sensors = {'imu': [{'noise': {'profile': 'adis16448'}, 'mount': {'rotation': form}}],
+                   'pressure': [{'mount': {'rotation': form}}],
+                   'cameras': [{'mount': {'rotation': form}}],
+                   'lights': [{'mount': {'rotation': form}}]}
+        docs.append({'sequence': base['sequence'],
+                     'vehicles': [{'id': '0', 'waypoints': base['waypoints'],
+                                   'sensors': sensors}]})
+        docs.append({**base, 'sensors': sensors})
+    docs.append({**base, 'scene': {'terrain': {'kind': 'mesh', 'mesh': {'path': str(mesh)}},
+                                   'markers': [{'name': 'aruco0', 'pose': [4, 0, 0, 0, 0, 0]}]}})
+    return docs
+
+
+@dataclass
+class Key:
+    """One key of the scenario file as the parser reads it."""
+
+    path: str                       # dotted, list items as [] (sensors.imu[].name)
+    kinds: set[str] = field(default_factory=set)      # number integer string ... any
+    default: Any = None
+    required: bool = False
+    constraints: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def description(self) -> str:
+        """What the key means (DESCRIPTIONS, vehicle keys also under ``vehicles[]``)."""
+        return DESCRIPTIONS.get(_generic(self.path), '')
+
+
+def _generic(path: str) -> str:
+    """Return the description key: vehicle keys without ``vehicles[].``, mounts as ``mount``."""
+    path = path[len('vehicles[].'):] if path.startswith('vehicles[].') and \
+        path != 'vehicles[].id' else path
+    return re.sub(r'^sensors\.\w+\[\]\.mount', 'mount', path)
+
+
+def keys() -> dict[str, Key]:
+    """Every key the parser reads, by path, in the order it reads them."""
+    from uw_dataset.config.scenario import load_scenario, parse_scenario
+    found: dict[str, Key] = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        mesh = Path(tmp) / 'mesh.ply'
+        mesh.write_bytes(b'ply\n')
+        with recording() as record:        # defaults: those of the first (preset-free) read
+            for doc in _coverage_documents(mesh):
+                parse_scenario(copy.deepcopy(doc), '<schema>')
+            load_scenario(_DEMO)
+    for where, kind, default, constraints in record:
+        path = re.sub(r'\[\d+\]', '[]', where)
+        key = found.setdefault(path, Key(path))
+        if kind != 'any' and 'any' in key.kinds:
+            key.kinds.discard('any')
+        if kind == 'any' and key.kinds - {'any'}:
+            continue
+        key.kinds.add(kind)
+        key.constraints.update(constraints)
+        if default is REQUIRED:
+            # conditional: a rotation is one of three forms; vehicles replaces the top level
+            key.required = '.rotation.' not in path and path != 'vehicles'
+        elif default is not None and key.default is None and not path.endswith('.path'):
+            key.default = _plain(default)
+    return found
+
+
+def _plain(value: Any) -> Any:
+    if isinstance(value, tuple):
+        return [_plain(v) for v in value]
+    if isinstance(value, float) and math.isinf(value):
+        return None
+    return value
+
+
+# -- JSON Schema ----------------------------------------------------------------------------
+def _value_schema(key: Key) -> dict[str, Any]:
+    c = key.constraints
+    bounds = {name: c[ours] for ours, name in (('minimum', 'minimum'),
+                                               ('exclusive_minimum', 'exclusiveMinimum'),
+                                               ('maximum', 'maximum'),
+                                               ('exclusive_maximum', 'exclusiveMaximum'))
+              if ours in c}
+    kinds = key.kinds - {'mapping', 'any'}
+    row = {'type': 'array', 'items': {'type': 'number'}, 'minItems': 3, 'maxItems': 3}
+    fixed: dict[str, dict[str, Any]] = {
+        'identifier': {'type': ['string', 'integer']},
+        'integers': {'type': 'array', 'items': {'type': 'integer'}},
+        'strings': {'type': 'array', 'items': {'type': 'string'}},
+        'matrix': {**row, 'items': row}}
+    for kind, schema in fixed.items():
+        if kind in kinds:
+            return dict(schema)
+    if 'vector' in kinds:
+        return {'type': 'array', 'items': {'type': 'number', **bounds},
+                'minItems': c['length'], 'maxItems': c['length']}
+    if 'number' in kinds:
+        return {'type': 'number', **bounds}
+    if 'integer' in kinds:
+        return {'type': 'integer', **bounds}
+    if 'boolean' in kinds:
+        return {'type': 'boolean'}
+    if 'string' in kinds:
+        return {'type': 'string', **({'enum': c['choices']} if 'choices' in c else {})}
+    return {}
+
+
+def _node(found: dict[str, Key], path: str) -> dict[str, Any]:
+    """Return the schema of ``path``: its value, its mapping of children, its list items."""
+    key = found.get(path, Key(path))
+    prefix = f'{path}.' if path else ''
+    children = [k for k in found if k.startswith(prefix) and '.' not in k[len(prefix):]
+                and '[]' not in k[len(prefix):] and k != path]
+    items = f'{path}[]'
+    forms = []
+    value = _value_schema(key)
+    if value:
+        forms.append(value)
+    if children:
+        forms.append({'type': 'object', 'additionalProperties': False,
+                      'properties': {k[len(prefix):]: _node(found, k) for k in children},
+                      'required': [k[len(prefix):] for k in children if found[k].required]})
+        if not forms[-1]['required']:
+            del forms[-1]['required']
+    if any(k.startswith(items) for k in found):
+        forms.append({'type': 'array', 'items': _node(found, items)})
+    elif 'list' in key.kinds:
+        forms.append({'type': 'array'})
+    if path.endswith('poses') and forms:            # a pose list or {pose, threshold}
+        forms[-1]['items'] = {'anyOf': [{'type': 'array', 'items': {'type': 'number'},
+                                         'minItems': 6, 'maxItems': 6}, forms[-1]['items']]}
+    schema: dict[str, Any] = forms[0] if len(forms) == 1 else ({'anyOf': forms} if forms
+                                                               else {})
+    if key.description:
+        schema['description'] = key.description
+    if key.default is not None and not children:
+        schema['default'] = key.default
+    return schema
+
+
+def schema_json() -> str:
+    """Return the JSON Schema of the scenario file (text, with a final newline)."""
+    doc = {'$schema': 'https://json-schema.org/draft/2020-12/schema',
+           '$id': 'https://github.com/uw-dataset/uw_dataset/docs/scenario.schema.json',
+           'title': 'uw_dataset scenario', **_node(keys(), '')}
+    return json.dumps(doc, indent=1) + '\n'
+
+
+# -- Markdown ------------------------------------------------------------------------------
+def _type_text(key: Key) -> str:
+    c, kinds = key.constraints, key.kinds - {'any'}
+    text = {'vector': f'{c.get("length")} numbers', 'number': 'number', 'integer': 'integer',
+            'boolean': 'true/false', 'string': 'string', 'identifier': 'string',
+            'integers': 'list of integers', 'strings': 'list of strings',
+            'matrix': '3 x 3 numbers', 'list': 'list', 'mapping': 'mapping'}
+    words = [' or '.join(text[k] for k in text if k in kinds)] or ['any']
+    for ours, sign in (('minimum', '>='), ('exclusive_minimum', '>'), ('maximum', '<='),
+                       ('exclusive_maximum', '<')):
+        if ours in c:
+            words.append(f'{sign} {c[ours]:g}')
+    if 'choices' in c:
+        words.append('one of ' + ', '.join(f'`{v}`' for v in c['choices']))
+    return ', '.join(words)
+
+
+def schema_markdown() -> str:
+    """docs/scenario.md: every key with type, default and meaning."""
+    found = keys()
+    lines = ['# Scenario file reference', '',
+             '<!-- generated by `uw-dataset schema --markdown`; edit '
+             'uw_dataset/config/schema.py, not this file -->', '',
+             'YAML. Unknown and duplicate keys are errors (usually typos); every key but the '
+             'required ones has a default, and `uw-dataset check SCENARIO` prints a scenario '
+             'with all of them filled in. `uw-dataset schema --json` '
+             '([scenario.schema.json](scenario.schema.json)) is the same as a JSON Schema: '
+             'with the YAML extension of VS Code (yaml-language-server), put '
+             '`# yaml-language-server: $schema=<path or URL of scenario.schema.json>` on the '
+             'first line of a scenario to get completion and checking as you type.', '',
+             'Several vehicles: `vehicles: [{id: "0", vehicle: ..., controller: ..., '
+             'waypoints: ..., sensors: ...}, ...]` instead of the top-level `vehicle`, '
+             '`controller`, `waypoints` and `sensors` (the same keys under `vehicles[]`). '
+             'Every sensor and lamp has a `mount` (see the last table).', '']
+    sections: dict[str, list[Key]] = {}
+    for key in found.values():
+        generic = _generic(key.path)
+        if key.path.startswith('vehicles[].') and key.path != 'vehicles[].id':
+            continue
+        if generic.startswith('mount') and not key.path.startswith('sensors.imu[]'):
+            continue
+        top = 'mount' if generic.startswith('mount') else generic.split('.')[0].split('[')[0]
+        sections.setdefault(top, []).append(key)
+    for top, members in sections.items():
+        lines += [f'## `{top}`', '', '| key | type | default | meaning |', '|---|---|---|---|']
+        for key in members:
+            default = ('**required**' if key.required else
+                       f'`{json.dumps(key.default)}`' if key.default is not None else '')
+            name = _generic(key.path)
+            lines.append(f'| `{name}` | {_type_text(key)} | {default} | '
+                         f'{key.description} |')
+        lines.append('')
+    return '\n'.join(lines)
