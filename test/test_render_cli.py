@@ -192,3 +192,26 @@ def test_validate_checks_every_image_folder(rendered, tmp_path, capsys):
     assert 'FAIL mav0/cam0_depth: type D images present -- 1 missing, first 100000000.png' \
         in report
     assert 'FAIL mav0/cam0_normal: type C images present -- 1 missing, first 0.png' in report
+
+
+def test_a_set_render_setting_reaches_the_worker_and_a_misspelt_one_is_refused(
+        tmp_path, capsys):
+    """``--set exposure_ev=2``: the 8-bit A brightens by 2 stops' worth; the raw EXR does not."""
+    import json
+    sc = scenario([[0, 0, 0, 0, 0, 0], [0.3, 0.1, 0.0, 0.0, 0.0, 0.2]], duration_s=0.1,
+                  extra={'sensors': {'cameras': [{'resolution': [32, 18]}]}})
+    out = render_dataset(tmp_path, sc, BUILD_SCENE, samples=2)
+    png0 = cv2.imread(str(out / 'mav0' / 'cam0' / 'data' / '0.png')).astype(float)
+    exr0 = cv2.imread(str(out / 'mav0' / 'cam0_raw' / 'data' / '0.exr'), cv2.IMREAD_UNCHANGED)
+    args = ['-q', 'render', str(out), '--scene-blend', str(tmp_path / 'scene.blend'),
+            '--samples', '2', '--overwrite']
+    capsys.readouterr()
+    assert main([*args, '--set', 'exposure_evv=2']) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and 'exposure_evv' in err[0] and 'exposure_ev' in err[0]
+    assert main([*args, '--set', 'exposure_ev=2']) == 0
+    assert json.loads((out / 'render' / 'job.json').read_text())['settings']['exposure_ev'] == 2
+    png2 = cv2.imread(str(out / 'mav0' / 'cam0' / 'data' / '0.png')).astype(float)
+    exr2 = cv2.imread(str(out / 'mav0' / 'cam0_raw' / 'data' / '0.exr'), cv2.IMREAD_UNCHANGED)
+    assert np.array_equal(exr0, exr2)
+    assert png2.mean() > 1.3 * png0.mean()

@@ -106,6 +106,7 @@ class Settings:
     denoise_split: bool | None = None       # None: as the preset
     denoise: bool | None = None             # None: as the preset
     view_transform: str = 'Standard'
+    exposure_ev: float = 0.0                # exposure of the 8-bit PNGs (the EXRs stay linear)
     persistent_data: bool = False           # keep the scene synced between renders
     cycles: dict[str, Any] = field(default_factory=dict)
     world_cycles: dict[str, Any] = field(default_factory=dict)

@@ -121,6 +121,7 @@ def _configure(scene, settings: Settings) -> None:
     device = _select_device(cycles, settings.device.upper())
     print(f'uw_dataset: device {device}', flush=True)
     scene.view_settings.view_transform = settings.view_transform
+    scene.view_settings.exposure = settings.exposure_ev
     # thesis table 4.5 F and G: the volume light passes of the water image
     layer = bpy.context.view_layer
     layer.cycles.use_pass_volume_direct = True
