@@ -98,9 +98,13 @@ def write_camera_ground_truth(folder: Path, stamps_ns: np.ndarray, position_m: n
                      np.hstack([position_m, matrix_quaternion_wxyz(rotation)]))
 
 
-def read_table(path: Path, header: str) -> np.ndarray:
-    """Read one of the tables above, checking its exact header."""
-    return read_table_file(path, header.count(',') + 1, header=header)
+def read_table(path: Path, header: str, *, exact: bool = True) -> np.ndarray:
+    """Read one of the tables above: its header exactly (ours), or only its columns.
+
+    ``exact=False`` reads other writers' EuRoC files too (the published EuRoC
+    sequences spell their headers slightly differently).
+    """
+    return read_table_file(path, header.count(',') + 1, header=header if exact else None)
 
 
 def read_camera_ground_truth(folder: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -15,7 +15,8 @@ import numpy as np
 
 from uw_dataset.config.scenario import Scenario
 from uw_dataset.base.rotations import quaternion_wxyz_matrix, quaternions_wxyz_matrices
-from uw_dataset.io.euroc import GROUND_TRUTH_FOLDER, T_b_s
+from uw_dataset.io.euroc import (CAM_GT_HEADER, GROUND_TRUTH_FOLDER, GT_HEADER, IMU_HEADER,
+                                 PRESSURE_HEADER, T_b_s, read_table)
 from uw_dataset.pipeline.layout import DatasetLayout, mav_name
 
 __all__ = ['plot_sensors']
@@ -24,15 +25,15 @@ _MAX_FRUSTA = 25
 _FRUSTUM_DEPTH_M = 0.4
 
 
-def _load(path: Path) -> np.ndarray:
-    return np.loadtxt(path, delimiter=',', comments='#', ndmin=2)
+def _load(path: Path, header: str) -> np.ndarray:
+    return read_table(path, header)
 
 
 def _imu_figure(plt, folder: Path, mav: Path, name: str, r_ws: np.ndarray, gravity: float,
                 title: str) -> Path:
     """Plot one IMU; ``r_ws`` (N, 3, 3) is its orientation at each sample."""
-    clean = _load(mav / f'{name}_clean' / 'data.csv')
-    noisy = _load(mav / name / 'data.csv')
+    clean = _load(mav / f'{name}_clean' / 'data.csv', IMU_HEADER)
+    noisy = _load(mav / name / 'data.csv', IMU_HEADER)
     gravity_s = np.einsum('nji,j->ni', r_ws, [0.0, 0.0, -gravity])
     t_s = clean[:, 0] / 1e9
     fig, axes = plt.subplots(2, 1, figsize=(10, 7), sharex=True)
@@ -88,7 +89,7 @@ def plot_sensors(layout: DatasetLayout, scenario: Scenario) -> list[Path]:
     title = f'sequence {scenario.sequence.id}'
     for spec in scenario.vehicles:
         mav = layout.mav(spec.id)
-        gt = _load(mav / GROUND_TRUTH_FOLDER / 'data.csv')
+        gt = _load(mav / GROUND_TRUTH_FOLDER / 'data.csv', GT_HEADER)
         r_wb = quaternions_wxyz_matrices(gt[:, 4:8])   # ground truth: B = the first IMU
         for imu in spec.sensors.imus:
             r_bs = T_b_s(spec.sensors.imus[0].mount, imu.mount)[:3, :3]
@@ -97,7 +98,7 @@ def plot_sensors(layout: DatasetLayout, scenario: Scenario) -> list[Path]:
         if spec.sensors.pressures:
             fig, axes = plt.subplots(2, 1, figsize=(10, 6), sharex=True)
             for i, pressure in enumerate(spec.sensors.pressures):
-                rows = _load(mav / pressure.name / 'data.csv')
+                rows = _load(mav / pressure.name / 'data.csv', PRESSURE_HEADER)
                 axes[0].plot(rows[:, 0] / 1e9, rows[:, 2], color=f'C{i}', label=pressure.name)
                 axes[1].plot(rows[:, 0] / 1e9, rows[:, 1] / 1e3, color=f'C{i}',
                              label=pressure.name)
@@ -120,7 +121,8 @@ def plot_sensors(layout: DatasetLayout, scenario: Scenario) -> list[Path]:
         ax.scatter(wps[:, 0], wps[:, 1], wps[:, 2], color='C3', s=18, label='waypoints')
         for cam in spec.sensors.cameras:
             yaml_doc = read_opencv_yaml(mav / cam.name / 'sensor.yaml')
-            _frusta(ax, _load(mav / cam.name / 'groundtruth.csv'), yaml_doc['intrinsics'],
+            _frusta(ax, _load(mav / cam.name / 'groundtruth.csv', CAM_GT_HEADER),
+                    yaml_doc['intrinsics'],
                     yaml_doc['resolution'])
         ax.plot([], [], color='C2', lw=0.6, label='camera frusta')
         ax.set_xlabel('x [m]')

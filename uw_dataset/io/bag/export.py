@@ -30,8 +30,8 @@ from uw_dataset.base.rotations import quaternion_wxyz_matrix
 from uw_dataset.errors import ConfigError, DatasetError
 from uw_dataset.io.bag import messages as rm
 from uw_dataset.io.bag.writer import LATCHED_QOS, SENSOR_QOS, BagWriter
-from uw_dataset.io.euroc import GROUND_TRUTH_FOLDER
-from uw_dataset.io.fast_csv import read_table_file
+from uw_dataset.io.euroc import (GROUND_TRUTH_FOLDER, GT_HEADER, IMU_HEADER, PRESSURE_HEADER,
+                                 read_table)
 from uw_dataset.io.opencv_yaml import read_opencv_yaml
 
 __all__ = ['build_bag', 'check_topics']
@@ -73,13 +73,13 @@ class _Vehicle:
             if (mav / 'imu0' / 'sensor.yaml').exists() else {}
         # base_link <- imu0 (ours) ; for plain EuRoC, base_link := B = imu0 frame
         self.t_base_imu0 = _matrix(imu_yaml.get('T_base_link_S'), np.eye(4))
-        self._tables: dict[tuple[str, int], np.ndarray] = {}
+        self._tables: dict[tuple[str, str], np.ndarray] = {}
 
-    def table(self, folder: str, columns: int) -> np.ndarray:
+    def table(self, folder: str, header: str) -> np.ndarray:
         """``<folder>/data.csv`` of this vehicle, read once (several streams use imu0)."""
-        key = (folder, columns)
+        key = (folder, header)
         if key not in self._tables:
-            table = read_table_file(self.mav / folder / 'data.csv', columns)
+            table = read_table(self.mav / folder / 'data.csv', header, exact=False)
             if not table.size:
                 raise DatasetError(f'{self.mav / folder / "data.csv"}: no data rows')
             self._tables[key] = table
@@ -95,7 +95,7 @@ class _Vehicle:
 
 def _imu_stream(f: rm.RosbagsFactory, veh: _Vehicle, folder: str, topic: str,
                 order: int) -> tuple[Iterator[_Item], int | None]:
-    rows = veh.table(folder, 7)
+    rows = veh.table(folder, IMU_HEADER)
     doc = read_opencv_yaml(veh.mav / folder / 'sensor.yaml') \
         if (veh.mav / folder / 'sensor.yaml').exists() else {}
     rate = float(doc.get('rate_hz', 200.0))
@@ -112,7 +112,7 @@ def _imu_stream(f: rm.RosbagsFactory, veh: _Vehicle, folder: str, topic: str,
 
 def _pressure_stream(f: rm.RosbagsFactory, veh: _Vehicle, folder: str,
                      order: int) -> tuple[str, Iterator[_Item]]:
-    rows = veh.table(folder, 3)
+    rows = veh.table(folder, PRESSURE_HEADER)
     doc = read_opencv_yaml(veh.mav / folder / 'sensor.yaml')
     variance = float(doc.get('noise_pa', 0.0)) ** 2
     name = folder.removesuffix('_clean')
@@ -142,9 +142,9 @@ def _image_stream(f: rm.RosbagsFactory, present: list, order: int, topic: str, o
 
 
 def _ground_truth(f: rm.RosbagsFactory, veh: _Vehicle, order: int) -> Iterator[_Item]:
-    gt = veh.table(GROUND_TRUTH_FOLDER, 17)
+    gt = veh.table(GROUND_TRUTH_FOLDER, GT_HEADER)
     gyro = veh.table('imu0_clean' if (veh.mav / 'imu0_clean' / 'data.csv').exists()
-                     else 'imu0', 7)
+                     else 'imu0', IMU_HEADER)
     by_stamp = dict(zip(_stamps(gyro), gyro[:, 1:4]))
     r_bs = veh.t_base_imu0[:3, :3]
     t_bs = veh.t_base_imu0[:3, 3]
