@@ -13,6 +13,7 @@ nav:
   - Rendering: rendering.md
   - Many workers: cluster.md
   - ROS 2: ros.md
+  - Scoring an estimator: benchmarking.md
   - Benchmarks: benchmarks.md
   - Development: development.md
 validation:

@@ -112,6 +112,24 @@ def _add_dataset_commands(sub: Any) -> None:
     conv.add_argument('--rename', nargs='+', metavar='OLD:NEW', help='rename topics')
     conv.add_argument('--compression', choices=('zstd', 'lz4', 'none'), default='zstd')
 
+    ev = sub.add_parser('evaluate', help='score a trajectory estimate against the ground '
+                                         'truth (ATE, RPE; evo)')
+    ev.add_argument('out', type=Path, help='dataset folder')
+    ev.add_argument('--estimate', type=Path, required=True, metavar='FILE',
+                    help='the estimated trajectory')
+    ev.add_argument('--format', default='tum', metavar='tum|euroc|kitti',
+                    help='file format (default tum; kitti: one 3x4 pose per image of --frame)')
+    ev.add_argument('--frame', default='body', metavar='body|base_link|SENSOR',
+                    help='the frame the estimate is of: body (imu0, the ground truth\'s), '
+                         'base_link or a sensor such as cam0 (its mount is applied)')
+    ev.add_argument('--align', default='se3', metavar='se3|sim3|posyaw|none',
+                    help='alignment before scoring (default se3; sim3 for monocular; posyaw: '
+                         'yaw and translation, for visual-inertial)')
+    ev.add_argument('--vehicle', default='0', metavar='ID', help='vehicle id (default 0)')
+    ev.add_argument('--name', help='name of the record (default: the estimate file stem)')
+    ev.add_argument('--max-diff-s', type=float, default=0.01, metavar='S',
+                    help='largest stamp difference of an associated pose (default 0.01 s)')
+
     check = sub.add_parser('check', help='validate a scenario and print it resolved')
     check.add_argument('scenario', type=Path, help='scenario YAML file')
 
@@ -253,6 +271,11 @@ def _dispatch(args: argparse.Namespace) -> int:  # noqa: C901 - one branch per c
         from uw_dataset.cli.live import run_live
         return run_live(args.scenario, args.out, real_time_factor=args.real_time_factor,
                         render_folder=args.render_folder, timeout_s=args.timeout)
+    elif args.command == 'evaluate':
+        from uw_dataset.pipeline.evaluate import EvaluationOptions, evaluate
+        evaluate(args.out, args.estimate, EvaluationOptions(
+            fmt=args.format, frame=args.frame, align=args.align, vehicle=args.vehicle,
+            name=args.name, max_diff_s=args.max_diff_s))
     elif args.command == 'check':
         from uw_dataset.config.scenario import dump_scenario_yaml, load_scenario
         from uw_dataset.core.system import build_system

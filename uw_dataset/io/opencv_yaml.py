@@ -17,7 +17,7 @@ import yaml
 from uw_dataset.errors import DatasetError
 from uw_dataset.io.output import atomic_write_text
 
-__all__ = ['write_opencv_yaml', 'read_opencv_yaml', 'matrix_node']
+__all__ = ['write_opencv_yaml', 'read_opencv_yaml', 'matrix_node', 'node_matrix']
 
 
 def _scalar(value: Any) -> str:
@@ -41,6 +41,11 @@ def matrix_node(matrix: np.ndarray) -> dict[str, Any]:
     matrix = np.asarray(matrix, dtype=float)
     return {'cols': matrix.shape[1], 'rows': matrix.shape[0],
             'data': [float(v) for v in matrix.ravel()]}
+
+
+def node_matrix(node: Any) -> np.ndarray:
+    """Return the array of an ``!!opencv-matrix`` node as read (``rows``, ``cols``, ``data``)."""
+    return np.array(node['data'], dtype=float).reshape(int(node['rows']), int(node['cols']))
 
 
 def _emit(key: str, value: Any, indent: str) -> list[str]:

@@ -20,6 +20,7 @@ Standard library and ``uw_dataset.base`` only, so any layer above ``io`` may imp
     OUT/frames/                  the thesis-named links to the exported images
     OUT/bag/  OUT/euroc/         the rosbag2 (MCAP) bag; the EuRoC folder `live` exports
     OUT/plots/  OUT/report/      PNG plots; report.md
+    OUT/evaluation/              scores of trajectory estimates (``evaluate``)
 """
 from __future__ import annotations
 
@@ -213,3 +214,7 @@ class DatasetLayout:
     def report_md(self) -> Path:
         """The report."""
         return self.report / 'report.md'
+
+    def evaluation(self, name: str) -> Path:
+        """Return the evaluation record of an estimate (its plot: the same with .png)."""
+        return self.root / 'evaluation' / f'{name}.json'

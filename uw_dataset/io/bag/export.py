@@ -32,7 +32,7 @@ from uw_dataset.io.bag import messages as rm
 from uw_dataset.io.bag.writer import LATCHED_QOS, SENSOR_QOS, BagWriter
 from uw_dataset.io.euroc import (GROUND_TRUTH_FOLDER, GT_HEADER, IMU_HEADER, PRESSURE_HEADER,
                                  read_table)
-from uw_dataset.io.opencv_yaml import read_opencv_yaml
+from uw_dataset.io.opencv_yaml import node_matrix, read_opencv_yaml
 
 __all__ = ['build_bag', 'check_topics']
 
@@ -57,7 +57,7 @@ def _matrix(node: Any, default: np.ndarray | None = None) -> np.ndarray:
         if default is None:
             raise DatasetError('missing T_BS')
         return default
-    return np.array(node['data'], dtype=float).reshape(int(node['rows']), int(node['cols']))
+    return node_matrix(node)
 
 
 class _Vehicle:

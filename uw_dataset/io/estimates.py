@@ -1,0 +1,84 @@
+# Copyright 2026 uw_dataset developers
+# Licensed under the Apache License, Version 2.0
+"""Trajectory estimates as estimators write them: TUM, EuRoC CSV, KITTI poses.
+
+* ``tum``: ``t tx ty tz qx qy qz qw`` (seconds; spaces or commas; ``#`` comments).
+* ``euroc``: ``#timestamp [ns], p_x, p_y, p_z, q_w, q_x, q_y, q_z[, ...]`` (the EuRoC
+  ground-truth layout; extra columns such as velocity and biases are ignored).
+* ``kitti``: one row-major 3x4 ``[R | t]`` per line, no stamps: the i-th pose is the
+  i-th image of the camera it was estimated from (the caller gives those stamps).
+
+Every reader returns stamps in integer nanoseconds, positions (N, 3) and rotation
+matrices (N, 3, 3); a file that cannot be read is a ConfigError naming it (it is the
+user's input).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from uw_dataset.errors import ConfigError
+
+__all__ = ['FORMATS', 'Poses', 'read_estimate']
+
+FORMATS = ('tum', 'euroc', 'kitti')
+
+
+@dataclass
+class Poses:
+    """Timed poses of one frame in some world frame."""
+
+    stamps_ns: np.ndarray        # (N,) int64
+    position_m: np.ndarray       # (N, 3)
+    rotation: np.ndarray         # (N, 3, 3), world <- frame
+
+
+def _rows(path: Path, columns: int) -> np.ndarray:
+    text = Path(path).read_text(errors='replace').replace(',', ' ')
+    lines = [line for line in text.splitlines() if line.strip() and not line.startswith('#')]
+    try:
+        rows = np.array([[float(v) for v in line.split()] for line in lines], dtype=np.float64)
+    except ValueError as exc:
+        raise ConfigError(f'{path}: not a table of numbers ({exc})') from None
+    if rows.ndim != 2 or rows.shape[0] == 0:
+        raise ConfigError(f'{path}: no poses')
+    if rows.shape[1] < columns:
+        raise ConfigError(f'{path}: expected at least {columns} columns, got {rows.shape[1]}')
+    return rows
+
+
+def _matrices(quats_wxyz: np.ndarray, path: Path) -> np.ndarray:
+    """Rotation matrices of (N, 4) quaternions, normalised (vectorised: long estimates)."""
+    from scipy.spatial.transform import Rotation
+    norm = np.linalg.norm(quats_wxyz, axis=1, keepdims=True)
+    if np.any(norm < 1e-6):
+        raise ConfigError(f'{path}: a quaternion of norm 0')
+    return Rotation.from_quat((quats_wxyz / norm)[:, [1, 2, 3, 0]]).as_matrix()
+
+
+def read_estimate(path: Path, fmt: str, image_stamps_ns: np.ndarray | None = None) -> Poses:
+    """Read an estimate file of format ``fmt`` (one of FORMATS)."""
+    path = Path(path)
+    if fmt not in FORMATS:
+        raise ConfigError(f'--format {fmt}: unknown (known: {", ".join(FORMATS)})')
+    if not path.is_file():
+        raise ConfigError(f'{path}: no such estimate file')
+    if fmt == 'tum':
+        rows = _rows(path, 8)
+        stamps = np.round(rows[:, 0] * 1e9).astype(np.int64)
+        return Poses(stamps, rows[:, 1:4], _matrices(rows[:, [7, 4, 5, 6]], path))
+    if fmt == 'euroc':
+        rows = _rows(path, 8)
+        return Poses(rows[:, 0].astype(np.int64), rows[:, 1:4], _matrices(rows[:, 4:8], path))
+    if image_stamps_ns is None:
+        raise ConfigError('--format kitti: KITTI poses carry no stamps; give --frame camK (the '
+                          'camera whose images they were estimated from)')
+    rows = _rows(path, 12)
+    if rows.shape[0] > len(image_stamps_ns):
+        raise ConfigError(f'{path}: {rows.shape[0]} KITTI poses but the camera has only '
+                          f'{len(image_stamps_ns)} images')
+    matrices = rows[:, :12].reshape(-1, 3, 4)
+    return Poses(np.asarray(image_stamps_ns[:rows.shape[0]], dtype=np.int64),
+                 matrices[:, :, 3].copy(), matrices[:, :, :3].copy())
