@@ -114,6 +114,24 @@ def test_rotation_error_statistics_are_evos(demo, tmp_path):
         assert ours[f'{key}_deg'] == pytest.approx(ape.get_all_statistics()[key], rel=1e-9)
 
 
+def test_relative_errors_are_evos_rpe(demo, tmp_path):
+    from evo.core import metrics
+    from evo.core.units import Unit
+    from uw_dataset.pipeline.evaluate import EvaluationOptions, _associate, relative_errors
+    from uw_dataset.pipeline.layout import DatasetLayout
+    est = tmp_path / 'est.tum'
+    _estimate(demo, est)
+    ref, traj = _associate(DatasetLayout(demo), est, EvaluationOptions())
+    traj.align(ref)
+    pairs = metrics.id_pairs_from_delta(traj.poses_se3, 1.0, Unit.meters)
+    translation, rotation = relative_errors(ref, traj, pairs)
+    for relation, ours in ((metrics.PoseRelation.translation_part, translation),
+                           (metrics.PoseRelation.rotation_angle_deg, rotation)):
+        rpe = metrics.RPE(relation, delta=1.0, delta_unit=Unit.meters)
+        rpe.process_data((ref, traj))
+        assert np.allclose(ours, rpe.error, rtol=1e-9, atol=1e-12)
+
+
 def test_a_camera_frame_estimate_scores_as_the_same_motion_in_the_body_frame(demo, tmp_path):
     body, cam = tmp_path / 'body.tum', tmp_path / 'cam.tum'
     _estimate(demo, body)

@@ -42,3 +42,24 @@ def test_random_values_parse_back_within_a_few_ulp():
 def test_non_finite_values_are_refused():
     with pytest.raises(ValueError, match='NaN or infinite'):
         format_table(np.zeros(1, dtype=np.int64), np.array([[np.nan]]))
+
+
+def test_reading_a_table_gives_python_floats_bit_for_bit_and_names_bad_rows(tmp_path):
+    """The fast reader (numpy's parser) returns what float() gives; bad rows keep their line."""
+    from uw_dataset.errors import DatasetError
+    from uw_dataset.io.fast_csv import read_table_file
+    values = ['1700000000123456789', '-0.0', '1e-300', '0.1', '123456789.123456789',
+              '-2.5E+07', '9007199254740993', '3.14159265358979323846']
+    path = tmp_path / 'data.csv'
+    path.write_text('#h,a\n' + ''.join(f'{v},{w}\n' for v, w in zip(values, values[::-1])))
+    table = read_table_file(path, 2, header='#h,a')
+    expected = np.array([[float(v), float(w)] for v, w in zip(values, values[::-1])])
+    assert table.tobytes() == expected.tobytes()
+    path.write_text('#h,a\n1,2\n3,x\n')
+    with pytest.raises(DatasetError, match=r'data\.csv:3: malformed row'):
+        read_table_file(path, 2, header='#h,a')
+    path.write_text('#h,a\n1,2,3\n')
+    with pytest.raises(DatasetError, match=r':2: malformed row: 3 columns, expected 2'):
+        read_table_file(path, 2)
+    path.write_text('#h,a\n')
+    assert read_table_file(path, 2, header='#h,a').shape == (0, 2)

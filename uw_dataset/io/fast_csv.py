@@ -254,6 +254,25 @@ def write_table_file(path: Path, header: Sequence[str] | str, first: np.ndarray,
     atomic_write(path, lambda stream: write_table(stream, header, first, values))
 
 
+def _read_fast(path: Path, columns: int, header: str | None) -> np.ndarray | None:
+    """Read the table with numpy's C parser; None where the file needs the careful reader."""
+    import warnings
+    with open(path, encoding='ascii', errors='replace') as stream:
+        first = stream.readline().strip()
+    if header is not None and first != header:
+        return None
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter('ignore')         # "empty input": a header-only file
+            table = np.loadtxt(path, delimiter=',', comments='#', ndmin=2, dtype=np.float64,
+                               encoding='ascii')
+    except (ValueError, UnicodeDecodeError):
+        return None
+    if table.size and table.shape[1] != columns:
+        return None
+    return table.reshape(-1, columns)
+
+
 def read_table_file(path: Path, columns: int, *, header: str | None = None) -> np.ndarray:
     """Read a comma-separated table with ``#`` comment lines (EuRoC CSV).
 
@@ -271,7 +290,10 @@ def read_table_file(path: Path, columns: int, *, header: str | None = None) -> n
     path = Path(path)
     if not path.exists():
         raise DatasetError(f'{path}: missing')
-    rows = []
+    fast = _read_fast(path, columns, header)
+    if fast is not None:
+        return fast
+    rows = []                   # the slow path: says which line is wrong and why
     with open(path, encoding='ascii', errors='replace') as stream:
         for number, line in enumerate(stream, start=1):
             line = line.strip()

@@ -31,7 +31,7 @@ from uw_dataset.io.estimates import Poses, read_estimate
 from uw_dataset.pipeline.layout import DatasetLayout
 
 __all__ = ['ALIGNMENTS', 'EvaluationOptions', 'evaluate', 'posyaw_alignment',
-           'rotation_errors_deg']
+           'rotation_errors_deg', 'relative_errors']
 
 LOG = logging.getLogger(__name__)
 ALIGNMENTS = ('se3', 'sim3', 'posyaw', 'none')
@@ -131,7 +131,7 @@ def _align(ref: Any, est: Any, method: str) -> dict[str, Any]:
 
 
 def rotation_errors_deg(ref: Any, est: Any) -> dict[str, float]:
-    """Statistics of the angle of R_ref^T R_est per pose, in degrees.
+    """Return statistics of the angle of R_ref^T R_est per pose, in degrees.
 
     What evo's APE(rotation_angle_deg) computes, vectorised (evo takes a matrix
     logarithm per pose: 25 s for a 10-minute 200 Hz trajectory; test_evaluate.py
@@ -139,14 +139,7 @@ def rotation_errors_deg(ref: Any, est: Any) -> dict[str, float]:
     """
     r_ref = np.asarray(ref.poses_se3)[:, :3, :3]
     r_est = np.asarray(est.poses_se3)[:, :3, :3]
-    e = np.einsum('nji,njk->nik', r_ref, r_est)
-    cos = (np.trace(e, axis1=1, axis2=2) - 1.0) / 2.0
-    sin = 0.5 * np.linalg.norm(np.stack([e[:, 2, 1] - e[:, 1, 2], e[:, 0, 2] - e[:, 2, 0],
-                                         e[:, 1, 0] - e[:, 0, 1]], axis=1), axis=1)
-    angle = np.degrees(np.arctan2(sin, cos))         # accurate for small angles too
-    return {'rmse_deg': float(np.sqrt(np.mean(angle ** 2))), 'mean_deg': float(angle.mean()),
-            'median_deg': float(np.median(angle)), 'std_deg': float(angle.std()),
-            'min_deg': float(angle.min()), 'max_deg': float(angle.max())}
+    return _summary(_angles_deg(np.einsum('nji,njk->nik', r_ref, r_est)), 'deg')
 
 
 def _statistics(metric: Any, unit: str) -> dict[str, float]:
@@ -155,20 +148,53 @@ def _statistics(metric: Any, unit: str) -> dict[str, float]:
                                                      'max')}
 
 
+def _angles_deg(rotation: np.ndarray) -> np.ndarray:
+    """Rotation angle of each (N, 3, 3) matrix in degrees (accurate near 0 too)."""
+    cos = (np.trace(rotation, axis1=1, axis2=2) - 1.0) / 2.0
+    sin = 0.5 * np.linalg.norm(np.stack([rotation[:, 2, 1] - rotation[:, 1, 2],
+                                         rotation[:, 0, 2] - rotation[:, 2, 0],
+                                         rotation[:, 1, 0] - rotation[:, 0, 1]], axis=1), axis=1)
+    return np.degrees(np.arctan2(sin, cos))
+
+
+def relative_errors(ref: Any, est: Any, pairs: list[tuple[int, int]]
+                    ) -> tuple[np.ndarray, np.ndarray]:
+    """Translation (m) and rotation (deg) errors of the relative poses of ``pairs``.
+
+    evo's RPE error E = (Q_i^-1 Q_j)^-1 (P_i^-1 P_j) (Q: reference, P: estimate),
+    computed for all pairs at once (test_evaluate.py checks it equals evo's RPE).
+    """
+    q, p = ref.poses_se3, est.poses_se3
+
+    def stack(poses: list, ids: list[int]) -> np.ndarray:
+        return np.array([poses[k] for k in ids])
+    i, j = [a for a, _ in pairs], [b for _, b in pairs]
+    rel_q = np.linalg.inv(stack(q, i)) @ stack(q, j)
+    rel_p = np.linalg.inv(stack(p, i)) @ stack(p, j)
+    error = np.linalg.inv(rel_q) @ rel_p
+    return np.linalg.norm(error[:, :3, 3], axis=1), _angles_deg(error[:, :3, :3])
+
+
+def _summary(values: np.ndarray, unit: str) -> dict[str, float]:
+    return {f'rmse_{unit}': float(np.sqrt(np.mean(values ** 2))),
+            f'mean_{unit}': float(values.mean()), f'median_{unit}': float(np.median(values)),
+            f'std_{unit}': float(values.std()), f'min_{unit}': float(values.min()),
+            f'max_{unit}': float(values.max())}
+
+
 def _rpe(ref: Any, est: Any, delta: float, unit: Any) -> dict[str, Any] | None:
+    """RPE over consecutive pairs ``delta`` apart (evo's pair selection), or None."""
     from evo.core import metrics
     from evo.core.filters import FilterException
-    out: dict[str, Any] = {}
-    for relation, suffix in ((metrics.PoseRelation.translation_part, 'm'),
-                             (metrics.PoseRelation.rotation_angle_deg, 'deg')):
-        rpe = metrics.RPE(relation, delta=delta, delta_unit=unit, all_pairs=False)
-        try:
-            rpe.process_data((ref, est))
-        except (FilterException, metrics.MetricsException):
-            return None                 # the path is shorter than the delta
-        out['translation' if suffix == 'm' else 'rotation'] = _statistics(rpe, suffix)
-        out['pairs'] = int(len(rpe.error))
-    return out
+    try:
+        pairs = metrics.id_pairs_from_delta(est.poses_se3, delta, unit, all_pairs=False)
+    except FilterException:
+        return None
+    if not pairs:
+        return None                     # the path is shorter than the delta
+    translation, rotation = relative_errors(ref, est, pairs)
+    return {'translation': _summary(translation, 'm'), 'rotation': _summary(rotation, 'deg'),
+            'pairs': len(pairs)}
 
 
 def _associate(layout: DatasetLayout, estimate: Path, options: EvaluationOptions
