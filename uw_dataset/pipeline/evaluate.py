@@ -6,8 +6,10 @@ The estimate (TUM, EuRoC or KITTI; io/estimates.py) may be of the body frame B
 (= imu0, the frame of the EuRoC ground truth), of base_link or of any sensor of the
 vehicle: it is moved to B through that sensor's mount (``T_BS`` of its sensor.yaml),
 so a camera-frame estimate scores exactly as the same motion given in B. Time
-association, SE(3)/Sim(3) alignment and the APE/RPE metrics are evo's
-(``evo.core.sync``, ``PosePath3D.align``, ``evo.core.metrics``); ``posyaw`` is the
+association, SE(3)/Sim(3) alignment, the APE and the RPE pair selection are evo's
+(``evo.core.sync``, ``PosePath3D.align``, ``evo.core.metrics``; the rotation APE and
+the RPE errors are evo's definitions evaluated for all poses at once, checked against
+evo's own classes in test_evaluate.py); ``posyaw`` is the
 4-DOF alignment of visual-inertial odometry (gravity makes roll and pitch
 observable, so only yaw and translation are free), which evo does not have: the
 closed-form yaw of the 2-D Procrustes problem on the centred positions, as in
