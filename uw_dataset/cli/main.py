@@ -173,6 +173,10 @@ def _add_render_commands(sub: Any) -> None:
                           'frames too). Not needed to resume: a rerun on the same scenario '
                           'keeps the simulation and every rendered frame')
     gen.add_argument('--blender', type=Path, help='use this Blender binary instead of bpy')
+    gen.add_argument('--variants', action='append', metavar='AXIS=V1,V2',
+                     help='also render the same run under each value into '
+                          'OUT/variants/AXIS-V/ (simulation shared by hard links), e.g. '
+                          'water=clear,thesis,turbid; repeatable (every combination)')
     _add_render_quality(gen)
 
     scn = sub.add_parser('scene', help='build the underwater world of a scenario into '
@@ -251,7 +255,8 @@ def _dispatch(args: argparse.Namespace) -> int:  # noqa: C901 - one branch per c
     elif args.command == 'generate':
         from uw_dataset.pipeline.generate import generate
         with contextlib.closing(_progress(args, 'render', 'frames')) as bar:
-            generate(args.scenario, args.out, _render_options(args), progress=bar)
+            generate(args.scenario, args.out, _render_options(args), progress=bar,
+                     variants=args.variants)
     elif args.command == 'scene':
         from uw_dataset.pipeline.scene import build_scene_of
         build_scene_of(args.scenario, args.out, blender=args.blender, overwrite=args.overwrite)

@@ -161,7 +161,7 @@ def _angles_deg(rotation: np.ndarray) -> np.ndarray:
 
 def relative_errors(ref: Any, est: Any, pairs: list[tuple[int, int]]
                     ) -> tuple[np.ndarray, np.ndarray]:
-    """Translation (m) and rotation (deg) errors of the relative poses of ``pairs``.
+    """Return translation (m) and rotation (deg) errors of the relative poses of ``pairs``.
 
     evo's RPE error E = (Q_i^-1 Q_j)^-1 (P_i^-1 P_j) (Q: reference, P: estimate),
     computed for all pairs at once (test_evaluate.py checks it equals evo's RPE).

@@ -21,6 +21,7 @@ Standard library and ``uw_dataset.base`` only, so any layer above ``io`` may imp
     OUT/bag/  OUT/euroc/         the rosbag2 (MCAP) bag; the EuRoC folder `live` exports
     OUT/plots/  OUT/report/      PNG plots; report.md
     OUT/evaluation/              scores of trajectory estimates (``evaluate``)
+    OUT/variants/<name>/         the run under other conditions (``generate --variants``)
 """
 from __future__ import annotations
 
@@ -88,11 +89,25 @@ class DatasetLayout:
     def tum(self, vehicle_id: str, sensor: str, *, relative: bool = False) -> Path:
         """Return the TUM trajectory of a sensor (``relative``: to the vehicle's start pose)."""
         suffix = '_ref' if relative else ''
-        return self.root / 'tum' / f'{render_key(vehicle_id, sensor)}{suffix}.txt'
+        return self.tum_dir / f'{render_key(vehicle_id, sensor)}{suffix}.txt'
+
+    @property
+    def tum_dir(self) -> Path:
+        """TUM trajectories of every sensor."""
+        return self.root / 'tum'
+
+    @property
+    def thesis_dir(self) -> Path:
+        """The thesis's own CSVs."""
+        return self.root / 'thesis'
+
+    def variant(self, name: str) -> Path:
+        """Return the folder of one condition variant, made by generate --variants."""
+        return self.root / 'variants' / name
 
     def thesis(self, sequence_id: str, vehicle_id: str, sensor: str, suffix: str = '') -> Path:
         """Return a thesis-format CSV (``seq<seq>_veh<id>_<sensor><suffix>.csv``)."""
-        return self.root / 'thesis' / f'seq{sequence_id}_veh{vehicle_id}_{sensor}{suffix}.csv'
+        return self.thesis_dir / f'seq{sequence_id}_veh{vehicle_id}_{sensor}{suffix}.csv'
 
     # -- the world -----------------------------------------------------------------------
     @property
