@@ -186,3 +186,32 @@ def test_bad_input_is_one_line_and_exit_2(demo, tmp_path, capsys, case, expect):
     assert main(args) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and expect in err[0], err
+
+
+def test_variants_give_one_robustness_table(demo, tmp_path, capsys):
+    """Each variant folder scored with its own estimate; a variant without one is listed."""
+    import os
+    variant = demo / 'variants' / 'water-turbid'
+    (variant / 'mav0').mkdir(parents=True, exist_ok=True)
+    for src in (demo / 'mav0').rglob('*'):
+        dst = variant / src.relative_to(demo)
+        if src.is_dir():
+            dst.mkdir(parents=True, exist_ok=True)
+        elif not dst.exists():
+            os.link(src, dst)
+    (demo / 'variants' / 'water-clear').mkdir(exist_ok=True)
+    good = _estimate(demo, tmp_path / 'base.tum', noise_m=0.01)
+    worse = _estimate(demo, tmp_path / 'water-turbid.tum', noise_m=0.05)
+    capsys.readouterr()
+    assert main(['evaluate', str(demo), '--estimate', str(tmp_path / '{variant}.tum'),
+                 '--variants']) == 0
+    table = capsys.readouterr().out.splitlines()
+    rows = {line.split('|')[1].strip(): line for line in table[2:]}
+    assert set(rows) == {'base', 'water-clear', 'water-turbid'}
+    assert 'no estimate' in rows['water-clear']
+    ate = {k: float(rows[k].split('|')[3]) for k in ('base', 'water-turbid')}
+    assert ate['base'] == pytest.approx(good, rel=0.01, abs=1e-4)
+    assert ate['water-turbid'] == pytest.approx(worse, rel=0.01, abs=1e-4)
+    assert json.loads((demo / 'evaluation' / 'variants.json').read_text())['water-clear'] is None
+    assert main(['evaluate', str(demo), '--estimate', str(tmp_path / 'x.tum'),
+                 '--variants']) == 2

@@ -129,6 +129,9 @@ def _add_dataset_commands(sub: Any) -> None:
     ev.add_argument('--name', help='name of the record (default: the estimate file stem)')
     ev.add_argument('--max-diff-s', type=float, default=0.01, metavar='S',
                     help='largest stamp difference of an associated pose (default 0.01 s)')
+    ev.add_argument('--variants', action='store_true',
+                    help='score OUT and every OUT/variants/<name>: --estimate names each '
+                         'one\'s file with {variant} (base for OUT); prints the table')
 
     check = sub.add_parser('check', help='validate a scenario and print it resolved')
     check.add_argument('scenario', type=Path, help='scenario YAML file')
@@ -277,10 +280,15 @@ def _dispatch(args: argparse.Namespace) -> int:  # noqa: C901 - one branch per c
         return run_live(args.scenario, args.out, real_time_factor=args.real_time_factor,
                         render_folder=args.render_folder, timeout_s=args.timeout)
     elif args.command == 'evaluate':
-        from uw_dataset.pipeline.evaluate import EvaluationOptions, evaluate
-        evaluate(args.out, args.estimate, EvaluationOptions(
-            fmt=args.format, frame=args.frame, align=args.align, vehicle=args.vehicle,
-            name=args.name, max_diff_s=args.max_diff_s))
+        from uw_dataset.pipeline import evaluate as ev
+        options = ev.EvaluationOptions(fmt=args.format, frame=args.frame, align=args.align,
+                                       vehicle=args.vehicle, name=args.name,
+                                       max_diff_s=args.max_diff_s)
+        if args.variants:
+            rows = ev.evaluate_variants(args.out, str(args.estimate), options)
+            sys.stdout.write(ev.variants_table(rows))
+        else:
+            ev.evaluate(args.out, args.estimate, options)
     elif args.command == 'check':
         from uw_dataset.config.scenario import dump_scenario_yaml, load_scenario
         from uw_dataset.core.system import build_system

@@ -32,8 +32,8 @@ from uw_dataset.errors import ConfigError, DatasetError
 from uw_dataset.io.estimates import Poses, read_estimate
 from uw_dataset.pipeline.layout import DatasetLayout
 
-__all__ = ['ALIGNMENTS', 'EvaluationOptions', 'evaluate', 'posyaw_alignment',
-           'rotation_errors_deg', 'relative_errors']
+__all__ = ['ALIGNMENTS', 'EvaluationOptions', 'evaluate', 'evaluate_variants',
+           'variants_table', 'posyaw_alignment', 'rotation_errors_deg', 'relative_errors']
 
 LOG = logging.getLogger(__name__)
 ALIGNMENTS = ('se3', 'sim3', 'posyaw', 'none')
@@ -259,6 +259,54 @@ def evaluate(out: Path, estimate: Path, options: EvaluationOptions | None = None
              record['ate']['rmse_m'], record['associated_poses'], options.align,
              layout.evaluation(name))
     return record
+
+
+def evaluate_variants(out: Path, pattern: str, options: EvaluationOptions | None = None
+                      ) -> list[tuple[str, dict[str, Any] | None]]:
+    """Score one estimate per condition variant: ``{variant}`` in ``pattern`` is its name.
+
+    ``base`` is OUT itself, the others are the folders of OUT/variants/; a variant
+    without an estimate file is listed as such. Writes OUT/evaluation/variants.json.
+    """
+    from uw_dataset.io.output import atomic_write_text
+    options = options or EvaluationOptions()
+    if '{variant}' not in pattern:
+        raise ConfigError(f'--estimate {pattern}: with --variants it must name the variant as '
+                          '{variant} (base: OUT itself), e.g. runs/{variant}.tum')
+    layout = DatasetLayout(out)
+    parent = layout.variant('x').parent
+    names = ['base'] + (sorted(p.name for p in parent.iterdir() if p.is_dir())
+                        if parent.is_dir() else [])
+    rows: list[tuple[str, dict[str, Any] | None]] = []
+    for name in names:
+        estimate = Path(pattern.replace('{variant}', name))
+        folder = layout.root if name == 'base' else layout.variant(name)
+        rows.append((name, evaluate(folder, estimate, options) if estimate.is_file() else None))
+    if all(record is None for _, record in rows):
+        raise ConfigError(f'--estimate {pattern}: no such file for any variant '
+                          f'({", ".join(names)})')
+    layout.evaluation('variants').parent.mkdir(parents=True, exist_ok=True)
+    atomic_write_text(layout.evaluation('variants'),
+                      json.dumps({name: record for name, record in rows}, indent=1) + '\n')
+    return rows
+
+
+def variants_table(rows: list[tuple[str, dict[str, Any] | None]]) -> str:
+    """The robustness table (Markdown) of :func:`evaluate_variants`."""
+    lines = ['| variant | poses | ATE rmse m | ATE max m | RPE/1m rmse m | RPE/1m rmse deg |',
+             '|---|---|---|---|---|---|']
+    for name, record in rows:
+        if record is None:
+            lines.append(f'| {name} | no estimate | | | | |')
+            continue
+        rpe = record['rpe'].get('per_1m') or {}
+        trans = rpe.get('translation', {}).get('rmse_m')
+        rot = rpe.get('rotation', {}).get('rmse_deg')
+        lines.append(f'| {name} | {record["associated_poses"]} | {record["ate"]["rmse_m"]:.4f} '
+                     f'| {record["ate"]["max_m"]:.4f} | '
+                     f'{"-" if trans is None else f"{trans:.4f}"} | '
+                     f'{"-" if rot is None else f"{rot:.3f}"} |')
+    return '\n'.join(lines) + '\n'
 
 
 def _plot(path: Path, ref: Any, est: Any, error: np.ndarray, name: str) -> None:
