@@ -292,7 +292,7 @@ def evaluate_variants(out: Path, pattern: str, options: EvaluationOptions | None
 
 
 def variants_table(rows: list[tuple[str, dict[str, Any] | None]]) -> str:
-    """The robustness table (Markdown) of :func:`evaluate_variants`."""
+    """Return the robustness table (Markdown) of :func:`evaluate_variants`."""
     lines = ['| variant | poses | ATE rmse m | ATE max m | RPE/1m rmse m | RPE/1m rmse deg |',
              '|---|---|---|---|---|---|']
     for name, record in rows:
