@@ -133,6 +133,17 @@ def _add_dataset_commands(sub: Any) -> None:
                     help='score OUT and every OUT/variants/<name>: --estimate names each '
                          'one\'s file with {variant} (base for OUT); prints the table')
 
+    rec = sub.add_parser('reconstruct', help='COLMAP (pycolmap) on a camera\'s images, scored '
+                                             'against the ground truth and the scene mesh')
+    rec.add_argument('out', type=Path, help='rendered dataset folder')
+    rec.add_argument('--camera', default='cam0', help='camera (default cam0)')
+    rec.add_argument('--images', default='B', metavar='A|B',
+                     help='A: with water and lamps; B: uniformly lit, no water (default)')
+    rec.add_argument('--frames', type=int, default=1, metavar='STEP',
+                     help='every STEP-th image (default 1)')
+    rec.add_argument('--vehicle', default='0', metavar='ID', help='vehicle id (default 0)')
+    rec.add_argument('--seed', type=int, default=0, help='COLMAP\'s random seed (default 0)')
+
     check = sub.add_parser('check', help='validate a scenario and print it resolved')
     check.add_argument('scenario', type=Path, help='scenario YAML file')
 
@@ -289,6 +300,11 @@ def _dispatch(args: argparse.Namespace) -> int:  # noqa: C901 - one branch per c
             sys.stdout.write(ev.variants_table(rows))
         else:
             ev.evaluate(args.out, args.estimate, options)
+    elif args.command == 'reconstruct':
+        from uw_dataset.pipeline.reconstruct import ReconstructOptions, reconstruct
+        reconstruct(args.out, ReconstructOptions(camera=args.camera, images=args.images,
+                                                 frames=args.frames, vehicle=args.vehicle,
+                                                 seed=args.seed))
     elif args.command == 'check':
         from uw_dataset.config.scenario import dump_scenario_yaml, load_scenario
         from uw_dataset.core.system import build_system

@@ -21,6 +21,7 @@ Standard library and ``uw_dataset.base`` only, so any layer above ``io`` may imp
     OUT/bag/  OUT/euroc/         the rosbag2 (MCAP) bag; the EuRoC folder `live` exports
     OUT/plots/  OUT/report/      PNG plots; report.md
     OUT/evaluation/              scores of trajectory estimates (``evaluate``)
+    OUT/reconstruction/          COLMAP models of the images, scored (``reconstruct``)
     OUT/variants/<name>/         the run under other conditions (``generate --variants``)
 """
 from __future__ import annotations
@@ -229,6 +230,10 @@ class DatasetLayout:
     def report_md(self) -> Path:
         """The report."""
         return self.report / 'report.md'
+
+    def reconstruction(self, name: str) -> Path:
+        """Return the work folder of one COLMAP run; its record is the same path + .json."""
+        return self.root / 'reconstruction' / name
 
     def evaluation(self, name: str) -> Path:
         """Return the evaluation record of an estimate (its plot: the same with .png)."""

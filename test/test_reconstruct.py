@@ -1,0 +1,112 @@
+# Copyright 2026 uw_dataset developers
+# Licensed under the Apache License, Version 2.0
+"""``uw-dataset reconstruct``: the scoring is exact on a known model; COLMAP runs end to end."""
+from __future__ import annotations
+
+import importlib.util
+from pathlib import Path
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from uw_dataset.base.rotations import euler_xyz_matrix
+from uw_dataset.cli.main import main
+from uw_dataset.pipeline.layout import DatasetLayout
+from uw_dataset.pipeline.reconstruct import ReconstructOptions, _scores, similarity
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+class _Rigid:
+    def __init__(self, rotation: np.ndarray, translation: np.ndarray) -> None:
+        self.rotation = SimpleNamespace(matrix=lambda: rotation)
+        self.translation = translation
+
+
+def _model(cameras: dict[int, tuple[np.ndarray, np.ndarray]]) -> SimpleNamespace:
+    """A stand-in for a pycolmap Reconstruction holding the given world <- camera poses."""
+    images = {i: SimpleNamespace(name=f'{stamp}.png', has_pose=True,
+                                 cam_from_world=lambda r=r, c=c: _Rigid(r.T, -r.T @ c))
+              for i, (stamp, (r, c)) in enumerate(cameras.items())}
+    return SimpleNamespace(images=images, points3D={}, num_points3D=lambda: 0)
+
+
+def test_similarity_recovers_a_known_transform_even_for_a_straight_pass():
+    rng = np.random.default_rng(5)
+    centres = np.column_stack([np.linspace(0, 3, 20), np.zeros(20), np.zeros(20)])   # a line
+    rotations = [euler_xyz_matrix(rng.normal(0, 0.2, 3)) for _ in centres]
+    r, t, s = euler_xyz_matrix(np.array([0.3, -0.2, 1.1])), np.array([4.0, -1.0, 2.0]), 0.37
+    est = ((centres - t) @ r) / s                        # the model's frame: ref = s R est + t
+    est_rot = [r.T @ q for q in rotations]
+    rotation, translation, scale = similarity(est, centres, est_rot, rotations)
+    assert np.allclose(rotation, r, atol=1e-12) and scale == pytest.approx(s, rel=1e-12)
+    assert np.allclose(translation, t, atol=1e-12)
+
+
+def test_scores_of_a_perfect_model_are_zero(tmp_path):
+    assert main(['-q', 'simulate', str(ROOT / 'config' / 'demo.yaml'), '-o',
+                 str(tmp_path / 'demo')]) == 0
+    layout = DatasetLayout(tmp_path / 'demo')
+    from uw_dataset.io.euroc import read_camera_ground_truth
+    stamps, rot, pos = read_camera_ground_truth(layout.mav('0') / 'cam0')
+    r, t, s = euler_xyz_matrix(np.array([0.1, 0.2, -0.4])), np.array([1.0, 2.0, 3.0]), 2.0
+    model = {int(stamp): (r.T @ q, r.T @ (p - t) / s)
+             for stamp, q, p in list(zip(stamps, rot, pos))[:-2]}      # two not registered
+    record = _scores(layout, _model(model), ReconstructOptions(), [int(x) for x in stamps])
+    assert record['registered'] == len(stamps) - 2
+    assert record['unregistered_stamps'] == [int(x) for x in stamps[-2:]]
+    assert record['camera_ate']['max_m'] < 1e-9
+    assert record['rotation_error_deg']['max'] < 1e-5
+    assert record['similarity']['scale'] == pytest.approx(s)
+
+
+def test_bad_input_is_one_line_and_exit_2(tmp_path, capsys):
+    assert main(['-q', 'simulate', str(ROOT / 'config' / 'demo.yaml'), '-o',
+                 str(tmp_path / 'demo')]) == 0
+    for args, expect in ((['--images', 'C'], '--images C: expected A or B'),
+                         (['--camera', 'cam5'], '--camera cam5: no such camera'),
+                         ([], 'render the dataset first')):
+        capsys.readouterr()
+        code = main(['reconstruct', str(tmp_path / 'demo'), *args])
+        err = capsys.readouterr().err.strip().splitlines()
+        if importlib.util.find_spec('pycolmap') is None:
+            assert code == 2 and 'pip install "uw_dataset[benchmark]"' in err[0]
+            return
+        assert code == 2 and len(err) == 1 and expect in err[0], err
+
+
+@pytest.fixture(scope='module')
+def rendered(tmp_path_factory) -> Path:
+    """A 6 s pass over the tiny world, 31 frames of 160x90 (bpy)."""
+    pytest.importorskip('bpy', reason='bpy (Blender 5.0 as a module) not installed')
+    pytest.importorskip('pycolmap')
+    from helpers import scenario
+    from test_scene import LAMPS, TINY_SCENE
+    from uw_dataset.config.scenario import dump_scenario_yaml
+    root = tmp_path_factory.mktemp('reconstruct')
+    sc = scenario([[0, 0, 4.0, 0, 0.9, 0], [3.0, 0, 4.0, 0, 0.9, 0]], duration_s=6.0, extra={
+        'scene': TINY_SCENE, 'rates': {'camera_hz': 5},
+        'sensors': {'cameras': [{'resolution': [160, 90], 'focus_distance_m': 5.0}],
+                    'lights': LAMPS}})
+    (root / 's.yaml').write_text(dump_scenario_yaml(sc))
+    assert main(['-q', 'generate', str(root / 's.yaml'), '-o', str(root / 'out'), '--preset',
+                 'fast', '--samples', '4']) == 0
+    return root / 'out'
+
+
+def test_colmap_runs_on_the_images_with_our_intrinsics_and_reruns_identically(rendered):
+    import json
+    assert main(['-q', 'reconstruct', str(rendered)]) == 0
+    record = json.loads((rendered / 'reconstruction' / 'cam0_B.json').read_text())
+    sparse = rendered / 'reconstruction' / 'cam0_B' / 'sparse'
+    assert record['images'] == 31 and record['registered_fraction'] >= 0.8, record
+    assert np.isfinite(record['camera_ate']['rmse_m']) and record['points'] > 20
+    camera = [line for line in (sparse / 'cameras.txt').read_text().splitlines()
+              if not line.startswith('#')][0].split()
+    fu = 3.4 / 6.624 * 160                               # eely500 optics at 160 px
+    assert camera[1] == 'PINHOLE' and [float(v) for v in camera[4:]] == pytest.approx(
+        [fu, fu, 80.0, 45.0])                            # (79.5, 44.5) + COLMAP's 0.5 px
+    points = (sparse / 'points3D.txt').read_bytes()
+    assert main(['-q', 'reconstruct', str(rendered)]) == 0
+    assert (sparse / 'points3D.txt').read_bytes() == points          # one thread, one seed
