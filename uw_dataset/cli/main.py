@@ -112,6 +112,18 @@ def _add_dataset_commands(sub: Any) -> None:
     conv.add_argument('--rename', nargs='+', metavar='OLD:NEW', help='rename topics')
     conv.add_argument('--compression', choices=('zstd', 'lz4', 'none'), default='zstd')
 
+    check = sub.add_parser('check', help='validate a scenario and print it resolved')
+    check.add_argument('scenario', type=Path, help='scenario YAML file')
+
+    schema = sub.add_parser('schema', help='print the scenario file\'s schema: JSON Schema '
+                                           '(for YAML editors) or the Markdown reference')
+    schema.add_argument('--markdown', action='store_true',
+                        help='the reference of every key (docs/scenario.md)')
+    schema.add_argument('--json', action='store_true', help='JSON Schema (the default)')
+
+
+def _add_benchmark_commands(sub: Any) -> None:
+    """evaluate, reconstruct."""
     ev = sub.add_parser('evaluate', help='score a trajectory estimate against the ground '
                                          'truth (ATE, RPE; evo)')
     ev.add_argument('out', type=Path, help='dataset folder')
@@ -143,15 +155,6 @@ def _add_dataset_commands(sub: Any) -> None:
                      help='every STEP-th image (default 1)')
     rec.add_argument('--vehicle', default='0', metavar='ID', help='vehicle id (default 0)')
     rec.add_argument('--seed', type=int, default=0, help='COLMAP\'s random seed (default 0)')
-
-    check = sub.add_parser('check', help='validate a scenario and print it resolved')
-    check.add_argument('scenario', type=Path, help='scenario YAML file')
-
-    schema = sub.add_parser('schema', help='print the scenario file\'s schema: JSON Schema '
-                                           '(for YAML editors) or the Markdown reference')
-    schema.add_argument('--markdown', action='store_true',
-                        help='the reference of every key (docs/scenario.md)')
-    schema.add_argument('--json', action='store_true', help='JSON Schema (the default)')
 
 
 def _add_render_commands(sub: Any) -> None:
@@ -227,6 +230,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest='command', required=True, metavar='COMMAND')
     _add_dataset_commands(sub)
     _add_render_commands(sub)
+    _add_benchmark_commands(sub)
     _add_live_command(sub)
     return parser
 
@@ -244,6 +248,25 @@ def _print_checks(checks: list) -> int:
         sys.stdout.write(f'{"ok  " if check.ok else "FAIL"} {check.what}{detail}\n')
     sys.stdout.write(f'{len(checks) - failed} of {len(checks)} checks passed\n')
     return 1 if failed else 0
+
+
+def _dispatch_benchmark(args: argparse.Namespace) -> int:
+    if args.command == 'evaluate':
+        from uw_dataset.pipeline import evaluate as ev
+        options = ev.EvaluationOptions(fmt=args.format, frame=args.frame, align=args.align,
+                                       vehicle=args.vehicle, name=args.name,
+                                       max_diff_s=args.max_diff_s)
+        if args.variants:
+            rows = ev.evaluate_variants(args.out, str(args.estimate), options)
+            sys.stdout.write(ev.variants_table(rows))
+        else:
+            ev.evaluate(args.out, args.estimate, options)
+    else:
+        from uw_dataset.pipeline.reconstruct import ReconstructOptions, reconstruct
+        reconstruct(args.out, ReconstructOptions(camera=args.camera, images=args.images,
+                                                 frames=args.frames, vehicle=args.vehicle,
+                                                 seed=args.seed))
+    return 0
 
 
 def _dispatch(args: argparse.Namespace) -> int:  # noqa: C901 - one branch per command
@@ -290,21 +313,8 @@ def _dispatch(args: argparse.Namespace) -> int:  # noqa: C901 - one branch per c
         from uw_dataset.cli.live import run_live
         return run_live(args.scenario, args.out, real_time_factor=args.real_time_factor,
                         render_folder=args.render_folder, timeout_s=args.timeout)
-    elif args.command == 'evaluate':
-        from uw_dataset.pipeline import evaluate as ev
-        options = ev.EvaluationOptions(fmt=args.format, frame=args.frame, align=args.align,
-                                       vehicle=args.vehicle, name=args.name,
-                                       max_diff_s=args.max_diff_s)
-        if args.variants:
-            rows = ev.evaluate_variants(args.out, str(args.estimate), options)
-            sys.stdout.write(ev.variants_table(rows))
-        else:
-            ev.evaluate(args.out, args.estimate, options)
-    elif args.command == 'reconstruct':
-        from uw_dataset.pipeline.reconstruct import ReconstructOptions, reconstruct
-        reconstruct(args.out, ReconstructOptions(camera=args.camera, images=args.images,
-                                                 frames=args.frames, vehicle=args.vehicle,
-                                                 seed=args.seed))
+    elif args.command in ('evaluate', 'reconstruct'):
+        return _dispatch_benchmark(args)
     elif args.command == 'check':
         from uw_dataset.config.scenario import dump_scenario_yaml, load_scenario
         from uw_dataset.core.system import build_system
