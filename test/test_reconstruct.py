@@ -102,6 +102,10 @@ def test_colmap_runs_on_the_images_with_our_intrinsics_and_reruns_identically(re
     sparse = rendered / 'reconstruction' / 'cam0_B' / 'sparse'
     assert record['images'] == 31 and record['registered_fraction'] >= 0.8, record
     assert np.isfinite(record['camera_ate']['rmse_m']) and record['points'] > 20
+    surface = record['surface']                          # ETH3D-style, against the truth
+    assert surface['observed_points'] > 10000 and set(surface['completeness']) == \
+        {'1cm', '2cm', '5cm', '10cm'}
+    assert (rendered / 'reconstruction' / 'cam0_B' / 'observed.ply').is_file()
     camera = [line for line in (sparse / 'cameras.txt').read_text().splitlines()
               if not line.startswith('#')][0].split()
     fu = 3.4 / 6.624 * 160                               # eely500 optics at 160 px

@@ -149,7 +149,7 @@ def _angle_deg(rotation: np.ndarray) -> float:
 
 
 def _scores(layout: DatasetLayout, model: Any, options: ReconstructOptions,
-            stamps: list[int]) -> dict[str, Any]:
+            stamps: list[int], observed: np.ndarray | None = None) -> dict[str, Any]:
     from uw_dataset.io.euroc import read_camera_ground_truth
     gt_stamps, gt_rot, gt_pos = read_camera_ground_truth(layout.mav(options.vehicle)
                                                          / options.camera)
@@ -179,24 +179,55 @@ def _scores(layout: DatasetLayout, model: Any, options: ReconstructOptions,
                        if extent else None},
         'rotation_error_deg': {'median': float(np.median(angles)), 'max': float(max(angles))},
         'points': model.num_points3D(), 'path_extent_m': extent})
-    record['surface'] = _surface(layout, model, rotation, translation, scale)
+    record['surface'] = _surface(layout, model, rotation, translation, scale, observed)
     return record
 
 
 def _surface(layout: DatasetLayout, model: Any, rotation: np.ndarray, translation: np.ndarray,
-             scale: float) -> dict[str, Any] | None:
-    """Distance of the aligned points to the scene mesh (trimesh); None without either."""
+             scale: float, observed: np.ndarray | None) -> dict[str, Any] | None:
+    """ETH3D-style scores of the aligned points (trimesh for the mesh distances).
+
+    Accuracy: the share of reconstructed points within t of the scene mesh;
+    completeness: the share of the observed surface within t of a reconstructed
+    point; F-score: their harmonic mean. None without trimesh or a scene mesh.
+    """
     if importlib.util.find_spec('trimesh') is None or not layout.scene_mesh.is_file():
         return None
     import trimesh
+    from scipy.spatial import cKDTree
     points = np.array([p.xyz for p in model.points3D.values()])
     if not len(points):
         return None
     world = (scale * (rotation @ points.T)).T + translation
     mesh = trimesh.load(layout.scene_mesh, force='mesh')
     _, distance, _ = trimesh.proximity.closest_point(mesh, world)
-    return {'point_to_mesh_median_m': float(np.median(distance)),
-            'accuracy': {f'{t * 100:g}cm': float(np.mean(distance <= t)) for t in THRESHOLDS_M}}
+    out: dict[str, Any] = {
+        'point_to_mesh_median_m': float(np.median(distance)),
+        'accuracy': {f'{t * 100:g}cm': float(np.mean(distance <= t)) for t in THRESHOLDS_M}}
+    if observed is not None and len(observed):
+        gaps, _ = cKDTree(world).query(observed)
+        out['observed_points'] = int(len(observed))
+        out['completeness'] = {f'{t * 100:g}cm': float(np.mean(gaps <= t))
+                               for t in THRESHOLDS_M}
+        out['f_score'] = {k: (2 * a * c / (a + c) if a + c else 0.0) for k, a, c in
+                          ((k, out['accuracy'][k], out['completeness'][k])
+                           for k in out['accuracy'])}
+    return out
+
+
+def _observed(layout: DatasetLayout, options: ReconstructOptions, stamps: list[int],
+              work: Path) -> np.ndarray | None:
+    """Return the surface the frames saw (written to work/observed.ply), or None."""
+    from uw_dataset.pipeline.layout import render_key
+    from uw_dataset.pipeline.observed import write_observed
+    from uw_dataset.render.job import frame_files
+    key = render_key(options.vehicle, options.camera)
+    frames = [(key, s) for s in stamps
+              if frame_files(layout.frames_raw, key, s)['positions.npy'].is_file()]
+    if len(frames) < len(stamps):
+        return None                     # rendered elsewhere: no exact positions here
+    points, _ = write_observed(layout, frames, work / 'observed.ply')
+    return points
 
 
 def reconstruct(out: Path, options: ReconstructOptions | None = None) -> dict[str, Any]:
@@ -213,9 +244,10 @@ def reconstruct(out: Path, options: ReconstructOptions | None = None) -> dict[st
     name = f'{options.camera}_{options.images}'
     work = layout.reconstruction(name)
     model = _run_colmap(work, data, stamps, intrinsics, options.seed)
+    observed = _observed(layout, options, stamps, work)
     record = {'camera': options.camera, 'images_kind': options.images,
               'frames_step': options.frames, 'seed': options.seed,
-              **_scores(layout, model, options, stamps)}
+              **_scores(layout, model, options, stamps, observed)}
     atomic_write_text(work.with_suffix('.json'), json.dumps(record, indent=1) + '\n')
     LOG.info('reconstruct %s: %d of %d images registered%s -> %s', name,
              record['registered'], record['images'],
