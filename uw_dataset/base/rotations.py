@@ -137,7 +137,14 @@ def quaternions_wxyz_matrices(quats: np.ndarray) -> np.ndarray:
 
 
 def rotation_angle_rad(r_a: np.ndarray, r_b: np.ndarray) -> np.ndarray:
-    """Angle of R_a^T R_b, (N,) for stacks, robust near 0."""
+    """Angle of R_a^T R_b, (N,) for stacks, robust near 0.
+
+    atan2 of the sine (from the skew part) and the cosine (from the trace): arccos of
+    the trace alone loses half the digits of small angles (1e-8 rad at best).
+    """
     rel = np.swapaxes(r_a, -1, -2) @ r_b
-    tr = np.trace(rel, axis1=-2, axis2=-1)
-    return np.arccos(np.clip((tr - 1.0) / 2.0, -1.0, 1.0))
+    cos = (np.trace(rel, axis1=-2, axis2=-1) - 1.0) / 2.0
+    sin = 0.5 * np.linalg.norm(np.stack([rel[..., 2, 1] - rel[..., 1, 2],
+                                         rel[..., 0, 2] - rel[..., 2, 0],
+                                         rel[..., 1, 0] - rel[..., 0, 1]], axis=-1), axis=-1)
+    return np.arctan2(sin, cos)

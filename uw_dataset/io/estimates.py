@@ -21,7 +21,7 @@ import numpy as np
 
 from uw_dataset.errors import ConfigError
 
-__all__ = ['FORMATS', 'Poses', 'read_estimate']
+__all__ = ['FORMATS', 'Poses', 'read_estimate', 'quaternion_matrices']
 
 FORMATS = ('tum', 'euroc', 'kitti')
 
@@ -49,13 +49,20 @@ def _rows(path: Path, columns: int) -> np.ndarray:
     return rows
 
 
-def _matrices(quats_wxyz: np.ndarray, path: Path) -> np.ndarray:
-    """Rotation matrices of (N, 4) quaternions, normalised (vectorised: long estimates)."""
+def quaternion_matrices(quats_wxyz: np.ndarray) -> np.ndarray:
+    """Rotation matrices of (N, 4) quaternions [w, x, y, z], normalised.
+
+    Vectorised (scipy), for long trajectories; base.rotations.quaternions_wxyz_matrices
+    stays the per-row loop whose exact bits the render job's fingerprints depend on.
+    """
     from scipy.spatial.transform import Rotation
-    norm = np.linalg.norm(quats_wxyz, axis=1, keepdims=True)
-    if np.any(norm < 1e-6):
+    return Rotation.from_quat(np.asarray(quats_wxyz, dtype=float)[:, [1, 2, 3, 0]]).as_matrix()
+
+
+def _matrices(quats_wxyz: np.ndarray, path: Path) -> np.ndarray:
+    if np.any(np.linalg.norm(quats_wxyz, axis=1) < 1e-6):
         raise ConfigError(f'{path}: a quaternion of norm 0')
-    return Rotation.from_quat((quats_wxyz / norm)[:, [1, 2, 3, 0]]).as_matrix()
+    return quaternion_matrices(quats_wxyz)
 
 
 def read_estimate(path: Path, fmt: str, image_stamps_ns: np.ndarray | None = None) -> Poses:

@@ -12,11 +12,12 @@ import contextlib
 import os
 import shutil
 from pathlib import Path
-from typing import BinaryIO, Callable, Iterator
+from typing import Any, BinaryIO, Callable, Iterator
 
 from uw_dataset.errors import OutputError
 
-__all__ = ['atomic_write', 'atomic_write_text', 'output_folder', 'remove_stale_temporaries']
+__all__ = ['atomic_write', 'atomic_write_text', 'atomic_write_json', 'output_folder',
+           'remove_stale_temporaries']
 
 
 def atomic_write(path: Path, write: Callable[[BinaryIO], object]) -> None:
@@ -51,6 +52,12 @@ def remove_stale_temporaries(folder: Path) -> int:
 def atomic_write_text(path: Path, text: str) -> None:
     """Write UTF-8 text atomically."""
     atomic_write(path, lambda stream: stream.write(text.encode('utf-8')))
+
+
+def atomic_write_json(path: Path, data: Any) -> None:
+    """Write a record as indented JSON with a final newline (the records under OUT)."""
+    import json
+    atomic_write_text(path, json.dumps(data, indent=1) + '\n')
 
 
 @contextlib.contextmanager

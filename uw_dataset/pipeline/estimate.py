@@ -9,7 +9,7 @@ import sys
 from pathlib import Path
 
 from uw_dataset.pipeline.layout import DatasetLayout
-from uw_dataset.render.job import FrameRecord, RenderJob, frame_files, is_done
+from uw_dataset.render.job import FrameRecord, RenderJob
 
 __all__ = ['done_records', 'measure_text', 'print_estimate', 'estimate_text']
 
@@ -30,8 +30,8 @@ def _measure(layout: DatasetLayout, job: RenderJob,
     """
     from uw_dataset.io.output import atomic_write_text
     from uw_dataset.pipeline.scene import run_blender_stage
-    todo = [i for i, f in enumerate(job.frames)
-            if not is_done(frame_files(layout.frames_raw, f.camera, f.stamp_ns))]
+    from uw_dataset.pipeline.render import frames_pending
+    todo = frames_pending(layout, job)
     seconds = [r.seconds for r in done_records(layout)]
     if not seconds and todo:
         probe = dataclasses.replace(job, shard=[todo[0], len(job.frames)])

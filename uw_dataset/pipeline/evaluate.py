@@ -20,7 +20,6 @@ over time).
 """
 from __future__ import annotations
 
-import json
 import logging
 from dataclasses import dataclass
 from pathlib import Path
@@ -28,8 +27,9 @@ from typing import Any
 
 import numpy as np
 
+from uw_dataset.base.rotations import rotation_angle_rad
 from uw_dataset.errors import ConfigError, DatasetError
-from uw_dataset.io.estimates import Poses, read_estimate
+from uw_dataset.io.estimates import Poses, quaternion_matrices, read_estimate
 from uw_dataset.pipeline.layout import DatasetLayout
 
 __all__ = ['ALIGNMENTS', 'EvaluationOptions', 'evaluate', 'evaluate_variants',
@@ -55,12 +55,10 @@ class EvaluationOptions:
 
 def _ground_truth(layout: DatasetLayout, vehicle: str) -> Any:
     """Return the ground truth of B as an evo trajectory."""
-    from scipy.spatial.transform import Rotation
-
     from uw_dataset.io.euroc import GROUND_TRUTH_FOLDER, GT_HEADER, read_table
     table = read_table(layout.mav(vehicle) / GROUND_TRUTH_FOLDER / 'data.csv', GT_HEADER)
-    rotation = Rotation.from_quat(table[:, [5, 6, 7, 4]]).as_matrix()
-    return _trajectory(rotation, table[:, 1:4], table[:, 0].astype(np.int64))
+    return _trajectory(quaternion_matrices(table[:, 4:8]), table[:, 1:4],
+                       table[:, 0].astype(np.int64))
 
 
 def _trajectory(rotation: np.ndarray, position: np.ndarray, stamps_ns: np.ndarray) -> Any:
@@ -100,10 +98,11 @@ def _t_body_frame(layout: DatasetLayout, vehicle: str, frame: str) -> np.ndarray
 def _camera_stamps(layout: DatasetLayout, vehicle: str, frame: str) -> np.ndarray | None:
     from uw_dataset.io.euroc import CAM_HEADER
     listing = layout.mav(vehicle) / frame / 'data.csv'
-    if not listing.is_file() or listing.read_text().splitlines()[:1] != [CAM_HEADER]:
+    lines = listing.read_text().splitlines() if listing.is_file() else []
+    if lines[:1] != [CAM_HEADER]:
         return None
-    return np.array([int(line.split(',')[0]) for line in listing.read_text().splitlines()[1:]
-                     if line.strip()], dtype=np.int64)
+    return np.array([int(line.split(',')[0]) for line in lines[1:] if line.strip()],
+                    dtype=np.int64)
 
 
 def posyaw_alignment(ref_xyz: np.ndarray, est_xyz: np.ndarray) -> np.ndarray:
@@ -141,22 +140,13 @@ def rotation_errors_deg(ref: Any, est: Any) -> dict[str, float]:
     """
     r_ref = np.asarray(ref.poses_se3)[:, :3, :3]
     r_est = np.asarray(est.poses_se3)[:, :3, :3]
-    return _summary(_angles_deg(np.einsum('nji,njk->nik', r_ref, r_est)), 'deg')
+    return _summary(np.degrees(rotation_angle_rad(r_ref, r_est)), 'deg')
 
 
 def _statistics(metric: Any, unit: str) -> dict[str, float]:
     stats = metric.get_all_statistics()
     return {f'{k}_{unit}': float(stats[k]) for k in ('rmse', 'mean', 'median', 'std', 'min',
                                                      'max')}
-
-
-def _angles_deg(rotation: np.ndarray) -> np.ndarray:
-    """Rotation angle of each (N, 3, 3) matrix in degrees (accurate near 0 too)."""
-    cos = (np.trace(rotation, axis1=1, axis2=2) - 1.0) / 2.0
-    sin = 0.5 * np.linalg.norm(np.stack([rotation[:, 2, 1] - rotation[:, 1, 2],
-                                         rotation[:, 0, 2] - rotation[:, 2, 0],
-                                         rotation[:, 1, 0] - rotation[:, 0, 1]], axis=1), axis=1)
-    return np.degrees(np.arctan2(sin, cos))
 
 
 def relative_errors(ref: Any, est: Any, pairs: list[tuple[int, int]]
@@ -174,7 +164,8 @@ def relative_errors(ref: Any, est: Any, pairs: list[tuple[int, int]]
     rel_q = np.linalg.inv(stack(q, i)) @ stack(q, j)
     rel_p = np.linalg.inv(stack(p, i)) @ stack(p, j)
     error = np.linalg.inv(rel_q) @ rel_p
-    return np.linalg.norm(error[:, :3, 3], axis=1), _angles_deg(error[:, :3, :3])
+    return (np.linalg.norm(error[:, :3, 3], axis=1),
+            np.degrees(rotation_angle_rad(np.eye(3), error[:, :3, :3])))
 
 
 def _summary(values: np.ndarray, unit: str) -> dict[str, float]:
@@ -227,7 +218,7 @@ def evaluate(out: Path, estimate: Path, options: EvaluationOptions | None = None
     from evo.core import metrics
     from evo.core.units import Unit
 
-    from uw_dataset.io.output import atomic_write_text
+    from uw_dataset.io.output import atomic_write_json
     options = options or EvaluationOptions()
     if options.align not in ALIGNMENTS:
         raise ConfigError(f'--align {options.align}: unknown (known: {", ".join(ALIGNMENTS)})')
@@ -253,7 +244,7 @@ def evaluate(out: Path, estimate: Path, options: EvaluationOptions | None = None
     }
     name = options.name or Path(estimate).stem
     layout.evaluation(name).parent.mkdir(parents=True, exist_ok=True)
-    atomic_write_text(layout.evaluation(name), json.dumps(record, indent=1) + '\n')
+    atomic_write_json(layout.evaluation(name), record)
     _plot(layout.evaluation(name).with_suffix('.png'), ref, est, ape.error, name)
     LOG.info('evaluate: %s: ATE rmse %.4f m (%d poses, %s alignment) -> %s', name,
              record['ate']['rmse_m'], record['associated_poses'], options.align,
@@ -268,7 +259,7 @@ def evaluate_variants(out: Path, pattern: str, options: EvaluationOptions | None
     ``base`` is OUT itself, the others are the folders of OUT/variants/; a variant
     without an estimate file is listed as such. Writes OUT/evaluation/variants.json.
     """
-    from uw_dataset.io.output import atomic_write_text
+    from uw_dataset.io.output import atomic_write_json
     options = options or EvaluationOptions()
     if '{variant}' not in pattern:
         raise ConfigError(f'--estimate {pattern}: with --variants it must name the variant as '
@@ -286,8 +277,7 @@ def evaluate_variants(out: Path, pattern: str, options: EvaluationOptions | None
         raise ConfigError(f'--estimate {pattern}: no such file for any variant '
                           f'({", ".join(names)})')
     layout.evaluation('variants').parent.mkdir(parents=True, exist_ok=True)
-    atomic_write_text(layout.evaluation('variants'),
-                      json.dumps({name: record for name, record in rows}, indent=1) + '\n')
+    atomic_write_json(layout.evaluation('variants'), dict(rows))
     return rows
 
 

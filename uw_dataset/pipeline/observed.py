@@ -26,7 +26,7 @@ VOXEL_M = 0.005
 def observed_surface(layout: DatasetLayout, frames: list[tuple[str, int]],
                      voxel_m: float = VOXEL_M) -> tuple[np.ndarray, np.ndarray]:
     """Union of the surfaces seen in ``frames`` ((render key, stamp)): points and counts."""
-    keys_all, sum_all, n_all, frames_all = [], [], [], []
+    keys_all, sum_all, n_all = [], [], []
     for key, stamp in frames:
         positions = np.load(frame_files(layout.frames_raw, key, stamp)['positions.npy'])
         points = positions.reshape(-1, 3).astype(np.float64)
@@ -41,7 +41,6 @@ def observed_surface(layout: DatasetLayout, frames: list[tuple[str, int]],
         keys_all.append(unique)
         sum_all.append(total)
         n_all.append(np.bincount(inverse, minlength=len(unique)))
-        frames_all.append(np.ones(len(unique), dtype=np.int64))
     if not keys_all:
         return np.zeros((0, 3)), np.zeros(0, dtype=np.int64)
     cells = np.concatenate(keys_all)
@@ -50,7 +49,7 @@ def observed_surface(layout: DatasetLayout, frames: list[tuple[str, int]],
     total = np.zeros((len(unique), 3))
     np.add.at(total, inverse, np.concatenate(sum_all))
     count = np.bincount(inverse, weights=np.concatenate(n_all), minlength=len(unique))
-    seen = np.bincount(inverse, weights=np.concatenate(frames_all), minlength=len(unique))
+    seen = np.bincount(inverse, minlength=len(unique))      # each frame lists a voxel once
     return total / count[:, None], seen.astype(np.int64)
 
 

@@ -20,7 +20,6 @@ the scene mesh and the ETH3D-style accuracy (the share within 1, 2, 5, 10 cm).
 from __future__ import annotations
 
 import importlib.util
-import json
 import logging
 import os
 import shutil
@@ -30,6 +29,7 @@ from typing import Any
 
 import numpy as np
 
+from uw_dataset.base.rotations import rotation_angle_rad
 from uw_dataset.errors import ConfigError, DatasetError
 from uw_dataset.pipeline.layout import DatasetLayout
 
@@ -144,10 +144,6 @@ def similarity(est: np.ndarray, ref: np.ndarray, est_rot: list[np.ndarray],
     return rotation, mu_r - scale * rotation @ mu_e, scale
 
 
-def _angle_deg(rotation: np.ndarray) -> float:
-    return float(np.degrees(np.arccos(np.clip((np.trace(rotation) - 1.0) / 2.0, -1.0, 1.0))))
-
-
 def _scores(layout: DatasetLayout, model: Any, options: ReconstructOptions,
             stamps: list[int], observed: np.ndarray | None = None) -> dict[str, Any]:
     from uw_dataset.io.euroc import read_camera_ground_truth
@@ -168,7 +164,8 @@ def _scores(layout: DatasetLayout, model: Any, options: ReconstructOptions,
                                               [truth[s][0] for s in registered])
     aligned = (scale * (rotation @ est.T)).T + translation
     errors = np.linalg.norm(aligned - ref, axis=1)
-    angles = [_angle_deg(truth[s][0].T @ rotation @ poses[s][0]) for s in registered]
+    angles = np.degrees(rotation_angle_rad(np.array([truth[s][0] for s in registered]),
+                                           rotation @ np.array([poses[s][0] for s in registered])))
     extent = float(np.linalg.norm(np.ptp(ref, axis=0)))
     record.update({
         'similarity': {'rotation': rotation.tolist(), 'translation_m': translation.tolist(),
@@ -177,7 +174,7 @@ def _scores(layout: DatasetLayout, model: Any, options: ReconstructOptions,
                        'max_m': float(errors.max()),
                        'rmse_of_extent': float(np.sqrt(np.mean(errors ** 2)) / extent)
                        if extent else None},
-        'rotation_error_deg': {'median': float(np.median(angles)), 'max': float(max(angles))},
+        'rotation_error_deg': {'median': float(np.median(angles)), 'max': float(angles.max())},
         'points': model.num_points3D(), 'path_extent_m': extent})
     record['surface'] = _surface(layout, model, rotation, translation, scale, observed)
     return record
@@ -233,7 +230,7 @@ def _observed(layout: DatasetLayout, options: ReconstructOptions, stamps: list[i
 def reconstruct(out: Path, options: ReconstructOptions | None = None) -> dict[str, Any]:
     """Reconstruct, score, write the record; returns it."""
     from uw_dataset.io.opencv_yaml import read_opencv_yaml
-    from uw_dataset.io.output import atomic_write_text
+    from uw_dataset.io.output import atomic_write_json
     options = options or ReconstructOptions()
     layout = DatasetLayout(out)
     if not layout.mav(options.vehicle).is_dir():
@@ -248,7 +245,7 @@ def reconstruct(out: Path, options: ReconstructOptions | None = None) -> dict[st
     record = {'camera': options.camera, 'images_kind': options.images,
               'frames_step': options.frames, 'seed': options.seed,
               **_scores(layout, model, options, stamps, observed)}
-    atomic_write_text(work.with_suffix('.json'), json.dumps(record, indent=1) + '\n')
+    atomic_write_json(work.with_suffix('.json'), record)
     LOG.info('reconstruct %s: %d of %d images registered%s -> %s', name,
              record['registered'], record['images'],
              f', camera ATE {record["camera_ate"]["rmse_m"]:.4f} m' if 'camera_ate' in record

@@ -199,10 +199,19 @@ def _claim_render_dir(layout: DatasetLayout, job: RenderJob, *, overwrite: bool,
     layout.render.mkdir(exist_ok=True)
 
 
+def frames_pending(layout: DatasetLayout, job: RenderJob,
+                   indices: list[int] | None = None) -> list[int]:
+    """Return the indices of the job's frames (or of ``indices``) not complete yet."""
+    indices = list(range(len(job.frames))) if indices is None else indices
+    return [i for i in indices if not is_done(frame_files(layout.frames_raw,
+                                                          job.frames[i].camera,
+                                                          job.frames[i].stamp_ns))]
+
+
 def frames_done(layout: DatasetLayout, job: RenderJob, indices: list[int] | None = None) -> int:
     """How many of the job's frames (or of ``indices``) are complete."""
-    frames = job.frames if indices is None else [job.frames[i] for i in indices]
-    return sum(is_done(frame_files(layout.frames_raw, f.camera, f.stamp_ns)) for f in frames)
+    count = len(job.frames) if indices is None else len(indices)
+    return count - len(frames_pending(layout, job, indices))
 
 
 def render(out: Path, options: RenderOptions, *, executor: Executor | None = None,
@@ -244,10 +253,11 @@ def render(out: Path, options: RenderOptions, *, executor: Executor | None = Non
         _render_on_dask(layout, job, options.blender, progress, executor)
     else:
         _render_here(layout, job, mine, run_path, options.blender, progress)
-    if executor.shard is not None and frames_done(layout, job) < len(job.frames):
+    missing = len(frames_pending(layout, job)) if executor.shard is not None else 0
+    if executor.shard is not None and missing:
         LOG.info('shard %d/%d done; %d of %d frames of the job are still to be rendered by '
                  'other shards (the last one to finish exports)', *executor.shard,
-                 len(job.frames) - frames_done(layout, job), len(job.frames))
+                 missing, len(job.frames))
         return len(mine) - kept
     _export(layout, scenario, poses)
     LOG.info('rendered %d frames into %s%s', len(mine) - kept, out,
@@ -290,8 +300,7 @@ def _render_on_dask(layout: DatasetLayout, job: RenderJob, blender: Path | None,
     from uw_dataset.render import dask_render
     if executor.workers is not None and executor.workers < 1:
         raise ConfigError(f'--workers: must be >= 1, got {executor.workers}')
-    todo = [i for i, f in enumerate(job.frames)
-            if not is_done(frame_files(layout.frames_raw, f.camera, f.stamp_ns))]
+    todo = frames_pending(layout, job)
     try:
         client, cluster = dask_render.open_cluster(workers=executor.workers,
                                                    scheduler=executor.scheduler,

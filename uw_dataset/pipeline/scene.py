@@ -60,7 +60,7 @@ def scene_fingerprint(scenario: Scenario) -> str:
 
 def _build(scenario: Scenario, layout: DatasetLayout, blender: Path | None) -> dict[str, Any]:
     from uw_dataset.io.markers import write_markers_csv, write_platform_texture
-    from uw_dataset.io.output import atomic_write_text
+    from uw_dataset.io.output import atomic_write_json, atomic_write_text
 
     layout.scene.mkdir(parents=True, exist_ok=True)
     inputs = _scene_inputs(scenario)
@@ -79,14 +79,8 @@ def _build(scenario: Scenario, layout: DatasetLayout, blender: Path | None) -> d
     check_blender(blender)
     run_blender_stage('scene builder', 'scene_builder', layout.scene_job, blender, on_line)
     record = {'fingerprint': fingerprint(inputs), 'seed': inputs['seed'], **stats}
-    atomic_write_text(layout.scene_record, json_text(record))
+    atomic_write_json(layout.scene_record, record)
     return record
-
-
-def json_text(data: Any) -> str:
-    """Indented JSON with a final newline (the records under OUT)."""
-    import json
-    return json.dumps(data, indent=1) + '\n'
 
 
 def _scene_record(layout: DatasetLayout) -> dict[str, Any] | None:
