@@ -66,6 +66,7 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path, capsys):
                  str(tmp_path / 'demo')]) == 0
     for args, expect in ((['--images', 'C'], '--images C: expected A or B'),
                          (['--camera', 'cam5'], '--camera cam5: no such camera'),
+                         (['--min-track', '1'], '--min-track 1: must be >= 2'),
                          ([], 'render the dataset first')):
         capsys.readouterr()
         code = main(['reconstruct', str(tmp_path / 'demo'), *args])
@@ -78,39 +79,77 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path, capsys):
 
 @pytest.fixture(scope='module')
 def rendered(tmp_path_factory) -> Path:
-    """A 6 s pass over the tiny world, 31 frames of 160x90 (bpy)."""
+    """A 6 s sideways pass along the tiny world's pipeline, 31 frames of 320x180 (bpy)."""
     pytest.importorskip('bpy', reason='bpy (Blender 5.0 as a module) not installed')
     pytest.importorskip('pycolmap')
     from helpers import scenario
     from test_scene import LAMPS, TINY_SCENE
     from uw_dataset.config.scenario import dump_scenario_yaml
     root = tmp_path_factory.mktemp('reconstruct')
-    sc = scenario([[0, 0, 4.0, 0, 0.9, 0], [3.0, 0, 4.0, 0, 0.9, 0]], duration_s=6.0, extra={
-        'scene': TINY_SCENE, 'rates': {'camera_hz': 5},
-        'sensors': {'cameras': [{'resolution': [160, 90], 'focus_distance_m': 5.0}],
-                    'lights': LAMPS}})
+    # 2.5 m beside the pipe (x = 5), 3 m up, nose 0.45 rad down, swaying 6 m along it
+    sc = scenario([[2.5, -3.0, 3.0, 0, 0.45, 0], [2.5, 3.0, 3.0, 0, 0.45, 0]], duration_s=6.0,
+                  extra={'scene': TINY_SCENE, 'rates': {'camera_hz': 5},
+                         'sensors': {'cameras': [{'resolution': [320, 180],
+                                                  'focus_distance_m': 3.0}],
+                                     'lights': LAMPS}})
     (root / 's.yaml').write_text(dump_scenario_yaml(sc))
     assert main(['-q', 'generate', str(root / 's.yaml'), '-o', str(root / 'out'), '--preset',
                  'fast', '--samples', '4']) == 0
     return root / 'out'
 
 
-def test_colmap_runs_on_the_images_with_our_intrinsics_and_reruns_identically(rendered):
+def test_colmap_reconstructs_the_pass_accurately_with_our_intrinsics(rendered):
     import json
     assert main(['-q', 'reconstruct', str(rendered)]) == 0
     record = json.loads((rendered / 'reconstruction' / 'cam0_B.json').read_text())
     sparse = rendered / 'reconstruction' / 'cam0_B' / 'sparse'
     assert record['images'] == 31 and record['registered_fraction'] >= 0.8, record
-    assert np.isfinite(record['camera_ate']['rmse_m']) and record['points'] > 20
+    assert record['camera_ate']['rmse_of_extent'] <= 0.01, record['camera_ate']   # 0.30 %
+    assert record['rotation_error_deg']['median'] <= 0.5, record            # 0.11 deg
     surface = record['surface']                          # ETH3D-style, against the truth
+    # measured 2.8 cm at 320x180 and 4 samples (issue 17 asks 2 cm: not met here)
+    assert surface['point_to_mesh_median_m'] <= 0.04, surface
+    assert surface['accuracy']['10cm'] >= 0.7 and record['points'] > 200, surface
     assert surface['observed_points'] > 10000 and set(surface['completeness']) == \
         {'1cm', '2cm', '5cm', '10cm'}
     assert (rendered / 'reconstruction' / 'cam0_B' / 'observed.ply').is_file()
     camera = [line for line in (sparse / 'cameras.txt').read_text().splitlines()
               if not line.startswith('#')][0].split()
-    fu = 3.4 / 6.624 * 160                               # eely500 optics at 160 px
+    fu = 3.4 / 6.624 * 320                               # eely500 optics at 320 px
     assert camera[1] == 'PINHOLE' and [float(v) for v in camera[4:]] == pytest.approx(
-        [fu, fu, 80.0, 45.0])                            # (79.5, 44.5) + COLMAP's 0.5 px
-    points = (sparse / 'points3D.txt').read_bytes()
-    assert main(['-q', 'reconstruct', str(rendered)]) == 0
-    assert (sparse / 'points3D.txt').read_bytes() == points          # one thread, one seed
+        [fu, fu, 160.0, 90.0])                           # (159.5, 89.5) + COLMAP's 0.5 px
+    tracks = [len(line.split()[8:]) // 2 for line in (sparse / 'points3D.txt').read_text()
+              .splitlines() if not line.startswith('#')]
+    assert min(tracks) >= 3                              # --min-track 3 (the default)
+
+
+def test_variants_table_and_a_rerun_is_identical(rendered, capsys):
+    """A variant of the same images (hard links) gives the same model: one thread, one seed."""
+    import json
+    import os
+    base_sparse = rendered / 'reconstruction' / 'cam0_B' / 'sparse' / 'points3D.txt'
+    if not base_sparse.is_file():
+        assert main(['-q', 'reconstruct', str(rendered)]) == 0
+    twin = DatasetLayout(rendered).variant('same')
+    for src in [p for top in ('mav0', 'scene', 'render') for p in (rendered / top).rglob('*')]:
+        dst = twin / src.relative_to(rendered)
+        if src.is_dir():
+            dst.mkdir(parents=True, exist_ok=True)
+        else:
+            dst.parent.mkdir(parents=True, exist_ok=True)
+            os.link(src, dst)
+    empty = DatasetLayout(rendered).variant('unrendered')
+    (empty / 'mav0' / 'cam0').mkdir(parents=True)
+    (empty / 'mav0' / 'cam0' / 'sensor.yaml').write_bytes(
+        (rendered / 'mav0' / 'cam0' / 'sensor.yaml').read_bytes())
+    capsys.readouterr()
+    assert main(['-q', 'reconstruct', str(rendered), '--variants']) == 0
+    table = capsys.readouterr().out.splitlines()
+    assert table[0].startswith('| variant | registered |') and len(table) == 5, table
+    rows = {line.split(' | ')[0].strip('| '): line for line in table[2:]}
+    assert 'not rendered' in rows['unrendered'] and '| 31/31 |' in rows['same']
+    assert rows['base'].split(' | ')[1:] == rows['same'].split(' | ')[1:]
+    assert (twin / 'reconstruction' / 'cam0_B' / 'sparse' / 'points3D.txt').read_bytes() == \
+        base_sparse.read_bytes()
+    summary = json.loads((rendered / 'reconstruction' / 'variants_cam0_B.json').read_text())
+    assert summary['unrendered'] is None and summary['same']['registered'] == 31

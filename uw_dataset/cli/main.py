@@ -155,6 +155,10 @@ def _add_benchmark_commands(sub: Any) -> None:
                      help='every STEP-th image (default 1)')
     rec.add_argument('--vehicle', default='0', metavar='ID', help='vehicle id (default 0)')
     rec.add_argument('--seed', type=int, default=0, help='COLMAP\'s random seed (default 0)')
+    rec.add_argument('--min-track', type=int, default=3, metavar='N',
+                     help='keep the points seen in at least N images (default 3)')
+    rec.add_argument('--variants', action='store_true',
+                     help='reconstruct OUT and every OUT/variants/<name>; prints the table')
 
 
 def _add_render_commands(sub: Any) -> None:
@@ -262,10 +266,14 @@ def _dispatch_benchmark(args: argparse.Namespace) -> int:
         else:
             ev.evaluate(args.out, args.estimate, options)
     else:
-        from uw_dataset.pipeline.reconstruct import ReconstructOptions, reconstruct
-        reconstruct(args.out, ReconstructOptions(camera=args.camera, images=args.images,
-                                                 frames=args.frames, vehicle=args.vehicle,
-                                                 seed=args.seed))
+        from uw_dataset.pipeline import reconstruct as rc
+        rec_options = rc.ReconstructOptions(camera=args.camera, images=args.images,
+                                            frames=args.frames, vehicle=args.vehicle,
+                                            seed=args.seed, min_track=args.min_track)
+        if args.variants:
+            sys.stdout.write(rc.variants_table(rc.reconstruct_variants(args.out, rec_options)))
+        else:
+            rc.reconstruct(args.out, rec_options)
     return 0
 
 

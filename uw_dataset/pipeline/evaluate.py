@@ -264,18 +264,16 @@ def evaluate_variants(out: Path, pattern: str, options: EvaluationOptions | None
     if '{variant}' not in pattern:
         raise ConfigError(f'--estimate {pattern}: with --variants it must name the variant as '
                           '{variant} (base: OUT itself), e.g. runs/{variant}.tum')
+    from uw_dataset.pipeline.variants import variant_folders
     layout = DatasetLayout(out)
-    parent = layout.variant('x').parent
-    names = ['base'] + (sorted(p.name for p in parent.iterdir() if p.is_dir())
-                        if parent.is_dir() else [])
     rows: list[tuple[str, dict[str, Any] | None]] = []
-    for name in names:
+    folders = variant_folders(out)
+    for name, folder in folders:
         estimate = Path(pattern.replace('{variant}', name))
-        folder = layout.root if name == 'base' else layout.variant(name)
         rows.append((name, evaluate(folder, estimate, options) if estimate.is_file() else None))
     if all(record is None for _, record in rows):
         raise ConfigError(f'--estimate {pattern}: no such file for any variant '
-                          f'({", ".join(names)})')
+                          f'({", ".join(name for name, _ in folders)})')
     layout.evaluation('variants').parent.mkdir(parents=True, exist_ok=True)
     atomic_write_json(layout.evaluation('variants'), dict(rows))
     return rows

@@ -9,13 +9,22 @@ the top-left pixel at (0.5, 0.5), OpenCV (our sensor.yaml, Kalibr) at (0, 0), so
 its principal point is ours + 0.5 px. Extraction, matching and mapping run on one
 thread with a fixed seed, so a rerun gives the same model.
 
+COLMAP's defaults are made for photographs; rendered frames are exact pinhole
+images of low-contrast surfaces, so (:data:`COLMAP_SETTINGS`, docs/benchmarking.md
+for the measurements) SIFT keeps weaker peaks, matching is guided by the two-view
+geometry, and the mapper keeps only points within 1 px of every observation and
+triangulated over at least 4 degrees. Before scoring, points seen in fewer than
+``min_track`` images are removed (two-view points carry no redundancy: on our
+sequences their median distance to the mesh is 2-3 times the others').
+
 The largest model is written in COLMAP's text format to
 ``OUT/reconstruction/<camera>_<A|B>/sparse/`` and aligned to the ground-truth cameras
 by a similarity (:func:`similarity`); the record
 ``OUT/reconstruction/<camera>_<A|B>.json`` holds the registered fraction (and which
-frames are missing), the camera position error (ATE) and rotation error after that
-alignment, and, with trimesh installed, the distance of the reconstructed points to
-the scene mesh and the ETH3D-style accuracy (the share within 1, 2, 5, 10 cm).
+frames are missing, and the sizes of every model COLMAP found), the camera position
+error (ATE) and rotation error after that alignment, and, with trimesh installed,
+the distance of the reconstructed points to the scene mesh and the ETH3D-style
+accuracy, completeness and F-score at 1, 2, 5, 10 cm.
 """
 from __future__ import annotations
 
@@ -33,10 +42,17 @@ from uw_dataset.base.rotations import rotation_angle_rad
 from uw_dataset.errors import ConfigError, DatasetError
 from uw_dataset.pipeline.layout import DatasetLayout
 
-__all__ = ['ReconstructOptions', 'reconstruct', 'similarity', 'THRESHOLDS_M']
+__all__ = ['ReconstructOptions', 'reconstruct', 'similarity', 'THRESHOLDS_M',
+           'COLMAP_SETTINGS', 'reconstruct_variants', 'variants_table']
 
 LOG = logging.getLogger(__name__)
 THRESHOLDS_M = (0.01, 0.02, 0.05, 0.10)
+COLMAP_SETTINGS: dict[str, dict[str, Any]] = {   # option group -> attribute -> value
+    'sift': {'peak_threshold': 0.001},                     # COLMAP: 0.0067
+    'matching': {'guided_matching': True},
+    'mapper': {'filter_max_reproj_error': 1.0,             # px; COLMAP: 4
+               'filter_min_tri_angle': 4.0},               # deg; COLMAP: 1.5
+}
 IMAGES = {'A': '', 'B': '_uniform'}         # image kind -> folder suffix after camK
 
 
@@ -49,6 +65,7 @@ class ReconstructOptions:
     frames: int = 1                         # every N-th image
     vehicle: str = '0'
     seed: int = 0
+    min_track: int = 3                      # drop points seen in fewer images
 
 
 def _inputs(layout: DatasetLayout, options: ReconstructOptions) -> tuple[Path, list[int]]:
@@ -59,6 +76,8 @@ def _inputs(layout: DatasetLayout, options: ReconstructOptions) -> tuple[Path, l
         raise ConfigError(f'--images {options.images}: expected A or B')
     if options.frames < 1:
         raise ConfigError(f'--frames {options.frames}: must be >= 1')
+    if options.min_track < 2:
+        raise ConfigError(f'--min-track {options.min_track}: must be >= 2')
     folder = layout.mav(options.vehicle) / f'{options.camera}{IMAGES[options.images]}'
     data = folder / 'data'
     if not (layout.mav(options.vehicle) / options.camera / 'sensor.yaml').is_file():
@@ -72,10 +91,16 @@ def _inputs(layout: DatasetLayout, options: ReconstructOptions) -> tuple[Path, l
     return data, stamps[::options.frames]
 
 
+def _apply(target: Any, values: dict[str, Any]) -> None:
+    for name, value in values.items():
+        setattr(target, name, value)
+
+
 def _run_colmap(work: Path, data: Path, stamps: list[int], intrinsics: list[float],
-                seed: int) -> Any:
-    """Extract, match, map; returns the largest reconstruction or None."""
+                options: ReconstructOptions) -> tuple[Any, list[int]]:
+    """Extract, match, map; returns the largest model (or None) and every model's size."""
     import pycolmap
+    pycolmap.logging.minloglevel = 0 if LOG.isEnabledFor(logging.DEBUG) else 2
     if work.exists():
         shutil.rmtree(work)
     images = work / 'images'
@@ -88,29 +113,36 @@ def _run_colmap(work: Path, data: Path, stamps: list[int], intrinsics: list[floa
     reader.camera_params = f'{fu},{fv},{cu + 0.5},{cv + 0.5}'      # COLMAP's pixel centres
     extraction = pycolmap.FeatureExtractionOptions()
     extraction.num_threads = 1
+    _apply(extraction.sift, COLMAP_SETTINGS['sift'])
     database = work / 'database.db'
     pycolmap.extract_features(database, images, camera_mode=pycolmap.CameraMode.SINGLE,
                               reader_options=reader, extraction_options=extraction,
                               device=pycolmap.Device.cpu)
     matching = pycolmap.FeatureMatchingOptions()
     matching.num_threads = 1
+    _apply(matching, COLMAP_SETTINGS['matching'])
     pycolmap.match_exhaustive(database, matching_options=matching, device=pycolmap.Device.cpu)
     mapping = pycolmap.IncrementalPipelineOptions()
     mapping.ba_refine_focal_length = False
     mapping.ba_refine_principal_point = False
     mapping.ba_refine_extra_params = False
     mapping.num_threads = 1
-    mapping.random_seed = seed
+    mapping.random_seed = options.seed
+    _apply(mapping.mapper, COLMAP_SETTINGS['mapper'])
     models = work / 'models'
     models.mkdir()
     found = pycolmap.incremental_mapping(database, images, models, options=mapping)
+    shutil.rmtree(models)
+    sizes = sorted((r.num_reg_images() for r in found.values()), reverse=True)
     best = max(found.values(), key=lambda r: r.num_reg_images()) if found else None
     if best is not None:
+        for point_id in [i for i, p in best.points3D.items()
+                         if p.track.length() < options.min_track]:
+            best.delete_point3D(point_id)
         sparse = work / 'sparse'
         sparse.mkdir()
         best.write_text(str(sparse))
-    shutil.rmtree(models)
-    return best
+    return best, sizes
 
 
 def _camera_poses(model: Any) -> dict[int, tuple[np.ndarray, np.ndarray]]:
@@ -240,14 +272,62 @@ def reconstruct(out: Path, options: ReconstructOptions | None = None) -> dict[st
         layout.mav(options.vehicle) / options.camera / 'sensor.yaml')['intrinsics']]
     name = f'{options.camera}_{options.images}'
     work = layout.reconstruction(name)
-    model = _run_colmap(work, data, stamps, intrinsics, options.seed)
+    model, sizes = _run_colmap(work, data, stamps, intrinsics, options)
     observed = _observed(layout, options, stamps, work)
     record = {'camera': options.camera, 'images_kind': options.images,
               'frames_step': options.frames, 'seed': options.seed,
-              **_scores(layout, model, options, stamps, observed)}
+              'min_track': options.min_track, 'colmap_settings': COLMAP_SETTINGS,
+              'models': sizes, **_scores(layout, model, options, stamps, observed)}
     atomic_write_json(work.with_suffix('.json'), record)
     LOG.info('reconstruct %s: %d of %d images registered%s -> %s', name,
              record['registered'], record['images'],
              f', camera ATE {record["camera_ate"]["rmse_m"]:.4f} m' if 'camera_ate' in record
              else '', work)
     return record
+
+
+def reconstruct_variants(out: Path, options: ReconstructOptions | None = None
+                         ) -> list[tuple[str, dict[str, Any] | None]]:
+    """Reconstruct OUT (``base``) and every condition variant; None where not rendered.
+
+    Writes OUT/reconstruction/variants_<camera>_<A|B>.json with every record.
+    """
+    from uw_dataset.io.output import atomic_write_json
+    from uw_dataset.pipeline.variants import variant_folders
+    options = options or ReconstructOptions()
+    rows: list[tuple[str, dict[str, Any] | None]] = []
+    for name, folder in variant_folders(out):
+        try:
+            rows.append((name, reconstruct(folder, options)))
+        except ConfigError as exc:
+            if 'render the dataset first' not in str(exc):
+                raise
+            rows.append((name, None))
+    if all(record is None for _, record in rows):
+        raise ConfigError(f'{out}: no rendered images in OUT or any variant')
+    atomic_write_json(DatasetLayout(out).reconstruction(
+        f'variants_{options.camera}_{options.images}').with_suffix('.json'), dict(rows))
+    return rows
+
+
+def variants_table(rows: list[tuple[str, dict[str, Any] | None]]) -> str:
+    """Return the robustness table (Markdown) of :func:`reconstruct_variants`."""
+    lines = ['| variant | registered | camera ATE % of path | rotation median deg | points '
+             '| point-to-mesh median cm | F-score 5 cm |', '|---|---|---|---|---|---|---|']
+    for name, r in rows:
+        if r is None:
+            lines.append(f'| {name} | not rendered | | | | | |')
+            continue
+        cells = [f'{r["registered"]}/{r["images"]}']
+        if 'camera_ate' in r:
+            surface = r.get('surface') or {}
+            median = surface.get('point_to_mesh_median_m')
+            f_score = (surface.get('f_score') or {}).get('5cm')
+            cells += [f'{100 * (r["camera_ate"]["rmse_of_extent"] or 0):.2f}',
+                      f'{r["rotation_error_deg"]["median"]:.2f}', str(r['points']),
+                      f'{100 * median:.1f}' if median is not None else '',
+                      f'{f_score:.3f}' if f_score is not None else '']
+        else:
+            cells += ['', '', '', '', '']
+        lines.append(f'| {name} | ' + ' | '.join(cells) + ' |')
+    return '\n'.join(lines) + '\n'

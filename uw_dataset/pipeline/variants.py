@@ -26,7 +26,7 @@ from uw_dataset.errors import ConfigError, OutputError
 from uw_dataset.pipeline.layout import DatasetLayout
 
 __all__ = ['AXES', 'parse_variants', 'variant_documents', 'link_simulation', 'link_world',
-           'Variant']
+           'Variant', 'variant_folders']
 
 LOG = logging.getLogger(__name__)
 
@@ -68,6 +68,14 @@ def variant_documents(document: dict[str, Any], axes: list[tuple[str, list[str]]
             AXES[axis](doc, value)
         out.append(('_'.join(f'{axis}-{value}' for axis, value in combination), doc))
     return out
+
+
+def variant_folders(out: Path) -> list[tuple[str, Path]]:
+    """Return ``('base', OUT)`` and (name, folder) of every variant of OUT, by name."""
+    layout = DatasetLayout(out)
+    parent = layout.variant('x').parent
+    names = sorted(p.name for p in parent.iterdir() if p.is_dir()) if parent.is_dir() else []
+    return [('base', layout.root)] + [(name, layout.variant(name)) for name in names]
 
 
 def _link(src: Path, dst: Path) -> None:
