@@ -79,23 +79,13 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path, capsys):
 
 @pytest.fixture(scope='module')
 def rendered(tmp_path_factory) -> Path:
-    """A 6 s sideways pass along the tiny world's pipeline, 31 frames of 320x180 (bpy)."""
+    """The bundled survey (config/survey.yaml): 31 frames of 320x180 beside a pipe (bpy)."""
     pytest.importorskip('bpy', reason='bpy (Blender 5.0 as a module) not installed')
     pytest.importorskip('pycolmap')
-    from helpers import scenario
-    from test_scene import LAMPS, TINY_SCENE
-    from uw_dataset.config.scenario import dump_scenario_yaml
-    root = tmp_path_factory.mktemp('reconstruct')
-    # 2.5 m beside the pipe (x = 5), 3 m up, nose 0.45 rad down, swaying 6 m along it
-    sc = scenario([[2.5, -3.0, 3.0, 0, 0.45, 0], [2.5, 3.0, 3.0, 0, 0.45, 0]], duration_s=6.0,
-                  extra={'scene': TINY_SCENE, 'rates': {'camera_hz': 5},
-                         'sensors': {'cameras': [{'resolution': [320, 180],
-                                                  'focus_distance_m': 3.0}],
-                                     'lights': LAMPS}})
-    (root / 's.yaml').write_text(dump_scenario_yaml(sc))
-    assert main(['-q', 'generate', str(root / 's.yaml'), '-o', str(root / 'out'), '--preset',
-                 'fast', '--samples', '4']) == 0
-    return root / 'out'
+    out = tmp_path_factory.mktemp('reconstruct') / 'out'
+    assert main(['-q', 'generate', str(ROOT / 'config' / 'survey.yaml'), '-o', str(out),
+                 '--preset', 'fast', '--samples', '4']) == 0
+    return out
 
 
 def test_colmap_reconstructs_the_pass_accurately_with_our_intrinsics(rendered):
@@ -112,7 +102,11 @@ def test_colmap_reconstructs_the_pass_accurately_with_our_intrinsics(rendered):
     assert surface['accuracy']['10cm'] >= 0.7 and record['points'] > 200, surface
     assert surface['observed_points'] > 10000 and set(surface['completeness']) == \
         {'1cm', '2cm', '5cm', '10cm'}
-    assert (rendered / 'reconstruction' / 'cam0_B' / 'observed.ply').is_file()
+    from uw_dataset.io.ply import read_point_cloud
+    mine, mine_counts = read_point_cloud(rendered / 'reconstruction' / 'cam0_B' / 'observed.ply')
+    whole, counts = read_point_cloud(DatasetLayout(rendered).observed_surface)   # every frame
+    assert len(whole) == len(mine) == surface['observed_points'] and counts.max() <= 31
+    assert np.array_equal(counts, mine_counts)           # --frames 1: the same 31 frames
     camera = [line for line in (sparse / 'cameras.txt').read_text().splitlines()
               if not line.startswith('#')][0].split()
     fu = 3.4 / 6.624 * 320                               # eely500 optics at 320 px

@@ -176,6 +176,11 @@ class DatasetLayout:
         return self.render / 'job.probe.json'
 
     @property
+    def observed_surface(self) -> Path:
+        """The union of the surface every rendered frame saw (pipeline/observed.py)."""
+        return self.scene / 'observed.ply'
+
+    @property
     def frames_raw(self) -> Path:
         """The worker's output: ``<camera>/<stamp>.<kind>`` (render/job.py frame_files)."""
         return self.render / 'worker'

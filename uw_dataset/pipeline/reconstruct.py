@@ -6,8 +6,10 @@ Runs COLMAP's SIFT extraction, exhaustive matching and incremental mapper on one
 camera's images (A: with water and lamps, B: uniformly lit without water) with a
 single PINHOLE camera fixed to the exported intrinsics. COLMAP puts the centre of
 the top-left pixel at (0.5, 0.5), OpenCV (our sensor.yaml, Kalibr) at (0, 0), so
-its principal point is ours + 0.5 px. Extraction, matching and mapping run on one
-thread with a fixed seed, so a rerun gives the same model.
+its principal point is ours + 0.5 px. The images are imported in name order before
+feature extraction runs on every core (so their ids do not depend on which thread
+finished first); matching (its RANSAC draws) and the mapper run on one thread with a
+fixed seed, so a rerun gives the same model.
 
 COLMAP's defaults are made for photographs; rendered frames are exact pinhole
 images of low-contrast surfaces, so (:data:`COLMAP_SETTINGS`, docs/benchmarking.md
@@ -112,14 +114,16 @@ def _run_colmap(work: Path, data: Path, stamps: list[int], intrinsics: list[floa
     reader.camera_model = 'PINHOLE'
     reader.camera_params = f'{fu},{fv},{cu + 0.5},{cv + 0.5}'      # COLMAP's pixel centres
     extraction = pycolmap.FeatureExtractionOptions()
-    extraction.num_threads = 1
+    extraction.num_threads = -1     # all cores; the images' ids fixed by importing first
     _apply(extraction.sift, COLMAP_SETTINGS['sift'])
     database = work / 'database.db'
+    pycolmap.Database.open(str(database)).close()                   # creates it
+    pycolmap.import_images(database, images, pycolmap.CameraMode.SINGLE, options=reader)
     pycolmap.extract_features(database, images, camera_mode=pycolmap.CameraMode.SINGLE,
                               reader_options=reader, extraction_options=extraction,
                               device=pycolmap.Device.cpu)
     matching = pycolmap.FeatureMatchingOptions()
-    matching.num_threads = 1
+    matching.num_threads = 1                    # RANSAC draws: one thread, one sequence
     _apply(matching, COLMAP_SETTINGS['matching'])
     pycolmap.match_exhaustive(database, matching_options=matching, device=pycolmap.Device.cpu)
     mapping = pycolmap.IncrementalPipelineOptions()
@@ -259,6 +263,15 @@ def _observed(layout: DatasetLayout, options: ReconstructOptions, stamps: list[i
     return points
 
 
+def _sequence_observed(layout: DatasetLayout) -> None:
+    """Write OUT/scene/observed.ply (all cameras' frames) if missing or older than the job."""
+    from uw_dataset.pipeline.observed import write_sequence_observed
+    target = layout.observed_surface
+    if not target.is_file() or (layout.render_job.is_file() and
+                                target.stat().st_mtime < layout.render_job.stat().st_mtime):
+        write_sequence_observed(layout)
+
+
 def reconstruct(out: Path, options: ReconstructOptions | None = None) -> dict[str, Any]:
     """Reconstruct, score, write the record; returns it."""
     from uw_dataset.io.opencv_yaml import read_opencv_yaml
@@ -274,16 +287,32 @@ def reconstruct(out: Path, options: ReconstructOptions | None = None) -> dict[st
     work = layout.reconstruction(name)
     model, sizes = _run_colmap(work, data, stamps, intrinsics, options)
     observed = _observed(layout, options, stamps, work)
+    _sequence_observed(layout)
     record = {'camera': options.camera, 'images_kind': options.images,
               'frames_step': options.frames, 'seed': options.seed,
               'min_track': options.min_track, 'colmap_settings': COLMAP_SETTINGS,
               'models': sizes, **_scores(layout, model, options, stamps, observed)}
     atomic_write_json(work.with_suffix('.json'), record)
-    LOG.info('reconstruct %s: %d of %d images registered%s -> %s', name,
-             record['registered'], record['images'],
-             f', camera ATE {record["camera_ate"]["rmse_m"]:.4f} m' if 'camera_ate' in record
-             else '', work)
+    LOG.info('reconstruct %s: %s -> %s', name, _summary(record), work)
+    if record['unregistered_stamps']:
+        missing = record['unregistered_stamps']
+        LOG.warning('reconstruct %s: %d frames not registered (stamps %s%s); COLMAP found '
+                    '%d model(s) of %s images', name, len(missing),
+                    ', '.join(str(s) for s in missing[:5]), ', ...' if len(missing) > 5 else '',
+                    len(sizes), ', '.join(str(n) for n in sizes) or 'no')
     return record
+
+
+def _summary(record: dict[str, Any]) -> str:
+    text = f'{record["registered"]} of {record["images"]} images registered'
+    if 'camera_ate' in record:
+        text += (f', camera ATE {record["camera_ate"]["rmse_m"]:.4f} m '
+                 f'({100 * (record["camera_ate"]["rmse_of_extent"] or 0):.2f} % of the path), '
+                 f'rotation {record["rotation_error_deg"]["median"]:.2f} deg (median)')
+        median = (record.get('surface') or {}).get('point_to_mesh_median_m')
+        if median is not None:
+            text += f', {record["points"]} points, {100 * median:.1f} cm from the mesh (median)'
+    return text
 
 
 def reconstruct_variants(out: Path, options: ReconstructOptions | None = None
