@@ -94,8 +94,8 @@ def test_colmap_reconstructs_the_pass_accurately_with_our_intrinsics(rendered):
     record = json.loads((rendered / 'reconstruction' / 'cam0_B.json').read_text())
     sparse = rendered / 'reconstruction' / 'cam0_B' / 'sparse'
     assert record['images'] == 31 and record['registered_fraction'] >= 0.8, record
-    assert record['camera_ate']['rmse_of_extent'] <= 0.01, record['camera_ate']   # 0.30 %
-    assert record['rotation_error_deg']['median'] <= 0.5, record            # 0.11 deg
+    assert record['camera_ate']['rmse_of_extent'] <= 0.01, record['camera_ate']   # 0.35 %
+    assert record['rotation_error_deg']['median'] <= 0.5, record            # 0.13 deg
     surface = record['surface']                          # ETH3D-style, against the truth
     # measured 2.8 cm at 320x180 and 4 samples (issue 17 asks 2 cm: not met here)
     assert surface['point_to_mesh_median_m'] <= 0.04, surface

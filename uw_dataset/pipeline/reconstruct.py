@@ -17,7 +17,10 @@ for the measurements) SIFT keeps weaker peaks, matching is guided by the two-vie
 geometry, and the mapper keeps only points within 1 px of every observation and
 triangulated over at least 4 degrees. Before scoring, points seen in fewer than
 ``min_track`` images are removed (two-view points carry no redundancy: on our
-sequences their median distance to the mesh is 2-3 times the others').
+sequences their median distance to the mesh is 2-3 times the others'). The mapper
+runs twice, from COLMAP's initial pair and from ours (:func:`_initial_pair`), and
+the model with the most support is kept (:func:`_support`); the images are named by
+their zero-padded stamps so that COLMAP's ids follow time.
 
 The largest model is written in COLMAP's text format to
 ``OUT/reconstruction/<camera>_<A|B>/sparse/`` and aligned to the ground-truth cameras
@@ -102,13 +105,13 @@ def _run_colmap(work: Path, data: Path, stamps: list[int], intrinsics: list[floa
                 options: ReconstructOptions) -> tuple[Any, list[int]]:
     """Extract, match, map; returns the largest model (or None) and every model's size."""
     import pycolmap
-    pycolmap.logging.minloglevel = 0 if LOG.isEnabledFor(logging.DEBUG) else 2
+    pycolmap.logging.minloglevel = 0 if LOG.isEnabledFor(logging.DEBUG) else 3
     if work.exists():
         shutil.rmtree(work)
     images = work / 'images'
     images.mkdir(parents=True)
-    for stamp in stamps:
-        os.link(data / f'{stamp}.png', images / f'{stamp}.png')
+    for stamp in stamps:                # zero-padded: name order (the ids) is time order
+        os.link(data / f'{stamp}.png', images / f'{stamp:020d}.png')
     fu, fv, cu, cv = intrinsics
     reader = pycolmap.ImageReaderOptions()
     reader.camera_model = 'PINHOLE'
@@ -126,19 +129,7 @@ def _run_colmap(work: Path, data: Path, stamps: list[int], intrinsics: list[floa
     matching.num_threads = 1                    # RANSAC draws: one thread, one sequence
     _apply(matching, COLMAP_SETTINGS['matching'])
     pycolmap.match_exhaustive(database, matching_options=matching, device=pycolmap.Device.cpu)
-    mapping = pycolmap.IncrementalPipelineOptions()
-    mapping.ba_refine_focal_length = False
-    mapping.ba_refine_principal_point = False
-    mapping.ba_refine_extra_params = False
-    mapping.num_threads = 1
-    mapping.random_seed = options.seed
-    _apply(mapping.mapper, COLMAP_SETTINGS['mapper'])
-    models = work / 'models'
-    models.mkdir()
-    found = pycolmap.incremental_mapping(database, images, models, options=mapping)
-    shutil.rmtree(models)
-    sizes = sorted((r.num_reg_images() for r in found.values()), reverse=True)
-    best = max(found.values(), key=lambda r: r.num_reg_images()) if found else None
+    best, sizes = _map(database, images, work / 'models', options)
     if best is not None:
         for point_id in [i for i, p in best.points3D.items()
                          if p.track.length() < options.min_track]:
@@ -147,6 +138,65 @@ def _run_colmap(work: Path, data: Path, stamps: list[int], intrinsics: list[floa
         sparse.mkdir()
         best.write_text(str(sparse))
     return best, sizes
+
+
+def _map(database: Path, images: Path, models: Path, options: ReconstructOptions
+         ) -> tuple[Any, list[int]]:
+    """Run the mapper from COLMAP's initial pair and from ours; keep the best-supported."""
+    import pycolmap
+    mapping = pycolmap.IncrementalPipelineOptions()
+    mapping.ba_refine_focal_length = False
+    mapping.ba_refine_principal_point = False
+    mapping.ba_refine_extra_params = False
+    mapping.num_threads = 1
+    mapping.random_seed = options.seed
+    _apply(mapping.mapper, COLMAP_SETTINGS['mapper'])
+    best, sizes = None, []
+    pair = _initial_pair(database)
+    for start in [None] + ([pair] if pair else []):     # COLMAP's choice, then ours
+        mapping.init_image_id1, mapping.init_image_id2 = start or (-1, -1)
+        models.mkdir()
+        found = pycolmap.incremental_mapping(database, images, models, options=mapping)
+        shutil.rmtree(models)
+        model = max(found.values(), key=_support) if found else None
+        if model is not None and (best is None or _support(model) > _support(best)):
+            best, sizes = model, sorted((r.num_reg_images() for r in found.values()),
+                                        reverse=True)
+    return best, sizes
+
+
+def _support(model: Any) -> tuple[int, int]:
+    """Rank models: registered images, then observations (the sum of the track lengths)."""
+    return model.num_reg_images(), model.compute_num_observations()
+
+
+def _initial_pair(database: Path) -> tuple[int, int] | None:
+    """Return the image pair the mapper also starts from (None: no candidate).
+
+    COLMAP's own choice prefers the pairs with the most matches; over a flat seafloor
+    these are the ones a homography explains as well (PLANAR_OR_PANORAMIC), whose
+    decomposition is ambiguous: on a forward pass along the pipeline the model then
+    collapsed (cameras moving a tenth of the path). Here: among the pairs whose
+    geometry COLMAP classified as CALIBRATED (an essential matrix with parallax) and
+    that have at least half the inliers of the best of them, the two frames farthest
+    apart in time (the widest baseline a sequence offers with enough support).
+    """
+    import pycolmap
+    handle = pycolmap.Database.open(str(database))
+    try:
+        pair_ids, geometries = handle.read_two_view_geometries()
+        stamps = {image.image_id: int(Path(image.name).stem) for image in handle.read_all_images()}
+    finally:
+        handle.close()
+    calibrated = [(len(g.inlier_matches), pycolmap.pair_id_to_image_pair(p))
+                  for p, g in zip(pair_ids, geometries)
+                  if g.config == pycolmap.TwoViewGeometryConfiguration.CALIBRATED]
+    if not calibrated:
+        return None
+    enough = max(n for n, _ in calibrated) / 2
+    _, first, second = max((abs(stamps[b] - stamps[a]), -a, -b) for n, (a, b) in calibrated
+                           if n >= enough)
+    return int(-first), int(-second)
 
 
 def _camera_poses(model: Any) -> dict[int, tuple[np.ndarray, np.ndarray]]:
