@@ -22,7 +22,7 @@ runs twice, from COLMAP's initial pair and from ours (:func:`_initial_pair`), an
 the model with the most support is kept (:func:`_support`); the images are named by
 their zero-padded stamps so that COLMAP's ids follow time.
 
-The largest model is written in COLMAP's text format to
+The best-supported model is written in COLMAP's text format to
 ``OUT/reconstruction/<camera>_<A|B>/sparse/`` and aligned to the ground-truth cameras
 by a similarity (:func:`similarity`); the record
 ``OUT/reconstruction/<camera>_<A|B>.json`` holds the registered fraction (and which
