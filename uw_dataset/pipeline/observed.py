@@ -14,6 +14,7 @@ next to its model.
 """
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import numpy as np
@@ -72,8 +73,14 @@ def write_observed(layout: DatasetLayout, frames: list[tuple[str, int]], path: P
     return points, counts
 
 
-def write_sequence_observed(layout: DatasetLayout, voxel_m: float = VOXEL_M) -> Path | None:
-    """Write the union of every rendered frame's surface (all cameras); None if none here."""
+def write_sequence_observed(layout: DatasetLayout, voxel_m: float = VOXEL_M,
+                            computed: tuple[list[tuple[str, int]], Path] | None = None
+                            ) -> Path | None:
+    """Write the union of every rendered frame's surface (all cameras); None if none here.
+
+    ``computed``: (frames, file) of a surface already written; when its frames are
+    every rendered frame, the file is hard-linked instead of computed again.
+    """
     from uw_dataset.render.job import RenderJob
     if not layout.render_job.is_file():
         return None
@@ -82,5 +89,10 @@ def write_sequence_observed(layout: DatasetLayout, voxel_m: float = VOXEL_M) -> 
               if frame_files(layout.frames_raw, f.camera, f.stamp_ns)['positions.npy'].is_file()]
     if not frames:
         return None
-    write_observed(layout, frames, layout.observed_surface, voxel_m)
-    return layout.observed_surface
+    target = layout.observed_surface
+    if computed is not None and set(computed[0]) == set(frames):
+        target.unlink(missing_ok=True)
+        os.link(computed[1], target)
+    else:
+        write_observed(layout, frames, target, voxel_m)
+    return target

@@ -61,6 +61,10 @@ COLMAP_SETTINGS: dict[str, dict[str, Any]] = {   # option group -> attribute -> 
 IMAGES = {'A': '', 'B': '_uniform'}         # image kind -> folder suffix after camK
 
 
+class NoImagesError(ConfigError):
+    """The camera has fewer than 3 images (not rendered): a variant is listed as such."""
+
+
 @dataclass
 class ReconstructOptions:
     """What to reconstruct from."""
@@ -91,8 +95,8 @@ def _inputs(layout: DatasetLayout, options: ReconstructOptions) -> tuple[Path, l
     stamps = [int(p.stem) for p in sorted(data.glob('*.png'), key=lambda p: int(p.stem))] \
         if data.is_dir() else []
     if len(stamps) < 3:
-        raise ConfigError(f'{data}: {len(stamps)} images; render the dataset first '
-                          '(uw-dataset render)')
+        raise NoImagesError(f'{data}: {len(stamps)} images; render the dataset first '
+                            '(uw-dataset render)')
     return data, stamps[::options.frames]
 
 
@@ -103,7 +107,7 @@ def _apply(target: Any, values: dict[str, Any]) -> None:
 
 def _run_colmap(work: Path, data: Path, stamps: list[int], intrinsics: list[float],
                 options: ReconstructOptions) -> tuple[Any, list[int]]:
-    """Extract, match, map; returns the largest model (or None) and every model's size."""
+    """Extract, match, map; return the best-supported model (or None), every model's size."""
     import pycolmap
     pycolmap.logging.minloglevel = 0 if LOG.isEnabledFor(logging.DEBUG) else 3
     if work.exists():
@@ -299,8 +303,8 @@ def _surface(layout: DatasetLayout, model: Any, rotation: np.ndarray, translatio
 
 
 def _observed(layout: DatasetLayout, options: ReconstructOptions, stamps: list[int],
-              work: Path) -> np.ndarray | None:
-    """Return the surface the frames saw (written to work/observed.ply), or None."""
+              work: Path) -> tuple[np.ndarray | None, list[tuple[str, int]]]:
+    """Return the surface the frames saw (written to work/observed.ply) and the frames."""
     from uw_dataset.pipeline.layout import render_key
     from uw_dataset.pipeline.observed import write_observed
     from uw_dataset.render.job import frame_files
@@ -308,18 +312,19 @@ def _observed(layout: DatasetLayout, options: ReconstructOptions, stamps: list[i
     frames = [(key, s) for s in stamps
               if frame_files(layout.frames_raw, key, s)['positions.npy'].is_file()]
     if len(frames) < len(stamps):
-        return None                     # rendered elsewhere: no exact positions here
+        return None, []                 # rendered elsewhere: no exact positions here
     points, _ = write_observed(layout, frames, work / 'observed.ply')
-    return points
+    return points, frames
 
 
-def _sequence_observed(layout: DatasetLayout) -> None:
+def _sequence_observed(layout: DatasetLayout, frames: list[tuple[str, int]], work: Path) -> None:
     """Write OUT/scene/observed.ply (all cameras' frames) if missing or older than the job."""
     from uw_dataset.pipeline.observed import write_sequence_observed
     target = layout.observed_surface
     if not target.is_file() or (layout.render_job.is_file() and
                                 target.stat().st_mtime < layout.render_job.stat().st_mtime):
-        write_sequence_observed(layout)
+        write_sequence_observed(layout, computed=(frames, work / 'observed.ply')
+                                if frames else None)
 
 
 def reconstruct(out: Path, options: ReconstructOptions | None = None) -> dict[str, Any]:
@@ -336,8 +341,8 @@ def reconstruct(out: Path, options: ReconstructOptions | None = None) -> dict[st
     name = f'{options.camera}_{options.images}'
     work = layout.reconstruction(name)
     model, sizes = _run_colmap(work, data, stamps, intrinsics, options)
-    observed = _observed(layout, options, stamps, work)
-    _sequence_observed(layout)
+    observed, frames = _observed(layout, options, stamps, work)
+    _sequence_observed(layout, frames, work)
     record = {'camera': options.camera, 'images_kind': options.images,
               'frames_step': options.frames, 'seed': options.seed,
               'min_track': options.min_track, 'colmap_settings': COLMAP_SETTINGS,
@@ -378,9 +383,7 @@ def reconstruct_variants(out: Path, options: ReconstructOptions | None = None
     for name, folder in variant_folders(out):
         try:
             rows.append((name, reconstruct(folder, options)))
-        except ConfigError as exc:
-            if 'render the dataset first' not in str(exc):
-                raise
+        except NoImagesError:
             rows.append((name, None))
     if all(record is None for _, record in rows):
         raise ConfigError(f'{out}: no rendered images in OUT or any variant')
