@@ -11,6 +11,7 @@ nav:
   - Outputs: outputs.md
   - The underwater world: world.md
   - Rendering: rendering.md
+  - Underwater realism: realism.md
   - Many workers: cluster.md
   - ROS 2: ros.md
   - Scoring an estimator: benchmarking.md

@@ -26,7 +26,8 @@ CAMERA_TYPES = {'M': 'monocular', 'L': 'stereo left', 'R': 'stereo right', 'D': 
                 'A': 'multi-camera 1', 'B': 'multi-camera 2'}
 IMAGE_TYPES = {'A': 'RGB with water and spotlights', 'B': 'RGB uniformly lit, no water',
                'C': 'world-space normals', 'D': 'depth', 'E': 'shadow mask',
-               'F': 'direct volumetric light', 'G': 'indirect volumetric light'}
+               'F': 'direct volumetric light', 'G': 'indirect volumetric light',
+               'H': 'marine snow mask', 'I': 'depth including marine snow (first hit)'}
 _SYMBOL = '[0-9a-zA-Z]'
 MAV_GLOB = 'mav*'           # every vehicle folder of an EuRoC dataset
 

@@ -197,7 +197,8 @@ def _add_render_commands(sub: Any) -> None:
     gen.add_argument('--variants', action='append', metavar='AXIS=V1,V2',
                      help='also render the same run under each value into '
                           'OUT/variants/AXIS-V/ (simulation shared by hard links), e.g. '
-                          'water=clear,thesis,turbid; repeatable (every combination)')
+                          'water=clear,thesis,turbid or conditions=thesis,snowfall,blizzard; '
+                          'repeatable (every combination)')
     _add_render_quality(gen)
 
     scn = sub.add_parser('scene', help='build the underwater world of a scenario into '

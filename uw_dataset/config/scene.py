@@ -27,8 +27,23 @@ three (thesis table 5.1 assets), the thesis water (table 5.2), no markers.
   world frame, m and rad, R = Rz Ry Rx), carrying a 2 x 2 grid of markers of
   ``marker_size_m`` from an OpenCV ArUco dictionary.
 * ``water``: ``preset`` (thesis, clear, coastal, turbid) and any of ``color``,
-  ``density``, ``anisotropy``, ``absorption_color`` (Principled Volume inputs).
+  ``density``, ``anisotropy``, ``absorption_color`` (Principled Volume inputs);
+  ``field``: a turbidity field (world/water_field.py) of ``plumes`` (``amplitude``,
+  ``scale_m``, ``waves``, ``seed``), a nepheloid ``layer`` (``density``,
+  ``height_m``, ``floor_z_m``, ``color``) and sediment ``clouds`` (a list of
+  ``center_m``, ``radius_m``, ``density``, ``color``).
 * ``uniform_light``: ``strength`` of the white world light of the B images.
+* ``marine_snow``: lit 3D particles in the water of the A images (render/snow.py;
+  absent or ``density_per_m3: 0``: none): ``density_per_m3``, ``radius_m``
+  [smallest, largest] with ``size_exponent`` k (n(r) ~ r^-k), ``flake_fraction``
+  (oblate flakes; the others aggregates), ``sinking_m_s`` and ``current_m_s`` (the
+  drift), ``turbulence_m`` and ``turbulence_period_s`` (a bounded wobble),
+  ``range_m`` (particles are placed this far from a camera), ``color``,
+  ``translucency``, ``first_hit_depth`` (also export the depth including the
+  particles, type I), ``seed`` (default: the layout seed).
+* ``conditions``: a preset of :data:`CONDITIONS` (clear, thesis, murky, snowfall,
+  blizzard) giving the water preset and the marine snow; keys given under
+  ``water`` and ``marine_snow`` override it.
 """
 from __future__ import annotations
 
@@ -36,11 +51,12 @@ import dataclasses
 from pathlib import Path
 from typing import Any
 
-from uw_dataset.config.reader import Section
+from uw_dataset.config.reader import REQUIRED, Section
 
 __all__ = ['MarkerPlatform', 'SceneConfig', 'TerrainConfig', 'TerrainMesh', 'PipelineConfig',
-           'WaterConfig', 'parse_scene', 'scene_to_dict', 'ARUCO_DICTIONARIES',
-           'WATER_PRESETS', 'MESH_SUFFIXES']
+           'WaterConfig', 'WaterFieldConfig', 'PlumesConfig', 'LayerConfig', 'CloudConfig',
+           'MarineSnowConfig', 'parse_scene', 'scene_to_dict', 'ARUCO_DICTIONARIES',
+           'WATER_PRESETS', 'CONDITIONS', 'MESH_SUFFIXES']
 
 ARUCO_DICTIONARIES = ('DICT_4X4_50', 'DICT_4X4_100', 'DICT_5X5_50', 'DICT_5X5_100',
                       'DICT_6X6_50', 'DICT_6X6_250', 'DICT_ARUCO_ORIGINAL')
@@ -57,6 +73,24 @@ WATER_PRESETS: dict[str, dict[str, tuple[float, ...] | float]] = {
                 'absorption_color': (0.1, 0.7, 0.45)},
     'turbid': {'color': (0.16, 0.17, 0.12), 'density': 0.6, 'anisotropy': 0.6,
                'absorption_color': (0.35, 0.45, 0.3)},
+}
+
+
+# scene.conditions: a water preset, marine snow settings (unset keys: the defaults of
+# scene.marine_snow) and a turbidity field (scene.water.field, used where none is given).
+# Marine snow abundance in the sea spans ~1 to 10^4 aggregates per m^3 above 0.5 mm;
+# these are visual grades, from a few glints to a storm.
+CONDITIONS: dict[str, dict[str, Any]] = {
+    'clear': {'water': 'clear', 'marine_snow': {}},
+    'thesis': {'water': 'thesis', 'marine_snow': {}},
+    'murky': {'water': 'turbid', 'marine_snow': {'density_per_m3': 150.0,
+                                                 'radius_m': (0.0003, 0.002)},
+              'water_field': {'layer': {'density': 0.4, 'height_m': 1.0}}},
+    'snowfall': {'water': 'thesis', 'marine_snow': {'density_per_m3': 200.0,
+                                                    'radius_m': (0.0003, 0.003)}},
+    'blizzard': {'water': 'thesis', 'marine_snow': {'density_per_m3': 2000.0,
+                                                    'radius_m': (0.0003, 0.005),
+                                                    'size_exponent': 2.5}},
 }
 
 
@@ -113,6 +147,45 @@ class PipelineConfig:
 
 
 @dataclasses.dataclass(frozen=True)
+class PlumesConfig:
+    """Density plumes: seeded plane waves (world/water_field.py)."""
+
+    amplitude: float
+    scale_m: float
+    waves: int
+    seed: int | None
+
+
+@dataclasses.dataclass(frozen=True)
+class LayerConfig:
+    """A nepheloid layer: extra density decaying with height above ``floor_z_m``."""
+
+    density: float
+    height_m: float
+    floor_z_m: float
+    color: tuple[float, ...]
+
+
+@dataclasses.dataclass(frozen=True)
+class CloudConfig:
+    """A sediment cloud: a Gaussian blob of density."""
+
+    center_m: tuple[float, ...]
+    radius_m: float
+    density: float
+    color: tuple[float, ...]
+
+
+@dataclasses.dataclass(frozen=True)
+class WaterFieldConfig:
+    """Where the water is not uniform: plumes, a layer above the floor, clouds."""
+
+    plumes: PlumesConfig | None
+    layer: LayerConfig | None
+    clouds: tuple[CloudConfig, ...]
+
+
+@dataclasses.dataclass(frozen=True)
 class WaterConfig:
     """The world volume."""
 
@@ -121,6 +194,33 @@ class WaterConfig:
     density: float
     anisotropy: float
     absorption_color: tuple[float, ...]
+    field: WaterFieldConfig | None = None
+
+
+@dataclasses.dataclass(frozen=True)
+class MarineSnowConfig:
+    """Marine snow particles (render/snow.py says how they are placed)."""
+
+    density_per_m3: float
+    radius_m: tuple[float, ...]
+    size_exponent: float
+    flake_fraction: float
+    sinking_m_s: float
+    current_m_s: tuple[float, ...]
+    turbulence_m: float
+    turbulence_period_s: float
+    range_m: float
+    color: tuple[float, ...]
+    translucency: float
+    first_hit_depth: bool
+    seed: int | None
+
+
+# upper bounds: a Poisson mean per 1 m cell well below render/snow.py MAX_PER_CELL, and
+# particles that stay particles (a 5 cm radius is a jellyfish, not snow)
+MAX_SNOW_DENSITY_PER_M3 = 20000.0
+MAX_SNOW_RADIUS_M = 0.05
+MAX_SNOW_RANGE_M = 20.0
 
 
 @dataclasses.dataclass(frozen=True)
@@ -134,6 +234,8 @@ class SceneConfig:
     pipeline: PipelineConfig | None = None
     water: WaterConfig | None = None
     uniform_light_strength: float = 1.0
+    marine_snow: MarineSnowConfig | None = None
+    conditions: str | None = None
 
 
 def _parse_markers(sec: Section) -> tuple[MarkerPlatform, ...]:
@@ -253,8 +355,62 @@ def _parse_pipeline(sec: Section) -> PipelineConfig:
     return pipeline
 
 
-def _parse_water(sec: Section) -> WaterConfig:
-    preset = sec.string('preset', 'thesis')
+_SEDIMENT_COLOR = (0.3, 0.25, 0.15)       # suspended sediment: brownish scattering
+
+
+def _extent(sec: Section, key: str, default: Any = REQUIRED) -> float:
+    """Read a length a field part spreads over: > 0 (a field with no extent is an error)."""
+    value = sec.number(key, default)
+    if value <= 0.0:
+        raise sec.error(f'a field needs an extent: must be > 0 m, got {value:g}', key)
+    return value
+
+
+def _parse_plumes(sec: Section) -> PlumesConfig | None:
+    if not sec.has('amplitude') and not sec.has('scale_m'):
+        sec.finish()
+        return None
+    seed = sec.raw('seed', None, kind='integer')
+    plumes = PlumesConfig(
+        amplitude=sec.number('amplitude', 0.5, minimum=0.0, maximum=3.0),
+        scale_m=_extent(sec, 'scale_m', 5.0),
+        waves=sec.integer('waves', 12, minimum=1, maximum=64),
+        seed=None if seed is None else sec.integer('seed', None, minimum=0,
+                                                   maximum=2 ** 63 - 1))
+    sec.finish()
+    return plumes
+
+
+def _parse_field(sec: Section) -> WaterFieldConfig | None:
+    plumes = _parse_plumes(sec.section('plumes'))
+    layer = None
+    layer_sec = sec.section('layer')
+    if layer_sec.has('density'):
+        layer = LayerConfig(density=layer_sec.number('density', minimum=0.0),
+                            height_m=_extent(layer_sec, 'height_m', 1.0),
+                            floor_z_m=layer_sec.number('floor_z_m', 0.0),
+                            color=layer_sec.vector('color', 3, _SEDIMENT_COLOR, minimum=0.0))
+    layer_sec.finish()
+    raw = sec.raw('clouds', [], kind='list')
+    if not isinstance(raw, list):
+        raise sec.error(f'expected a list of clouds, got {raw!r}', 'clouds')
+    clouds = []
+    for i, item in enumerate(raw):
+        sub = Section(item, f'{sec.field("clouds")}[{i}]', sec.source)
+        clouds.append(CloudConfig(center_m=sub.vector('center_m', 3),
+                                  radius_m=_extent(sub, 'radius_m'),
+                                  density=sub.number('density', minimum=0.0),
+                                  color=sub.vector('color', 3, _SEDIMENT_COLOR, minimum=0.0)))
+        sub.finish()
+    sec.finish()
+    if plumes is None and layer is None and not clouds:
+        return None
+    return WaterFieldConfig(plumes=plumes, layer=layer, clouds=tuple(clouds))
+
+
+def _parse_water(sec: Section, preset_default: str = 'thesis',
+                 field_default: dict[str, Any] | None = None) -> WaterConfig:
+    preset = sec.string('preset', preset_default)
     if preset not in WATER_PRESETS:
         raise sec.error(f'unknown water preset {preset!r} (known: {", ".join(WATER_PRESETS)})',
                         'preset')
@@ -265,9 +421,42 @@ def _parse_water(sec: Section) -> WaterConfig:
         density=sec.number('density', base['density'], minimum=0.0),
         anisotropy=sec.number('anisotropy', base['anisotropy'], minimum=-1.0, maximum=1.0),
         absorption_color=sec.vector('absorption_color', 3, base['absorption_color'],
-                                    minimum=0.0))
+                                    minimum=0.0),
+        field=_parse_field(sec.section('field') if sec.has('field') or not field_default
+                           else Section(field_default, sec.field('field'), sec.source)))
     sec.finish()
     return water
+
+
+def _parse_marine_snow(sec: Section, base: dict[str, Any]) -> MarineSnowConfig | None:
+    density = sec.number('density_per_m3', base.get('density_per_m3', 0.0), minimum=0.0,
+                         maximum=MAX_SNOW_DENSITY_PER_M3)
+    radius = sec.vector('radius_m', 2, base.get('radius_m', (0.0003, 0.003)),
+                        exclusive_minimum=0.0)
+    if radius[0] > radius[1]:
+        raise sec.error(f'size range reversed: smallest {radius[0]:g} > largest '
+                        f'{radius[1]:g}', 'radius_m')
+    if radius[1] > MAX_SNOW_RADIUS_M:
+        raise sec.error(f'must be <= {MAX_SNOW_RADIUS_M:g} m, got {radius[1]:g}', 'radius_m')
+    seed = sec.raw('seed', None, kind='integer')
+    snow = MarineSnowConfig(
+        density_per_m3=density, radius_m=radius,
+        size_exponent=sec.number('size_exponent', base.get('size_exponent', 3.0), minimum=0.0,
+                                 maximum=6.0),
+        flake_fraction=sec.number('flake_fraction', 0.5, minimum=0.0, maximum=1.0),
+        sinking_m_s=sec.number('sinking_m_s', 0.001, minimum=0.0, maximum=1.0),
+        current_m_s=sec.vector('current_m_s', 3, (0.0, 0.0, 0.0)),
+        turbulence_m=sec.number('turbulence_m', 0.01, minimum=0.0, maximum=0.5),
+        turbulence_period_s=sec.number('turbulence_period_s', 4.0, exclusive_minimum=0.0),
+        range_m=sec.number('range_m', 4.0, exclusive_minimum=0.0, maximum=MAX_SNOW_RANGE_M),
+        color=sec.vector('color', 3, (0.8, 0.8, 0.75), minimum=0.0),
+        translucency=sec.number('translucency', 0.5, minimum=0.0, maximum=1.0),
+        first_hit_depth=sec.boolean('first_hit_depth', False),
+        seed=None if seed is None else sec.integer('seed', None, minimum=0, maximum=2 ** 63 - 1))
+    if any(abs(v) > 5.0 for v in snow.current_m_s):
+        raise sec.error(f'must be within +-5 m/s, got {list(snow.current_m_s)}', 'current_m_s')
+    sec.finish()
+    return snow if density > 0.0 else None
 
 
 def parse_scene(sec: Section) -> SceneConfig:
@@ -278,11 +467,17 @@ def parse_scene(sec: Section) -> SceneConfig:
     light = sec.section('uniform_light')
     strength = light.number('strength', 1.0, exclusive_minimum=0.0)
     light.finish()
+    conditions = sec.raw('conditions', None, kind='string')
+    if conditions is not None:
+        conditions = sec.string('conditions', None, choices=list(CONDITIONS))
+    preset = CONDITIONS[conditions or 'thesis']
     scene = SceneConfig(
         markers=_parse_markers(sec), seed=seed, terrain=_parse_terrain(sec.section('terrain')),
         sand_rock_threshold=sec.number('sand_rock_threshold', 0.836, minimum=0.0, maximum=1.0),
         pipeline=_parse_pipeline(sec.section('pipeline')),
-        water=_parse_water(sec.section('water')), uniform_light_strength=strength)
+        water=_parse_water(sec.section('water'), preset['water'], preset.get('water_field')),
+        uniform_light_strength=strength, conditions=conditions,
+        marine_snow=_parse_marine_snow(sec.section('marine_snow'), preset['marine_snow']))
     sec.finish()
     return scene
 
@@ -309,4 +504,8 @@ def scene_to_dict(scene: SceneConfig) -> dict[str, Any]:
     if scene.water is not None:
         out['water'] = _plain(dataclasses.asdict(scene.water))
     out['uniform_light'] = {'strength': scene.uniform_light_strength}
+    if scene.marine_snow is not None:
+        out['marine_snow'] = _plain(dataclasses.asdict(scene.marine_snow))
+    if scene.conditions is not None:
+        out['conditions'] = scene.conditions
     return out

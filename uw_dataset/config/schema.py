@@ -178,8 +178,47 @@ DESCRIPTIONS: dict[str, str] = {
     'scene.water.density': 'Volume density.',
     'scene.water.anisotropy': 'Henyey-Greenstein anisotropy of the scattering.',
     'scene.water.absorption_color': 'Absorption colour (linear RGB).',
+    'scene.water.field': 'A turbidity field: where the water is not uniform (absent: uniform; '
+                         'docs/realism.md; exported exactly to `OUT/scene/water.json`).',
+    'scene.water.field.plumes': 'Density plumes: density x max(0, 1 + amplitude x a sum of '
+                                'seeded plane waves of unit variance).',
+    'scene.water.field.plumes.amplitude': 'Relative density variation (1 sigma).',
+    'scene.water.field.plumes.scale_m': 'Size of the plumes (wavelengths 2/3 to 2 times it).',
+    'scene.water.field.plumes.waves': 'Number of plane waves summed.',
+    'scene.water.field.plumes.seed': 'Seed of the waves (default: the layout seed).',
+    'scene.water.field.layer': 'A nepheloid layer: extra density decaying with the height '
+                               'above `floor_z_m`.',
+    'scene.water.field.layer.density': 'Its density at and below the floor level.',
+    'scene.water.field.layer.height_m': 'E-folding height of the layer.',
+    'scene.water.field.layer.floor_z_m': 'World z where the layer is densest.',
+    'scene.water.field.layer.color': 'Scattering colour of the layer\'s sediment.',
+    'scene.water.field.clouds': 'Sediment clouds: Gaussian blobs of density.',
+    'scene.water.field.clouds[].center_m': 'Centre of the cloud (world).',
+    'scene.water.field.clouds[].radius_m': 'Its standard deviation (the Gaussian\'s sigma).',
+    'scene.water.field.clouds[].density': 'Peak density added at the centre.',
+    'scene.water.field.clouds[].color': 'Scattering colour of the cloud.',
     'scene.uniform_light': 'The white world light of the uniformly lit B images.',
     'scene.uniform_light.strength': 'Its strength.',
+    'scene.conditions': '`clear`, `thesis`, `murky`, `snowfall` or `blizzard`: a water preset '
+                        'and marine snow together (docs/realism.md); keys under `water` and '
+                        '`marine_snow` override it.',
+    'scene.marine_snow': 'Lit 3D particles in the water of the A images (absent or density 0: '
+                         'none; docs/realism.md).',
+    'scene.marine_snow.density_per_m3': 'Mean number of particles per cubic metre.',
+    'scene.marine_snow.radius_m': 'Smallest and largest particle radius [r_min, r_max].',
+    'scene.marine_snow.size_exponent': 'k of the size distribution n(r) ~ r^-k.',
+    'scene.marine_snow.flake_fraction': 'Share of oblate flakes (the others are aggregates).',
+    'scene.marine_snow.sinking_m_s': 'Sinking speed.',
+    'scene.marine_snow.current_m_s': 'Water current carrying the particles (world).',
+    'scene.marine_snow.turbulence_m': 'Amplitude of each particle\'s turbulent wobble.',
+    'scene.marine_snow.turbulence_period_s': 'Mean period of the wobble.',
+    'scene.marine_snow.range_m': 'Particles are placed up to this distance from a camera.',
+    'scene.marine_snow.color': 'Particle colour (linear RGB).',
+    'scene.marine_snow.translucency': 'Translucent share of the particle material (0 = '
+                                      'diffuse only).',
+    'scene.marine_snow.first_hit_depth': 'Also export the depth including the particles '
+                                         '(type I, `cam0_snow_depth`).',
+    'scene.marine_snow.seed': 'Seed of the particles (default: the layout seed).',
 }
 
 # documents that, parsed, visit every key and form of the file (beside the demo)
@@ -202,6 +241,12 @@ def _coverage_documents(mesh: Path) -> list[dict[str, Any]]:
         docs.append({**base, 'sensors': sensors})
     docs.append({**base, 'scene': {'terrain': {'kind': 'mesh', 'mesh': {'path': str(mesh)}},
                                    'markers': [{'name': 'aruco0', 'pose': [4, 0, 0, 0, 0, 0]}]}})
+    docs.append({**base, 'scene': {'conditions': 'snowfall', 'marine_snow': {'seed': 1},
+                                   'water': {'field': {
+                                       'plumes': {'amplitude': 0.5, 'seed': 2},
+                                       'layer': {'density': 0.2},
+                                       'clouds': [{'center_m': [0, 0, 1], 'radius_m': 1,
+                                                   'density': 0.5}]}}}})
     return docs
 
 

@@ -26,7 +26,7 @@ import numpy as np
 
 from uw_dataset.base.rotations import matrix_quaternion_wxyz, quaternion_wxyz_matrix
 from uw_dataset.errors import ConfigError, DatasetError, OutputError
-from uw_dataset.io.bag.export import build_bag, check_topics
+from uw_dataset.io.bag.export import TOPIC_OF_FOLDER, build_bag, check_topics
 from uw_dataset.io.bag.info import reading_bag
 # what the depth column of a converted pressure stream assumes (a bag does not say):
 # the scenario defaults of section ``environment``
@@ -196,6 +196,9 @@ def _write_pressures(reader: Any, conns: list, mav: Path, mounts: dict, body_fra
         written[name] = len(stamps)
 
 
+_FOLDER_OF = {topic: folder for folder, topic in TOPIC_OF_FOLDER.items()}
+
+
 def _camera_groups(conns: list, rename: dict) -> list[tuple[str, list[tuple[str, Any]]]]:
     """Image topics by camera: [(camK, [(folder suffix, connection), ...])], primary first.
 
@@ -211,8 +214,8 @@ def _camera_groups(conns: list, rename: dict) -> list[tuple[str, list[tuple[str,
         leaves = sorted(spaces[space], key=lambda lc: (lc[0] != 'image_raw', lc[0]))
         name = _folder_name(space)
         name = name if re.fullmatch(r'cam\d+', name) else f'cam{k}'
-        groups.append((name, [('' if i == 0 else '_' + _folder_name(leaf), conn)
-                              for i, (leaf, conn) in enumerate(leaves)]))
+        groups.append((name, [('' if i == 0 else '_' + _folder_name(_FOLDER_OF.get(leaf, leaf)),
+                               conn) for i, (leaf, conn) in enumerate(leaves)]))
     return groups
 
 

@@ -19,6 +19,13 @@ For each camera ``camK`` of vehicle ``mav<id>`` (design.md section 5, issue 6):
   denoised where the preset splits denoising, render/split_denoise.py)
 * ``camK_volindirect/data/<stamp>.exr`` G, indirect volumetric light of A (the same)
 
+and with marine snow (render/snow.py):
+
+* ``camK_snow/data/<stamp>.png``       H, 8-bit 255 where the pixel centre sees a particle
+  first, else 0; ``camK_snow/particles.csv``: every particle whose centre is in view
+* ``camK_snow_depth/data/<stamp>.png`` I, first-hit z-depth including the particles,
+  KITTI uint16 (``first_hit_depth``; ``camK_snow_depth_exr``: float32 metres)
+
 each sibling folder with ``data.csv`` and a ``sensor.yaml`` (the camera's, plus the
 encoding). ``OUT/frames/`` holds a hard link per image under its thesis name
 (``seq01_veh0_camM0_A-00000000.png``).
@@ -39,10 +46,10 @@ from uw_dataset.io.images import KITTI_DEPTH_SCALE, depth_to_kitti, normals_to_p
 from uw_dataset.io.opencv_yaml import read_opencv_yaml, write_opencv_yaml
 from uw_dataset.io.output import atomic_write, remove_stale_temporaries
 from uw_dataset.pipeline.layout import DatasetLayout, render_key
-from uw_dataset.render.job import frame_files
+from uw_dataset.render.job import MarineSnow, frame_files
 from uw_dataset.render.split_denoise import DENOISED_PASSES
 
-__all__ = ['IMAGE_FOLDERS', 'export_camera_frames']
+__all__ = ['IMAGE_FOLDERS', 'SNOW_FOLDERS', 'PARTICLES_HEADER', 'export_camera_frames']
 
 # folder suffix after camK -> (thesis image type, file extension); '' is camK/data itself
 IMAGE_FOLDERS: dict[str, tuple[str, str]] = {
@@ -52,6 +59,11 @@ IMAGE_FOLDERS: dict[str, tuple[str, str]] = {
     '_normal': ('C', 'png'), '_normal_exr': ('C', 'exr'),
     '_shadow': ('E', 'png'), '_shadow_exr': ('E', 'exr'),
     '_voldirect': ('F', 'exr'), '_volindirect': ('G', 'exr')}
+# the same, for datasets with marine snow (the depth ones with first_hit_depth only)
+SNOW_FOLDERS: dict[str, tuple[str, str]] = {
+    '_snow': ('H', 'png'), '_snow_depth': ('I', 'png'), '_snow_depth_exr': ('I', 'exr')}
+PARTICLES_HEADER = ('#timestamp [ns],id,kind,p_RS_R_x [m],p_RS_R_y [m],p_RS_R_z [m],'
+                    'radius [m],inner_radius [m],u [px],v [px],depth [m]')
 
 
 def _write_image(path: Path, pixels: np.ndarray) -> None:
@@ -76,14 +88,21 @@ def _link(src: Path, dst: Path) -> None:
 def export_camera_frames(layout: DatasetLayout, *, sequence_id: str, vehicle_id: str,
                          camera: str, camera_type: str, camera_number: str,
                          stamps: list[int], r_world_optical: np.ndarray,
-                         p_world_optical: np.ndarray) -> int:
+                         p_world_optical: np.ndarray, snow: MarineSnow | None = None,
+                         focal_px: float = 0.0) -> int:
     """Convert the worker's files of one camera; returns the number of frames exported.
 
     Args:
         r_world_optical, p_world_optical: (N, 3, 3) and (N, 3) camera poses per stamp.
+        snow, focal_px: the job's marine snow (None: none) and the camera's focal length.
     """
     mav = layout.mav(vehicle_id)
-    for suffix in IMAGE_FOLDERS:               # leftovers of a killed export
+    folders = dict(IMAGE_FOLDERS)
+    if snow is not None:
+        folders.update({k: v for k, v in SNOW_FOLDERS.items()
+                        if snow.first_hit_depth or 'depth' not in k})
+    particles: list[str] = []
+    for suffix in folders:                     # leftovers of a killed export
         remove_stale_temporaries(mav / f'{camera}{suffix}' / 'data')
         remove_stale_temporaries(mav / f'{camera}{suffix}')
     remove_stale_temporaries(layout.frames)
@@ -95,7 +114,11 @@ def export_camera_frames(layout: DatasetLayout, *, sequence_id: str, vehicle_id:
             raise DatasetError(f'{files["done"].parent}: frame {stamp} was not rendered')
         images = _frame_images(files, r_world_optical[k], p_world_optical[k])
         denoised_volume |= images.pop('denoised_volume')
-        for suffix, (kind, ext) in IMAGE_FOLDERS.items():
+        if snow is not None:
+            images.update(_snow_images(files, snow.first_hit_depth))
+            particles += _particle_rows(snow, stamp, r_world_optical[k], p_world_optical[k],
+                                        focal_px, images['_depth_exr'])
+        for suffix, (kind, ext) in folders.items():
             path = mav / f'{camera}{suffix}' / 'data' / f'{stamp}.{ext}'
             source = images[suffix]
             if isinstance(source, Path):
@@ -107,8 +130,34 @@ def export_camera_frames(layout: DatasetLayout, *, sequence_id: str, vehicle_id:
             name = format_image_name(sequence_id, vehicle_id, camera_type, camera_number,
                                      kind, k, ext)
             _link(path, layout.frames / name)
-    _write_folder_files(mav, camera, stamps, denoised_volume)
+    _write_folder_files(mav, camera, stamps, denoised_volume, folders)
+    if snow is not None:
+        text = '\n'.join([PARTICLES_HEADER, *particles]) + '\n'
+        atomic_write(mav / f'{camera}_snow' / 'particles.csv', lambda s: s.write(text.encode()))
     return len(stamps)
+
+
+def _snow_images(files: dict[str, Path], first_hit_depth: bool) -> dict[str, Any]:
+    """Return the H mask (0 / 255) and, with ``first_hit_depth``, the I depth of a frame."""
+    images: dict[str, Any] = {'_snow': np.load(files['snow.npy']).astype(np.uint8) * 255}
+    if first_hit_depth:
+        depth = np.load(files['snowdepth.npy']).astype(np.float32)
+        images['_snow_depth'], images['_snow_depth_exr'] = depth_to_kitti(depth), depth
+    return images
+
+
+def _particle_rows(snow: MarineSnow, stamp: int, r_world_optical: np.ndarray,
+                   p_world_optical: np.ndarray, focal_px: float, depth: np.ndarray) -> list[str]:
+    """Return the ``particles.csv`` rows of one frame: the particles whose centre is in view."""
+    from uw_dataset.render.snow import visible_particles
+    height, width = depth.shape
+    seen, pixels = visible_particles(snow, stamp * 1e-9, p_world_optical, r_world_optical,
+                                     focal_px, (width, height), depth)
+    inner = seen.inner_radius_m
+    return [f'{stamp},{seen.ids[i]},{"flake" if seen.kind[i] else "aggregate"},'
+            f'{p[0]:.6f},{p[1]:.6f},{p[2]:.6f},{seen.radius_m[i]:.6g},{inner[i]:.6g},'
+            f'{pixels[i, 0]:.3f},{pixels[i, 1]:.3f},{pixels[i, 2]:.6f}'
+            for i, p in enumerate(seen.position_m)]
 
 
 def _frame_images(files: dict[str, Path], r_world_optical: np.ndarray,
@@ -138,7 +187,8 @@ def _frame_images(files: dict[str, Path], r_world_optical: np.ndarray,
     return images
 
 
-def _write_folder_files(mav: Path, camera: str, stamps: list[int], denoised_volume: bool) -> None:
+def _write_folder_files(mav: Path, camera: str, stamps: list[int], denoised_volume: bool,
+                        folders: dict[str, tuple[str, str]]) -> None:
     """``data.csv`` and ``sensor.yaml`` (the camera's, plus the encoding) of every folder."""
     base_yaml = read_opencv_yaml(mav / camera / 'sensor.yaml')
     volume_note = (', denoised apart from the surfaces\' light; raw pass in the render '
@@ -160,8 +210,14 @@ def _write_folder_files(mav: Path, camera: str, stamps: list[int], denoised_volu
                                f'volume (Cycles Volume Direct pass of A{volume_note}, type F)',
                  '_volindirect': 'float RGB, scene linear: light scattered by the water after '
                                  f'other bounces (Cycles Volume Indirect pass of A{volume_note}, '
-                                 'type G)'}
-    for suffix, (_, ext) in IMAGE_FOLDERS.items():
+                                 'type G)',
+                 '_snow': '8-bit 255 where the pixel centre sees a marine snow particle first, '
+                          'else 0 (type H)',
+                 '_snow_depth': f'uint16 first-hit z-depth including marine snow * '
+                                f'{KITTI_DEPTH_SCALE:g} (KITTI), 0 = invalid (type I)',
+                 '_snow_depth_exr': 'float32 first-hit z-depth including marine snow in '
+                                    'metres, NaN = invalid (type I)'}
+    for suffix, (_, ext) in folders.items():
         folder = mav / f'{camera}{suffix}'
         write_image_list(folder, stamps, ext)
         if suffix:
@@ -170,6 +226,6 @@ def _write_folder_files(mav: Path, camera: str, stamps: list[int], denoised_volu
             comment = f'{base_yaml.get("comment", camera)}; {encodings[suffix]}'
             fields.insert(1, ('comment', comment, ''))
             fields.append(('encoding', encodings[suffix], ''))
-            if suffix == '_depth':
+            if suffix in ('_depth', '_snow_depth'):
                 fields.append(('depth_scale', KITTI_DEPTH_SCALE, 'pixel value per metre'))
             write_opencv_yaml(folder / 'sensor.yaml', fields)

@@ -151,6 +151,11 @@ class DatasetLayout:
         """``markers.csv``: the ArUco corners in the world."""
         return self.scene / 'markers.csv'
 
+    @property
+    def water(self) -> Path:
+        """``water.json``: the turbidity field exactly (written only when there is one)."""
+        return self.scene / 'water.json'
+
     def platform_texture(self, name: str) -> Path:
         """Return the texture of a marker platform."""
         return self.scene / f'{name}.png'

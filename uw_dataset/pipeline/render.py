@@ -28,10 +28,10 @@ from uw_dataset.config.sensors import CameraConfig
 from uw_dataset.errors import ConfigError, OutputError, UwDatasetError
 from uw_dataset.pipeline.layout import DatasetLayout, render_key
 from uw_dataset.pipeline.scene import check_blender, ensure_scene, run_blender_stage
-from uw_dataset.render.job import (Camera, Frame, ImagePlane, Light, RenderJob, Settings,
-                                   fingerprint, frame_files, is_done, parse_line)
+from uw_dataset.render.job import (Camera, Frame, ImagePlane, Light, MarineSnow, RenderJob,
+                                   Settings, fingerprint, frame_files, is_done, parse_line)
 
-__all__ = ['RenderOptions', 'Executor', 'render', 'build_job']
+__all__ = ['RenderOptions', 'Executor', 'render', 'build_job', 'snow_of']
 
 LOG = logging.getLogger(__name__)
 Progress = Callable[[int, int], None]
@@ -149,6 +149,23 @@ def _user_scene_objects(layout: DatasetLayout, scenario: Scenario) -> list[Image
     return objects
 
 
+def snow_of(scenario: Scenario) -> MarineSnow | None:
+    """Return the render job's marine snow from the scenario's ``scene.marine_snow`` (or None)."""
+    snow = scenario.scene.marine_snow
+    if snow is None:
+        return None
+    layout_seed = scenario.scene.seed if scenario.scene.seed is not None else scenario.seed
+    drift = [c + (-snow.sinking_m_s if axis == 2 else 0.0)
+             for axis, c in enumerate(snow.current_m_s)]
+    return MarineSnow(density_per_m3=snow.density_per_m3, radius_m=list(snow.radius_m),
+                      size_exponent=snow.size_exponent, flake_fraction=snow.flake_fraction,
+                      drift_m_s=drift, turbulence_m=snow.turbulence_m,
+                      turbulence_period_s=snow.turbulence_period_s, range_m=snow.range_m,
+                      seed=int(snow.seed if snow.seed is not None else layout_seed),
+                      color=list(snow.color), translucency=snow.translucency,
+                      first_hit_depth=snow.first_hit_depth)
+
+
 def build_job(layout: DatasetLayout, scenario: Scenario, options: RenderOptions
               ) -> tuple[RenderJob, dict[str, _CameraPoses]]:
     """Return the render job of a simulated dataset (its world built if needed), fingerprinted."""
@@ -173,7 +190,8 @@ def build_job(layout: DatasetLayout, scenario: Scenario, options: RenderOptions
         scene_id = hashlib.sha256(scene_blend.read_bytes()).hexdigest()
     job = RenderJob(scene_blend=str(scene_blend.resolve()), objects=objects,
                     output_dir=str(layout.frames_raw.resolve()), settings=settings,
-                    cameras=cameras, lights=lights, frames=_frames(scenario, poses))
+                    cameras=cameras, lights=lights, frames=_frames(scenario, poses),
+                    snow=snow_of(scenario))
     job.fingerprint = fingerprint(job.identity(scene_id, PRESET_REVISION.get(settings.preset)))
     return job, poses
 
@@ -283,6 +301,7 @@ def _export(layout: DatasetLayout, scenario: Scenario, poses: dict[str, _CameraP
     import fcntl
 
     from uw_dataset.pipeline.export import export_camera_frames
+    snow = snow_of(scenario)
     with open(layout.export_lock, 'w') as lock:     # shards finishing together
         fcntl.flock(lock, fcntl.LOCK_EX)
         for p in poses.values():
@@ -290,7 +309,9 @@ def _export(layout: DatasetLayout, scenario: Scenario, poses: dict[str, _CameraP
                                  vehicle_id=p.spec.id, camera=p.camera.name,
                                  camera_type=p.camera.type, camera_number=p.camera.number,
                                  stamps=[int(s) for s in p.stamps], r_world_optical=p.rotation,
-                                 p_world_optical=p.position)
+                                 p_world_optical=p.position, snow=snow,
+                                 focal_px=p.camera.lens_mm / p.camera.sensor_width_mm
+                                 * p.camera.resolution[0])
 
 
 def _render_on_dask(layout: DatasetLayout, job: RenderJob, blender: Path | None,

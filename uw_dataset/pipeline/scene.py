@@ -50,7 +50,10 @@ def _scene_inputs(scenario: Scenario) -> dict[str, Any]:
     from uw_dataset.config.scene import scene_to_dict
     seed = scenario.scene.seed if scenario.scene.seed is not None else scenario.seed
     paths = [[list(w.pose[:3]) for w in spec.waypoints.poses] for spec in scenario.vehicles]
-    return {'scene': scene_to_dict(scenario.scene), 'seed': int(seed), 'paths': paths}
+    scene = scene_to_dict(scenario.scene)
+    scene.pop('marine_snow', None)      # placed per frame by the render, not in the world
+    scene.pop('conditions', None)       # its water is in scene['water']
+    return {'scene': scene, 'seed': int(seed), 'paths': paths}
 
 
 def scene_fingerprint(scenario: Scenario) -> str:
@@ -77,6 +80,12 @@ def _build(scenario: Scenario, layout: DatasetLayout, blender: Path | None) -> d
             stats.update(parsed.fields)
 
     check_blender(blender)
+    water = inputs['scene'].get('water') or {}
+    if water.get('field'):                  # the medium exactly, beside the world it fills
+        from uw_dataset.world.water_field import field_record
+        atomic_write_json(layout.water, field_record(water, inputs['seed']))
+    else:
+        layout.water.unlink(missing_ok=True)
     run_blender_stage('scene builder', 'scene_builder', layout.scene_job, blender, on_line)
     record = {'fingerprint': fingerprint(inputs), 'seed': inputs['seed'], **stats}
     atomic_write_json(layout.scene_record, record)

@@ -230,11 +230,12 @@ def _validate_vehicle(layout: DatasetLayout, scenario: Scenario, index: int) -> 
 def _image_folder_checks(mav: Path, label: str, camera: str, stamps: np.ndarray, *,
                          rendered: bool) -> list[Check]:
     """Every image folder beside ``camera/`` (depth, normals, ...): rows and files."""
-    from uw_dataset.pipeline.export import IMAGE_FOLDERS
+    from uw_dataset.pipeline.export import IMAGE_FOLDERS, SNOW_FOLDERS
     checks = []
-    for suffix, (kind, ext) in IMAGE_FOLDERS.items():
+    for suffix, (kind, ext) in {**IMAGE_FOLDERS, **SNOW_FOLDERS}.items():
         folder = mav / f'{camera}{suffix}'
-        if not suffix or not (rendered or folder.exists()):
+        expected = rendered and suffix in IMAGE_FOLDERS     # the snow folders: where made
+        if not suffix or not (expected or folder.exists()):
             continue
         where = f'{label}/{camera}{suffix}'
         if not (folder / 'data.csv').exists():

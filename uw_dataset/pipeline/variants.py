@@ -9,8 +9,9 @@ byte-identical by construction), the scenario differs only in that axis, and the
 world (same layout seed), the frames, the bag and the report are the variant's own.
 Several ``--variants`` options combine (every combination is rendered).
 
-An axis is a function that edits the scenario document: :data:`AXES`. A new
-condition (marine snow, the lamps) is one more entry.
+An axis is a function that edits the scenario document: :data:`AXES`: ``water``
+(a water preset) and ``conditions`` (a ``scene.conditions`` preset: water and marine
+snow, replacing the scenario's own). A new condition (the lamps) is one more entry.
 """
 from __future__ import annotations
 
@@ -39,7 +40,20 @@ def _water(doc: dict[str, Any], value: str) -> None:
     doc.setdefault('scene', {})['water'] = {'preset': value}
 
 
-AXES: dict[str, Callable[[dict[str, Any], str], None]] = {'water': _water}
+def _conditions(doc: dict[str, Any], value: str) -> None:
+    """Set the conditions preset, which replaces the scenario's own water and marine snow."""
+    from uw_dataset.config.scene import CONDITIONS
+    if value not in CONDITIONS:
+        raise ConfigError(f'--variants conditions={value}: unknown conditions (known: '
+                          f'{", ".join(CONDITIONS)})')
+    scene = doc.setdefault('scene', {})
+    scene.pop('water', None)
+    scene.pop('marine_snow', None)
+    scene['conditions'] = value
+
+
+AXES: dict[str, Callable[[dict[str, Any], str], None]] = {'water': _water,
+                                                          'conditions': _conditions}
 Variant = tuple[str, dict[str, Any]]        # (folder name, scenario document)
 
 
@@ -128,9 +142,9 @@ def link_world(source: DatasetLayout, target: DatasetLayout) -> int:
 
 def _is_rendered(relative: Path, cameras: set[str]) -> bool:
     """Whether a file of a vehicle folder is a render's: an image, or an image folder's."""
-    from uw_dataset.pipeline.export import IMAGE_FOLDERS
+    from uw_dataset.pipeline.export import IMAGE_FOLDERS, SNOW_FOLDERS
     parts = relative.parts
     if len(parts) >= 2 and parts[0] in cameras and parts[1] == 'data':
         return True
-    return any(parts[0] == f'{cam}{suffix}' for cam in cameras for suffix in IMAGE_FOLDERS
-               if suffix)
+    return any(parts[0] == f'{cam}{suffix}' for cam in cameras
+               for suffix in (*IMAGE_FOLDERS, *SNOW_FOLDERS) if suffix)

@@ -24,7 +24,8 @@ import numpy as np
 
 from uw_dataset.render.materials import use_nodes
 
-__all__ = ['render_ground_truth', 'render_shadow_mask', 'depth_from_positions']
+__all__ = ['render_ground_truth', 'render_shadow_mask', 'render_object_mask',
+           'depth_from_positions']
 
 SHADOW_SAMPLES = 16
 
@@ -173,6 +174,39 @@ def render_ground_truth(scene) -> tuple[np.ndarray, np.ndarray]:
     with np.errstate(invalid='ignore', divide='ignore'):
         t = np.sum(normals * (positions - centre), axis=2) / np.sum(normals * rays, axis=2)
     return centre + rays * t[:, :, None], normals
+
+
+def _index_material(pass_index: int):
+    """Emission 1 on objects of this pass index, 0 elsewhere (Object Info's Object Index)."""
+    import bpy
+    name = f'uw_ground_truth_index_{pass_index}'
+    material = bpy.data.materials.get(name) or bpy.data.materials.new(name)
+    use_nodes(material)
+    material.cycles.emission_sampling = 'NONE'
+    tree = material.node_tree
+    tree.nodes.clear()
+    info = tree.nodes.new('ShaderNodeObjectInfo')
+    compare = tree.nodes.new('ShaderNodeMath')
+    compare.operation = 'COMPARE'
+    compare.inputs[1].default_value = float(pass_index)
+    compare.inputs[2].default_value = 0.5
+    emission = tree.nodes.new('ShaderNodeEmission')
+    output = tree.nodes.new('ShaderNodeOutputMaterial')
+    tree.links.new(info.outputs['Object Index'], compare.inputs[0])
+    tree.links.new(compare.outputs[0], emission.inputs['Strength'])
+    tree.links.new(emission.outputs[0], output.inputs['Surface'])
+    return material
+
+
+def render_object_mask(scene, pass_index: int) -> np.ndarray:
+    """Where the first hit of each pixel-centre ray is an object of ``pass_index`` (bool H x W).
+
+    The ground truth's settings (one sample through the pixel centre, no water): a
+    pixel is in the mask exactly when its centre sees that object first.
+    """
+    with tempfile.TemporaryDirectory() as folder, _ground_truth_settings(scene):
+        raw = _render_emission(scene, _index_material(pass_index), folder, 'index')
+    return raw[:, :, 0] > 0.5
 
 
 def _white_diffuse():

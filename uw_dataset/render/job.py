@@ -27,6 +27,7 @@ from pathlib import Path
 from typing import Any, Union
 
 __all__ = ['JOB_VERSION', 'JobError', 'Camera', 'Light', 'ImagePlane', 'Frame', 'Settings',
+           'MarineSnow', 'SNOW_KINDS',
            'RenderJob', 'SceneJob', 'FrameRecord', 'FRAME_KINDS', 'frame_files', 'is_done',
            'fingerprint', 'setting_from_text', 'ProtocolLine', 'parse_line', 'frame_line',
            'scene_line', 'served_line', 'failed_line', 'READY_LINE']
@@ -35,6 +36,8 @@ JOB_VERSION = 1
 # the files of one rendered frame, ``<stamp>.<kind>`` (render/worker.py says what each holds)
 FRAME_KINDS = ('A.exr', 'A.png', 'passes.exr', 'B.exr', 'B.png', 'positions.npy',
                'normals.npy', 'shadow.npy')
+# and with marine snow: the particle mask (type H) and the first-hit depth with particles (I)
+SNOW_KINDS = ('snow.npy', 'snowdepth.npy')
 
 
 class JobError(ValueError):
@@ -86,6 +89,24 @@ class Frame:
     lights: dict[str, list[list[float]]] = field(default_factory=dict)
 
 
+@dataclass
+class MarineSnow:
+    """The marine snow particle field (render/snow.py; the scenario's ``scene.marine_snow``)."""
+
+    density_per_m3: float
+    radius_m: list[float]                   # [smallest, largest]
+    size_exponent: float                    # n(r) ~ r^-size_exponent
+    flake_fraction: float
+    drift_m_s: list[float]                  # the current plus the sinking speed
+    turbulence_m: float
+    turbulence_period_s: float
+    range_m: float                          # particles are placed this far from a camera
+    seed: int
+    color: list[float]
+    translucency: float
+    first_hit_depth: bool = False           # also render depth including the particles
+
+
 _ALWAYS = ('preset', 'samples', 'device', 'seed', 'deterministic')
 
 
@@ -134,6 +155,7 @@ class RenderJob:
     settings: Settings = field(default_factory=Settings)
     lights: dict[str, Light] = field(default_factory=dict)
     objects: list[ImagePlane] = field(default_factory=list)
+    snow: MarineSnow | None = None
     fingerprint: str = ''
     shard: list[int] | None = None          # [K, N]: frames K, K+N, ... only
     version: int = JOB_VERSION
@@ -142,8 +164,9 @@ class RenderJob:
         """Return the JSON form (settings at their defaults left out)."""
         out = _plain(self)
         out['settings'] = self.settings.to_dict()
-        if self.shard is None:
-            del out['shard']
+        for key in ('shard', 'snow'):           # absent unless set: older jobs' bytes
+            if out[key] is None:
+                del out[key]
         return out
 
     def to_json(self) -> str:
@@ -185,6 +208,8 @@ class RenderJob:
                'lights': _plain(self.lights), 'objects': _plain(self.objects),
                'scene': scene_id,
                'settings': {k: v for k, v in self.settings.to_dict().items() if k != 'device'}}
+        if self.snow is not None:
+            out['snow'] = _plain(self.snow)
         if preset_revision is not None:     # a changed preset: its old frames are not mixed in
             out['preset_revision'] = preset_revision
         return out
@@ -246,9 +271,12 @@ def setting_from_text(text: str) -> tuple[str, Any]:
 
 # -- completion records and file names ---------------------------------------------------
 def frame_files(output_dir: Path, camera: str, stamp_ns: int) -> dict[str, Path]:
-    """Return the final paths of one frame's outputs (completion record under "done")."""
+    """Return the final paths of one frame's outputs (completion record under "done").
+
+    The snow kinds (:data:`SNOW_KINDS`) exist only for jobs with marine snow.
+    """
     folder = Path(output_dir) / camera
-    files = {kind: folder / f'{stamp_ns}.{kind}' for kind in FRAME_KINDS}
+    files = {kind: folder / f'{stamp_ns}.{kind}' for kind in FRAME_KINDS + SNOW_KINDS}
     files['done'] = folder / f'{stamp_ns}.done.json'
     return files
 

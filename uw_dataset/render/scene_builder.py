@@ -99,7 +99,7 @@ def _link(name: str, mesh, material, matrix, collection) -> Any:
     return obj
 
 
-def _world(water: dict[str, Any], uniform_strength: float):
+def _world(water: dict[str, Any], uniform_strength: float, seed: int):
     import bpy
     world = bpy.data.worlds.new('uw_water_world')
     use_nodes(world)
@@ -114,6 +114,12 @@ def _world(water: dict[str, Any], uniform_strength: float):
     volume.inputs['Density'].default_value = water['density']
     volume.inputs['Anisotropy'].default_value = water['anisotropy']
     volume.inputs['Absorption Color'].default_value = (*water['absorption_color'], 1.0)
+    if water.get('field'):                   # a turbidity field (world/water_field.py)
+        from uw_dataset.render.water_nodes import water_field_group
+        field = tree.nodes.new('ShaderNodeGroup')
+        field.node_tree = water_field_group(water, seed)
+        tree.links.new(field.outputs['Density'], volume.inputs['Density'])
+        tree.links.new(field.outputs['Color'], volume.inputs['Color'])
     tree.links.new(background.outputs[0], out.inputs['Surface'])
     tree.links.new(volume.outputs[0], out.inputs['Volume'])
     uniform = bpy.data.worlds.new('uw_uniform_world')
@@ -248,7 +254,8 @@ def build_scene(job: SceneJob) -> dict[str, Any]:
         rows.append((platform['name'], 'aruco_markers', plane, matrix))
     water = spec.get('water')
     if water is not None:
-        scene.world = _world(water, float(spec.get('uniform_light', {}).get('strength', 1.0)))
+        scene.world = _world(water, float(spec.get('uniform_light', {}).get('strength', 1.0)),
+                             int(job.seed))
     scene.render.engine = 'CYCLES'
     return {'rows': rows, 'layout_s': layout_s, 'terrain_vertices':
             0 if layout.terrain is None else len(layout.terrain.vertices)}

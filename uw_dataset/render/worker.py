@@ -17,7 +17,10 @@ split denoising (render/split_denoise.py), Volume Direct / Indirect Denoised), t
 RGB pair for ``B`` (uniformly lit: white world light, no water volume, lamps
 off), ``<stamp>.positions.npy`` and ``<stamp>.normals.npy`` (exact float32 ground
 truth, NaN where no surface), ``<stamp>.shadow.npy`` (type E, see
-ground_truth.render_shadow_mask) -- each under a temporary name, then renamed -- and
+ground_truth.render_shadow_mask); with marine snow (render/snow_scene.py, in A only)
+also ``<stamp>.snow.npy`` (type H, uint8 1 where a pixel centre sees a particle first)
+and, if asked, ``<stamp>.snowdepth.npy`` (type I, float32 first-hit z-depth including
+the particles) -- each under a temporary name, then renamed -- and
 last ``<stamp>.done.json`` (files, seconds, ``stage_seconds`` per image type). A
 rerun skips frames whose record and files exist, so a killed job resumes where it
 stopped. Progress: one line per frame on stdout. Exit codes: 0 done, 2 bad job, 3 render failure.
@@ -25,6 +28,7 @@ stopped. Progress: one line per frame on stdout. Exit codes: 0 done, 2 bad job, 
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import errno
 import fcntl
 import os
@@ -268,12 +272,44 @@ def _uniform_light(scene, strength: float = 1.0, samples: int | None = None):
             lamp.hide_render = False
 
 
-def _render_frame(scene, cam_obj, frame: Frame, files: dict[str, Path],
-                  lamps: dict[str, Any]) -> float:
+@dataclasses.dataclass
+class _Loaded:
+    """A job's scene as loaded: cameras, lamps and the marine snow object (or None)."""
+
+    job: RenderJob
+    scene: Any
+    cams: dict[str, Any]
+    lamps: dict[str, Any]
+    snow: Any = None
+
+
+def _render_snow(loaded: _Loaded, frame: Frame, files: dict[str, Path]) -> list[str]:
+    """Type H (snow mask) and, if asked, I (first-hit depth with the snow); their kinds."""
+    from uw_dataset.render.ground_truth import (depth_from_positions, render_ground_truth,
+                                                render_object_mask)
+    from uw_dataset.render.snow_scene import SNOW_PASS_INDEX
+    spec = loaded.job.snow
+    assert spec is not None
+    arrays = {'snow.npy': render_object_mask(loaded.scene, SNOW_PASS_INDEX).astype(np.uint8)}
+    if spec.first_hit_depth:
+        positions, _ = render_ground_truth(loaded.scene)
+        arrays['snowdepth.npy'] = depth_from_positions(
+            positions, np.array(frame.rotation_world_optical),
+            np.array(frame.position_m)).astype(np.float32)
+    for kind, array in arrays.items():
+        with open(_tmp(files[kind]), 'wb') as stream:
+            np.save(stream, array)
+        os.replace(_tmp(files[kind]), files[kind])
+    return list(arrays)
+
+
+def _render_frame(loaded: _Loaded, frame: Frame, files: dict[str, Path]) -> float:
     import mathutils
 
     from uw_dataset.render.camera import blender_camera_matrix
     from uw_dataset.render.ground_truth import render_ground_truth, render_shadow_mask
+    from uw_dataset.render.snow_scene import place_snow, snow_hidden
+    scene, cam_obj, lamps = loaded.scene, loaded.cams[frame.camera], loaded.lamps
 
     start = time.monotonic()
     cam_obj.matrix_world = mathutils.Matrix(
@@ -295,34 +331,43 @@ def _render_frame(scene, cam_obj, frame: Frame, files: dict[str, Path],
         stages[name] = round(now - lap, 3)
         lap = now
 
+    if loaded.snow is not None and loaded.job.snow is not None:
+        place_snow(loaded.snow, loaded.job.snow, frame, loaded.job.cameras[frame.camera])
+        timed('snow')
     _render_rgb(scene, files['A.exr'], files['A.png'], files['passes.exr'])
     timed('A_F_G')
-    shadow = render_shadow_mask(scene)
-    timed('E')
-    with _uniform_light(scene, samples=scene.get('uw_uniform_samples')):
-        _render_rgb(scene, files['B.exr'], files['B.png'])
-    timed('B')
-    positions, normals = render_ground_truth(scene)
+    with snow_hidden(loaded.snow):          # the snow is in A (and H, I) only
+        shadow = render_shadow_mask(scene)
+        timed('E')
+        with _uniform_light(scene, samples=scene.get('uw_uniform_samples')):
+            _render_rgb(scene, files['B.exr'], files['B.png'])
+        timed('B')
+        positions, normals = render_ground_truth(scene)
     for kind, array in (('positions.npy', positions), ('normals.npy', normals),
                         ('shadow.npy', shadow)):
         with open(_tmp(files[kind]), 'wb') as stream:
             np.save(stream, array.astype(np.float32))
         os.replace(_tmp(files[kind]), files[kind])
     timed('C_D')
+    kinds = list(FRAME_KINDS)
+    if loaded.snow is not None:
+        kinds += _render_snow(loaded, frame, files)
+        timed('H_I')
     seconds = time.monotonic() - start
     record = FrameRecord(stamp_ns=frame.stamp_ns, camera=frame.camera, seconds=seconds,
                          stage_seconds=stages, writer=writer_name(),
-                         files=[str(files[k]) for k in FRAME_KINDS])
+                         files=[str(files[k]) for k in kinds])
     _tmp(files['done']).write_text(record.to_json())
     os.replace(_tmp(files['done']), files['done'])
     return seconds
 
 
-def _open_job(job_path: Path):
-    """Load the job's scene with cameras and lamps; returns (job, scene, cameras, lamps)."""
+def _open_job(job_path: Path) -> _Loaded:
+    """Load the job's scene with cameras, lamps and the marine snow."""
     import bpy
 
     from uw_dataset.render.camera import add_camera
+    from uw_dataset.render.snow_scene import add_snow
 
     job = _load_job(job_path)
     bpy.ops.wm.open_mainfile(filepath=str(job.scene_blend))
@@ -341,7 +386,8 @@ def _open_job(job_path: Path):
         for stale in (output / name).glob('.*.tmp-*'):
             if _abandoned(stale):
                 stale.unlink(missing_ok=True)
-    return job, scene, cams, lamps
+    snow = add_snow(scene, job.snow) if job.snow is not None else None
+    return _Loaded(job, scene, cams, lamps, snow)
 
 
 def writer_name() -> str:
@@ -385,8 +431,9 @@ def _claim(files: dict[str, Path]):
                 lock.unlink(missing_ok=True)
 
 
-def _render_index(job, scene, cams, lamps, index: int) -> float | None:
+def _render_index(loaded: _Loaded, index: int) -> float | None:
     """Render frame ``index`` of the job unless it is done; its seconds, or None if done."""
+    job, scene = loaded.job, loaded.scene
     frame = job.frames[index]
     files = frame_files(Path(job.output_dir), frame.camera, frame.stamp_ns)
     if is_done(files):
@@ -397,16 +444,17 @@ def _render_index(job, scene, cams, lamps, index: int) -> float | None:
         optics = job.cameras[frame.camera]
         scene.render.resolution_x = optics.width
         scene.render.resolution_y = optics.height
-        return _render_frame(scene, cams[frame.camera], frame, files, lamps)
+        return _render_frame(loaded, frame, files)
 
 
 def run_job(job_path: Path) -> int:
     """Render every frame of a job (or of its ``shard``) not done yet; returns the count."""
-    job, scene, cams, lamps = _open_job(job_path)
+    loaded = _open_job(job_path)
+    job = loaded.job
     mine = job.mine()
     total, done, rendered = len(mine), 0, 0
     for index in mine:
-        seconds = _render_index(job, scene, cams, lamps, index)
+        seconds = _render_index(loaded, index)
         done += 1
         if seconds is None:
             continue
@@ -425,7 +473,7 @@ def serve(job_path: Path, requests=None, replies=None) -> int:
     """
     requests = requests or sys.stdin
     replies = replies or sys.stdout
-    job, scene, cams, lamps = _open_job(job_path)
+    loaded = _open_job(job_path)
     replies.write(READY_LINE + '\n')
     replies.flush()
     count = 0
@@ -434,7 +482,7 @@ def serve(job_path: Path, requests=None, replies=None) -> int:
             continue
         index = int(line)
         try:
-            seconds = _render_index(job, scene, cams, lamps, index)
+            seconds = _render_index(loaded, index)
         except Exception as exc:  # noqa: BLE001 - report and keep serving
             reply = failed_line(index, repr(exc)) + '\n'
         else:

@@ -9,7 +9,8 @@ world), ``/ground_truth/odom`` (Odometry world -> base_link, twist in base_link)
 ``/tf`` (world -> base_link), ``/tf_static`` (base_link -> every sensor, and
 cam -> cam_optical), ``/cam0/camera_info`` and, where images exist,
 ``/cam0/image_raw`` (rgb8) and one topic per sibling image folder
-(``cam0_depth`` -> ``/cam0/depth`` as 32FC1 metres, REP-118; others
+(``cam0_depth`` -> ``/cam0/depth`` as 32FC1 metres, REP-118, and so
+``cam0_snow_depth``; ``cam0_snow`` -> ``/cam0/snow_mask`` mono8; others
 ``/cam0/<kind>``). Streams sampled at the same instant carry the same stamp.
 Images are read one at a time while writing, so memory does not grow with the
 sequence.
@@ -34,7 +35,7 @@ from uw_dataset.io.euroc import (GROUND_TRUTH_FOLDER, GT_HEADER, IMU_HEADER, PRE
                                  read_table)
 from uw_dataset.io.opencv_yaml import node_matrix, read_opencv_yaml
 
-__all__ = ['build_bag', 'check_topics']
+__all__ = ['build_bag', 'check_topics', 'TOPIC_OF_FOLDER']
 
 _Item = tuple[int, int, str, Callable[[], Any]]
 
@@ -181,6 +182,10 @@ def _read_png(path: Path, depth: bool) -> np.ndarray:
     return pixels
 
 
+# image folder kinds whose topic is not their name (convert maps them back)
+TOPIC_OF_FOLDER = {'snow': 'snow_mask'}
+
+
 def _camera_streams(f: rm.RosbagsFactory, veh: _Vehicle, cam: str,
                     order: int) -> tuple[list[Iterator[_Item]], list[dict]]:
     doc = read_opencv_yaml(veh.mav / cam / 'sensor.yaml')
@@ -206,7 +211,8 @@ def _camera_streams(f: rm.RosbagsFactory, veh: _Vehicle, cam: str,
     for sibling in sorted(veh.mav.glob(f'{cam}_*')):
         kind = sibling.name[len(cam) + 1:]
         if (sibling / 'data').is_dir() and re.fullmatch(r'[a-z0-9_]+', kind):
-            sources.append((sibling / 'data', f'{base}/{kind}', kind == 'depth'))
+            sources.append((sibling / 'data', f'{base}/{TOPIC_OF_FOLDER.get(kind, kind)}',
+                            kind in ('depth', 'snow_depth')))
     for k, (folder, topic, depth) in enumerate(sources):
         present = [(s, folder / name) for s, name in entries if (folder / name).exists()]
         if not present:

@@ -1,0 +1,136 @@
+# Copyright 2026 uw_dataset developers
+# Licensed under the Apache License, Version 2.0
+"""Marine snow in the Cycles scene: the particles of render/snow.py as instanced geometry.
+
+One mesh object, ``uw_marine_snow``, holds one vertex per particle near the camera
+(rewritten every frame) with the particle's radius, shape and orientation as
+attributes; a geometry-nodes modifier instances a 320-face ico sphere scaled to the
+shape's semi-axes (render/snow.py ``SHAPES``) on every vertex. The material is a
+translucent scatterer (diffuse and translucent mixed), so the vehicle's lamps light
+the near particles bright against the dark water. Its pass index is
+:data:`SNOW_PASS_INDEX`: the snow mask (type H) is the render of that index through
+every pixel centre (render/ground_truth.py ``render_object_mask``).
+"""
+from __future__ import annotations
+
+from contextlib import contextmanager
+from typing import Any, Iterator
+
+import numpy as np
+
+from uw_dataset.render.job import Camera, Frame, MarineSnow
+from uw_dataset.render.snow import SHAPES, Particles, particles_in_frustum
+
+__all__ = ['SNOW_PASS_INDEX', 'add_snow', 'place_snow', 'snow_hidden']
+
+SNOW_PASS_INDEX = 7
+_NAME = 'uw_marine_snow'
+
+
+def _material(spec: MarineSnow):
+    import bpy
+
+    from uw_dataset.render.materials import use_nodes
+    material = bpy.data.materials.new(f'{_NAME}_material')
+    use_nodes(material)
+    tree = material.node_tree
+    tree.nodes.clear()
+    diffuse = tree.nodes.new('ShaderNodeBsdfDiffuse')
+    translucent = tree.nodes.new('ShaderNodeBsdfTranslucent')
+    for node in (diffuse, translucent):
+        node.inputs['Color'].default_value = (*spec.color, 1.0)
+    mix = tree.nodes.new('ShaderNodeMixShader')
+    mix.inputs['Fac'].default_value = spec.translucency
+    output = tree.nodes.new('ShaderNodeOutputMaterial')
+    tree.links.new(diffuse.outputs[0], mix.inputs[1])
+    tree.links.new(translucent.outputs[0], mix.inputs[2])
+    tree.links.new(mix.outputs[0], output.inputs['Surface'])
+    return material
+
+
+def _named(tree, name: str, data_type: str):
+    node = tree.nodes.new('GeometryNodeInputNamedAttribute')
+    node.data_type = data_type
+    node.inputs['Name'].default_value = name
+    return node.outputs['Attribute']
+
+
+def _node_group(material):
+    """Instance the shape ``uw_kind`` on every vertex, scaled and turned per particle."""
+    import bpy
+    tree = bpy.data.node_groups.new(f'{_NAME}_instances', 'GeometryNodeTree')
+    tree.interface.new_socket('Geometry', in_out='INPUT', socket_type='NodeSocketGeometry')
+    tree.interface.new_socket('Geometry', in_out='OUTPUT', socket_type='NodeSocketGeometry')
+    source, sink = tree.nodes.new('NodeGroupInput'), tree.nodes.new('NodeGroupOutput')
+    shapes = tree.nodes.new('GeometryNodeGeometryToInstance')
+    for kind in sorted(SHAPES):                      # instance index = the kind
+        sphere = tree.nodes.new('GeometryNodeMeshIcoSphere')
+        sphere.inputs['Radius'].default_value = 1.0
+        sphere.inputs['Subdivisions'].default_value = 3
+        scale = tree.nodes.new('GeometryNodeTransform')
+        scale.inputs['Scale'].default_value = SHAPES[kind]
+        paint = tree.nodes.new('GeometryNodeSetMaterial')
+        paint.inputs['Material'].default_value = material
+        tree.links.new(sphere.outputs['Mesh'], scale.inputs['Geometry'])
+        tree.links.new(scale.outputs['Geometry'], paint.inputs['Geometry'])
+        tree.links.new(paint.outputs['Geometry'], shapes.inputs['Geometry'])
+    instance = tree.nodes.new('GeometryNodeInstanceOnPoints')
+    instance.inputs['Pick Instance'].default_value = True
+    euler = tree.nodes.new('FunctionNodeEulerToRotation')
+    tree.links.new(_named(tree, 'uw_rotation', 'FLOAT_VECTOR'), euler.inputs['Euler'])
+    tree.links.new(source.outputs[0], instance.inputs['Points'])
+    tree.links.new(shapes.outputs['Instances'], instance.inputs['Instance'])
+    tree.links.new(_named(tree, 'uw_kind', 'INT'), instance.inputs['Instance Index'])
+    tree.links.new(euler.outputs['Rotation'], instance.inputs['Rotation'])
+    tree.links.new(_named(tree, 'uw_radius', 'FLOAT'), instance.inputs['Scale'])
+    tree.links.new(instance.outputs['Instances'], sink.inputs[0])
+    return tree
+
+
+def add_snow(scene, spec: MarineSnow):
+    """Create the (empty) snow object in ``scene``; :func:`place_snow` fills it per frame."""
+    import bpy
+    mesh = bpy.data.meshes.new(_NAME)
+    obj = bpy.data.objects.new(_NAME, mesh)
+    scene.collection.objects.link(obj)
+    obj.pass_index = SNOW_PASS_INDEX
+    material = _material(spec)
+    mesh.materials.append(material)
+    modifier = obj.modifiers.new('instances', 'NODES')
+    modifier.node_group = _node_group(material)
+    return obj
+
+
+def place_snow(obj, spec: MarineSnow, frame: Frame, camera: Camera) -> Particles:
+    """Rewrite the snow object with the particles near this frame's camera; returns them."""
+    focal_px = camera.lens_mm / camera.sensor_width_mm * camera.width
+    tan_half = (camera.width / 2.0 / focal_px, camera.height / 2.0 / focal_px)
+    particles = particles_in_frustum(spec, frame.stamp_ns * 1e-9, frame.position_m,
+                                     frame.rotation_world_optical, tan_half, focal_px=focal_px)
+    mesh = obj.data
+    mesh.clear_geometry()
+    count = len(particles.ids)
+    mesh.vertices.add(count)
+    mesh.vertices.foreach_set('co', particles.position_m.astype(np.float32).ravel())
+    for name, kind, values in (('uw_radius', 'FLOAT', particles.radius_m),
+                               ('uw_kind', 'INT', particles.kind),
+                               ('uw_rotation', 'FLOAT_VECTOR', particles.rotation_rad)):
+        attribute = mesh.attributes.get(name) or mesh.attributes.new(name, kind, 'POINT')
+        field = 'vector' if kind == 'FLOAT_VECTOR' else 'value'
+        dtype = np.int32 if kind == 'INT' else np.float32
+        attribute.data.foreach_set(field, np.asarray(values, dtype=dtype).ravel())
+    mesh.update()
+    return particles
+
+
+@contextmanager
+def snow_hidden(obj: Any) -> Iterator[None]:
+    """Render without the snow (B, E and the surface ground truth C, D are snow-free)."""
+    if obj is None:
+        yield
+        return
+    obj.hide_render = True
+    try:
+        yield
+    finally:
+        obj.hide_render = False
