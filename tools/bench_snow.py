@@ -25,6 +25,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -80,6 +81,7 @@ def _run(folder: Path, conditions: str, args, duration_s: float | None = None) -
     _world(folder, scenario, out, load_scenario(scenario).scene.water.preset)
     frames = len((out / 'mav0' / 'cam0' / 'data.csv').read_text().splitlines()) - 1
     step = max(1, frames // args.frames)
+    shutil.rmtree(DatasetLayout(out).render, ignore_errors=True)   # measure, never resume
     proc = subprocess.run([sys.executable, '-c', _RSS, sys.executable, '-m',
                            'uw_dataset.cli.main', '-q', 'render', str(out), '--preset',
                            args.preset, '--samples', str(args.samples), '--shard', f'0/{step}',

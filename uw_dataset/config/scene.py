@@ -41,6 +41,9 @@ three (thesis table 5.1 assets), the thesis water (table 5.2), no markers.
   ``range_m`` (particles are placed this far from a camera), ``color``,
   ``translucency``, ``first_hit_depth`` (also export the depth including the
   particles, type I), ``seed`` (default: the layout seed).
+* ``growth``: marine growth (world/growth.py): barnacles on the objects of the kinds
+  ``on`` (``barnacles_per_m2``, ``barnacle_radius_m``) and an algae film over
+  ``algae_cover`` of their materials; ``seed`` (default: the layout seed).
 * ``conditions``: a preset of :data:`CONDITIONS` (clear, thesis, murky, snowfall,
   blizzard) giving the water preset and the marine snow; keys given under
   ``water`` and ``marine_snow`` override it.
@@ -55,7 +58,8 @@ from uw_dataset.config.reader import REQUIRED, Section
 
 __all__ = ['MarkerPlatform', 'SceneConfig', 'TerrainConfig', 'TerrainMesh', 'PipelineConfig',
            'WaterConfig', 'WaterFieldConfig', 'PlumesConfig', 'LayerConfig', 'CloudConfig',
-           'MarineSnowConfig', 'parse_scene', 'scene_to_dict', 'ARUCO_DICTIONARIES',
+           'MarineSnowConfig', 'GrowthConfig', 'parse_scene', 'scene_to_dict',
+           'ARUCO_DICTIONARIES',
            'WATER_PRESETS', 'CONDITIONS', 'MESH_SUFFIXES']
 
 ARUCO_DICTIONARIES = ('DICT_4X4_50', 'DICT_4X4_100', 'DICT_5X5_50', 'DICT_5X5_100',
@@ -224,6 +228,17 @@ MAX_SNOW_RANGE_M = 20.0
 
 
 @dataclasses.dataclass(frozen=True)
+class GrowthConfig:
+    """Marine growth on the structures (world/growth.py)."""
+
+    on: tuple[str, ...]
+    barnacles_per_m2: float
+    barnacle_radius_m: tuple[float, ...]
+    algae_cover: float
+    seed: int | None
+
+
+@dataclasses.dataclass(frozen=True)
 class SceneConfig:
     """Everything ``scene:`` describes."""
 
@@ -236,6 +251,7 @@ class SceneConfig:
     uniform_light_strength: float = 1.0
     marine_snow: MarineSnowConfig | None = None
     conditions: str | None = None
+    growth: GrowthConfig | None = None
 
 
 def _parse_markers(sec: Section) -> tuple[MarkerPlatform, ...]:
@@ -459,6 +475,35 @@ def _parse_marine_snow(sec: Section, base: dict[str, Any]) -> MarineSnowConfig |
     return snow if density > 0.0 else None
 
 
+def _parse_growth(sec: Section) -> GrowthConfig | None:
+    from uw_dataset.world.growth import GROWTH_KINDS
+    if not sec.has('on'):
+        sec.finish()
+        return None
+    kinds = sec.raw('on', kind='list')
+    if not isinstance(kinds, list) or not kinds:
+        raise sec.error(f'expected a list of object kinds, got {kinds!r}', 'on')
+    for i, kind in enumerate(kinds):
+        if kind not in GROWTH_KINDS:
+            raise sec.error(f'unknown object kind {kind!r} (known: {", ".join(GROWTH_KINDS)})',
+                            f'on[{i}]')
+    radius = sec.vector('barnacle_radius_m', 2, (0.004, 0.015), exclusive_minimum=0.0)
+    if radius[0] > radius[1]:
+        raise sec.error(f'size range reversed: smallest {radius[0]:g} > largest '
+                        f'{radius[1]:g}', 'barnacle_radius_m')
+    if radius[1] > 0.1:
+        raise sec.error(f'must be <= 0.1 m, got {radius[1]:g}', 'barnacle_radius_m')
+    seed = sec.raw('seed', None, kind='integer')
+    growth = GrowthConfig(
+        on=tuple(kinds), barnacle_radius_m=radius,
+        barnacles_per_m2=sec.number('barnacles_per_m2', 40.0, minimum=0.0, maximum=2000.0),
+        algae_cover=sec.number('algae_cover', 0.5, minimum=0.0, maximum=1.0),
+        seed=None if seed is None else sec.integer('seed', None, minimum=0,
+                                                   maximum=2 ** 63 - 1))
+    sec.finish()
+    return growth
+
+
 def parse_scene(sec: Section) -> SceneConfig:
     """Parse ``scene:`` (absent: the default world without markers)."""
     seed = sec.raw('seed', None, kind='integer')
@@ -477,7 +522,8 @@ def parse_scene(sec: Section) -> SceneConfig:
         pipeline=_parse_pipeline(sec.section('pipeline')),
         water=_parse_water(sec.section('water'), preset['water'], preset.get('water_field')),
         uniform_light_strength=strength, conditions=conditions,
-        marine_snow=_parse_marine_snow(sec.section('marine_snow'), preset['marine_snow']))
+        marine_snow=_parse_marine_snow(sec.section('marine_snow'), preset['marine_snow']),
+        growth=_parse_growth(sec.section('growth')))
     sec.finish()
     return scene
 
@@ -508,4 +554,6 @@ def scene_to_dict(scene: SceneConfig) -> dict[str, Any]:
         out['marine_snow'] = _plain(dataclasses.asdict(scene.marine_snow))
     if scene.conditions is not None:
         out['conditions'] = scene.conditions
+    if scene.growth is not None:
+        out['growth'] = _plain(dataclasses.asdict(scene.growth))
     return out

@@ -197,6 +197,15 @@ DESCRIPTIONS: dict[str, str] = {
     'scene.water.field.clouds[].radius_m': 'Its standard deviation (the Gaussian\'s sigma).',
     'scene.water.field.clouds[].density': 'Peak density added at the centre.',
     'scene.water.field.clouds[].color': 'Scattering colour of the cloud.',
+    'scene.growth': 'Marine growth on the structures: barnacles as real geometry (in '
+                    '`scene.ply`) and an algae film (docs/realism.md).',
+    'scene.growth.on': 'Object kinds it grows on: `pipe`, `bend`, `flange`, `support`, '
+                       '`bolt`, `pillar`, `arch`, `boulder`, `marker_platform`.',
+    'scene.growth.barnacles_per_m2': 'Mean barnacles per square metre of surface.',
+    'scene.growth.barnacle_radius_m': 'Smallest and largest barnacle base radius.',
+    'scene.growth.algae_cover': 'Share of those kinds\' material covered by an algae film '
+                                '(not the rock kinds: their material is the seafloor\'s).',
+    'scene.growth.seed': 'Seed of the growth (default: the layout seed).',
     'scene.uniform_light': 'The white world light of the uniformly lit B images.',
     'scene.uniform_light.strength': 'Its strength.',
     'scene.conditions': '`clear`, `thesis`, `murky`, `snowfall` or `blizzard`: a water preset '
@@ -242,6 +251,7 @@ def _coverage_documents(mesh: Path) -> list[dict[str, Any]]:
     docs.append({**base, 'scene': {'terrain': {'kind': 'mesh', 'mesh': {'path': str(mesh)}},
                                    'markers': [{'name': 'aruco0', 'pose': [4, 0, 0, 0, 0, 0]}]}})
     docs.append({**base, 'scene': {'conditions': 'snowfall', 'marine_snow': {'seed': 1},
+                                   'growth': {'on': ['pipe'], 'seed': 3},
                                    'water': {'field': {
                                        'plumes': {'amplitude': 0.5, 'seed': 2},
                                        'layer': {'density': 0.2},

@@ -211,12 +211,59 @@ def _platform():
     return t.material
 
 
-def build_materials(sand_rock_threshold: float) -> dict:
-    """Create every scene material; returns them by name."""
+def _barnacle():
+    t = _Tree('barnacle')
+    co = t.coords()
+    tone = t.noise(co, 40.0, 3.0)
+    t.link(t.mix_color(tone.outputs['Fac'], (0.42, 0.4, 0.34), (0.62, 0.6, 0.52)),
+           t.bsdf.inputs['Base Color'])
+    t.bsdf.inputs['Roughness'].default_value = 0.85
+    return t.material
+
+
+def fouled(material, cover: float) -> None:
+    """Lay an algae film over ``cover`` (0 ... 1) of a material's surface (its base colour)."""
+    tree = material.node_tree
+    bsdf = next(n for n in tree.nodes if n.type == 'BSDF_PRINCIPLED')
+    socket = bsdf.inputs['Base Color']
+    source = socket.links[0].from_socket if socket.links else None
+    coords = tree.nodes.new('ShaderNodeTexCoord')      # object space, metres: not stretched
+    noise = tree.nodes.new('ShaderNodeTexNoise')
+    noise.inputs['Scale'].default_value = 3.0
+    noise.inputs['Detail'].default_value = 6.0
+    tree.links.new(coords.outputs['Object'], noise.inputs['Vector'])
+    ramp = tree.nodes.new('ShaderNodeMapRange')   # film where the noise is above 1 - cover
+    ramp.inputs['From Min'].default_value = 0.5 - 0.2 * (2.0 * cover - 1.0) - 0.03
+    ramp.inputs['From Max'].default_value = 0.5 - 0.2 * (2.0 * cover - 1.0) + 0.03
+    tree.links.new(noise.outputs['Fac'], ramp.inputs['Value'])
+    mix = tree.nodes.new('ShaderNodeMix')
+    mix.data_type = 'RGBA'
+    if source is not None:
+        tree.links.new(source, mix.inputs['A'])
+    else:
+        mix.inputs['A'].default_value = tuple(socket.default_value)
+    mix.inputs['B'].default_value = (0.07, 0.14, 0.04, 1.0)
+    tree.links.new(ramp.outputs['Result'], mix.inputs['Factor'])
+    tree.links.new(mix.outputs['Result'], socket)
+
+
+def build_materials(sand_rock_threshold: float, growth: dict | None = None) -> dict:
+    """Create every scene material; returns them by name.
+
+    With ``growth`` (the resolved ``scene.growth``): the barnacles' material, and an
+    algae film over ``algae_cover`` of the materials of the kinds it grows on.
+    """
     seafloor = _seafloor(sand_rock_threshold)
-    return {'seafloor': seafloor, 'rock': seafloor,
-            'pipe_paint': _pipe_paint(), 'concrete': _concrete(),
-            'bolt_metal': _bolt_metal(), 'platform': _platform()}
+    out = {'seafloor': seafloor, 'rock': seafloor,
+           'pipe_paint': _pipe_paint(), 'concrete': _concrete(),
+           'bolt_metal': _bolt_metal(), 'platform': _platform()}
+    if growth:
+        out['barnacle'] = _barnacle()
+        if float(growth.get('algae_cover', 0.0)) > 0.0:
+            for name in growth.get('materials', []):
+                if name in out and name not in ('seafloor', 'rock'):
+                    fouled(out[name], float(growth['algae_cover']))
+    return out
 
 
 def image_material(name: str, image_path: str):

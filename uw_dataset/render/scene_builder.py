@@ -219,7 +219,11 @@ def build_scene(job: SceneJob) -> dict[str, Any]:
     start = time.monotonic()
     layout = build_layout(spec, job.seed, [np.asarray(p) for p in job.paths])
     layout_s = time.monotonic() - start
-    materials = build_materials(float(spec.get('sand_rock_threshold', 0.836)))
+    growth = spec.get('growth')
+    if growth:                               # the algae film: on the grown kinds' materials
+        growth = {**growth, 'materials': sorted({o.material for o in layout.objects
+                                                 if o.kind in growth['on']})}
+    materials = build_materials(float(spec.get('sand_rock_threshold', 0.836)), growth)
     collection = bpy.data.collections.new('uw_world')
     scene.collection.children.link(collection)
     rows: list[tuple[str, str, Any, np.ndarray]] = []   # name, kind, object, world pose

@@ -223,6 +223,24 @@ def _platforms(scene: dict[str, Any]) -> tuple[list[SceneObject], list[Flatten],
     return objects, flats, found
 
 
+def _growth(growth: dict[str, Any], seed: int, objects: list[SceneObject],
+            found: dict[str, meshes.Mesh]) -> list[SceneObject]:
+    """Barnacles on every object of the grown kinds (world/growth.py), one mesh each."""
+    from uw_dataset.world.growth import scatter_barnacles
+    grown = []
+    seed = int(growth.get('seed', seed))
+    for index, obj in enumerate(objects):
+        if obj.kind not in growth['on']:
+            continue
+        vertices, faces = found[obj.mesh]
+        barnacles = scatter_barnacles(np.asarray(vertices), faces, growth, seed, index)
+        if barnacles is not None:
+            key = f'growth_{obj.name}'
+            found[key] = barnacles
+            grown.append(SceneObject(key, 'growth', key, 'barnacle', obj.matrix))
+    return grown
+
+
 def build_layout(scene: dict[str, Any], seed: int,
                  paths: Sequence[np.ndarray] = ()) -> SceneLayout:
     """Lay out the world of a resolved ``scene:`` mapping (see the module docstring)."""
@@ -250,6 +268,8 @@ def build_layout(scene: dict[str, Any], seed: int,
         rock_meshes, rock_objects = _rocks(seed, terrain_cfg, field, flats)
         found.update(rock_meshes)
         objects += rock_objects
+    if scene.get('growth'):
+        objects += _growth(scene['growth'], seed, objects, found)
     used = {o.mesh for o in objects}
     return SceneLayout(meshes={k: v for k, v in found.items() if k in used}, objects=objects,
                        terrain=terrain_mesh, field=field)
