@@ -382,17 +382,33 @@ def _extent(sec: Section, key: str, default: Any = REQUIRED) -> float:
     return value
 
 
+def _optional_seed(sec: Section) -> int | None:
+    """Read an optional ``seed`` (absent: None, the caller's default seed)."""
+    if sec.raw('seed', None, kind='integer') is None:
+        return None
+    return sec.integer('seed', None, minimum=0, maximum=2 ** 63 - 1)
+
+
+def _size_range(sec: Section, key: str, default: Any, maximum_m: float) -> tuple[float, ...]:
+    """Read a [smallest, largest] size in metres: > 0, in order, largest <= ``maximum_m``."""
+    sizes = sec.vector(key, 2, default, exclusive_minimum=0.0)
+    if sizes[0] > sizes[1]:
+        raise sec.error(f'size range reversed: smallest {sizes[0]:g} > largest '
+                        f'{sizes[1]:g}', key)
+    if sizes[1] > maximum_m:
+        raise sec.error(f'must be <= {maximum_m:g} m, got {sizes[1]:g}', key)
+    return sizes
+
+
 def _parse_plumes(sec: Section) -> PlumesConfig | None:
     if not sec.has('amplitude') and not sec.has('scale_m'):
         sec.finish()
         return None
-    seed = sec.raw('seed', None, kind='integer')
+    seed = _optional_seed(sec)
     plumes = PlumesConfig(
         amplitude=sec.number('amplitude', 0.5, minimum=0.0, maximum=3.0),
         scale_m=_extent(sec, 'scale_m', 5.0),
-        waves=sec.integer('waves', 12, minimum=1, maximum=64),
-        seed=None if seed is None else sec.integer('seed', None, minimum=0,
-                                                   maximum=2 ** 63 - 1))
+        waves=sec.integer('waves', 12, minimum=1, maximum=64), seed=seed)
     sec.finish()
     return plumes
 
@@ -447,14 +463,9 @@ def _parse_water(sec: Section, preset_default: str = 'thesis',
 def _parse_marine_snow(sec: Section, base: dict[str, Any]) -> MarineSnowConfig | None:
     density = sec.number('density_per_m3', base.get('density_per_m3', 0.0), minimum=0.0,
                          maximum=MAX_SNOW_DENSITY_PER_M3)
-    radius = sec.vector('radius_m', 2, base.get('radius_m', (0.0003, 0.003)),
-                        exclusive_minimum=0.0)
-    if radius[0] > radius[1]:
-        raise sec.error(f'size range reversed: smallest {radius[0]:g} > largest '
-                        f'{radius[1]:g}', 'radius_m')
-    if radius[1] > MAX_SNOW_RADIUS_M:
-        raise sec.error(f'must be <= {MAX_SNOW_RADIUS_M:g} m, got {radius[1]:g}', 'radius_m')
-    seed = sec.raw('seed', None, kind='integer')
+    radius = _size_range(sec, 'radius_m', base.get('radius_m', (0.0003, 0.003)),
+                         MAX_SNOW_RADIUS_M)
+    seed = _optional_seed(sec)
     snow = MarineSnowConfig(
         density_per_m3=density, radius_m=radius,
         size_exponent=sec.number('size_exponent', base.get('size_exponent', 3.0), minimum=0.0,
@@ -468,7 +479,7 @@ def _parse_marine_snow(sec: Section, base: dict[str, Any]) -> MarineSnowConfig |
         color=sec.vector('color', 3, (0.8, 0.8, 0.75), minimum=0.0),
         translucency=sec.number('translucency', 0.5, minimum=0.0, maximum=1.0),
         first_hit_depth=sec.boolean('first_hit_depth', False),
-        seed=None if seed is None else sec.integer('seed', None, minimum=0, maximum=2 ** 63 - 1))
+        seed=seed)
     if any(abs(v) > 5.0 for v in snow.current_m_s):
         raise sec.error(f'must be within +-5 m/s, got {list(snow.current_m_s)}', 'current_m_s')
     sec.finish()
@@ -487,19 +498,12 @@ def _parse_growth(sec: Section) -> GrowthConfig | None:
         if kind not in GROWTH_KINDS:
             raise sec.error(f'unknown object kind {kind!r} (known: {", ".join(GROWTH_KINDS)})',
                             f'on[{i}]')
-    radius = sec.vector('barnacle_radius_m', 2, (0.004, 0.015), exclusive_minimum=0.0)
-    if radius[0] > radius[1]:
-        raise sec.error(f'size range reversed: smallest {radius[0]:g} > largest '
-                        f'{radius[1]:g}', 'barnacle_radius_m')
-    if radius[1] > 0.1:
-        raise sec.error(f'must be <= 0.1 m, got {radius[1]:g}', 'barnacle_radius_m')
-    seed = sec.raw('seed', None, kind='integer')
+    radius = _size_range(sec, 'barnacle_radius_m', (0.004, 0.015), 0.1)
+    seed = _optional_seed(sec)
     growth = GrowthConfig(
         on=tuple(kinds), barnacle_radius_m=radius,
         barnacles_per_m2=sec.number('barnacles_per_m2', 40.0, minimum=0.0, maximum=2000.0),
-        algae_cover=sec.number('algae_cover', 0.5, minimum=0.0, maximum=1.0),
-        seed=None if seed is None else sec.integer('seed', None, minimum=0,
-                                                   maximum=2 ** 63 - 1))
+        algae_cover=sec.number('algae_cover', 0.5, minimum=0.0, maximum=1.0), seed=seed)
     sec.finish()
     return growth
 

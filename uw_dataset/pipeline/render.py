@@ -310,8 +310,7 @@ def _export(layout: DatasetLayout, scenario: Scenario, poses: dict[str, _CameraP
                                  camera_type=p.camera.type, camera_number=p.camera.number,
                                  stamps=[int(s) for s in p.stamps], r_world_optical=p.rotation,
                                  p_world_optical=p.position, snow=snow,
-                                 focal_px=p.camera.lens_mm / p.camera.sensor_width_mm
-                                 * p.camera.resolution[0])
+                                 focal_px=p.camera.intrinsics[0])
 
 
 def _render_on_dask(layout: DatasetLayout, job: RenderJob, blender: Path | None,

@@ -35,7 +35,8 @@ SHADOW_SAMPLES = 16
 OFFSET = 64.0
 
 
-def _emission_material(name: str, socket: str, offset):
+def _emission_tree(name: str):
+    """Return an (emptied) emission-only material by name, its node tree and emission node."""
     import bpy
     material = bpy.data.materials.get(name) or bpy.data.materials.new(name)
     use_nodes(material)
@@ -44,15 +45,20 @@ def _emission_material(name: str, socket: str, offset):
     material.cycles.emission_sampling = 'NONE'
     tree = material.node_tree
     tree.nodes.clear()
+    emission = tree.nodes.new('ShaderNodeEmission')
+    output = tree.nodes.new('ShaderNodeOutputMaterial')
+    tree.links.new(emission.outputs[0], output.inputs['Surface'])
+    return material, tree, emission
+
+
+def _emission_material(name: str, socket: str, offset):
+    material, tree, emission = _emission_tree(name)
     geometry = tree.nodes.new('ShaderNodeNewGeometry')
     add = tree.nodes.new('ShaderNodeVectorMath')
     add.operation = 'ADD'
     add.inputs[1].default_value = tuple(offset)
-    emission = tree.nodes.new('ShaderNodeEmission')
-    output = tree.nodes.new('ShaderNodeOutputMaterial')
     tree.links.new(geometry.outputs[socket], add.inputs[0])
     tree.links.new(add.outputs[0], emission.inputs['Color'])
-    tree.links.new(emission.outputs[0], output.inputs['Surface'])
     return material
 
 
@@ -178,23 +184,14 @@ def render_ground_truth(scene) -> tuple[np.ndarray, np.ndarray]:
 
 def _index_material(pass_index: int):
     """Emission 1 on objects of this pass index, 0 elsewhere (Object Info's Object Index)."""
-    import bpy
-    name = f'uw_ground_truth_index_{pass_index}'
-    material = bpy.data.materials.get(name) or bpy.data.materials.new(name)
-    use_nodes(material)
-    material.cycles.emission_sampling = 'NONE'
-    tree = material.node_tree
-    tree.nodes.clear()
+    material, tree, emission = _emission_tree(f'uw_ground_truth_index_{pass_index}')
     info = tree.nodes.new('ShaderNodeObjectInfo')
     compare = tree.nodes.new('ShaderNodeMath')
     compare.operation = 'COMPARE'
     compare.inputs[1].default_value = float(pass_index)
     compare.inputs[2].default_value = 0.5
-    emission = tree.nodes.new('ShaderNodeEmission')
-    output = tree.nodes.new('ShaderNodeOutputMaterial')
     tree.links.new(info.outputs['Object Index'], compare.inputs[0])
     tree.links.new(compare.outputs[0], emission.inputs['Strength'])
-    tree.links.new(emission.outputs[0], output.inputs['Surface'])
     return material
 
 

@@ -296,11 +296,16 @@ def _render_snow(loaded: _Loaded, frame: Frame, files: dict[str, Path]) -> list[
         arrays['snowdepth.npy'] = depth_from_positions(
             positions, np.array(frame.rotation_world_optical),
             np.array(frame.position_m)).astype(np.float32)
+    _save_arrays(files, arrays)
+    return list(arrays)
+
+
+def _save_arrays(files: dict[str, Path], arrays: dict[str, np.ndarray]) -> None:
+    """Write each array to its frame file (``.npy``) under a temporary name, then rename."""
     for kind, array in arrays.items():
         with open(_tmp(files[kind]), 'wb') as stream:
             np.save(stream, array)
         os.replace(_tmp(files[kind]), files[kind])
-    return list(arrays)
 
 
 def _render_frame(loaded: _Loaded, frame: Frame, files: dict[str, Path]) -> float:
@@ -343,11 +348,8 @@ def _render_frame(loaded: _Loaded, frame: Frame, files: dict[str, Path]) -> floa
             _render_rgb(scene, files['B.exr'], files['B.png'])
         timed('B')
         positions, normals = render_ground_truth(scene)
-    for kind, array in (('positions.npy', positions), ('normals.npy', normals),
-                        ('shadow.npy', shadow)):
-        with open(_tmp(files[kind]), 'wb') as stream:
-            np.save(stream, array.astype(np.float32))
-        os.replace(_tmp(files[kind]), files[kind])
+    _save_arrays(files, {kind: array.astype(np.float32) for kind, array in (
+        ('positions.npy', positions), ('normals.npy', normals), ('shadow.npy', shadow))})
     timed('C_D')
     kinds = list(FRAME_KINDS)
     if loaded.snow is not None:
