@@ -108,7 +108,7 @@ def test_the_scene_mesh_holds_the_barnacles(grown, tmp_path):
 
 
 def _essential_rotation_error_deg(k, images, r1, r2) -> float:
-    """Rotation error of OpenCV's essential matrix between two B images (SIFT, RANSAC)."""
+    """Rotation error of OpenCV's essential matrix between two B images (SIFT, MAGSAC++)."""
     import cv2
 
     from uw_dataset.base.rotations import rotation_angle_rad
@@ -118,7 +118,8 @@ def _essential_rotation_error_deg(k, images, r1, r2) -> float:
     matches = [m for m, n in pairs if m.distance < 0.7 * n.distance]
     p1 = np.float64([kp1[m.queryIdx].pt for m in matches])
     p2 = np.float64([kp2[m.trainIdx].pt for m in matches])
-    e, inliers = cv2.findEssentialMat(p1, p2, k, method=cv2.RANSAC, prob=0.999, threshold=0.5)
+    e, inliers = cv2.findEssentialMat(p1, p2, k, method=cv2.USAC_MAGSAC, prob=0.9999,
+                                      threshold=0.5)
     _, r_21, _, _ = cv2.recoverPose(e, p1, p2, k, mask=inliers)
     return float(np.degrees(rotation_angle_rad(r2.T @ r1, r_21)))
 
@@ -140,11 +141,11 @@ def _depth_error(k, depth, r1, t1, r2, t2) -> float:
 
 
 def test_geometry_checks_pass_on_b_images_with_growth(grown):
-    """test_render_geometry's checks on the fouled world's B images, frame i to i + 2.
+    """test_render_geometry's checks on the fouled world's B images.
 
-    Depth reprojection is exact. The essential matrix at 320 x 180 is limited by the
-    features, not the growth: measured median 0.77 deg with growth, 1.87 deg on the bare
-    world (fewer features); 0.31 deg with growth at 640 x 360 (docs/realism.md).
+    Depth reprojection (frame i to i + 2) is exact. The essential matrix needs a wider
+    baseline at 320 x 180 (few features on sand): frame i to i + 4, MAGSAC++ (measured
+    median 0.25 deg, max 0.39 deg; RANSAC from i to i + 2: 0.77 deg, docs/realism.md).
     """
     import cv2
 
@@ -158,10 +159,12 @@ def test_geometry_checks_pass_on_b_images_with_growth(grown):
     rotation, depth = [], []
     for i in range(2, 9):
         (r1, t1), (r2, t2) = _pose(gt, i), _pose(gt, i + 2)
-        images = [cv2.cvtColor(read('cam0_uniform', n, 'png'), cv2.COLOR_BGR2GRAY)
-                  for n in (i, i + 2)]
-        rotation.append(_essential_rotation_error_deg(k, images, r1, r2))
         depth.append(_depth_error(k, [read('cam0_depth_exr', n, 'exr') for n in (i, i + 2)],
                                   r1, t1, r2, t2))
+    for i in range(2, 7):
+        images = [cv2.cvtColor(read('cam0_uniform', n, 'png'), cv2.COLOR_BGR2GRAY)
+                  for n in (i, i + 4)]
+        rotation.append(_essential_rotation_error_deg(k, images, _pose(gt, i)[0],
+                                                      _pose(gt, i + 4)[0]))
     assert max(depth) < 0.01, depth
-    assert np.median(rotation) < 1.5, rotation
+    assert np.median(rotation) < 0.5, rotation

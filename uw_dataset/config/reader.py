@@ -154,6 +154,22 @@ class Section:
                                  exclusive_minimum=exclusive_minimum,
                                  exclusive_maximum=exclusive_maximum)
 
+    def optional_seed(self) -> int | None:
+        """Read an optional ``seed`` (absent: None, the caller's default seed)."""
+        if self.raw('seed', None, kind='integer') is None:
+            return None
+        return self.integer('seed', None, minimum=0, maximum=2 ** 63 - 1)
+
+    def size_range(self, key: str, default: Any, maximum_m: float) -> tuple[float, ...]:
+        """Read a [smallest, largest] size in metres: > 0, in order, largest <= maximum_m."""
+        sizes = self.vector(key, 2, default, exclusive_minimum=0.0)
+        if sizes[0] > sizes[1]:
+            raise self.error(f'size range reversed: smallest {sizes[0]:g} > largest '
+                             f'{sizes[1]:g}', key)
+        if sizes[1] > maximum_m:
+            raise self.error(f'must be <= {maximum_m:g} m, got {sizes[1]:g}', key)
+        return sizes
+
     def finish(self) -> None:
         """Raise if the mapping holds keys nobody asked for (typos)."""
         unknown = sorted(set(self._data) - self._seen)

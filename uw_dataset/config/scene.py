@@ -44,6 +44,8 @@ three (thesis table 5.1 assets), the thesis water (table 5.2), no markers.
 * ``growth``: marine growth (world/growth.py): barnacles on the objects of the kinds
   ``on`` (``barnacles_per_m2``, ``barnacle_radius_m``) and an algae film over
   ``algae_cover`` of their materials; ``seed`` (default: the layout seed).
+* ``vegetation``: seagrass and kelp patches on the sand, swaying with the stamp
+  (config/vegetation.py, world/vegetation.py); needs the procedural terrain.
 * ``conditions``: a preset of :data:`CONDITIONS` (clear, thesis, murky, snowfall,
   blizzard) giving the water preset and the marine snow; keys given under
   ``water`` and ``marine_snow`` override it.
@@ -55,6 +57,7 @@ from pathlib import Path
 from typing import Any
 
 from uw_dataset.config.reader import REQUIRED, Section
+from uw_dataset.config.vegetation import VegetationConfig, parse_vegetation
 
 __all__ = ['MarkerPlatform', 'SceneConfig', 'TerrainConfig', 'TerrainMesh', 'PipelineConfig',
            'WaterConfig', 'WaterFieldConfig', 'PlumesConfig', 'LayerConfig', 'CloudConfig',
@@ -252,6 +255,7 @@ class SceneConfig:
     marine_snow: MarineSnowConfig | None = None
     conditions: str | None = None
     growth: GrowthConfig | None = None
+    vegetation: tuple[VegetationConfig, ...] = ()
 
 
 def _parse_markers(sec: Section) -> tuple[MarkerPlatform, ...]:
@@ -382,29 +386,11 @@ def _extent(sec: Section, key: str, default: Any = REQUIRED) -> float:
     return value
 
 
-def _optional_seed(sec: Section) -> int | None:
-    """Read an optional ``seed`` (absent: None, the caller's default seed)."""
-    if sec.raw('seed', None, kind='integer') is None:
-        return None
-    return sec.integer('seed', None, minimum=0, maximum=2 ** 63 - 1)
-
-
-def _size_range(sec: Section, key: str, default: Any, maximum_m: float) -> tuple[float, ...]:
-    """Read a [smallest, largest] size in metres: > 0, in order, largest <= ``maximum_m``."""
-    sizes = sec.vector(key, 2, default, exclusive_minimum=0.0)
-    if sizes[0] > sizes[1]:
-        raise sec.error(f'size range reversed: smallest {sizes[0]:g} > largest '
-                        f'{sizes[1]:g}', key)
-    if sizes[1] > maximum_m:
-        raise sec.error(f'must be <= {maximum_m:g} m, got {sizes[1]:g}', key)
-    return sizes
-
-
 def _parse_plumes(sec: Section) -> PlumesConfig | None:
     if not sec.has('amplitude') and not sec.has('scale_m'):
         sec.finish()
         return None
-    seed = _optional_seed(sec)
+    seed = sec.optional_seed()
     plumes = PlumesConfig(
         amplitude=sec.number('amplitude', 0.5, minimum=0.0, maximum=3.0),
         scale_m=_extent(sec, 'scale_m', 5.0),
@@ -463,9 +449,9 @@ def _parse_water(sec: Section, preset_default: str = 'thesis',
 def _parse_marine_snow(sec: Section, base: dict[str, Any]) -> MarineSnowConfig | None:
     density = sec.number('density_per_m3', base.get('density_per_m3', 0.0), minimum=0.0,
                          maximum=MAX_SNOW_DENSITY_PER_M3)
-    radius = _size_range(sec, 'radius_m', base.get('radius_m', (0.0003, 0.003)),
-                         MAX_SNOW_RADIUS_M)
-    seed = _optional_seed(sec)
+    radius = sec.size_range('radius_m', base.get('radius_m', (0.0003, 0.003)),
+                            MAX_SNOW_RADIUS_M)
+    seed = sec.optional_seed()
     snow = MarineSnowConfig(
         density_per_m3=density, radius_m=radius,
         size_exponent=sec.number('size_exponent', base.get('size_exponent', 3.0), minimum=0.0,
@@ -498,8 +484,8 @@ def _parse_growth(sec: Section) -> GrowthConfig | None:
         if kind not in GROWTH_KINDS:
             raise sec.error(f'unknown object kind {kind!r} (known: {", ".join(GROWTH_KINDS)})',
                             f'on[{i}]')
-    radius = _size_range(sec, 'barnacle_radius_m', (0.004, 0.015), 0.1)
-    seed = _optional_seed(sec)
+    radius = sec.size_range('barnacle_radius_m', (0.004, 0.015), 0.1)
+    seed = sec.optional_seed()
     growth = GrowthConfig(
         on=tuple(kinds), barnacle_radius_m=radius,
         barnacles_per_m2=sec.number('barnacles_per_m2', 40.0, minimum=0.0, maximum=2000.0),
@@ -527,7 +513,10 @@ def parse_scene(sec: Section) -> SceneConfig:
         water=_parse_water(sec.section('water'), preset['water'], preset.get('water_field')),
         uniform_light_strength=strength, conditions=conditions,
         marine_snow=_parse_marine_snow(sec.section('marine_snow'), preset['marine_snow']),
-        growth=_parse_growth(sec.section('growth')))
+        growth=_parse_growth(sec.section('growth')), vegetation=parse_vegetation(sec))
+    if scene.vegetation and (scene.terrain is None or scene.terrain.kind != 'procedural'):
+        raise sec.error('vegetation grows on the procedural terrain: set terrain.kind: '
+                        'procedural', 'vegetation')
     sec.finish()
     return scene
 
@@ -560,4 +549,6 @@ def scene_to_dict(scene: SceneConfig) -> dict[str, Any]:
         out['conditions'] = scene.conditions
     if scene.growth is not None:
         out['growth'] = _plain(dataclasses.asdict(scene.growth))
+    if scene.vegetation:
+        out['vegetation'] = [_plain(dataclasses.asdict(v)) for v in scene.vegetation]
     return out

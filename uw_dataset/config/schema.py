@@ -228,6 +228,25 @@ DESCRIPTIONS: dict[str, str] = {
     'scene.marine_snow.first_hit_depth': 'Also export the depth including the particles '
                                          '(type I, `cam0_snow_depth`).',
     'scene.marine_snow.seed': 'Seed of the particles (default: the layout seed).',
+    'scene.vegetation': 'Seagrass and kelp patches on the sand, swaying with the stamp '
+                        '(docs/realism.md; every blade in `OUT/scene/vegetation.csv`).',
+    'scene.vegetation[].kind': '`seagrass` or `kelp` (each kind\'s defaults below are '
+                               'seagrass\'s; world/vegetation.py has kelp\'s).',
+    'scene.vegetation[].patches': 'Number of round patches.',
+    'scene.vegetation[].centers_m': 'Patch centres [x, y] (instead of random ones near the '
+                                    'path).',
+    'scene.vegetation[].spread_m': 'Random patch centres lie within this of a waypoint path.',
+    'scene.vegetation[].patch_radius_m': 'Smallest and largest patch radius.',
+    'scene.vegetation[].blades_per_m2': 'Mean blades per square metre of a patch.',
+    'scene.vegetation[].height_m': 'Smallest and largest blade length.',
+    'scene.vegetation[].width_m': 'Smallest and largest blade width.',
+    'scene.vegetation[].lean_deg': 'Largest rest lean (uniform in +-).',
+    'scene.vegetation[].sway_deg': 'Sway amplitude.',
+    'scene.vegetation[].period_s': 'Sway period.',
+    'scene.vegetation[].wavelength_m': 'Wavelength of the sway wave running over the meadow.',
+    'scene.vegetation[].heading_deg': 'Direction the blades sway and the wave runs (world, '
+                                      'from +x towards +y).',
+    'scene.vegetation[].seed': 'Seed of the blades (default: the layout seed).',
 }
 
 # documents that, parsed, visit every key and form of the file (beside the demo)
@@ -252,6 +271,8 @@ def _coverage_documents(mesh: Path) -> list[dict[str, Any]]:
                                    'markers': [{'name': 'aruco0', 'pose': [4, 0, 0, 0, 0, 0]}]}})
     docs.append({**base, 'scene': {'conditions': 'snowfall', 'marine_snow': {'seed': 1},
                                    'growth': {'on': ['pipe'], 'seed': 3},
+                                   'vegetation': [{'kind': 'seagrass', 'seed': 4},
+                                                  {'kind': 'kelp', 'centers_m': [[0, 1]]}],
                                    'water': {'field': {
                                        'plumes': {'amplitude': 0.5, 'seed': 2},
                                        'layer': {'density': 0.2},

@@ -32,11 +32,12 @@ from pathlib import Path
 from uw_dataset.base.naming import MAV_GLOB, mav_name
 
 __all__ = ['DatasetLayout', 'mav_name', 'render_key', 'SCENE_BLEND', 'SCENE_MESH',
-           'SCENE_OBJECTS', 'ATTEMPTS_LOG', 'MANIFEST']
+           'SCENE_OBJECTS', 'SCENE_VEGETATION', 'ATTEMPTS_LOG', 'MANIFEST']
 
 RESOLVED_FILE = 'scenario.resolved.yaml'
 # files the Blender side writes into the folder it is given (OUT/scene, OUT/render)
 SCENE_BLEND, SCENE_MESH, SCENE_OBJECTS = 'scene.blend', 'scene.ply', 'objects.csv'
+SCENE_VEGETATION = 'vegetation.csv'
 ATTEMPTS_LOG, MANIFEST = 'attempts.log', 'manifest.json'
 
 
@@ -150,6 +151,11 @@ class DatasetLayout:
     def markers(self) -> Path:
         """``markers.csv``: the ArUco corners in the world."""
         return self.scene / 'markers.csv'
+
+    @property
+    def vegetation(self) -> Path:
+        """``vegetation.csv``: every blade and its sway (written only with vegetation)."""
+        return self.scene / SCENE_VEGETATION
 
     @property
     def water(self) -> Path:

@@ -18,7 +18,7 @@ cast comes from the water volume only.
 """
 from __future__ import annotations
 
-__all__ = ['build_materials', 'image_material', 'use_nodes']
+__all__ = ['build_materials', 'image_material', 'translucent_material', 'use_nodes']
 
 
 def use_nodes(block) -> None:
@@ -264,6 +264,42 @@ def build_materials(sand_rock_threshold: float, growth: dict | None = None) -> d
                 if name in out and name not in ('seafloor', 'rock'):
                     fouled(out[name], float(growth['algae_cover']))
     return out
+
+
+def translucent_material(name: str, color, translucency: float, variation: float = 0.0):
+    """Diffuse and translucent mixed: thin scatterers the lamps light through (snow, leaves).
+
+    ``variation`` > 0 darkens or brightens each instance's colour by up to that share
+    (Object Info's per-instance random), so no two blades of a meadow look alike.
+    """
+    import bpy
+    material = bpy.data.materials.new(name)
+    use_nodes(material)
+    tree = material.node_tree
+    tree.nodes.clear()
+    diffuse = tree.nodes.new('ShaderNodeBsdfDiffuse')
+    translucent = tree.nodes.new('ShaderNodeBsdfTranslucent')
+    for node in (diffuse, translucent):
+        node.inputs['Color'].default_value = (*color, 1.0)
+    if variation > 0.0:
+        info = tree.nodes.new('ShaderNodeObjectInfo')
+        tone = tree.nodes.new('ShaderNodeMapRange')
+        tone.inputs['To Min'].default_value = 1.0 - variation
+        tone.inputs['To Max'].default_value = 1.0 + variation
+        tree.links.new(info.outputs['Random'], tone.inputs['Value'])
+        scale = tree.nodes.new('ShaderNodeVectorMath')
+        scale.operation = 'SCALE'
+        scale.inputs[0].default_value = tuple(color)
+        tree.links.new(tone.outputs['Result'], scale.inputs['Scale'])
+        for node in (diffuse, translucent):
+            tree.links.new(scale.outputs['Vector'], node.inputs['Color'])
+    mix = tree.nodes.new('ShaderNodeMixShader')
+    mix.inputs['Fac'].default_value = translucency
+    output = tree.nodes.new('ShaderNodeOutputMaterial')
+    tree.links.new(diffuse.outputs[0], mix.inputs[1])
+    tree.links.new(translucent.outputs[0], mix.inputs[2])
+    tree.links.new(mix.outputs[0], output.inputs['Surface'])
+    return material
 
 
 def image_material(name: str, image_path: str):

@@ -26,11 +26,11 @@ from typing import Any
 
 import numpy as np
 
-from uw_dataset.pipeline.layout import SCENE_BLEND, SCENE_MESH, SCENE_OBJECTS
+from uw_dataset.pipeline.layout import SCENE_BLEND, SCENE_MESH, SCENE_OBJECTS, SCENE_VEGETATION
 from uw_dataset.render.job import JobError, SceneJob, scene_line
 from uw_dataset.render.materials import use_nodes
 
-__all__ = ['main', 'build_scene', 'write_ply', 'read_ply']
+__all__ = ['main', 'build_scene', 'new_mesh', 'write_ply', 'read_ply']
 
 EXIT_BAD_JOB = 2
 EXIT_FAILED = 3
@@ -46,7 +46,8 @@ def _tmp(path: Path) -> Path:
     return path.with_name(f'.{path.name}.tmp-{os.getpid()}{path.suffix}')
 
 
-def _new_mesh(name: str, vertices: np.ndarray, faces) -> Any:
+def new_mesh(name: str, vertices: np.ndarray, faces) -> Any:
+    """Make a Blender mesh of vertices and faces (an (N, k) array or lists), validated."""
     import bpy
     mesh = bpy.data.meshes.new(name)
     if isinstance(faces, np.ndarray):
@@ -229,7 +230,7 @@ def build_scene(job: SceneJob) -> dict[str, Any]:
     rows: list[tuple[str, str, Any, np.ndarray]] = []   # name, kind, object, world pose
     terrain = spec.get('terrain') or {'kind': 'none'}
     if layout.terrain is not None:
-        mesh = _new_mesh('terrain', layout.terrain.vertices, layout.terrain.triangles)
+        mesh = new_mesh('terrain', layout.terrain.vertices, layout.terrain.triangles)
         mesh.shade_smooth()
         mesh.normals_split_custom_set_from_vertices(layout.terrain.normals.tolist())
         terrain_obj = _link('terrain', mesh, materials['seafloor'], np.eye(4), collection)
@@ -240,7 +241,7 @@ def build_scene(job: SceneJob) -> dict[str, Any]:
         rows.append(('terrain', 'terrain', terrain_obj, np.eye(4)))
     data = {}
     for key, (vertices, faces) in layout.meshes.items():
-        mesh = _new_mesh(key, vertices, faces)
+        mesh = new_mesh(key, vertices, faces)
         if key in _BEVELLED or key.startswith('platform_'):
             _bevel(mesh, BEVEL_WIDTH_M if key != 'support' else 0.015)
         _smooth(mesh)
@@ -256,16 +257,26 @@ def build_scene(job: SceneJob) -> dict[str, Any]:
         plane = add_image_plane(scene, platform['name'], job.textures[platform['name']],
                                 platform['size_m'], matrix)
         rows.append((platform['name'], 'aruco_markers', plane, matrix))
+    if layout.vegetation:
+        from uw_dataset.render.vegetation_scene import add_vegetation
+        from uw_dataset.world.vegetation import blade_mesh
+        for entry, blades in enumerate(layout.vegetation):
+            if len(blades):                  # scene.ply: the blades at rest
+                obj = add_vegetation(collection, entry, blades)
+                rows.append((obj.name, 'vegetation', blade_mesh(blades, None), np.eye(4)))
     water = spec.get('water')
     if water is not None:
         scene.world = _world(water, float(spec.get('uniform_light', {}).get('strength', 1.0)),
                              int(job.seed))
     scene.render.engine = 'CYCLES'
-    return {'rows': rows, 'layout_s': layout_s, 'terrain_vertices':
+    return {'rows': rows, 'layout_s': layout_s, 'vegetation': layout.vegetation,
+            'terrain_vertices':
             0 if layout.terrain is None else len(layout.terrain.vertices)}
 
 
 def _world_triangles(obj, matrix: np.ndarray, cache: dict) -> tuple[np.ndarray, np.ndarray]:
+    if isinstance(obj, tuple):               # triangles made in numpy (the vegetation at rest)
+        return obj[0] @ matrix[:3, :3].T + matrix[:3, 3], obj[1]
     mesh = obj.data
     if mesh.name not in cache:
         mesh.calc_loop_triangles()
@@ -348,6 +359,11 @@ def run_job(job_path: Path) -> dict[str, Any]:
     bpy.ops.wm.save_as_mainfile(filepath=str(_tmp(blend)), check_existing=False, compress=True)
     os.replace(_tmp(blend), blend)
     exported = _export(stats['rows'], output_dir)
+    if stats['vegetation']:
+        from uw_dataset.world.vegetation import write_blades
+        csv = output_dir / SCENE_VEGETATION
+        write_blades(_tmp(csv), stats['vegetation'])
+        os.replace(_tmp(csv), csv)
     return {**exported, 'terrain_vertices': stats['terrain_vertices'],
             'layout_s': round(stats['layout_s'], 3), 'build_s': round(build_s, 3),
             'total_s': round(time.monotonic() - start, 3)}

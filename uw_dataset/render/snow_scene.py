@@ -21,34 +21,19 @@ import numpy as np
 from uw_dataset.render.job import Camera, Frame, MarineSnow
 from uw_dataset.render.snow import SHAPES, Particles, particles_in_frustum
 
-__all__ = ['SNOW_PASS_INDEX', 'add_snow', 'place_snow', 'snow_hidden']
+__all__ = ['SNOW_PASS_INDEX', 'add_snow', 'named_attribute', 'place_snow', 'snow_hidden']
 
 SNOW_PASS_INDEX = 7
 _NAME = 'uw_marine_snow'
 
 
 def _material(spec: MarineSnow):
-    import bpy
-
-    from uw_dataset.render.materials import use_nodes
-    material = bpy.data.materials.new(f'{_NAME}_material')
-    use_nodes(material)
-    tree = material.node_tree
-    tree.nodes.clear()
-    diffuse = tree.nodes.new('ShaderNodeBsdfDiffuse')
-    translucent = tree.nodes.new('ShaderNodeBsdfTranslucent')
-    for node in (diffuse, translucent):
-        node.inputs['Color'].default_value = (*spec.color, 1.0)
-    mix = tree.nodes.new('ShaderNodeMixShader')
-    mix.inputs['Fac'].default_value = spec.translucency
-    output = tree.nodes.new('ShaderNodeOutputMaterial')
-    tree.links.new(diffuse.outputs[0], mix.inputs[1])
-    tree.links.new(translucent.outputs[0], mix.inputs[2])
-    tree.links.new(mix.outputs[0], output.inputs['Surface'])
-    return material
+    from uw_dataset.render.materials import translucent_material
+    return translucent_material(f'{_NAME}_material', spec.color, spec.translucency)
 
 
-def _named(tree, name: str, data_type: str):
+def named_attribute(tree, name: str, data_type: str):
+    """Return a new Named Attribute node's output in a geometry-nodes tree."""
     node = tree.nodes.new('GeometryNodeInputNamedAttribute')
     node.data_type = data_type
     node.inputs['Name'].default_value = name
@@ -77,12 +62,12 @@ def _node_group(material):
     instance = tree.nodes.new('GeometryNodeInstanceOnPoints')
     instance.inputs['Pick Instance'].default_value = True
     euler = tree.nodes.new('FunctionNodeEulerToRotation')
-    tree.links.new(_named(tree, 'uw_rotation', 'FLOAT_VECTOR'), euler.inputs['Euler'])
+    tree.links.new(named_attribute(tree, 'uw_rotation', 'FLOAT_VECTOR'), euler.inputs['Euler'])
     tree.links.new(source.outputs[0], instance.inputs['Points'])
     tree.links.new(shapes.outputs['Instances'], instance.inputs['Instance'])
-    tree.links.new(_named(tree, 'uw_kind', 'INT'), instance.inputs['Instance Index'])
+    tree.links.new(named_attribute(tree, 'uw_kind', 'INT'), instance.inputs['Instance Index'])
     tree.links.new(euler.outputs['Rotation'], instance.inputs['Rotation'])
-    tree.links.new(_named(tree, 'uw_radius', 'FLOAT'), instance.inputs['Scale'])
+    tree.links.new(named_attribute(tree, 'uw_radius', 'FLOAT'), instance.inputs['Scale'])
     tree.links.new(instance.outputs['Instances'], sink.inputs[0])
     return tree
 

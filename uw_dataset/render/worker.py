@@ -281,6 +281,7 @@ class _Loaded:
     cams: dict[str, Any]
     lamps: dict[str, Any]
     snow: Any = None
+    vegetation: list[tuple[Any, Any]] = dataclasses.field(default_factory=list)  # obj, Blades
 
 
 def _render_snow(loaded: _Loaded, frame: Frame, files: dict[str, Path]) -> list[str]:
@@ -314,6 +315,7 @@ def _render_frame(loaded: _Loaded, frame: Frame, files: dict[str, Path]) -> floa
     from uw_dataset.render.camera import blender_camera_matrix
     from uw_dataset.render.ground_truth import render_ground_truth, render_shadow_mask
     from uw_dataset.render.snow_scene import place_snow, snow_hidden
+    from uw_dataset.render.vegetation_scene import sway
     scene, cam_obj, lamps = loaded.scene, loaded.cams[frame.camera], loaded.lamps
 
     start = time.monotonic()
@@ -336,6 +338,8 @@ def _render_frame(loaded: _Loaded, frame: Frame, files: dict[str, Path]) -> floa
         stages[name] = round(now - lap, 3)
         lap = now
 
+    for obj, blades in loaded.vegetation:   # every image of the frame sees this stamp's sway
+        sway(obj, blades, frame.stamp_ns * 1e-9)
     if loaded.snow is not None and loaded.job.snow is not None:
         place_snow(loaded.snow, loaded.job.snow, frame, loaded.job.cameras[frame.camera])
         timed('snow')
@@ -389,7 +393,25 @@ def _open_job(job_path: Path) -> _Loaded:
             if _abandoned(stale):
                 stale.unlink(missing_ok=True)
     snow = add_snow(scene, job.snow) if job.snow is not None else None
-    return _Loaded(job, scene, cams, lamps, snow)
+    return _Loaded(job, scene, cams, lamps, snow, _vegetation(scene, Path(job.scene_blend)))
+
+
+def _vegetation(scene: Any, blend: Path) -> list[tuple[Any, Any]]:
+    """Return the scene's vegetation objects and their blades (``vegetation.csv`` beside it)."""
+    from uw_dataset.pipeline.layout import SCENE_VEGETATION
+    from uw_dataset.render.vegetation_scene import vegetation_objects
+    from uw_dataset.world.vegetation import read_blades
+    objects = vegetation_objects(scene)
+    if not objects:
+        return []
+    csv = blend.with_name(SCENE_VEGETATION)
+    if not csv.is_file():
+        raise JobError(f'{csv}: missing (the scene has vegetation: rebuild it with `scene`)')
+    blades = read_blades(csv)
+    missing = sorted(set(objects) - set(blades))
+    if missing:
+        raise JobError(f'{csv}: no blades of vegetation entry {missing[0]}')
+    return [(objects[entry], blades[entry]) for entry in sorted(objects)]
 
 
 def writer_name() -> str:

@@ -61,6 +61,7 @@ class SceneLayout:
     objects: list[SceneObject]
     terrain: TerrainMesh | None
     field: HeightField | None
+    vegetation: list = dataclasses.field(default_factory=list)   # world/vegetation.Blades
 
 
 def _pose(rotation: np.ndarray, translation: Sequence[float] | np.ndarray) -> np.ndarray:
@@ -241,6 +242,12 @@ def _growth(growth: dict[str, Any], seed: int, objects: list[SceneObject],
     return grown
 
 
+def _world_box(vertices: Any, matrix: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Lowest and highest corner of an object's axis-aligned box in the world."""
+    world = np.asarray(vertices, dtype=np.float64) @ matrix[:3, :3].T + matrix[:3, 3]
+    return world.min(axis=0), world.max(axis=0)
+
+
 def build_layout(scene: dict[str, Any], seed: int,
                  paths: Sequence[np.ndarray] = ()) -> SceneLayout:
     """Lay out the world of a resolved ``scene:`` mapping (see the module docstring)."""
@@ -270,6 +277,13 @@ def build_layout(scene: dict[str, Any], seed: int,
         objects += rock_objects
     if scene.get('growth'):
         objects += _growth(scene['growth'], seed, objects, found)
+    vegetation = []
+    if field is not None and scene.get('vegetation'):
+        from uw_dataset.world.vegetation import scatter_blades
+        boxes = [_world_box(found[o.mesh][0], o.matrix) for o in objects]
+        vegetation = [scatter_blades(entry, index, seed, field, boxes, paths, terrain_cfg,
+                                     float(scene.get('sand_rock_threshold', 0.836)))
+                      for index, entry in enumerate(scene['vegetation'])]
     used = {o.mesh for o in objects}
     return SceneLayout(meshes={k: v for k, v in found.items() if k in used}, objects=objects,
-                       terrain=terrain_mesh, field=field)
+                       terrain=terrain_mesh, field=field, vegetation=vegetation)
