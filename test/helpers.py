@@ -51,8 +51,11 @@ def live_scenario(duration_s: float) -> Scenario:
                          'mount': {'translation_m': [0.2, 0.0, -0.1]}})
 
 
-def render_dataset(root, sc: Scenario, blend_script: str, samples: int):
-    """Simulate ``sc`` into root/out, build a .blend with ``blend_script``, render; return out."""
+def render_dataset(root, sc: Scenario, blend_script: str, samples: int, *extra: str):
+    """Simulate ``sc`` into root/out, build a .blend with ``blend_script``, render; return out.
+
+    ``extra``: further ``render`` options (e.g. ``--preset fast``).
+    """
     import subprocess
     import sys
 
@@ -65,7 +68,7 @@ def render_dataset(root, sc: Scenario, blend_script: str, samples: int):
     subprocess.run([sys.executable, '-c', blend_script, str(root / 'scene.blend')], check=True,
                    capture_output=True)
     assert main(['-q', 'render', str(out), '--scene-blend', str(root / 'scene.blend'),
-                 '--samples', str(samples)]) == 0
+                 '--samples', str(samples), *extra]) == 0
     return out
 
 

@@ -46,8 +46,9 @@ def frames(tmp_path_factory) -> tuple[Path, np.ndarray, list]:
     root = tmp_path_factory.mktemp('geometry')
     # a far target saturates the torque: the vehicle turns fast within a few frames
     sc = scenario([[0, 0, 0, 0, 0, 0], [20, 5, 2, 30.0, -30.0, 100.0]], duration_s=0.9,
-                  threshold=0.0, extra={'sensors': {'cameras': [{'resolution': [640, 360]}]}})
-    out = render_dataset(root, sc, TEXTURED_ROOM, samples=4)
+                  threshold=0.0, extra={'sensors': {'cameras': [{'resolution': [640, 360]}],
+                                                    'lights': []}})   # B and depth only
+    out = render_dataset(root, sc, TEXTURED_ROOM, 4)
     gt = np.loadtxt(out / 'mav0' / 'cam0' / 'groundtruth.csv', delimiter=',', comments='#')
     return out, sc.vehicles[0].sensors.cameras[0].camera_matrix, gt
 
