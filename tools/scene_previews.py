@@ -69,7 +69,8 @@ def main() -> int:
 
     from uw_dataset.render.camera import add_camera, blender_camera_matrix
     from uw_dataset.render.presets import apply_preset
-    bpy.ops.wm.open_mainfile(filepath=str(args.blend))
+    bpy.context.preferences.filepaths.use_scripts_auto_execute = False
+    bpy.ops.wm.open_mainfile(filepath=str(args.blend), load_ui=False, use_scripts=False)
     scene = bpy.context.scene
     apply_preset(scene, 'balanced', args.samples)
     scene.view_settings.view_transform = 'Standard'

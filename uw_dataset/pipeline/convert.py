@@ -78,6 +78,8 @@ def _stamp(msg: Any) -> int:
 def _tf_mounts(reader: Any, conns: list) -> dict[str, np.ndarray]:
     """Pose of every frame in base_link (or the root parent) from /tf_static."""
     edges: dict[str, tuple[str, np.ndarray]] = {}
+    if not conns:                  # (rosbags reads every message for an empty list)
+        return {}
     for conn, _, raw in reader.messages(connections=conns):
         for t in reader.deserialize(raw, conn.msgtype).transforms:
             q = np.array([t.transform.rotation.w, t.transform.rotation.x,
@@ -106,8 +108,20 @@ def _deserialized(reader: Any, conn: Any) -> Iterator[Any]:
         yield reader.deserialize(raw, c2.msgtype)
 
 
+_SAFE_NAME = re.compile(r'[A-Za-z0-9_][A-Za-z0-9_.-]*')
+
+
 def _folder_name(topic: str) -> str:
-    return topic.strip('/').replace('/', '_')
+    """Return the folder of a topic (``/cam0/depth`` -> ``cam0_depth``), never a path out.
+
+    A name from a bag is untrusted: it must be letters, digits, ``_ . -`` and must not
+    start with a dot (no ``..``, no hidden or absolute names).
+    """
+    name = topic.strip('/').replace('/', '_')
+    if not _SAFE_NAME.fullmatch(name):
+        raise DatasetError(f'topic {topic!r}: not usable as a folder name (letters, digits, '
+                           '_ . - only, not starting with a dot)')
+    return name
 
 
 def _write_imus(reader: Any, conns: list, mav: Path, mounts: dict, rename: dict,

@@ -376,7 +376,9 @@ def _open_job(job_path: Path) -> _Loaded:
     from uw_dataset.render.snow_scene import add_snow
 
     job = _load_job(job_path)
-    bpy.ops.wm.open_mainfile(filepath=str(job.scene_blend))
+    # a user's .blend is untrusted: no registered text blocks, no Python driver expressions
+    bpy.context.preferences.filepaths.use_scripts_auto_execute = False
+    bpy.ops.wm.open_mainfile(filepath=str(job.scene_blend), load_ui=False, use_scripts=False)
     scene = bpy.context.scene
     _configure(scene, job.settings)
     _add_objects(scene, job.objects)

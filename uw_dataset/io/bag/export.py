@@ -182,6 +182,7 @@ def _read_png(path: Path, depth: bool) -> np.ndarray:
     return pixels
 
 
+_PLAIN_FILE = re.compile(r'[A-Za-z0-9_][A-Za-z0-9_.-]*')
 # image folder kinds whose topic is not their name (convert maps them back)
 TOPIC_OF_FOLDER = {'snow': 'snow_mask'}
 
@@ -197,6 +198,9 @@ def _camera_streams(f: rm.RosbagsFactory, veh: _Vehicle, cam: str,
         cells = line.strip().split(',')
         if len(cells) != 2 or not cells[0].isdigit():
             raise DatasetError(f'{veh.mav / cam / "data.csv"}:{number}: malformed row')
+        if not _PLAIN_FILE.fullmatch(cells[1]):       # never read a file outside data/
+            raise DatasetError(f'{veh.mav / cam / "data.csv"}:{number}: {cells[1]!r} is not a '
+                               'plain file name in data/')
         entries.append((int(cells[0]), cells[1]))
     width, height = (int(v) for v in doc['resolution'])
     intrinsics = tuple(float(v) for v in doc['intrinsics'])
