@@ -16,6 +16,7 @@ nav:
   - ROS 2: ros.md
   - Scoring an estimator: benchmarking.md
   - Benchmarks: benchmarks.md
+  - Reliability: reliability.md
   - Development: development.md
 validation:
   omitted_files: warn

@@ -75,6 +75,7 @@ def _survey(tmp_path: Path, growth: dict | None) -> Path:
     doc = yaml.safe_load((ROOT / 'config' / 'survey.yaml').read_text())
     doc['sequence'].update(duration_s=2.0)
     doc['waypoints']['poses'][1] = [3.5, -1.0, 3.0, 0, 0.45, 0.9]
+    doc['sensors']['lights'] = []            # the checks use B and depth, which lamps do not light
     if growth:
         doc['scene']['growth'] = growth
     name = 'grown' if growth else 'bare'

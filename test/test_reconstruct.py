@@ -79,28 +79,35 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path, capsys):
 
 @pytest.fixture(scope='module')
 def rendered(tmp_path_factory) -> Path:
-    """The bundled survey (config/survey.yaml): 31 frames of 320x180 beside a pipe (bpy)."""
+    """The bundled survey (config/survey.yaml) at 480x270: 31 frames beside a pipe (bpy).
+
+    Without its lamps: the test reconstructs the uniformly lit B images, which the lamps
+    do not light, and the lamps' shadow mask (E) would be half of every frame's time.
+    """
     pytest.importorskip('bpy', reason='bpy (Blender 5.0 as a module) not installed')
     pytest.importorskip('pycolmap')
-    out = tmp_path_factory.mktemp('reconstruct') / 'out'
-    assert main(['-q', 'generate', str(ROOT / 'config' / 'survey.yaml'), '-o', str(out),
+    import yaml
+    root = tmp_path_factory.mktemp('reconstruct')
+    doc = yaml.safe_load((ROOT / 'config' / 'survey.yaml').read_text())
+    doc['sensors']['cameras'][0]['resolution'] = [480, 270]
+    doc['sensors']['lights'] = []
+    (root / 'survey.yaml').write_text(yaml.safe_dump(doc))
+    assert main(['-q', 'generate', str(root / 'survey.yaml'), '-o', str(root / 'out'),
                  '--preset', 'fast', '--samples', '4']) == 0
-    return out
+    return root / 'out'
 
 
 def test_colmap_reconstructs_the_pass_accurately_with_our_intrinsics(rendered):
     import json
-    assert main(['-q', 'reconstruct', str(rendered)]) == 0
+    assert main(['-q', 'reconstruct', str(rendered), '--min-track', '6']) == 0
     record = json.loads((rendered / 'reconstruction' / 'cam0_B.json').read_text())
     sparse = rendered / 'reconstruction' / 'cam0_B' / 'sparse'
     assert record['images'] == 31 and record['registered_fraction'] >= 0.8, record
-    # measured 0.35 % / 0.13 deg / 2.8 cm on one 2-core machine, 0.42 % / 0.17 deg / 3.9 cm
-    # on another: the renders are byte-identical reruns on a machine, not across machines
+    # measured 0.08 % / 0.07 deg / 1.6 cm (359 points; docs/benchmarking.md)
     assert record['camera_ate']['rmse_of_extent'] <= 0.01, record['camera_ate']
     assert record['rotation_error_deg']['median'] <= 0.5, record
     surface = record['surface']                          # ETH3D-style, against the truth
-    # issue 17 asks 2 cm: not met at 320x180 (met at 640x360: docs/benchmarking.md)
-    assert surface['point_to_mesh_median_m'] <= 0.05, surface
+    assert surface['point_to_mesh_median_m'] <= 0.02, surface
     assert surface['accuracy']['10cm'] >= 0.7 and record['points'] > 200, surface
     assert surface['observed_points'] > 10000 and set(surface['completeness']) == \
         {'1cm', '2cm', '5cm', '10cm'}
@@ -111,12 +118,12 @@ def test_colmap_reconstructs_the_pass_accurately_with_our_intrinsics(rendered):
     assert np.array_equal(counts, mine_counts)           # --frames 1: the same 31 frames
     camera = [line for line in (sparse / 'cameras.txt').read_text().splitlines()
               if not line.startswith('#')][0].split()
-    fu = 3.4 / 6.624 * 320                               # eely500 optics at 320 px
+    fu = 3.4 / 6.624 * 480                               # eely500 optics at 480 px
     assert camera[1] == 'PINHOLE' and [float(v) for v in camera[4:]] == pytest.approx(
-        [fu, fu, 160.0, 90.0])                           # (159.5, 89.5) + COLMAP's 0.5 px
+        [fu, fu, 240.0, 135.0])                          # (239.5, 134.5) + COLMAP's 0.5 px
     tracks = [len(line.split()[8:]) // 2 for line in (sparse / 'points3D.txt').read_text()
               .splitlines() if not line.startswith('#')]
-    assert min(tracks) >= 3                              # --min-track 3 (the default)
+    assert min(tracks) >= 6                              # --min-track 6
 
 
 def test_variants_table_and_a_rerun_is_identical(rendered, capsys):

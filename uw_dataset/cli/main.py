@@ -43,6 +43,13 @@ def _add_render_quality(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--set', action='append', metavar='NAME=VALUE',
                         help='any further render job setting (render/job.py Settings), e.g. '
                              '--set view_transform=AgX; repeatable')
+    _add_force(parser)
+
+
+def _add_force(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument('--force', action='store_true',
+                        help='run even where the pre-flight estimate says the output or '
+                             'memory will not fit (docs/reliability.md)')
 
 
 def _render_options(args: argparse.Namespace) -> Any:
@@ -62,7 +69,7 @@ def _render_options(args: argparse.Namespace) -> Any:
     return RenderOptions(preset=args.preset, samples=args.samples, device=args.device,
                          deterministic=args.deterministic, extra=extra, blender=args.blender,
                          scene_blend=getattr(args, 'scene_blend', None),
-                         overwrite=args.overwrite)
+                         overwrite=args.overwrite, force=args.force)
 
 
 def parse_shard(spec: str | None) -> tuple[int, int] | None:
@@ -84,6 +91,7 @@ def _add_dataset_commands(sub: Any) -> None:
     sim.add_argument('--overwrite', action='store_true',
                      help='replace the files of an existing dataset in OUT')
     sim.add_argument('--no-progress', action='store_true', help='do not draw a progress bar')
+    _add_force(sim)
 
     plot = sub.add_parser('plot', help='draw PNG plots of a simulated dataset')
     plot.add_argument('out', type=Path, help='dataset folder written by simulate')
@@ -284,7 +292,8 @@ def _dispatch(args: argparse.Namespace) -> int:  # noqa: C901 - one branch per c
         from uw_dataset.pipeline.simulate import simulate
         with contextlib.closing(_progress(args, 'simulate', 'steps', off=args.no_progress,
                                           line_interval_s=5.0)) as bar:
-            simulate(args.scenario, args.out, overwrite=args.overwrite, progress=bar)
+            simulate(args.scenario, args.out, overwrite=args.overwrite, progress=bar,
+                     force=args.force)
     elif args.command == 'plot':
         from uw_dataset.pipeline.plots import plot
         for path in plot(args.out):
@@ -338,6 +347,17 @@ def _dispatch(args: argparse.Namespace) -> int:  # noqa: C901 - one branch per c
     return 0
 
 
+def _os_error_text(exc: OSError) -> str:
+    """One line for a failed write or read; a full disk says so (nothing half-written kept)."""
+    import errno
+    where = f'{exc.filename}: ' if exc.filename else ''
+    reason = exc.strerror or str(exc)
+    if exc.errno in (errno.ENOSPC, errno.EFBIG, errno.EDQUOT):
+        return (f'{where}{reason} (the disk is full or a file size limit was hit); no '
+                'partial file is left under a final name: free space and rerun')
+    return f'{where}{reason}'
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the process exit code."""
     parser = build_parser()
@@ -351,6 +371,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     except UwDatasetError as exc:
         sys.stderr.write(f'uw-dataset: error: {exc}\n')
+        return 1
+    except OSError as exc:          # a full disk, a file size limit, a read-only folder ...
+        sys.stderr.write(f'uw-dataset: error: {_os_error_text(exc)}\n')
         return 1
     except KeyboardInterrupt:
         sys.stderr.write('uw-dataset: interrupted\n')

@@ -159,6 +159,12 @@ class Scenario:
         return self.vehicles[0].waypoints
 
 
+# hard bounds (docs/reliability.md): a week of sequence, a 100 kHz simulation; what a run of
+# this size needs is weighed against the machine by pipeline/preflight.py
+MAX_DURATION_S = 7 * 24 * 3600.0
+MAX_SIM_HZ = 100_000
+
+
 def _parse_sequence(sec: Section) -> SequenceConfig:
     seq_id = sec.raw('id', kind='identifier')
     if isinstance(seq_id, int) and not isinstance(seq_id, bool):
@@ -168,7 +174,7 @@ def _parse_sequence(sec: Section) -> SequenceConfig:
         raise sec.error(f'must be two characters of [0-9a-zA-Z], got {seq_id!r}', 'id')
     result = SequenceConfig(
         id=seq_id,
-        duration_s=sec.number('duration_s', exclusive_minimum=0.0),
+        duration_s=sec.number('duration_s', exclusive_minimum=0.0, maximum=MAX_DURATION_S),
         end_at_last_waypoint=sec.boolean('end_at_last_waypoint', True),
         hold_s=sec.number('hold_s', 2.0, minimum=0.0),
     )
@@ -177,7 +183,7 @@ def _parse_sequence(sec: Section) -> SequenceConfig:
 
 
 def _parse_rates(sec: Section) -> RatesConfig:
-    sim_hz = sec.integer('sim_hz', 1000, minimum=1)
+    sim_hz = sec.integer('sim_hz', 1000, minimum=1, maximum=MAX_SIM_HZ)
     imu_hz = sec.number('imu_hz', 200.0, exclusive_minimum=0.0)
     camera_hz = sec.number('camera_hz', 10.0, exclusive_minimum=0.0)
     for key, rate in (('imu_hz', imu_hz), ('camera_hz', camera_hz)):

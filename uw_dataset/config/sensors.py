@@ -210,6 +210,9 @@ def _parse_mount(sec: Section, default_t: tuple[float, ...],
     return Mount(translation_m=translation, rotation=rotation)
 
 
+MAX_RESOLUTION_PX = 16384          # a side (16K); docs/reliability.md
+
+
 def _rate(sec: Section, default: float, sim_hz: int) -> float:
     rate = sec.number('rate_hz', default, exclusive_minimum=0.0)
     if not divides(rate, sim_hz):
@@ -296,6 +299,9 @@ def _parse_camera(sec: Section, index: int, rates: Any, names: set[str],
     resolution = sec.vector('resolution', 2, preset['resolution'], exclusive_minimum=0.0)
     if any(v != int(v) for v in resolution):
         raise sec.error(f'must be whole pixels, got {list(resolution)}', 'resolution')
+    if max(resolution) > MAX_RESOLUTION_PX:
+        raise sec.error(f'at most {MAX_RESOLUTION_PX} pixels a side, got {list(resolution)}',
+                        'resolution')
     lens = sec.number('lens_mm', preset['lens_mm'], exclusive_minimum=0.0)
     sensor_width = sec.number('sensor_width_mm', preset['sensor_width_mm'],
                               exclusive_minimum=0.0)

@@ -101,6 +101,16 @@ def _variant(out: Path, scenario_path: Path, name: str, document: dict, base: Sc
     return report
 
 
+def _check_fits(scenario: Scenario, out: Path, variants: int, force: bool) -> None:
+    """Refuse a run whose simulation and renders (each variant's too) will not fit."""
+    from uw_dataset.pipeline.preflight import Estimate, check_fits, estimate_render
+    from uw_dataset.pipeline.preflight import estimate_simulation
+    images = estimate_render(scenario, export=True)
+    renders = Estimate(images.disk_bytes * (1 + variants), 0.0,
+                       f'{images.what} x {1 + variants} water/condition variant(s)')
+    check_fits(estimate_simulation(scenario) + renders, out, 'generate', force=force)
+
+
 def generate(scenario_path: Path, out: Path, options: RenderOptions, *,
              progress: Progress = lambda done, total: None,
              variants: list[str] | None = None) -> Path:
@@ -122,6 +132,7 @@ def generate(scenario_path: Path, out: Path, options: RenderOptions, *,
     documents = variant_documents(document, axes) if axes else []
     for name, document in documents:        # a bad variant fails here too
         parse_scenario(copy.deepcopy(document), f'{scenario_path} (variant {name})')
+    _check_fits(wanted, out, len(documents), options.force)
     _step(0)
     _simulated(scenario_path, out, wanted, options.overwrite)
     scenario = load_simulated(out)

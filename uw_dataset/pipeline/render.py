@@ -49,6 +49,7 @@ class RenderOptions:
     blender: Path | None = None
     scene_blend: Path | None = None     # a user's .blend instead of the scenario's world
     overwrite: bool = False
+    force: bool = False                 # run past the pre-flight disk check
 
     def settings(self, seed: int) -> Settings:
         """Return the job's settings; ConfigError for a bad value."""
@@ -232,6 +233,15 @@ def frames_done(layout: DatasetLayout, job: RenderJob, indices: list[int] | None
     return count - len(frames_pending(layout, job, indices))
 
 
+def _check_fits(layout: DatasetLayout, scenario: Scenario, share: float,
+                options: RenderOptions) -> None:
+    """Refuse a render whose remaining ``share`` of frames will not fit the disk."""
+    from uw_dataset.pipeline.preflight import Estimate, check_fits, estimate_render
+    whole = estimate_render(scenario, export=True)
+    check_fits(Estimate(whole.disk_bytes * share, 0.0, f'{share:.0%} of {whole.what}'),
+               layout.root, 'render', force=options.force)
+
+
 def render(out: Path, options: RenderOptions, *, executor: Executor | None = None,
            progress: Progress = lambda done, total: None, dry_run: bool = False,
            announce: bool = False) -> int:
@@ -262,6 +272,7 @@ def render(out: Path, options: RenderOptions, *, executor: Executor | None = Non
         return estimate.print_estimate(layout, job, executor.workers or 1, options.blender)
     mine = dataclasses.replace(job, shard=list(executor.shard or (0, 1))).mine()
     kept = frames_done(layout, job, mine)
+    _check_fits(layout, scenario, (len(mine) - kept) / max(1, len(job.frames)), options)
     if announce and executor.shard is None:
         LOG.info('render: measuring a frame to estimate the render time ...')
         LOG.info('render: estimate: %s', estimate.measure_text(layout, job,

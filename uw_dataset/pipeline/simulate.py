@@ -65,8 +65,13 @@ def _vehicle_summary(spec: VehicleSpec, system: System, traj: Trajectory) -> dic
 
 
 def simulate(scenario_path: Path, out: Path, *, overwrite: bool,
-             progress: Callable[[int, int], None] = lambda done, total: None) -> None:
-    """Simulate a scenario and write trajectories, sensor data and the dataset folders."""
+             progress: Callable[[int, int], None] = lambda done, total: None,
+             force: bool = False) -> None:
+    """Simulate a scenario and write trajectories, sensor data and the dataset folders.
+
+    OutputError before anything is written if the run will not fit the disk or the
+    memory (pipeline/preflight.py) unless ``force``.
+    """
     from uw_dataset import __version__
     from uw_dataset.config.scenario import dump_scenario_yaml, load_scenario
     from uw_dataset.core.dataset import synthesize_vehicle
@@ -75,7 +80,9 @@ def simulate(scenario_path: Path, out: Path, *, overwrite: bool,
     from uw_dataset.io.output import atomic_write_text, output_folder
     from uw_dataset.pipeline.dataset_writer import write_dataset
 
+    from uw_dataset.pipeline.preflight import check_fits, estimate_simulation
     scenario = load_scenario(scenario_path)
+    check_fits(estimate_simulation(scenario), out, 'simulate', force=force)
     systems = [build_system(scenario, i) for i in range(len(scenario.vehicles))]
     layout = DatasetLayout(out)
     markers = (layout.resolved.name, layout.trajectory('0').name)

@@ -457,6 +457,30 @@ def _claim(files: dict[str, Path]):
                 lock.unlink(missing_ok=True)
 
 
+# the most a frame's files take a pixel (float EXRs of A, B and the passes, the .npy
+# ground truth), and its largest file: Blender does not report a failed image write, so
+# a frame starts only where it fits, and a full disk stops the render between frames
+FRAME_BYTES_PER_PIXEL = 200
+FILE_BYTES_PER_PIXEL = 100
+
+
+def _check_room(folder: Path, width: int, height: int) -> None:
+    """Raise JobError unless a ``width`` x ``height`` frame fits the disk and the size limit."""
+    import resource
+    import shutil
+    folder.mkdir(parents=True, exist_ok=True)
+    need, free = width * height * FRAME_BYTES_PER_PIXEL, shutil.disk_usage(folder).free
+    if free < need:
+        raise JobError(f'{folder}: {free / 1e6:.1f} MB free, a {width}x{height} frame needs '
+                       f'up to {need / 1e6:.1f} MB (the disk is full): free space and rerun, '
+                       'every finished frame is kept')
+    limit = resource.getrlimit(resource.RLIMIT_FSIZE)[0]
+    if limit != resource.RLIM_INFINITY and limit < width * height * FILE_BYTES_PER_PIXEL:
+        raise JobError(f'{folder}: the file size limit ({limit} bytes) is below what a '
+                       f'{width}x{height} frame\'s images need (a file size limit was hit): '
+                       'raise it and rerun, every finished frame is kept')
+
+
 def _render_index(loaded: _Loaded, index: int) -> float | None:
     """Render frame ``index`` of the job unless it is done; its seconds, or None if done."""
     job, scene = loaded.job, loaded.scene
@@ -468,9 +492,15 @@ def _render_index(loaded: _Loaded, index: int) -> float | None:
         if is_done(files):                 # rendered by another process while we waited
             return None
         optics = job.cameras[frame.camera]
+        _check_room(files['done'].parent, optics.width, optics.height)
         scene.render.resolution_x = optics.width
         scene.render.resolution_y = optics.height
-        return _render_frame(loaded, frame, files)
+        try:
+            return _render_frame(loaded, frame, files)
+        except BaseException:               # a full disk, a kill: no half-written file left
+            for path in files.values():
+                _tmp(path).unlink(missing_ok=True)
+            raise
 
 
 def run_job(job_path: Path) -> int:

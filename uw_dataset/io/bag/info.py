@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import contextlib
+import errno
 from pathlib import Path
 from typing import Iterator
 
@@ -26,8 +27,11 @@ def reading_bag(path: Path, dst: Path | None = None) -> Iterator[None]:
     except UwDatasetError:
         raise
     except OSError as exc:
-        if dst is not None and exc.filename and str(exc.filename).startswith(str(dst)):
-            raise OutputError(f'{dst}: cannot write: {exc.strerror or exc}') from None
+        full = exc.errno in (errno.ENOSPC, errno.EFBIG, errno.EDQUOT)
+        if dst is not None and (full or (exc.filename and
+                                         str(exc.filename).startswith(str(dst)))):
+            why = ' (the disk is full or a file size limit was hit)' if full else ''
+            raise OutputError(f'{dst}: cannot write: {exc.strerror or exc}{why}') from None
         raise DatasetError(f'{path}: cannot read bag: {exc.strerror or exc}') from None
     except Exception as exc:  # noqa: BLE001 - any decoder error of untrusted bytes
         text = str(exc).splitlines()[0] if str(exc) else ''
