@@ -260,3 +260,38 @@ def test_slurm_renders_through_dask_jobqueue_job_scripts(tmp_path, monkeypatch):
     assert [k for k in serial if serial[k] != slurm[k]] == []
     manifest = json.loads((outs['slurm'] / 'render' / 'manifest.json').read_text())
     assert manifest['frames_rendered'] == 6
+
+
+def test_a_remote_scheduler_needs_tls_and_a_tls_scheduler_renders(tmp_path, capsys):
+    """Plain TCP to another host is refused unless --insecure; TLS (distributed's own
+    temporary certificates) renders and gives the frames of plain local workers."""
+    pytest.importorskip('cryptography', reason='cryptography makes the test certificates')
+    from distributed import LocalCluster
+    from distributed.security import Security
+    outs, opts = _setup(tmp_path, ('local', 'tls'), duration_s=0.2)
+    refused = [(['--scheduler', 'tcp://10.255.255.1:8786'], 'needs TLS'),
+               (['--scheduler', 'tls://127.0.0.1:8786'], 'needs --tls-ca-file'),
+               (['--scheduler', 'tcp://127.0.0.1:8786', '--tls-cert', 'x.pem'],
+                'go together'),
+               (['--scheduler', '10.255.255.1:8786'], 'needs TLS')]
+    for args, message in refused:
+        capsys.readouterr()
+        assert main(['render', str(outs['tls']), *opts, *args]) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and message in err[0], err
+    security = Security.temporary()
+    files = []
+    for name in ('tls_ca_file', 'tls_client_cert', 'tls_client_key'):
+        path = tmp_path / f'{name}.pem'
+        path.write_text(getattr(security, name))
+        files.append(str(path))
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=True, protocol='tls',
+                      security=security, dashboard_address=None) as cluster:
+        address = cluster.scheduler_address
+        assert address.startswith('tls://')
+        assert main(['-q', 'render', str(outs['tls']), *opts, '--scheduler', address,
+                     '--tls-ca-file', files[0], '--tls-cert', files[1],
+                     '--tls-key', files[2]]) == 0
+    assert main(['-q', 'render', str(outs['local']), *opts, '--workers', '1']) == 0
+    local, tls = _outputs(outs['local']), _outputs(outs['tls'])
+    assert sorted(local) == sorted(tls) and [k for k in local if local[k] != tls[k]] == []

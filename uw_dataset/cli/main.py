@@ -72,6 +72,16 @@ def _render_options(args: argparse.Namespace) -> Any:
                          overwrite=args.overwrite, force=args.force)
 
 
+def _tls_files(args: argparse.Namespace) -> tuple[str, str, str] | None:
+    """Return the three TLS files of ``render --scheduler`` (all or none), as given."""
+    files = (args.tls_ca_file, args.tls_cert, args.tls_key)
+    if not any(files):
+        return None
+    if not all(files):
+        raise ConfigError('--tls-ca-file, --tls-cert and --tls-key go together (all three)')
+    return (str(files[0]), str(files[1]), str(files[2]))
+
+
 def parse_shard(spec: str | None) -> tuple[int, int] | None:
     """``K/N`` -> (K, N) with 0 <= K < N; None stays None."""
     import re
@@ -184,7 +194,13 @@ def _add_render_commands(sub: Any) -> None:
     ren.add_argument('--workers', type=int, metavar='N',
                      help='render on a local Dask cluster of N worker processes')
     ren.add_argument('--scheduler', metavar='ADDRESS',
-                     help='render on an existing Dask cluster (e.g. tcp://host:8786)')
+                     help='render on an existing Dask cluster (tls://host:8786 with the three '
+                          'TLS files; plain tcp:// to another host needs --insecure)')
+    ren.add_argument('--tls-ca-file', metavar='PEM', help='CA certificate of the scheduler')
+    ren.add_argument('--tls-cert', metavar='PEM', help='client certificate for the scheduler')
+    ren.add_argument('--tls-key', metavar='PEM', help='client private key for the scheduler')
+    ren.add_argument('--insecure', action='store_true',
+                     help='allow plain TCP to a scheduler on another host')
     ren.add_argument('--slurm', type=Path, metavar='CONFIG.yaml',
                      help='render on SLURM via dask-jobqueue (options file, docs/cluster.md)')
     ren.add_argument('--dry-run', action='store_true',
@@ -318,7 +334,8 @@ def _dispatch(args: argparse.Namespace) -> int:  # noqa: C901 - one branch per c
     elif args.command == 'render':
         from uw_dataset.pipeline.render import Executor, render
         executor = Executor(shard=parse_shard(args.shard), workers=args.workers,
-                            scheduler=args.scheduler, slurm=args.slurm)
+                            scheduler=args.scheduler, slurm=args.slurm, tls=_tls_files(args),
+                            insecure=args.insecure)
         with contextlib.closing(_progress(args, 'render', 'frames')) as bar:
             render(args.out, _render_options(args), executor=executor, progress=bar,
                    dry_run=args.dry_run)

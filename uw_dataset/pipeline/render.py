@@ -73,6 +73,8 @@ class Executor:
     workers: int | None = None          # a local Dask cluster of N processes
     scheduler: str | None = None        # an existing Dask scheduler
     slurm: Path | None = None           # dask-jobqueue options file
+    tls: tuple[str, str, str] | None = None     # CA, certificate, key for a tls:// scheduler
+    insecure: bool = False              # plain TCP to a scheduler on another host
 
     @property
     def dask(self) -> bool:
@@ -335,7 +337,8 @@ def _render_on_dask(layout: DatasetLayout, job: RenderJob, blender: Path | None,
     try:
         client, cluster = dask_render.open_cluster(workers=executor.workers,
                                                    scheduler=executor.scheduler,
-                                                   slurm=executor.slurm)
+                                                   slurm=executor.slurm, tls=executor.tls,
+                                                   insecure=executor.insecure)
     except dask_render.ClusterError as exc:
         raise ConfigError(str(exc)) from None
     start = time.monotonic()

@@ -108,8 +108,42 @@ def _record(job_path: str, index: int) -> dict[str, Any]:
     return {} if record is None else {'worker': record.writer, 'seconds': record.seconds}
 
 
+_LOCAL_HOSTS = ('localhost', '127.0.0.1', '::1')
+
+
+def scheduler_security(address: str, tls: tuple[str, str, str] | None, insecure: bool):
+    """Return distributed's Security for ``address`` (None: plain TCP), or ClusterError.
+
+    A scheduler on another host is reached with TLS only (``tls``: CA, certificate and
+    key files, and a ``tls://`` address) unless ``insecure`` says plain TCP on purpose:
+    render jobs carry paths and run code on the workers.
+    """
+    from urllib.parse import urlsplit
+    scheme, host = (urlsplit(address).scheme, urlsplit(address).hostname) if '://' in address \
+        else ('tcp', address.rsplit(':', 1)[0].strip('[]'))
+    if tls is not None:
+        if scheme != 'tls':
+            raise ClusterError(f'--scheduler {address}: TLS files given: the address must be '
+                               f'tls://{host}:PORT')
+        for option, path in zip(('--tls-ca-file', '--tls-cert', '--tls-key'), tls):
+            if not Path(path).is_file():
+                raise ClusterError(f'{option} {path}: no such file')
+        from distributed.security import Security
+        return Security(tls_ca_file=tls[0], tls_client_cert=tls[1], tls_client_key=tls[2],
+                        require_encryption=True)
+    if scheme == 'tls':
+        raise ClusterError(f'--scheduler {address}: a tls:// address needs --tls-ca-file, '
+                           '--tls-cert and --tls-key')
+    if host not in _LOCAL_HOSTS and not str(host).startswith('127.') and not insecure:
+        raise ClusterError(f'--scheduler {address}: a scheduler on another host needs TLS '
+                           '(--tls-ca-file, --tls-cert, --tls-key and a tls:// address) or '
+                           '--insecure (docs/cluster.md)')
+    return None
+
+
 def open_cluster(*, workers: int | None = None, scheduler: str | None = None,
-                 slurm: Path | None = None):
+                 slurm: Path | None = None, tls: tuple[str, str, str] | None = None,
+                 insecure: bool = False):
     """Return (client, cluster or None) for one of the three executors."""
     import logging
     for name in ('distributed', 'dask'):          # their INFO lines would drown ours
@@ -119,8 +153,9 @@ def open_cluster(*, workers: int | None = None, scheduler: str | None = None,
     except ImportError:
         raise ClusterError('Dask is not installed: pip install "uw_dataset[cluster]"') from None
     if scheduler is not None:
+        security = scheduler_security(scheduler, tls, insecure)
         try:
-            return Client(scheduler, timeout='10s'), None
+            return Client(scheduler, timeout='10s', security=security), None
         except (OSError, TimeoutError) as exc:
             raise ClusterError(f'--scheduler {scheduler}: cannot reach the Dask scheduler '
                                f'({type(exc).__name__}: {exc})') from None
