@@ -115,3 +115,23 @@ def test_a_bag_of_one_imu_without_tf_static_converts(tmp_path):
                  'euroc']) == 0
     rows = (tmp_path / 'dst' / 'mav0' / 'imu0' / 'data.csv').read_text().splitlines()
     assert len(rows) == 3 and rows[2].startswith('5000000,')
+
+
+def test_oversized_meshes_and_blends_are_refused_before_loading(tmp_path, capsys):
+    """Size limits (docs/reliability.md), checked on sparse files: nothing is read."""
+    import yaml
+    mesh, blend = tmp_path / 'huge.ply', tmp_path / 'huge.blend'
+    for path, size in ((mesh, 2 * 2 ** 30 + 1), (blend, 8 * 2 ** 30 + 1)):
+        with open(path, 'wb') as stream:
+            stream.write(b'x')
+            stream.truncate(size)
+    doc = yaml.safe_load((ROOT / 'config' / 'demo.yaml').read_text())
+    doc['scene'] = {'terrain': {'kind': 'mesh', 'mesh': {'path': str(mesh)}}}
+    (tmp_path / 's.yaml').write_text(yaml.safe_dump(doc))
+    assert main(['simulate', str(tmp_path / 's.yaml'), '-o', str(tmp_path / 'o')]) == 2
+    assert 'scene.terrain.mesh.path' in capsys.readouterr().err
+    assert main(['-q', 'simulate', str(ROOT / 'config' / 'demo.yaml'), '-o',
+                 str(tmp_path / 'demo')]) == 0
+    assert main(['render', str(tmp_path / 'demo'), '--scene-blend', str(blend)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and 'larger than 8 GiB (the .blend size limit)' in err[0], err

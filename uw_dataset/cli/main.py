@@ -375,6 +375,15 @@ def _os_error_text(exc: OSError) -> str:
     return f'{where}{reason}'
 
 
+# every character str.splitlines() breaks at, and NUL, shown escaped: one error, one line
+_LINE_BREAKS = {ord(c): repr(c)[1:-1] for c in '\n\r\x0b\x0c\x1c\x1d\x1e\x85\u2028\u2029\x00'}
+
+
+def _error_line(text: str) -> None:
+    """Write the one error line (a key or name with a line break in it stays on it)."""
+    sys.stderr.write(f'uw-dataset: error: {text.translate(_LINE_BREAKS)}\n')
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the process exit code."""
     parser = build_parser()
@@ -384,13 +393,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         return _dispatch(args)
     except (ConfigError, OutputError) as exc:
-        sys.stderr.write(f'uw-dataset: error: {exc}\n')
+        _error_line(str(exc))
         return 2
     except UwDatasetError as exc:
-        sys.stderr.write(f'uw-dataset: error: {exc}\n')
+        _error_line(str(exc))
         return 1
     except OSError as exc:          # a full disk, a file size limit, a read-only folder ...
-        sys.stderr.write(f'uw-dataset: error: {_os_error_text(exc)}\n')
+        _error_line(_os_error_text(exc))
         return 1
     except KeyboardInterrupt:
         sys.stderr.write('uw-dataset: interrupted\n')

@@ -53,6 +53,7 @@ three (thesis table 5.1 assets), the thesis water (table 5.2), no markers.
 from __future__ import annotations
 
 import dataclasses
+import os
 from pathlib import Path
 from typing import Any
 
@@ -68,6 +69,7 @@ __all__ = ['MarkerPlatform', 'SceneConfig', 'TerrainConfig', 'TerrainMesh', 'Pip
 ARUCO_DICTIONARIES = ('DICT_4X4_50', 'DICT_4X4_100', 'DICT_5X5_50', 'DICT_5X5_100',
                       'DICT_6X6_50', 'DICT_6X6_250', 'DICT_ARUCO_ORIGINAL')
 MESH_SUFFIXES = ('.obj', '.ply', '.gltf', '.glb', '.fbx')
+MAX_MESH_BYTES = 2 * 2 ** 30       # a terrain mesh file (docs/reliability.md)
 
 # Principled Volume settings of the world. thesis = table 5.2 (Trondheim fjord at
 # 90 m); the others are ours: clear ocean water, green coastal water, a turbid harbour.
@@ -304,6 +306,9 @@ def _parse_mesh(sec: Section) -> TerrainMesh:
         with open(resolved, 'rb') as stream:
             if not stream.read(1):
                 raise sec.error(f'{resolved}: empty file', 'path')
+            if os.fstat(stream.fileno()).st_size > MAX_MESH_BYTES:
+                raise sec.error(f'{resolved}: larger than {MAX_MESH_BYTES // 2 ** 30} GiB '
+                                '(the terrain mesh size limit)', 'path')
     except FileNotFoundError:
         raise sec.error(f'{resolved}: no such mesh file', 'path') from None
     except OSError as exc:

@@ -77,6 +77,8 @@ def read_opencv_yaml(path: Path) -> dict[str, Any]:
         text = path.read_text(encoding='utf-8')
     except FileNotFoundError:
         raise DatasetError(f'{path}: no such file') from None
+    except UnicodeDecodeError:
+        raise DatasetError(f'{path}: not UTF-8 text') from None
     if text.startswith('%YAML:'):
         text = text.split('\n', 1)[1] if '\n' in text else ''
     try:

@@ -27,7 +27,7 @@ import numpy as np
 from uw_dataset.base.rotations import matrix_quaternion_wxyz, quaternion_wxyz_matrix
 from uw_dataset.errors import ConfigError, DatasetError, OutputError
 from uw_dataset.io.bag.export import TOPIC_OF_FOLDER, build_bag, check_topics
-from uw_dataset.io.bag.info import reading_bag
+from uw_dataset.io.bag.info import reading_bag, reading_folder
 # what the depth column of a converted pressure stream assumes (a bag does not say):
 # the scenario defaults of section ``environment``
 from uw_dataset.config.sensors import ATMOSPHERE_PA, GRAVITY_M_S2, WATER_DENSITY_KG_M3
@@ -418,8 +418,9 @@ def convert(src: Path, dst: Path, *, to: str | None = None, select: list[str] | 
     if is_euroc:
         if to != 'bag':
             raise ConfigError(f'--to {to}: an EuRoC folder converts to a bag only')
-        build_bag(src, dst, compression=compression, select=select, rename=rename,
-                  scenario_file=DatasetLayout(src).resolved)
+        with reading_folder(src):
+            build_bag(src, dst, compression=compression, select=select, rename=rename,
+                      scenario_file=DatasetLayout(src).resolved)
         return f'EuRoC folder {src} -> rosbag2 bag {dst}'
     if to not in ('ros1', 'euroc'):
         raise ConfigError(f'--to {to}: a rosbag2 bag converts to euroc or ros1')

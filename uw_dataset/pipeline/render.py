@@ -65,6 +65,9 @@ class RenderOptions:
                         seed=seed, deterministic=self.deterministic, **self.extra)
 
 
+MAX_SCENE_BLEND_BYTES = 8 * 2 ** 30     # a user's --scene-blend (docs/reliability.md)
+
+
 @dataclass
 class Executor:
     """Where the frames are rendered: here, one shard (K, N), or a Dask cluster."""
@@ -259,8 +262,12 @@ def render(out: Path, options: RenderOptions, *, executor: Executor | None = Non
     layout, executor = DatasetLayout(out), executor or Executor()
     options.settings(0)                     # a bad setting fails before anything else
     scenario = load_simulated(out)
-    if options.scene_blend is not None and not Path(options.scene_blend).exists():
+    if options.scene_blend is not None and not Path(options.scene_blend).is_file():
         raise ConfigError(f'{options.scene_blend}: no such scene file')
+    if options.scene_blend is not None and \
+            Path(options.scene_blend).stat().st_size > MAX_SCENE_BLEND_BYTES:
+        raise ConfigError(f'{options.scene_blend}: larger than '
+                          f'{MAX_SCENE_BLEND_BYTES // 2 ** 30} GiB (the .blend size limit)')
     check_blender(options.blender)
     job, poses = build_job(layout, scenario, options)
     _claim_render_dir(layout, job, overwrite=options.overwrite, shard=executor.shard)

@@ -10,7 +10,7 @@ from typing import Iterator
 
 from uw_dataset.errors import DatasetError, OutputError, UwDatasetError
 
-__all__ = ['bag_summary', 'reading_bag']
+__all__ = ['bag_summary', 'reading_bag', 'reading_folder']
 
 
 @contextlib.contextmanager
@@ -37,6 +37,24 @@ def reading_bag(path: Path, dst: Path | None = None) -> Iterator[None]:
         text = str(exc).splitlines()[0] if str(exc) else ''
         raise DatasetError(f'{path}: cannot read bag ({type(exc).__name__}'
                            f'{": " + text if text else ""})') from None
+
+
+@contextlib.contextmanager
+def reading_folder(path: Path) -> Iterator[None]:
+    """Turn what a malformed EuRoC folder makes our readers raise into one DatasetError.
+
+    A folder from elsewhere is untrusted input like a bag: a sensor.yaml without a key,
+    a cell that is not a number, a file that is not text. Our own errors and OSErrors
+    (a full disk) pass through.
+    """
+    try:
+        yield
+    except (UwDatasetError, OSError):
+        raise
+    except (KeyError, ValueError, TypeError, IndexError, AttributeError) as exc:
+        text = str(exc).splitlines()[0] if str(exc) else ''
+        raise DatasetError(f'{path}: malformed EuRoC folder ({type(exc).__name__}'
+                           f'{": " + text[:200] if text else ""})') from None
 
 
 def bag_summary(path: Path) -> str:
