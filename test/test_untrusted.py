@@ -135,3 +135,28 @@ def test_oversized_meshes_and_blends_are_refused_before_loading(tmp_path, capsys
     assert main(['render', str(tmp_path / 'demo'), '--scene-blend', str(blend)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and 'larger than 8 GiB (the .blend size limit)' in err[0], err
+
+
+@pytest.mark.parametrize('topic', ['/../image_raw', '/cam0/../../image_raw', '/../../x/y'])
+def test_image_topics_of_a_bag_never_place_files_outside_the_destination(
+        tmp_path, capsys, topic):
+    """Image files are named <stamp>.png in a folder named from the topic: refused or kept
+    inside the destination, never written elsewhere."""
+    from uw_dataset.io.bag import messages as rm
+    from uw_dataset.io.bag.writer import BagWriter
+    f = rm.RosbagsFactory()
+    with BagWriter(tmp_path / 'bag', f.typestore) as bag:
+        bag.add_topic(topic, 'sensor_msgs/msg/Image')
+        for stamp in (0, 100_000_000):
+            bag.write(topic, stamp, rm.image_msg(f, stamp, 'cam0_optical',
+                                                 np.full((4, 6), 9, np.uint8)))
+    dst = tmp_path / 'inner' / 'dst'
+    dst.parent.mkdir()
+    before = _files_under(tmp_path)
+    code = main(['-q', 'convert', str(tmp_path / 'bag'), str(dst), '--to', 'euroc'])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 0 or (len(err) == 1 and 'not usable as a folder name' in err[0]), err
+    outside = {p for p in _files_under(tmp_path) - before if not p.startswith('inner/dst')}
+    assert outside == set()
+    if code == 0:
+        assert sorted(p.name for p in dst.rglob('*.png')) == ['0.png', '100000000.png']
