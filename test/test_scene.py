@@ -388,3 +388,17 @@ def test_generate_makes_the_whole_dataset_with_a_report(tmp_path, capsys):
     assert main(['-q', 'generate', str(tmp_path / 'other.yaml'), '-o', str(out)]) == 2
     assert 'rendered frames); pass --overwrite to replace it' in capsys.readouterr().err
     assert (out / 'report' / 'report.md').read_text() == report
+
+
+@needs_bpy
+def test_an_empty_world_is_a_scene_of_water_alone(tmp_path):
+    """No terrain and no pipeline: an empty scene.ply, not a crash of the builder."""
+    from uw_dataset.render.scene_builder import read_ply
+    sc = scenario([[0, 0, 0, 0, 0, 0], [1, 0, 0, 0, 0, 0]], duration_s=1.0,
+                  extra={'scene': {'terrain': {'kind': 'none'}, 'pipeline': {'enabled': False}}})
+    (tmp_path / 's.yaml').write_text(dump_scenario_yaml(sc))
+    assert main(['-q', 'scene', str(tmp_path / 's.yaml'), '-o', str(tmp_path / 'out')]) == 0
+    vertices, faces, owner = read_ply(tmp_path / 'out' / 'scene' / 'scene.ply')
+    assert vertices.shape == (0, 3) and faces.shape == (0, 3) and owner.shape == (0,)
+    assert (tmp_path / 'out' / 'scene' / 'objects.csv').read_text().splitlines() == [
+        'index,name,kind,x,y,z,qw,qx,qy,qz']

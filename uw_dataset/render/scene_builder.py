@@ -334,6 +334,8 @@ def _export(rows: list, output_dir: Path) -> dict[str, Any]:
         q = matrix_quaternion_wxyz(m[:3, :3])
         lines.append(f'{index},{name},{kind},' + ','.join(repr(float(c)) for c in
                                                           (*m[:3, 3], *q)))
+    if not rows:                             # an empty world (no terrain, no objects): water
+        all_v, all_t, all_o = [np.zeros((0, 3))], [np.zeros((0, 3), np.int64)], [np.zeros(0)]
     vertices, triangles = np.concatenate(all_v), np.concatenate(all_t)
     ply = output_dir / SCENE_MESH
     write_ply(_tmp(ply), vertices, triangles, np.concatenate(all_o))
