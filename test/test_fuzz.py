@@ -172,45 +172,41 @@ def _outside(root: Path, before: set[str], inside: Path) -> list[str]:
     return sorted(p for p in now - before if not p.startswith(str(inside)))
 
 
-def test_mutated_bags_give_one_line_and_write_only_into_the_destination(small_dataset,
-                                                                        tmp_path, capsys):
-    rng = random.Random(22)
-    for case in range(BAGS):
-        bag = tmp_path / f'bag{case}'
-        what = _mutated_copy(small_dataset / 'bag', bag, rng)
+def _try_mutations(tmp_path: Path, capsys: Any, cases: int, seed: int, copy_of: Any,
+                   commands: Any) -> None:
+    """``cases`` damaged copies (``copy_of(case, rng)`` -> (source, what)) through
+    ``commands(source, dst)``: exit 0 or one line, nothing written outside ``dst``."""
+    rng = random.Random(seed)
+    for case in range(cases):
+        source, what = copy_of(case, rng)
         dst = tmp_path / f'dst{case}'
         before = {str(p) for p in tmp_path.rglob('*')}
-        for args in (['info', str(bag)], ['convert', str(bag), str(dst), '--to', 'euroc']):
+        for args in commands(source, dst):
             capsys.readouterr()
             with _deadline():
                 code = main(args)
-            out = capsys.readouterr()
             try:
-                _one_line_or_success(code, out.err)
+                _one_line_or_success(code, capsys.readouterr().err)
             except AssertionError as exc:
                 raise AssertionError(f'{what}: {args[0]}: {exc}') from None
         assert _outside(tmp_path, before, dst) == [], what
-        shutil.rmtree(bag)
+        shutil.rmtree(source)
         shutil.rmtree(dst, ignore_errors=True)
+
+
+def test_mutated_bags_give_one_line_and_write_only_into_the_destination(small_dataset,
+                                                                        tmp_path, capsys):
+    def copy_of(case: int, rng: random.Random) -> tuple[Path, str]:
+        bag = tmp_path / f'bag{case}'
+        return bag, _mutated_copy(small_dataset / 'bag', bag, rng)
+    _try_mutations(tmp_path, capsys, BAGS, 22, copy_of, lambda bag, dst: (
+        ['info', str(bag)], ['convert', str(bag), str(dst), '--to', 'euroc']))
 
 
 def test_mutated_euroc_folders_give_one_line_and_write_only_into_the_destination(
         small_dataset, tmp_path, capsys):
-    rng = random.Random(23)
-    for case in range(FOLDERS):
+    def copy_of(case: int, rng: random.Random) -> tuple[Path, str]:
         folder = tmp_path / f'euroc{case}'
-        what = _mutated_copy(small_dataset / 'mav0', folder / 'mav0', rng)
-        dst = tmp_path / f'bag{case}'
-        before = {str(p) for p in tmp_path.rglob('*')}
-        for args in (['convert', str(folder), str(dst), '--to', 'bag'],):
-            capsys.readouterr()
-            with _deadline():
-                code = main(args)
-            out = capsys.readouterr()
-            try:
-                _one_line_or_success(code, out.err)
-            except AssertionError as exc:
-                raise AssertionError(f'{what}: {args[0]}: {exc}') from None
-        assert _outside(tmp_path, before, dst) == [], what
-        shutil.rmtree(folder)
-        shutil.rmtree(dst, ignore_errors=True)
+        return folder, _mutated_copy(small_dataset / 'mav0', folder / 'mav0', rng)
+    _try_mutations(tmp_path, capsys, FOLDERS, 23, copy_of, lambda folder, dst: (
+        ['convert', str(folder), str(dst), '--to', 'bag'],))
