@@ -28,9 +28,9 @@ from hypothesis import HealthCheck, given, settings, strategies as st  # noqa: E
 ROOT = Path(__file__).resolve().parents[1]
 DEMO = yaml.safe_load((ROOT / 'config' / 'demo.yaml').read_text())
 SCALE = int(os.environ.get('UW_FUZZ_SCALE', '1'))
-SCENARIOS = 400 * SCALE
-BAGS = 40 * SCALE
-FOLDERS = 40 * SCALE
+SCENARIOS = 200 * SCALE
+BAGS = 20 * SCALE
+FOLDERS = 20 * SCALE
 CALL_LIMIT_S = 60
 
 

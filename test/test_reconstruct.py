@@ -127,7 +127,10 @@ def test_colmap_reconstructs_the_pass_accurately_with_our_intrinsics(rendered):
 
 
 def test_variants_table_and_a_rerun_is_identical(rendered, capsys):
-    """A variant of the same images (hard links) gives the same model: one thread, one seed."""
+    """A variant of the same images (hard links) gives the same model: one thread, one seed.
+
+    Every second frame (``--frames 2``, 16 of 31): the rerun's identity, not the accuracy.
+    """
     import json
     import os
     base_sparse = rendered / 'reconstruction' / 'cam0_B' / 'sparse' / 'points3D.txt'
@@ -146,13 +149,13 @@ def test_variants_table_and_a_rerun_is_identical(rendered, capsys):
     (empty / 'mav0' / 'cam0' / 'sensor.yaml').write_bytes(
         (rendered / 'mav0' / 'cam0' / 'sensor.yaml').read_bytes())
     capsys.readouterr()
-    assert main(['-q', 'reconstruct', str(rendered), '--variants']) == 0
+    assert main(['-q', 'reconstruct', str(rendered), '--variants', '--frames', '2']) == 0
     table = capsys.readouterr().out.splitlines()
     assert table[0].startswith('| variant | registered |') and len(table) == 5, table
     rows = {line.split(' | ')[0].strip('| '): line for line in table[2:]}
-    assert 'not rendered' in rows['unrendered'] and '| 31/31 |' in rows['same']
+    assert 'not rendered' in rows['unrendered'] and '| 16/16 |' in rows['same']
     assert rows['base'].split(' | ')[1:] == rows['same'].split(' | ')[1:]
     assert (twin / 'reconstruction' / 'cam0_B' / 'sparse' / 'points3D.txt').read_bytes() == \
         base_sparse.read_bytes()
     summary = json.loads((rendered / 'reconstruction' / 'variants_cam0_B.json').read_text())
-    assert summary['unrendered'] is None and summary['same']['registered'] == 31
+    assert summary['unrendered'] is None and summary['same']['registered'] == 16

@@ -54,9 +54,11 @@ def test_killed_renders_resume_to_the_same_output(tmp_path):
         time.sleep(float(rng.uniform(0.5, 4.0)))
         os.killpg(proc.pid, signal.SIGKILL)
         proc.wait()
-        # never a truncated file under a final name: every final file is complete
-        for png in (outs['killed'] / 'render' / 'worker').rglob('*.npy'):
-            np.load(png)
+        # never a truncated file under a final name: every final file is complete (a
+        # killed writer's hidden .<name>.tmp-<host>-<pid> file may be, and is never used)
+        for array in (outs['killed'] / 'render' / 'worker').rglob('*.npy'):
+            if not array.name.startswith('.'):
+                np.load(array)
     assert main(cmd) == 0
     straight, killed = _files(outs['straight']), _files(outs['killed'])
     assert sorted(straight) == sorted(killed)
