@@ -18,8 +18,8 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ['euler_xyz_matrix', 'body_rates', 'matrix_quaternion_wxyz', 'quaternion_wxyz_matrix',
-           'skew', 'rotation_angle_rad', 'quaternions_wxyz_matrices']
+__all__ = ['euler_xyz_matrix', 'matrix_euler_xyz', 'body_rates', 'matrix_quaternion_wxyz',
+           'quaternion_wxyz_matrix', 'skew', 'rotation_angle_rad', 'quaternions_wxyz_matrices']
 
 
 def _axis_rotations(theta: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -46,6 +46,17 @@ def euler_xyz_matrix(theta: np.ndarray) -> np.ndarray:
     rx, ry, rz = _axis_rotations(np.asarray(theta, dtype=float))
     out = rz @ ry @ rx
     return out[0] if single else out
+
+
+def matrix_euler_xyz(rotations: np.ndarray) -> np.ndarray:
+    """Inverse of :func:`euler_xyz_matrix` for (N, 3, 3) rotations with |pitch| < 90 deg.
+
+    Returns (N, 3) [roll, pitch, yaw]: Blender's XYZ Euler order (R = Rz Ry Rx).
+    """
+    r = np.asarray(rotations)
+    return np.column_stack([np.arctan2(r[:, 2, 1], r[:, 2, 2]),
+                            -np.arcsin(np.clip(r[:, 2, 0], -1.0, 1.0)),
+                            np.arctan2(r[:, 1, 0], r[:, 0, 0])])
 
 
 def body_rates(theta: np.ndarray, dtheta: np.ndarray,

@@ -18,7 +18,8 @@ from typing import Any
 
 import numpy as np
 
-from uw_dataset.world.vegetation import Blades, blade_prototype, blade_rotations, euler_xyz_rad
+from uw_dataset.base.rotations import matrix_euler_xyz
+from uw_dataset.world.vegetation import Blades, blade_prototype, blade_rotations
 
 __all__ = ['VEGETATION_PASS_INDEX', 'PREFIX', 'add_vegetation', 'sway', 'vegetation_objects']
 
@@ -59,7 +60,7 @@ def _set_vector(mesh: Any, name: str, values: np.ndarray) -> None:
 
 def sway(obj: Any, blades: Blades, stamp_s: float | None) -> None:
     """Turn the blades of ``obj`` to their pose at ``stamp_s`` (None: at rest)."""
-    _set_vector(obj.data, 'uw_rotation', euler_xyz_rad(blade_rotations(blades, stamp_s)))
+    _set_vector(obj.data, 'uw_rotation', matrix_euler_xyz(blade_rotations(blades, stamp_s)))
     obj.data.update()
 
 

@@ -21,6 +21,8 @@ from typing import Any
 
 import numpy as np
 
+from uw_dataset.base.rotations import euler_xyz_matrix
+
 __all__ = ['GROWTH_KINDS', 'barnacle_mesh', 'scatter_barnacles', 'mesh_area_m2', 'triangles']
 
 # the object kinds of the world (world/scene_layout.py) that growth can cover
@@ -116,10 +118,8 @@ def scatter_barnacles(vertices: np.ndarray, faces: Any, growth: dict[str, Any],
     spin = rng.uniform(0.0, 2 * np.pi, count)
     unit_v, unit_f = barnacle_mesh()
     frames = _frames_on(normals)
-    c, s = np.cos(spin), np.sin(spin)
-    turn = np.zeros((count, 3, 3))
-    turn[:, 0, 0], turn[:, 0, 1], turn[:, 1, 0], turn[:, 1, 1], turn[:, 2, 2] = c, -s, s, c, 1.0
-    rotation = frames @ turn
+    zero = np.zeros(count)
+    rotation = frames @ euler_xyz_matrix(np.column_stack([zero, zero, spin]))
     shaped = np.einsum('nij,vj->nvi', rotation, unit_v) * radius[:, None, None]
     placed = points[:, None, :] + shaped
     offsets = (np.arange(count) * len(unit_v))[:, None, None]

@@ -33,8 +33,10 @@ from typing import Any, Sequence
 
 import numpy as np
 
+from uw_dataset.base.rotations import euler_xyz_matrix
+
 __all__ = ['VEGETATION_KINDS', 'VEGETATION_HEADER', 'Blades', 'blade_prototype',
-           'scatter_blades', 'sway_angle_rad', 'blade_rotations', 'euler_xyz_rad',
+           'scatter_blades', 'sway_angle_rad', 'blade_rotations',
            'blade_mesh', 'write_blades', 'read_blades']
 
 # defaults of each kind: eelgrass meadows (Zostera marina: leaves 0.2-0.6 m, 4-12 mm
@@ -187,29 +189,13 @@ def sway_angle_rad(blades: Blades, stamp_s: float | None) -> np.ndarray:
         2 * np.pi * float(stamp_s) / blades.period_s + blades.phase_rad + wave)
 
 
-def _rz(angle: np.ndarray) -> np.ndarray:
-    c, s = np.cos(angle), np.sin(angle)
-    out = np.zeros((len(c), 3, 3))
-    out[:, 0, 0], out[:, 0, 1], out[:, 1, 0], out[:, 1, 1], out[:, 2, 2] = c, -s, s, c, 1.0
-    return out
-
-
 def blade_rotations(blades: Blades, stamp_s: float | None) -> np.ndarray:
     """R(t) of every blade (N, 3, 3), the module docstring's formula."""
     theta = sway_angle_rad(blades, stamp_s)
-    c, s = np.cos(theta), np.sin(theta)
-    tilt = np.zeros((len(theta), 3, 3))
-    tilt[:, 0, 0], tilt[:, 0, 2], tilt[:, 1, 1], tilt[:, 2, 0], tilt[:, 2, 2] = c, s, 1, -s, c
-    heading = np.full(len(theta), blades.heading_rad)
-    return _rz(heading) @ tilt @ _rz(blades.facing_rad - heading)
-
-
-def euler_xyz_rad(rotations: np.ndarray) -> np.ndarray:
-    """Blender XYZ Euler angles (R = Rz Ry Rx) of rotations (N, 3, 3), |pitch| < 90 deg."""
-    r = np.asarray(rotations)
-    return np.column_stack([np.arctan2(r[:, 2, 1], r[:, 2, 2]),
-                            -np.arcsin(np.clip(r[:, 2, 0], -1.0, 1.0)),
-                            np.arctan2(r[:, 1, 0], r[:, 0, 0])])
+    zero, heading = np.zeros(len(theta)), np.full(len(theta), blades.heading_rad)
+    return (euler_xyz_matrix(np.column_stack([zero, zero, heading]))
+            @ euler_xyz_matrix(np.column_stack([zero, theta, zero]))
+            @ euler_xyz_matrix(np.column_stack([zero, zero, blades.facing_rad - heading])))
 
 
 def blade_mesh(blades: Blades, stamp_s: float | None) -> tuple[np.ndarray, np.ndarray]:
