@@ -7,7 +7,19 @@ line prints those as one line and exits with a non-zero code.
 """
 from __future__ import annotations
 
-__all__ = ['UwDatasetError', 'ConfigError', 'OutputError', 'DatasetError']
+import errno
+
+__all__ = ['UwDatasetError', 'ConfigError', 'OutputError', 'DatasetError', 'disk_full',
+           'DISK_FULL_TEXT']
+
+# what a failed write on a full disk (ENOSPC), past a file size limit (EFBIG) or over a
+# quota (EDQUOT) adds to its one error line
+DISK_FULL_TEXT = 'the disk is full or a file size limit was hit'
+
+
+def disk_full(exc: OSError) -> bool:
+    """Whether ``exc`` is a write that failed for want of space."""
+    return exc.errno in (errno.ENOSPC, errno.EFBIG, errno.EDQUOT)
 
 
 class UwDatasetError(Exception):

@@ -18,7 +18,7 @@ import re
 from uw_dataset.errors import ConfigError
 
 __all__ = ['ALPHABET', 'CAMERA_TYPES', 'IMAGE_TYPES', 'FRAME_DIGITS', 'ImageName',
-           'format_image_name', 'parse_image_name', 'mav_name', 'MAV_GLOB']
+           'format_image_name', 'parse_image_name', 'mav_name', 'MAV_GLOB', 'PLAIN_NAME']
 
 ALPHABET = '0123456789abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ'
 FRAME_DIGITS = 8
@@ -30,6 +30,9 @@ IMAGE_TYPES = {'A': 'RGB with water and spotlights', 'B': 'RGB uniformly lit, no
                'H': 'marine snow mask', 'I': 'depth including marine snow (first hit)'}
 _SYMBOL = '[0-9a-zA-Z]'
 MAV_GLOB = 'mav*'           # every vehicle folder of an EuRoC dataset
+# a file or folder name read from untrusted input (a bag's topic, a data.csv row) that can
+# only name something inside its folder: no separator, no leading dot (no ., .., hidden)
+PLAIN_NAME = re.compile(r'[A-Za-z0-9_][A-Za-z0-9_.-]*')
 
 
 def mav_name(vehicle_id: str) -> str:

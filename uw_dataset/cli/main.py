@@ -366,12 +366,12 @@ def _dispatch(args: argparse.Namespace) -> int:  # noqa: C901 - one branch per c
 
 def _os_error_text(exc: OSError) -> str:
     """One line for a failed write or read; a full disk says so (nothing half-written kept)."""
-    import errno
+    from uw_dataset.errors import DISK_FULL_TEXT, disk_full
     where = f'{exc.filename}: ' if exc.filename else ''
     reason = exc.strerror or str(exc)
-    if exc.errno in (errno.ENOSPC, errno.EFBIG, errno.EDQUOT):
-        return (f'{where}{reason} (the disk is full or a file size limit was hit); no '
-                'partial file is left under a final name: free space and rerun')
+    if disk_full(exc):
+        return (f'{where}{reason} ({DISK_FULL_TEXT}); no partial file is left under a final '
+                'name: free space and rerun')
     return f'{where}{reason}'
 
 

@@ -24,6 +24,7 @@ from typing import Any, Iterator, Literal
 
 import numpy as np
 
+from uw_dataset.base.naming import PLAIN_NAME
 from uw_dataset.base.rotations import matrix_quaternion_wxyz, quaternion_wxyz_matrix
 from uw_dataset.errors import ConfigError, DatasetError, OutputError
 from uw_dataset.io.bag.export import TOPIC_OF_FOLDER, build_bag, check_topics
@@ -108,9 +109,6 @@ def _deserialized(reader: Any, conn: Any) -> Iterator[Any]:
         yield reader.deserialize(raw, c2.msgtype)
 
 
-_SAFE_NAME = re.compile(r'[A-Za-z0-9_][A-Za-z0-9_.-]*')
-
-
 def _folder_name(topic: str) -> str:
     """Return the folder of a topic (``/cam0/depth`` -> ``cam0_depth``), never a path out.
 
@@ -118,7 +116,7 @@ def _folder_name(topic: str) -> str:
     start with a dot (no ``..``, no hidden or absolute names).
     """
     name = topic.strip('/').replace('/', '_')
-    if not _SAFE_NAME.fullmatch(name):
+    if not PLAIN_NAME.fullmatch(name):
         raise DatasetError(f'topic {topic!r}: not usable as a folder name (letters, digits, '
                            '_ . - only, not starting with a dot)')
     return name

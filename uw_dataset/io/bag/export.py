@@ -26,7 +26,7 @@ from typing import Any, Callable, Iterator
 
 import numpy as np
 
-from uw_dataset.base.naming import MAV_GLOB
+from uw_dataset.base.naming import MAV_GLOB, PLAIN_NAME
 from uw_dataset.base.rotations import quaternion_wxyz_matrix
 from uw_dataset.errors import ConfigError, DatasetError
 from uw_dataset.io.bag import messages as rm
@@ -182,7 +182,6 @@ def _read_png(path: Path, depth: bool) -> np.ndarray:
     return pixels
 
 
-_PLAIN_FILE = re.compile(r'[A-Za-z0-9_][A-Za-z0-9_.-]*')
 # image folder kinds whose topic is not their name (convert maps them back)
 TOPIC_OF_FOLDER = {'snow': 'snow_mask'}
 
@@ -198,7 +197,7 @@ def _camera_streams(f: rm.RosbagsFactory, veh: _Vehicle, cam: str,
         cells = line.strip().split(',')
         if len(cells) != 2 or not cells[0].isdigit():
             raise DatasetError(f'{veh.mav / cam / "data.csv"}:{number}: malformed row')
-        if not _PLAIN_FILE.fullmatch(cells[1]):       # never read a file outside data/
+        if not PLAIN_NAME.fullmatch(cells[1]):       # never read a file outside data/
             raise DatasetError(f'{veh.mav / cam / "data.csv"}:{number}: {cells[1]!r} is not a '
                                'plain file name in data/')
         entries.append((int(cells[0]), cells[1]))

@@ -4,11 +4,11 @@
 from __future__ import annotations
 
 import contextlib
-import errno
 from pathlib import Path
 from typing import Iterator
 
-from uw_dataset.errors import DatasetError, OutputError, UwDatasetError
+from uw_dataset.errors import (DISK_FULL_TEXT, DatasetError, OutputError, UwDatasetError,
+                               disk_full)
 
 __all__ = ['bag_summary', 'reading_bag', 'reading_folder']
 
@@ -27,10 +27,10 @@ def reading_bag(path: Path, dst: Path | None = None) -> Iterator[None]:
     except UwDatasetError:
         raise
     except OSError as exc:
-        full = exc.errno in (errno.ENOSPC, errno.EFBIG, errno.EDQUOT)
+        full = disk_full(exc)
         if dst is not None and (full or (exc.filename and
                                          str(exc.filename).startswith(str(dst)))):
-            why = ' (the disk is full or a file size limit was hit)' if full else ''
+            why = f' ({DISK_FULL_TEXT})' if full else ''
             raise OutputError(f'{dst}: cannot write: {exc.strerror or exc}{why}') from None
         raise DatasetError(f'{path}: cannot read bag: {exc.strerror or exc}') from None
     except Exception as exc:  # noqa: BLE001 - any decoder error of untrusted bytes
