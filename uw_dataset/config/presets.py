@@ -13,7 +13,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
-__all__ = ['VEHICLE_PRESETS', 'CONTROLLER_PRESETS']
+__all__ = ['VEHICLE_PRESETS', 'CONTROLLER_PRESETS', 'FOSSEN_PRESETS', 'FOSSEN_CONTROLLER_PRESETS']
 
 _SEAWATER_DENSITY = 1025.0
 _SEAWATER_RADIUS = 0.3
@@ -97,5 +97,54 @@ CAMERA_PRESETS: dict[str, dict] = {
         'sensor_width_mm': 6.624,
         'f_stop': 1.7,
         'focus_distance_m': 2.0,
+    },
+}
+
+# Fossen 6-DOF vehicles (vehicle: {model: fossen, preset: ...}). Body frame base_link:
+# x forward, y left, z up (REP-103); the published values are in NED (x forward, y right,
+# z down) and are turned into it here.
+#
+# bluerov2_heavy: F. von Benzon, F. F. Sorensen, E. Uth, J. Jouffroy, J. Liniger,
+# S. Pedersen, "An Open-Source Benchmark Simulator: Control of a BlueROV2 Underwater
+# Robot", J. Mar. Sci. Eng. 10(12), 1898 (2022), table of model parameters (after
+# C.-J. Wu, "6-DoF Modelling and Control of a Remotely Operated Vehicle", Flinders
+# University, 2018). CB 1 cm above CG (NED z_b = -0.01). Eight T200 thrusters; positions
+# chosen so that r x d reproduces the paper's allocation matrix (horizontal moment arm
+# 0.1888 m about z, vertical arms 0.218 m (roll) and 0.120 m (pitch)); +-40 N as the
+# paper's thrust curve saturates. The paper models the thrusters as static; the 0.05 s
+# first-order lag is ours (the T200 spins up in a few tens of ms).
+_H = math.sqrt(0.5)
+FOSSEN_PRESETS: dict[str, dict[str, Any]] = {
+    'bluerov2_heavy': {
+        'mass_kg': 13.5,
+        'volume_m3': 0.0134,
+        'inertia_kg_m2': [0.26, 0.23, 0.37],
+        'cg_m': [0.0, 0.0, 0.0],
+        'cb_m': [0.0, 0.0, 0.01],
+        'added_mass': [6.36, 7.12, 18.68, 0.189, 0.135, 0.222],
+        'linear_damping': [13.7, 0.0, 33.0, 0.0, 0.8, 0.0],
+        'quadratic_damping': [141.0, 217.0, 190.0, 1.19, 0.47, 1.5],
+        'thrusters': [
+            {'position_m': [0.156, -0.111, 0.0], 'direction': [_H, _H, 0.0]},
+            {'position_m': [0.156, 0.111, 0.0], 'direction': [_H, -_H, 0.0]},
+            {'position_m': [-0.156, -0.111, 0.0], 'direction': [-_H, _H, 0.0]},
+            {'position_m': [-0.156, 0.111, 0.0], 'direction': [-_H, -_H, 0.0]},
+            {'position_m': [0.12, 0.218, 0.0], 'direction': [0.0, 0.0, 1.0]},
+            {'position_m': [-0.12, 0.218, 0.0], 'direction': [0.0, 0.0, 1.0]},
+            {'position_m': [0.12, -0.218, 0.0], 'direction': [0.0, 0.0, 1.0]},
+            {'position_m': [-0.12, -0.218, 0.0], 'direction': [0.0, 0.0, 1.0]},
+        ],
+        'max_thrust_n': 40.0,
+        'time_constant_s': 0.05,
+    },
+}
+
+# LQR on the Fossen model linearised at rest (restoring forces compensated): Q over the
+# body-frame error and velocity, (position error, velocity) per degree of freedom in the
+# order x, y, z, roll, pitch, yaw; R over the six generalised forces.
+FOSSEN_CONTROLLER_PRESETS: dict[str, dict[str, Any]] = {
+    'bluerov2_heavy': {
+        'Q': [40.0, 4.0, 40.0, 4.0, 40.0, 4.0, 4.0, 0.1, 4.0, 0.1, 4.0, 0.1],
+        'R': [0.02, 0.02, 0.02, 0.5, 0.5, 0.5],
     },
 }

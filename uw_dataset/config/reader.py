@@ -154,6 +154,25 @@ class Section:
                                  exclusive_minimum=exclusive_minimum,
                                  exclusive_maximum=exclusive_maximum)
 
+    def square(self, key: str, n: int, default: Any = REQUIRED) -> tuple[tuple[float, ...], ...]:
+        """Read n numbers (a diagonal) or a symmetric n x n matrix; return the matrix rows."""
+        raw = self.raw(key, default, kind='square')
+        _note(self.field(key), 'square', default, length=n)
+        where = self.field(key)
+        if isinstance(raw, (list, tuple)) and raw and \
+                all(isinstance(r, (list, tuple)) for r in raw):
+            if len(raw) != n:
+                raise self.error(f'expected {n} values or an {n}x{n} matrix, got {len(raw)} '
+                                 'rows', key)
+            rows = tuple(self.check_vector(r, f'{where}[{i}]', n) for i, r in enumerate(raw))
+            scale = max(1.0, max(abs(v) for r in rows for v in r))
+            if any(abs(rows[i][j] - rows[j][i]) > 1e-12 * scale
+                   for i in range(n) for j in range(i)):
+                raise self.error('matrix is not symmetric', key)
+            return rows
+        diag = self.check_vector(raw, where, n)
+        return tuple(tuple(diag[i] if i == j else 0.0 for j in range(n)) for i in range(n))
+
     def optional_seed(self) -> int | None:
         """Read an optional ``seed`` (absent: None, the caller's default seed)."""
         if self.raw('seed', None, kind='integer') is None:

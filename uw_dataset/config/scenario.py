@@ -16,8 +16,11 @@ from typing import Any
 
 import yaml
 
+from uw_dataset.config.fossen import (FossenConfig, FossenControllerConfig, fossen_to_dict,
+                                      parse_fossen, parse_fossen_controller)
 from uw_dataset.config.presets import CONTROLLER_PRESETS, VEHICLE_PRESETS
 from uw_dataset.config.reader import Section
+from uw_dataset.config.reference import ReferenceConfig, parse_reference, reference_to_dict
 from uw_dataset.config.scene import SceneConfig, parse_scene, scene_to_dict
 from uw_dataset.config.sensors import (ALPHABET, EnvironmentConfig, SensorsConfig,
                                        environment_to_dict, parse_environment, parse_sensors,
@@ -33,6 +36,7 @@ __all__ = [
 
 SEQUENCE_ID_PATTERN = re.compile(r'^[0-9a-zA-Z]{2}$')
 HANDOVER_MODES = ('hard', 'soft')
+VEHICLE_MODELS = ('thesis', 'fossen')
 
 
 @dataclasses.dataclass(frozen=True)
@@ -126,10 +130,11 @@ class VehicleSpec:
     """
 
     id: str
-    vehicle: VehicleConfig
-    controller: ControllerConfig
+    vehicle: VehicleConfig | FossenConfig
+    controller: ControllerConfig | FossenControllerConfig
     waypoints: WaypointsConfig
     sensors: SensorsConfig
+    reference: ReferenceConfig | None = None
 
 
 @dataclasses.dataclass(frozen=True)
@@ -144,12 +149,12 @@ class Scenario:
     scene: SceneConfig = SceneConfig(markers=())
 
     @property
-    def vehicle(self) -> VehicleConfig:
+    def vehicle(self) -> VehicleConfig | FossenConfig:
         """The first vehicle's model."""
         return self.vehicles[0].vehicle
 
     @property
-    def controller(self) -> ControllerConfig:
+    def controller(self) -> ControllerConfig | FossenControllerConfig:
         """The first vehicle's controller."""
         return self.vehicles[0].controller
 
@@ -199,7 +204,9 @@ def _preset(sec: Section, presets: dict[str, dict[str, Any]], default: str) -> t
     return name, presets[name]
 
 
-def _parse_vehicle(sec: Section) -> VehicleConfig:
+def _parse_vehicle(sec: Section) -> VehicleConfig | FossenConfig:
+    if sec.string('model', 'thesis', choices=VEHICLE_MODELS) == 'fossen':
+        return parse_fossen(sec)
     name, base = _preset(sec, VEHICLE_PRESETS, 'thesis')
     positive = ('mass_kg', 'radius_m', 'fluid_density_kg_m3', 'drag_coefficient',
                 'drag_reference_speed_m_s', 'dynamic_viscosity_pa_s')
@@ -211,7 +218,9 @@ def _parse_vehicle(sec: Section) -> VehicleConfig:
     return VehicleConfig(preset=name, **values)
 
 
-def _parse_controller(sec: Section) -> ControllerConfig:
+def _parse_controller(sec: Section, model: str) -> ControllerConfig | FossenControllerConfig:
+    if model == 'fossen':
+        return parse_fossen_controller(sec)
     name, base = _preset(sec, CONTROLLER_PRESETS, 'thesis')
     q_diag = sec.vector('Q', 12, base['Q'], minimum=0.0)
     r_diag = sec.vector('R', 6, base['R'], exclusive_minimum=0.0)
@@ -221,7 +230,7 @@ def _parse_controller(sec: Section) -> ControllerConfig:
     return ControllerConfig(preset=name, Q=q_diag, R=r_diag, input_poles=poles, v1_max=v1_max)
 
 
-def _parse_waypoints(sec: Section) -> WaypointsConfig:
+def _parse_waypoints(sec: Section, least: int = 2) -> WaypointsConfig:
     handover = sec.string('handover', 'soft', choices=HANDOVER_MODES)
     degree = sec.integer('degree', 4, minimum=1)
     threshold = sec.number('threshold', 0.3, minimum=0.0)
@@ -230,9 +239,10 @@ def _parse_waypoints(sec: Section) -> WaypointsConfig:
     where = sec.field('poses')
     if not isinstance(raw_poses, list):
         raise sec.error(f'expected a list of waypoints, got {raw_poses!r}', 'poses')
-    if len(raw_poses) < 2:
-        raise sec.error(f'needs at least 2 waypoints (start pose and a goal), got '
-                        f'{len(raw_poses)}', 'poses')
+    if len(raw_poses) < least:
+        wanted = 'start pose and a goal' if least > 1 else 'the start pose'
+        raise sec.error(f'needs at least {least} waypoint{"s" if least > 1 else ""} ({wanted}), '
+                        f'got {len(raw_poses)}', 'poses')
     poses: list[Waypoint] = []
     for i, item in enumerate(raw_poses):
         item_where = f'{where}[{i}]'
@@ -254,16 +264,20 @@ def _parse_waypoints(sec: Section) -> WaypointsConfig:
                            distance_condition=distance_condition, poses=tuple(poses))
 
 
-_VEHICLE_KEYS = ('vehicle', 'controller', 'waypoints', 'sensors')
+_VEHICLE_KEYS = ('vehicle', 'controller', 'reference', 'waypoints', 'sensors')
 
 
 def _parse_vehicle_spec(sec: Section, vehicle_id: str, rates: RatesConfig) -> VehicleSpec:
+    vehicle = _parse_vehicle(sec.section('vehicle'))
+    model = 'fossen' if isinstance(vehicle, FossenConfig) else 'thesis'
+    reference = parse_reference(sec.section('reference'))
     return VehicleSpec(
         id=vehicle_id,
-        vehicle=_parse_vehicle(sec.section('vehicle')),
-        controller=_parse_controller(sec.section('controller')),
-        waypoints=_parse_waypoints(sec.section('waypoints')),
+        vehicle=vehicle,
+        controller=_parse_controller(sec.section('controller'), model),
+        waypoints=_parse_waypoints(sec.section('waypoints'), 1 if reference else 2),
         sensors=parse_sensors(sec.section('sensors'), rates),
+        reference=reference,
     )
 
 
@@ -314,6 +328,10 @@ def parse_scenario(data: object, source: str = '<scenario>') -> Scenario:
         scene=parse_scene(root.section('scene')),
     )
     root.finish()
+    if any(scenario.environment.current_m_s) and \
+            not all(isinstance(v.vehicle, FossenConfig) for v in scenario.vehicles):
+        raise ConfigError(f'{source}: environment.current_m_s: the thesis vehicle model has no '
+                          'current; use vehicle: {model: fossen} (or no current)')
     steps = scenario.sequence.duration_s * scenario.rates.sim_hz
     if steps < 1.0 or not math.isfinite(steps):
         raise ConfigError(f'{source}: sequence.duration_s: shorter than one simulation step')
@@ -372,10 +390,15 @@ def _plain(value: Any) -> Any:
 
 def _vehicle_spec_to_dict(spec: VehicleSpec) -> dict[str, Any]:
     wps = spec.waypoints
+    vehicle = fossen_to_dict(spec.vehicle) if isinstance(spec.vehicle, FossenConfig) \
+        else dataclasses.asdict(spec.vehicle)
+    reference = {} if spec.reference is None else \
+        {'reference': reference_to_dict(spec.reference)}
     return {
         'id': spec.id,
-        'vehicle': dataclasses.asdict(spec.vehicle),
+        'vehicle': vehicle,
         'controller': {k: _plain(v) for k, v in dataclasses.asdict(spec.controller).items()},
+        **reference,
         'waypoints': {
             'handover': wps.handover,
             'degree': wps.degree,

@@ -47,6 +47,36 @@ DESCRIPTIONS: dict[str, str] = {
     'rates.camera_hz': 'Default camera rate; `sim_hz` must be an integer multiple of it.',
     'vehicle': 'The vehicle model (a preset, then any key overrides it; the defaults below '
                'are the `thesis` preset\'s).',
+    'vehicle.model': '`thesis` (the decoupled sphere of thesis 2.3, default) or `fossen` (a '
+                     '6-DOF vehicle with added mass, Coriolis, damping, restoring forces and '
+                     'thrusters; docs/vehicle.md).',
+    'vehicle.volume_m3': 'Fossen: displaced volume; buoyancy rho g V with the environment\'s '
+                         'water density.',
+    'vehicle.inertia_kg_m2': 'Fossen: inertia about the centre of gravity, body frame '
+                             '(3 values: the diagonal).',
+    'vehicle.cg_m': 'Fossen: centre of gravity in base_link (x forward, y left, z up).',
+    'vehicle.cb_m': 'Fossen: centre of buoyancy in base_link.',
+    'vehicle.added_mass': 'Fossen: M_A, 6 positive values (-X_udot, -Y_vdot, ...) or the '
+                          'symmetric 6x6 matrix; M_RB + M_A must be positive definite.',
+    'vehicle.linear_damping': 'Fossen: D_l diagonal (N s/m, N m s), force -D_l nu_r.',
+    'vehicle.quadratic_damping': 'Fossen: D_q diagonal, force -D_q |nu_r| nu_r.',
+    'vehicle.max_thrust_n': 'Fossen: default thrust limit of each thruster (+-), N.',
+    'vehicle.time_constant_s': 'Fossen: default first-order thruster lag (0: none).',
+    'vehicle.thrusters': 'Fossen: the thrusters, each {position_m, direction, max_thrust_n, '
+                         'time_constant_s}; together they must act on all six degrees of '
+                         'freedom.',
+    'vehicle.thrusters[].position_m': 'Where the thruster pushes, base_link.',
+    'vehicle.thrusters[].direction': 'Direction of positive thrust (normalised).',
+    'vehicle.thrusters[].max_thrust_n': 'This thruster\'s limit.',
+    'vehicle.thrusters[].time_constant_s': 'This thruster\'s lag.',
+    'reference': 'What the controller follows: the waypoints (default) or a piloted '
+                 'velocity file.',
+    'reference.kind': '`waypoints` or `velocity` (body-velocity setpoints from `file`, from '
+                      'the first waypoint on, for the full duration).',
+    'reference.file': 'A pilot.csv (as the teleop_bridge node records it), relative to the '
+                      'scenario file.',
+    'reference.sha256': 'The file\'s SHA-256 (written into the resolved scenario; a changed '
+                        'file is refused).',
     'vehicle.preset': '`thesis` (the thesis model exactly) or `seawater` (a neutrally '
                       'buoyant sphere in sea water).',
     'vehicle.mass_kg': 'Mass.',
@@ -59,7 +89,8 @@ DESCRIPTIONS: dict[str, str] = {
     'vehicle.dynamic_viscosity_pa_s': 'Rotational drag c = 6 pi zeta r, torque c r^2 dtheta.',
     'controller': 'The LQR controller (a preset, then any key overrides it; the defaults '
                   'below are the `thesis` preset\'s).',
-    'controller.preset': '`thesis` (thesis 2.4.4-2.4.5) or `seawater`.',
+    'controller.preset': '`thesis` (thesis 2.4.4-2.4.5) or `seawater`; Fossen vehicles: '
+                         '`bluerov2_heavy`.',
     'controller.Q': 'Diagonal of Q, (s, ds) per degree of freedom.',
     'controller.R': 'Diagonal of R: (u_x, u_y, u_z, tau_x, tau_y, tau_z).',
     'controller.input_poles': 'Diagonal of V in eq. (2.16), 1/s, all < 0.',
@@ -83,6 +114,8 @@ DESCRIPTIONS: dict[str, str] = {
     'environment.water_density_kg_m3': 'Water density of the pressure model.',
     'environment.atmosphere_pa': 'Pressure at the surface.',
     'environment.depth_offset_m': 'depth = depth_offset_m - z_world (positive down).',
+    'environment.current_m_s': 'Constant water current [x, y, z] in the world frame, m/s '
+                               '(Fossen vehicles only; the thesis model has none).',
     'sensors': 'The vehicle\'s sensors (default: one IMU, one pressure sensor, one front '
                'camera, two lamps).',
     'sensors.imu': 'One or more IMUs; the first is the body frame B of the ground truth.',
@@ -267,6 +300,13 @@ def _coverage_documents(mesh: Path) -> list[dict[str, Any]]:
                      'vehicles': [{'id': '0', 'waypoints': base['waypoints'],
                                    'sensors': sensors}]})
         docs.append({**base, 'sensors': sensors})
+    pilot = mesh.with_name('pilot.csv')
+    pilot.write_text('#t_ns,surge_m_s,sway_m_s,heave_m_s,roll_rate_rad_s,pitch_rate_rad_s,'
+                     'yaw_rate_rad_s\n')
+    docs.append({**base, 'vehicle': {'model': 'fossen', 'thrusters': [
+        {'position_m': [0, 0, 0], 'direction': [1, 0, 0]}]},
+        'reference': {'kind': 'velocity', 'file': str(pilot)},
+        'environment': {'current_m_s': [0.1, 0, 0]}})
     docs.append({**base, 'scene': {'terrain': {'kind': 'mesh', 'mesh': {'path': str(mesh)}},
                                    'markers': [{'name': 'aruco0', 'pose': [4, 0, 0, 0, 0, 0]}]}})
     docs.append({**base, 'scene': {'conditions': 'snowfall', 'marine_snow': {'seed': 1},
@@ -326,7 +366,8 @@ def keys() -> dict[str, Key]:
         key.constraints.update(constraints)
         if default is REQUIRED:
             # conditional: a rotation is one of three forms; vehicles replaces the top level
-            key.required = '.rotation.' not in path and path != 'vehicles'
+            key.required = '.rotation.' not in path and path != 'vehicles' and \
+                not path.endswith('reference.file')      # only for kind: velocity
         elif default is not None and key.default is None and not path.endswith('.path'):
             key.default = _plain(default)
     return found
@@ -358,6 +399,10 @@ def _value_schema(key: Key) -> dict[str, Any]:
     for kind, schema in fixed.items():
         if kind in kinds:
             return dict(schema)
+    if 'square' in kinds:
+        n = c['length']
+        line = {'type': 'array', 'items': {'type': 'number'}, 'minItems': n, 'maxItems': n}
+        return {'anyOf': [line, {**line, 'items': line}]}
     if 'vector' in kinds:
         return {'type': 'array', 'items': {'type': 'number', **bounds},
                 'minItems': c['length'], 'maxItems': c['length']}
@@ -419,7 +464,8 @@ def _type_text(key: Key) -> str:
     text = {'vector': f'{c.get("length")} numbers', 'number': 'number', 'integer': 'integer',
             'boolean': 'true/false', 'string': 'string', 'identifier': 'string',
             'integers': 'list of integers', 'strings': 'list of strings',
-            'matrix': '3 x 3 numbers', 'list': 'list', 'mapping': 'mapping'}
+            'matrix': '3 x 3 numbers', 'square': f'{c.get("length")} numbers (diagonal) or '
+            f'{c.get("length")} x {c.get("length")}', 'list': 'list', 'mapping': 'mapping'}
     words = [' or '.join(text[k] for k in text if k in kinds)] or ['any']
     for ours, sign in (('minimum', '>='), ('exclusive_minimum', '>'), ('maximum', '<='),
                        ('exclusive_maximum', '<')):

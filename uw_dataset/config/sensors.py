@@ -160,6 +160,7 @@ class EnvironmentConfig:
     water_density_kg_m3: float
     atmosphere_pa: float
     depth_offset_m: float
+    current_m_s: tuple[float, ...] = (0.0, 0.0, 0.0)
 
 
 IDENTITY_MOUNT = Mount(translation_m=(0.0, 0.0, 0.0), rotation=_IDENTITY)
@@ -372,6 +373,7 @@ def parse_environment(sec: Section) -> EnvironmentConfig:
                                        exclusive_minimum=0.0),
         atmosphere_pa=sec.number('atmosphere_pa', ATMOSPHERE_PA, minimum=0.0),
         depth_offset_m=sec.number('depth_offset_m', 0.0),
+        current_m_s=sec.vector('current_m_s', 3, (0.0, 0.0, 0.0)),
     )
     sec.finish()
     return env
@@ -410,5 +412,10 @@ def sensors_to_dict(sensors: SensorsConfig) -> dict[str, Any]:
 
 
 def environment_to_dict(env: EnvironmentConfig) -> dict[str, Any]:
-    """Return the resolved form of an EnvironmentConfig."""
-    return dataclasses.asdict(env)
+    """Return the resolved form of an EnvironmentConfig (no current: no key, as before)."""
+    out = dataclasses.asdict(env)
+    if any(env.current_m_s):
+        out['current_m_s'] = list(env.current_m_s)
+    else:
+        del out['current_m_s']
+    return out

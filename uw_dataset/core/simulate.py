@@ -22,14 +22,19 @@ from typing import Callable
 import numpy as np
 from numba import njit
 
+from uw_dataset.config.fossen import FossenConfig
 from uw_dataset.config.scenario import Scenario
 from uw_dataset.core import waypoints as wp
 from uw_dataset.core.controller import discretise_axes
+from uw_dataset.core.fossen import restoring
+from uw_dataset.core.fossen_control import fossen_trajectory_rows, run_fossen_chunk
+from uw_dataset.core.reference import VelocityReference, read_pilot
+from uw_dataset.base.rotations import euler_xyz_matrix
 from uw_dataset.core.system import System, build_system
 from uw_dataset.base.timebase import stamps_ns
 
-__all__ = ['TRAJECTORY_COLUMNS', 'WaypointEvent', 'Trajectory', 'VehicleStepper', 'simulate',
-           'simulate_all', 'build_system']
+__all__ = ['TRAJECTORY_COLUMNS', 'WaypointEvent', 'Trajectory', 'VehicleStepper',
+           'FossenStepper', 'make_stepper', 'simulate', 'simulate_all', 'build_system']
 
 TRAJECTORY_COLUMNS = (
     't_ns',
@@ -99,9 +104,9 @@ class Trajectory:
 
 @njit(cache=True)
 def _run_chunk(k_first, k_limit, z, mode, hstate, sstate, waypoints, thresholds, soft,
-               degree, use_distance, end_at_last, hold_steps, phi_free, gam_free, phi_sat,
-               k_pos, k_vel, p_ref, lam, v1_max, damping, gain, out, k_base, ev_k, ev_index,
-               ev_reason):
+               degree, use_distance, end_at_last, hold_steps, use_ref, ref_pose, phi_free,
+               gam_free, phi_sat, k_pos, k_vel, p_ref, lam, v1_max, damping, gain, out, k_base,
+               ev_k, ev_index, ev_reason):
     pose = np.empty(6)
     ref = np.empty(6)
     znew = np.empty(4)
@@ -110,7 +115,8 @@ def _run_chunk(k_first, k_limit, z, mode, hstate, sstate, waypoints, thresholds,
         for i in range(6):
             pose[i] = z[i, 0]
         before = hstate[wp.ACTIVE]
-        reason = wp.handover(waypoints, thresholds, use_distance, pose, hstate)
+        reason = 0 if use_ref else wp.handover(waypoints, thresholds, use_distance, pose,
+                                               hstate)
         if reason != 0:
             n = sstate[_N_EVENTS]
             ev_k[n] = k
@@ -128,7 +134,10 @@ def _run_chunk(k_first, k_limit, z, mode, hstate, sstate, waypoints, thresholds,
             sstate[_DONE] = 1
             return k + 1
         active = hstate[wp.ACTIVE]
-        if soft:
+        if use_ref:
+            for i in range(6):
+                ref[i] = ref_pose[k - k_base, i]
+        elif soft:
             wp.soft_reference(waypoints, active, pose, degree, ref)
         else:
             for i in range(6):
@@ -173,32 +182,37 @@ class VehicleStepper:
 
     ``simulate`` runs one stepper to the end; the ROS vehicle node runs one
     paced by the wall clock. Both execute the same compiled kernel, so the live
-    stream equals the offline trajectory sample for sample.
+    stream equals the offline trajectory sample for sample. :func:`make_stepper`
+    picks the model's stepper (this one: the thesis model; FossenStepper).
+
+    With a velocity reference (``reference: {kind: velocity}``) the setpoints come from
+    the pilot file, or, with ``live=True``, from :attr:`setpoint` as it is when a chunk
+    starts (the teleop bridge sets it); the sequence then runs its full duration.
 
     Args:
         scenario: A validated scenario.
         vehicle: Index into ``scenario.vehicles``.
         system: Prebuilt plant and controller (built from the scenario if None).
         end_step: Run exactly to this sim step (overrides the scenario's end rule).
+        live: Take velocity setpoints from :attr:`setpoint` instead of the pilot file.
     """
 
     def __init__(self, scenario: Scenario, vehicle: int = 0, *, system: System | None = None,
-                 end_step: int | None = None) -> None:
+                 end_step: int | None = None, live: bool = False) -> None:
         self.system = system or build_system(scenario, vehicle)
         self.sim_hz = scenario.rates.sim_hz
-        self._disc = discretise_axes(self.system.design, 1.0 / self.sim_hz)
-        wcfg = scenario.vehicles[vehicle].waypoints
+        spec = scenario.vehicles[vehicle]
+        wcfg = spec.waypoints
         self._wcfg = wcfg
         self.waypoints = np.array([w.pose for w in wcfg.poses], dtype=float)
         self._thresholds = np.array([w.threshold for w in wcfg.poses], dtype=float)
         self.n_max = duration_steps(scenario) if end_step is None else end_step
-        self._end_at_last = scenario.sequence.end_at_last_waypoint and end_step is None
+        self.velocity = spec.reference is not None
+        self._end_at_last = scenario.sequence.end_at_last_waypoint and end_step is None \
+            and not self.velocity
         self._hold_steps = int(round(scenario.sequence.hold_s * self.sim_hz))
-        self._z = np.zeros((6, 4))
-        self._z[:, 0] = self.waypoints[0]
-        self._mode = np.zeros(6, dtype=np.int64)
         self._hstate = np.zeros(wp.STATE_SIZE, dtype=np.int64)
-        self._hstate[wp.ACTIVE] = 1
+        self._hstate[wp.ACTIVE] = min(1, self.waypoints.shape[0] - 1)
         self._hstate[wp.OUTSIDE_NEXT] = -1
         self._sstate = np.zeros(3, dtype=np.int64)
         self._sstate[_K_END] = self.n_max
@@ -206,7 +220,19 @@ class VehicleStepper:
         self._ev_k = np.zeros(n_ev, dtype=np.int64)
         self._ev_index = np.zeros(n_ev, dtype=np.int64)
         self._ev_reason = np.zeros(n_ev, dtype=np.int64)
+        self.setpoint = np.zeros(6)
+        self._schedule = None
+        self._reference = VelocityReference(self.waypoints[0], self.sim_hz)
+        if self.velocity and not live:
+            self._schedule = read_pilot(spec.reference.file, self.sim_hz)
         self.k = 0
+        self._init_state()
+
+    def _init_state(self) -> None:
+        self._disc = discretise_axes(self.system.design, 1.0 / self.sim_hz)
+        self._z = np.zeros((6, 4))
+        self._z[:, 0] = self.waypoints[0]
+        self._mode = np.zeros(6, dtype=np.int64)
 
     @property
     def done(self) -> bool:
@@ -215,29 +241,49 @@ class VehicleStepper:
 
     @property
     def last_waypoint_reached(self) -> bool:
-        """Whether the last waypoint came within its threshold."""
-        return bool(self._hstate[wp.FINAL_REACHED])
+        """Whether the last waypoint came within its threshold (always, when piloted)."""
+        return self.velocity or bool(self._hstate[wp.FINAL_REACHED])
 
     @property
     def end_step(self) -> int:
         """The last sim step of the sequence as known so far."""
         return int(self._sstate[_K_END])
 
+    def _references(self, first: int, n: int) -> tuple[np.ndarray, np.ndarray]:
+        """Reference poses and velocities of the next n steps ((0, 6) without one)."""
+        if not self.velocity:
+            empty = np.zeros((1, 6))
+            return empty, empty
+        if self._schedule is not None:
+            setpoints = self._schedule.held(first, n)
+        else:
+            setpoints = np.repeat(self.setpoint[None], n, axis=0)
+        return self._reference.advance(setpoints)
+
     def advance(self, out: np.ndarray) -> int:
         """Fill rows of ``out`` (n, 24) with the next samples; returns how many were written."""
         if self.done:
             return 0
-        plant, design, disc, wcfg = self.system.plant, self.system.design, self._disc, self._wcfg
         k_first = self.k
-        self.k = _run_chunk(k_first, min(k_first + out.shape[0], self.n_max + 1), self._z,
-                            self._mode, self._hstate, self._sstate, self.waypoints,
-                            self._thresholds, wcfg.handover == 'soft', wcfg.degree,
-                            wcfg.distance_condition, self._end_at_last, self._hold_steps,
-                            disc.phi_free, disc.gam_free, disc.phi_sat, design.k_pos,
-                            design.k_vel, design.p_ref, design.input_poles, design.v1_max,
-                            plant.damping, plant.gain, out, k_first, self._ev_k,
-                            self._ev_index, self._ev_reason)
+        k_limit = min(k_first + out.shape[0], self.n_max + 1)
+        ref_pose, ref_vel = self._references(k_first, k_limit - k_first)
+        self.k = self._kernel(k_first, k_limit, ref_pose, ref_vel, out)
+        if self.velocity and self.k < k_limit:
+            # the kernel stopped early (end): the reference must not run ahead of it
+            self._reference.pose = ref_pose[self.k - k_first].copy()
         return self.k - k_first
+
+    def _kernel(self, k_first: int, k_limit: int, ref_pose: np.ndarray, ref_vel: np.ndarray,
+                out: np.ndarray) -> int:
+        plant, design, disc, wcfg = self.system.plant, self.system.design, self._disc, self._wcfg
+        return _run_chunk(k_first, k_limit, self._z,
+                          self._mode, self._hstate, self._sstate, self.waypoints,
+                          self._thresholds, wcfg.handover == 'soft', wcfg.degree,
+                          wcfg.distance_condition, self._end_at_last, self._hold_steps,
+                          self.velocity, ref_pose, disc.phi_free, disc.gam_free, disc.phi_sat,
+                          design.k_pos, design.k_vel, design.p_ref, design.input_poles,
+                          design.v1_max, plant.damping, plant.gain, out, k_first, self._ev_k,
+                          self._ev_index, self._ev_reason)
 
     def events(self) -> tuple[WaypointEvent, ...]:
         """Waypoint handovers so far."""
@@ -247,6 +293,43 @@ class VehicleStepper:
                           waypoint_index=int(self._ev_index[j]),
                           reason=wp.REASON_NAMES[int(self._ev_reason[j])])
             for j in range(int(self._sstate[_N_EVENTS])))
+
+
+class FossenStepper(VehicleStepper):
+    """The Fossen 6-DOF vehicle (core.fossen) with its LQR, same interface and end rules."""
+
+    def _init_state(self) -> None:
+        plant = self.system.plant
+        self._state = np.zeros(12 + plant.thrust_matrix.shape[1])
+        self._state[:6] = self.waypoints[0]
+        # start in equilibrium: the thrusters already hold the restoring forces
+        rest = restoring(euler_xyz_matrix(self.waypoints[0, 3:6]), plant.weight_n,
+                         plant.buoyancy_n, plant.cg_m, plant.cb_m)
+        self._state[12:] = self.system.design.allocation @ rest
+        self._raw = np.zeros((_CHUNK_STEPS, 24))
+
+    def _kernel(self, k_first: int, k_limit: int, ref_pose: np.ndarray, ref_vel: np.ndarray,
+                out: np.ndarray) -> int:
+        plant, design, wcfg = self.system.plant, self.system.design, self._wcfg
+        n = k_limit - k_first
+        raw = self._raw[:n] if n <= self._raw.shape[0] else np.zeros((n, 24))
+        k = run_fossen_chunk(k_first, k_limit, self._state, self._hstate, self._sstate,
+                             self.waypoints, self._thresholds, wcfg.handover == 'soft',
+                             wcfg.degree, wcfg.distance_condition, self._end_at_last,
+                             self._hold_steps, self.velocity, ref_pose, ref_vel, design.K,
+                             design.allocation, plant.max_thrust_n, 1.0 / self.sim_hz,
+                             *plant.params, raw, k_first, self._ev_k, self._ev_index,
+                             self._ev_reason)
+        out[:k - k_first] = fossen_trajectory_rows(raw[:k - k_first])
+        return k
+
+
+def make_stepper(scenario: Scenario, vehicle: int = 0, *, system: System | None = None,
+                 end_step: int | None = None, live: bool = False) -> VehicleStepper:
+    """Return the stepper of the vehicle's model (thesis or Fossen)."""
+    fossen = isinstance(scenario.vehicles[vehicle].vehicle, FossenConfig)
+    cls = FossenStepper if fossen else VehicleStepper
+    return cls(scenario, vehicle, system=system, end_step=end_step, live=live)
 
 
 def simulate(scenario: Scenario, *, vehicle: int = 0, system: System | None = None,
@@ -265,7 +348,7 @@ def simulate(scenario: Scenario, *, vehicle: int = 0, system: System | None = No
     Returns:
         The trajectory; the vehicle starts at rest at the first waypoint.
     """
-    stepper = VehicleStepper(scenario, vehicle, system=system, end_step=end_step)
+    stepper = make_stepper(scenario, vehicle, system=system, end_step=end_step)
     out = np.zeros((stepper.n_max + 1, 24))
     if progress is not None:
         progress(0, stepper.n_max + 1)

@@ -10,8 +10,11 @@ from __future__ import annotations
 
 import dataclasses
 
+from uw_dataset.config.fossen import FossenConfig
 from uw_dataset.config.scenario import Scenario
 from uw_dataset.core.controller import ControllerDesign, design_controller
+from uw_dataset.core.fossen import FossenModel, fossen_model
+from uw_dataset.core.fossen_control import FossenDesign, design_fossen
 from uw_dataset.core.vehicle import VehicleModel, vehicle_model
 from uw_dataset.errors import ConfigError
 
@@ -22,14 +25,17 @@ __all__ = ['System', 'build_system']
 class System:
     """Plant and controller built from a scenario (validated, stable)."""
 
-    plant: VehicleModel
-    design: ControllerDesign
+    plant: VehicleModel | FossenModel
+    design: ControllerDesign | FossenDesign
 
 
 def build_system(scenario: Scenario, vehicle: int = 0) -> System:
     """Build the plant and controller of a vehicle; raises ConfigError if unusable."""
     spec = scenario.vehicles[vehicle]
     try:
+        if isinstance(spec.vehicle, FossenConfig):
+            fossen = fossen_model(spec.vehicle, scenario.environment)
+            return System(plant=fossen, design=design_fossen(fossen, spec.controller))
         plant = vehicle_model(spec.vehicle)
         return System(plant=plant, design=design_controller(plant, spec.controller))
     except ConfigError as exc:

@@ -40,6 +40,24 @@ def holds_simulation_of(out: Path, scenario: Scenario) -> bool:
         return False
 
 
+def _controller_summary(system: System) -> dict[str, Any]:
+    from uw_dataset.core.fossen_control import FossenDesign
+    design = system.design
+    if isinstance(design, FossenDesign):
+        poles = np.sort_complex(design.closed_loop_poles)
+        return {'model': 'fossen',
+                'lqr_K': [[float(v) for v in row] for row in design.K],
+                'closed_loop_poles': [f'{complex(p):.6g}' for p in poles]}
+    return {
+        'open_loop_poles': [float(p) for p in np.sort(system.plant.open_loop_poles.real)],
+        'lqr_K_diag_blocks': [[float(design.k_pos[i]), float(design.k_vel[i])]
+                              for i in range(6)],
+        'feedforward_P_diag': [float(p) for p in design.p_ref],
+        'closed_loop_poles': [[f'{complex(p):.6g}' for p in row]
+                              for row in design.closed_loop_poles],
+    }
+
+
 def _vehicle_summary(spec: VehicleSpec, system: System, traj: Trajectory) -> dict[str, Any]:
     from uw_dataset.core.metrics import max_step_change
 
@@ -55,12 +73,7 @@ def _vehicle_summary(spec: VehicleSpec, system: System, traj: Trajectory) -> dic
             'dds_m_s2': float(np.max(jumps[:3])),
             'ddtheta_rad_s2': float(np.max(jumps[3:])),
         },
-        'open_loop_poles': [float(p) for p in np.sort(system.plant.open_loop_poles.real)],
-        'lqr_K_diag_blocks': [[float(system.design.k_pos[i]), float(system.design.k_vel[i])]
-                              for i in range(6)],
-        'feedforward_P_diag': [float(p) for p in system.design.p_ref],
-        'closed_loop_poles': [[f'{complex(p):.6g}' for p in row]
-                              for row in system.design.closed_loop_poles],
+        **_controller_summary(system),
     }
 
 

@@ -1,0 +1,209 @@
+# Copyright 2026 uw_dataset developers
+# Licensed under the Apache License, Version 2.0
+"""The Fossen 6-DOF vehicle: rigid body, added mass, damping, restoring forces, thrusters.
+
+Equations of motion (Fossen, Handbook of Marine Craft Hydrodynamics and Motion
+Control, 2nd ed. 2021, eq. 6.1 and 10.138), body frame base_link (x forward, y left,
+z up), eta = [p_W, theta] with R_WB = Rz Ry Rx (base.rotations), nu = [v_B, omega_B]:
+
+    dp/dt = R v,   dtheta/dt = T(theta) omega
+    M_RB dnu/dt + C_RB(nu) nu + M_A dnu_r/dt + C_A(nu_r) nu_r + D(nu_r) nu_r + g(eta) = tau
+
+with nu_r = nu - [R^T v_c; 0] for a constant world current v_c (so dnu_r/dt = dnu/dt +
+[omega x R^T v_c; 0]), C(nu) of any symmetric M from its blocks (Fossen thm 3.2):
+C(nu) nu = [omega x a; v x a + omega x b], a = M11 v + M12 omega, b = M21 v + M22 omega;
+D(nu) = diag(D_l) + diag(D_q) |nu|; g(eta) = -[f_g + f_b; r_g x f_g + r_b x f_b], with
+f_g = R^T [0, 0, -m g], f_b = R^T [0, 0, rho g V]; tau = B_thr f, f the thrust of each
+thruster, df/dt = (f_cmd - f) / T_i (first-order lag; T_i = 0: f = f_cmd).
+
+The state at sim step k is held with the thrust command of step k (the controller is
+digital at f_sim) and advanced by classic RK4 over 1/f_sim.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+from numba import njit
+
+from uw_dataset.config.fossen import FossenConfig
+from uw_dataset.config.sensors import EnvironmentConfig
+from uw_dataset.base.rotations import skew
+from uw_dataset.errors import ConfigError
+
+__all__ = ['FossenModel', 'fossen_model', 'state_derivative', 'rk4_step', 'DOF_NAMES']
+
+DOF_NAMES = ('surge', 'sway', 'heave', 'roll', 'pitch', 'yaw')
+
+
+@dataclasses.dataclass(frozen=True)
+class FossenModel:
+    """Matrices of one Fossen vehicle (body frame base_link, SI units).
+
+    Attributes:
+        M_rb, M_a: 6x6 rigid-body and added mass (about the body origin).
+        M_inv: inverse of M_rb + M_a.
+        d_lin, d_quad: (6,) damping diagonals.
+        weight_n, buoyancy_n: m g and rho g V.
+        cg_m, cb_m: centres of gravity and buoyancy in base_link.
+        thrust_matrix: 6 x n, column i the generalised force of 1 N of thruster i.
+        max_thrust_n, time_constant_s: (n,) per thruster.
+        current_w: (3,) world-frame current (m/s).
+    """
+
+    M_rb: np.ndarray
+    M_a: np.ndarray
+    M_inv: np.ndarray
+    d_lin: np.ndarray
+    d_quad: np.ndarray
+    weight_n: float
+    buoyancy_n: float
+    cg_m: np.ndarray
+    cb_m: np.ndarray
+    thrust_matrix: np.ndarray
+    max_thrust_n: np.ndarray
+    time_constant_s: np.ndarray
+    current_w: np.ndarray
+
+    @property
+    def params(self) -> tuple:
+        """The arrays the compiled kernels take, in their order."""
+        return (self.M_rb, self.M_a, self.M_inv, self.d_lin, self.d_quad, self.weight_n,
+                self.buoyancy_n, self.cg_m, self.cb_m, self.thrust_matrix,
+                self.time_constant_s, self.current_w)
+
+
+def _rigid_body_mass(cfg: FossenConfig) -> np.ndarray:
+    m = cfg.mass_kg
+    s_g = skew(np.array(cfg.cg_m))
+    m_rb = np.zeros((6, 6))
+    m_rb[:3, :3] = m * np.eye(3)
+    m_rb[:3, 3:] = -m * s_g
+    m_rb[3:, :3] = m * s_g
+    m_rb[3:, 3:] = np.array(cfg.inertia_kg_m2) - m * s_g @ s_g   # parallel axes: about CO
+    return m_rb
+
+
+def _check_allocation(thrust: np.ndarray) -> None:
+    rank = int(np.linalg.matrix_rank(thrust))
+    if rank == 6:
+        return
+    u, _, _ = np.linalg.svd(thrust)
+    blind = u[:, -1]        # the generalised force no thruster combination produces
+    names = [DOF_NAMES[i] for i in np.flatnonzero(np.abs(blind) > 0.3 * np.abs(blind).max())]
+    raise ConfigError(f'vehicle.thrusters: the allocation matrix has rank {rank} of 6: the '
+                      f'thrusters cannot produce force in {" + ".join(names)}, which the '
+                      'controller controls')
+
+
+def fossen_model(cfg: FossenConfig, env: EnvironmentConfig) -> FossenModel:
+    """Build the matrices; ConfigError for a mass matrix that is not positive definite or
+    thrusters that cannot act on every degree of freedom."""
+    m_rb = _rigid_body_mass(cfg)
+    m_a = np.array(cfg.added_mass)
+    mass = m_rb + m_a
+    smallest = float(np.linalg.eigvalsh(0.5 * (mass + mass.T)).min())
+    if smallest <= 0.0:
+        raise ConfigError(f'vehicle.added_mass: the mass matrix M_RB + M_A is not positive '
+                          f'definite (smallest eigenvalue {smallest:.4g})')
+    thrust = np.zeros((6, len(cfg.thrusters)))
+    for i, t in enumerate(cfg.thrusters):
+        d = np.array(t.direction)
+        thrust[:3, i] = d
+        thrust[3:, i] = np.cross(np.array(t.position_m), d)
+    _check_allocation(thrust)
+    return FossenModel(
+        M_rb=m_rb, M_a=m_a, M_inv=np.linalg.inv(mass), d_lin=np.array(cfg.linear_damping),
+        d_quad=np.array(cfg.quadratic_damping), weight_n=cfg.mass_kg * env.gravity_m_s2,
+        buoyancy_n=env.water_density_kg_m3 * env.gravity_m_s2 * cfg.volume_m3,
+        cg_m=np.array(cfg.cg_m), cb_m=np.array(cfg.cb_m), thrust_matrix=thrust,
+        max_thrust_n=np.array([t.max_thrust_n for t in cfg.thrusters]),
+        time_constant_s=np.array([t.time_constant_s for t in cfg.thrusters]),
+        current_w=np.array(env.current_m_s, dtype=float))
+
+
+@njit(cache=True)
+def rotation(theta: np.ndarray) -> np.ndarray:
+    """R = Rz Ry Rx of three Euler angles (as base.rotations.euler_xyz_matrix)."""
+    cx, sx = math.cos(theta[0]), math.sin(theta[0])
+    cy, sy = math.cos(theta[1]), math.sin(theta[1])
+    cz, sz = math.cos(theta[2]), math.sin(theta[2])
+    r = np.empty((3, 3))
+    r[0, 0], r[0, 1], r[0, 2] = cz * cy, cz * sy * sx - sz * cx, cz * sy * cx + sz * sx
+    r[1, 0], r[1, 1], r[1, 2] = sz * cy, sz * sy * sx + cz * cx, sz * sy * cx - cz * sx
+    r[2, 0], r[2, 1], r[2, 2] = -sy, cy * sx, cy * cx
+    return r
+
+
+@njit(cache=True)
+def _coriolis_times(mass: np.ndarray, nu: np.ndarray) -> np.ndarray:
+    a = mass[:3, :3] @ nu[:3] + mass[:3, 3:] @ nu[3:]
+    b = mass[3:, :3] @ nu[:3] + mass[3:, 3:] @ nu[3:]
+    out = np.empty(6)
+    out[:3] = np.cross(nu[3:], a)
+    out[3:] = np.cross(nu[:3], a) + np.cross(nu[3:], b)
+    return out
+
+
+@njit(cache=True)
+def restoring(r_wb: np.ndarray, weight: float, buoyancy: float, cg: np.ndarray,
+              cb: np.ndarray) -> np.ndarray:
+    """g(eta): minus the generalised force of gravity and buoyancy in the body frame."""
+    f_g = -weight * r_wb[2, :]          # R^T [0, 0, -W]
+    f_b = buoyancy * r_wb[2, :]
+    out = np.empty(6)
+    out[:3] = -(f_g + f_b)
+    out[3:] = -(np.cross(cg, f_g) + np.cross(cb, f_b))
+    return out
+
+
+@njit(cache=True)
+def state_derivative(state: np.ndarray, f_cmd: np.ndarray, m_rb, m_a, m_inv, d_lin, d_quad,
+                     weight, buoyancy, cg, cb, thrust, lag, current_w) -> np.ndarray:
+    """d/dt of [p (3), theta (3), nu (6), f (n)] with the thrust command held."""
+    theta = state[3:6]
+    nu = state[6:12]
+    f = state[12:]
+    r_wb = rotation(theta)
+    v_c = r_wb.T @ current_w
+    nu_r = nu.copy()
+    nu_r[:3] -= v_c
+    dnu_c = np.zeros(6)
+    dnu_c[:3] = -np.cross(nu[3:], v_c)
+    tau = thrust @ f
+    damping = (d_lin + d_quad * np.abs(nu_r)) * nu_r
+    rhs = (tau - _coriolis_times(m_rb, nu) - _coriolis_times(m_a, nu_r) - damping
+           - restoring(r_wb, weight, buoyancy, cg, cb) + m_a @ dnu_c)
+    out = np.empty(state.shape[0])
+    out[:3] = r_wb @ nu[:3]
+    cx, sx = math.cos(theta[0]), math.sin(theta[0])
+    cy, ty = math.cos(theta[1]), math.tan(theta[1])
+    p, q, r = nu[3], nu[4], nu[5]
+    out[3] = p + (sx * q + cx * r) * ty
+    out[4] = cx * q - sx * r
+    out[5] = (sx * q + cx * r) / cy
+    out[6:12] = m_inv @ rhs
+    for i in range(f.shape[0]):
+        out[12 + i] = 0.0 if lag[i] <= 0.0 else (f_cmd[i] - f[i]) / lag[i]
+    return out
+
+
+@njit(cache=True)
+def rk4_step(state: np.ndarray, f_cmd: np.ndarray, dt: float, m_rb, m_a, m_inv, d_lin,
+             d_quad, weight, buoyancy, cg, cb, thrust, lag, current_w) -> np.ndarray:
+    """One classic Runge-Kutta step of ``dt`` with the command held (lag-free thrusters
+    take the command at once)."""
+    s = state.copy()
+    for i in range(lag.shape[0]):
+        if lag[i] <= 0.0:
+            s[12 + i] = f_cmd[i]
+    k1 = state_derivative(s, f_cmd, m_rb, m_a, m_inv, d_lin, d_quad, weight, buoyancy, cg,
+                          cb, thrust, lag, current_w)
+    k2 = state_derivative(s + 0.5 * dt * k1, f_cmd, m_rb, m_a, m_inv, d_lin, d_quad, weight,
+                          buoyancy, cg, cb, thrust, lag, current_w)
+    k3 = state_derivative(s + 0.5 * dt * k2, f_cmd, m_rb, m_a, m_inv, d_lin, d_quad, weight,
+                          buoyancy, cg, cb, thrust, lag, current_w)
+    k4 = state_derivative(s + dt * k3, f_cmd, m_rb, m_a, m_inv, d_lin, d_quad, weight,
+                          buoyancy, cg, cb, thrust, lag, current_w)
+    return s + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)

@@ -1,0 +1,197 @@
+# Copyright 2026 uw_dataset developers
+# Licensed under the Apache License, Version 2.0
+"""The Fossen vehicle's controller and its stepper (the ``model: fossen`` VCS).
+
+Controller (digital at f_sim): LQR on the model linearised at rest with the
+restoring forces compensated, x = [e (6), nu - nu_ref (6)], A = [[0, I], [0,
+-M^-1 D_l]], B = [0; M^-1], K = lqr(A, B, Q, R). The error is taken in the body frame,
+e = [R^T (p - p_ref), log(R_ref^T R)], so the gains hold at any heading; then
+
+    tau_cmd = -K x + g(eta) + D(nu_ref) nu_ref,    f_cmd = B_thr^+ tau_cmd,
+
+scaled down as a whole if any thruster would exceed its limit (the direction of the
+generalised force is kept). The design is refused if the linearised loop, thruster
+lags included, is not stable.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+from numba import njit
+
+from uw_dataset.config.fossen import FossenControllerConfig
+from uw_dataset.core import waypoints as wp
+from uw_dataset.core.controller import lqr
+from uw_dataset.core.fossen import (FossenModel, restoring, rk4_step, rotation,
+                                    state_derivative)
+from uw_dataset.base.rotations import body_rates, euler_xyz_matrix
+from uw_dataset.errors import ConfigError
+
+__all__ = ['FossenDesign', 'design_fossen', 'run_fossen_chunk', 'fossen_trajectory_rows']
+
+
+@dataclasses.dataclass(frozen=True)
+class FossenDesign:
+    """LQR gain, thrust allocation and the poles of the linearised closed loop."""
+
+    K: np.ndarray
+    allocation: np.ndarray
+    closed_loop_poles: np.ndarray
+
+
+def _closed_loop(model: FossenModel, k_mat: np.ndarray, alloc: np.ndarray) -> np.ndarray:
+    n = model.thrust_matrix.shape[1]
+    lagged = model.time_constant_s > 0.0
+    a = np.zeros((12 + n, 12 + n))
+    a[:6, 6:12] = np.eye(6)
+    a[6:12, 6:12] = -model.M_inv @ np.diag(model.d_lin)
+    # thrusters: df/dt = (alloc (-K x) - f) / T, or f = alloc (-K x) without lag
+    direct = model.thrust_matrix[:, ~lagged] @ alloc[~lagged] @ -k_mat
+    a[6:12, :12] += model.M_inv @ direct
+    a[6:12, 12:] = model.M_inv @ model.thrust_matrix * lagged
+    inv_lag = np.where(lagged, 1.0 / np.where(lagged, model.time_constant_s, 1.0), 0.0)
+    a[12:, :12] = inv_lag[:, None] * (alloc @ -k_mat)
+    a[12:, 12:] = -np.diag(np.where(lagged, inv_lag, 1.0))
+    return a
+
+
+def design_fossen(model: FossenModel, cfg: FossenControllerConfig) -> FossenDesign:
+    """Design the LQR; ConfigError if it fails or the loop with thruster lags is unstable."""
+    a = np.zeros((12, 12))
+    a[:6, 6:] = np.eye(6)
+    a[6:, 6:] = -model.M_inv @ np.diag(model.d_lin)
+    b = np.vstack([np.zeros((6, 6)), model.M_inv])
+    q = np.diag(list(cfg.Q[0::2]) + list(cfg.Q[1::2]))
+    try:
+        k_mat = lqr(a, b, q, np.diag(cfg.R))
+    except (ValueError, np.linalg.LinAlgError) as exc:
+        raise ConfigError(f'controller.Q: LQR design failed: {exc}') from None
+    alloc = np.linalg.pinv(model.thrust_matrix)
+    poles = np.linalg.eigvals(_closed_loop(model, k_mat, alloc))
+    worst = float(np.max(poles.real))
+    if worst >= 0.0:
+        raise ConfigError(f'controller: the closed loop with the thruster lags is unstable '
+                          f'(pole real part {worst:.4g}); lower Q, raise R or shorten '
+                          'vehicle.time_constant_s')
+    return FossenDesign(K=k_mat, allocation=alloc, closed_loop_poles=poles)
+
+
+@njit(cache=True)
+def _log_rotation(r: np.ndarray) -> np.ndarray:
+    """Rotation vector of a rotation matrix (angle < pi)."""
+    cos_angle = min(1.0, max(-1.0, 0.5 * (r[0, 0] + r[1, 1] + r[2, 2] - 1.0)))
+    angle = math.acos(cos_angle)
+    v = np.array([r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1]])
+    scale = 0.5 if angle < 1e-7 else angle / (2.0 * max(math.sin(angle), 1e-12))
+    return scale * v
+
+
+@njit(cache=True)
+def _command(state, ref, ref_vel, k_mat, alloc, f_max, weight, buoyancy, cg, cb, d_lin,
+             d_quad) -> np.ndarray:
+    r_wb = rotation(state[3:6])
+    x = np.empty(12)
+    x[:3] = r_wb.T @ (state[:3] - ref[:3])
+    x[3:6] = _log_rotation(rotation(ref[3:6]).T @ r_wb)
+    x[6:] = state[6:12] - ref_vel
+    tau = -(k_mat @ x) + restoring(r_wb, weight, buoyancy, cg, cb) \
+        + (d_lin + d_quad * np.abs(ref_vel)) * ref_vel
+    f_cmd = alloc @ tau
+    worst = 1.0
+    for i in range(f_cmd.shape[0]):
+        worst = max(worst, abs(f_cmd[i]) / f_max[i])
+    return f_cmd / worst
+
+
+@njit(cache=True)
+def run_fossen_chunk(k_first, k_limit, state, hstate, sstate, waypoints, thresholds, soft,
+                     degree, use_distance, end_at_last, hold_steps, use_ref, ref_pose,
+                     ref_vel, k_mat, alloc, f_max, dt, m_rb, m_a, m_inv, d_lin, d_quad, weight,
+                     buoyancy, cg, cb, thrust, lag, current_w, out, k_base, ev_k, ev_index,
+                     ev_reason):
+    """Advance the closed loop over steps k_first .. k_limit - 1 (as simulate._run_chunk).
+
+    Row k of ``out`` (from k_base): p, theta, nu, dnu/dt, tau = B_thr f.
+    """
+    ref = np.empty(6)
+    nu_ref = np.zeros(6)
+    k = k_first
+    while k < k_limit:
+        pose = state[:6].copy()
+        if not use_ref:
+            before = hstate[wp.ACTIVE]
+            reason = wp.handover(waypoints, thresholds, use_distance, pose, hstate)
+            if reason != 0:
+                n = sstate[1]
+                ev_k[n] = k
+                ev_index[n] = before
+                ev_reason[n] = reason
+                sstate[1] = n + 1
+                if reason == wp.REASON_FINAL and end_at_last:
+                    sstate[0] = min(sstate[0], k + hold_steps)
+            active = hstate[wp.ACTIVE]
+            if soft:
+                wp.soft_reference(waypoints, active, pose, degree, ref)
+            else:
+                for i in range(6):
+                    ref[i] = waypoints[active, i]
+        else:
+            for i in range(6):
+                ref[i] = ref_pose[k - k_base, i]
+                nu_ref[i] = ref_vel[k - k_base, i]
+        f_cmd = _command(state, ref, nu_ref, k_mat, alloc, f_max, weight, buoyancy, cg, cb,
+                         d_lin, d_quad)
+        for i in range(lag.shape[0]):
+            if lag[i] <= 0.0:
+                state[12 + i] = f_cmd[i]
+        rate = state_derivative(state, f_cmd, m_rb, m_a, m_inv, d_lin, d_quad, weight,
+                                buoyancy, cg, cb, thrust, lag, current_w)
+        row = k - k_base
+        out[row, 0:12] = state[0:12]
+        out[row, 12:18] = rate[6:12]
+        out[row, 18:24] = thrust @ state[12:]
+        if k >= sstate[0]:
+            sstate[2] = 1
+            return k + 1
+        state[:] = rk4_step(state, f_cmd, dt, m_rb, m_a, m_inv, d_lin, d_quad, weight,
+                            buoyancy, cg, cb, thrust, lag, current_w)
+        k += 1
+    return k
+
+
+def _euler_rate_matrix(theta: np.ndarray) -> np.ndarray:
+    """E(theta) with omega_B = E dtheta/dt (the inverse of T), (N, 3, 3)."""
+    cx, sx = np.cos(theta[:, 0]), np.sin(theta[:, 0])
+    cy, sy = np.cos(theta[:, 1]), np.sin(theta[:, 1])
+    e = np.zeros((theta.shape[0], 3, 3))
+    e[:, 0, 0] = 1.0
+    e[:, 0, 2] = -sy
+    e[:, 1, 1], e[:, 1, 2] = cx, sx * cy
+    e[:, 2, 1], e[:, 2, 2] = -sx, cx * cy
+    return e
+
+
+def fossen_trajectory_rows(rows: np.ndarray) -> np.ndarray:
+    """Turn kernel rows [p, theta, nu, dnu, tau] into TRAJECTORY_COLUMNS[1:] rows.
+
+    Rates and accelerations of the Euler angles are solved from the body rates with
+    the same kinematics base.rotations.body_rates inverts, so the sensors recover
+    omega_B and domega_B exactly (to rounding).
+    """
+    theta, nu, dnu = rows[:, 3:6], rows[:, 6:12], rows[:, 12:18]
+    r_wb = euler_xyz_matrix(theta)
+    e = _euler_rate_matrix(theta)
+    dtheta = np.linalg.solve(e, nu[:, 3:, None])[:, :, 0]
+    _, bias = body_rates(theta, dtheta, np.zeros_like(theta))
+    ddtheta = np.linalg.solve(e, (dnu[:, 3:] - bias)[:, :, None])[:, :, 0]
+    out = np.empty_like(rows)
+    out[:, 0:6] = rows[:, 0:6]
+    out[:, 6:9] = np.einsum('nij,nj->ni', r_wb, nu[:, :3])
+    out[:, 9:12] = dtheta
+    accel_b = dnu[:, :3] + np.cross(nu[:, 3:], nu[:, :3])
+    out[:, 12:15] = np.einsum('nij,nj->ni', r_wb, accel_b)
+    out[:, 15:18] = ddtheta
+    out[:, 18:24] = rows[:, 18:24]
+    return out

@@ -1,0 +1,137 @@
+# Copyright 2026 uw_dataset developers
+# Licensed under the Apache License, Version 2.0
+"""The velocity reference: a body-velocity setpoint integrated into a moving pose reference.
+
+A setpoint nu_ref = [surge, sway, heave (m/s), roll, pitch, yaw rate (rad/s)] is a
+body velocity of the *reference* frame. The reference pose starts at the first
+waypoint and moves, one sim step at a time (explicit Euler at f_sim, in sequence, so
+any chunking gives the same numbers), by
+
+    p_ref  += dt R(theta_ref) v_ref,     theta_ref += dt T(theta_ref) omega_ref
+
+with R = Rz Ry Rx and T the Euler-rate matrix of that order. The controllers track the
+moving pose (both models) and the Fossen controller also the velocity itself, so a
+held setpoint becomes the vehicle's velocity once the transient has passed, and a
+zero setpoint holds the pose (station keeping).
+
+pilot.csv: ``#t_ns,surge_m_s,sway_m_s,heave_m_s,roll_rate_rad_s,pitch_rate_rad_s,
+yaw_rate_rad_s``; each row's setpoint holds from the sim step of its stamp until the
+next row (zero before the first). Stamps strictly increase and lie on the sim grid
+(as ``teleop_bridge`` records them).
+"""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+from numba import njit
+
+from uw_dataset.base.timebase import NS_PER_S
+from uw_dataset.errors import ConfigError
+
+__all__ = ['PILOT_HEADER', 'PilotSchedule', 'read_pilot', 'format_pilot_row',
+           'VelocityReference']
+
+PILOT_COLUMNS = ('t_ns', 'surge_m_s', 'sway_m_s', 'heave_m_s', 'roll_rate_rad_s',
+                 'pitch_rate_rad_s', 'yaw_rate_rad_s')
+PILOT_HEADER = '#' + ','.join(PILOT_COLUMNS)
+
+
+class PilotSchedule:
+    """Setpoints held from sim steps: ``steps`` (m,) int64 increasing, ``setpoints`` (m, 6)."""
+
+    def __init__(self, steps: np.ndarray, setpoints: np.ndarray) -> None:
+        self.steps = np.asarray(steps, dtype=np.int64)
+        self.setpoints = np.asarray(setpoints, dtype=float).reshape(-1, 6)
+
+    def held(self, first: int, n: int) -> np.ndarray:
+        """Return the (n, 6) setpoints of sim steps first .. first + n - 1."""
+        k = first + np.arange(n)
+        row = np.searchsorted(self.steps, k, side='right') - 1
+        out = np.zeros((n, 6))
+        have = row >= 0
+        out[have] = self.setpoints[row[have]]
+        return out
+
+
+def _fail(path: Path, line: int, message: str) -> ConfigError:
+    return ConfigError(f'{path}: line {line}: {message}')
+
+
+def read_pilot(path: str | Path, sim_hz: int) -> PilotSchedule:
+    """Read a pilot.csv; ConfigError naming the file and line on anything malformed."""
+    path = Path(path)
+    try:
+        lines = path.read_text(encoding='utf-8').splitlines()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ConfigError(f'{path}: cannot read: {exc}') from None
+    if not lines or lines[0].strip() != PILOT_HEADER:
+        raise _fail(path, 1, f'expected the header {PILOT_HEADER}')
+    steps: list[int] = []
+    values: list[list[float]] = []
+    for number, line in enumerate(lines[1:], start=2):
+        if not line.strip():
+            continue
+        cells = line.split(',')
+        if len(cells) != 7:
+            raise _fail(path, number, f'expected 7 columns, got {len(cells)}')
+        try:
+            stamp = int(cells[0])
+            setpoint = [float(c) for c in cells[1:]]
+        except ValueError:
+            raise _fail(path, number, f'not a stamp and six numbers: {line[:80]!r}') from None
+        if not all(math.isfinite(v) for v in setpoint):
+            raise _fail(path, number, 'setpoint not finite')
+        step = int(round(stamp * sim_hz / NS_PER_S))
+        if stamp < 0 or (step * NS_PER_S + sim_hz // 2) // sim_hz != stamp:
+            raise _fail(path, number, f'stamp {stamp} ns is not on the {sim_hz} Hz sim grid')
+        if steps and step <= steps[-1]:
+            raise _fail(path, number, f'stamp {stamp} ns is not after the previous row\'s '
+                                      '(stamps must increase)')
+        steps.append(step)
+        values.append(setpoint)
+    return PilotSchedule(np.array(steps, dtype=np.int64), np.array(values).reshape(-1, 6))
+
+
+def format_pilot_row(stamp_ns: int, setpoint: np.ndarray) -> str:
+    """One pilot.csv line (repr floats: the file replays bit for bit)."""
+    return ','.join([str(int(stamp_ns))] + [repr(float(v)) for v in setpoint])
+
+
+@njit(cache=True)
+def _integrate(pose: np.ndarray, setpoints: np.ndarray, dt: float, ref_pose: np.ndarray,
+               ref_vel: np.ndarray) -> None:
+    for k in range(setpoints.shape[0]):
+        for i in range(6):
+            ref_pose[k, i] = pose[i]
+            ref_vel[k, i] = setpoints[k, i]
+        cx, sx = math.cos(pose[3]), math.sin(pose[3])
+        cy, sy = math.cos(pose[4]), math.sin(pose[4])
+        cz, sz = math.cos(pose[5]), math.sin(pose[5])
+        u, v, w = setpoints[k, 0], setpoints[k, 1], setpoints[k, 2]
+        p, q, r = setpoints[k, 3], setpoints[k, 4], setpoints[k, 5]
+        pose[0] += dt * (cz * cy * u + (cz * sy * sx - sz * cx) * v
+                         + (cz * sy * cx + sz * sx) * w)
+        pose[1] += dt * (sz * cy * u + (sz * sy * sx + cz * cx) * v
+                         + (sz * sy * cx - cz * sx) * w)
+        pose[2] += dt * (-sy * u + cy * sx * v + cy * cx * w)
+        pose[3] += dt * (p + (sx * q + cx * r) * sy / cy)
+        pose[4] += dt * (cx * q - sx * r)
+        pose[5] += dt * ((sx * q + cx * r) / cy)
+
+
+class VelocityReference:
+    """The moving pose reference of a velocity setpoint stream, advanced in steps."""
+
+    def __init__(self, start_pose: np.ndarray, sim_hz: int) -> None:
+        self.pose = np.array(start_pose, dtype=float)
+        self.dt = 1.0 / sim_hz
+
+    def advance(self, setpoints: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Return the (n, 6) reference poses and velocities of the next n steps."""
+        setpoints = np.ascontiguousarray(setpoints, dtype=float)
+        ref_pose = np.empty_like(setpoints)
+        ref_vel = np.empty_like(setpoints)
+        _integrate(self.pose, setpoints, self.dt, ref_pose, ref_vel)
+        return ref_pose, ref_vel
