@@ -32,7 +32,8 @@ from uw_dataset.config.sensors import EnvironmentConfig
 from uw_dataset.base.rotations import skew
 from uw_dataset.errors import ConfigError
 
-__all__ = ['FossenModel', 'fossen_model', 'state_derivative', 'rk4_step', 'DOF_NAMES']
+__all__ = ['FossenModel', 'fossen_model', 'state_derivative', 'rk4_step', 'restoring',
+           'coriolis_times', 'rotation', 'DOF_NAMES']
 
 DOF_NAMES = ('surge', 'sway', 'heave', 'roll', 'pitch', 'yaw')
 
@@ -137,7 +138,8 @@ def rotation(theta: np.ndarray) -> np.ndarray:
 
 
 @njit(cache=True)
-def _coriolis_times(mass: np.ndarray, nu: np.ndarray) -> np.ndarray:
+def coriolis_times(mass: np.ndarray, nu: np.ndarray) -> np.ndarray:
+    """C(nu) nu of a symmetric 6x6 mass matrix (Fossen 2021, thm 3.2)."""
     a = mass[:3, :3] @ nu[:3] + mass[:3, 3:] @ nu[3:]
     b = mass[3:, :3] @ nu[:3] + mass[3:, 3:] @ nu[3:]
     out = np.empty(6)
@@ -173,7 +175,7 @@ def state_derivative(state: np.ndarray, f_cmd: np.ndarray, m_rb, m_a, m_inv, d_l
     dnu_c[:3] = -np.cross(nu[3:], v_c)
     tau = thrust @ f
     damping = (d_lin + d_quad * np.abs(nu_r)) * nu_r
-    rhs = (tau - _coriolis_times(m_rb, nu) - _coriolis_times(m_a, nu_r) - damping
+    rhs = (tau - coriolis_times(m_rb, nu) - coriolis_times(m_a, nu_r) - damping
            - restoring(r_wb, weight, buoyancy, cg, cb) + m_a @ dnu_c)
     out = np.empty(state.shape[0])
     out[:3] = r_wb @ nu[:3]

@@ -7,9 +7,11 @@ restoring forces compensated, x = [e (6), nu - nu_ref (6)], A = [[0, I], [0,
 -M^-1 D_l]], B = [0; M^-1], K = lqr(A, B, Q, R). The error is taken in the body frame,
 e = [R^T (p - p_ref), log(R_ref^T R)], so the gains hold at any heading; then
 
-    tau_cmd = -K x + g(eta) + D(nu_ref) nu_ref,    f_cmd = B_thr^+ tau_cmd,
+    tau_cmd = -K x + g(eta) + C_RB(nu_ref) nu_ref + C_A(nu_r*) nu_r* + D(nu_r*) nu_r*,
+    f_cmd = B_thr^+ tau_cmd,    nu_r* = nu_ref - [R^T v_c; 0],
 
-scaled down as a whole if any thruster would exceed its limit (the direction of the
+(the controller knows the current, as a DVL water-track estimate would give it, so
+the vehicle holds a pose in a current without an offset), scaled down as a whole if any thruster would exceed its limit (the direction of the
 generalised force is kept). The design is refused if the linearised loop, thruster
 lags included, is not stable.
 """
@@ -24,8 +26,8 @@ from numba import njit
 from uw_dataset.config.fossen import FossenControllerConfig
 from uw_dataset.core import waypoints as wp
 from uw_dataset.core.controller import lqr
-from uw_dataset.core.fossen import (FossenModel, restoring, rk4_step, rotation,
-                                    state_derivative)
+from uw_dataset.core.fossen import (FossenModel, coriolis_times, restoring, rk4_step,
+                                    rotation, state_derivative)
 from uw_dataset.base.rotations import body_rates, euler_xyz_matrix
 from uw_dataset.errors import ConfigError
 
@@ -90,14 +92,18 @@ def _log_rotation(r: np.ndarray) -> np.ndarray:
 
 @njit(cache=True)
 def _command(state, ref, ref_vel, k_mat, alloc, f_max, weight, buoyancy, cg, cb, d_lin,
-             d_quad) -> np.ndarray:
+             d_quad, m_rb, m_a, current_w) -> np.ndarray:
     r_wb = rotation(state[3:6])
     x = np.empty(12)
     x[:3] = r_wb.T @ (state[:3] - ref[:3])
     x[3:6] = _log_rotation(rotation(ref[3:6]).T @ r_wb)
     x[6:] = state[6:12] - ref_vel
+    # feed-forward: what holds the reference velocity against the water (current known)
+    rel = ref_vel.copy()
+    rel[:3] -= r_wb.T @ current_w
     tau = -(k_mat @ x) + restoring(r_wb, weight, buoyancy, cg, cb) \
-        + (d_lin + d_quad * np.abs(ref_vel)) * ref_vel
+        + coriolis_times(m_rb, ref_vel) + coriolis_times(m_a, rel) \
+        + (d_lin + d_quad * np.abs(rel)) * rel
     f_cmd = alloc @ tau
     worst = 1.0
     for i in range(f_cmd.shape[0]):
@@ -142,7 +148,7 @@ def run_fossen_chunk(k_first, k_limit, state, hstate, sstate, waypoints, thresho
                 ref[i] = ref_pose[k - k_base, i]
                 nu_ref[i] = ref_vel[k - k_base, i]
         f_cmd = _command(state, ref, nu_ref, k_mat, alloc, f_max, weight, buoyancy, cg, cb,
-                         d_lin, d_quad)
+                         d_lin, d_quad, m_rb, m_a, current_w)
         for i in range(lag.shape[0]):
             if lag[i] <= 0.0:
                 state[12 + i] = f_cmd[i]

@@ -18,7 +18,7 @@ from uw_dataset.core.fossen_control import FossenDesign, design_fossen
 from uw_dataset.core.vehicle import VehicleModel, vehicle_model
 from uw_dataset.errors import ConfigError
 
-__all__ = ['System', 'build_system']
+__all__ = ['System', 'build_system', 'build_systems']
 
 
 @dataclasses.dataclass(frozen=True)
@@ -42,3 +42,22 @@ def build_system(scenario: Scenario, vehicle: int = 0) -> System:
         if len(scenario.vehicles) == 1:
             raise
         raise ConfigError(f'vehicles[{vehicle}].{exc}') from None
+
+
+def build_systems(scenario: Scenario, source: str) -> list[System]:
+    """Build every vehicle's system and read its pilot file, before anything is written.
+
+    Raises:
+        ConfigError: One line naming ``source`` (the scenario file) and the field, or the
+            pilot file and its line.
+    """
+    from uw_dataset.core.reference import read_pilot
+    systems = []
+    for i, spec in enumerate(scenario.vehicles):
+        try:
+            systems.append(build_system(scenario, i))
+        except ConfigError as exc:
+            raise ConfigError(f'{source}: {exc}') from None
+        if spec.reference is not None:
+            read_pilot(spec.reference.file, scenario.rates.sim_hz)
+    return systems

@@ -89,14 +89,14 @@ def simulate(scenario_path: Path, out: Path, *, overwrite: bool,
     from uw_dataset.config.scenario import dump_scenario_yaml, load_scenario
     from uw_dataset.core.dataset import synthesize_vehicle
     from uw_dataset.core.simulate import simulate_all
-    from uw_dataset.core.system import build_system
+    from uw_dataset.core.system import build_systems
     from uw_dataset.io.output import atomic_write_text, output_folder
     from uw_dataset.pipeline.dataset_writer import write_dataset
 
     from uw_dataset.pipeline.preflight import check_fits, estimate_simulation
     scenario = load_scenario(scenario_path)
     check_fits(estimate_simulation(scenario), out, 'simulate', force=force)
-    systems = [build_system(scenario, i) for i in range(len(scenario.vehicles))]
+    systems = build_systems(scenario, str(scenario_path))
     layout = DatasetLayout(out)
     markers = (layout.resolved.name, layout.trajectory('0').name)
     with output_folder(out, markers=markers, overwrite=overwrite) as folder:
