@@ -140,6 +140,29 @@ CASES = [
      'scene.terrain.size_m: must be a whole multiple of resolution_m'),
     ('pipeline_turns_mismatch', {**GOOD, 'scene': {'pipeline': {'runs': [2, 3], 'turns': []}}},
      'scene.pipeline.turns: 2 runs need 1 turns, got 0'),
+    ('thrusters_rank_deficient',
+     {**GOOD, 'vehicle': {'model': 'fossen', 'thrusters': [
+         {'position_m': [0.2, y, 0], 'direction': [1, 0, 0]} for y in (-0.1, 0.1)]
+         + [{'position_m': [0, 0, 0], 'direction': [0, 1, 0]}]}, 'controller': {}},
+     'vehicle.thrusters: the allocation matrix has rank 3 of 6: the thrusters cannot produce '
+     'force in'),
+    ('mass_matrix_not_positive_definite',
+     {**GOOD, 'vehicle': {'model': 'fossen', 'added_mass': [
+         [6, 0, 0, 0, 0, 0], [0, 7, 0, 0, 0, 0], [0, 0, 18, 0, 0, 40], [0, 0, 0, 0.2, 0, 0],
+         [0, 0, 0, 0, 0.1, 0], [0, 0, 40, 0, 0, 0.2]]}, 'controller': {}},
+     'vehicle.added_mass: the mass matrix M_RB + M_A is not positive definite'),
+    ('added_mass_not_symmetric',
+     {**GOOD, 'vehicle': {'model': 'fossen', 'added_mass': [
+         [6, 1, 0, 0, 0, 0], [0, 7, 0, 0, 0, 0], [0, 0, 18, 0, 0, 0], [0, 0, 0, 0.2, 0, 0],
+         [0, 0, 0, 0, 0.1, 0], [0, 0, 0, 0, 0, 0.2]]}, 'controller': {}},
+     'vehicle.added_mass: matrix is not symmetric'),
+    ('thesis_controller_on_fossen',
+     {**GOOD, 'vehicle': {'model': 'fossen'}},
+     "controller.preset: must be one of bluerov2_heavy; got 'thesis'"),
+    ('current_with_thesis_model', {**GOOD, 'environment': {'current_m_s': [0.1, 0, 0]}},
+     'environment.current_m_s: the thesis vehicle model has no current'),
+    ('pilot_file_missing', {**GOOD, 'reference': {'kind': 'velocity', 'file': 'pilot.csv'}},
+     'reference.file: '),
 ]
 
 

@@ -55,7 +55,8 @@ def _worst_window_errors(out: Path, gravity: float = 9.81) -> tuple[float, float
     return worst_p, worst_r, windows
 
 
-@pytest.mark.parametrize('name', ['demo.yaml', 'waypoints_single.yaml', 'waypoints_double.yaml',
+@pytest.mark.parametrize('name', ['demo.yaml', 'bluerov2.yaml', 'waypoints_single.yaml',
+                                  'waypoints_double.yaml',
                                   'unit_step.yaml'])
 def test_gtsam_reproduces_ground_truth_on_bundled_scenarios(tmp_path, name):
     out = tmp_path / 'out'

@@ -58,6 +58,8 @@ class FossenControllerConfig:
     preset: str
     Q: tuple[float, ...]
     R: tuple[float, ...]
+    max_position_error_m: float
+    max_attitude_error_rad: float
 
 
 def _parse_thrusters(sec: Section, base: dict[str, Any]) -> tuple[Thruster, ...]:
@@ -114,8 +116,14 @@ def parse_fossen_controller(sec: Section) -> FossenControllerConfig:
     """Parse ``controller:`` for a Fossen vehicle (LQR weights only)."""
     name = sec.string('preset', 'bluerov2_heavy', choices=tuple(FOSSEN_CONTROLLER_PRESETS))
     base = FOSSEN_CONTROLLER_PRESETS[name]
-    cfg = FossenControllerConfig(preset=name, Q=sec.vector('Q', 12, base['Q'], minimum=0.0),
-                                 R=sec.vector('R', 6, base['R'], exclusive_minimum=0.0))
+    cfg = FossenControllerConfig(
+        preset=name, Q=sec.vector('Q', 12, base['Q'], minimum=0.0),
+        R=sec.vector('R', 6, base['R'], exclusive_minimum=0.0),
+        max_position_error_m=sec.number('max_position_error_m', base['max_position_error_m'],
+                                        exclusive_minimum=0.0),
+        max_attitude_error_rad=sec.number('max_attitude_error_rad',
+                                          base['max_attitude_error_rad'],
+                                          exclusive_minimum=0.0, maximum=3.0))
     sec.finish()
     return cfg
 

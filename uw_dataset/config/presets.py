@@ -141,10 +141,15 @@ FOSSEN_PRESETS: dict[str, dict[str, Any]] = {
 
 # LQR on the Fossen model linearised at rest (restoring forces compensated): Q over the
 # body-frame error and velocity, (position error, velocity) per degree of freedom in the
-# order x, y, z, roll, pitch, yaw; R over the six generalised forces.
+# order x, y, z, roll, pitch, yaw; R over the six generalised forces. Chosen for an ROV's
+# way of moving: cruise below 0.5 m/s (the position error is clamped at 1 m), roll and pitch
+# held stiff (20 N m/rad) against the Munk moment of the added masses at speed (without it,
+# (Z_wdot - X_udot) u^2 ~ 12 N m/rad at 1 m/s pitches the vehicle over), gentle yaw.
 FOSSEN_CONTROLLER_PRESETS: dict[str, dict[str, Any]] = {
     'bluerov2_heavy': {
-        'Q': [40.0, 4.0, 40.0, 4.0, 40.0, 4.0, 4.0, 0.1, 4.0, 0.1, 4.0, 0.1],
-        'R': [0.02, 0.02, 0.02, 0.5, 0.5, 0.5],
+        'Q': [20.0, 8.0, 20.0, 8.0, 20.0, 8.0, 40.0, 1.0, 40.0, 1.0, 2.0, 1.0],
+        'R': [0.02, 0.02, 0.02, 0.1, 0.1, 0.5],
+        'max_position_error_m': 1.0,
+        'max_attitude_error_rad': 0.3,
     },
 }

@@ -93,6 +93,11 @@ DESCRIPTIONS: dict[str, str] = {
                          '`bluerov2_heavy`.',
     'controller.Q': 'Diagonal of Q, (s, ds) per degree of freedom.',
     'controller.R': 'Diagonal of R: (u_x, u_y, u_z, tau_x, tau_y, tau_z).',
+    'controller.max_position_error_m': 'Fossen: the body-frame position error is clamped to '
+                                       'this length (sets the cruise speed to far '
+                                       'waypoints).',
+    'controller.max_attitude_error_rad': 'Fossen: the attitude error (rotation vector) is '
+                                         'clamped to this angle.',
     'controller.input_poles': 'Diagonal of V in eq. (2.16), 1/s, all < 0.',
     'controller.v1_max': '|v1| limits; |u| <= v1_max / |pole|.',
     'waypoints': 'The path: poses to visit and how the controller hands over between them.',
@@ -363,6 +368,11 @@ def keys() -> dict[str, Key]:
         if kind == 'any' and key.kinds - {'any'}:
             continue
         key.kinds.add(kind)
+        if 'choices' in constraints and 'choices' in key.constraints:
+            # a key read under two models (vehicle.preset): either model's choices
+            merged = key.constraints['choices'] + [c for c in constraints['choices']
+                                                   if c not in key.constraints['choices']]
+            constraints = {**constraints, 'choices': merged}
         key.constraints.update(constraints)
         if default is REQUIRED:
             # conditional: a rotation is one of three forms; vehicles replaces the top level

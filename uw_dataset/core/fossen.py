@@ -91,16 +91,20 @@ def _check_allocation(thrust: np.ndarray) -> None:
     if rank == 6:
         return
     u, _, _ = np.linalg.svd(thrust)
-    blind = u[:, -1]        # the generalised force no thruster combination produces
-    names = [DOF_NAMES[i] for i in np.flatnonzero(np.abs(blind) > 0.3 * np.abs(blind).max())]
+    blind = np.linalg.norm(u[:, rank:], axis=1)     # the forces no thrust combination makes
+    names = [DOF_NAMES[i] for i in np.flatnonzero(blind > 0.3 * blind.max())]
     raise ConfigError(f'vehicle.thrusters: the allocation matrix has rank {rank} of 6: the '
                       f'thrusters cannot produce force in {" + ".join(names)}, which the '
                       'controller controls')
 
 
 def fossen_model(cfg: FossenConfig, env: EnvironmentConfig) -> FossenModel:
-    """Build the matrices; ConfigError for a mass matrix that is not positive definite or
-    thrusters that cannot act on every degree of freedom."""
+    """Build the matrices of a Fossen vehicle.
+
+    Raises:
+        ConfigError: A mass matrix that is not positive definite, or thrusters that cannot
+            act on every degree of freedom.
+    """
     m_rb = _rigid_body_mass(cfg)
     m_a = np.array(cfg.added_mass)
     mass = m_rb + m_a
@@ -140,8 +144,8 @@ def rotation(theta: np.ndarray) -> np.ndarray:
 @njit(cache=True)
 def coriolis_times(mass: np.ndarray, nu: np.ndarray) -> np.ndarray:
     """C(nu) nu of a symmetric 6x6 mass matrix (Fossen 2021, thm 3.2)."""
-    a = mass[:3, :3] @ nu[:3] + mass[:3, 3:] @ nu[3:]
-    b = mass[3:, :3] @ nu[:3] + mass[3:, 3:] @ nu[3:]
+    a = mass[:3] @ nu            # M11 v + M12 omega
+    b = mass[3:] @ nu
     out = np.empty(6)
     out[:3] = np.cross(nu[3:], a)
     out[3:] = np.cross(nu[:3], a) + np.cross(nu[3:], b)
@@ -168,7 +172,7 @@ def state_derivative(state: np.ndarray, f_cmd: np.ndarray, m_rb, m_a, m_inv, d_l
     nu = state[6:12]
     f = state[12:]
     r_wb = rotation(theta)
-    v_c = r_wb.T @ current_w
+    v_c = np.ascontiguousarray(r_wb.T) @ current_w
     nu_r = nu.copy()
     nu_r[:3] -= v_c
     dnu_c = np.zeros(6)
@@ -194,8 +198,10 @@ def state_derivative(state: np.ndarray, f_cmd: np.ndarray, m_rb, m_a, m_inv, d_l
 @njit(cache=True)
 def rk4_step(state: np.ndarray, f_cmd: np.ndarray, dt: float, m_rb, m_a, m_inv, d_lin,
              d_quad, weight, buoyancy, cg, cb, thrust, lag, current_w) -> np.ndarray:
-    """One classic Runge-Kutta step of ``dt`` with the command held (lag-free thrusters
-    take the command at once)."""
+    """Advance one classic Runge-Kutta step of ``dt`` with the command held.
+
+    Lag-free thrusters take the command at once.
+    """
     s = state.copy()
     for i in range(lag.shape[0]):
         if lag[i] <= 0.0:

@@ -5,15 +5,18 @@
 Controller (digital at f_sim): LQR on the model linearised at rest with the
 restoring forces compensated, x = [e (6), nu - nu_ref (6)], A = [[0, I], [0,
 -M^-1 D_l]], B = [0; M^-1], K = lqr(A, B, Q, R). The error is taken in the body frame,
-e = [R^T (p - p_ref), log(R_ref^T R)], so the gains hold at any heading; then
+e = [R^T (p - p_ref), log(R_ref^T R)], so the gains hold at any heading, each part
+clamped to a length (``max_position_error_m``, ``max_attitude_error_rad``) so a far
+waypoint asks for a cruise speed, not for full thrust; then
 
     tau_cmd = -K x + g(eta) + C_RB(nu_ref) nu_ref + C_A(nu_r*) nu_r* + D(nu_r*) nu_r*,
     f_cmd = B_thr^+ tau_cmd,    nu_r* = nu_ref - [R^T v_c; 0],
 
 (the controller knows the current, as a DVL water-track estimate would give it, so
-the vehicle holds a pose in a current without an offset), scaled down as a whole if any thruster would exceed its limit (the direction of the
-generalised force is kept). The design is refused if the linearised loop, thruster
-lags included, is not stable.
+the vehicle holds a pose in a current without an offset). Thrust limits: the thrust for
+the restoring forces, heave, roll and pitch is allocated first, and surge, sway and yaw
+get the largest share of theirs that still fits every thruster's limit. The design is
+refused if the linearised loop, thruster lags included, is not stable.
 """
 from __future__ import annotations
 
@@ -41,6 +44,7 @@ class FossenDesign:
     K: np.ndarray
     allocation: np.ndarray
     closed_loop_poles: np.ndarray
+    error_limits: np.ndarray
 
 
 def _closed_loop(model: FossenModel, k_mat: np.ndarray, alloc: np.ndarray) -> np.ndarray:
@@ -77,7 +81,9 @@ def design_fossen(model: FossenModel, cfg: FossenControllerConfig) -> FossenDesi
         raise ConfigError(f'controller: the closed loop with the thruster lags is unstable '
                           f'(pole real part {worst:.4g}); lower Q, raise R or shorten '
                           'vehicle.time_constant_s')
-    return FossenDesign(K=k_mat, allocation=alloc, closed_loop_poles=poles)
+    return FossenDesign(K=k_mat, allocation=alloc, closed_loop_poles=poles,
+                        error_limits=np.array([cfg.max_position_error_m,
+                                               cfg.max_attitude_error_rad]))
 
 
 @njit(cache=True)
@@ -91,32 +97,61 @@ def _log_rotation(r: np.ndarray) -> np.ndarray:
 
 
 @njit(cache=True)
-def _command(state, ref, ref_vel, k_mat, alloc, f_max, weight, buoyancy, cg, cb, d_lin,
-             d_quad, m_rb, m_a, current_w) -> np.ndarray:
+def _clamp_norm(v: np.ndarray, limit: float) -> np.ndarray:
+    norm = math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+    return v * (limit / norm) if norm > limit else v
+
+
+@njit(cache=True)
+def _fit_limits(f_first: np.ndarray, f_rest: np.ndarray, f_max: np.ndarray) -> np.ndarray:
+    """Return f_first + s f_rest with the largest s in [0, 1] inside the limits.
+
+    f_first is scaled down itself if it alone does not fit.
+    """
+    worst = 1.0
+    for i in range(f_first.shape[0]):
+        worst = max(worst, abs(f_first[i]) / f_max[i])
+    f_first = f_first / worst
+    scale = 1.0
+    for i in range(f_first.shape[0]):
+        if f_rest[i] != 0.0:
+            room = (math.copysign(f_max[i], f_rest[i]) - f_first[i]) / f_rest[i]
+            scale = min(scale, max(room, 0.0))
+    return f_first + scale * f_rest
+
+
+@njit(cache=True)
+def _command(state, ref, ref_vel, k_mat, alloc, f_max, limits, weight, buoyancy, cg, cb,
+             d_lin, d_quad, m_rb, m_a, current_w) -> np.ndarray:
     r_wb = rotation(state[3:6])
     x = np.empty(12)
-    x[:3] = r_wb.T @ (state[:3] - ref[:3])
-    x[3:6] = _log_rotation(rotation(ref[3:6]).T @ r_wb)
+    r_bw = np.ascontiguousarray(r_wb.T)
+    x[:3] = _clamp_norm(r_bw @ (state[:3] - ref[:3]), limits[0])
+    x[3:6] = _clamp_norm(_log_rotation(np.ascontiguousarray(rotation(ref[3:6]).T) @ r_wb),
+                         limits[1])
     x[6:] = state[6:12] - ref_vel
     # feed-forward: what holds the reference velocity against the water (current known)
     rel = ref_vel.copy()
-    rel[:3] -= r_wb.T @ current_w
-    tau = -(k_mat @ x) + restoring(r_wb, weight, buoyancy, cg, cb) \
-        + coriolis_times(m_rb, ref_vel) + coriolis_times(m_a, rel) \
+    rel[:3] -= r_bw @ current_w
+    tau = -(k_mat @ x) + coriolis_times(m_rb, ref_vel) + coriolis_times(m_a, rel) \
         + (d_lin + d_quad * np.abs(rel)) * rel
-    f_cmd = alloc @ tau
-    worst = 1.0
-    for i in range(f_cmd.shape[0]):
-        worst = max(worst, abs(f_cmd[i]) / f_max[i])
-    return f_cmd / worst
+    # attitude and heave first (and the restoring forces), then surge, sway and yaw
+    first = restoring(r_wb, weight, buoyancy, cg, cb)
+    rest = np.zeros(6)
+    for i in range(6):
+        if i in (2, 3, 4):
+            first[i] += tau[i]
+        else:
+            rest[i] = tau[i]
+    return _fit_limits(alloc @ first, alloc @ rest, f_max)
 
 
 @njit(cache=True)
 def run_fossen_chunk(k_first, k_limit, state, hstate, sstate, waypoints, thresholds, soft,
                      degree, use_distance, end_at_last, hold_steps, use_ref, ref_pose,
-                     ref_vel, k_mat, alloc, f_max, dt, m_rb, m_a, m_inv, d_lin, d_quad, weight,
-                     buoyancy, cg, cb, thrust, lag, current_w, out, k_base, ev_k, ev_index,
-                     ev_reason):
+                     ref_vel, k_mat, alloc, f_max, limits, dt, m_rb, m_a, m_inv, d_lin, d_quad,
+                     weight, buoyancy, cg, cb, thrust, lag, current_w, out, k_base, ev_k,
+                     ev_index, ev_reason):
     """Advance the closed loop over steps k_first .. k_limit - 1 (as simulate._run_chunk).
 
     Row k of ``out`` (from k_base): p, theta, nu, dnu/dt, tau = B_thr f.
@@ -147,8 +182,8 @@ def run_fossen_chunk(k_first, k_limit, state, hstate, sstate, waypoints, thresho
             for i in range(6):
                 ref[i] = ref_pose[k - k_base, i]
                 nu_ref[i] = ref_vel[k - k_base, i]
-        f_cmd = _command(state, ref, nu_ref, k_mat, alloc, f_max, weight, buoyancy, cg, cb,
-                         d_lin, d_quad, m_rb, m_a, current_w)
+        f_cmd = _command(state, ref, nu_ref, k_mat, alloc, f_max, limits, weight, buoyancy, cg,
+                         cb, d_lin, d_quad, m_rb, m_a, current_w)
         for i in range(lag.shape[0]):
             if lag[i] <= 0.0:
                 state[12 + i] = f_cmd[i]

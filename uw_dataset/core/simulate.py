@@ -25,9 +25,10 @@ from numba import njit
 from uw_dataset.config.fossen import FossenConfig
 from uw_dataset.config.scenario import Scenario
 from uw_dataset.core import waypoints as wp
-from uw_dataset.core.controller import discretise_axes
-from uw_dataset.core.fossen import restoring
-from uw_dataset.core.fossen_control import fossen_trajectory_rows, run_fossen_chunk
+from uw_dataset.core.controller import ControllerDesign, discretise_axes
+from uw_dataset.core.fossen import FossenModel, restoring
+from uw_dataset.core.fossen_control import FossenDesign, fossen_trajectory_rows, run_fossen_chunk
+from uw_dataset.core.vehicle import VehicleModel
 from uw_dataset.core.reference import VelocityReference, read_pilot
 from uw_dataset.base.rotations import euler_xyz_matrix
 from uw_dataset.core.system import System, build_system
@@ -223,13 +224,18 @@ class VehicleStepper:
         self.setpoint = np.zeros(6)
         self._schedule = None
         self._reference = VelocityReference(self.waypoints[0], self.sim_hz)
-        if self.velocity and not live:
+        if spec.reference is not None and not live:
             self._schedule = read_pilot(spec.reference.file, self.sim_hz)
         self.k = 0
         self._init_state()
 
+    def _thesis(self) -> tuple[VehicleModel, ControllerDesign]:
+        plant, design = self.system.plant, self.system.design
+        assert isinstance(plant, VehicleModel) and isinstance(design, ControllerDesign)
+        return plant, design
+
     def _init_state(self) -> None:
-        self._disc = discretise_axes(self.system.design, 1.0 / self.sim_hz)
+        self._disc = discretise_axes(self._thesis()[1], 1.0 / self.sim_hz)
         self._z = np.zeros((6, 4))
         self._z[:, 0] = self.waypoints[0]
         self._mode = np.zeros(6, dtype=np.int64)
@@ -250,7 +256,7 @@ class VehicleStepper:
         return int(self._sstate[_K_END])
 
     def _references(self, first: int, n: int) -> tuple[np.ndarray, np.ndarray]:
-        """Reference poses and velocities of the next n steps ((0, 6) without one)."""
+        """Return the reference poses and velocities of the next n steps (unused: zeros)."""
         if not self.velocity:
             empty = np.zeros((1, 6))
             return empty, empty
@@ -275,7 +281,7 @@ class VehicleStepper:
 
     def _kernel(self, k_first: int, k_limit: int, ref_pose: np.ndarray, ref_vel: np.ndarray,
                 out: np.ndarray) -> int:
-        plant, design, disc, wcfg = self.system.plant, self.system.design, self._disc, self._wcfg
+        (plant, design), disc, wcfg = self._thesis(), self._disc, self._wcfg
         return _run_chunk(k_first, k_limit, self._z,
                           self._mode, self._hstate, self._sstate, self.waypoints,
                           self._thresholds, wcfg.handover == 'soft', wcfg.degree,
@@ -298,28 +304,32 @@ class VehicleStepper:
 class FossenStepper(VehicleStepper):
     """The Fossen 6-DOF vehicle (core.fossen) with its LQR, same interface and end rules."""
 
+    def _fossen(self) -> tuple[FossenModel, FossenDesign]:
+        plant, design = self.system.plant, self.system.design
+        assert isinstance(plant, FossenModel) and isinstance(design, FossenDesign)
+        return plant, design
+
     def _init_state(self) -> None:
-        plant = self.system.plant
+        plant, design = self._fossen()
         self._state = np.zeros(12 + plant.thrust_matrix.shape[1])
         self._state[:6] = self.waypoints[0]
         # start in equilibrium: the thrusters already hold the restoring forces
         rest = restoring(euler_xyz_matrix(self.waypoints[0, 3:6]), plant.weight_n,
                          plant.buoyancy_n, plant.cg_m, plant.cb_m)
-        self._state[12:] = self.system.design.allocation @ rest
+        self._state[12:] = design.allocation @ rest
         self._raw = np.zeros((_CHUNK_STEPS, 24))
 
     def _kernel(self, k_first: int, k_limit: int, ref_pose: np.ndarray, ref_vel: np.ndarray,
                 out: np.ndarray) -> int:
-        plant, design, wcfg = self.system.plant, self.system.design, self._wcfg
+        (plant, design), wcfg = self._fossen(), self._wcfg
         n = k_limit - k_first
         raw = self._raw[:n] if n <= self._raw.shape[0] else np.zeros((n, 24))
-        k = run_fossen_chunk(k_first, k_limit, self._state, self._hstate, self._sstate,
-                             self.waypoints, self._thresholds, wcfg.handover == 'soft',
-                             wcfg.degree, wcfg.distance_condition, self._end_at_last,
-                             self._hold_steps, self.velocity, ref_pose, ref_vel, design.K,
-                             design.allocation, plant.max_thrust_n, 1.0 / self.sim_hz,
-                             *plant.params, raw, k_first, self._ev_k, self._ev_index,
-                             self._ev_reason)
+        k = run_fossen_chunk(  # type: ignore[call-arg]
+            k_first, k_limit, self._state, self._hstate, self._sstate, self.waypoints,
+            self._thresholds, wcfg.handover == 'soft', wcfg.degree, wcfg.distance_condition,
+            self._end_at_last, self._hold_steps, self.velocity, ref_pose, ref_vel, design.K,
+            design.allocation, plant.max_thrust_n, design.error_limits, 1.0 / self.sim_hz,
+            *plant.params, raw, k_first, self._ev_k, self._ev_index, self._ev_reason)
         out[:k - k_first] = fossen_trajectory_rows(raw[:k - k_first])
         return k
 

@@ -10,8 +10,8 @@ from __future__ import annotations
 
 import dataclasses
 
-from uw_dataset.config.fossen import FossenConfig
-from uw_dataset.config.scenario import Scenario
+from uw_dataset.config.fossen import FossenConfig, FossenControllerConfig
+from uw_dataset.config.scenario import ControllerConfig, Scenario
 from uw_dataset.core.controller import ControllerDesign, design_controller
 from uw_dataset.core.fossen import FossenModel, fossen_model
 from uw_dataset.core.fossen_control import FossenDesign, design_fossen
@@ -34,8 +34,10 @@ def build_system(scenario: Scenario, vehicle: int = 0) -> System:
     spec = scenario.vehicles[vehicle]
     try:
         if isinstance(spec.vehicle, FossenConfig):
+            assert isinstance(spec.controller, FossenControllerConfig)
             fossen = fossen_model(spec.vehicle, scenario.environment)
             return System(plant=fossen, design=design_fossen(fossen, spec.controller))
+        assert isinstance(spec.controller, ControllerConfig)
         plant = vehicle_model(spec.vehicle)
         return System(plant=plant, design=design_controller(plant, spec.controller))
     except ConfigError as exc:
