@@ -78,6 +78,7 @@ setup(
             'pressure_simulator = uw_dataset.nodes.pressure_simulator:main',
             'camera_publisher = uw_dataset.nodes.camera_publisher:main',
             'recorder = uw_dataset.nodes.recorder:main',
+            'teleop_bridge = uw_dataset.nodes.teleop_bridge:main',
         ],
     },
 )

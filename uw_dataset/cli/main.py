@@ -354,7 +354,7 @@ def _dispatch(args: argparse.Namespace) -> int:  # noqa: C901 - one branch per c
         from uw_dataset.config.scenario import dump_scenario_yaml, load_scenario
         from uw_dataset.core.system import build_systems
         scenario = load_scenario(args.scenario)
-        build_systems(scenario, str(args.scenario))
+        build_systems(scenario, str(args.scenario), offline=False)
         sys.stdout.write(dump_scenario_yaml(scenario))
     elif args.command == 'schema':
         from uw_dataset.config.schema import schema_json, schema_markdown

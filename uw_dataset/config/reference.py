@@ -26,11 +26,15 @@ WAYPOINTS = None
 
 @dataclasses.dataclass(frozen=True)
 class ReferenceConfig:
-    """A velocity reference: the pilot file (absolute path) and its SHA-256."""
+    """A velocity reference: the pilot file (absolute path) and its SHA-256.
+
+    Without a file the reference is live only: the vehicle node takes its setpoints
+    from the teleop bridge; the offline ``simulate`` needs the file.
+    """
 
     kind: str
-    file: str
-    sha256: str
+    file: str | None = None
+    sha256: str | None = None
 
 
 def _digest(path: Path, where: str) -> str:
@@ -48,7 +52,10 @@ def parse_reference(sec: Section) -> ReferenceConfig | None:
     if kind == 'waypoints':
         sec.finish()
         return None
-    raw = sec.raw('file', kind='string')
+    raw = sec.raw('file', None, kind='string')
+    if raw is None:
+        sec.finish()
+        return ReferenceConfig(kind=kind)
     if not isinstance(raw, str) or not raw:
         raise sec.error(f'expected a file name, got {raw!r}', 'file')
     path = Path(raw)
@@ -69,4 +76,6 @@ def parse_reference(sec: Section) -> ReferenceConfig | None:
 
 def reference_to_dict(ref: ReferenceConfig) -> dict[str, Any]:
     """Return the resolved form of a velocity reference."""
+    if ref.file is None:
+        return {'kind': ref.kind}
     return {'kind': ref.kind, 'file': ref.file, 'sha256': ref.sha256}

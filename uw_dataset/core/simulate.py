@@ -31,6 +31,7 @@ from uw_dataset.core.fossen_control import FossenDesign, fossen_trajectory_rows,
 from uw_dataset.core.vehicle import VehicleModel
 from uw_dataset.core.reference import VelocityReference, read_pilot
 from uw_dataset.base.rotations import euler_xyz_matrix
+from uw_dataset.errors import ConfigError
 from uw_dataset.core.system import System, build_system
 from uw_dataset.base.timebase import stamps_ns
 
@@ -225,6 +226,9 @@ class VehicleStepper:
         self._schedule = None
         self._reference = VelocityReference(self.waypoints[0], self.sim_hz)
         if spec.reference is not None and not live:
+            if spec.reference.file is None:
+                raise ConfigError('reference.file: an offline run of a velocity reference needs '
+                                  'the pilot file (the teleop_bridge node records one)')
             self._schedule = read_pilot(spec.reference.file, self.sim_hz)
         self.k = 0
         self._init_state()

@@ -46,8 +46,11 @@ def build_system(scenario: Scenario, vehicle: int = 0) -> System:
         raise ConfigError(f'vehicles[{vehicle}].{exc}') from None
 
 
-def build_systems(scenario: Scenario, source: str) -> list[System]:
+def build_systems(scenario: Scenario, source: str, *, offline: bool = True) -> list[System]:
     """Build every vehicle's system and read its pilot file, before anything is written.
+
+    ``offline``: a velocity reference must name its pilot file (live runs take the
+    setpoints from the teleop bridge instead).
 
     Raises:
         ConfigError: One line naming ``source`` (the scenario file) and the field, or the
@@ -60,6 +63,12 @@ def build_systems(scenario: Scenario, source: str) -> list[System]:
             systems.append(build_system(scenario, i))
         except ConfigError as exc:
             raise ConfigError(f'{source}: {exc}') from None
-        if spec.reference is not None:
+        if spec.reference is None:
+            continue
+        if spec.reference.file is not None:
             read_pilot(spec.reference.file, scenario.rates.sim_hz)
+        elif offline:
+            where = 'reference' if len(scenario.vehicles) == 1 else f'vehicles[{i}].reference'
+            raise ConfigError(f'{source}: {where}.file: an offline run of a velocity reference '
+                              'needs the pilot file (the teleop_bridge node records one)')
     return systems

@@ -22,6 +22,7 @@ from uw_dataset.nodes import MESSAGE_PACKAGES
 
 __all__ = ['RclpyFactory', 'UwNode', 'LockstepPeer', 'sensor_qos', 'LATCHED_QOS', 'RECORD_QOS',
            'run_node', 'stamp_ns_of', 'ACK_TOPIC', 'END_TOPIC', 'STATE_TOPIC',
+           'SETPOINT_TOPIC', 'PILOT_TOPIC',
            'STATE_TYPE', 'require_packages',
            'has_tf2_msgs', 'set_stamp', 'set_vector', 'set_quaternion']
 
@@ -44,6 +45,11 @@ RECORD_QOS = QoSProfile(reliability=ReliabilityPolicy.RELIABLE,
                         durability=DurabilityPolicy.VOLATILE,
                         history=HistoryPolicy.KEEP_ALL)
 ACK_TOPIC = '/uw_dataset/ack'
+# velocity reference (teleop): the bridge forwards /cmd_vel as a Twist on SETPOINT_TOPIC; the
+# vehicle announces each setpoint it applies, stamped with the sim step it holds from, on
+# PILOT_TOPIC (TwistStamped), which the bridge records as pilot.csv
+SETPOINT_TOPIC = '/uw_dataset/velocity_reference'
+PILOT_TOPIC = '/uw_dataset/pilot'
 END_TOPIC = '/uw_dataset/end'
 # the vehicle state for the sensor nodes, batched: header = first sample's stamp, per point
 # (one per ground-truth sample) transforms[0] = pose of base_link in world, velocities[0] =

@@ -28,11 +28,11 @@ import rclpy
 
 from uw_dataset.core.live import LockstepGate, Pacer, ground_truth_step
 from uw_dataset.base.rotations import body_rates, euler_xyz_matrix, matrix_quaternion_wxyz
-from uw_dataset.core.simulate import VehicleStepper
+from uw_dataset.core.simulate import make_stepper
 from uw_dataset.base.timebase import stamps_ns
 from uw_dataset.io.bag import messages as rm
-from uw_dataset.nodes._common import (ACK_TOPIC, END_TOPIC, LATCHED_QOS,
-                                      STATE_TOPIC, STATE_TYPE, UwNode,
+from uw_dataset.nodes._common import (ACK_TOPIC, END_TOPIC, LATCHED_QOS, PILOT_TOPIC,
+                                      RECORD_QOS, SETPOINT_TOPIC, STATE_TOPIC, STATE_TYPE, UwNode,
                                       has_tf2_msgs, run_node, set_quaternion, set_stamp,
                                       set_vector, stamp_ns_of)
 
@@ -49,7 +49,17 @@ class VehicleSimulator(UwNode):
     def __init__(self, overrides: dict | None = None) -> None:
         super().__init__('vehicle_simulator', overrides)
         f = self.factory
-        self.stepper = VehicleStepper(self.scenario, self.params.vehicle)
+        self.velocity = self.spec.reference is not None
+        self.stepper = make_stepper(self.scenario, self.params.vehicle, live=self.velocity)
+        self._pending: np.ndarray | None = None
+        if self.velocity:
+            # velocity reference: setpoints from the teleop bridge, each applied from the
+            # next sim step and announced (with that step's stamp) on the pilot topic
+            self.create_subscription(f.cls('geometry_msgs/msg/Twist'),
+                                     f'{self.prefix}{SETPOINT_TOPIC}', self._on_setpoint,
+                                     RECORD_QOS)
+            self.pub_pilot = self.create_publisher(f.cls('geometry_msgs/msg/TwistStamped'),
+                                                   f'{self.prefix}{PILOT_TOPIC}', RECORD_QOS)
         self.pacer = Pacer(self.scenario.rates.sim_hz, self.params.real_time_factor)
         self.gate = LockstepGate(list(self.params.lockstep_peers), self.params.lockstep_window)
         p = self.prefix
@@ -88,6 +98,24 @@ class VehicleSimulator(UwNode):
         self._ready_since: float | None = None
         self.timer = self.create_timer(0.005, self._tick)
 
+    def _on_setpoint(self, msg) -> None:
+        self._pending = np.array([msg.linear.x, msg.linear.y, msg.linear.z,
+                                  msg.angular.x, msg.angular.y, msg.angular.z])
+
+    def _apply_setpoint(self) -> None:
+        """Hold the latest setpoint from the next step on; announce it if it changed."""
+        pending, self._pending = self._pending, None
+        if pending is None or np.array_equal(pending, self.stepper.setpoint):
+            return
+        self.stepper.setpoint = pending
+        f = self.factory
+        twist = f.make('geometry_msgs/msg/Twist', linear=rm.vector(f, pending[:3]),
+                       angular=rm.vector(f, pending[3:]))
+        self.pub_pilot.publish(f.make('geometry_msgs/msg/TwistStamped',
+                                      header=rm.header(f, self._stamp(self.stepper.k),
+                                                       self.frame('base_link')),
+                                      twist=twist))
+
     def _on_ack(self, msg) -> None:
         step = int(round(stamp_ns_of(msg.stamp) * self.scenario.rates.sim_hz / 1e9))
         self.gate.ack(msg.frame_id, step)
@@ -110,6 +138,8 @@ class VehicleSimulator(UwNode):
         due = self.pacer.due(time.monotonic() - self.start,
                              min(self.gate.allowed_until(), self.stepper.n_max))
         while self.stepper.k <= due and not self.stepper.done:
+            if self.velocity:
+                self._apply_setpoint()
             first = self.stepper.k
             n = self.stepper.advance(self.buffer[:min(_CHUNK, due - first + 1)])
             self._publish(first, self.buffer[:n])

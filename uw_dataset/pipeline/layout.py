@@ -23,6 +23,7 @@ Standard library and ``uw_dataset.base`` only, so any layer above ``io`` may imp
     OUT/evaluation/              scores of trajectory estimates (``evaluate``)
     OUT/reconstruction/          COLMAP models of the images, scored (``reconstruct``)
     OUT/variants/<name>/         the run under other conditions (``generate --variants``)
+    OUT/pilot.csv  OUT/pilot.yaml  a piloted run (``teleop_bridge``): setpoints, replay scenario
 """
 from __future__ import annotations
 
@@ -75,6 +76,15 @@ class DatasetLayout:
         """Return the waypoint handover events of the ``index``-th vehicle."""
         return self.root / ('waypoint_events.csv' if index == 0
                             else f'waypoint_events_veh{vehicle_id}.csv')
+
+    def pilot(self, vehicle_id: str, index: int = 0) -> Path:
+        """Return the piloted setpoints the teleop bridge records for a vehicle."""
+        return self.root / ('pilot.csv' if index == 0 else f'pilot_veh{vehicle_id}.csv')
+
+    @property
+    def pilot_scenario(self) -> Path:
+        """The scenario that replays a piloted run offline (reference.file = the pilot)."""
+        return self.root / 'pilot.yaml'
 
     def mav(self, vehicle_id: str) -> Path:
         """Return the vehicle's EuRoC folder."""
