@@ -9,7 +9,8 @@ in-process (with the numba cache warm): simulation, sensor synthesis, writing
 every file; then the whole command line in a fresh subprocess (imports, JIT
 cache load, everything written) with its peak RSS.
 
-Usage: python tools/bench_simulate.py [--duration-s 600] [--sim-hz 1000]
+Usage: python tools/bench_simulate.py [--duration-s 600] [--sim-hz 1000] [--model fossen]
+(--model fossen: the BlueROV2 Heavy Fossen vehicle instead of the demo's seawater sphere)
 """
 from __future__ import annotations
 
@@ -28,9 +29,12 @@ from uw_dataset.pipeline.layout import DatasetLayout
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def bench_scenario(duration_s: float, sim_hz: int) -> dict:
+def bench_scenario(duration_s: float, sim_hz: int, model: str = 'thesis') -> dict:
     """Return the demo lap repeated five times, ending only at ``duration_s``."""
     demo = yaml.safe_load((ROOT / 'config' / 'demo.yaml').read_text())
+    if model == 'fossen':
+        demo['vehicle'] = {'model': 'fossen', 'preset': 'bluerov2_heavy'}
+        demo['controller'] = {'preset': 'bluerov2_heavy'}
     lap = demo['waypoints']['poses']
     poses = [lap[0]]
     for n in range(5):
@@ -48,6 +52,7 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--duration-s', type=float, default=600.0)
     parser.add_argument('--sim-hz', type=int, default=1000)
+    parser.add_argument('--model', choices=('thesis', 'fossen'), default='thesis')
     args = parser.parse_args()
 
     from uw_dataset.config.scenario import parse_scenario
@@ -55,7 +60,7 @@ def main() -> int:
     from uw_dataset.core.simulate import build_system, simulate, simulate_all
     from uw_dataset.pipeline.dataset_writer import write_dataset
 
-    data = bench_scenario(args.duration_s, args.sim_hz)
+    data = bench_scenario(args.duration_s, args.sim_hz, args.model)
     t0 = time.perf_counter()
     scenario = parse_scenario(data, 'bench')
     system = build_system(scenario)
@@ -78,7 +83,8 @@ def main() -> int:
         total_mb = sum(sizes.values()) / 1e6
         traj_mb = sizes[DatasetLayout(Path(tmp)).trajectory('0').name] / 1e6
     n = traj.stamps_ns.size
-    print(f'scenario: {args.duration_s:g} s at {args.sim_hz} Hz, {n} samples, '
+    print(f'scenario ({args.model} model): {args.duration_s:g} s at {args.sim_hz} Hz, '
+          f'{n} samples, '
           f'{len(traj.events)} handovers')
     print(f'  build plant + LQR      {t_build * 1e3:8.1f} ms')
     print(f'  closed-loop simulation {t_sim * 1e3:8.1f} ms  '

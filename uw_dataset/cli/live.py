@@ -7,7 +7,9 @@ nodes as ``launch/simulate.launch.py``, each in its own process
 (``python -m uw_dataset.nodes.<node> --ros-args -p ...``), waits for the
 recorder to finish its bag and EuRoC folder, lets the others leave, and reports.
 A node that fails stops the run: the others are terminated and its last log
-line is the error. Logs go to ``OUT/logs/<node>.log``.
+line is the error. Logs go to ``OUT/logs/<node>.log``. A scenario whose vehicle follows a
+live velocity reference (``reference: {kind: velocity}``) also gets the ``teleop_bridge``
+(pilot it with any /cmd_vel publisher; OUT/pilot.csv and OUT/pilot.yaml are recorded).
 """
 from __future__ import annotations
 
@@ -47,7 +49,7 @@ def _command(node: str, scenario: Path, out: Path, real_time_factor: float,
     if node == 'vehicle_simulator':
         params += [f'real_time_factor:={float(real_time_factor)!r}',
                    f'lockstep_peers:={",".join(PEERS)}']
-    if node == 'recorder':
+    if node in ('recorder', 'teleop_bridge'):
         params.append(f'out:={out.resolve()}')
         if render_folder is not None:
             params.append(f'render_folder:={Path(render_folder).resolve()}')
@@ -126,10 +128,16 @@ def run_live(scenario_path: Path, out: Path, *, real_time_factor: float = 0.0,
         UwDatasetError: A node failed or the run did not finish.
     """
     from uw_dataset.config.scenario import load_scenario
-    load_scenario(scenario_path)            # a bad scenario fails here, before any process
+    scenario = load_scenario(scenario_path)   # a bad scenario fails here, before any process
     if real_time_factor < 0:
         raise ConfigError(f'--real-time-factor: must be >= 0 (0 = as fast as possible), got '
                           f'{real_time_factor:g}')
+    # a velocity reference is piloted: the teleop bridge joins, at a pace a pilot can follow
+    piloted = scenario.vehicles[0].reference is not None
+    if piloted and real_time_factor == 0:
+        raise ConfigError('--real-time-factor: a piloted run (reference: {kind: velocity}) '
+                          'needs a pace a pilot can follow, e.g. 1')
+    nodes = NODES[:-1] + ('teleop_bridge',) * piloted + NODES[-1:]
     _check_ros()
     out = Path(out)
     layout = DatasetLayout(out)
@@ -143,7 +151,7 @@ def run_live(scenario_path: Path, out: Path, *, real_time_factor: float = 0.0,
     procs: dict[str, subprocess.Popen] = {}
     start = time.monotonic()
     try:
-        for node in NODES:
+        for node in nodes:
             with open(logs / f'{node}.log', 'wb') as log:
                 procs[node] = subprocess.Popen(
                     _command(node, Path(scenario_path), out, real_time_factor, render_folder),
@@ -161,7 +169,7 @@ def _report(out: Path, wall_s: float) -> None:
     layout = DatasetLayout(out)
     info = yaml.safe_load(layout.bag_metadata.read_text())['rosbag2_bagfile_information']
     sim_s = info['duration']['nanoseconds'] / 1e9
-    LOG.info('live: %.2f s simulated in %.2f s wall (%.2fx real time, all six nodes), %d '
+    LOG.info('live: %.2f s simulated in %.2f s wall (%.2fx real time, all nodes), %d '
              'messages; bag %s, EuRoC folder %s', sim_s, wall_s,
              sim_s / wall_s if wall_s else 0.0, info['message_count'], layout.bag,
              layout.euroc)
