@@ -111,6 +111,17 @@ DESCRIPTIONS: dict[str, str] = {
                        '...}; the first is the start pose.',
     'waypoints.poses[].pose': 'The pose [x, y, z, roll, pitch, yaw].',
     'waypoints.poses[].threshold': 'This waypoint\'s e_threshold.',
+    'sensors.magnetometer': 'Magnetometers (none by default): mag<k>/ folders and '
+                            'sensor_msgs/MagneticField topics.',
+    'sensors.magnetometer[].name': 'Folder and topic name (default mag<k>).',
+    'sensors.magnetometer[].rate_hz': 'Sample rate; sim_hz must be an integer multiple of it '
+                                      '(default rates.imu_hz).',
+    'sensors.magnetometer[].noise_density_t': 'White noise, T/sqrt(Hz) (Kalibr style; sigma = '
+                                              'density sqrt(rate)).',
+    'sensors.magnetometer[].random_walk_t': 'Bias random walk, T/s/sqrt(Hz).',
+    'sensors.magnetometer[].hard_iron_t': 'Constant offset of the vehicle\'s magnetism, sensor '
+                                          'frame, T (the bias at t = 0).',
+    'sensors.magnetometer[].resolution_t': 'Quantisation step, T (0: none).',
     'vehicles': 'Several vehicles: a list of {id, vehicle, controller, waypoints, sensors} '
                 'instead of the top-level keys.',
     'vehicles[].id': 'One character of [0-9a-zA-Z], unique; the folder `mav<id>`.',
@@ -119,6 +130,13 @@ DESCRIPTIONS: dict[str, str] = {
     'environment.water_density_kg_m3': 'Water density of the pressure model.',
     'environment.atmosphere_pa': 'Pressure at the surface.',
     'environment.depth_offset_m': 'depth = depth_offset_m - z_world (positive down).',
+    'environment.magnetic_field': 'Earth\'s field for the magnetometers (world x east, y north, '
+                                  'z up); default WMM2025 at the Trondheim fjord.',
+    'environment.magnetic_field.strength_nt': 'Total intensity, nT (default 52222.3).',
+    'environment.magnetic_field.inclination_deg': 'Dip below the horizontal, degrees '
+                                                  '(default 74.929).',
+    'environment.magnetic_field.declination_deg': 'Horizontal field east of north, degrees '
+                                                  '(default 4.928).',
     'environment.current_m_s': 'Constant water current [x, y, z] in the world frame, m/s '
                                '(Fossen vehicles only; the thesis model has none).',
     'sensors': 'The vehicle\'s sensors (default: one IMU, one pressure sensor, one front '
@@ -311,7 +329,8 @@ def _coverage_documents(mesh: Path) -> list[dict[str, Any]]:
     docs.append({**base, 'vehicle': {'model': 'fossen', 'thrusters': [
         {'position_m': [0, 0, 0], 'direction': [1, 0, 0]}]},
         'reference': {'kind': 'velocity', 'file': str(pilot)},
-        'environment': {'current_m_s': [0.1, 0, 0]}})
+        'environment': {'current_m_s': [0.1, 0, 0], 'magnetic_field': {'strength_nt': 5e4}},
+        'sensors': {'magnetometer': [{'mount': {'translation_m': [0, 0, 0.1]}}]}})
     docs.append({**base, 'scene': {'terrain': {'kind': 'mesh', 'mesh': {'path': str(mesh)}},
                                    'markers': [{'name': 'aruco0', 'pose': [4, 0, 0, 0, 0, 0]}]}})
     docs.append({**base, 'scene': {'conditions': 'snowfall', 'marine_snow': {'seed': 1},

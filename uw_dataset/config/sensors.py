@@ -18,6 +18,9 @@ from typing import Any
 
 import numpy as np
 
+from uw_dataset.config.nav_sensors import (DEFAULT_FIELD, MagneticField, MagnetometerConfig,
+                                           field_to_dict, magnetometer_to_dict,
+                                           parse_magnetic_field, parse_magnetometer)
 from uw_dataset.config.presets import CAMERA_PRESETS, IMU_NOISE_PRESETS
 from uw_dataset.config.reader import Section
 from uw_dataset.base.naming import ALPHABET, CAMERA_TYPES
@@ -150,6 +153,7 @@ class SensorsConfig:
     pressures: tuple[PressureConfig, ...]
     cameras: tuple[CameraConfig, ...]
     lights: tuple[LightConfig, ...] = ()
+    magnetometers: tuple[MagnetometerConfig, ...] = ()
 
 
 @dataclasses.dataclass(frozen=True)
@@ -161,6 +165,12 @@ class EnvironmentConfig:
     atmosphere_pa: float
     depth_offset_m: float
     current_m_s: tuple[float, ...] = (0.0, 0.0, 0.0)
+    magnetic_field: MagneticField | None = None      # None: DEFAULT_FIELD (not dumped)
+
+    @property
+    def field(self) -> MagneticField:
+        """The magnetic field in force (the scenario's, else WMM2025 at Trondheim)."""
+        return self.magnetic_field or DEFAULT_FIELD
 
 
 IDENTITY_MOUNT = Mount(translation_m=(0.0, 0.0, 0.0), rotation=_IDENTITY)
@@ -361,8 +371,13 @@ def parse_sensors(sec: Section, rates: Any) -> SensorsConfig:
     else:
         light_secs = _items(sec, 'lights', 0)
     lights = tuple(_parse_light(s, i, names) for i, s in enumerate(light_secs))
+    mags = tuple(parse_magnetometer(s, _name(s, f'mag{i}', names),
+                                    _rate(s, rates.imu_hz, rates.sim_hz),
+                                    _parse_mount(s, (0.0, 0.0, 0.0), _IDENTITY))
+                 for i, s in enumerate(_items(sec, 'magnetometer', 0)))
     sec.finish()
-    return SensorsConfig(imus=imus, pressures=pressures, cameras=cameras, lights=lights)
+    return SensorsConfig(imus=imus, pressures=pressures, cameras=cameras, lights=lights,
+                         magnetometers=mags)
 
 
 def parse_environment(sec: Section) -> EnvironmentConfig:
@@ -374,6 +389,8 @@ def parse_environment(sec: Section) -> EnvironmentConfig:
         atmosphere_pa=sec.number('atmosphere_pa', ATMOSPHERE_PA, minimum=0.0),
         depth_offset_m=sec.number('depth_offset_m', 0.0),
         current_m_s=sec.vector('current_m_s', 3, (0.0, 0.0, 0.0)),
+        magnetic_field=parse_magnetic_field(sec.section('magnetic_field'))
+        if sec.has('magnetic_field') else None,
     )
     sec.finish()
     return env
@@ -408,7 +425,11 @@ def sensors_to_dict(sensors: SensorsConfig) -> dict[str, Any]:
     lights = [{'name': li.name, 'power_w': li.power_w, 'spot_angle_rad': li.spot_angle_rad,
                'blend': li.blend, 'radius_m': li.radius_m, 'color': list(li.color),
                'mount': _mount_dict(li.mount)} for li in sensors.lights]
-    return {'imu': imus, 'pressure': pressures, 'cameras': cameras, 'lights': lights}
+    out = {'imu': imus, 'pressure': pressures, 'cameras': cameras, 'lights': lights}
+    if sensors.magnetometers:
+        out['magnetometer'] = [magnetometer_to_dict(m, _mount_dict(m.mount))
+                               for m in sensors.magnetometers]
+    return out
 
 
 def environment_to_dict(env: EnvironmentConfig) -> dict[str, Any]:
@@ -418,4 +439,8 @@ def environment_to_dict(env: EnvironmentConfig) -> dict[str, Any]:
         out['current_m_s'] = list(env.current_m_s)
     else:
         del out['current_m_s']
+    if env.magnetic_field is None:
+        del out['magnetic_field']
+    else:
+        out['magnetic_field'] = field_to_dict(env.magnetic_field)
     return out

@@ -8,14 +8,16 @@ import dataclasses
 import numpy as np
 
 from uw_dataset.config.scenario import Scenario, VehicleSpec
+from uw_dataset.config.nav_sensors import MagnetometerConfig
 from uw_dataset.config.sensors import CameraConfig, IDENTITY_MOUNT, ImuConfig, PressureConfig
-from uw_dataset.core.noise import imu_noise, quantise, sensor_rng, white_noise
+from uw_dataset.core.noise import imu_noise, quantise, sensor_rng, vector_noise, white_noise
 from uw_dataset.core.sensors import (SensorMotion, body_kinematics, depth_pressure, imu_clean,
-                                     sensor_motion)
+                                     magnetic_field_clean, sensor_motion)
 from uw_dataset.core.simulate import Trajectory
 from uw_dataset.base.timebase import decimation
 
-__all__ = ['ImuStream', 'PressureStream', 'CameraStream', 'VehicleData', 'synthesize_vehicle']
+__all__ = ['ImuStream', 'PressureStream', 'MagnetometerStream', 'CameraStream', 'VehicleData',
+           'synthesize_vehicle']
 
 
 @dataclasses.dataclass(frozen=True)
@@ -52,6 +54,17 @@ class PressureStream:
 
 
 @dataclasses.dataclass(frozen=True)
+class MagnetometerStream:
+    """Magnetic field in the sensor frame (T): exact, configured, and the bias in it."""
+
+    config: MagnetometerConfig
+    stamps_ns: np.ndarray
+    field_clean_t: np.ndarray
+    field_t: np.ndarray
+    bias_t: np.ndarray
+
+
+@dataclasses.dataclass(frozen=True)
 class CameraStream:
     """Camera (optical frame) poses at the camera stamps."""
 
@@ -69,6 +82,7 @@ class VehicleData:
     imus: tuple[ImuStream, ...]
     pressures: tuple[PressureStream, ...]
     cameras: tuple[CameraStream, ...]
+    magnetometers: tuple[MagnetometerStream, ...] = ()
 
 
 def synthesize_vehicle(scenario: Scenario, spec: VehicleSpec, traj: Trajectory) -> VehicleData:
@@ -105,6 +119,16 @@ def synthesize_vehicle(scenario: Scenario, spec: VehicleSpec, traj: Trajectory) 
     cameras = tuple(CameraStream(config=cfg, motion=sensor_motion(kinematics(cfg.rate_hz),
                                                                   cfg.mount))
                     for cfg in spec.sensors.cameras)
+    mags = []
+    for mcfg in spec.sensors.magnetometers:
+        motion = sensor_motion(kinematics(mcfg.rate_hz), mcfg.mount)
+        clean = magnetic_field_clean(motion, np.array(env.field.vector_t))
+        noisy, bias = vector_noise(clean, mcfg.rate_hz, mcfg.noise_density_t, mcfg.random_walk_t,
+                                   np.array(mcfg.hard_iron_t),
+                                   sensor_rng(scenario.seed, spec.id, mcfg.name))
+        mags.append(MagnetometerStream(config=mcfg, stamps_ns=motion.stamps_ns,
+                                       field_clean_t=clean,
+                                       field_t=quantise(noisy, mcfg.resolution_t), bias_t=bias))
     base = sensor_motion(kinematics(spec.sensors.imus[0].rate_hz), IDENTITY_MOUNT)
     return VehicleData(spec=spec, trajectory=traj, base_link=base, imus=tuple(imus),
-                       pressures=tuple(pressures), cameras=cameras)
+                       pressures=tuple(pressures), cameras=cameras, magnetometers=tuple(mags))

@@ -20,7 +20,8 @@ import numpy as np
 
 from uw_dataset.config.sensors import ImuConfig
 
-__all__ = ['sensor_rng', 'quantise', 'imu_noise', 'ImuNoiseStream', 'white_noise']
+__all__ = ['sensor_rng', 'quantise', 'imu_noise', 'ImuNoiseStream', 'white_noise',
+           'vector_noise']
 
 
 def sensor_rng(seed: int, vehicle_id: str, sensor_name: str) -> np.random.Generator:
@@ -99,3 +100,23 @@ def white_noise(values: np.ndarray, sigma: float, rng: np.random.Generator) -> n
     if sigma <= 0.0:
         return values
     return values + sigma * rng.standard_normal(values.shape)
+
+
+def vector_noise(clean: np.ndarray, rate_hz: float, noise_density: float, random_walk: float,
+                 initial_bias: np.ndarray, rng: np.random.Generator
+                 ) -> tuple[np.ndarray, np.ndarray]:
+    """Kalibr's model on a 3-axis stream: white noise and a random-walk bias.
+
+    sigma_white = density sqrt(rate), bias b[k] = b[k-1] + walk sqrt(dt) n[k] from
+    ``initial_bias``; six normal draws per sample (white, walk).
+
+    Returns:
+        (noisy, bias), each (N, 3).
+    """
+    n = clean.shape[0]
+    dt = 1.0 / rate_hz
+    draws = rng.standard_normal((n, 6))
+    steps = random_walk * np.sqrt(dt) * draws[:, 3:6]
+    steps[0] = 0.0
+    bias = np.asarray(initial_bias, dtype=float) + np.cumsum(steps, axis=0)
+    return clean + bias + noise_density * np.sqrt(rate_hz) * draws[:, 0:3], bias

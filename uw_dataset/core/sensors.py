@@ -25,7 +25,7 @@ from uw_dataset.config.sensors import EnvironmentConfig, Mount
 from uw_dataset.base.rotations import body_rates, euler_xyz_matrix
 
 __all__ = ['BodyKinematics', 'body_kinematics', 'SensorMotion', 'sensor_motion', 'imu_clean',
-           'depth_pressure']
+           'depth_pressure', 'magnetic_field_clean']
 
 
 @dataclasses.dataclass(frozen=True)
@@ -103,3 +103,8 @@ def depth_pressure(motion: SensorMotion,
     depth = env.depth_offset_m - motion.position_m[:, 2]
     pressure = env.atmosphere_pa + env.water_density_kg_m3 * env.gravity_m_s2 * depth
     return depth, pressure
+
+
+def magnetic_field_clean(motion: SensorMotion, field_w: np.ndarray) -> np.ndarray:
+    """Return the world field (T, x east, y north, z up) in the sensor frame: R_WS^T B_W."""
+    return np.einsum('nji,j->ni', motion.rotation, field_w)

@@ -24,7 +24,8 @@ from uw_dataset.io.output import atomic_write_text
 
 __all__ = ['IMU_HEADER', 'GT_HEADER', 'CAM_HEADER', 'PRESSURE_HEADER', 'CAM_GT_HEADER',
            'GROUND_TRUTH_FOLDER', 'T_b_s', 'write_vehicle_folder', 'write_sensor_yaml',
-           'write_imu_csv', 'write_ground_truth', 'write_pressure_csv', 'write_image_list',
+           'write_imu_csv', 'write_ground_truth', 'write_pressure_csv', 'write_magnetometer_csv',
+           'write_image_list',
            'write_camera_ground_truth', 'read_table', 'read_camera_ground_truth']
 
 GROUND_TRUTH_FOLDER = 'state_groundtruth_estimate0'
@@ -37,6 +38,7 @@ GT_HEADER = ('#timestamp, p_RS_R_x [m], p_RS_R_y [m], p_RS_R_z [m], q_RS_w [], q
              'b_a_RS_S_x [m s^-2], b_a_RS_S_y [m s^-2], b_a_RS_S_z [m s^-2]')
 CAM_HEADER = '#timestamp [ns],filename'
 PRESSURE_HEADER = '#timestamp [ns],p [Pa],depth [m]'
+MAG_HEADER = '#timestamp [ns],m_S_x [T],m_S_y [T],m_S_z [T]'
 CAM_GT_HEADER = ('#timestamp [ns],p_RC_R_x [m],p_RC_R_y [m],p_RC_R_z [m],q_RC_w [],q_RC_x [],'
                  'q_RC_y [],q_RC_z []')
 
@@ -83,6 +85,11 @@ def write_pressure_csv(folder: Path, stamps_ns: np.ndarray, pressure_pa: np.ndar
                      np.column_stack([pressure_pa, depth_m]))
 
 
+def write_magnetometer_csv(folder: Path, stamps_ns: np.ndarray, field_t: np.ndarray) -> None:
+    """``data.csv`` of a magnetometer (the field in the sensor frame, tesla)."""
+    write_table_file(Path(folder) / 'data.csv', MAG_HEADER, stamps_ns, field_t)
+
+
 def write_image_list(folder: Path, stamps_ns: Any, ext: str = 'png') -> None:
     """``data.csv`` of an image folder: one ``<stamp>.<ext>`` per stamp."""
     folder = Path(folder)
@@ -117,7 +124,8 @@ def write_vehicle_folder(root: Path, scenario: Scenario, data: VehicleData) -> l
     """Write one vehicle's EuRoC folder ``root`` and return the written sensor folders."""
     body = data.spec.sensors.imus[0].mount
     return (_write_imus(root, data, body) + _write_ground_truth_of(root, data)
-            + _write_pressures(root, scenario, data, body) + _write_cameras(root, data, body))
+            + _write_pressures(root, scenario, data, body) + _write_cameras(root, data, body)
+            + _write_magnetometers(root, scenario, data, body))
 
 
 def _write_imus(root: Path, data: VehicleData, body: Mount) -> list[Path]:
@@ -184,6 +192,36 @@ def _write_pressures(root: Path, scenario: Scenario, data: VehicleData,
                     ('gravity_m_s2', env.gravity_m_s2, ''),
                     ('atmosphere_pa', env.atmosphere_pa, ''),
                     ('depth_offset_m', env.depth_offset_m, 'depth = depth_offset_m - z_world'),
+                ])
+            folders.append(folder)
+    return folders
+
+
+def _write_magnetometers(root: Path, scenario: Scenario, data: VehicleData,
+                         body: Mount) -> list[Path]:
+    folders = []
+    field = scenario.environment.field
+    for mag in data.magnetometers:
+        cfg = mag.config
+        for suffix, values, noise_on in (('', mag.field_t, True),
+                                         ('_clean', mag.field_clean_t, False)):
+            folder = root / f'{cfg.name}{suffix}'
+            write_magnetometer_csv(folder, mag.stamps_ns, values)
+            scale = 1.0 if noise_on else 0.0
+            write_sensor_yaml(
+                folder, 'magnetometer', f'uw_dataset {cfg.name}: the world field R_WS^T B_W '
+                '(world x east, y north, z up)' + (' + hard iron + noise' if noise_on
+                                                   else ' (clean)'),
+                T_b_s(body, cfg.mount), cfg.mount.matrix, [
+                    ('rate_hz', cfg.rate_hz, ''),
+                    ('noise_density', scale * cfg.noise_density_t, '[ T / sqrt(Hz) ]'),
+                    ('random_walk', scale * cfg.random_walk_t, '[ T / s / sqrt(Hz) ]'),
+                    ('hard_iron', matrix_node(scale * np.array([cfg.hard_iron_t])),
+                     '[ T ] initial bias, sensor frame'),
+                    ('resolution', scale * cfg.resolution_t, '[ T ]'),
+                    ('field_strength_nt', field.strength_nt, '[ nT ] world field'),
+                    ('field_inclination_deg', field.inclination_deg, 'positive down'),
+                    ('field_declination_deg', field.declination_deg, 'east of north'),
                 ])
             folders.append(folder)
     return folders

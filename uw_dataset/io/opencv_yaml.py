@@ -30,7 +30,11 @@ def _scalar(value: Any) -> str:
         if not math.isfinite(value):
             raise ValueError('non-finite value in sensor.yaml')
         text = repr(value)
-        return text if ('.' in text or 'e' in text) else text + '.0'
+        if 'e' in text and '.' not in text:
+            # YAML 1.1 (PyYAML, so Kalibr) reads 2e-08 as a string: it wants 2.0e-08
+            mantissa, exponent = text.split('e')
+            return f'{mantissa}.0e{exponent}'
+        return text if '.' in text else text + '.0'
     if isinstance(value, str):
         return '"' + value.replace('\\', '\\\\').replace('"', '\\"') + '"'
     raise TypeError(f'unsupported YAML value {value!r}')

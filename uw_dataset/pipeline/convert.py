@@ -33,7 +33,8 @@ from uw_dataset.io.bag.info import reading_bag, reading_folder
 # the scenario defaults of section ``environment``
 from uw_dataset.config.sensors import ATMOSPHERE_PA, GRAVITY_M_S2, WATER_DENSITY_KG_M3
 from uw_dataset.io.euroc import (GROUND_TRUTH_FOLDER, write_ground_truth, write_image_list,
-                                 write_imu_csv, write_pressure_csv, write_sensor_yaml)
+                                 write_imu_csv, write_magnetometer_csv, write_pressure_csv,
+                                 write_sensor_yaml)
 from uw_dataset.io.images import KITTI_DEPTH_SCALE, depth_to_kitti
 from uw_dataset.pipeline.layout import DatasetLayout
 
@@ -208,6 +209,27 @@ def _write_pressures(reader: Any, conns: list, mav: Path, mounts: dict, body_fra
         written[name] = len(stamps)
 
 
+def _write_magnetometers(reader: Any, conns: list, mav: Path, mounts: dict,
+                         body_frame: str | None, rename: dict, written: dict[str, int]) -> None:
+    for k, conn in enumerate(conns):
+        stamps, rows, frame, variance = [], [], '', 0.0
+        for m in _deserialized(reader, conn):
+            frame = m.header.frame_id
+            variance = float(m.magnetic_field_covariance[0])
+            stamps.append(_stamp(m))
+            f = m.magnetic_field
+            rows.append([f.x, f.y, f.z])
+        name = _folder_name(rename.get(conn.topic, conn.topic))
+        times, table = _columns(stamps, rows)
+        write_magnetometer_csv(mav / name, times, table)
+        rate = _rate(stamps)
+        _write_sensor_yaml(mav / name, 'magnetometer', mounts, frame, body_frame,
+                           [('rate_hz', rate, ''),
+                            ('noise_density', float(np.sqrt(max(variance, 0.0) / rate))
+                             if rate > 0 else 0.0, '[ T / sqrt(Hz) ] from the covariance')])
+        written[name] = len(stamps)
+
+
 _FOLDER_OF = {topic: folder for folder, topic in TOPIC_OF_FOLDER.items()}
 
 
@@ -342,6 +364,9 @@ def bag_to_euroc(src: Path, dst: Path, *, select: list[str] | None = None,
         _write_pressures(reader, [c for c in keep
                                   if c.msgtype == 'sensor_msgs/msg/FluidPressure'],
                          mav, mounts, body_frame, rename, written)
+        _write_magnetometers(reader, [c for c in keep
+                                      if c.msgtype == 'sensor_msgs/msg/MagneticField'],
+                             mav, mounts, body_frame, rename, written)
         infos = {c.topic.rsplit('/', 1)[0]: c for c in reader.connections
                  if c.msgtype == 'sensor_msgs/msg/CameraInfo'}
         images = [c for c in keep if c.msgtype == 'sensor_msgs/msg/Image' and c.msgcount]

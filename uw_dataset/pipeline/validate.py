@@ -20,7 +20,7 @@ from uw_dataset.base.rotations import euler_xyz_matrix, quaternions_wxyz_matrice
 from uw_dataset.base.timebase import decimation, stamps_ns
 from uw_dataset.errors import DatasetError, UwDatasetError
 from uw_dataset.io.euroc import (CAM_GT_HEADER, CAM_HEADER, GROUND_TRUTH_FOLDER, GT_HEADER,
-                                 IMU_HEADER, PRESSURE_HEADER, read_table)
+                                 IMU_HEADER, MAG_HEADER, PRESSURE_HEADER, read_table)
 from uw_dataset.io.opencv_yaml import read_opencv_yaml
 from uw_dataset.io.trajectory_csv import read_trajectory
 from uw_dataset.pipeline.layout import DatasetLayout
@@ -188,6 +188,27 @@ def _pressure_checks(v: _Vehicle) -> list[Check]:
     return checks
 
 
+def _magnetometer_checks(v: _Vehicle) -> list[Check]:
+    """Check the clean field is R_WS^T B_W with R_WS from trajectory.csv and the mount."""
+    field = np.array(v.scenario.environment.field.vector_t)
+    checks = []
+    for mag in v.spec.sensors.magnetometers:
+        rows_t = v.traj[::decimation(v.scenario.rates.sim_hz, mag.rate_hz)]
+        r_ws = euler_xyz_matrix(rows_t[:, 3:6]) @ mag.mount.matrix[:3, :3]
+        for suffix in ('', '_clean'):
+            where = f'{v.label}/{mag.name}{suffix}'
+            rows = read_table(v.mav / f'{mag.name}{suffix}' / 'data.csv', MAG_HEADER)
+            read_opencv_yaml(v.mav / f'{mag.name}{suffix}' / 'sensor.yaml')
+            checks.append(_stamp_check(where, rows[:, 0].astype(np.int64),
+                                       v.expected_stamps(mag.rate_hz)))
+        expected = np.einsum('nji,j->ni', r_ws, field)
+        err = float(np.max(np.abs(rows[:, 1:4] - expected))) if rows.size else 0.0
+        checks.append(Check(err < 1e-15, f'{v.label}/{mag.name}_clean: = R_WS^T B_W of the '
+                                         'ground-truth attitude',
+                            f'largest difference {err * 1e9:.2e} nT'))
+    return checks
+
+
 def _camera_checks(v: _Vehicle) -> list[Check]:
     checks = []
     for cam in v.spec.sensors.cameras:
@@ -224,7 +245,7 @@ def _validate_vehicle(layout: DatasetLayout, scenario: Scenario, index: int) -> 
     v = _Vehicle(layout, scenario, index)
     imu_checks, imu_data = _imu_checks(v)
     return (_trajectory_checks(v) + imu_checks + _ground_truth_checks(v, imu_data)
-            + _pressure_checks(v) + _camera_checks(v))
+            + _pressure_checks(v) + _magnetometer_checks(v) + _camera_checks(v))
 
 
 def _image_folder_checks(mav: Path, label: str, camera: str, stamps: np.ndarray, *,

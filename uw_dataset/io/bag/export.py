@@ -31,8 +31,8 @@ from uw_dataset.base.rotations import quaternion_wxyz_matrix
 from uw_dataset.errors import ConfigError, DatasetError
 from uw_dataset.io.bag import messages as rm
 from uw_dataset.io.bag.writer import LATCHED_QOS, SENSOR_QOS, BagWriter
-from uw_dataset.io.euroc import (GROUND_TRUTH_FOLDER, GT_HEADER, IMU_HEADER, PRESSURE_HEADER,
-                                 read_table)
+from uw_dataset.io.euroc import (GROUND_TRUTH_FOLDER, GT_HEADER, IMU_HEADER, MAG_HEADER,
+                                 PRESSURE_HEADER, read_table)
 from uw_dataset.io.opencv_yaml import node_matrix, read_opencv_yaml
 
 __all__ = ['build_bag', 'check_topics', 'TOPIC_OF_FOLDER']
@@ -123,6 +123,18 @@ def _pressure_stream(f: rm.RosbagsFactory, veh: _Vehicle, folder: str,
     frame = veh.frame(name)
     return topic, ((int(r[0]), order, topic,
                     lambda r=r: rm.fluid_pressure_msg(f, int(r[0]), frame, r[1], variance))
+                   for r in rows)
+
+
+def _magnetometer_stream(f: rm.RosbagsFactory, veh: _Vehicle, folder: str,
+                         order: int) -> tuple[str, Iterator[_Item]]:
+    rows = veh.table(folder, MAG_HEADER)
+    doc = read_opencv_yaml(veh.mav / folder / 'sensor.yaml')
+    variance = (float(doc.get('noise_density', 0.0)) ** 2) * float(doc.get('rate_hz', 1.0))
+    topic = f'{veh.prefix}/{folder}'
+    frame = veh.frame(folder.removesuffix('_clean'))
+    return topic, ((int(r[0]), order, topic,
+                    lambda r=r: rm.magnetic_field_msg(f, int(r[0]), frame, r[1:4], variance))
                    for r in rows)
 
 
@@ -261,6 +273,13 @@ def _vehicle_streams(f: rm.RosbagsFactory, veh: _Vehicle, streams: list[Iterator
         topic, items = _pressure_stream(f, veh, folder, order)
         streams.append(items)
         types[topic] = 'sensor_msgs/msg/FluidPressure'
+        order += 1
+    for folder in sorted(p.name for p in veh.mav.iterdir() if (p / 'data.csv').exists()
+                         and (p / 'sensor.yaml').exists() and
+                         read_opencv_yaml(p / 'sensor.yaml').get('sensor_type') == 'magnetometer'):
+        topic, items = _magnetometer_stream(f, veh, folder, order)
+        streams.append(items)
+        types[topic] = 'sensor_msgs/msg/MagneticField'
         order += 1
     if (veh.mav / GROUND_TRUTH_FOLDER / 'data.csv').exists():
         streams.append(_ground_truth(f, veh, order))

@@ -16,9 +16,9 @@ import numpy as np
 from uw_dataset.base.rotations import matrix_quaternion_wxyz
 
 __all__ = ['MessageFactory', 'RosbagsFactory', 'OPTICAL_TO_CAMERA_BODY', 'stamp', 'header',
-           'vector', 'imu_msg', 'fluid_pressure_msg', 'pose_stamped_msg', 'odometry_msg',
-           'transform_msg', 'static_transforms', 'tf_msg', 'camera_info_msg', 'image_msg',
-           'imu_covariances']
+           'vector', 'imu_msg', 'fluid_pressure_msg', 'magnetic_field_msg', 'pose_stamped_msg',
+           'odometry_msg', 'transform_msg', 'static_transforms', 'tf_msg', 'camera_info_msg',
+           'image_msg', 'imu_covariances']
 
 # Axes of the REP-103 camera body frame (x forward, y left, z up) in the optical
 # frame (z forward, x right, y down), as columns: R_optical_body.
@@ -114,6 +114,14 @@ def fluid_pressure_msg(f: MessageFactory, stamp_ns: int, frame_id: str, pressure
     """sensor_msgs/FluidPressure, absolute pressure in Pa."""
     return f.make('sensor_msgs/msg/FluidPressure', header=header(f, stamp_ns, frame_id),
                   fluid_pressure=float(pressure_pa), variance=float(variance_pa2))
+
+
+def magnetic_field_msg(f: MessageFactory, stamp_ns: int, frame_id: str, field_t: np.ndarray,
+                       variance_t2: float) -> Any:
+    """sensor_msgs/MagneticField in tesla, diagonal covariance."""
+    return f.make('sensor_msgs/msg/MagneticField', header=header(f, stamp_ns, frame_id),
+                  magnetic_field=vector(f, field_t),
+                  magnetic_field_covariance=np.diag([float(variance_t2)] * 3).ravel())
 
 
 def pose_stamped_msg(f: MessageFactory, stamp_ns: int, frame_id: str, rotation: np.ndarray,
