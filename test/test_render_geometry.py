@@ -46,7 +46,7 @@ def frames(tmp_path_factory) -> tuple[Path, np.ndarray, list]:
     root = tmp_path_factory.mktemp('geometry')
     # a far target saturates the torque: the vehicle turns fast within a few frames
     sc = scenario([[0, 0, 0, 0, 0, 0], [20, 5, 2, 30.0, -30.0, 100.0]], duration_s=0.9,
-                  threshold=0.0, extra={'sensors': {'cameras': [{'resolution': [640, 360]}],
+                  threshold=0.0, extra={'sensors': {'cameras': [{'resolution': [480, 270]}],
                                                     'lights': []}})   # B and depth only
     out = render_dataset(root, sc, TEXTURED_ROOM, 4)
     gt = np.loadtxt(out / 'mav0' / 'cam0' / 'groundtruth.csv', delimiter=',', comments='#')

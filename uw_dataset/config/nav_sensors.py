@@ -1,6 +1,6 @@
 # Copyright 2026 uw_dataset developers
 # Licensed under the Apache License, Version 2.0
-"""Navigation sensors beside the IMU: ``sensors.magnetometer`` and the world's magnetic field.
+"""Navigation sensors beside the IMU: magnetometer, DVL, altimeter; the magnetic field.
 
 World frame convention for the field: x east, y north, z up (ENU, REP-103/105). The
 default field is the World Magnetic Model WMM2025 at epoch 2025.0 at the thesis's
@@ -17,7 +17,9 @@ from typing import Any
 from uw_dataset.config.reader import Section
 
 __all__ = ['MagneticField', 'MagnetometerConfig', 'DEFAULT_FIELD', 'parse_magnetic_field',
-           'parse_magnetometer', 'field_to_dict', 'magnetometer_to_dict']
+           'parse_magnetometer', 'field_to_dict', 'magnetometer_to_dict', 'DvlConfig',
+           'AltimeterConfig', 'parse_dvl', 'parse_altimeter', 'dvl_to_dict',
+           'altimeter_to_dict', 'LOOKING_DOWN']
 
 
 @dataclasses.dataclass(frozen=True)
@@ -96,3 +98,116 @@ def magnetometer_to_dict(cfg: MagnetometerConfig, mount: dict[str, Any]) -> dict
     return {'name': cfg.name, 'rate_hz': cfg.rate_hz, 'mount': mount,
             'noise_density_t': cfg.noise_density_t, 'random_walk_t': cfg.random_walk_t,
             'hard_iron_t': list(cfg.hard_iron_t), 'resolution_t': cfg.resolution_t}
+
+
+# -- acoustic: DVL and altimeter ----------------------------------------------------------
+# The DVL frame is the one marine_acoustic_msgs/Dvl declares: z along the direction the DVL
+# looks, x forward; mounted looking down the default rotation is rpy [pi, 0, 0] (x forward,
+# y right, z down). Beam i points at azimuth phi_i about z, beam_angle off it:
+# d_i = [sin(a) cos(phi_i), sin(a) sin(phi_i), cos(a)] (Nortek's azimuths by default).
+LOOKING_DOWN = ((1.0, 0.0, 0.0), (0.0, -1.0, 0.0), (0.0, 0.0, -1.0))
+NORTEK_AZIMUTHS_DEG = (45.0, -45.0, -135.0, 135.0)
+
+
+@dataclasses.dataclass(frozen=True)
+class DvlConfig:
+    """A Doppler velocity log: Janus beams, bottom lock by ray casts, water-track fallback.
+
+    Attributes:
+        beam_angle_deg: Angle of every beam off the DVL's z axis.
+        beam_azimuths_deg: Azimuth of each beam about z (at least 3 beams).
+        min_altitude_m, max_altitude_m: A beam locks on the bottom where its vertical
+            range r cos(beam_angle) lies inside; fewer than 3 locked beams: no bottom fix.
+        velocity_noise_fraction, velocity_noise_m_s: Per-beam velocity noise sigma =
+            fraction |v_beam| + constant.
+        range_noise_m: Per-beam range noise sigma.
+        water_track: Without a bottom fix, report the velocity relative to the water.
+    """
+
+    name: str
+    rate_hz: float
+    mount: Any
+    beam_angle_deg: float
+    beam_azimuths_deg: tuple[float, ...]
+    min_altitude_m: float
+    max_altitude_m: float
+    velocity_noise_fraction: float
+    velocity_noise_m_s: float
+    range_noise_m: float
+    water_track: bool
+
+    def beam_directions(self) -> 'np.ndarray':
+        """Unit vectors of the beams in the DVL frame, (n, 3)."""
+        import numpy as np
+        a = math.radians(self.beam_angle_deg)
+        phi = np.radians(np.array(self.beam_azimuths_deg))
+        return np.column_stack([np.sin(a) * np.cos(phi), np.sin(a) * np.sin(phi),
+                                np.full(phi.shape, np.cos(a))])
+
+
+@dataclasses.dataclass(frozen=True)
+class AltimeterConfig:
+    """A single-beam echo sounder along its frame's z axis (sensor_msgs/Range)."""
+
+    name: str
+    rate_hz: float
+    mount: Any
+    min_range_m: float
+    max_range_m: float
+    noise_m: float
+    field_of_view_rad: float
+
+
+def parse_dvl(sec: Section, name: str, rate: float, mount: Any) -> DvlConfig:
+    """Parse one ``sensors.dvl[]`` entry (name, rate and mount read by the caller)."""
+    angle = sec.number('beam_angle_deg', 30.0, exclusive_minimum=0.0)
+    if angle >= 90.0:
+        raise sec.error(f'must be inside (0, 90) degrees, got {angle:g}', 'beam_angle_deg')
+    raw = sec.raw('beam_azimuths_deg', list(NORTEK_AZIMUTHS_DEG), kind='list')
+    if not isinstance(raw, list) or len(raw) < 3:
+        raise sec.error(f'needs at least 3 beams, got {raw!r}', 'beam_azimuths_deg')
+    azimuths = sec.check_vector(raw, sec.field('beam_azimuths_deg'), len(raw))
+    low = sec.number('min_altitude_m', 0.2, minimum=0.0)
+    high = sec.number('max_altitude_m', 30.0, exclusive_minimum=0.0)
+    if high <= low:
+        raise sec.error(f'max_altitude_m ({high:g}) must exceed min_altitude_m ({low:g})',
+                        'max_altitude_m')
+    cfg = DvlConfig(name=name, rate_hz=rate, mount=mount, beam_angle_deg=angle,
+                    beam_azimuths_deg=azimuths, min_altitude_m=low, max_altitude_m=high,
+                    velocity_noise_fraction=sec.number('velocity_noise_fraction', 0.0,
+                                                       minimum=0.0),
+                    velocity_noise_m_s=sec.number('velocity_noise_m_s', 0.0, minimum=0.0),
+                    range_noise_m=sec.number('range_noise_m', 0.0, minimum=0.0),
+                    water_track=sec.boolean('water_track', True))
+    sec.finish()
+    return cfg
+
+
+def parse_altimeter(sec: Section, name: str, rate: float, mount: Any) -> AltimeterConfig:
+    """Parse one ``sensors.altimeter[]`` entry."""
+    low = sec.number('min_range_m', 0.1, minimum=0.0)
+    high = sec.number('max_range_m', 50.0, exclusive_minimum=0.0)
+    if high <= low:
+        raise sec.error(f'max_range_m ({high:g}) must exceed min_range_m ({low:g})',
+                        'max_range_m')
+    cfg = AltimeterConfig(name=name, rate_hz=rate, mount=mount, min_range_m=low,
+                          max_range_m=high, noise_m=sec.number('noise_m', 0.0, minimum=0.0),
+                          field_of_view_rad=sec.number('field_of_view_rad', 0.1,
+                                                       exclusive_minimum=0.0))
+    sec.finish()
+    return cfg
+
+
+def dvl_to_dict(cfg: DvlConfig, mount: dict[str, Any]) -> dict[str, Any]:
+    """Return the resolved form of a DVL."""
+    out = dataclasses.asdict(cfg)
+    out['mount'] = mount
+    out['beam_azimuths_deg'] = list(cfg.beam_azimuths_deg)
+    return out
+
+
+def altimeter_to_dict(cfg: AltimeterConfig, mount: dict[str, Any]) -> dict[str, Any]:
+    """Return the resolved form of an altimeter."""
+    out = dataclasses.asdict(cfg)
+    out['mount'] = mount
+    return out

@@ -18,8 +18,10 @@ from typing import Any
 
 import numpy as np
 
-from uw_dataset.config.nav_sensors import (DEFAULT_FIELD, MagneticField, MagnetometerConfig,
-                                           field_to_dict, magnetometer_to_dict,
+from uw_dataset.config.nav_sensors import (DEFAULT_FIELD, LOOKING_DOWN, AltimeterConfig,
+                                           DvlConfig, MagneticField, MagnetometerConfig,
+                                           altimeter_to_dict, dvl_to_dict, field_to_dict,
+                                           magnetometer_to_dict, parse_altimeter, parse_dvl,
                                            parse_magnetic_field, parse_magnetometer)
 from uw_dataset.config.presets import CAMERA_PRESETS, IMU_NOISE_PRESETS
 from uw_dataset.config.reader import Section
@@ -154,6 +156,8 @@ class SensorsConfig:
     cameras: tuple[CameraConfig, ...]
     lights: tuple[LightConfig, ...] = ()
     magnetometers: tuple[MagnetometerConfig, ...] = ()
+    dvls: tuple[DvlConfig, ...] = ()
+    altimeters: tuple[AltimeterConfig, ...] = ()
 
 
 @dataclasses.dataclass(frozen=True)
@@ -375,9 +379,15 @@ def parse_sensors(sec: Section, rates: Any) -> SensorsConfig:
                                     _rate(s, rates.imu_hz, rates.sim_hz),
                                     _parse_mount(s, (0.0, 0.0, 0.0), _IDENTITY))
                  for i, s in enumerate(_items(sec, 'magnetometer', 0)))
+    dvls = tuple(parse_dvl(s, _name(s, f'dvl{i}', names), _rate(s, 5.0, rates.sim_hz),
+                           _parse_mount(s, (0.0, 0.0, 0.0), LOOKING_DOWN))
+                 for i, s in enumerate(_items(sec, 'dvl', 0)))
+    alts = tuple(parse_altimeter(s, _name(s, f'alt{i}', names), _rate(s, 10.0, rates.sim_hz),
+                                 _parse_mount(s, (0.0, 0.0, 0.0), LOOKING_DOWN))
+                 for i, s in enumerate(_items(sec, 'altimeter', 0)))
     sec.finish()
     return SensorsConfig(imus=imus, pressures=pressures, cameras=cameras, lights=lights,
-                         magnetometers=mags)
+                         magnetometers=mags, dvls=dvls, altimeters=alts)
 
 
 def parse_environment(sec: Section) -> EnvironmentConfig:
@@ -429,6 +439,11 @@ def sensors_to_dict(sensors: SensorsConfig) -> dict[str, Any]:
     if sensors.magnetometers:
         out['magnetometer'] = [magnetometer_to_dict(m, _mount_dict(m.mount))
                                for m in sensors.magnetometers]
+    if sensors.dvls:
+        out['dvl'] = [dvl_to_dict(d, _mount_dict(d.mount)) for d in sensors.dvls]
+    if sensors.altimeters:
+        out['altimeter'] = [altimeter_to_dict(a, _mount_dict(a.mount))
+                            for a in sensors.altimeters]
     return out
 
 

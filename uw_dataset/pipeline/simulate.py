@@ -100,6 +100,8 @@ def simulate(scenario_path: Path, out: Path, *, overwrite: bool,
     scenario = load_scenario(scenario_path)
     check_fits(estimate_simulation(scenario), out, 'simulate', force=force)
     systems = build_systems(scenario, str(scenario_path))
+    from uw_dataset.pipeline.navigation import check_can_cast, needs_scene, write_acoustic
+    check_can_cast(scenario, str(scenario_path), out)
     layout = DatasetLayout(out)
     markers = (layout.resolved.name, layout.trajectory('0').name)
     with output_folder(out, markers=markers, overwrite=overwrite) as folder:
@@ -107,6 +109,11 @@ def simulate(scenario_path: Path, out: Path, *, overwrite: bool,
         vehicles = [synthesize_vehicle(scenario, spec, traj)
                     for spec, traj in zip(scenario.vehicles, trajs)]
         write_dataset(folder, scenario, vehicles)
+        if needs_scene(scenario):
+            # DVLs and altimeters cast against the world: build it (or reuse OUT/scene)
+            from uw_dataset.pipeline.scene import ensure_scene
+            ensure_scene(scenario, folder, None, overwrite=overwrite)
+            write_acoustic(folder, scenario, vehicles)
         summary = {
             'uw_dataset_version': __version__,
             'samples': int(trajs[0].stamps_ns.size),

@@ -1,0 +1,168 @@
+# Copyright 2026 uw_dataset developers
+# Licensed under the Apache License, Version 2.0
+"""DVLs and altimeters of a simulated dataset: cast against OUT/scene/scene.ply and write.
+
+``simulate`` calls :func:`write_acoustic` after the trajectories are written when any
+vehicle has ``sensors.dvl`` or ``sensors.altimeter``: the world is built first (or the
+built one reused, ``uw-dataset scene``: Blender), then every beam of every sample is cast
+with Embree (trimesh's ``ray_pyembree``) against the same mesh the depth images are
+checked against. Folders (EuRoC style, beside imu0): ``dvl<k>/`` and ``dvl<k>_clean/``
+(``DVL_HEADER``; a beam that is not locked has range -1, no fix has mode 0 and velocity 0),
+``alt<k>/`` and ``alt<k>_clean/`` (range -1 where nothing lies within range).
+"""
+from __future__ import annotations
+
+import importlib.util
+from pathlib import Path
+
+import numpy as np
+
+from uw_dataset.config.scenario import Scenario
+from uw_dataset.core.acoustic import (AltimeterReadings, Caster, DvlFix, altimeter_readings,
+                                      dvl_fixes)
+from uw_dataset.core.dataset import VehicleData
+from uw_dataset.core.noise import sensor_rng
+from uw_dataset.core.sensors import body_kinematics, sensor_motion
+from uw_dataset.base.timebase import decimation
+from uw_dataset.errors import ConfigError
+from uw_dataset.io.euroc import T_b_s, write_sensor_yaml
+from uw_dataset.io.fast_csv import write_table_file
+from uw_dataset.io.opencv_yaml import matrix_node
+from uw_dataset.pipeline.layout import DatasetLayout
+
+__all__ = ['needs_scene', 'check_can_cast', 'embree_caster', 'write_acoustic', 'dvl_header',
+           'ALT_HEADER']
+
+ALT_HEADER = '#timestamp [ns],range [m],valid []'
+
+
+def dvl_header(beams: int) -> str:
+    """The header of a DVL's data.csv with ``beams`` beams."""
+    return ('#timestamp [ns],v_S_x [m s^-1],v_S_y [m s^-1],v_S_z [m s^-1],mode [],'
+            'altitude [m],' + ','.join(f'range_{i} [m]' for i in range(beams)) + ','
+            + ','.join(f'beam_velocity_{i} [m s^-1]' for i in range(beams)))
+
+
+def needs_scene(scenario: Scenario) -> bool:
+    """Whether any vehicle has a sensor that casts against the world."""
+    return any(s.sensors.dvls or s.sensors.altimeters for s in scenario.vehicles)
+
+
+def _first_caster_field(scenario: Scenario) -> str:
+    for i, spec in enumerate(scenario.vehicles):
+        prefix = '' if len(scenario.vehicles) == 1 else f'vehicles[{i}].'
+        if spec.sensors.dvls:
+            return f'{prefix}sensors.dvl[0]'
+        if spec.sensors.altimeters:
+            return f'{prefix}sensors.altimeter[0]'
+    return 'sensors'
+
+
+def check_can_cast(scenario: Scenario, source: str, out: Path) -> None:
+    """Before any output: one line if the acoustic sensors have nothing to cast against."""
+    if not needs_scene(scenario):
+        return
+    where = f'{source}: {_first_caster_field(scenario)}'
+    scene = scenario.scene
+    no_terrain = scene.terrain is not None and scene.terrain.kind == 'none'
+    no_pipeline = scene.pipeline is not None and not scene.pipeline.enabled
+    if no_terrain and no_pipeline and not scene.markers:
+        raise ConfigError(f'{where}: there is no scene to cast against (scene.terrain.kind: '
+                          'none and no objects); give the scene a terrain')
+    for module in ('trimesh', 'embreex'):
+        if importlib.util.find_spec(module) is None:
+            raise ConfigError(f'{where}: casting beams needs {module}: pip install '
+                              "'uw_dataset[nav]'")
+    built = DatasetLayout(out).scene_mesh.is_file()
+    if not built and importlib.util.find_spec('bpy') is None:
+        raise ConfigError(f'{where}: casts against OUT/scene/scene.ply, which the scene step '
+                          "builds with Blender: pip install 'uw_dataset[render]', or run "
+                          '"uw-dataset scene SCENARIO -o OUT --blender PATH" after simulate '
+                          'and simulate again with --overwrite')
+
+
+def embree_caster(mesh_path: Path) -> Caster:
+    """Return cast(origins, directions) -> first-hit distances (inf: no hit) on a mesh."""
+    import trimesh
+    from trimesh.ray.ray_pyembree import RayMeshIntersector
+    mesh = trimesh.load(mesh_path, force='mesh')
+    rays = RayMeshIntersector(mesh)
+
+    def cast(origins: np.ndarray, directions: np.ndarray) -> np.ndarray:
+        out = np.full(origins.shape[0], np.inf)
+        if not len(mesh.faces):
+            return out
+        hits, index, _ = rays.intersects_location(origins, directions, multiple_hits=False)
+        out[index] = np.linalg.norm(hits - origins[index], axis=1)
+        return out
+    return cast
+
+
+def _write_dvl(folder: Path, fix: DvlFix, rows_extra: list, body, cfg, noise_on: bool) -> None:
+    n = fix.range_m.shape[1]
+    velocity = np.where(np.isnan(fix.velocity_m_s), 0.0, fix.velocity_m_s)
+    table = np.column_stack([velocity, fix.mode, np.nan_to_num(fix.altitude_m, nan=-1.0),
+                             np.where(fix.locked, fix.range_m, -1.0), fix.beam_velocity_m_s])
+    write_table_file(folder / 'data.csv', dvl_header(n), fix.stamps_ns, table)
+    scale = 1.0 if noise_on else 0.0
+    write_sensor_yaml(folder, 'dvl', f'uw_dataset {cfg.name}: Janus DVL, bottom lock by ray '
+                      'casts of OUT/scene/scene.ply (frame: z along the look direction, x '
+                      'forward; mode 1 bottom, 2 water track, 0 none)'
+                      + ('' if noise_on else ' (clean)'), T_b_s(body, cfg.mount),
+                      cfg.mount.matrix, [
+                          ('rate_hz', cfg.rate_hz, ''),
+                          ('beam_angle_deg', cfg.beam_angle_deg, 'off the z axis'),
+                          ('beam_unit_vectors', matrix_node(cfg.beam_directions()),
+                           'one row per beam, DVL frame'),
+                          ('min_altitude_m', cfg.min_altitude_m, ''),
+                          ('max_altitude_m', cfg.max_altitude_m, ''),
+                          ('velocity_noise_fraction', scale * cfg.velocity_noise_fraction, ''),
+                          ('velocity_noise_m_s', scale * cfg.velocity_noise_m_s, '[ m/s ]'),
+                          ('range_noise_m', scale * cfg.range_noise_m, '[ m ]'),
+                          ('water_track', cfg.water_track, '')] + rows_extra)
+
+
+def _write_altimeter(folder: Path, alt: AltimeterReadings, body, cfg, noise_on: bool) -> None:
+    table = np.column_stack([np.where(alt.valid, alt.range_m, -1.0), alt.valid])
+    write_table_file(folder / 'data.csv', ALT_HEADER, alt.stamps_ns, table)
+    write_sensor_yaml(folder, 'altimeter', f'uw_dataset {cfg.name}: range along the frame\'s z '
+                      'axis to OUT/scene/scene.ply' + ('' if noise_on else ' (clean)'),
+                      T_b_s(body, cfg.mount), cfg.mount.matrix, [
+                          ('rate_hz', cfg.rate_hz, ''),
+                          ('min_range_m', cfg.min_range_m, ''),
+                          ('max_range_m', cfg.max_range_m, ''),
+                          ('field_of_view_rad', cfg.field_of_view_rad, ''),
+                          ('noise_m', cfg.noise_m if noise_on else 0.0, '[ m ]')])
+
+
+def write_acoustic(out: Path, scenario: Scenario, vehicles: list[VehicleData]) -> list[Path]:
+    """Cast and write every DVL and altimeter folder; returns the folders written."""
+    if not needs_scene(scenario):
+        return []
+    layout = DatasetLayout(out)
+    cast = embree_caster(layout.scene_mesh)
+    current = np.array(scenario.environment.current_m_s, dtype=float)
+    folders = []
+    for index, data in enumerate(vehicles):
+        spec, traj = data.spec, data.trajectory
+        body = spec.sensors.imus[0].mount
+        mav = layout.mav(spec.id)
+        for cfg in spec.sensors.dvls:
+            kin = body_kinematics(traj.stamps_ns, traj.data,
+                                  decimation(scenario.rates.sim_hz, cfg.rate_hz))
+            motion = sensor_motion(kin, cfg.mount)
+            for suffix, rng in (('', sensor_rng(scenario.seed, spec.id, cfg.name)),
+                                ('_clean', None)):
+                fix = dvl_fixes(cfg, motion, cast, current, rng)
+                _write_dvl(mav / f'{cfg.name}{suffix}', fix, [], body, cfg, rng is not None)
+                folders.append(mav / f'{cfg.name}{suffix}')
+        for acfg in spec.sensors.altimeters:
+            kin = body_kinematics(traj.stamps_ns, traj.data,
+                                  decimation(scenario.rates.sim_hz, acfg.rate_hz))
+            motion = sensor_motion(kin, acfg.mount)
+            for suffix, rng in (('', sensor_rng(scenario.seed, spec.id, acfg.name)),
+                                ('_clean', None)):
+                alt = altimeter_readings(acfg, motion, cast, rng)
+                _write_altimeter(mav / f'{acfg.name}{suffix}', alt, body, acfg, rng is not None)
+                folders.append(mav / f'{acfg.name}{suffix}')
+    return folders
