@@ -53,6 +53,8 @@ setup(
         # `uw-dataset live` without a ROS install; tf2_msgs has no wheel (the recorder then
         # writes /tf and /tf_static itself)
         'ros': ROS_WHEELS,
+        # sensors.dvl / sensors.altimeter: Embree ray casts of the scene mesh
+        'nav': ['trimesh>=4', 'embreex>=2.17'],
         # uw-dataset reconstruct: COLMAP, and the point-to-mesh distances (trimesh + rtree)
         'benchmark': ["pycolmap>=4.2; python_version == '3.11'", 'trimesh>=4', 'rtree>=1.0'],
         # the documentation site: mkdocs build (docs/ and mkdocs.yml)

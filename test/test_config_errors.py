@@ -163,6 +163,22 @@ CASES = [
      'environment.current_m_s: the thesis vehicle model has no current'),
     ('pilot_file_missing', {**GOOD, 'reference': {'kind': 'velocity', 'file': 'pilot.csv'}},
      'reference.file: '),
+    ('dvl_beam_angle_90', {**GOOD, 'sensors': {'dvl': [{'beam_angle_deg': 90}]}},
+     'sensors.dvl[0].beam_angle_deg: must be inside (0, 90) degrees, got 90'),
+    ('dvl_beam_angle_0', {**GOOD, 'sensors': {'dvl': [{'beam_angle_deg': 0}]}},
+     'sensors.dvl[0].beam_angle_deg: must be > 0'),
+    ('dvl_max_not_above_min',
+     {**GOOD, 'sensors': {'dvl': [{'min_altitude_m': 5, 'max_altitude_m': 5}]}},
+     'sensors.dvl[0].max_altitude_m: max_altitude_m (5) must exceed min_altitude_m (5)'),
+    ('dvl_three_beams', {**GOOD, 'sensors': {'dvl': [{'beam_azimuths_deg': [0, 120, 240]}]}},
+     'sensors.dvl[0].beam_azimuths_deg: a Janus DVL has 4 beams'),
+    ('altimeter_max_below_min',
+     {**GOOD, 'sensors': {'altimeter': [{'min_range_m': 2, 'max_range_m': 1}]}},
+     'sensors.altimeter[0].max_range_m: max_range_m (1) must exceed min_range_m (2)'),
+    ('dvl_without_a_scene',
+     {**GOOD, 'sensors': {'dvl': [{}]},
+      'scene': {'terrain': {'kind': 'none'}, 'pipeline': {'enabled': False}}},
+     'sensors.dvl[0]: there is no scene to cast against'),
 ]
 
 

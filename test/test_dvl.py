@@ -162,3 +162,38 @@ def test_altimeter_range_equals_an_independent_cast(dataset):
     assert np.max(np.abs(clean[valid, 1] - ranges[valid])) < 1e-3
     assert np.all(ranges[~valid] > 3.0 - 1e-3)
     assert np.all(clean[~valid, 1] == -1)
+
+
+def test_bag_decodes_with_rosbags_and_with_mcaps_own_ros2_decoder(dataset, dvl):
+    """The Dvl type is not in any store: both readers take it from the bag's schema text."""
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+    from rosbags.highlevel import AnyReader
+    assert main(['-q', 'bag', str(dataset)]) == 0
+    bag = dataset / 'bag'
+    clean = dvl['clean']
+    with AnyReader([bag]) as reader:
+        conns = {c.topic: c for c in reader.connections}
+        assert conns['/dvl0_clean'].msgtype == 'marine_acoustic_msgs/msg/Dvl'
+        assert conns['/dvl0_clean/twist'].msgtype == \
+            'geometry_msgs/msg/TwistWithCovarianceStamped'
+        assert conns['/alt0'].msgtype == 'sensor_msgs/msg/Range'
+        got = [reader.deserialize(raw, c.msgtype) for c, _, raw in
+               reader.messages(connections=[conns['/dvl0_clean']])]
+        twists = [reader.deserialize(raw, c.msgtype) for c, _, raw in
+                  reader.messages(connections=[conns['/dvl0_clean/twist']])]
+    assert len(got) == len(clean)
+    np.testing.assert_array_equal([[m.velocity.x, m.velocity.y, m.velocity.z] for m in got],
+                                  clean[:, 1:4])
+    np.testing.assert_array_equal([m.velocity_mode for m in got], clean[:, 4])
+    np.testing.assert_array_equal([m.range for m in got], clean[:, 6:10])
+    np.testing.assert_allclose([[v.x, v.y, v.z] for v in got[0].beam_unit_vec], dvl['beams'])
+    assert got[0].header.frame_id == 'dvl0'
+    assert len(twists) == int(np.sum(clean[:, 4] != 0))
+    with open(next(bag.glob('*.mcap')), 'rb') as stream:
+        reader = make_reader(stream, decoder_factories=[DecoderFactory()])
+        decoded = [msg for _, channel, _, msg in reader.iter_decoded_messages(
+            topics=['/dvl0_clean'])]
+    assert len(decoded) == len(clean)
+    np.testing.assert_array_equal([m.altitude for m in decoded], clean[:, 5])
+    assert decoded[0].beam_ranges_valid and len(decoded[0].beam_unit_vec) == 4

@@ -14,6 +14,8 @@ import dataclasses
 import math
 from typing import Any
 
+import numpy as np
+
 from uw_dataset.config.reader import Section
 
 __all__ = ['MagneticField', 'MagnetometerConfig', 'DEFAULT_FIELD', 'parse_magnetic_field',
@@ -115,7 +117,7 @@ class DvlConfig:
 
     Attributes:
         beam_angle_deg: Angle of every beam off the DVL's z axis.
-        beam_azimuths_deg: Azimuth of each beam about z (at least 3 beams).
+        beam_azimuths_deg: Azimuth of each of the 4 beams about z.
         min_altitude_m, max_altitude_m: A beam locks on the bottom where its vertical
             range r cos(beam_angle) lies inside; fewer than 3 locked beams: no bottom fix.
         velocity_noise_fraction, velocity_noise_m_s: Per-beam velocity noise sigma =
@@ -136,9 +138,8 @@ class DvlConfig:
     range_noise_m: float
     water_track: bool
 
-    def beam_directions(self) -> 'np.ndarray':
-        """Unit vectors of the beams in the DVL frame, (n, 3)."""
-        import numpy as np
+    def beam_directions(self) -> np.ndarray:
+        """Return the unit vectors of the beams in the DVL frame, (n, 3)."""
         a = math.radians(self.beam_angle_deg)
         phi = np.radians(np.array(self.beam_azimuths_deg))
         return np.column_stack([np.sin(a) * np.cos(phi), np.sin(a) * np.sin(phi),
@@ -164,8 +165,9 @@ def parse_dvl(sec: Section, name: str, rate: float, mount: Any) -> DvlConfig:
     if angle >= 90.0:
         raise sec.error(f'must be inside (0, 90) degrees, got {angle:g}', 'beam_angle_deg')
     raw = sec.raw('beam_azimuths_deg', list(NORTEK_AZIMUTHS_DEG), kind='list')
-    if not isinstance(raw, list) or len(raw) < 3:
-        raise sec.error(f'needs at least 3 beams, got {raw!r}', 'beam_azimuths_deg')
+    if not isinstance(raw, list) or len(raw) != 4:
+        raise sec.error(f'a Janus DVL has 4 beams (marine_acoustic_msgs/Dvl carries 4), got '
+                        f'{raw!r}', 'beam_azimuths_deg')
     azimuths = sec.check_vector(raw, sec.field('beam_azimuths_deg'), len(raw))
     low = sec.number('min_altitude_m', 0.2, minimum=0.0)
     high = sec.number('max_altitude_m', 30.0, exclusive_minimum=0.0)

@@ -122,6 +122,33 @@ DESCRIPTIONS: dict[str, str] = {
     'sensors.magnetometer[].hard_iron_t': 'Constant offset of the vehicle\'s magnetism, sensor '
                                           'frame, T (the bias at t = 0).',
     'sensors.magnetometer[].resolution_t': 'Quantisation step, T (0: none).',
+    'sensors.dvl': 'Doppler velocity logs (none by default): 4 Janus beams cast against '
+                   'OUT/scene/scene.ply; dvl<k>/ folders, marine_acoustic_msgs/Dvl and '
+                   'TwistWithCovarianceStamped topics. Needs the scene (Blender) and trimesh + '
+                   'embreex.',
+    'sensors.dvl[].name': 'Folder and topic name (default dvl<k>).',
+    'sensors.dvl[].rate_hz': 'Ping rate (default 5 Hz; a divisor of sim_hz).',
+    'sensors.dvl[].beam_angle_deg': 'Angle of each beam off the DVL\'s z axis, inside '
+                                    '(0, 90).',
+    'sensors.dvl[].beam_azimuths_deg': 'Azimuths of the 4 beams about z (Nortek\'s by '
+                                       'default).',
+    'sensors.dvl[].min_altitude_m': 'A beam locks where its vertical range r cos(angle) is at '
+                                    'least this.',
+    'sensors.dvl[].max_altitude_m': '... and at most this; fewer than 3 locked beams: no '
+                                    'bottom fix.',
+    'sensors.dvl[].velocity_noise_fraction': 'Beam velocity noise sigma, proportional part.',
+    'sensors.dvl[].velocity_noise_m_s': 'Beam velocity noise sigma, constant part (m/s).',
+    'sensors.dvl[].range_noise_m': 'Beam range noise sigma (m).',
+    'sensors.dvl[].water_track': 'Without a bottom fix report the velocity through the water '
+                                 '(environment.current_m_s).',
+    'sensors.altimeter': 'Single-beam altimeters (none by default) along their frame\'s z: '
+                         'alt<k>/ folders, sensor_msgs/Range topics.',
+    'sensors.altimeter[].name': 'Folder and topic name (default alt<k>).',
+    'sensors.altimeter[].rate_hz': 'Sample rate (default 10 Hz).',
+    'sensors.altimeter[].min_range_m': 'Shortest range it reports.',
+    'sensors.altimeter[].max_range_m': 'Longest range it reports (beyond: no return, +inf).',
+    'sensors.altimeter[].noise_m': 'Range noise sigma (m).',
+    'sensors.altimeter[].field_of_view_rad': 'Beam width written into sensor_msgs/Range.',
     'vehicles': 'Several vehicles: a list of {id, vehicle, controller, waypoints, sensors} '
                 'instead of the top-level keys.',
     'vehicles[].id': 'One character of [0-9a-zA-Z], unique; the folder `mav<id>`.',
@@ -330,7 +357,8 @@ def _coverage_documents(mesh: Path) -> list[dict[str, Any]]:
         {'position_m': [0, 0, 0], 'direction': [1, 0, 0]}]},
         'reference': {'kind': 'velocity', 'file': str(pilot)},
         'environment': {'current_m_s': [0.1, 0, 0], 'magnetic_field': {'strength_nt': 5e4}},
-        'sensors': {'magnetometer': [{'mount': {'translation_m': [0, 0, 0.1]}}]}})
+        'sensors': {'magnetometer': [{'mount': {'translation_m': [0, 0, 0.1]}}],
+                    'dvl': [{}], 'altimeter': [{}]}})
     docs.append({**base, 'scene': {'terrain': {'kind': 'mesh', 'mesh': {'path': str(mesh)}},
                                    'markers': [{'name': 'aruco0', 'pose': [4, 0, 0, 0, 0, 0]}]}})
     docs.append({**base, 'scene': {'conditions': 'snowfall', 'marine_snow': {'seed': 1},

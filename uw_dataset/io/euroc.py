@@ -39,6 +39,16 @@ GT_HEADER = ('#timestamp, p_RS_R_x [m], p_RS_R_y [m], p_RS_R_z [m], q_RS_w [], q
 CAM_HEADER = '#timestamp [ns],filename'
 PRESSURE_HEADER = '#timestamp [ns],p [Pa],depth [m]'
 MAG_HEADER = '#timestamp [ns],m_S_x [T],m_S_y [T],m_S_z [T]'
+ALT_HEADER = '#timestamp [ns],range [m],valid []'
+
+
+def dvl_header(beams: int = 4) -> str:
+    """Return the header of a DVL's data.csv (no fix: mode 0; a beam not locked: range -1)."""
+    return ('#timestamp [ns],v_S_x [m s^-1],v_S_y [m s^-1],v_S_z [m s^-1],mode [],'
+            'altitude [m],' + ','.join(f'range_{i} [m]' for i in range(beams)) + ','
+            + ','.join(f'beam_velocity_{i} [m s^-1]' for i in range(beams)))
+
+
 CAM_GT_HEADER = ('#timestamp [ns],p_RC_R_x [m],p_RC_R_y [m],p_RC_R_z [m],q_RC_w [],q_RC_x [],'
                  'q_RC_y [],q_RC_z []')
 

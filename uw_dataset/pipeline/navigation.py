@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import importlib.util
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -25,22 +26,12 @@ from uw_dataset.core.noise import sensor_rng
 from uw_dataset.core.sensors import body_kinematics, sensor_motion
 from uw_dataset.base.timebase import decimation
 from uw_dataset.errors import ConfigError
-from uw_dataset.io.euroc import T_b_s, write_sensor_yaml
+from uw_dataset.io.euroc import ALT_HEADER, T_b_s, dvl_header, write_sensor_yaml
 from uw_dataset.io.fast_csv import write_table_file
 from uw_dataset.io.opencv_yaml import matrix_node
 from uw_dataset.pipeline.layout import DatasetLayout
 
-__all__ = ['needs_scene', 'check_can_cast', 'embree_caster', 'write_acoustic', 'dvl_header',
-           'ALT_HEADER']
-
-ALT_HEADER = '#timestamp [ns],range [m],valid []'
-
-
-def dvl_header(beams: int) -> str:
-    """The header of a DVL's data.csv with ``beams`` beams."""
-    return ('#timestamp [ns],v_S_x [m s^-1],v_S_y [m s^-1],v_S_z [m s^-1],mode [],'
-            'altitude [m],' + ','.join(f'range_{i} [m]' for i in range(beams)) + ','
-            + ','.join(f'beam_velocity_{i} [m s^-1]' for i in range(beams)))
+__all__ = ['needs_scene', 'check_can_cast', 'embree_caster', 'write_acoustic']
 
 
 def needs_scene(scenario: Scenario) -> bool:
@@ -85,7 +76,7 @@ def embree_caster(mesh_path: Path) -> Caster:
     """Return cast(origins, directions) -> first-hit distances (inf: no hit) on a mesh."""
     import trimesh
     from trimesh.ray.ray_pyembree import RayMeshIntersector
-    mesh = trimesh.load(mesh_path, force='mesh')
+    mesh: Any = trimesh.load(mesh_path, force='mesh')
     rays = RayMeshIntersector(mesh)
 
     def cast(origins: np.ndarray, directions: np.ndarray) -> np.ndarray:

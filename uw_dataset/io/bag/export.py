@@ -31,8 +31,9 @@ from uw_dataset.base.rotations import quaternion_wxyz_matrix
 from uw_dataset.errors import ConfigError, DatasetError
 from uw_dataset.io.bag import messages as rm
 from uw_dataset.io.bag.writer import LATCHED_QOS, SENSOR_QOS, BagWriter
-from uw_dataset.io.euroc import (GROUND_TRUTH_FOLDER, GT_HEADER, IMU_HEADER, MAG_HEADER,
-                                 PRESSURE_HEADER, read_table)
+from uw_dataset.io.bag.acoustic import altimeter_items, dvl_items
+from uw_dataset.io.euroc import (ALT_HEADER, GROUND_TRUTH_FOLDER, GT_HEADER, IMU_HEADER,
+                                 MAG_HEADER, PRESSURE_HEADER, dvl_header, read_table)
 from uw_dataset.io.opencv_yaml import node_matrix, read_opencv_yaml
 
 __all__ = ['build_bag', 'check_topics', 'TOPIC_OF_FOLDER']
@@ -136,6 +137,34 @@ def _magnetometer_stream(f: rm.RosbagsFactory, veh: _Vehicle, folder: str,
     return topic, ((int(r[0]), order, topic,
                     lambda r=r: rm.magnetic_field_msg(f, int(r[0]), frame, r[1:4], variance))
                    for r in rows)
+
+
+def _sensor_folders(veh: _Vehicle, kind: str) -> list[str]:
+    return sorted(p.name for p in veh.mav.iterdir() if (p / 'data.csv').exists()
+                  and (p / 'sensor.yaml').exists()
+                  and read_opencv_yaml(p / 'sensor.yaml').get('sensor_type') == kind)
+
+
+def _acoustic_streams(f: rm.RosbagsFactory, veh: _Vehicle, streams: list, types: dict,
+                      order: int) -> int:
+    """Add the DVL (Dvl + twist) and altimeter (Range) streams; returns the next order."""
+    for folder in _sensor_folders(veh, 'dvl'):
+        doc = read_opencv_yaml(veh.mav / folder / 'sensor.yaml')
+        topic = f'{veh.prefix}/{folder}'
+        dvl, twist = dvl_items(f, veh.table(folder, dvl_header()), doc, topic,
+                               veh.frame(folder.removesuffix('_clean')), order)
+        streams += [dvl, twist]
+        types[topic] = 'marine_acoustic_msgs/msg/Dvl'
+        types[f'{topic}/twist'] = 'geometry_msgs/msg/TwistWithCovarianceStamped'
+        order += 2
+    for folder in _sensor_folders(veh, 'altimeter'):
+        doc = read_opencv_yaml(veh.mav / folder / 'sensor.yaml')
+        topic = f'{veh.prefix}/{folder}'
+        streams.append(altimeter_items(f, veh.table(folder, ALT_HEADER), doc, topic,
+                                       veh.frame(folder.removesuffix('_clean')), order))
+        types[topic] = 'sensor_msgs/msg/Range'
+        order += 1
+    return order
 
 
 def _image_msg(f: rm.RosbagsFactory, stamp: int, optical: str, path: Path, depth: bool) -> Any:
@@ -274,13 +303,12 @@ def _vehicle_streams(f: rm.RosbagsFactory, veh: _Vehicle, streams: list[Iterator
         streams.append(items)
         types[topic] = 'sensor_msgs/msg/FluidPressure'
         order += 1
-    for folder in sorted(p.name for p in veh.mav.iterdir() if (p / 'data.csv').exists()
-                         and (p / 'sensor.yaml').exists() and
-                         read_opencv_yaml(p / 'sensor.yaml').get('sensor_type') == 'magnetometer'):
+    for folder in _sensor_folders(veh, 'magnetometer'):
         topic, items = _magnetometer_stream(f, veh, folder, order)
         streams.append(items)
         types[topic] = 'sensor_msgs/msg/MagneticField'
         order += 1
+    order = _acoustic_streams(f, veh, streams, types, order)
     if (veh.mav / GROUND_TRUTH_FOLDER / 'data.csv').exists():
         streams.append(_ground_truth(f, veh, order))
         types[f'{veh.prefix}/ground_truth/pose'] = 'geometry_msgs/msg/PoseStamped'

@@ -40,7 +40,10 @@ class RosbagsFactory:
 
     def __init__(self) -> None:
         from rosbags.typesys import Stores, get_typestore
+
+        from uw_dataset.io.bag.marine import register_marine_types
         self.typestore = get_typestore(Stores.ROS2_JAZZY)
+        register_marine_types(self.typestore)
 
     def make(self, type_name: str, **fields: Any) -> Any:
         """Return a message of ``type_name`` with ``fields``."""

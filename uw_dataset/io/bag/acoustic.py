@@ -1,0 +1,97 @@
+# Copyright 2026 uw_dataset developers
+# Licensed under the Apache License, Version 2.0
+"""Bag messages of the DVL and the altimeter folders (EuRoC style, io/euroc.py headers).
+
+Per DVL folder ``dvl<k>[_clean]``: ``/<folder>`` as marine_acoustic_msgs/msg/Dvl (every
+ping; no fix: velocity_mode 0, num_good_beams below 3) and ``/<folder>/twist`` as
+geometry_msgs/msg/TwistWithCovarianceStamped (pings with a fix only, for
+robot_localization: fuse the linear velocity; the angular block is zero, unknown).
+Velocity covariance: sigma^2 (D^T D)^-1 over the beams used, sigma the beam noise at
+the ping's mean beam speed. Per altimeter folder: sensor_msgs/msg/Range (ULTRASOUND),
++inf where nothing lies within range (REP-117).
+"""
+from __future__ import annotations
+
+import functools
+from typing import Any, Callable, Iterator
+
+import numpy as np
+
+from uw_dataset.io.bag import messages as rm
+from uw_dataset.io.opencv_yaml import node_matrix
+
+__all__ = ['dvl_items', 'altimeter_items']
+
+_Item = tuple[int, int, str, Callable[[], Any]]
+SOUND_SPEED_M_S = 1500.0
+
+
+def _velocity_covariance(beams: np.ndarray, used: np.ndarray, sigma: float) -> np.ndarray:
+    if used.sum() < 3 or sigma <= 0.0:
+        return np.zeros(9) if sigma <= 0.0 and used.sum() >= 3 else np.full(9, -1.0)
+    d = beams[used]
+    return (sigma ** 2 * np.linalg.inv(d.T @ d)).ravel()
+
+
+def _dvl_msg(f: rm.MessageFactory, row: np.ndarray, frame: str, beams: np.ndarray,
+             doc: dict) -> Any:
+    velocity, mode, altitude = row[1:4], int(row[4]), float(row[5])
+    ranges, beam_v = row[6:10], row[10:14]
+    locked = ranges >= 0
+    used = locked if mode == 1 else np.ones(4, bool)
+    sigma = float(doc.get('velocity_noise_fraction', 0.0)) * float(np.mean(np.abs(beam_v))) \
+        + float(doc.get('velocity_noise_m_s', 0.0))
+    range_var = float(doc.get('range_noise_m', 0.0)) ** 2
+    return f.make(
+        'marine_acoustic_msgs/msg/Dvl', header=rm.header(f, int(row[0]), frame),
+        velocity_mode=mode, dvl_type=0, velocity=rm.vector(f, velocity),
+        velocity_covar=_velocity_covariance(beams, used, sigma) if mode else np.full(9, -1.0),
+        altitude=altitude, course_gnd=float(np.arctan2(velocity[1], velocity[0])),
+        speed_gnd=float(np.hypot(velocity[0], velocity[1])),
+        num_good_beams=int(locked.sum()), sound_speed=SOUND_SPEED_M_S,
+        beam_ranges_valid=True, beam_velocities_valid=True,
+        beam_unit_vec=[rm.vector(f, b) for b in beams], range=np.asarray(ranges, float),
+        range_covar=np.where(locked, range_var, -1.0).astype(np.float32),
+        beam_quality=locked.astype(np.float32), beam_velocity=beam_v.astype(np.float32),
+        beam_velocity_covar=np.full(4, sigma ** 2, np.float32))
+
+
+def _twist_msg(f: rm.MessageFactory, row: np.ndarray, frame: str, covariance: np.ndarray) -> Any:
+    cov = np.zeros((6, 6))
+    cov[:3, :3] = covariance.reshape(3, 3)
+    twist = f.make('geometry_msgs/msg/Twist', linear=rm.vector(f, row[1:4]),
+                   angular=rm.vector(f, np.zeros(3)))
+    return f.make('geometry_msgs/msg/TwistWithCovarianceStamped',
+                  header=rm.header(f, int(row[0]), frame),
+                  twist=f.make('geometry_msgs/msg/TwistWithCovariance', twist=twist,
+                               covariance=cov.ravel()))
+
+
+def dvl_items(f: rm.MessageFactory, rows: np.ndarray, doc: dict, topic: str, frame: str,
+              order: int) -> tuple[Iterator[_Item], Iterator[_Item]]:
+    """Return the Dvl stream and the twist stream (fixes only) of one DVL folder's rows."""
+    beams = node_matrix(doc['beam_unit_vectors'])
+    dvl = ((int(r[0]), order, topic, functools.partial(_dvl_msg, f, r, frame, beams, doc))
+           for r in rows)
+
+    def twist(r: np.ndarray) -> Any:
+        msg = _dvl_msg(f, r, frame, beams, doc)
+        return _twist_msg(f, r, frame, np.maximum(np.asarray(msg.velocity_covar), 0.0))
+    twists = ((int(r[0]), order + 1, f'{topic}/twist', functools.partial(twist, r))
+              for r in rows if int(r[4]) != 0)
+    return dvl, twists
+
+
+def altimeter_items(f: rm.MessageFactory, rows: np.ndarray, doc: dict, topic: str, frame: str,
+                    order: int) -> Iterator[_Item]:
+    """Return the Range stream of one altimeter folder's rows."""
+    low, high = float(doc.get('min_range_m', 0.0)), float(doc.get('max_range_m', np.inf))
+    fov = float(doc.get('field_of_view_rad', 0.1))
+    variance = float(doc.get('noise_m', 0.0)) ** 2
+
+    def msg(r: np.ndarray) -> Any:
+        value = float(r[1]) if r[2] == 1 else float('inf')
+        return f.make('sensor_msgs/msg/Range', header=rm.header(f, int(r[0]), frame),
+                      radiation_type=0, field_of_view=fov, min_range=low, max_range=high,
+                      range=value, variance=variance)
+    return ((int(r[0]), order, topic, functools.partial(msg, r)) for r in rows)
