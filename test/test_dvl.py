@@ -197,3 +197,19 @@ def test_bag_decodes_with_rosbags_and_with_mcaps_own_ros2_decoder(dataset, dvl):
     assert len(decoded) == len(clean)
     np.testing.assert_array_equal([m.altitude for m in decoded], clean[:, 5])
     assert decoded[0].beam_ranges_valid and len(decoded[0].beam_unit_vec) == 4
+
+
+def test_bag_converts_back_to_dvl_and_altimeter_folders(dataset, tmp_path):
+    if not (dataset / 'bag').exists():
+        assert main(['-q', 'bag', str(dataset)]) == 0
+    euroc = tmp_path / 'euroc'
+    assert main(['-q', 'convert', str(dataset / 'bag'), str(euroc)]) == 0
+    for name, atol in (('dvl0', 1e-6), ('dvl0_clean', 1e-6), ('alt0', 1e-6)):
+        ours = _csv(dataset / 'mav0' / name / 'data.csv')
+        back = _csv(euroc / 'mav0' / name / 'data.csv')
+        # beam velocities and altimeter ranges travel as float32 in their messages
+        np.testing.assert_allclose(back, ours, rtol=1e-6, atol=atol)
+    beams = node_matrix(read_opencv_yaml(euroc / 'mav0' / 'dvl0' / 'sensor.yaml')
+                        ['beam_unit_vectors'])
+    np.testing.assert_allclose(beams, node_matrix(read_opencv_yaml(
+        dataset / 'mav0' / 'dvl0' / 'sensor.yaml')['beam_unit_vectors']))

@@ -32,9 +32,11 @@ from uw_dataset.io.bag.info import reading_bag, reading_folder
 # what the depth column of a converted pressure stream assumes (a bag does not say):
 # the scenario defaults of section ``environment``
 from uw_dataset.config.sensors import ATMOSPHERE_PA, GRAVITY_M_S2, WATER_DENSITY_KG_M3
-from uw_dataset.io.euroc import (GROUND_TRUTH_FOLDER, write_ground_truth, write_image_list,
-                                 write_imu_csv, write_magnetometer_csv, write_pressure_csv,
-                                 write_sensor_yaml)
+from uw_dataset.io.euroc import (ALT_HEADER, GROUND_TRUTH_FOLDER, dvl_header,
+                                 write_ground_truth, write_image_list, write_imu_csv,
+                                 write_magnetometer_csv, write_pressure_csv, write_sensor_yaml)
+from uw_dataset.io.fast_csv import write_table_file
+from uw_dataset.io.opencv_yaml import matrix_node
 from uw_dataset.io.images import KITTI_DEPTH_SCALE, depth_to_kitti
 from uw_dataset.pipeline.layout import DatasetLayout
 
@@ -230,6 +232,45 @@ def _write_magnetometers(reader: Any, conns: list, mav: Path, mounts: dict,
         written[name] = len(stamps)
 
 
+def _write_dvls(reader: Any, conns: list, mav: Path, mounts: dict, body_frame: str | None,
+                rename: dict, written: dict[str, int]) -> None:
+    for conn in conns:
+        stamps, rows, frame, beams = [], [], '', np.zeros((4, 3))
+        for m in _deserialized(reader, conn):
+            frame = m.header.frame_id
+            beams = np.array([[b.x, b.y, b.z] for b in m.beam_unit_vec])
+            stamps.append(_stamp(m))
+            v = m.velocity
+            rows.append([v.x, v.y, v.z, m.velocity_mode, m.altitude, *m.range,
+                         *np.asarray(m.beam_velocity, dtype=float)])
+        name = _folder_name(rename.get(conn.topic, conn.topic))
+        times, table = _columns(stamps, rows)
+        write_table_file(mav / name / 'data.csv', dvl_header(), times, table)
+        _write_sensor_yaml(mav / name, 'dvl', mounts, frame, body_frame,
+                           [('rate_hz', _rate(stamps), ''),
+                            ('beam_unit_vectors', matrix_node(beams), 'DVL frame')])
+        written[name] = len(stamps)
+
+
+def _write_altimeters(reader: Any, conns: list, mav: Path, mounts: dict,
+                      body_frame: str | None, rename: dict, written: dict[str, int]) -> None:
+    for conn in conns:
+        stamps, rows, frame, limits = [], [], '', (0.0, 0.0, 0.0)
+        for m in _deserialized(reader, conn):
+            frame = m.header.frame_id
+            limits = (float(m.min_range), float(m.max_range), float(m.field_of_view))
+            stamps.append(_stamp(m))
+            valid = bool(np.isfinite(m.range) and m.min_range <= m.range <= m.max_range)
+            rows.append([float(m.range) if valid else -1.0, float(valid)])
+        name = _folder_name(rename.get(conn.topic, conn.topic))
+        times, table = _columns(stamps, rows)
+        write_table_file(mav / name / 'data.csv', ALT_HEADER, times, table)
+        _write_sensor_yaml(mav / name, 'altimeter', mounts, frame, body_frame,
+                           [('rate_hz', _rate(stamps), ''), ('min_range_m', limits[0], ''),
+                            ('max_range_m', limits[1], ''), ('field_of_view_rad', limits[2], '')])
+        written[name] = len(stamps)
+
+
 _FOLDER_OF = {topic: folder for folder, topic in TOPIC_OF_FOLDER.items()}
 
 
@@ -367,6 +408,10 @@ def bag_to_euroc(src: Path, dst: Path, *, select: list[str] | None = None,
         _write_magnetometers(reader, [c for c in keep
                                       if c.msgtype == 'sensor_msgs/msg/MagneticField'],
                              mav, mounts, body_frame, rename, written)
+        _write_dvls(reader, [c for c in keep if c.msgtype == 'marine_acoustic_msgs/msg/Dvl'],
+                    mav, mounts, body_frame, rename, written)
+        _write_altimeters(reader, [c for c in keep if c.msgtype == 'sensor_msgs/msg/Range'],
+                          mav, mounts, body_frame, rename, written)
         infos = {c.topic.rsplit('/', 1)[0]: c for c in reader.connections
                  if c.msgtype == 'sensor_msgs/msg/CameraInfo'}
         images = [c for c in keep if c.msgtype == 'sensor_msgs/msg/Image' and c.msgcount]

@@ -3,7 +3,8 @@
 """``uw-dataset validate OUT``: check a dataset folder is complete and consistent.
 
 Checks file presence, exact headers, sample counts, stamps at the declared
-rates, ground-truth frames against ``trajectory.csv``, pressure against depth,
+rates, ground-truth frames against ``trajectory.csv``, pressure against depth, the
+magnetometer field and the DVL's bottom-lock velocity against the ground truth,
 and -- the check the thesis asked for in section 6.2 -- integrates the clean
 IMU stream from the ground-truth state over 1 s windows and compares the end
 state with the ground truth.
@@ -20,7 +21,8 @@ from uw_dataset.base.rotations import euler_xyz_matrix, quaternions_wxyz_matrice
 from uw_dataset.base.timebase import decimation, stamps_ns
 from uw_dataset.errors import DatasetError, UwDatasetError
 from uw_dataset.io.euroc import (CAM_GT_HEADER, CAM_HEADER, GROUND_TRUTH_FOLDER, GT_HEADER,
-                                 IMU_HEADER, MAG_HEADER, PRESSURE_HEADER, read_table)
+                                 IMU_HEADER, MAG_HEADER, PRESSURE_HEADER, ALT_HEADER,
+                                 dvl_header, read_table)
 from uw_dataset.io.opencv_yaml import read_opencv_yaml
 from uw_dataset.io.trajectory_csv import read_trajectory
 from uw_dataset.pipeline.layout import DatasetLayout
@@ -209,6 +211,35 @@ def _magnetometer_checks(v: _Vehicle) -> list[Check]:
     return checks
 
 
+def _acoustic_checks(v: _Vehicle) -> list[Check]:
+    """DVL and altimeter stamps; a bottom-locked clean DVL velocity is R_WS^T v_WS."""
+    from uw_dataset.core.sensors import body_kinematics, sensor_motion
+    checks = []
+    sim_hz = v.scenario.rates.sim_hz
+    for dvl in v.spec.sensors.dvls:
+        for suffix in ('', '_clean'):
+            rows = read_table(v.mav / f'{dvl.name}{suffix}' / 'data.csv', dvl_header())
+            checks.append(_stamp_check(f'{v.label}/{dvl.name}{suffix}',
+                                       rows[:, 0].astype(np.int64),
+                                       v.expected_stamps(dvl.rate_hz)))
+        motion = sensor_motion(body_kinematics(v.traj_stamps, v.traj,
+                                               decimation(sim_hz, dvl.rate_hz)), dvl.mount)
+        v_s = np.einsum('nji,nj->ni', motion.rotation, motion.velocity_m_s)
+        bottom = rows[:, 4] == 1
+        err = float(np.max(np.abs(rows[bottom, 1:4] - v_s[bottom]))) if bottom.any() else 0.0
+        checks.append(Check(err < 1e-9, f'{v.label}/{dvl.name}_clean: bottom-lock velocity = '
+                                        'the true velocity in the DVL frame',
+                            f'{int(bottom.sum())} of {len(rows)} pings locked, largest '
+                            f'difference {err:.2e} m/s'))
+    for alt in v.spec.sensors.altimeters:
+        for suffix in ('', '_clean'):
+            rows = read_table(v.mav / f'{alt.name}{suffix}' / 'data.csv', ALT_HEADER)
+            checks.append(_stamp_check(f'{v.label}/{alt.name}{suffix}',
+                                       rows[:, 0].astype(np.int64),
+                                       v.expected_stamps(alt.rate_hz)))
+    return checks
+
+
 def _camera_checks(v: _Vehicle) -> list[Check]:
     checks = []
     for cam in v.spec.sensors.cameras:
@@ -245,7 +276,8 @@ def _validate_vehicle(layout: DatasetLayout, scenario: Scenario, index: int) -> 
     v = _Vehicle(layout, scenario, index)
     imu_checks, imu_data = _imu_checks(v)
     return (_trajectory_checks(v) + imu_checks + _ground_truth_checks(v, imu_data)
-            + _pressure_checks(v) + _magnetometer_checks(v) + _camera_checks(v))
+            + _pressure_checks(v) + _magnetometer_checks(v) + _acoustic_checks(v)
+            + _camera_checks(v))
 
 
 def _image_folder_checks(mav: Path, label: str, camera: str, stamps: np.ndarray, *,
