@@ -179,6 +179,13 @@ CASES = [
      {**GOOD, 'sensors': {'dvl': [{}]},
       'scene': {'terrain': {'kind': 'none'}, 'pipeline': {'enabled': False}}},
      'sensors.dvl[0]: there is no scene to cast against'),
+    ('sonar_zero_beams', {**GOOD, 'sensors': {'sonar': [{'beams': 0}]}},
+     'sensors.sonar[0].beams: a sonar with zero beams has no image'),
+    ('sonar_zero_bins', {**GOOD, 'sensors': {'sonar': [{'bins': 0}]}},
+     'sensors.sonar[0].bins: a sonar with zero bins has no image'),
+    ('sonar_max_not_above_min',
+     {**GOOD, 'sensors': {'sonar': [{'min_range_m': 3, 'max_range_m': 2}]}},
+     'sensors.sonar[0].max_range_m: max_range_m (2) must exceed min_range_m (3)'),
 ]
 
 

@@ -106,6 +106,10 @@ def _add_dataset_commands(sub: Any) -> None:
     plot = sub.add_parser('plot', help='draw PNG plots of a simulated dataset')
     plot.add_argument('out', type=Path, help='dataset folder written by simulate')
 
+    son = sub.add_parser('sonar', help='compute the forward-looking sonars (sensors.sonar) of '
+                                       'a simulated dataset by ray casts of its world')
+    son.add_argument('out', type=Path, help='dataset folder written by simulate')
+
     val = sub.add_parser('validate', help='check a dataset folder for completeness and '
                                           'consistency (exit 1 on failure)')
     val.add_argument('out', type=Path, help='dataset folder')
@@ -314,6 +318,9 @@ def _dispatch(args: argparse.Namespace) -> int:  # noqa: C901 - one branch per c
         from uw_dataset.pipeline.plots import plot
         for path in plot(args.out):
             log.info('wrote %s', path)
+    elif args.command == 'sonar':
+        from uw_dataset.pipeline.sonar import render_sonars
+        log.info('wrote %d sonar folders', len(render_sonars(args.out)))
     elif args.command == 'validate':
         from uw_dataset.pipeline.validate import validate_dataset
         return _print_checks(validate_dataset(args.out))

@@ -21,7 +21,8 @@ from uw_dataset.config.reader import Section
 __all__ = ['MagneticField', 'MagnetometerConfig', 'DEFAULT_FIELD', 'parse_magnetic_field',
            'parse_magnetometer', 'field_to_dict', 'magnetometer_to_dict', 'DvlConfig',
            'AltimeterConfig', 'parse_dvl', 'parse_altimeter', 'dvl_to_dict',
-           'altimeter_to_dict', 'LOOKING_DOWN']
+           'altimeter_to_dict', 'LOOKING_DOWN', 'SonarConfig', 'parse_sonar', 'sonar_to_dict',
+           'SONAR_TILT', 'DEFAULT_REFLECTIVITY']
 
 
 @dataclasses.dataclass(frozen=True)
@@ -212,4 +213,100 @@ def altimeter_to_dict(cfg: AltimeterConfig, mount: dict[str, Any]) -> dict[str, 
     """Return the resolved form of an altimeter."""
     out = dataclasses.asdict(cfg)
     out['mount'] = mount
+    return out
+
+
+# -- forward-looking imaging sonar -----------------------------------------------------------
+# Sonar frame: x along the middle beam, y left, z up (REP-103); the default mount tilts it
+# 20 degrees down (rpy [0, 0.349, 0]). Defaults after the Oculus M750d at 750 kHz: a
+# 130 x 20 degree fan of 512 beams.
+SONAR_TILT = ((0.9396926207859084, 0.0, 0.3420201433256687), (0.0, 1.0, 0.0),
+              (-0.3420201433256687, 0.0, 0.9396926207859084))
+DEFAULT_REFLECTIVITY = {'terrain': 0.3, 'rock': 0.5, 'boulder': 0.5, 'pillar': 0.5,
+                        'arch': 0.5, 'pipe': 0.9, 'bend': 0.9, 'flange': 0.9, 'support': 0.8,
+                        'bolt': 0.9, 'marker_platform': 0.7, 'growth': 0.4,
+                        'vegetation': 0.1}
+
+
+@dataclasses.dataclass(frozen=True)
+class SonarConfig:
+    """A forward-looking multibeam imaging sonar: polar image beams x range bins.
+
+    Attributes:
+        elevation_rays: Rays cast per beam across the vertical aperture (the elevation
+            ambiguity: every elevation of a beam falls into the same polar pixel).
+        attenuation_db_per_m: One-way absorption; intensity falls by 2 a r dB.
+        speckle: Multiply each pixel by seeded Rayleigh speckle (mean 1).
+        noise_floor: Additive seeded noise, in the units of the normalised intensity.
+        reflectivity: Backscatter strength per object kind (objects.csv); others 0.5.
+    """
+
+    name: str
+    rate_hz: float
+    mount: Any
+    beams: int
+    bins: int
+    horizontal_fov_deg: float
+    vertical_fov_deg: float
+    min_range_m: float
+    max_range_m: float
+    elevation_rays: int
+    attenuation_db_per_m: float
+    speckle: bool
+    noise_floor: float
+    gain: float
+    reflectivity: tuple[tuple[str, float], ...]
+
+    @property
+    def bin_m(self) -> float:
+        """Range bin size."""
+        return (self.max_range_m - self.min_range_m) / self.bins
+
+    def beam_azimuths_rad(self) -> np.ndarray:
+        """Azimuth of every beam, left (+) to right (-) as ProjectedSonarImage lists them."""
+        half = math.radians(self.horizontal_fov_deg) / 2
+        return np.linspace(half, -half, self.beams) if self.beams > 1 else np.zeros(1)
+
+
+def parse_sonar(sec: Section, name: str, rate: float, mount: Any) -> SonarConfig:
+    """Parse one ``sensors.sonar[]`` entry."""
+    beams = sec.integer('beams', 512, minimum=0, maximum=4096)
+    bins = sec.integer('bins', 1000, minimum=0, maximum=8192)
+    for key, value in (('beams', beams), ('bins', bins)):
+        if value == 0:
+            raise sec.error(f'a sonar with zero {key} has no image', key)
+    low = sec.number('min_range_m', 0.5, minimum=0.0)
+    high = sec.number('max_range_m', 20.0, exclusive_minimum=0.0)
+    if high <= low:
+        raise sec.error(f'max_range_m ({high:g}) must exceed min_range_m ({low:g})',
+                        'max_range_m')
+    fovs = {key: sec.number(key, default, exclusive_minimum=0.0, maximum=180.0)
+            for key, default in (('horizontal_fov_deg', 130.0), ('vertical_fov_deg', 20.0))}
+    raw = sec.raw('reflectivity', {}, kind='mapping')
+    if not isinstance(raw, dict):
+        raise sec.error(f'expected a mapping of object kind to strength, got {raw!r}',
+                        'reflectivity')
+    table = dict(DEFAULT_REFLECTIVITY)
+    for kind, value in raw.items():
+        table[str(kind)] = sec.check_number(value, f'{sec.field("reflectivity")}.{kind}',
+                                            minimum=0.0)
+    cfg = SonarConfig(
+        name=name, rate_hz=rate, mount=mount, beams=beams, bins=bins,
+        horizontal_fov_deg=fovs['horizontal_fov_deg'], vertical_fov_deg=fovs['vertical_fov_deg'],
+        min_range_m=low, max_range_m=high,
+        elevation_rays=sec.integer('elevation_rays', 24, minimum=1, maximum=512),
+        attenuation_db_per_m=sec.number('attenuation_db_per_m', 0.05, minimum=0.0),
+        speckle=sec.boolean('speckle', True),
+        noise_floor=sec.number('noise_floor', 0.002, minimum=0.0),
+        gain=sec.number('gain', 1.0, exclusive_minimum=0.0),
+        reflectivity=tuple(sorted(table.items())))
+    sec.finish()
+    return cfg
+
+
+def sonar_to_dict(cfg: SonarConfig, mount: dict[str, Any]) -> dict[str, Any]:
+    """Return the resolved form of a sonar."""
+    out = dataclasses.asdict(cfg)
+    out['mount'] = mount
+    out['reflectivity'] = dict(cfg.reflectivity)
     return out

@@ -149,6 +149,23 @@ DESCRIPTIONS: dict[str, str] = {
     'sensors.altimeter[].max_range_m': 'Longest range it reports (beyond: no return, +inf).',
     'sensors.altimeter[].noise_m': 'Range noise sigma (m).',
     'sensors.altimeter[].field_of_view_rad': 'Beam width written into sensor_msgs/Range.',
+    'sensors.sonar': 'Forward-looking imaging sonars (none by default), computed by '
+                     '`uw-dataset sonar OUT` from ray casts of the world (docs/vehicle.md).',
+    'sensors.sonar[].name': 'Folder name (default sonar<k>).',
+    'sensors.sonar[].rate_hz': 'Ping rate (default 5 Hz).',
+    'sensors.sonar[].beams': 'Beams across the horizontal aperture (default 512).',
+    'sensors.sonar[].bins': 'Range bins (default 1000).',
+    'sensors.sonar[].horizontal_fov_deg': 'Horizontal aperture (default 130).',
+    'sensors.sonar[].vertical_fov_deg': 'Vertical aperture (default 20).',
+    'sensors.sonar[].min_range_m': 'Nearest range of the image.',
+    'sensors.sonar[].max_range_m': 'Farthest range of the image.',
+    'sensors.sonar[].elevation_rays': 'Rays per beam across the vertical aperture.',
+    'sensors.sonar[].attenuation_db_per_m': 'One-way absorption (two-way in the image).',
+    'sensors.sonar[].speckle': 'Seeded Rayleigh speckle on every pixel.',
+    'sensors.sonar[].noise_floor': 'Seeded additive noise (normalised intensity).',
+    'sensors.sonar[].gain': 'Scale of the intensity before clipping to [0, 1].',
+    'sensors.sonar[].reflectivity': 'Backscatter per object kind (objects.csv), e.g. {pipe: '
+                                    '0.9}; other kinds 0.5.',
     'vehicles': 'Several vehicles: a list of {id, vehicle, controller, waypoints, sensors} '
                 'instead of the top-level keys.',
     'vehicles[].id': 'One character of [0-9a-zA-Z], unique; the folder `mav<id>`.',
@@ -358,7 +375,7 @@ def _coverage_documents(mesh: Path) -> list[dict[str, Any]]:
         'reference': {'kind': 'velocity', 'file': str(pilot)},
         'environment': {'current_m_s': [0.1, 0, 0], 'magnetic_field': {'strength_nt': 5e4}},
         'sensors': {'magnetometer': [{'mount': {'translation_m': [0, 0, 0.1]}}],
-                    'dvl': [{}], 'altimeter': [{}]}})
+                    'dvl': [{}], 'altimeter': [{}], 'sonar': [{'reflectivity': {'pipe': 1}}]}})
     docs.append({**base, 'scene': {'terrain': {'kind': 'mesh', 'mesh': {'path': str(mesh)}},
                                    'markers': [{'name': 'aruco0', 'pose': [4, 0, 0, 0, 0, 0]}]}})
     docs.append({**base, 'scene': {'conditions': 'snowfall', 'marine_snow': {'seed': 1},

@@ -18,11 +18,12 @@ from typing import Any
 
 import numpy as np
 
-from uw_dataset.config.nav_sensors import (DEFAULT_FIELD, LOOKING_DOWN, AltimeterConfig,
-                                           DvlConfig, MagneticField, MagnetometerConfig,
-                                           altimeter_to_dict, dvl_to_dict, field_to_dict,
-                                           magnetometer_to_dict, parse_altimeter, parse_dvl,
-                                           parse_magnetic_field, parse_magnetometer)
+from uw_dataset.config.nav_sensors import (DEFAULT_FIELD, LOOKING_DOWN, SONAR_TILT,
+                                           AltimeterConfig, DvlConfig, MagneticField,
+                                           MagnetometerConfig, SonarConfig, altimeter_to_dict,
+                                           dvl_to_dict, field_to_dict, magnetometer_to_dict,
+                                           parse_altimeter, parse_dvl, parse_magnetic_field,
+                                           parse_magnetometer, parse_sonar, sonar_to_dict)
 from uw_dataset.config.presets import CAMERA_PRESETS, IMU_NOISE_PRESETS
 from uw_dataset.config.reader import Section
 from uw_dataset.base.naming import ALPHABET, CAMERA_TYPES
@@ -158,6 +159,7 @@ class SensorsConfig:
     magnetometers: tuple[MagnetometerConfig, ...] = ()
     dvls: tuple[DvlConfig, ...] = ()
     altimeters: tuple[AltimeterConfig, ...] = ()
+    sonars: tuple[SonarConfig, ...] = ()
 
 
 @dataclasses.dataclass(frozen=True)
@@ -385,9 +387,12 @@ def parse_sensors(sec: Section, rates: Any) -> SensorsConfig:
     alts = tuple(parse_altimeter(s, _name(s, f'alt{i}', names), _rate(s, 10.0, rates.sim_hz),
                                  _parse_mount(s, (0.0, 0.0, 0.0), LOOKING_DOWN))
                  for i, s in enumerate(_items(sec, 'altimeter', 0)))
+    sonars = tuple(parse_sonar(s, _name(s, f'sonar{i}', names), _rate(s, 5.0, rates.sim_hz),
+                               _parse_mount(s, (0.0, 0.0, 0.0), SONAR_TILT))
+                   for i, s in enumerate(_items(sec, 'sonar', 0)))
     sec.finish()
     return SensorsConfig(imus=imus, pressures=pressures, cameras=cameras, lights=lights,
-                         magnetometers=mags, dvls=dvls, altimeters=alts)
+                         magnetometers=mags, dvls=dvls, altimeters=alts, sonars=sonars)
 
 
 def parse_environment(sec: Section) -> EnvironmentConfig:
@@ -444,6 +449,8 @@ def sensors_to_dict(sensors: SensorsConfig) -> dict[str, Any]:
     if sensors.altimeters:
         out['altimeter'] = [altimeter_to_dict(a, _mount_dict(a.mount))
                             for a in sensors.altimeters]
+    if sensors.sonars:
+        out['sonar'] = [sonar_to_dict(s, _mount_dict(s.mount)) for s in sensors.sonars]
     return out
 
 

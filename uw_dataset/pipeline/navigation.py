@@ -14,13 +14,12 @@ from __future__ import annotations
 
 import importlib.util
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
 from uw_dataset.config.scenario import Scenario
-from uw_dataset.core.acoustic import (AltimeterReadings, Caster, DvlFix, altimeter_readings,
-                                      dvl_fixes)
+from uw_dataset.core.acoustic import AltimeterReadings, DvlFix, altimeter_readings, dvl_fixes
 from uw_dataset.core.dataset import VehicleData
 from uw_dataset.core.noise import sensor_rng
 from uw_dataset.core.sensors import body_kinematics, sensor_motion
@@ -31,7 +30,7 @@ from uw_dataset.io.fast_csv import write_table_file
 from uw_dataset.io.opencv_yaml import matrix_node
 from uw_dataset.pipeline.layout import DatasetLayout
 
-__all__ = ['needs_scene', 'check_can_cast', 'embree_caster', 'write_acoustic']
+__all__ = ['needs_scene', 'check_can_cast', 'SceneMesh', 'write_acoustic']
 
 
 def needs_scene(scenario: Scenario) -> bool:
@@ -72,21 +71,50 @@ def check_can_cast(scenario: Scenario, source: str, out: Path) -> None:
                           'and simulate again with --overwrite')
 
 
-def embree_caster(mesh_path: Path) -> Caster:
-    """Return cast(origins, directions) -> first-hit distances (inf: no hit) on a mesh."""
-    import trimesh
-    from trimesh.ray.ray_pyembree import RayMeshIntersector
-    mesh: Any = trimesh.load(mesh_path, force='mesh')
-    rays = RayMeshIntersector(mesh)
+class SceneMesh:
+    """OUT/scene/scene.ply for ray casts (Embree via trimesh), with per-face object kinds."""
 
-    def cast(origins: np.ndarray, directions: np.ndarray) -> np.ndarray:
-        out = np.full(origins.shape[0], np.inf)
-        if not len(mesh.faces):
-            return out
-        hits, index, _ = rays.intersects_location(origins, directions, multiple_hits=False)
-        out[index] = np.linalg.norm(hits - origins[index], axis=1)
-        return out
-    return cast
+    def __init__(self, layout: DatasetLayout) -> None:
+        import trimesh
+        from trimesh.ray.ray_pyembree import RayMeshIntersector
+        # process=False keeps the faces in file order, so the PLY's object column applies
+        self.mesh: Any = cast(Any, trimesh.load(layout.scene_mesh, force='mesh', process=False))
+        self.rays = RayMeshIntersector(self.mesh)
+        raw = self.mesh.metadata.get('_ply_raw', {}).get('face', {}).get('data')
+        self.face_object = np.asarray(raw['object'], dtype=np.int64).reshape(-1) \
+            if raw is not None and 'object' in (raw.dtype.names or ()) \
+            else np.zeros(len(self.mesh.faces), dtype=np.int64)
+        self.layout = layout
+
+    def hits(self, origins: np.ndarray, directions: np.ndarray
+             ) -> tuple[np.ndarray, np.ndarray]:
+        """First hit of every ray: distance (inf: none) and face index (-1: none)."""
+        dist = np.full(origins.shape[0], np.inf)
+        face = np.full(origins.shape[0], -1, dtype=np.int64)
+        if not len(self.mesh.faces):
+            return dist, face
+        points, index, tri = self.rays.intersects_location(origins, directions,
+                                                           multiple_hits=False)
+        dist[index] = np.linalg.norm(points - origins[index], axis=1)
+        face[index] = tri
+        return dist, face
+
+    def distances(self, origins: np.ndarray, directions: np.ndarray) -> np.ndarray:
+        """First-hit distance of every ray (inf: none): a core.acoustic Caster."""
+        return self.hits(origins, directions)[0]
+
+    def face_strength(self, reflectivity: dict[str, float], default: float = 0.5
+                      ) -> np.ndarray:
+        """Reflectivity of every face from its object's kind (OUT/scene/objects.csv)."""
+        kinds: dict[int, str] = {}
+        if self.layout.objects.is_file():
+            for line in self.layout.objects.read_text().splitlines()[1:]:
+                cells = line.split(',')
+                if len(cells) >= 3:
+                    kinds[int(cells[0])] = cells[2]
+        table = np.array([reflectivity.get(kinds.get(i, ''), default)
+                          for i in range(int(self.face_object.max(initial=0)) + 1)])
+        return table[self.face_object] if len(table) else np.zeros(0)
 
 
 def _write_dvl(folder: Path, fix: DvlFix, rows_extra: list, body, cfg, noise_on: bool) -> None:
@@ -131,7 +159,7 @@ def write_acoustic(out: Path, scenario: Scenario, vehicles: list[VehicleData]) -
     if not needs_scene(scenario):
         return []
     layout = DatasetLayout(out)
-    cast = embree_caster(layout.scene_mesh)
+    cast = SceneMesh(layout).distances
     current = np.array(scenario.environment.current_m_s, dtype=float)
     folders = []
     for index, data in enumerate(vehicles):

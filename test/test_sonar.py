@@ -1,0 +1,102 @@
+# Copyright 2026 uw_dataset developers
+# Licensed under the Apache License, Version 2.0
+"""The forward-looking sonar (sensors.sonar, ``uw-dataset sonar``) against plain geometry.
+
+A world with nothing but one 0.8 m plate standing 5 m ahead, its face towards the
+sonar: the beams that see it are those whose azimuth falls on the plate, and along each
+the first range bin with a return is the bin of the face plane's distance x / cos(phi),
+within one bin. The pings are reproducible to the byte.
+"""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from uw_dataset.cli.main import main
+
+pytest.importorskip('bpy', reason='the scene (OUT/scene/scene.ply) is built with Blender')
+pytest.importorskip('trimesh')
+cv2 = pytest.importorskip('cv2')
+
+PLATE_X, PLATE_Y, SIZE = 5.0, 1.0, 0.8
+FACE_X = PLATE_X - 0.05 - 0.0005           # the plate's near face (thickness 5 cm, 0.5 mm gap)
+SCENARIO = {
+    'sequence': {'id': '07', 'duration_s': 0.4, 'end_at_last_waypoint': False},
+    'waypoints': {'handover': 'hard', 'poses': [[0, 0, 1.0, 0, 0, 0], [0.2, 0, 1.0, 0, 0, 0]]},
+    'sensors': {'cameras': [{'resolution': [32, 18], 'rate_hz': 5}],
+                'sonar': [{'rate_hz': 5, 'max_range_m': 10, 'speckle': False,
+                           'noise_floor': 0, 'mount': {'rotation': {'rpy_rad': [0, 0, 0]}}}]},
+    'scene': {'terrain': {'kind': 'none'}, 'pipeline': {'enabled': False},
+              'markers': [{'name': 'wall', 'pose': [PLATE_X, PLATE_Y, 1.0, 0, math.pi / 2, 0],
+                           'size_m': SIZE, 'marker_size_m': 0.3}]},
+}
+
+
+@pytest.fixture(scope='module')
+def dataset(tmp_path_factory) -> Path:
+    root = tmp_path_factory.mktemp('sonar')
+    (root / 's.yaml').write_text(yaml.safe_dump(SCENARIO))
+    out = root / 'out'
+    assert main(['-q', 'simulate', str(root / 's.yaml'), '-o', str(out)]) == 0
+    assert main(['-q', 'sonar', str(out)]) == 0
+    return out
+
+
+def _first_ping(out: Path) -> tuple[np.ndarray, dict]:
+    polar = cv2.imread(str(out / 'mav0' / 'sonar0' / 'data' / '0.png'), cv2.IMREAD_UNCHANGED)
+    truth = dict(np.load(out / 'mav0' / 'sonar0_truth' / 'data' / '0.npz'))
+    return polar, truth
+
+
+def test_the_plate_appears_at_the_bearings_and_ranges_its_geometry_predicts(dataset):
+    polar, _ = _first_ping(dataset)
+    assert polar.dtype == np.uint16 and polar.shape == (1000, 512)
+    azimuths = np.linspace(math.radians(65), -math.radians(65), 512)
+    bin_m = (10.0 - 0.5) / 1000
+    lit = np.flatnonzero(polar.max(axis=0) > 0)
+    # the plate spans y in [0.6, 1.4] at x = FACE_X: these bearings, within one beam
+    low = math.atan2(PLATE_Y - SIZE / 2, FACE_X)
+    high = math.atan2(PLATE_Y + SIZE / 2, FACE_X)
+    expected = np.flatnonzero((azimuths >= low) & (azimuths <= high))
+    assert abs(lit.min() - expected.min()) <= 1 and abs(lit.max() - expected.max()) <= 1
+    for j in expected[1:-1]:
+        first = int(np.flatnonzero(polar[:, j] > 0)[0])
+        predicted = int((FACE_X / math.cos(azimuths[j]) - 0.5) / bin_m)
+        assert abs(first - predicted) <= 1, (j, first, predicted)
+
+
+def test_truth_holds_the_exact_range_and_elevation_of_each_pixel(dataset):
+    polar, truth = _first_ping(dataset)
+    has = np.isfinite(truth['range_m'])
+    assert np.array_equal(has, polar > 0) or np.all(polar[has] > 0)
+    rows = np.nonzero(has)[0]
+    bin_m = (10.0 - 0.5) / 1000
+    lower = 0.5 + rows * bin_m
+    r = truth['range_m'][has]
+    assert np.all((r >= lower - 1e-4) & (r < lower + bin_m + 1e-4))
+    elevation = truth['elevation_rad'][has]
+    assert np.all(np.abs(elevation) <= math.radians(10.0))
+    # (range, elevation, the pixel's beam azimuth) is a point on the plate's face
+    phi = np.linspace(math.radians(65), -math.radians(65), 512)[np.nonzero(has)[1]]
+    x = r * np.cos(elevation) * np.cos(phi)
+    y = r * np.cos(elevation) * np.sin(phi)
+    z = r * np.sin(elevation)
+    assert np.max(np.abs(x - FACE_X)) < 1e-3
+    assert np.all(np.abs(y - PLATE_Y) <= SIZE / 2 + 1e-3)
+    assert np.all(np.abs(z) <= SIZE / 2 + 1e-3)
+    assert np.ptp(z) > 0.3                     # many elevations share the polar pixels
+
+
+def test_pings_are_reproducible_and_the_fan_is_written(dataset, tmp_path):
+    fan = cv2.imread(str(dataset / 'mav0' / 'sonar0_fan' / 'data' / '0.png'),
+                     cv2.IMREAD_UNCHANGED)
+    assert fan.dtype == np.uint8 and fan.max() > 0
+    lines = (dataset / 'mav0' / 'sonar0' / 'data.csv').read_text().splitlines()
+    assert lines[0] == '#timestamp [ns],filename' and len(lines) == 1 + 3
+    before = (dataset / 'mav0' / 'sonar0' / 'data' / '200000000.png').read_bytes()
+    assert main(['-q', 'sonar', str(dataset)]) == 0
+    assert (dataset / 'mav0' / 'sonar0' / 'data' / '200000000.png').read_bytes() == before
