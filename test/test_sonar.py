@@ -100,3 +100,39 @@ def test_pings_are_reproducible_and_the_fan_is_written(dataset, tmp_path):
     before = (dataset / 'mav0' / 'sonar0' / 'data' / '200000000.png').read_bytes()
     assert main(['-q', 'sonar', str(dataset)]) == 0
     assert (dataset / 'mav0' / 'sonar0' / 'data' / '200000000.png').read_bytes() == before
+
+
+def test_bag_holds_projected_sonar_images_decoded_by_rosbags_and_mcap(dataset):
+    """marine_acoustic_msgs/ProjectedSonarImage, registered from its .msg text, in the
+    frame the message declares (z forward, x up: sonar0_acoustic on /tf_static)."""
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+    from rosbags.highlevel import AnyReader
+    assert main(['-q', 'bag', str(dataset)]) == 0
+    bag = dataset / 'bag'
+    polar, _ = _first_ping(dataset)
+    with AnyReader([bag]) as reader:
+        conns = {c.topic: c for c in reader.connections}
+        assert conns['/sonar0'].msgtype == 'marine_acoustic_msgs/msg/ProjectedSonarImage'
+        msgs = [reader.deserialize(raw, c.msgtype) for c, _, raw in
+                reader.messages(connections=[conns['/sonar0']])]
+        static = [reader.deserialize(raw, c.msgtype) for c, _, raw in
+                  reader.messages(connections=[conns['/tf_static']])]
+    first = msgs[0]
+    assert len(msgs) == 3 and first.header.frame_id == 'sonar0_acoustic'
+    assert first.image.dtype == 2 and first.image.beam_count == 512
+    image = np.frombuffer(bytes(first.image.data), dtype='<u2').reshape(1000, 512)
+    assert np.array_equal(image, polar)
+    directions = np.array([[v.x, v.y, v.z] for v in first.beam_directions])
+    azimuths = np.linspace(math.radians(65), -math.radians(65), 512)
+    np.testing.assert_allclose(directions, np.column_stack(
+        [np.zeros(512), -np.sin(azimuths), np.cos(azimuths)]), atol=1e-12)
+    np.testing.assert_allclose(first.ranges[[0, -1]], [0.5 + 0.00475, 10.0 - 0.00475],
+                               atol=1e-5)
+    children = {t.child_frame_id: t for m in static for t in m.transforms}
+    assert children['sonar0_acoustic'].header.frame_id == 'sonar0'
+    with open(next(bag.glob('*.mcap')), 'rb') as stream:
+        reader = make_reader(stream, decoder_factories=[DecoderFactory()])
+        decoded = [m for _, _, _, m in reader.iter_decoded_messages(topics=['/sonar0'])]
+    assert len(decoded) == 3 and decoded[0].image.beam_count == 512
+    assert bytes(decoded[0].image.data) == bytes(first.image.data)

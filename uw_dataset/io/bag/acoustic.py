@@ -20,7 +20,7 @@ import numpy as np
 from uw_dataset.io.bag import messages as rm
 from uw_dataset.io.opencv_yaml import node_matrix
 
-__all__ = ['dvl_items', 'altimeter_items']
+__all__ = ['dvl_items', 'altimeter_items', 'sonar_items']
 
 _Item = tuple[int, int, str, Callable[[], Any]]
 SOUND_SPEED_M_S = 1500.0
@@ -95,3 +95,41 @@ def altimeter_items(f: rm.MessageFactory, rows: np.ndarray, doc: dict, topic: st
                       radiation_type=0, field_of_view=fov, min_range=low, max_range=high,
                       range=value, variance=variance)
     return ((int(r[0]), order, topic, functools.partial(msg, r)) for r in rows)
+
+
+def _sonar_msg(f: rm.MessageFactory, stamp: int, path: Any, frame: str, directions: list,
+               ranges: np.ndarray, doc: dict) -> Any:
+    import cv2
+    image = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
+    if image is None or image.dtype != np.uint16:
+        raise ValueError(f'{path}: not a 16-bit sonar image')
+    info = f.make('marine_acoustic_msgs/msg/PingInfo', frequency=750e3,
+                  sound_speed=SOUND_SPEED_M_S,
+                  tx_beamwidths=np.array([np.radians(float(doc['vertical_fov_deg']))],
+                                         np.float32),
+                  rx_beamwidths=np.array([np.radians(float(doc['horizontal_fov_deg']))
+                                          / int(doc['beams'])], np.float32))
+    data = f.make('marine_acoustic_msgs/msg/SonarImageData', is_bigendian=False, dtype=2,
+                  beam_count=int(image.shape[1]),
+                  data=f.uint8(np.ascontiguousarray(image, dtype='<u2').view(np.uint8)))
+    return f.make('marine_acoustic_msgs/msg/ProjectedSonarImage',
+                  header=rm.header(f, stamp, frame), ping_info=info,
+                  beam_directions=directions, ranges=ranges, image=data)
+
+
+def sonar_items(f: rm.MessageFactory, folder: Any, doc: dict, topic: str, frame: str,
+                order: int) -> Iterator[_Item]:
+    """Return the ProjectedSonarImage stream of a sonar folder (its frame: ``frame``)."""
+    from uw_dataset.io.opencv_yaml import node_matrix
+    azimuths = node_matrix(doc['beam_azimuths_rad']).ravel()
+    # in the message's frame: x up, y right, z forward
+    directions = [rm.vector(f, np.array([0.0, -np.sin(a), np.cos(a)])) for a in azimuths]
+    low, step = float(doc['min_range_m']), float(doc['bin_m'])
+    ranges = (low + (np.arange(int(doc['bins'])) + 0.5) * step).astype(np.float32)
+    lines = (folder / 'data.csv').read_text().splitlines()[1:]
+    for line in lines:
+        stamp, name = line.split(',')
+        path = folder / 'data' / name
+        if path.exists():
+            yield (int(stamp), order, topic, functools.partial(
+                _sonar_msg, f, int(stamp), path, frame, directions, ranges, doc))

@@ -31,7 +31,8 @@ from uw_dataset.base.rotations import quaternion_wxyz_matrix
 from uw_dataset.errors import ConfigError, DatasetError
 from uw_dataset.io.bag import messages as rm
 from uw_dataset.io.bag.writer import LATCHED_QOS, SENSOR_QOS, BagWriter
-from uw_dataset.io.bag.acoustic import altimeter_items, dvl_items
+from uw_dataset.io.bag.acoustic import altimeter_items, dvl_items, sonar_items
+from uw_dataset.io.bag.marine import ACOUSTIC_FROM_SONAR
 from uw_dataset.io.euroc import (ALT_HEADER, GROUND_TRUTH_FOLDER, GT_HEADER, IMU_HEADER,
                                  MAG_HEADER, PRESSURE_HEADER, dvl_header, read_table)
 from uw_dataset.io.opencv_yaml import node_matrix, read_opencv_yaml
@@ -157,6 +158,13 @@ def _acoustic_streams(f: rm.RosbagsFactory, veh: _Vehicle, streams: list, types:
         types[topic] = 'marine_acoustic_msgs/msg/Dvl'
         types[f'{topic}/twist'] = 'geometry_msgs/msg/TwistWithCovarianceStamped'
         order += 2
+    for folder in _sensor_folders(veh, 'sonar'):
+        doc = read_opencv_yaml(veh.mav / folder / 'sensor.yaml')
+        topic = f'{veh.prefix}/{folder}'
+        streams.append(sonar_items(f, veh.mav / folder, doc, topic,
+                                   veh.frame(f'{folder}_acoustic'), order))
+        types[topic] = 'marine_acoustic_msgs/msg/ProjectedSonarImage'
+        order += 1
     for folder in _sensor_folders(veh, 'altimeter'):
         doc = read_opencv_yaml(veh.mav / folder / 'sensor.yaml')
         topic = f'{veh.prefix}/{folder}'
@@ -267,14 +275,18 @@ def _camera_streams(f: rm.RosbagsFactory, veh: _Vehicle, cam: str,
 
 
 def _static_tf(f: rm.RosbagsFactory, veh: _Vehicle, stamp: int) -> list:
-    mounts = []
+    mounts, extra = [], []
     for folder in sorted(p.name for p in veh.mav.iterdir() if (p / 'sensor.yaml').exists()):
         if folder.endswith('_clean') or folder.startswith('state_groundtruth') or \
                 re.fullmatch(r'cam\d+_.+', folder):    # a camera's image streams: its frame
             continue
         doc = read_opencv_yaml(veh.mav / folder / 'sensor.yaml')
         mounts.append((veh.frame(folder), doc.get('sensor_type') == 'camera', veh.mount(folder)))
-    return rm.static_transforms(f, stamp, veh.frame('base_link'), mounts)
+        if doc.get('sensor_type') == 'sonar':     # the frame ProjectedSonarImage is written in
+            extra.append(rm.transform_msg(f, stamp, veh.frame(folder),
+                                          veh.frame(f'{folder}_acoustic'),
+                                          np.array(ACOUSTIC_FROM_SONAR), np.zeros(3)))
+    return rm.static_transforms(f, stamp, veh.frame('base_link'), mounts) + extra
 
 
 def _vehicles(root: Path) -> list[_Vehicle]:

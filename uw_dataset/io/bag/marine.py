@@ -12,7 +12,8 @@ from __future__ import annotations
 
 from typing import Any
 
-__all__ = ['DVL_MSG', 'register_marine_types']
+__all__ = ['DVL_MSG', 'PING_INFO_MSG', 'SONAR_IMAGE_DATA_MSG', 'PROJECTED_SONAR_IMAGE_MSG',
+           'register_marine_types', 'ACOUSTIC_FROM_SONAR']
 
 DVL_MSG = """\
 uint8 DVL_MODE_BOTTOM=1
@@ -40,8 +41,51 @@ float32[4] beam_velocity_covar
 """
 
 
+# ProjectedSonarImage and the two types it holds (same package). Its frame: z forward in
+# the plane of the fan, x up (so y to the right); beam_directions are unit vectors in it,
+# ranges the centre of each bin, image.data row-major, ranges x beams.
+PING_INFO_MSG = """\
+float32 frequency
+float32 sound_speed
+float32[] tx_beamwidths
+float32[] rx_beamwidths
+"""
+SONAR_IMAGE_DATA_MSG = """\
+bool is_bigendian
+uint32 DTYPE_UINT8=0
+uint32 DTYPE_INT8=1
+uint32 DTYPE_UINT16=2
+uint32 DTYPE_INT16=3
+uint32 DTYPE_UINT32=4
+uint32 DTYPE_INT32=5
+uint32 DTYPE_UINT64=6
+uint32 DTYPE_INT64=7
+uint32 DTYPE_FLOAT32=8
+uint32 DTYPE_FLOAT64=9
+uint32 dtype
+uint32 beam_count
+uint8[] data
+"""
+PROJECTED_SONAR_IMAGE_MSG = """\
+std_msgs/Header header
+marine_acoustic_msgs/PingInfo ping_info
+geometry_msgs/Vector3[] beam_directions
+float32[] ranges
+marine_acoustic_msgs/SonarImageData image
+"""
+# The message's frame (x up, y right, z forward) in our sonar frame (x forward, y left, z up):
+# columns are its axes.
+ACOUSTIC_FROM_SONAR = ((0.0, 0.0, 1.0), (0.0, -1.0, 0.0), (1.0, 0.0, 0.0))
+
+
 def register_marine_types(typestore: Any) -> None:
-    """Add marine_acoustic_msgs/msg/Dvl to a rosbags type store (once)."""
+    """Add the marine_acoustic_msgs types we write to a rosbags type store (once)."""
     from rosbags.typesys import get_types_from_msg
-    if 'marine_acoustic_msgs/msg/Dvl' not in typestore.types:
-        typestore.register(get_types_from_msg(DVL_MSG, 'marine_acoustic_msgs/msg/Dvl'))
+    if 'marine_acoustic_msgs/msg/Dvl' in typestore.types:
+        return
+    types = {}
+    for text, name in ((DVL_MSG, 'Dvl'), (PING_INFO_MSG, 'PingInfo'),
+                       (SONAR_IMAGE_DATA_MSG, 'SonarImageData'),
+                       (PROJECTED_SONAR_IMAGE_MSG, 'ProjectedSonarImage')):
+        types.update(get_types_from_msg(text, f'marine_acoustic_msgs/msg/{name}'))
+    typestore.register(types)
