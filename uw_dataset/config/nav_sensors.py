@@ -160,6 +160,16 @@ class AltimeterConfig:
     field_of_view_rad: float
 
 
+def _limits(sec: Section, what: str, low: float, high: float) -> tuple[float, float]:
+    """Read ``min_<what>`` >= 0 and ``max_<what>`` above it."""
+    lower = sec.number(f'min_{what}', low, minimum=0.0)
+    upper = sec.number(f'max_{what}', high, exclusive_minimum=0.0)
+    if upper <= lower:
+        raise sec.error(f'max_{what} ({upper:g}) must exceed min_{what} ({lower:g})',
+                        f'max_{what}')
+    return lower, upper
+
+
 def parse_dvl(sec: Section, name: str, rate: float, mount: Any) -> DvlConfig:
     """Parse one ``sensors.dvl[]`` entry (name, rate and mount read by the caller)."""
     angle = sec.number('beam_angle_deg', 30.0, exclusive_minimum=0.0)
@@ -170,11 +180,7 @@ def parse_dvl(sec: Section, name: str, rate: float, mount: Any) -> DvlConfig:
         raise sec.error(f'a Janus DVL has 4 beams (marine_acoustic_msgs/Dvl carries 4), got '
                         f'{raw!r}', 'beam_azimuths_deg')
     azimuths = sec.check_vector(raw, sec.field('beam_azimuths_deg'), len(raw))
-    low = sec.number('min_altitude_m', 0.2, minimum=0.0)
-    high = sec.number('max_altitude_m', 30.0, exclusive_minimum=0.0)
-    if high <= low:
-        raise sec.error(f'max_altitude_m ({high:g}) must exceed min_altitude_m ({low:g})',
-                        'max_altitude_m')
+    low, high = _limits(sec, 'altitude_m', 0.2, 30.0)
     cfg = DvlConfig(name=name, rate_hz=rate, mount=mount, beam_angle_deg=angle,
                     beam_azimuths_deg=azimuths, min_altitude_m=low, max_altitude_m=high,
                     velocity_noise_fraction=sec.number('velocity_noise_fraction', 0.0,
@@ -188,11 +194,7 @@ def parse_dvl(sec: Section, name: str, rate: float, mount: Any) -> DvlConfig:
 
 def parse_altimeter(sec: Section, name: str, rate: float, mount: Any) -> AltimeterConfig:
     """Parse one ``sensors.altimeter[]`` entry."""
-    low = sec.number('min_range_m', 0.1, minimum=0.0)
-    high = sec.number('max_range_m', 50.0, exclusive_minimum=0.0)
-    if high <= low:
-        raise sec.error(f'max_range_m ({high:g}) must exceed min_range_m ({low:g})',
-                        'max_range_m')
+    low, high = _limits(sec, 'range_m', 0.1, 50.0)
     cfg = AltimeterConfig(name=name, rate_hz=rate, mount=mount, min_range_m=low,
                           max_range_m=high, noise_m=sec.number('noise_m', 0.0, minimum=0.0),
                           field_of_view_rad=sec.number('field_of_view_rad', 0.1,
@@ -201,19 +203,19 @@ def parse_altimeter(sec: Section, name: str, rate: float, mount: Any) -> Altimet
     return cfg
 
 
+def _resolved(cfg: Any, mount: dict[str, Any], **plain: Any) -> dict[str, Any]:
+    """Return the dataclass as a dict with its mount (already a dict) and ``plain`` values."""
+    return {**dataclasses.asdict(cfg), 'mount': mount, **plain}
+
+
 def dvl_to_dict(cfg: DvlConfig, mount: dict[str, Any]) -> dict[str, Any]:
     """Return the resolved form of a DVL."""
-    out = dataclasses.asdict(cfg)
-    out['mount'] = mount
-    out['beam_azimuths_deg'] = list(cfg.beam_azimuths_deg)
-    return out
+    return _resolved(cfg, mount, beam_azimuths_deg=list(cfg.beam_azimuths_deg))
 
 
 def altimeter_to_dict(cfg: AltimeterConfig, mount: dict[str, Any]) -> dict[str, Any]:
     """Return the resolved form of an altimeter."""
-    out = dataclasses.asdict(cfg)
-    out['mount'] = mount
-    return out
+    return _resolved(cfg, mount)
 
 
 # -- forward-looking imaging sonar -----------------------------------------------------------
@@ -275,11 +277,7 @@ def parse_sonar(sec: Section, name: str, rate: float, mount: Any) -> SonarConfig
     for key, value in (('beams', beams), ('bins', bins)):
         if value == 0:
             raise sec.error(f'a sonar with zero {key} has no image', key)
-    low = sec.number('min_range_m', 0.5, minimum=0.0)
-    high = sec.number('max_range_m', 20.0, exclusive_minimum=0.0)
-    if high <= low:
-        raise sec.error(f'max_range_m ({high:g}) must exceed min_range_m ({low:g})',
-                        'max_range_m')
+    low, high = _limits(sec, 'range_m', 0.5, 20.0)
     fovs = {key: sec.number(key, default, exclusive_minimum=0.0, maximum=180.0)
             for key, default in (('horizontal_fov_deg', 130.0), ('vertical_fov_deg', 20.0))}
     raw = sec.raw('reflectivity', {}, kind='mapping')
@@ -306,7 +304,4 @@ def parse_sonar(sec: Section, name: str, rate: float, mount: Any) -> SonarConfig
 
 def sonar_to_dict(cfg: SonarConfig, mount: dict[str, Any]) -> dict[str, Any]:
     """Return the resolved form of a sonar."""
-    out = dataclasses.asdict(cfg)
-    out['mount'] = mount
-    out['reflectivity'] = dict(cfg.reflectivity)
-    return out
+    return _resolved(cfg, mount, reflectivity=dict(cfg.reflectivity))

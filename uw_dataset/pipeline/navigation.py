@@ -117,7 +117,7 @@ class SceneMesh:
         return table[self.face_object] if len(table) else np.zeros(0)
 
 
-def _write_dvl(folder: Path, fix: DvlFix, rows_extra: list, body, cfg, noise_on: bool) -> None:
+def _write_dvl(folder: Path, fix: DvlFix, body: Any, cfg: Any, noise_on: bool) -> None:
     n = fix.range_m.shape[1]
     velocity = np.where(np.isnan(fix.velocity_m_s), 0.0, fix.velocity_m_s)
     table = np.column_stack([velocity, fix.mode, np.nan_to_num(fix.altitude_m, nan=-1.0),
@@ -138,10 +138,11 @@ def _write_dvl(folder: Path, fix: DvlFix, rows_extra: list, body, cfg, noise_on:
                           ('velocity_noise_fraction', scale * cfg.velocity_noise_fraction, ''),
                           ('velocity_noise_m_s', scale * cfg.velocity_noise_m_s, '[ m/s ]'),
                           ('range_noise_m', scale * cfg.range_noise_m, '[ m ]'),
-                          ('water_track', cfg.water_track, '')] + rows_extra)
+                          ('water_track', cfg.water_track, '')])
 
 
-def _write_altimeter(folder: Path, alt: AltimeterReadings, body, cfg, noise_on: bool) -> None:
+def _write_altimeter(folder: Path, alt: AltimeterReadings, body: Any, cfg: Any,
+                     noise_on: bool) -> None:
     table = np.column_stack([np.where(alt.valid, alt.range_m, -1.0), alt.valid])
     write_table_file(folder / 'data.csv', ALT_HEADER, alt.stamps_ns, table)
     write_sensor_yaml(folder, 'altimeter', f'uw_dataset {cfg.name}: range along the frame\'s z '
@@ -161,27 +162,23 @@ def write_acoustic(out: Path, scenario: Scenario, vehicles: list[VehicleData]) -
     layout = DatasetLayout(out)
     cast = SceneMesh(layout).distances
     current = np.array(scenario.environment.current_m_s, dtype=float)
-    folders = []
-    for index, data in enumerate(vehicles):
+    folders: list[Path] = []
+    for data in vehicles:
         spec, traj = data.spec, data.trajectory
         body = spec.sensors.imus[0].mount
-        mav = layout.mav(spec.id)
-        for cfg in spec.sensors.dvls:
-            kin = body_kinematics(traj.stamps_ns, traj.data,
-                                  decimation(scenario.rates.sim_hz, cfg.rate_hz))
-            motion = sensor_motion(kin, cfg.mount)
+
+        def both(cfg: Any, compute: Any, write: Any) -> None:
+            """Write the noisy and the clean stream of one sensor."""
+            motion = sensor_motion(body_kinematics(traj.stamps_ns, traj.data, decimation(
+                scenario.rates.sim_hz, cfg.rate_hz)), cfg.mount)
             for suffix, rng in (('', sensor_rng(scenario.seed, spec.id, cfg.name)),
                                 ('_clean', None)):
-                fix = dvl_fixes(cfg, motion, cast, current, rng)
-                _write_dvl(mav / f'{cfg.name}{suffix}', fix, [], body, cfg, rng is not None)
-                folders.append(mav / f'{cfg.name}{suffix}')
+                folder = layout.mav(spec.id) / f'{cfg.name}{suffix}'
+                write(folder, compute(motion, rng), body, cfg, rng is not None)
+                folders.append(folder)
+        for dcfg in spec.sensors.dvls:
+            both(dcfg, lambda m, rng, c=dcfg: dvl_fixes(c, m, cast, current, rng), _write_dvl)
         for acfg in spec.sensors.altimeters:
-            kin = body_kinematics(traj.stamps_ns, traj.data,
-                                  decimation(scenario.rates.sim_hz, acfg.rate_hz))
-            motion = sensor_motion(kin, acfg.mount)
-            for suffix, rng in (('', sensor_rng(scenario.seed, spec.id, acfg.name)),
-                                ('_clean', None)):
-                alt = altimeter_readings(acfg, motion, cast, rng)
-                _write_altimeter(mav / f'{acfg.name}{suffix}', alt, body, acfg, rng is not None)
-                folders.append(mav / f'{acfg.name}{suffix}')
+            both(acfg, lambda m, rng, c=acfg: altimeter_readings(c, m, cast, rng),
+                 _write_altimeter)
     return folders
