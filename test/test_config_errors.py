@@ -186,6 +186,9 @@ CASES = [
     ('sonar_max_not_above_min',
      {**GOOD, 'sensors': {'sonar': [{'min_range_m': 3, 'max_range_m': 2}]}},
      'sensors.sonar[0].max_range_m: max_range_m (2) must exceed min_range_m (3)'),
+    ('current_field_with_thesis_model',
+     {**GOOD, 'environment': {'current_field': {'amplitude_m_s': 0.1}}},
+     'environment.current_field: the thesis vehicle model has no current'),
 ]
 
 

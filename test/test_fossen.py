@@ -32,11 +32,12 @@ def _skew(v):
     return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
 
 
-def _fossen(extra: dict | None = None, current=(0.0, 0.0, 0.0)):
+def _fossen(extra: dict | None = None, current=(0.0, 0.0, 0.0), field: dict | None = None):
     vehicle = {'model': 'fossen', 'preset': 'bluerov2_heavy', **(extra or {})}
+    env = {'current_m_s': list(current), **({'current_field': field} if field else {})}
     return scenario([[0, 0, 0, 0, 0, 0], [1, 0, 0, 0, 0, 0]], duration_s=60.0,
                     extra={'vehicle': vehicle, 'controller': {'preset': 'bluerov2_heavy'},
-                           'environment': {'current_m_s': list(current)}})
+                           'environment': env})
 
 
 class Reference:
@@ -56,7 +57,19 @@ class Reference:
         self.pos = np.array([t.position_m for t in cfg.thrusters])
         self.dirs = np.array([t.direction for t in cfg.thrusters])
         self.lag = np.array([t.time_constant_s for t in cfg.thrusters])
-        self.current = np.array(env.current_m_s)
+        self.current0 = np.array(env.current_m_s)
+        # the seeded modes of environment.current_field (drawn by core.fossen.current_field)
+        self.modes = fossen_model(cfg, env).current_field[1:]
+
+    def current(self, p, t, dp):
+        """v_c(p, t) = v0 + sum a sin(k.p - w t + phi) and its rate along the path."""
+        v, dv = self.current0.copy(), np.zeros(3)
+        for k0, k1, k2, a0, a1, a2, omega, phase in self.modes:
+            k, a = np.array([k0, k1, k2]), np.array([a0, a1, a2])
+            arg = k @ p - omega * t + phase
+            v += a * math.sin(arg)
+            dv += a * math.cos(arg) * (k @ dp - omega)
+        return v, dv
 
     def c_rb_times(self, nu):
         """Fossen 2021 eq. (3.63): C_RB independent of the linear velocity."""
@@ -72,14 +85,15 @@ class Reference:
         c = np.block([[np.zeros((3, 3)), -_skew(a)], [-_skew(a), -_skew(b)]])
         return c @ nu_r
 
-    def rhs(self, _t, s, cmd):
+    def rhs(self, t, s, cmd):
         rot = Rotation.from_euler('xyz', s[3:6]).as_matrix()       # Rz Ry Rx
         phi, theta = s[3], s[4]
         t_mat = np.array([[1, math.sin(phi) * math.tan(theta), math.cos(phi) * math.tan(theta)],
                           [0, math.cos(phi), -math.sin(phi)],
                           [0, math.sin(phi) / math.cos(theta), math.cos(phi) / math.cos(theta)]])
         nu, f = s[6:12], s[12:]
-        v_c = rot.T @ self.current
+        v_w, dv_w = self.current(s[:3], t, rot @ nu[:3])
+        v_c = rot.T @ v_w
         nu_r = nu - np.concatenate([v_c, np.zeros(3)])
         weight_b = rot.T @ np.array([0, 0, -self.w])
         buoy_b = rot.T @ np.array([0, 0, self.b])
@@ -87,15 +101,19 @@ class Reference:
                              np.cross(self.r_g, weight_b) + np.cross(self.r_b, buoy_b)])
         tau = np.concatenate([self.dirs.T @ f, np.cross(self.pos, self.dirs).T @ f])
         damping = self.d_l * nu_r + self.d_q * np.abs(nu_r) * nu_r
-        # M_A dnu_r/dt with dnu_r/dt = dnu/dt + [w x v_c, 0]
-        extra = self.m_a @ np.concatenate([np.cross(nu[3:], v_c), np.zeros(3)])
+        # M_A dnu_r/dt with dnu_r/dt = dnu/dt + [w x v_c - R^T dv_c/dt, 0]
+        extra = self.m_a @ np.concatenate([np.cross(nu[3:], v_c) - rot.T @ dv_w, np.zeros(3)])
         dnu = np.linalg.solve(self.m_rb + self.m_a,
                               tau - self.c_rb_times(nu) - self.c_a_times(nu_r) - damping - g
                               - extra)
         return np.concatenate([rot @ nu[:3], t_mat @ nu[3:], dnu, (cmd - f) / self.lag])
 
 
-def test_rk4_follows_an_independent_integration_to_1e6_over_60_s():
+@pytest.mark.parametrize('field, seconds', [
+    (None, 60),
+    ({'amplitude_m_s': 0.3, 'period_s': 8.0, 'wavelength_m': 4.0, 'modes': 3, 'seed': 5}, 30)],
+    ids=['constant_current', 'seeded_current_field'])
+def test_rk4_follows_an_independent_integration_to_1e6(field, seconds):
     base = FOSSEN_PRESETS['bluerov2_heavy']
     sc = _fossen({'cg_m': [0.01, -0.005, -0.02], 'cb_m': [0.0, 0.0, 0.01],
                   'inertia_kg_m2': [[0.26, 0.01, -0.02], [0.01, 0.23, 0.005],
@@ -103,7 +121,7 @@ def test_rk4_follows_an_independent_integration_to_1e6_over_60_s():
                   'added_mass': [[v if i == j else (0.3 if {i, j} == {0, 4} else 0.0)
                                   for j in range(6)] for i, v in enumerate(base['added_mass'])],
                   'time_constant_s': 0.08},
-                 current=(0.15, -0.1, 0.03))
+                 current=(0.15, -0.1, 0.03), field=field)
     model = fossen_model(sc.vehicle, sc.environment)
     ref = Reference(sc)
     rng = np.random.default_rng(7)
@@ -112,17 +130,19 @@ def test_rk4_follows_an_independent_integration_to_1e6_over_60_s():
     theirs = ours.copy()
     dt = 1.0 / SIM_HZ
     worst = 0.0
-    for second in range(60):
+    t = 0.0
+    for second in range(seconds):
         cmd = rng.uniform(-15.0, 15.0, n_thr)
         for _ in range(SIM_HZ):
-            ours = rk4_step(ours, cmd, dt, *model.params)
+            ours = rk4_step(ours, cmd, t, dt, *model.params)
+            t += dt
         sol = solve_ivp(ref.rhs, (second, second + 1.0), theirs, method='DOP853',
                         rtol=1e-9, atol=1e-10, args=(cmd,))
         theirs = sol.y[:, -1]
         worst = max(worst, float(np.max(np.abs(ours - theirs))))
     assert np.max(np.abs(ours[:3])) > 1.0           # it really went somewhere
     assert np.max(np.abs(ours[6:12])) > 0.05
-    print(f'largest difference over 60 s: {worst:.3g}')
+    print(f'largest difference over {seconds} s: {worst:.3g}')
     assert worst < 1e-6, worst
 
 
@@ -138,7 +158,7 @@ def test_roll_oscillates_with_the_period_of_its_metacentric_height():
     roll = []
     for _ in range(20 * SIM_HZ):
         roll.append(state[3])
-        state = rk4_step(state, off, 1.0 / SIM_HZ, *model.params)
+        state = rk4_step(state, off, 0.0, 1.0 / SIM_HZ, *model.params)
     roll = np.array(roll)
     down = np.flatnonzero((roll[:-1] > 0) & (roll[1:] <= 0))
     # sub-sample crossing times by linear interpolation
@@ -187,6 +207,21 @@ def test_uncontrolled_vehicle_rolls_back_to_upright(axis):
     state = np.zeros(12 + model.thrust_matrix.shape[1])
     state[3 + axis] = 0.3
     for _ in range(60 * SIM_HZ):
-        state = rk4_step(state, np.zeros(model.thrust_matrix.shape[1]), 1.0 / SIM_HZ,
+        state = rk4_step(state, np.zeros(model.thrust_matrix.shape[1]), 0.0, 1.0 / SIM_HZ,
                          *model.params)
     assert abs(state[3 + axis]) < 0.3 * 0.25
+
+
+def test_vehicle_holds_its_waypoint_in_a_seeded_current_field():
+    sc = scenario([[0, 0, 2, 0, 0, 0], {'pose': [2, 1, 2, 0, 0, 0.5], 'threshold': 0.05}],
+                  handover='hard', threshold=0.05, duration_s=60.0,
+                  extra={'vehicle': {'model': 'fossen', 'preset': 'bluerov2_heavy'},
+                         'controller': {'preset': 'bluerov2_heavy'},
+                         'environment': {'current_field': {'amplitude_m_s': 0.15,
+                                                           'period_s': 20.0, 'seed': 9}}})
+    traj = simulate(sc)
+    assert traj.events and traj.events[-1].reason == 'final'
+    held = traj.pose[30_000:, :3] - [2, 1, 2]
+    assert np.max(np.linalg.norm(held, axis=1)) < 0.05
+    # the field really pushes: the thrust changes while the vehicle holds still
+    assert np.ptp(traj.inputs[30_000:, 0]) > 2.0

@@ -322,16 +322,18 @@ def parse_scenario(data: object, source: str = '<scenario>') -> Scenario:
     scenario = Scenario(
         sequence=sequence,
         rates=rates,
-        environment=parse_environment(root.section('environment')),
+        environment=parse_environment(root.section('environment'), seed),
         vehicles=_parse_vehicles(root, rates),
         seed=seed,
         scene=parse_scene(root.section('scene')),
     )
     root.finish()
-    if any(scenario.environment.current_m_s) and \
-            not all(isinstance(v.vehicle, FossenConfig) for v in scenario.vehicles):
-        raise ConfigError(f'{source}: environment.current_m_s: the thesis vehicle model has no '
-                          'current; use vehicle: {model: fossen} (or no current)')
+    env = scenario.environment
+    for key, given in (('current_m_s', any(env.current_m_s)),
+                       ('current_field', env.current_field is not None)):
+        if given and not all(isinstance(v.vehicle, FossenConfig) for v in scenario.vehicles):
+            raise ConfigError(f'{source}: environment.{key}: the thesis vehicle model has no '
+                              'current; use vehicle: {model: fossen} (or no current)')
     steps = scenario.sequence.duration_s * scenario.rates.sim_hz
     if steps < 1.0 or not math.isfinite(steps):
         raise ConfigError(f'{source}: sequence.duration_s: shorter than one simulation step')

@@ -181,6 +181,15 @@ DESCRIPTIONS: dict[str, str] = {
                                                   '(default 74.929).',
     'environment.magnetic_field.declination_deg': 'Horizontal field east of north, degrees '
                                                   '(default 4.928).',
+    'environment.current_field': 'A seeded current on top of current_m_s: horizontal '
+                                 'travelling waves, divergence free (Fossen vehicles only).',
+    'environment.current_field.amplitude_m_s': 'Total amplitude of the modes (each '
+                                               'amplitude / sqrt(modes)).',
+    'environment.current_field.period_s': 'Typical period of a mode (each x U(0.5, 1.5)).',
+    'environment.current_field.wavelength_m': 'Typical wavelength of a mode (each x '
+                                              'U(0.5, 1.5)).',
+    'environment.current_field.modes': 'Number of travelling waves.',
+    'environment.current_field.seed': 'Seed of the modes (default: the scenario seed).',
     'environment.current_m_s': 'Constant water current [x, y, z] in the world frame, m/s '
                                '(Fossen vehicles only; the thesis model has none).',
     'sensors': 'The vehicle\'s sensors (default: one IMU, one pressure sensor, one front '
@@ -373,7 +382,8 @@ def _coverage_documents(mesh: Path) -> list[dict[str, Any]]:
     docs.append({**base, 'vehicle': {'model': 'fossen', 'thrusters': [
         {'position_m': [0, 0, 0], 'direction': [1, 0, 0]}]},
         'reference': {'kind': 'velocity', 'file': str(pilot)},
-        'environment': {'current_m_s': [0.1, 0, 0], 'magnetic_field': {'strength_nt': 5e4}},
+        'environment': {'current_m_s': [0.1, 0, 0], 'magnetic_field': {'strength_nt': 5e4},
+                        'current_field': {'seed': 3}},
         'sensors': {'magnetometer': [{'mount': {'translation_m': [0, 0, 0.1]}}],
                     'dvl': [{}], 'altimeter': [{}], 'sonar': [{'reflectivity': {'pipe': 1}}]}})
     docs.append({**base, 'scene': {'terrain': {'kind': 'mesh', 'mesh': {'path': str(mesh)}},

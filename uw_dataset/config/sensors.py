@@ -172,6 +172,7 @@ class EnvironmentConfig:
     depth_offset_m: float
     current_m_s: tuple[float, ...] = (0.0, 0.0, 0.0)
     magnetic_field: MagneticField | None = None      # None: DEFAULT_FIELD (not dumped)
+    current_field: CurrentField | None = None        # seeded modes on top of current_m_s
 
     @property
     def field(self) -> MagneticField:
@@ -395,7 +396,31 @@ def parse_sensors(sec: Section, rates: Any) -> SensorsConfig:
                          magnetometers=mags, dvls=dvls, altimeters=alts, sonars=sonars)
 
 
-def parse_environment(sec: Section) -> EnvironmentConfig:
+@dataclasses.dataclass(frozen=True)
+class CurrentField:
+    """A seeded, slowly varying current: horizontal travelling waves (core/fossen.py)."""
+
+    amplitude_m_s: float
+    period_s: float
+    wavelength_m: float
+    modes: int
+    seed: int
+
+
+def parse_current_field(sec: Section, seed: int) -> CurrentField:
+    """Parse ``environment.current_field`` (its seed defaults to the scenario's)."""
+    own = sec.optional_seed()
+    field = CurrentField(
+        amplitude_m_s=sec.number('amplitude_m_s', 0.1, exclusive_minimum=0.0, maximum=10.0),
+        period_s=sec.number('period_s', 60.0, exclusive_minimum=0.0),
+        wavelength_m=sec.number('wavelength_m', 50.0, exclusive_minimum=0.0),
+        modes=sec.integer('modes', 4, minimum=1, maximum=64),
+        seed=seed if own is None else own)
+    sec.finish()
+    return field
+
+
+def parse_environment(sec: Section, seed: int = 0) -> EnvironmentConfig:
     """Parse ``environment:`` (gravity, water density, atmosphere, depth offset)."""
     env = EnvironmentConfig(
         gravity_m_s2=sec.number('gravity_m_s2', GRAVITY_M_S2, exclusive_minimum=0.0),
@@ -406,6 +431,8 @@ def parse_environment(sec: Section) -> EnvironmentConfig:
         current_m_s=sec.vector('current_m_s', 3, (0.0, 0.0, 0.0)),
         magnetic_field=parse_magnetic_field(sec.section('magnetic_field'))
         if sec.has('magnetic_field') else None,
+        current_field=parse_current_field(sec.section('current_field'), seed)
+        if sec.has('current_field') else None,
     )
     sec.finish()
     return env
@@ -465,4 +492,6 @@ def environment_to_dict(env: EnvironmentConfig) -> dict[str, Any]:
         del out['magnetic_field']
     else:
         out['magnetic_field'] = field_to_dict(env.magnetic_field)
+    if env.current_field is None:
+        del out['current_field']
     return out

@@ -76,7 +76,7 @@ def _solve(beams_s: np.ndarray, beam_v: np.ndarray, use: np.ndarray) -> np.ndarr
 
 def dvl_fixes(cfg: DvlConfig, motion: SensorMotion, cast: Caster, current_w: np.ndarray,
               rng: np.random.Generator | None) -> DvlFix:
-    """Compute a DVL stream (``rng`` None: the clean stream)."""
+    """Compute a DVL stream (``rng`` None: the clean stream); current (3,) or per sample."""
     beams = cfg.beam_directions()
     n, m = motion.stamps_ns.size, beams.shape[0]
     ranges = _cast_beams(motion, beams, cast)
@@ -86,7 +86,8 @@ def dvl_fixes(cfg: DvlConfig, motion: SensorMotion, cast: Caster, current_w: np.
         (vertical <= cfg.max_altitude_m)
     r_t = motion.rotation.transpose(0, 2, 1)
     v_s = np.einsum('nij,nj->ni', r_t, motion.velocity_m_s)
-    v_water = v_s - np.einsum('nij,j->ni', r_t, current_w)
+    current = np.broadcast_to(np.asarray(current_w, dtype=float), (n, 3))
+    v_water = v_s - np.einsum('nij,nj->ni', r_t, current)
     bottom = locked.sum(axis=1) >= 3
     water = ~bottom & cfg.water_track
     truth = np.where(bottom[:, None], v_s, v_water)

@@ -9,8 +9,9 @@ z up), eta = [p_W, theta] with R_WB = Rz Ry Rx (base.rotations), nu = [v_B, omeg
     dp/dt = R v,   dtheta/dt = T(theta) omega
     M_RB dnu/dt + C_RB(nu) nu + M_A dnu_r/dt + C_A(nu_r) nu_r + D(nu_r) nu_r + g(eta) = tau
 
-with nu_r = nu - [R^T v_c; 0] for a constant world current v_c (so dnu_r/dt = dnu/dt +
-[omega x R^T v_c; 0]), C(nu) of any symmetric M from its blocks (Fossen thm 3.2):
+with nu_r = nu - [R^T v_c; 0] for the world current v_c(p, t) (constant, plus seeded
+modes; dnu_r/dt = dnu/dt + [omega x R^T v_c - R^T dv_c/dt; 0], dv_c/dt along the path),
+C(nu) of any symmetric M from its blocks (Fossen thm 3.2):
 C(nu) nu = [omega x a; v x a + omega x b], a = M11 v + M12 omega, b = M21 v + M22 omega;
 D(nu) = diag(D_l) + diag(D_q) |nu|; g(eta) = -[f_g + f_b; r_g x f_g + r_b x f_b], with
 f_g = R^T [0, 0, -m g], f_b = R^T [0, 0, rho g V]; tau = B_thr f, f the thrust of each
@@ -33,7 +34,7 @@ from uw_dataset.base.rotations import skew
 from uw_dataset.errors import ConfigError
 
 __all__ = ['FossenModel', 'fossen_model', 'state_derivative', 'rk4_step', 'restoring',
-           'coriolis_times', 'rotation', 'DOF_NAMES']
+           'coriolis_times', 'rotation', 'current_at', 'current_field', 'DOF_NAMES']
 
 DOF_NAMES = ('surge', 'sway', 'heave', 'roll', 'pitch', 'yaw')
 
@@ -50,7 +51,8 @@ class FossenModel:
         cg_m, cb_m: centres of gravity and buoyancy in base_link.
         thrust_matrix: 6 x n, column i the generalised force of 1 N of thruster i.
         max_thrust_n, time_constant_s: (n,) per thruster.
-        current_w: (3,) world-frame current (m/s).
+        current_field: (K + 1, 8) world current: row 0 the constant part, rows 1.. the
+            seeded modes of ``environment.current_field`` (see :func:`current_at`).
     """
 
     M_rb: np.ndarray
@@ -65,14 +67,14 @@ class FossenModel:
     thrust_matrix: np.ndarray
     max_thrust_n: np.ndarray
     time_constant_s: np.ndarray
-    current_w: np.ndarray
+    current_field: np.ndarray
 
     @property
     def params(self) -> tuple:
         """The arrays the compiled kernels take, in their order."""
         return (self.M_rb, self.M_a, self.M_inv, self.d_lin, self.d_quad, self.weight_n,
                 self.buoyancy_n, self.cg_m, self.cb_m, self.thrust_matrix,
-                self.time_constant_s, self.current_w)
+                self.time_constant_s, self.current_field)
 
 
 def _rigid_body_mass(cfg: FossenConfig) -> np.ndarray:
@@ -96,6 +98,31 @@ def _check_allocation(thrust: np.ndarray) -> None:
     raise ConfigError(f'vehicle.thrusters: the allocation matrix has rank {rank} of 6: the '
                       f'thrusters cannot produce force in {" + ".join(names)}, which the '
                       'controller controls')
+
+
+def current_field(env: EnvironmentConfig) -> np.ndarray:
+    """Return the current as :func:`current_at` takes it: constant part, then seeded modes.
+
+    Mode i: horizontal wave vector of length 2 pi / (wavelength U(0.5, 1.5)) at a uniform
+    direction, amplitude amplitude / sqrt(modes) along the horizontal perpendicular (either
+    sign), angular frequency 2 pi / (period U(0.5, 1.5)), phase U(0, 2 pi); drawn from
+    SeedSequence([seed, 'current']) so the field is a pure function of its seed.
+    """
+    rows = [list(env.current_m_s) + [0.0] * 5]
+    spec = env.current_field
+    if spec is not None:
+        key = int.from_bytes(b'current', 'little')
+        rng = np.random.default_rng(np.random.SeedSequence([spec.seed, key]))
+        for _ in range(spec.modes):
+            heading = rng.uniform(0.0, 2 * math.pi)
+            k = 2 * math.pi / (spec.wavelength_m * rng.uniform(0.5, 1.5))
+            omega = 2 * math.pi / (spec.period_s * rng.uniform(0.5, 1.5))
+            sign = 1.0 if rng.random() < 0.5 else -1.0
+            amp = sign * spec.amplitude_m_s / math.sqrt(spec.modes)
+            rows.append([k * math.cos(heading), k * math.sin(heading), 0.0,
+                         -amp * math.sin(heading), amp * math.cos(heading), 0.0, omega,
+                         rng.uniform(0.0, 2 * math.pi)])
+    return np.array(rows, dtype=float)
 
 
 def fossen_model(cfg: FossenConfig, env: EnvironmentConfig) -> FossenModel:
@@ -125,7 +152,7 @@ def fossen_model(cfg: FossenConfig, env: EnvironmentConfig) -> FossenModel:
         cg_m=np.array(cfg.cg_m), cb_m=np.array(cfg.cb_m), thrust_matrix=thrust,
         max_thrust_n=np.array([t.max_thrust_n for t in cfg.thrusters]),
         time_constant_s=np.array([t.time_constant_s for t in cfg.thrusters]),
-        current_w=np.array(env.current_m_s, dtype=float))
+        current_field=current_field(env))
 
 
 @njit(cache=True)
@@ -165,24 +192,52 @@ def restoring(r_wb: np.ndarray, weight: float, buoyancy: float, cg: np.ndarray,
 
 
 @njit(cache=True)
-def state_derivative(state: np.ndarray, f_cmd: np.ndarray, m_rb, m_a, m_inv, d_lin, d_quad,
-                     weight, buoyancy, cg, cb, thrust, lag, current_w) -> np.ndarray:
-    """d/dt of [p (3), theta (3), nu (6), f (n)] with the thrust command held."""
+def current_at(field: np.ndarray, p: np.ndarray, t: float, dp: np.ndarray
+               ) -> tuple[np.ndarray, np.ndarray]:
+    """World current and its rate along the path at (p, t) moving at dp.
+
+    ``field`` row 0: the constant part; rows 1..: modes [k (3), a (3), omega, phase],
+    v = v0 + sum a sin(k . p - omega t + phase) (a perpendicular to k: divergence free),
+    dv/dt = sum a cos(...) (k . dp - omega).
+    """
+    v = field[0, 0:3].copy()
+    dv = np.zeros(3)
+    for i in range(1, field.shape[0]):
+        arg = field[i, 0] * p[0] + field[i, 1] * p[1] + field[i, 2] * p[2] \
+            - field[i, 6] * t + field[i, 7]
+        s, c = math.sin(arg), math.cos(arg)
+        rate = c * (field[i, 0] * dp[0] + field[i, 1] * dp[1] + field[i, 2] * dp[2]
+                    - field[i, 6])
+        for j in range(3):
+            v[j] += field[i, 3 + j] * s
+            dv[j] += field[i, 3 + j] * rate
+    return v, dv
+
+
+@njit(cache=True)
+def state_derivative(state: np.ndarray, f_cmd: np.ndarray, t: float, m_rb, m_a, m_inv, d_lin,
+                     d_quad, weight, buoyancy, cg, cb, thrust, lag, field) -> np.ndarray:
+    """d/dt of [p (3), theta (3), nu (6), f (n)] at time t with the thrust command held."""
     theta = state[3:6]
     nu = state[6:12]
     f = state[12:]
     r_wb = rotation(theta)
-    v_c = np.ascontiguousarray(r_wb.T) @ current_w
+    r_bw = np.ascontiguousarray(r_wb.T)
+    dp = r_wb @ nu[:3]
+    v_w, dv_w = current_at(field, state[:3], t, dp)
+    v_c = r_bw @ v_w
     nu_r = nu.copy()
     nu_r[:3] -= v_c
     dnu_c = np.zeros(6)
     dnu_c[:3] = -np.cross(nu[3:], v_c)
+    if field.shape[0] > 1:
+        dnu_c[:3] += r_bw @ dv_w
     tau = thrust @ f
     damping = (d_lin + d_quad * np.abs(nu_r)) * nu_r
     rhs = (tau - coriolis_times(m_rb, nu) - coriolis_times(m_a, nu_r) - damping
            - restoring(r_wb, weight, buoyancy, cg, cb) + m_a @ dnu_c)
     out = np.empty(state.shape[0])
-    out[:3] = r_wb @ nu[:3]
+    out[:3] = dp
     cx, sx = math.cos(theta[0]), math.sin(theta[0])
     cy, ty = math.cos(theta[1]), math.tan(theta[1])
     p, q, r = nu[3], nu[4], nu[5]
@@ -196,8 +251,8 @@ def state_derivative(state: np.ndarray, f_cmd: np.ndarray, m_rb, m_a, m_inv, d_l
 
 
 @njit(cache=True)
-def rk4_step(state: np.ndarray, f_cmd: np.ndarray, dt: float, m_rb, m_a, m_inv, d_lin,
-             d_quad, weight, buoyancy, cg, cb, thrust, lag, current_w) -> np.ndarray:
+def rk4_step(state: np.ndarray, f_cmd: np.ndarray, t: float, dt: float, m_rb, m_a, m_inv,
+             d_lin, d_quad, weight, buoyancy, cg, cb, thrust, lag, field) -> np.ndarray:
     """Advance one classic Runge-Kutta step of ``dt`` with the command held.
 
     Lag-free thrusters take the command at once.
@@ -206,12 +261,13 @@ def rk4_step(state: np.ndarray, f_cmd: np.ndarray, dt: float, m_rb, m_a, m_inv, 
     for i in range(lag.shape[0]):
         if lag[i] <= 0.0:
             s[12 + i] = f_cmd[i]
-    k1 = state_derivative(s, f_cmd, m_rb, m_a, m_inv, d_lin, d_quad, weight, buoyancy, cg,
-                          cb, thrust, lag, current_w)
-    k2 = state_derivative(s + 0.5 * dt * k1, f_cmd, m_rb, m_a, m_inv, d_lin, d_quad, weight,
-                          buoyancy, cg, cb, thrust, lag, current_w)
-    k3 = state_derivative(s + 0.5 * dt * k2, f_cmd, m_rb, m_a, m_inv, d_lin, d_quad, weight,
-                          buoyancy, cg, cb, thrust, lag, current_w)
-    k4 = state_derivative(s + dt * k3, f_cmd, m_rb, m_a, m_inv, d_lin, d_quad, weight,
-                          buoyancy, cg, cb, thrust, lag, current_w)
+    half = t + 0.5 * dt
+    k1 = state_derivative(s, f_cmd, t, m_rb, m_a, m_inv, d_lin, d_quad, weight, buoyancy, cg,
+                          cb, thrust, lag, field)
+    k2 = state_derivative(s + 0.5 * dt * k1, f_cmd, half, m_rb, m_a, m_inv, d_lin, d_quad,
+                          weight, buoyancy, cg, cb, thrust, lag, field)
+    k3 = state_derivative(s + 0.5 * dt * k2, f_cmd, half, m_rb, m_a, m_inv, d_lin, d_quad,
+                          weight, buoyancy, cg, cb, thrust, lag, field)
+    k4 = state_derivative(s + dt * k3, f_cmd, t + dt, m_rb, m_a, m_inv, d_lin, d_quad, weight,
+                          buoyancy, cg, cb, thrust, lag, field)
     return s + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)

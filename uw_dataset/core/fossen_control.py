@@ -29,8 +29,8 @@ from numba import njit
 from uw_dataset.config.fossen import FossenControllerConfig
 from uw_dataset.core import waypoints as wp
 from uw_dataset.core.controller import lqr
-from uw_dataset.core.fossen import (FossenModel, coriolis_times, restoring, rk4_step,
-                                    rotation, state_derivative)
+from uw_dataset.core.fossen import (FossenModel, coriolis_times, current_at, restoring,
+                                    rk4_step, rotation, state_derivative)
 from uw_dataset.base.rotations import body_rates, euler_xyz_matrix
 from uw_dataset.errors import ConfigError
 
@@ -122,7 +122,7 @@ def _fit_limits(f_first: np.ndarray, f_rest: np.ndarray, f_max: np.ndarray) -> n
 
 @njit(cache=True)
 def _command(state, ref, ref_vel, k_mat, alloc, f_max, limits, weight, buoyancy, cg, cb,
-             d_lin, d_quad, m_rb, m_a, current_w) -> np.ndarray:
+             d_lin, d_quad, m_rb, m_a, current_b) -> np.ndarray:
     r_wb = rotation(state[3:6])
     x = np.empty(12)
     r_bw = np.ascontiguousarray(r_wb.T)
@@ -132,7 +132,7 @@ def _command(state, ref, ref_vel, k_mat, alloc, f_max, limits, weight, buoyancy,
     x[6:] = state[6:12] - ref_vel
     # feed-forward: what holds the reference velocity against the water (current known)
     rel = ref_vel.copy()
-    rel[:3] -= r_bw @ current_w
+    rel[:3] -= current_b
     tau = -(k_mat @ x) + coriolis_times(m_rb, ref_vel) + coriolis_times(m_a, rel) \
         + (d_lin + d_quad * np.abs(rel)) * rel
     # attitude and heave first (and the restoring forces), then surge, sway and yaw
@@ -150,7 +150,7 @@ def _command(state, ref, ref_vel, k_mat, alloc, f_max, limits, weight, buoyancy,
 def run_fossen_chunk(k_first, k_limit, state, hstate, sstate, waypoints, thresholds, soft,
                      degree, use_distance, end_at_last, hold_steps, use_ref, ref_pose,
                      ref_vel, k_mat, alloc, f_max, limits, dt, m_rb, m_a, m_inv, d_lin, d_quad,
-                     weight, buoyancy, cg, cb, thrust, lag, current_w, out, k_base, ev_k,
+                     weight, buoyancy, cg, cb, thrust, lag, field, out, k_base, ev_k,
                      ev_index, ev_reason):
     """Advance the closed loop over steps k_first .. k_limit - 1 (as simulate._run_chunk).
 
@@ -182,13 +182,16 @@ def run_fossen_chunk(k_first, k_limit, state, hstate, sstate, waypoints, thresho
             for i in range(6):
                 ref[i] = ref_pose[k - k_base, i]
                 nu_ref[i] = ref_vel[k - k_base, i]
+        t = k * dt
+        r_wb = rotation(state[3:6])
+        v_w, _ = current_at(field, state[:3], t, r_wb @ state[6:9])
         f_cmd = _command(state, ref, nu_ref, k_mat, alloc, f_max, limits, weight, buoyancy, cg,
-                         cb, d_lin, d_quad, m_rb, m_a, current_w)
+                         cb, d_lin, d_quad, m_rb, m_a, np.ascontiguousarray(r_wb.T) @ v_w)
         for i in range(lag.shape[0]):
             if lag[i] <= 0.0:
                 state[12 + i] = f_cmd[i]
-        rate = state_derivative(state, f_cmd, m_rb, m_a, m_inv, d_lin, d_quad, weight,
-                                buoyancy, cg, cb, thrust, lag, current_w)
+        rate = state_derivative(state, f_cmd, t, m_rb, m_a, m_inv, d_lin, d_quad, weight,
+                                buoyancy, cg, cb, thrust, lag, field)
         row = k - k_base
         out[row, 0:12] = state[0:12]
         out[row, 12:18] = rate[6:12]
@@ -196,8 +199,8 @@ def run_fossen_chunk(k_first, k_limit, state, hstate, sstate, waypoints, thresho
         if k >= sstate[0]:
             sstate[2] = 1
             return k + 1
-        state[:] = rk4_step(state, f_cmd, dt, m_rb, m_a, m_inv, d_lin, d_quad, weight,
-                            buoyancy, cg, cb, thrust, lag, current_w)
+        state[:] = rk4_step(state, f_cmd, t, dt, m_rb, m_a, m_inv, d_lin, d_quad, weight,
+                            buoyancy, cg, cb, thrust, lag, field)
         k += 1
     return k
 

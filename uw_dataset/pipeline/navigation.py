@@ -21,6 +21,7 @@ import numpy as np
 from uw_dataset.config.scenario import Scenario
 from uw_dataset.core.acoustic import AltimeterReadings, DvlFix, altimeter_readings, dvl_fixes
 from uw_dataset.core.dataset import VehicleData
+from uw_dataset.core.fossen import current_at, current_field
 from uw_dataset.core.noise import sensor_rng
 from uw_dataset.core.sensors import body_kinematics, sensor_motion
 from uw_dataset.base.timebase import decimation
@@ -161,8 +162,13 @@ def write_acoustic(out: Path, scenario: Scenario, vehicles: list[VehicleData]) -
         return []
     layout = DatasetLayout(out)
     cast = SceneMesh(layout).distances
-    current = np.array(scenario.environment.current_m_s, dtype=float)
+    field = current_field(scenario.environment)
     folders: list[Path] = []
+
+    def current(motion: Any) -> np.ndarray:
+        """Return the world current at each sample's place and time (environment)."""
+        return np.array([current_at(field, p, t * 1e-9, v)[0] for p, t, v in
+                         zip(motion.position_m, motion.stamps_ns, motion.velocity_m_s)])
     for data in vehicles:
         spec, traj = data.spec, data.trajectory
         body = spec.sensors.imus[0].mount
@@ -177,7 +183,8 @@ def write_acoustic(out: Path, scenario: Scenario, vehicles: list[VehicleData]) -
                 write(folder, compute(motion, rng), body, cfg, rng is not None)
                 folders.append(folder)
         for dcfg in spec.sensors.dvls:
-            both(dcfg, lambda m, rng, c=dcfg: dvl_fixes(c, m, cast, current, rng), _write_dvl)
+            both(dcfg, lambda m, rng, c=dcfg: dvl_fixes(c, m, cast, current(m), rng),
+                 _write_dvl)
         for acfg in spec.sensors.altimeters:
             both(acfg, lambda m, rng, c=acfg: altimeter_readings(c, m, cast, rng),
                  _write_altimeter)
