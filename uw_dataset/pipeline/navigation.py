@@ -31,7 +31,7 @@ from uw_dataset.io.fast_csv import write_table_file
 from uw_dataset.io.opencv_yaml import matrix_node
 from uw_dataset.pipeline.layout import DatasetLayout
 
-__all__ = ['needs_scene', 'check_can_cast', 'SceneMesh', 'write_acoustic']
+__all__ = ['needs_scene', 'check_can_cast', 'check_caster', 'SceneMesh', 'write_acoustic']
 
 
 def needs_scene(scenario: Scenario) -> bool:
@@ -60,6 +60,11 @@ def check_can_cast(scenario: Scenario, source: str, out: Path) -> None:
     if no_terrain and no_pipeline and not scene.markers:
         raise ConfigError(f'{where}: there is no scene to cast against (scene.terrain.kind: '
                           'none and no objects); give the scene a terrain')
+    check_caster(where, out)
+
+
+def check_caster(where: str, out: Path, hint: str = '') -> None:
+    """One line unless trimesh, embreex and a scene (built, or Blender to build it) exist."""
     for module in ('trimesh', 'embreex'):
         if importlib.util.find_spec(module) is None:
             raise ConfigError(f'{where}: casting beams needs {module}: pip install '
@@ -67,9 +72,7 @@ def check_can_cast(scenario: Scenario, source: str, out: Path) -> None:
     built = DatasetLayout(out).scene_mesh.is_file()
     if not built and importlib.util.find_spec('bpy') is None:
         raise ConfigError(f'{where}: casts against OUT/scene/scene.ply, which the scene step '
-                          "builds with Blender: pip install 'uw_dataset[render]', or run "
-                          '"uw-dataset scene SCENARIO -o OUT --blender PATH" after simulate '
-                          'and simulate again with --overwrite')
+                          "builds with Blender: pip install 'uw_dataset[render]' (bpy)" + hint)
 
 
 class SceneMesh:

@@ -98,7 +98,7 @@ def _sensor_yaml(folder: Path, cfg: SonarConfig, body: Any) -> None:
 def render_sonars(out: Path) -> list[Path]:
     """Compute and write every sonar of a simulated dataset; returns the folders written."""
     from uw_dataset.io.trajectory_csv import read_trajectory
-    from uw_dataset.pipeline.navigation import SceneMesh
+    from uw_dataset.pipeline.navigation import SceneMesh, check_caster
     from uw_dataset.pipeline.scene import ensure_scene
     from uw_dataset.pipeline.simulate import load_simulated
     scenario = load_simulated(out)
@@ -106,6 +106,8 @@ def render_sonars(out: Path) -> list[Path]:
     specs = [(i, s) for i, s in enumerate(scenario.vehicles) if s.sensors.sonars]
     if not specs:
         raise ConfigError(f'{layout.resolved}: no vehicle has sensors.sonar')
+    check_caster(f'{layout.resolved}: sensors.sonar', out,
+                 ', or build it with "uw-dataset scene SCENARIO -o OUT --blender PATH" first')
     ensure_scene(scenario, out, None)
     scene = SceneMesh(layout)
     normals = np.asarray(scene.mesh.face_normals)
