@@ -31,10 +31,11 @@ from numba import njit
 from uw_dataset.config.fossen import FossenConfig
 from uw_dataset.config.sensors import EnvironmentConfig
 from uw_dataset.base.rotations import skew
+from uw_dataset.core.euler_jit import euler_rates, rotation
 from uw_dataset.errors import ConfigError
 
 __all__ = ['FossenModel', 'fossen_model', 'state_derivative', 'rk4_step', 'restoring',
-           'coriolis_times', 'rotation', 'current_at', 'current_field', 'DOF_NAMES']
+           'coriolis_times', 'current_at', 'current_field', 'DOF_NAMES']
 
 DOF_NAMES = ('surge', 'sway', 'heave', 'roll', 'pitch', 'yaw')
 
@@ -156,19 +157,6 @@ def fossen_model(cfg: FossenConfig, env: EnvironmentConfig) -> FossenModel:
 
 
 @njit(cache=True)
-def rotation(theta: np.ndarray) -> np.ndarray:
-    """R = Rz Ry Rx of three Euler angles (as base.rotations.euler_xyz_matrix)."""
-    cx, sx = math.cos(theta[0]), math.sin(theta[0])
-    cy, sy = math.cos(theta[1]), math.sin(theta[1])
-    cz, sz = math.cos(theta[2]), math.sin(theta[2])
-    r = np.empty((3, 3))
-    r[0, 0], r[0, 1], r[0, 2] = cz * cy, cz * sy * sx - sz * cx, cz * sy * cx + sz * sx
-    r[1, 0], r[1, 1], r[1, 2] = sz * cy, sz * sy * sx + cz * cx, sz * sy * cx - cz * sx
-    r[2, 0], r[2, 1], r[2, 2] = -sy, cy * sx, cy * cx
-    return r
-
-
-@njit(cache=True)
 def coriolis_times(mass: np.ndarray, nu: np.ndarray) -> np.ndarray:
     """C(nu) nu of a symmetric 6x6 mass matrix (Fossen 2021, thm 3.2)."""
     a = mass[:3] @ nu            # M11 v + M12 omega
@@ -238,12 +226,7 @@ def state_derivative(state: np.ndarray, f_cmd: np.ndarray, t: float, m_rb, m_a, 
            - restoring(r_wb, weight, buoyancy, cg, cb) + m_a @ dnu_c)
     out = np.empty(state.shape[0])
     out[:3] = dp
-    cx, sx = math.cos(theta[0]), math.sin(theta[0])
-    cy, ty = math.cos(theta[1]), math.tan(theta[1])
-    p, q, r = nu[3], nu[4], nu[5]
-    out[3] = p + (sx * q + cx * r) * ty
-    out[4] = cx * q - sx * r
-    out[5] = (sx * q + cx * r) / cy
+    euler_rates(theta, nu[3:], out[3:6])
     out[6:12] = m_inv @ rhs
     for i in range(f.shape[0]):
         out[12 + i] = 0.0 if lag[i] <= 0.0 else (f_cmd[i] - f[i]) / lag[i]

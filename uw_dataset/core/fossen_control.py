@@ -29,8 +29,9 @@ from numba import njit
 from uw_dataset.config.fossen import FossenControllerConfig
 from uw_dataset.core import waypoints as wp
 from uw_dataset.core.controller import lqr
+from uw_dataset.core.euler_jit import rotation
 from uw_dataset.core.fossen import (FossenModel, coriolis_times, current_at, restoring,
-                                    rk4_step, rotation, state_derivative)
+                                    rk4_step, state_derivative)
 from uw_dataset.base.rotations import body_rates, euler_xyz_matrix
 from uw_dataset.errors import ConfigError
 

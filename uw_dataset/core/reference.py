@@ -27,7 +27,8 @@ from pathlib import Path
 import numpy as np
 from numba import njit
 
-from uw_dataset.base.timebase import NS_PER_S
+from uw_dataset.base.timebase import NS_PER_S, stamp_ns
+from uw_dataset.core.euler_jit import euler_rates, rotation
 from uw_dataset.errors import ConfigError
 
 __all__ = ['PILOT_HEADER', 'PilotSchedule', 'read_pilot', 'format_pilot_row',
@@ -84,7 +85,7 @@ def read_pilot(path: str | Path, sim_hz: int) -> PilotSchedule:
         if not all(math.isfinite(v) for v in setpoint):
             raise _fail(path, number, 'setpoint not finite')
         step = int(round(stamp * sim_hz / NS_PER_S))
-        if stamp < 0 or (step * NS_PER_S + sim_hz // 2) // sim_hz != stamp:
+        if stamp < 0 or stamp_ns(step, sim_hz) != stamp:
             raise _fail(path, number, f'stamp {stamp} ns is not on the {sim_hz} Hz sim grid')
         if steps and step <= steps[-1]:
             raise _fail(path, number, f'stamp {stamp} ns is not after the previous row\'s '
@@ -102,23 +103,18 @@ def format_pilot_row(stamp_ns: int, setpoint: np.ndarray) -> str:
 @njit(cache=True)
 def _integrate(pose: np.ndarray, setpoints: np.ndarray, dt: float, ref_pose: np.ndarray,
                ref_vel: np.ndarray) -> None:
+    rates = np.empty(3)
     for k in range(setpoints.shape[0]):
         for i in range(6):
             ref_pose[k, i] = pose[i]
             ref_vel[k, i] = setpoints[k, i]
-        cx, sx = math.cos(pose[3]), math.sin(pose[3])
-        cy, sy = math.cos(pose[4]), math.sin(pose[4])
-        cz, sz = math.cos(pose[5]), math.sin(pose[5])
-        u, v, w = setpoints[k, 0], setpoints[k, 1], setpoints[k, 2]
-        p, q, r = setpoints[k, 3], setpoints[k, 4], setpoints[k, 5]
-        pose[0] += dt * (cz * cy * u + (cz * sy * sx - sz * cx) * v
-                         + (cz * sy * cx + sz * sx) * w)
-        pose[1] += dt * (sz * cy * u + (sz * sy * sx + cz * cx) * v
-                         + (sz * sy * cx - cz * sx) * w)
-        pose[2] += dt * (-sy * u + cy * sx * v + cy * cx * w)
-        pose[3] += dt * (p + (sx * q + cx * r) * sy / cy)
-        pose[4] += dt * (cx * q - sx * r)
-        pose[5] += dt * ((sx * q + cx * r) / cy)
+        r_wb = rotation(pose[3:6])
+        euler_rates(pose[3:6], setpoints[k, 3:6], rates)
+        for i in range(3):
+            pose[i] += dt * (r_wb[i, 0] * setpoints[k, 0] + r_wb[i, 1] * setpoints[k, 1]
+                             + r_wb[i, 2] * setpoints[k, 2])
+        for i in range(3):
+            pose[3 + i] += dt * rates[i]
 
 
 class VelocityReference:

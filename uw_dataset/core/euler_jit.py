@@ -1,0 +1,41 @@
+# Copyright 2026 uw_dataset developers
+# Licensed under the Apache License, Version 2.0
+"""The Euler-angle kinematics of base.rotations for compiled loops (numba).
+
+R = Rz Ry Rx of theta = [roll, pitch, yaw] (base.rotations.euler_xyz_matrix) and the
+Euler rates of a body angular velocity, dtheta/dt = T(theta) omega_B (the inverse of the
+E(theta) that base.rotations.body_rates applies). Shared by the Fossen vehicle and the
+velocity reference, which integrate them per sim step.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+__all__ = ['rotation', 'euler_rates']
+
+
+@njit(cache=True)
+def rotation(theta: np.ndarray) -> np.ndarray:
+    """R = Rz Ry Rx of three Euler angles (as base.rotations.euler_xyz_matrix)."""
+    cx, sx = math.cos(theta[0]), math.sin(theta[0])
+    cy, sy = math.cos(theta[1]), math.sin(theta[1])
+    cz, sz = math.cos(theta[2]), math.sin(theta[2])
+    r = np.empty((3, 3))
+    r[0, 0], r[0, 1], r[0, 2] = cz * cy, cz * sy * sx - sz * cx, cz * sy * cx + sz * sx
+    r[1, 0], r[1, 1], r[1, 2] = sz * cy, sz * sy * sx + cz * cx, sz * sy * cx - cz * sx
+    r[2, 0], r[2, 1], r[2, 2] = -sy, cy * sx, cy * cx
+    return r
+
+
+@njit(cache=True)
+def euler_rates(theta: np.ndarray, omega: np.ndarray, out: np.ndarray) -> None:
+    """Write dtheta/dt = T(theta) omega_B into ``out`` (3,)."""
+    cx, sx = math.cos(theta[0]), math.sin(theta[0])
+    cy, ty = math.cos(theta[1]), math.tan(theta[1])
+    p, q, r = omega[0], omega[1], omega[2]
+    out[0] = p + (sx * q + cx * r) * ty
+    out[1] = cx * q - sx * r
+    out[2] = (sx * q + cx * r) / cy
