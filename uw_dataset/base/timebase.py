@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ['NS_PER_S', 'stamps_ns', 'decimation', 'divides', 'format_duration']
+__all__ = ['NS_PER_S', 'stamps_ns', 'stamp_ns', 'decimation', 'divides', 'format_duration']
 
 NS_PER_S = 1_000_000_000
 
@@ -18,6 +18,11 @@ def stamps_ns(count: int, sim_hz: int) -> np.ndarray:
     """
     k = np.arange(count, dtype=np.int64)
     return (k * NS_PER_S + sim_hz // 2) // sim_hz
+
+
+def stamp_ns(step: int, sim_hz: int) -> int:
+    """Return the stamp of one sim step (the same integer rounding as :func:`stamps_ns`)."""
+    return (int(step) * NS_PER_S + sim_hz // 2) // sim_hz
 
 
 def decimation(sim_hz: int, rate_hz: float) -> int:

@@ -18,10 +18,9 @@ from typing import Any
 from uw_dataset.config.reader import Section
 from uw_dataset.errors import ConfigError
 
-__all__ = ['ReferenceConfig', 'parse_reference', 'reference_to_dict', 'WAYPOINTS']
+__all__ = ['ReferenceConfig', 'parse_reference', 'reference_to_dict']
 
 REFERENCE_KINDS = ('waypoints', 'velocity')
-WAYPOINTS = None
 
 
 @dataclasses.dataclass(frozen=True)

@@ -21,7 +21,7 @@ from typing import IO
 import numpy as np
 
 from uw_dataset.config.reference import ReferenceConfig
-from uw_dataset.config.scenario import dump_scenario_yaml, load_scenario
+from uw_dataset.config.scenario import dump_scenario_yaml
 from uw_dataset.core.reference import PILOT_HEADER, format_pilot_row
 from uw_dataset.errors import UwDatasetError
 from uw_dataset.io.output import atomic_write_text
@@ -76,7 +76,7 @@ class TeleopBridge(UwNode):
             return
         self._stream.close()
         self._stream = None
-        scenario = load_scenario(self.params.scenario)
+        scenario = self.scenario
         vehicles = list(scenario.vehicles)
         reference = ReferenceConfig(kind='velocity', file=str(self.path.resolve()),
                                     sha256=hashlib.sha256(self.path.read_bytes()).hexdigest())

@@ -29,7 +29,7 @@ import rclpy
 from uw_dataset.core.live import LockstepGate, Pacer, ground_truth_step
 from uw_dataset.base.rotations import body_rates, euler_xyz_matrix, matrix_quaternion_wxyz
 from uw_dataset.core.simulate import make_stepper
-from uw_dataset.base.timebase import stamps_ns
+from uw_dataset.base.timebase import stamp_ns, stamps_ns
 from uw_dataset.io.bag import messages as rm
 from uw_dataset.nodes._common import (ACK_TOPIC, END_TOPIC, LATCHED_QOS, PILOT_TOPIC,
                                       RECORD_QOS, SETPOINT_TOPIC, STATE_TOPIC, STATE_TYPE, UwNode,
@@ -180,7 +180,7 @@ class VehicleSimulator(UwNode):
         rclpy.try_shutdown()
 
     def _stamp(self, step: int) -> int:
-        return int(stamps_ns(step + 1, self.scenario.rates.sim_hz)[step])
+        return stamp_ns(step, self.scenario.rates.sim_hz)
 
     def _publish(self, first: int, rows: np.ndarray) -> None:
         stamps = stamps_ns(first + rows.shape[0], self.scenario.rates.sim_hz)[first:]

@@ -33,19 +33,26 @@ def _velocity_covariance(beams: np.ndarray, used: np.ndarray, sigma: float) -> n
     return (sigma ** 2 * np.linalg.inv(d.T @ d)).ravel()
 
 
+def _ping_noise(row: np.ndarray, beams: np.ndarray, doc: dict) -> tuple[float, np.ndarray]:
+    """Beam velocity sigma of a ping and its velocity covariance (row-major 3x3)."""
+    mode, beam_v = int(row[4]), row[10:14]
+    used = row[6:10] >= 0 if mode == 1 else np.ones(4, bool)
+    sigma = float(doc.get('velocity_noise_fraction', 0.0)) * float(np.mean(np.abs(beam_v))) \
+        + float(doc.get('velocity_noise_m_s', 0.0))
+    return sigma, _velocity_covariance(beams, used, sigma) if mode else np.full(9, -1.0)
+
+
 def _dvl_msg(f: rm.MessageFactory, row: np.ndarray, frame: str, beams: np.ndarray,
              doc: dict) -> Any:
     velocity, mode, altitude = row[1:4], int(row[4]), float(row[5])
     ranges, beam_v = row[6:10], row[10:14]
     locked = ranges >= 0
-    used = locked if mode == 1 else np.ones(4, bool)
-    sigma = float(doc.get('velocity_noise_fraction', 0.0)) * float(np.mean(np.abs(beam_v))) \
-        + float(doc.get('velocity_noise_m_s', 0.0))
+    sigma, covariance = _ping_noise(row, beams, doc)
     range_var = float(doc.get('range_noise_m', 0.0)) ** 2
     return f.make(
         'marine_acoustic_msgs/msg/Dvl', header=rm.header(f, int(row[0]), frame),
         velocity_mode=mode, dvl_type=0, velocity=rm.vector(f, velocity),
-        velocity_covar=_velocity_covariance(beams, used, sigma) if mode else np.full(9, -1.0),
+        velocity_covar=covariance,
         altitude=altitude, course_gnd=float(np.arctan2(velocity[1], velocity[0])),
         speed_gnd=float(np.hypot(velocity[0], velocity[1])),
         num_good_beams=int(locked.sum()), sound_speed=SOUND_SPEED_M_S,
@@ -75,8 +82,7 @@ def dvl_items(f: rm.MessageFactory, rows: np.ndarray, doc: dict, topic: str, fra
            for r in rows)
 
     def twist(r: np.ndarray) -> Any:
-        msg = _dvl_msg(f, r, frame, beams, doc)
-        return _twist_msg(f, r, frame, np.maximum(np.asarray(msg.velocity_covar), 0.0))
+        return _twist_msg(f, r, frame, np.maximum(_ping_noise(r, beams, doc)[1], 0.0))
     twists = ((int(r[0]), order + 1, f'{topic}/twist', functools.partial(twist, r))
               for r in rows if int(r[4]) != 0)
     return dvl, twists
