@@ -24,10 +24,14 @@ __all__ = ['sensor_rng', 'quantise', 'imu_noise', 'ImuNoiseStream', 'white_noise
            'vector_noise']
 
 
-def sensor_rng(seed: int, vehicle_id: str, sensor_name: str) -> np.random.Generator:
-    """Return an independent, reproducible random stream per (seed, vehicle, sensor)."""
+def sensor_rng(seed: int, vehicle_id: str, sensor_name: str, *stream: int
+               ) -> np.random.Generator:
+    """Return an independent, reproducible random stream per (seed, vehicle, sensor).
+
+    ``stream`` (e.g. a ping index) splits a sensor into independent sub-streams.
+    """
     key = zlib.crc32(f'{vehicle_id}/{sensor_name}'.encode())
-    return np.random.default_rng(np.random.SeedSequence([seed, key]))
+    return np.random.default_rng(np.random.SeedSequence([seed, key, *stream]))
 
 
 def quantise(values: np.ndarray, resolution: float) -> np.ndarray:

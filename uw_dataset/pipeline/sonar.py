@@ -27,6 +27,7 @@ import numpy as np
 
 from uw_dataset.base.timebase import decimation
 from uw_dataset.config.nav_sensors import SonarConfig
+from uw_dataset.core.noise import sensor_rng
 from uw_dataset.core.sensors import body_kinematics, sensor_motion
 from uw_dataset.core.sonar import sonar_image, sonar_rays
 from uw_dataset.errors import ConfigError
@@ -41,8 +42,7 @@ LOG = logging.getLogger(__name__)
 
 def ping_rng(seed: int, vehicle_id: str, name: str, index: int) -> np.random.Generator:
     """Return the noise generator of one ping (a function of seed, sensor and ping index)."""
-    key = int.from_bytes(f'{vehicle_id}/{name}'.encode()[:8].ljust(8, b'\0'), 'little')
-    return np.random.default_rng(np.random.SeedSequence([seed, key, index]))
+    return sensor_rng(seed, vehicle_id, name, index)
 
 
 def fan_image(cfg: SonarConfig, polar: np.ndarray, height_px: int = 400) -> np.ndarray:
