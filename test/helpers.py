@@ -110,6 +110,25 @@ def _messages(bag) -> dict[str, tuple[str, list]]:
     return out
 
 
+def _tf_static(messages: list) -> dict:
+    return {t['child_frame_id']: t for m in messages for t in m['transforms']}
+
+
+def assert_live_equals_offline(live_bag, offline_bag) -> None:
+    """Every topic of the offline bag is in the live one, same count, values to 1e-12."""
+    live, ours = _messages(live_bag), _messages(offline_bag)
+    assert set(ours) <= set(live), sorted(set(ours) - set(live))
+    for topic, (msgtype, messages) in ours.items():
+        assert live[topic][0] == msgtype, topic
+        assert len(live[topic][1]) == len(messages), (topic, len(live[topic][1]),
+                                                      len(messages))
+        if topic == '/tf_static':           # the same transforms, in another order
+            _assert_same(_tf_static(messages), _tf_static(live[topic][1]), topic)
+            continue
+        for i, (a, b) in enumerate(zip(messages, live[topic][1])):
+            _assert_same(a, b, f'{topic}[{i}]')
+
+
 def assert_same_bags(first_bag, second_bag) -> None:
     """Both bags hold the same topics, types and messages (floats to 1e-12)."""
     first, second = _messages(first_bag), _messages(second_bag)

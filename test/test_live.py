@@ -101,6 +101,37 @@ def test_stream_completeness_knows_when_every_stream_reached_a_step():
     assert done.complete_until() == 104 and done.missing(100) == []
 
 
+def test_a_sparse_stream_is_complete_up_to_its_first_announced_sample_not_received():
+    """A DVL's twist exists only with a fix: the Dvl message announces it, in either order."""
+    from uw_dataset.core.live import StreamCompleteness
+    done = StreamCompleteness({'/dvl0': 100}, sparse=('/dvl0/twist',))
+    done.received('/dvl0', 0)
+    done.expect('/dvl0/twist', 0)
+    assert done.complete_until() == -1 and done.missing(0) == ['/dvl0/twist']
+    done.received('/dvl0/twist', 0)
+    assert done.complete_until() == 99
+    done.received('/dvl0', 100)                    # no fix at 100: no twist is owed
+    assert done.complete_until() == 199
+    done.received('/dvl0/twist', 200)              # the twist overtook its Dvl message
+    done.received('/dvl0', 200)
+    done.expect('/dvl0/twist', 200)
+    assert done.complete_until() == 299 and done.missing(200) == []
+    done.received('/dvl0', 300)
+    done.expect('/dvl0/twist', 300)
+    assert done.complete_until() == 299 and done.missing(300) == ['/dvl0/twist']
+
+
+def test_suite_nodes_add_the_acoustic_nodes_only_for_their_sensors():
+    from uw_dataset.core.live import suite_nodes
+    nodes, peers = suite_nodes(live_scenario(1.0))
+    assert 'dvl_simulator' not in nodes and 'sonar_simulator' not in nodes
+    assert nodes[-1] == 'vehicle_simulator' and 'vehicle_simulator' not in peers
+    sonar = scenario([[0, 0, 0, 0, 0, 0], [1, 0, 0, 0, 0, 0]],
+                     extra={'sensors': {'sonar': [{}], 'altimeter': [{}]}})
+    nodes, peers = suite_nodes(sonar)
+    assert {'dvl_simulator', 'sonar_simulator'} <= set(peers) & set(nodes)
+
+
 def test_live_without_rclpy_is_one_line_naming_the_install(tmp_path, capsys, monkeypatch):
     import importlib.util
 

@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from helpers import _assert_same, _messages, live_scenario
+from helpers import assert_live_equals_offline, live_scenario
 from uw_dataset.cli.main import main
 from uw_dataset.config.scenario import dump_scenario_yaml
 
@@ -40,25 +40,6 @@ def offline(tmp_path_factory) -> tuple[Path, Path]:
     assert main(['-q', 'simulate', str(path), '-o', str(root / 'out')]) == 0
     assert main(['-q', 'bag', str(root / 'out')]) == 0
     return path, root / 'out'
-
-
-def _tf_static(messages: list) -> dict:
-    return {t['child_frame_id']: t for m in messages for t in m['transforms']}
-
-
-def assert_live_equals_offline(live_bag: Path, offline_bag: Path) -> None:
-    """Every topic of the offline bag is in the live one, same count, values to 1e-12."""
-    live, ours = _messages(live_bag), _messages(offline_bag)
-    assert set(ours) <= set(live), sorted(set(ours) - set(live))
-    for topic, (msgtype, messages) in ours.items():
-        assert live[topic][0] == msgtype, topic
-        assert len(live[topic][1]) == len(messages), (topic, len(live[topic][1]),
-                                                      len(messages))
-        if topic == '/tf_static':           # the same transforms, in another order
-            _assert_same(_tf_static(messages), _tf_static(live[topic][1]), topic)
-            continue
-        for i, (a, b) in enumerate(zip(messages, live[topic][1])):
-            _assert_same(a, b, f'{topic}[{i}]')
 
 
 def _nodes(path: Path, out: Path) -> list:

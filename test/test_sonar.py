@@ -136,3 +136,25 @@ def test_bag_holds_projected_sonar_images_decoded_by_rosbags_and_mcap(dataset):
         decoded = [m for _, _, _, m in reader.iter_decoded_messages(topics=['/sonar0'])]
     assert len(decoded) == 3 and decoded[0].image.beam_count == 512
     assert bytes(decoded[0].image.data) == bytes(first.image.data)
+
+
+def test_convert_turns_the_sonar_topic_back_into_its_folder(dataset, tmp_path):
+    """bag -> EuRoC: the 16-bit pings value for value, the geometry and the mount."""
+    from uw_dataset.io.opencv_yaml import node_matrix, read_opencv_yaml
+    if not (dataset / 'bag').exists():
+        assert main(['-q', 'bag', str(dataset)]) == 0
+    assert main(['-q', 'convert', str(dataset / 'bag'), str(tmp_path / 'back')]) == 0
+    ours, back = dataset / 'mav0' / 'sonar0', tmp_path / 'back' / 'mav0' / 'sonar0'
+    assert (back / 'data.csv').read_text() == (ours / 'data.csv').read_text()
+    for png in sorted((ours / 'data').glob('*.png')):
+        assert np.array_equal(cv2.imread(str(back / 'data' / png.name), cv2.IMREAD_UNCHANGED),
+                              cv2.imread(str(png), cv2.IMREAD_UNCHANGED)), png.name
+    a, b = read_opencv_yaml(ours / 'sensor.yaml'), read_opencv_yaml(back / 'sensor.yaml')
+    assert (b['beams'], b['bins']) == (a['beams'], a['bins'])
+    for key in ('min_range_m', 'max_range_m', 'bin_m', 'horizontal_fov_deg',
+                'vertical_fov_deg', 'rate_hz'):           # ranges, beam widths: float32
+        assert b[key] == pytest.approx(a[key], rel=1e-6, abs=1e-6), key
+    np.testing.assert_allclose(node_matrix(b['beam_azimuths_rad']),
+                               node_matrix(a['beam_azimuths_rad']), atol=1e-12)
+    np.testing.assert_allclose(node_matrix(b['T_base_link_S']), node_matrix(a['T_base_link_S']),
+                               atol=1e-12)

@@ -28,7 +28,8 @@ from uw_dataset.base.timebase import NS_PER_S, decimation, divides
 from uw_dataset.config.scenario import Scenario
 from uw_dataset.errors import ConfigError
 
-__all__ = ['Decimator', 'Pacer', 'LockstepGate', 'NodeParameters', 'parse_node_parameters',
+__all__ = ['suite_nodes', 'Decimator', 'Pacer', 'LockstepGate', 'NodeParameters',
+           'parse_node_parameters',
            'ground_truth_step', 'StreamCompleteness', 'DEFAULT_WINDOW_STEPS']
 
 DEFAULT_WINDOW_STEPS = 4000
@@ -109,9 +110,27 @@ def ground_truth_step(scenario: Scenario, vehicle: int = 0) -> int:
     sim_hz = scenario.rates.sim_hz
     sensors = scenario.vehicles[vehicle].sensors
     rates = [s.rate_hz for s in list(sensors.imus) + list(sensors.pressures)
-             + list(sensors.cameras)]
+             + list(sensors.cameras) + list(sensors.magnetometers) + list(sensors.dvls)
+             + list(sensors.altimeters) + list(sensors.sonars)]
     steps = [decimation(sim_hz, r) for r in rates] or [1]
     return int(reduce(math.gcd, steps))
+
+
+def suite_nodes(scenario: Scenario) -> tuple[tuple[str, ...], tuple[str, ...]]:
+    """Return the nodes a run of vehicle 0 needs (vehicle last) and its lockstep peers.
+
+    The six of every run; ``dvl_simulator`` when the vehicle has a DVL or an altimeter,
+    ``sonar_simulator`` with a sonar, ``teleop_bridge`` when it is piloted.
+    """
+    sensors = scenario.vehicles[0].sensors
+    acoustic = ('dvl_simulator',) * bool(sensors.dvls or sensors.altimeters) \
+        + ('sonar_simulator',) * bool(sensors.sonars)
+    peers = ('imu_simulator', 'pressure_simulator', 'camera_publisher') + acoustic \
+        + ('recorder',)
+    piloted = ('teleop_bridge',) * (scenario.vehicles[0].reference is not None)
+    nodes = ('recorder', 'waypoint_publisher', 'imu_simulator', 'pressure_simulator',
+             'camera_publisher') + acoustic + piloted + ('vehicle_simulator',)
+    return nodes, peers
 
 
 class StreamCompleteness:
@@ -119,34 +138,51 @@ class StreamCompleteness:
 
     ``complete_until()`` is the last sim step up to which every stream has
     delivered all its samples: a stream whose last sample is step L and which
-    samples every d steps holds everything up to L + d - 1.
+    samples every d steps holds everything up to L + d - 1. A sparse stream (a
+    DVL's twist, sent only with a fix) has the samples another stream announces
+    (``expect``): it is complete up to just before its earliest announced sample
+    not yet received (either may arrive first).
     """
 
-    def __init__(self, steps: dict[str, int | None]) -> None:
+    def __init__(self, steps: dict[str, int | None], sparse: tuple[str, ...] = ()) -> None:
         self.steps = dict(steps)            # topic -> decimation (None: once, latched)
         self.last: dict[str, int] = {}
+        self.pending: dict[str, set[int]] = {t: set() for t in sparse}
+        self._early: dict[str, set[int]] = {t: set() for t in sparse}
+
+    def expect(self, topic: str, step: int) -> None:
+        """Announce that sparse stream ``topic`` has a sample at ``step``."""
+        if step in self._early[topic]:
+            self._early[topic].discard(step)
+        else:
+            self.pending[topic].add(step)
 
     def received(self, topic: str, step: int) -> None:
         """Record a sample of ``topic`` at sim step ``step``."""
-        if topic in self.steps:
+        if topic in self.pending:
+            if step in self.pending[topic]:
+                self.pending[topic].discard(step)
+            else:
+                self._early[topic].add(step)
+        elif topic in self.steps:
             self.last[topic] = max(self.last.get(topic, -1), step)
 
     def complete_until(self) -> int:
         """Last sim step for which every stream is complete (-1 before any)."""
-        if not self.steps:
-            return 2 ** 62
-        ends = []
+        ends = [2 ** 62]
         for topic, step in self.steps.items():
             if topic not in self.last:
                 return -1
             ends.append(2 ** 62 if step is None else self.last[topic] + step - 1)
+        ends += [min(p) - 1 for p in self.pending.values() if p]
         return min(ends)
 
     def missing(self, final_step: int) -> list[str]:
         """Streams not yet complete up to ``final_step``."""
-        return sorted(t for t, step in self.steps.items()
-                      if t not in self.last or (step is not None
-                                                and self.last[t] + step - 1 < final_step))
+        return sorted([t for t, step in self.steps.items()
+                       if t not in self.last or (step is not None
+                                                 and self.last[t] + step - 1 < final_step)]
+                      + [t for t, p in self.pending.items() if p and min(p) <= final_step])
 
 
 @dataclasses.dataclass(frozen=True)

@@ -21,7 +21,7 @@ import numpy as np
 from uw_dataset.config.sensors import ImuConfig
 
 __all__ = ['sensor_rng', 'quantise', 'imu_noise', 'ImuNoiseStream', 'white_noise',
-           'vector_noise']
+           'vector_noise', 'VectorNoiseStream']
 
 
 def sensor_rng(seed: int, vehicle_id: str, sensor_name: str, *stream: int
@@ -117,10 +117,30 @@ def vector_noise(clean: np.ndarray, rate_hz: float, noise_density: float, random
     Returns:
         (noisy, bias), each (N, 3).
     """
-    n = clean.shape[0]
-    dt = 1.0 / rate_hz
-    draws = rng.standard_normal((n, 6))
-    steps = random_walk * np.sqrt(dt) * draws[:, 3:6]
-    steps[0] = 0.0
-    bias = np.asarray(initial_bias, dtype=float) + np.cumsum(steps, axis=0)
-    return clean + bias + noise_density * np.sqrt(rate_hz) * draws[:, 0:3], bias
+    return VectorNoiseStream(rate_hz, noise_density, random_walk, initial_bias, rng).apply(clean)
+
+
+class VectorNoiseStream:
+    """:func:`vector_noise` batch by batch (the live nodes): same draws, same bias walk."""
+
+    def __init__(self, rate_hz: float, noise_density: float, random_walk: float,
+                 initial_bias: np.ndarray, rng: np.random.Generator) -> None:
+        self.rate_hz = rate_hz
+        self.noise_density = noise_density
+        self.random_walk = random_walk
+        self.rng = rng
+        self._bias = np.asarray(initial_bias, dtype=float)
+        self._started = False
+
+    def apply(self, clean: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Return (noisy, bias) of the next (N, 3) clean samples."""
+        n = clean.shape[0]
+        draws = self.rng.standard_normal((n, 6))
+        steps = self.random_walk * np.sqrt(1.0 / self.rate_hz) * draws[:, 3:6]
+        if n and not self._started:         # b[0] is the initial bias: no step before it
+            steps[0] = 0.0
+            self._started = True
+        bias = self._bias + np.cumsum(steps, axis=0)
+        if n:
+            self._bias = bias[-1].copy()
+        return clean + bias + self.noise_density * np.sqrt(self.rate_hz) * draws[:, 0:3], bias

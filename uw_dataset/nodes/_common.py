@@ -185,9 +185,17 @@ class UwNode(Node):
     def sensor_mounts(self) -> list:
         """(frame, is_camera, pose in base_link) of every sensor, for /tf_static."""
         sensors = self.spec.sensors
-        return ([(self.frame(s.name), False, s.mount.matrix) for s in sensors.imus]
-                + [(self.frame(s.name), False, s.mount.matrix) for s in sensors.pressures]
+        plain = (list(sensors.imus) + list(sensors.pressures) + list(sensors.magnetometers)
+                 + list(sensors.dvls) + list(sensors.altimeters) + list(sensors.sonars))
+        return ([(self.frame(s.name), False, s.mount.matrix) for s in plain]
                 + [(self.frame(s.name), True, s.mount.matrix) for s in sensors.cameras])
+
+    def static_transforms(self, f: Any) -> list:
+        """/tf_static of this vehicle: every mount, and each sonar's message frame."""
+        from uw_dataset.io.bag import messages as rm
+        from uw_dataset.io.bag.acoustic import sonar_frame_transform
+        return rm.static_transforms(f, 0, self.frame('base_link'), self.sensor_mounts()) + [
+            sonar_frame_transform(f, 0, self.frame(s.name)) for s in self.spec.sensors.sonars]
 
     def frame(self, name: str) -> str:
         """Frame id, prefixed with the vehicle when the scenario has several."""

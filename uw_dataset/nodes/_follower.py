@@ -9,13 +9,23 @@ from __future__ import annotations
 
 import numpy as np
 
+import dataclasses
+import math
+from functools import reduce
+
+from uw_dataset.base.timebase import decimation
 from uw_dataset.core.live import Decimator
 from uw_dataset.base.rotations import quaternion_wxyz_matrix
 from uw_dataset.core.sensors import BodyKinematics
 from uw_dataset.nodes._common import (STATE_TOPIC, STATE_TYPE, LockstepPeer, UwNode,
                                       stamp_ns_of)
 
-__all__ = ['StateFollower']
+__all__ = ['StateFollower', 'common_rate_hz']
+
+
+def common_rate_hz(sim_hz: int, rates_hz: list[float]) -> float:
+    """Return the rate whose samples include those of every rate given (gcd of the decimations)."""
+    return sim_hz / reduce(math.gcd, [decimation(sim_hz, r) for r in rates_hz])
 
 
 class StateFollower(LockstepPeer, UwNode):
@@ -65,6 +75,15 @@ class StateFollower(LockstepPeer, UwNode):
                               velocity_m_s=np.einsum('nij,nj->ni', r, rows[:, 7:10]),
                               accel_m_s2=np.einsum('nij,nj->ni', r, rows[:, 13:16]),
                               omega_b=rows[:, 10:13], domega_b=rows[:, 16:19])
+
+    def samples_of(self, kin: BodyKinematics, rate_hz: float
+                   ) -> tuple[BodyKinematics, np.ndarray]:
+        """Return the samples of a batch a ``rate_hz`` sensor takes, and their sample indices."""
+        step = decimation(self.scenario.rates.sim_hz, rate_hz)
+        steps = np.array([self.decimator.step_of(int(s)) for s in kin.stamps_ns], dtype=np.int64)
+        keep = steps % step == 0
+        return (BodyKinematics(**{f.name: getattr(kin, f.name)[keep]
+                                  for f in dataclasses.fields(kin)}), steps[keep] // step)
 
     def rate_hz(self) -> float:
         """Sample rate of this node's sensor (a divisor of sim_hz)."""

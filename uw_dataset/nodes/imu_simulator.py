@@ -1,20 +1,21 @@
 # Copyright 2026 uw_dataset developers
 # Licensed under the Apache License, Version 2.0
-"""``imu_simulator``: sensor_msgs/Imu of every IMU of the vehicle, configured and clean.
+"""``imu_simulator``: sensor_msgs/Imu of every IMU, MagneticField of every magnetometer.
 
-The same model (core.sensors.imu_clean) and the same noise sequence
-(core.noise.ImuNoiseStream, seeded per vehicle and sensor) as the offline CLI.
-All IMUs of a vehicle are sampled at imu0's rate.
+The same models (core.sensors.imu_clean, magnetic_field_clean) and the same noise
+sequences (core.noise.ImuNoiseStream and VectorNoiseStream, seeded per vehicle and
+sensor) as the offline CLI. All IMUs of a vehicle are sampled at imu0's rate, each
+magnetometer at its own; each publishes its configured and its ``_clean`` stream.
 """
 from __future__ import annotations
 
 import numpy as np
 
-from uw_dataset.core.noise import ImuNoiseStream, sensor_rng
-from uw_dataset.core.sensors import imu_clean
+from uw_dataset.core.noise import ImuNoiseStream, VectorNoiseStream, quantise, sensor_rng
+from uw_dataset.core.sensors import imu_clean, magnetic_field_clean, sensor_motion
 from uw_dataset.io.bag import messages as rm
 from uw_dataset.nodes._common import run_node, set_stamp, set_vector
-from uw_dataset.nodes._follower import StateFollower
+from uw_dataset.nodes._follower import StateFollower, common_rate_hz
 
 __all__ = ['ImuSimulator', 'main']
 
@@ -42,14 +43,45 @@ class ImuSimulator(StateFollower):
                                       f'{self.prefix}/{cfg.name}', self.sensor_qos), noisy,
                 self.create_publisher(f.cls('sensor_msgs/msg/Imu'),
                                       f'{self.prefix}/{cfg.name}_clean', self.sensor_qos), clean))
+        self._mags = [(cfg, VectorNoiseStream(cfg.rate_hz, cfg.noise_density_t, cfg.random_walk_t,
+                                              np.array(cfg.hard_iron_t), sensor_rng(
+                                                  self.scenario.seed, self.spec.id, cfg.name)),
+                       *self._mag_pair(cfg))
+                      for cfg in self.spec.sensors.magnetometers]
+
+    def _mag_pair(self, cfg) -> tuple:
+        """Return (publisher, kept message) of a magnetometer's configured and clean stream."""
+        f, frame = self.factory, self.frame(cfg.name)
+        variance = cfg.noise_density_t ** 2 * cfg.rate_hz
+        return tuple(x for suffix, var in (('', variance), ('_clean', 0.0))
+                     for x in (self.create_publisher(f.cls('sensor_msgs/msg/MagneticField'),
+                                                     f'{self.prefix}/{cfg.name}{suffix}',
+                                                     self.sensor_qos),
+                               rm.magnetic_field_msg(f, 0, frame, np.zeros(3), var)))
 
     def rate_hz(self) -> float:
-        """Return imu0's rate."""
-        return self.spec.sensors.imus[0].rate_hz
+        """Return the rate holding imu0's and every magnetometer's samples."""
+        sensors = self.spec.sensors
+        return common_rate_hz(self.scenario.rates.sim_hz, [sensors.imus[0].rate_hz] + [
+            m.rate_hz for m in sensors.magnetometers])
 
     def on_states(self, stamps_ns, kin) -> None:
-        """Publish a batch of samples of every IMU."""
+        """Publish a batch of samples of every IMU and magnetometer."""
+        self._publish_imus(self.samples_of(kin, self.spec.sensors.imus[0].rate_hz)[0])
+        field_w = np.array(self.scenario.environment.field.vector_t)
+        for cfg, noise, pub, msg, pub_clean, clean_msg in self._mags:
+            motion = sensor_motion(self.samples_of(kin, cfg.rate_hz)[0], cfg.mount)
+            clean = magnetic_field_clean(motion, field_w)
+            noisy = quantise(noise.apply(clean)[0], cfg.resolution_t)
+            for k, stamp in enumerate(motion.stamps_ns):
+                for m, p, value in ((msg, pub, noisy[k]), (clean_msg, pub_clean, clean[k])):
+                    set_stamp(m.header, int(stamp))
+                    set_vector(m.magnetic_field, value)
+                    p.publish(m)
+
+    def _publish_imus(self, kin) -> None:
         gravity = self.scenario.environment.gravity_m_s2
+        stamps_ns = kin.stamps_ns
         for cfg, noise, pub, noisy_msg, pub_clean, clean_msg in self._imus:
             gyro, accel = imu_clean(kin, cfg.mount, gravity)
             noisy_g, noisy_a, _, _ = noise.apply(gyro, accel)

@@ -58,6 +58,15 @@ def header_stamp_ns(data: bytes, msgtype: str) -> int | None:
     return sec * 1_000_000_000 + nanosec
 
 
+def dvl_has_fix(data: bytes) -> bool:
+    """Whether a CDR marine_acoustic_msgs/Dvl has a fix (velocity_mode, after the header)."""
+    if data[1] == 1:                                  # CDR_LE
+        frame_len = struct.unpack_from('<I', data, 12)[0]
+    else:
+        frame_len = struct.unpack_from('>I', data, 12)[0]
+    return data[16 + frame_len] != 0
+
+
 class Recorder(LockstepPeer, UwNode):
     """Record the live streams into a rosbag2 MCAP bag and an EuRoC folder."""
 
@@ -86,8 +95,13 @@ class Recorder(LockstepPeer, UwNode):
             self.bag.__exit__(type(exc), exc, None)     # no orphaned partial bag
             self._closed = True
             raise
+        self.twist_of = {f'{p}/{c.name}{suffix}': f'{p}/{c.name}{suffix}/twist'
+                         for p in (self.prefix,) for c in self.spec.sensors.dvls
+                         for suffix in ('', '_clean')}
         self.complete = StreamCompleteness({t: step for t, _, step in streams
-                                            if self.live_tf or t not in ('/tf', '/tf_static')})
+                                            if (self.live_tf or t not in ('/tf', '/tf_static'))
+                                            and t not in self.twist_of.values()},
+                                           sparse=tuple(self.twist_of.values()))
         self.sim_hz = self.scenario.rates.sim_hz
         self.init_lockstep()
         self.get_logger().info(f'recording {len(streams)} topics into {self.layout.bag}')
@@ -112,12 +126,32 @@ class Recorder(LockstepPeer, UwNode):
                 base = f'{p}/pressure{k if k else ""}'
                 streams += [(base, 'sensor_msgs/msg/FluidPressure', step),
                             (f'{base}_clean', 'sensor_msgs/msg/FluidPressure', step)]
+        streams += self._navigation_streams()
         self.cameras = {f'{p}/{c.name}/camera_info': c for c in sensors.cameras}
         if sensors.cameras:
             step = decimation(sim_hz, sensors.cameras[0].rate_hz)
             for cam in sensors.cameras:
                 streams += [(f'{p}/{cam.name}/camera_info', 'sensor_msgs/msg/CameraInfo', step),
                             (f'{p}/{cam.name}/pose', 'geometry_msgs/msg/PoseStamped', step)]
+        return streams
+
+    def _navigation_streams(self) -> list[tuple[str, str, int | None]]:
+        """Magnetometer, DVL (+ twist, sparse), altimeter and sonar streams."""
+        sensors, sim_hz = self.spec.sensors, self.scenario.rates.sim_hz
+        streams: list[tuple[str, str, int | None]] = []
+        for group, msgtype, clean in (
+                (sensors.magnetometers, 'sensor_msgs/msg/MagneticField', True),
+                (sensors.dvls, 'marine_acoustic_msgs/msg/Dvl', True),
+                (sensors.altimeters, 'sensor_msgs/msg/Range', True),
+                (sensors.sonars, 'marine_acoustic_msgs/msg/ProjectedSonarImage', False)):
+            for cfg in group:
+                step = decimation(sim_hz, cfg.rate_hz)
+                for suffix in ('', '_clean') if clean else ('',):
+                    topic = f'{self.prefix}/{cfg.name}{suffix}'
+                    streams.append((topic, msgtype, step))
+                    if msgtype.endswith('/Dvl'):
+                        streams.append((f'{topic}/twist',
+                                        'geometry_msgs/msg/TwistWithCovarianceStamped', step))
         return streams
 
     def _open_topics(self, streams: list) -> None:
@@ -135,8 +169,7 @@ class Recorder(LockstepPeer, UwNode):
                 LATCHED_QOS if latched else RECORD_QOS, raw=True))
         if not self.live_tf:
             f = self.bag_factory
-            self.bag.write('/tf_static', 0, rm.tf_msg(f, rm.static_transforms(
-                f, 0, self.frame('base_link'), self.sensor_mounts())))
+            self.bag.write('/tf_static', 0, rm.tf_msg(f, self.static_transforms(f)))
 
     def _stamp(self, topic: str, data: bytes) -> int:
         stamp = header_stamp_ns(data, self.types[topic])
@@ -157,7 +190,11 @@ class Recorder(LockstepPeer, UwNode):
         cam = self.cameras.get(topic)
         if cam is not None and self.params.render_folder:
             self._add_image(cam, stamp)
-        self.complete.received(topic, int(round(stamp * self.sim_hz / 1e9)))
+        step = int(round(stamp * self.sim_hz / 1e9))
+        twist = self.twist_of.get(topic)
+        if twist is not None and dvl_has_fix(data):
+            self.complete.expect(twist, step)
+        self.complete.received(topic, step)
         self.progress()
 
     def _write_tf(self, data: bytes) -> None:

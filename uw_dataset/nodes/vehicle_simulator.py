@@ -85,8 +85,7 @@ class VehicleSimulator(UwNode):
                                                 self.sensor_qos)
             self.pub_static = self.create_publisher(f.cls('tf2_msgs/msg/TFMessage'),
                                                     '/tf_static', LATCHED_QOS)
-            self.pub_static.publish(rm.tf_msg(f, rm.static_transforms(
-                f, 0, self.frame('base_link'), self.sensor_mounts())))
+            self.pub_static.publish(rm.tf_msg(f, self.static_transforms(f)))
         else:
             self.get_logger().info('tf2_msgs is not installed: /tf and /tf_static are not '
                                    'published live (the recorder writes them into the bag)')

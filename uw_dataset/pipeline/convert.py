@@ -271,6 +271,68 @@ def _write_altimeters(reader: Any, conns: list, mav: Path, mounts: dict,
         written[name] = len(stamps)
 
 
+_SONAR_TYPE = 'marine_acoustic_msgs/msg/ProjectedSonarImage'
+_SONAR_DTYPES = {0: np.uint8, 2: np.uint16}      # SonarImageData.DTYPE_UINT8 / _UINT16
+
+
+def _sonar_pixels(m: Any, topic: str) -> np.ndarray:
+    """Return the polar image (bins x beams) of a ProjectedSonarImage."""
+    image = m.image
+    if image.dtype not in _SONAR_DTYPES:
+        raise DatasetError(f'{topic}: sonar image dtype {image.dtype} has no PNG mapping '
+                           '(supported: 0 uint8, 2 uint16); leave the topic out with --topics')
+    order: Literal['<', '>'] = '>' if image.is_bigendian else '<'
+    dtype = np.dtype(_SONAR_DTYPES[image.dtype]).newbyteorder(order)
+    data = np.frombuffer(bytes(image.data), dtype=dtype)
+    beams, bins = int(image.beam_count), len(m.ranges)
+    if beams < 1 or data.size != beams * bins:
+        raise DatasetError(f'{topic}: sonar image of {data.size} values is not {bins} ranges x '
+                           f'{beams} beams')
+    return data.reshape(bins, beams).astype(_SONAR_DTYPES[image.dtype])
+
+
+def _sonar_fields(m: Any, pixels: np.ndarray, stamps: list[int]) -> list:
+    """sensor.yaml geometry of a sonar from its last message (io.bag.acoustic's inverse)."""
+    azimuths = np.array([np.arctan2(-d.y, d.z) for d in m.beam_directions])
+    ranges = np.asarray(m.ranges, dtype=float)
+    # the bin from the span of the (float32) centres, not one difference of them
+    bin_m = float(ranges[-1] - ranges[0]) / (ranges.size - 1) if ranges.size > 1 else 1.0
+    low = float(ranges[0]) - bin_m / 2
+    rx = np.asarray(m.ping_info.rx_beamwidths, dtype=float)
+    tx = np.asarray(m.ping_info.tx_beamwidths, dtype=float)
+    return [('rate_hz', _rate(stamps), ''), ('beams', int(pixels.shape[1]), ''),
+            ('bins', int(pixels.shape[0]), ''),
+            ('beam_azimuths_rad', matrix_node(azimuths[None]), 'left positive'),
+            ('horizontal_fov_deg', float(np.degrees(rx[0] * pixels.shape[1])) if rx.size
+             else 0.0, ''),
+            ('vertical_fov_deg', float(np.degrees(tx[0])) if tx.size else 0.0, ''),
+            ('min_range_m', low, ''), ('max_range_m', low + bin_m * pixels.shape[0], ''),
+            ('bin_m', bin_m, 'row r covers min_range_m + [r, r + 1) bin_m'),
+            ('intensity_scale', float(np.iinfo(pixels.dtype).max),
+             'png value = intensity x scale')]
+
+
+def _write_sonars(reader: Any, conns: list, mav: Path, mounts: dict, body_frame: str | None,
+                  rename: dict, written: dict[str, int]) -> None:
+    for conn in conns:
+        name = _folder_name(rename.get(conn.topic, conn.topic))
+        (mav / name / 'data').mkdir(parents=True, exist_ok=True)
+        stamps: list[int] = []
+        m, pixels = None, np.zeros((0, 0), np.uint16)
+        for m in _deserialized(reader, conn):
+            pixels = _sonar_pixels(m, conn.topic)
+            stamps.append(_stamp(m))
+            _write_png(mav / name / 'data' / f'{stamps[-1]}.png', pixels, conn.topic)
+        if m is None:
+            continue
+        write_image_list(mav / name, stamps)
+        # the message's frame is <sonar>_acoustic (z forward): the folder's is the sonar's
+        frame = m.header.frame_id.removesuffix('_acoustic')
+        _write_sensor_yaml(mav / name, 'sonar', mounts, frame if frame in mounts
+                           else m.header.frame_id, body_frame, _sonar_fields(m, pixels, stamps))
+        written[name] = len(stamps)
+
+
 _FOLDER_OF = {topic: folder for folder, topic in TOPIC_OF_FOLDER.items()}
 
 
@@ -412,6 +474,8 @@ def bag_to_euroc(src: Path, dst: Path, *, select: list[str] | None = None,
                     mav, mounts, body_frame, rename, written)
         _write_altimeters(reader, [c for c in keep if c.msgtype == 'sensor_msgs/msg/Range'],
                           mav, mounts, body_frame, rename, written)
+        _write_sonars(reader, [c for c in keep if c.msgtype == _SONAR_TYPE], mav, mounts,
+                      body_frame, rename, written)
         infos = {c.topic.rsplit('/', 1)[0]: c for c in reader.connections
                  if c.msgtype == 'sensor_msgs/msg/CameraInfo'}
         images = [c for c in keep if c.msgtype == 'sensor_msgs/msg/Image' and c.msgcount]

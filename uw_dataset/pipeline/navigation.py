@@ -18,6 +18,7 @@ from typing import Any, cast
 
 import numpy as np
 
+from uw_dataset.config.nav_sensors import AltimeterConfig, DvlConfig
 from uw_dataset.config.scenario import Scenario
 from uw_dataset.core.acoustic import AltimeterReadings, DvlFix, altimeter_readings, dvl_fixes
 from uw_dataset.core.dataset import VehicleData
@@ -31,7 +32,8 @@ from uw_dataset.io.fast_csv import write_table_file
 from uw_dataset.io.opencv_yaml import matrix_node
 from uw_dataset.pipeline.layout import DatasetLayout
 
-__all__ = ['needs_scene', 'check_can_cast', 'check_caster', 'SceneMesh', 'write_acoustic']
+__all__ = ['needs_scene', 'check_can_cast', 'check_caster', 'SceneMesh', 'write_acoustic',
+           'dvl_table', 'dvl_fields', 'altimeter_table', 'altimeter_fields', 'water_current']
 
 
 def needs_scene(scenario: Scenario) -> bool:
@@ -121,42 +123,64 @@ class SceneMesh:
         return table[self.face_object] if len(table) else np.zeros(0)
 
 
-def _write_dvl(folder: Path, fix: DvlFix, body: Any, cfg: Any, noise_on: bool) -> None:
-    n = fix.range_m.shape[1]
+def dvl_table(fix: DvlFix) -> np.ndarray:
+    """Return the DVL_HEADER columns after the stamp (no fix: velocity 0; no lock: range -1)."""
     velocity = np.where(np.isnan(fix.velocity_m_s), 0.0, fix.velocity_m_s)
-    table = np.column_stack([velocity, fix.mode, np.nan_to_num(fix.altitude_m, nan=-1.0),
-                             np.where(fix.locked, fix.range_m, -1.0), fix.beam_velocity_m_s])
-    write_table_file(folder / 'data.csv', dvl_header(n), fix.stamps_ns, table)
+    return np.column_stack([velocity, fix.mode, np.nan_to_num(fix.altitude_m, nan=-1.0),
+                            np.where(fix.locked, fix.range_m, -1.0), fix.beam_velocity_m_s])
+
+
+def dvl_fields(cfg: DvlConfig, noise_on: bool) -> list[tuple[str, Any, str]]:
+    """Return the model fields of a DVL's sensor.yaml (the bag covariances come from them)."""
     scale = 1.0 if noise_on else 0.0
+    return [('rate_hz', cfg.rate_hz, ''),
+            ('beam_angle_deg', cfg.beam_angle_deg, 'off the z axis'),
+            ('beam_unit_vectors', matrix_node(cfg.beam_directions()),
+             'one row per beam, DVL frame'),
+            ('min_altitude_m', cfg.min_altitude_m, ''),
+            ('max_altitude_m', cfg.max_altitude_m, ''),
+            ('velocity_noise_fraction', scale * cfg.velocity_noise_fraction, ''),
+            ('velocity_noise_m_s', scale * cfg.velocity_noise_m_s, '[ m/s ]'),
+            ('range_noise_m', scale * cfg.range_noise_m, '[ m ]'),
+            ('water_track', cfg.water_track, '')]
+
+
+def _write_dvl(folder: Path, fix: DvlFix, body: Any, cfg: DvlConfig, noise_on: bool) -> None:
+    write_table_file(folder / 'data.csv', dvl_header(fix.range_m.shape[1]), fix.stamps_ns,
+                     dvl_table(fix))
     write_sensor_yaml(folder, 'dvl', f'uw_dataset {cfg.name}: Janus DVL, bottom lock by ray '
                       'casts of OUT/scene/scene.ply (frame: z along the look direction, x '
                       'forward; mode 1 bottom, 2 water track, 0 none)'
                       + ('' if noise_on else ' (clean)'), T_b_s(body, cfg.mount),
-                      cfg.mount.matrix, [
-                          ('rate_hz', cfg.rate_hz, ''),
-                          ('beam_angle_deg', cfg.beam_angle_deg, 'off the z axis'),
-                          ('beam_unit_vectors', matrix_node(cfg.beam_directions()),
-                           'one row per beam, DVL frame'),
-                          ('min_altitude_m', cfg.min_altitude_m, ''),
-                          ('max_altitude_m', cfg.max_altitude_m, ''),
-                          ('velocity_noise_fraction', scale * cfg.velocity_noise_fraction, ''),
-                          ('velocity_noise_m_s', scale * cfg.velocity_noise_m_s, '[ m/s ]'),
-                          ('range_noise_m', scale * cfg.range_noise_m, '[ m ]'),
-                          ('water_track', cfg.water_track, '')])
+                      cfg.mount.matrix, dvl_fields(cfg, noise_on))
 
 
-def _write_altimeter(folder: Path, alt: AltimeterReadings, body: Any, cfg: Any,
+def altimeter_table(alt: AltimeterReadings) -> np.ndarray:
+    """Return the ALT_HEADER columns after the stamp (range -1 where nothing lies within range)."""
+    return np.column_stack([np.where(alt.valid, alt.range_m, -1.0), alt.valid])
+
+
+def altimeter_fields(cfg: AltimeterConfig, noise_on: bool) -> list[tuple[str, Any, str]]:
+    """Return the model fields of an altimeter's sensor.yaml."""
+    return [('rate_hz', cfg.rate_hz, ''),
+            ('min_range_m', cfg.min_range_m, ''),
+            ('max_range_m', cfg.max_range_m, ''),
+            ('field_of_view_rad', cfg.field_of_view_rad, ''),
+            ('noise_m', cfg.noise_m if noise_on else 0.0, '[ m ]')]
+
+
+def _write_altimeter(folder: Path, alt: AltimeterReadings, body: Any, cfg: AltimeterConfig,
                      noise_on: bool) -> None:
-    table = np.column_stack([np.where(alt.valid, alt.range_m, -1.0), alt.valid])
-    write_table_file(folder / 'data.csv', ALT_HEADER, alt.stamps_ns, table)
+    write_table_file(folder / 'data.csv', ALT_HEADER, alt.stamps_ns, altimeter_table(alt))
     write_sensor_yaml(folder, 'altimeter', f'uw_dataset {cfg.name}: range along the frame\'s z '
                       'axis to OUT/scene/scene.ply' + ('' if noise_on else ' (clean)'),
-                      T_b_s(body, cfg.mount), cfg.mount.matrix, [
-                          ('rate_hz', cfg.rate_hz, ''),
-                          ('min_range_m', cfg.min_range_m, ''),
-                          ('max_range_m', cfg.max_range_m, ''),
-                          ('field_of_view_rad', cfg.field_of_view_rad, ''),
-                          ('noise_m', cfg.noise_m if noise_on else 0.0, '[ m ]')])
+                      T_b_s(body, cfg.mount), cfg.mount.matrix, altimeter_fields(cfg, noise_on))
+
+
+def water_current(field: Any, motion: Any) -> np.ndarray:
+    """Return the world current at each sample's place and time (environment)."""
+    return np.array([current_at(field, p, t * 1e-9, v)[0] for p, t, v in
+                     zip(motion.position_m, motion.stamps_ns, motion.velocity_m_s)])
 
 
 def write_acoustic(out: Path, scenario: Scenario, vehicles: list[VehicleData]) -> list[Path]:
@@ -167,11 +191,6 @@ def write_acoustic(out: Path, scenario: Scenario, vehicles: list[VehicleData]) -
     cast = SceneMesh(layout).distances
     field = current_field(scenario.environment)
     folders: list[Path] = []
-
-    def current(motion: Any) -> np.ndarray:
-        """Return the world current at each sample's place and time (environment)."""
-        return np.array([current_at(field, p, t * 1e-9, v)[0] for p, t, v in
-                         zip(motion.position_m, motion.stamps_ns, motion.velocity_m_s)])
     for data in vehicles:
         spec, traj = data.spec, data.trajectory
         body = spec.sensors.imus[0].mount
@@ -186,8 +205,8 @@ def write_acoustic(out: Path, scenario: Scenario, vehicles: list[VehicleData]) -
                 write(folder, compute(motion, rng), body, cfg, rng is not None)
                 folders.append(folder)
         for dcfg in spec.sensors.dvls:
-            both(dcfg, lambda m, rng, c=dcfg: dvl_fixes(c, m, cast, current(m), rng),
-                 _write_dvl)
+            both(dcfg, lambda m, rng, c=dcfg: dvl_fixes(
+                c, m, cast, water_current(field, m), rng), _write_dvl)
         for acfg in spec.sensors.altimeters:
             both(acfg, lambda m, rng, c=acfg: altimeter_readings(c, m, cast, rng),
                  _write_altimeter)

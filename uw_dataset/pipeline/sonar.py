@@ -35,7 +35,7 @@ from uw_dataset.io.euroc import T_b_s, write_image_list, write_sensor_yaml
 from uw_dataset.io.opencv_yaml import matrix_node
 from uw_dataset.pipeline.layout import DatasetLayout
 
-__all__ = ['render_sonars', 'fan_image', 'ping_rng']
+__all__ = ['render_sonars', 'fan_image', 'ping_rng', 'polar_png', 'sonar_fields']
 
 LOG = logging.getLogger(__name__)
 
@@ -67,32 +67,40 @@ def fan_image(cfg: SonarConfig, polar: np.ndarray, height_px: int = 400) -> np.n
 def _write_ping(folders: tuple[Path, ...], stamp: int, cfg: SonarConfig, ping: Any) -> None:
     import cv2
     polar, fan, truth = folders
-    cv2.imwrite(str(polar / 'data' / f'{stamp}.png'),
-                np.round(ping.intensity * 65535.0).astype(np.uint16))
+    cv2.imwrite(str(polar / 'data' / f'{stamp}.png'), polar_png(ping))
     cv2.imwrite(str(fan / 'data' / f'{stamp}.png'), fan_image(cfg, ping.intensity))
     np.savez_compressed(truth / 'data' / f'{stamp}.npz', range_m=ping.truth_range_m,
                         elevation_rad=ping.truth_elevation_rad)
+
+
+def polar_png(ping: Any) -> np.ndarray:
+    """Return the 16-bit polar image of a ping (intensity x 65535, rounded)."""
+    return np.round(ping.intensity * 65535.0).astype(np.uint16)
+
+
+def sonar_fields(cfg: SonarConfig) -> list[tuple[str, Any, str]]:
+    """Return the geometry and model fields of a sonar's sensor.yaml."""
+    return [('rate_hz', cfg.rate_hz, ''), ('beams', cfg.beams, ''),
+            ('bins', cfg.bins, ''),
+            ('beam_azimuths_rad', matrix_node(cfg.beam_azimuths_rad()[None]),
+             'left positive'),
+            ('horizontal_fov_deg', cfg.horizontal_fov_deg, ''),
+            ('vertical_fov_deg', cfg.vertical_fov_deg, ''),
+            ('min_range_m', cfg.min_range_m, ''),
+            ('max_range_m', cfg.max_range_m, ''),
+            ('bin_m', cfg.bin_m, 'row r covers min_range_m + [r, r + 1) bin_m'),
+            ('elevation_rays', cfg.elevation_rays, ''),
+            ('attenuation_db_per_m', cfg.attenuation_db_per_m, ''),
+            ('speckle', cfg.speckle, ''), ('noise_floor', cfg.noise_floor, ''),
+            ('gain', cfg.gain, ''),
+            ('intensity_scale', 65535.0, 'png value = intensity x scale')]
 
 
 def _sensor_yaml(folder: Path, cfg: SonarConfig, body: Any) -> None:
     write_sensor_yaml(folder, 'sonar', f'uw_dataset {cfg.name}: forward-looking imaging sonar, '
                       'polar image rows = range bins (near first), columns = beams (left '
                       'first); frame x along the middle beam, y left, z up',
-                      T_b_s(body, cfg.mount), cfg.mount.matrix, [
-                          ('rate_hz', cfg.rate_hz, ''), ('beams', cfg.beams, ''),
-                          ('bins', cfg.bins, ''),
-                          ('beam_azimuths_rad', matrix_node(cfg.beam_azimuths_rad()[None]),
-                           'left positive'),
-                          ('horizontal_fov_deg', cfg.horizontal_fov_deg, ''),
-                          ('vertical_fov_deg', cfg.vertical_fov_deg, ''),
-                          ('min_range_m', cfg.min_range_m, ''),
-                          ('max_range_m', cfg.max_range_m, ''),
-                          ('bin_m', cfg.bin_m, 'row r covers min_range_m + [r, r + 1) bin_m'),
-                          ('elevation_rays', cfg.elevation_rays, ''),
-                          ('attenuation_db_per_m', cfg.attenuation_db_per_m, ''),
-                          ('speckle', cfg.speckle, ''), ('noise_floor', cfg.noise_floor, ''),
-                          ('gain', cfg.gain, ''),
-                          ('intensity_scale', 65535.0, 'png value = intensity x scale')])
+                      T_b_s(body, cfg.mount), cfg.mount.matrix, sonar_fields(cfg))
 
 
 def render_sonars(out: Path) -> list[Path]:

@@ -18,9 +18,11 @@ from typing import Any, Callable, Iterator
 import numpy as np
 
 from uw_dataset.io.bag import messages as rm
+from uw_dataset.io.bag.marine import ACOUSTIC_FROM_SONAR
 from uw_dataset.io.opencv_yaml import node_matrix
 
-__all__ = ['dvl_items', 'altimeter_items', 'sonar_items']
+__all__ = ['dvl_items', 'altimeter_items', 'sonar_items', 'dvl_messages', 'range_msg',
+           'sonar_geometry', 'sonar_msg', 'sonar_frame_transform']
 
 _Item = tuple[int, int, str, Callable[[], Any]]
 SOUND_SPEED_M_S = 1500.0
@@ -74,16 +76,30 @@ def _twist_msg(f: rm.MessageFactory, row: np.ndarray, frame: str, covariance: np
                                covariance=cov.ravel()))
 
 
+def _fix_twist(f: rm.MessageFactory, row: np.ndarray, frame: str, beams: np.ndarray,
+               doc: dict) -> Any:
+    return _twist_msg(f, row, frame, np.maximum(_ping_noise(row, beams, doc)[1], 0.0))
+
+
+def dvl_messages(f: rm.MessageFactory, row: np.ndarray, frame: str, doc: dict
+                 ) -> tuple[Any, Any]:
+    """Return the Dvl and (with a fix; else None) the twist message of one DVL_HEADER row.
+
+    ``doc``: the DVL's sensor.yaml fields (beam_unit_vectors and the noise model).
+    """
+    beams = node_matrix(doc['beam_unit_vectors'])
+    twist = _fix_twist(f, row, frame, beams, doc) if int(row[4]) != 0 else None
+    return _dvl_msg(f, row, frame, beams, doc), twist
+
+
 def dvl_items(f: rm.MessageFactory, rows: np.ndarray, doc: dict, topic: str, frame: str,
               order: int) -> tuple[Iterator[_Item], Iterator[_Item]]:
     """Return the Dvl stream and the twist stream (fixes only) of one DVL folder's rows."""
     beams = node_matrix(doc['beam_unit_vectors'])
     dvl = ((int(r[0]), order, topic, functools.partial(_dvl_msg, f, r, frame, beams, doc))
            for r in rows)
-
-    def twist(r: np.ndarray) -> Any:
-        return _twist_msg(f, r, frame, np.maximum(_ping_noise(r, beams, doc)[1], 0.0))
-    twists = ((int(r[0]), order + 1, f'{topic}/twist', functools.partial(twist, r))
+    twists = ((int(r[0]), order + 1, f'{topic}/twist',
+               functools.partial(_fix_twist, f, r, frame, beams, doc))
               for r in rows if int(r[4]) != 0)
     return dvl, twists
 
@@ -91,24 +107,37 @@ def dvl_items(f: rm.MessageFactory, rows: np.ndarray, doc: dict, topic: str, fra
 def altimeter_items(f: rm.MessageFactory, rows: np.ndarray, doc: dict, topic: str, frame: str,
                     order: int) -> Iterator[_Item]:
     """Return the Range stream of one altimeter folder's rows."""
+    return ((int(r[0]), order, topic, functools.partial(range_msg, f, r, frame, doc))
+            for r in rows)
+
+
+def range_msg(f: rm.MessageFactory, row: np.ndarray, frame: str, doc: dict) -> Any:
+    """sensor_msgs/Range of one ALT_HEADER row (``doc``: the altimeter's sensor.yaml)."""
     low, high = float(doc.get('min_range_m', 0.0)), float(doc.get('max_range_m', np.inf))
-    fov = float(doc.get('field_of_view_rad', 0.1))
-    variance = float(doc.get('noise_m', 0.0)) ** 2
-
-    def msg(r: np.ndarray) -> Any:
-        value = float(r[1]) if r[2] == 1 else float('inf')
-        return f.make('sensor_msgs/msg/Range', header=rm.header(f, int(r[0]), frame),
-                      radiation_type=0, field_of_view=fov, min_range=low, max_range=high,
-                      range=value, variance=variance)
-    return ((int(r[0]), order, topic, functools.partial(msg, r)) for r in rows)
+    value = float(row[1]) if row[2] == 1 else float('inf')
+    return f.make('sensor_msgs/msg/Range', header=rm.header(f, int(row[0]), frame),
+                  radiation_type=0, field_of_view=float(doc.get('field_of_view_rad', 0.1)),
+                  min_range=low, max_range=high, range=value,
+                  variance=float(doc.get('noise_m', 0.0)) ** 2)
 
 
-def _sonar_msg(f: rm.MessageFactory, stamp: int, path: Any, frame: str, directions: list,
-               ranges: np.ndarray, doc: dict) -> Any:
-    import cv2
-    image = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
-    if image is None or image.dtype != np.uint16:
-        raise ValueError(f'{path}: not a 16-bit sonar image')
+def sonar_frame_transform(f: rm.MessageFactory, stamp: int, sonar_frame: str) -> Any:
+    """/tf_static sonar -> sonar_acoustic, the frame ProjectedSonarImage is written in."""
+    return rm.transform_msg(f, stamp, sonar_frame, f'{sonar_frame}_acoustic',
+                            np.array(ACOUSTIC_FROM_SONAR), np.zeros(3))
+
+
+def sonar_geometry(f: rm.MessageFactory, doc: dict) -> tuple[list, np.ndarray]:
+    """Beam directions (the message's frame: x up, y right, z forward) and bin centres."""
+    azimuths = node_matrix(doc['beam_azimuths_rad']).ravel()
+    directions = [rm.vector(f, np.array([0.0, -np.sin(a), np.cos(a)])) for a in azimuths]
+    low, step = float(doc['min_range_m']), float(doc['bin_m'])
+    return directions, (low + (np.arange(int(doc['bins'])) + 0.5) * step).astype(np.float32)
+
+
+def sonar_msg(f: rm.MessageFactory, stamp: int, image: np.ndarray, frame: str,
+              geometry: tuple[list, np.ndarray], doc: dict) -> Any:
+    """Return the ProjectedSonarImage of one 16-bit polar ping (bins x beams)."""
     info = f.make('marine_acoustic_msgs/msg/PingInfo', frequency=750e3,
                   sound_speed=SOUND_SPEED_M_S,
                   tx_beamwidths=np.array([np.radians(float(doc['vertical_fov_deg']))],
@@ -120,22 +149,26 @@ def _sonar_msg(f: rm.MessageFactory, stamp: int, path: Any, frame: str, directio
                   data=f.uint8(np.ascontiguousarray(image, dtype='<u2').view(np.uint8)))
     return f.make('marine_acoustic_msgs/msg/ProjectedSonarImage',
                   header=rm.header(f, stamp, frame), ping_info=info,
-                  beam_directions=directions, ranges=ranges, image=data)
+                  beam_directions=geometry[0], ranges=geometry[1], image=data)
+
+
+def _sonar_file_msg(f: rm.MessageFactory, stamp: int, path: Any, frame: str,
+                    geometry: tuple[list, np.ndarray], doc: dict) -> Any:
+    import cv2
+    image = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
+    if image is None or image.dtype != np.uint16:
+        raise ValueError(f'{path}: not a 16-bit sonar image')
+    return sonar_msg(f, stamp, image, frame, geometry, doc)
 
 
 def sonar_items(f: rm.MessageFactory, folder: Any, doc: dict, topic: str, frame: str,
                 order: int) -> Iterator[_Item]:
     """Return the ProjectedSonarImage stream of a sonar folder (its frame: ``frame``)."""
-    from uw_dataset.io.opencv_yaml import node_matrix
-    azimuths = node_matrix(doc['beam_azimuths_rad']).ravel()
-    # in the message's frame: x up, y right, z forward
-    directions = [rm.vector(f, np.array([0.0, -np.sin(a), np.cos(a)])) for a in azimuths]
-    low, step = float(doc['min_range_m']), float(doc['bin_m'])
-    ranges = (low + (np.arange(int(doc['bins'])) + 0.5) * step).astype(np.float32)
+    geometry = sonar_geometry(f, doc)
     lines = (folder / 'data.csv').read_text().splitlines()[1:]
     for line in lines:
         stamp, name = line.split(',')
         path = folder / 'data' / name
         if path.exists():
             yield (int(stamp), order, topic, functools.partial(
-                _sonar_msg, f, int(stamp), path, frame, directions, ranges, doc))
+                _sonar_file_msg, f, int(stamp), path, frame, geometry, doc))

@@ -31,8 +31,8 @@ from uw_dataset.base.rotations import quaternion_wxyz_matrix
 from uw_dataset.errors import ConfigError, DatasetError
 from uw_dataset.io.bag import messages as rm
 from uw_dataset.io.bag.writer import LATCHED_QOS, SENSOR_QOS, BagWriter
-from uw_dataset.io.bag.acoustic import altimeter_items, dvl_items, sonar_items
-from uw_dataset.io.bag.marine import ACOUSTIC_FROM_SONAR
+from uw_dataset.io.bag.acoustic import (altimeter_items, dvl_items, sonar_frame_transform,
+                                        sonar_items)
 from uw_dataset.io.euroc import (ALT_HEADER, GROUND_TRUTH_FOLDER, GT_HEADER, IMU_HEADER,
                                  MAG_HEADER, PRESSURE_HEADER, dvl_header, read_table)
 from uw_dataset.io.opencv_yaml import node_matrix, read_opencv_yaml
@@ -283,9 +283,7 @@ def _static_tf(f: rm.RosbagsFactory, veh: _Vehicle, stamp: int) -> list:
         doc = read_opencv_yaml(veh.mav / folder / 'sensor.yaml')
         mounts.append((veh.frame(folder), doc.get('sensor_type') == 'camera', veh.mount(folder)))
         if doc.get('sensor_type') == 'sonar':     # the frame ProjectedSonarImage is written in
-            extra.append(rm.transform_msg(f, stamp, veh.frame(folder),
-                                          veh.frame(f'{folder}_acoustic'),
-                                          np.array(ACOUSTIC_FROM_SONAR), np.zeros(3)))
+            extra.append(sonar_frame_transform(f, stamp, veh.frame(folder)))
     return rm.static_transforms(f, stamp, veh.frame('base_link'), mounts) + extra
 
 

@@ -13,7 +13,7 @@ from __future__ import annotations
 from typing import Any
 
 __all__ = ['DVL_MSG', 'PING_INFO_MSG', 'SONAR_IMAGE_DATA_MSG', 'PROJECTED_SONAR_IMAGE_MSG',
-           'register_marine_types', 'ACOUSTIC_FROM_SONAR']
+           'MARINE_MESSAGES', 'register_marine_types', 'ACOUSTIC_FROM_SONAR']
 
 DVL_MSG = """\
 uint8 DVL_MODE_BOTTOM=1
@@ -76,6 +76,10 @@ marine_acoustic_msgs/SonarImageData image
 # The message's frame (x up, y right, z forward) in our sonar frame (x forward, y left, z up):
 # columns are its axes.
 ACOUSTIC_FROM_SONAR = ((0.0, 0.0, 1.0), (0.0, -1.0, 0.0), (1.0, 0.0, 0.0))
+# message name -> definition, in dependency order (pipeline/ros_msgs.py builds the package)
+MARINE_MESSAGES = {'Dvl': DVL_MSG, 'PingInfo': PING_INFO_MSG,
+                   'SonarImageData': SONAR_IMAGE_DATA_MSG,
+                   'ProjectedSonarImage': PROJECTED_SONAR_IMAGE_MSG}
 
 
 def register_marine_types(typestore: Any) -> None:
@@ -84,8 +88,6 @@ def register_marine_types(typestore: Any) -> None:
     if 'marine_acoustic_msgs/msg/Dvl' in typestore.types:
         return
     types = {}
-    for text, name in ((DVL_MSG, 'Dvl'), (PING_INFO_MSG, 'PingInfo'),
-                       (SONAR_IMAGE_DATA_MSG, 'SonarImageData'),
-                       (PROJECTED_SONAR_IMAGE_MSG, 'ProjectedSonarImage')):
+    for name, text in MARINE_MESSAGES.items():
         types.update(get_types_from_msg(text, f'marine_acoustic_msgs/msg/{name}'))
     typestore.register(types)
