@@ -158,3 +158,17 @@ def test_convert_turns_the_sonar_topic_back_into_its_folder(dataset, tmp_path):
                                node_matrix(a['beam_azimuths_rad']), atol=1e-12)
     np.testing.assert_allclose(node_matrix(b['T_base_link_S']), node_matrix(a['T_base_link_S']),
                                atol=1e-12)
+
+
+def test_validate_checks_the_pings_and_names_a_bad_one(dataset, tmp_path, capsys):
+    import shutil
+    assert main(['validate', str(dataset)]) == 0
+    assert 'ok   mav0/sonar0: 16-bit 1000 x 512 pings and their truth present -- 3 pings' \
+        in capsys.readouterr().out
+    copy = tmp_path / 'copy'
+    shutil.copytree(dataset, copy, ignore=shutil.ignore_patterns('bag', 'scene'))
+    cv2.imwrite(str(copy / 'mav0' / 'sonar0' / 'data' / '200000000.png'),
+                np.zeros((1000, 512), np.uint8))
+    assert main(['validate', str(copy)]) == 1
+    assert ('FAIL mav0/sonar0: 16-bit 1000 x 512 pings and their truth present -- 1 bad, '
+            'first 200000000.png') in capsys.readouterr().out

@@ -190,19 +190,30 @@ def _pressure_checks(v: _Vehicle) -> list[Check]:
     return checks
 
 
+def _both_streams(v: _Vehicle, name: str, header: str, rate_hz: float,
+                  checks: list[Check]) -> np.ndarray:
+    """Check the stamps of ``name`` and ``name_clean`` (and that sensor.yaml reads); return
+    the clean stream's rows."""
+    clean = np.zeros((0, 1))
+    for suffix in ('', '_clean'):
+        folder = v.mav / f'{name}{suffix}'
+        rows = read_table(folder / 'data.csv', header)
+        read_opencv_yaml(folder / 'sensor.yaml')
+        checks.append(_stamp_check(f'{v.label}/{name}{suffix}', rows[:, 0].astype(np.int64),
+                                   v.expected_stamps(rate_hz)))
+        if suffix:
+            clean = rows
+    return clean
+
+
 def _magnetometer_checks(v: _Vehicle) -> list[Check]:
     """Check the clean field is R_WS^T B_W with R_WS from trajectory.csv and the mount."""
     field = np.array(v.scenario.environment.field.vector_t)
-    checks = []
+    checks: list[Check] = []
     for mag in v.spec.sensors.magnetometers:
         rows_t = v.traj[::decimation(v.scenario.rates.sim_hz, mag.rate_hz)]
         r_ws = euler_xyz_matrix(rows_t[:, 3:6]) @ mag.mount.matrix[:3, :3]
-        for suffix in ('', '_clean'):
-            where = f'{v.label}/{mag.name}{suffix}'
-            rows = read_table(v.mav / f'{mag.name}{suffix}' / 'data.csv', MAG_HEADER)
-            read_opencv_yaml(v.mav / f'{mag.name}{suffix}' / 'sensor.yaml')
-            checks.append(_stamp_check(where, rows[:, 0].astype(np.int64),
-                                       v.expected_stamps(mag.rate_hz)))
+        rows = _both_streams(v, mag.name, MAG_HEADER, mag.rate_hz, checks)
         expected = np.einsum('nji,j->ni', r_ws, field)
         err = float(np.max(np.abs(rows[:, 1:4] - expected))) if rows.size else 0.0
         checks.append(Check(err < 1e-15, f'{v.label}/{mag.name}_clean: = R_WS^T B_W of the '
@@ -214,14 +225,10 @@ def _magnetometer_checks(v: _Vehicle) -> list[Check]:
 def _acoustic_checks(v: _Vehicle) -> list[Check]:
     """DVL and altimeter stamps; a bottom-locked clean DVL velocity is R_WS^T v_WS."""
     from uw_dataset.core.sensors import body_kinematics, sensor_motion
-    checks = []
+    checks: list[Check] = []
     sim_hz = v.scenario.rates.sim_hz
     for dvl in v.spec.sensors.dvls:
-        for suffix in ('', '_clean'):
-            rows = read_table(v.mav / f'{dvl.name}{suffix}' / 'data.csv', dvl_header())
-            checks.append(_stamp_check(f'{v.label}/{dvl.name}{suffix}',
-                                       rows[:, 0].astype(np.int64),
-                                       v.expected_stamps(dvl.rate_hz)))
+        rows = _both_streams(v, dvl.name, dvl_header(), dvl.rate_hz, checks)
         motion = sensor_motion(body_kinematics(v.traj_stamps, v.traj,
                                                decimation(sim_hz, dvl.rate_hz)), dvl.mount)
         v_s = np.einsum('nji,nj->ni', motion.rotation, motion.velocity_m_s)
@@ -232,12 +239,45 @@ def _acoustic_checks(v: _Vehicle) -> list[Check]:
                             f'{int(bottom.sum())} of {len(rows)} pings locked, largest '
                             f'difference {err:.2e} m/s'))
     for alt in v.spec.sensors.altimeters:
-        for suffix in ('', '_clean'):
-            rows = read_table(v.mav / f'{alt.name}{suffix}' / 'data.csv', ALT_HEADER)
-            checks.append(_stamp_check(f'{v.label}/{alt.name}{suffix}',
-                                       rows[:, 0].astype(np.int64),
-                                       v.expected_stamps(alt.rate_hz)))
+        _both_streams(v, alt.name, ALT_HEADER, alt.rate_hz, checks)
+    return checks + _sonar_checks(v)
+
+
+def _sonar_checks(v: _Vehicle) -> list[Check]:
+    """A computed sonar (``uw-dataset sonar``): stamps, 16-bit pings of its shape, truth."""
+    import cv2
+    checks = []
+    for sonar in v.spec.sensors.sonars:
+        where = f'{v.label}/{sonar.name}'
+        folder = v.mav / sonar.name
+        if not (folder / 'data.csv').exists():
+            checks.append(Check(True, f'{where}: not computed', 'uw-dataset sonar OUT'))
+            continue
+        entries = _image_list(folder)
+        stamps = np.array([int(e[0]) for e in entries], dtype=np.int64)
+        checks.append(_stamp_check(where, stamps, v.expected_stamps(sonar.rate_hz)))
+        bad = []
+        for _, name in entries:
+            image = cv2.imread(str(folder / 'data' / name), cv2.IMREAD_UNCHANGED)
+            truth = v.mav / f'{sonar.name}_truth' / 'data' / name.replace('.png', '.npz')
+            if image is None or image.dtype != np.uint16 or \
+                    image.shape != (sonar.bins, sonar.beams) or not truth.is_file():
+                bad.append(name)
+        checks.append(Check(not bad, f'{where}: 16-bit {sonar.bins} x {sonar.beams} pings and '
+                                     'their truth present',
+                            f'{len(bad)} bad, first {bad[0]}' if bad
+                            else f'{len(entries)} pings'))
     return checks
+
+
+def _image_list(folder: Path) -> list[list[str]]:
+    """Return the [stamp, file name] rows of an image folder's data.csv (CAM_HEADER)."""
+    if not (folder / 'data.csv').exists():
+        raise DatasetError(f'{folder / "data.csv"}: missing')
+    lines = (folder / 'data.csv').read_text().splitlines()
+    if not lines or lines[0] != CAM_HEADER:
+        raise DatasetError(f'{folder / "data.csv"}: header differs from the format')
+    return [line.split(',') for line in lines[1:]]
 
 
 def _camera_checks(v: _Vehicle) -> list[Check]:
@@ -246,12 +286,7 @@ def _camera_checks(v: _Vehicle) -> list[Check]:
         folder = v.mav / cam.name
         where = f'{v.label}/{cam.name}'
         read_opencv_yaml(folder / 'sensor.yaml')
-        if not (folder / 'data.csv').exists():
-            raise DatasetError(f'{folder / "data.csv"}: missing')
-        lines = (folder / 'data.csv').read_text().splitlines()
-        if not lines or lines[0] != CAM_HEADER:
-            raise DatasetError(f'{folder / "data.csv"}: header differs from the format')
-        entries = [line.split(',') for line in lines[1:]]
+        entries = _image_list(folder)
         stamps = np.array([int(e[0]) for e in entries], dtype=np.int64)
         checks.append(_stamp_check(where, stamps, v.expected_stamps(cam.rate_hz)))
         names_ok = all(len(e) == 2 and e[1] == f'{e[0]}.png' for e in entries)
