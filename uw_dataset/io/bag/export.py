@@ -77,6 +77,7 @@ class _Vehicle:
         # base_link <- imu0 (ours) ; for plain EuRoC, base_link := B = imu0 frame
         self.t_base_imu0 = _matrix(imu_yaml.get('T_base_link_S'), np.eye(4))
         self._tables: dict[tuple[str, str], np.ndarray] = {}
+        self._docs: dict[str, dict] | None = None
 
     def table(self, folder: str, header: str) -> np.ndarray:
         """``<folder>/data.csv`` of this vehicle, read once (several streams use imu0)."""
@@ -87,6 +88,14 @@ class _Vehicle:
                 raise DatasetError(f'{self.mav / folder / "data.csv"}: no data rows')
             self._tables[key] = table
         return self._tables[key]
+
+    def docs(self) -> dict[str, dict]:
+        """Return the sensor.yaml of every folder with data.csv, read once."""
+        if self._docs is None:
+            self._docs = {p.name: read_opencv_yaml(p / 'sensor.yaml')
+                          for p in sorted(self.mav.iterdir())
+                          if (p / 'data.csv').exists() and (p / 'sensor.yaml').exists()}
+        return self._docs
 
     def mount(self, folder: str) -> np.ndarray:
         """Pose of a sensor folder's frame in base_link."""
@@ -141,16 +150,14 @@ def _magnetometer_stream(f: rm.RosbagsFactory, veh: _Vehicle, folder: str,
 
 
 def _sensor_folders(veh: _Vehicle, kind: str) -> list[str]:
-    return sorted(p.name for p in veh.mav.iterdir() if (p / 'data.csv').exists()
-                  and (p / 'sensor.yaml').exists()
-                  and read_opencv_yaml(p / 'sensor.yaml').get('sensor_type') == kind)
+    return sorted(name for name, doc in veh.docs().items() if doc.get('sensor_type') == kind)
 
 
 def _acoustic_streams(f: rm.RosbagsFactory, veh: _Vehicle, streams: list, types: dict,
                       order: int) -> int:
     """Add the DVL (Dvl + twist) and altimeter (Range) streams; returns the next order."""
     for folder in _sensor_folders(veh, 'dvl'):
-        doc = read_opencv_yaml(veh.mav / folder / 'sensor.yaml')
+        doc = veh.docs()[folder]
         topic = f'{veh.prefix}/{folder}'
         dvl, twist = dvl_items(f, veh.table(folder, dvl_header()), doc, topic,
                                veh.frame(folder.removesuffix('_clean')), order)
@@ -159,14 +166,14 @@ def _acoustic_streams(f: rm.RosbagsFactory, veh: _Vehicle, streams: list, types:
         types[f'{topic}/twist'] = 'geometry_msgs/msg/TwistWithCovarianceStamped'
         order += 2
     for folder in _sensor_folders(veh, 'sonar'):
-        doc = read_opencv_yaml(veh.mav / folder / 'sensor.yaml')
+        doc = veh.docs()[folder]
         topic = f'{veh.prefix}/{folder}'
         streams.append(sonar_items(f, veh.mav / folder, doc, topic,
                                    veh.frame(f'{folder}_acoustic'), order))
         types[topic] = 'marine_acoustic_msgs/msg/ProjectedSonarImage'
         order += 1
     for folder in _sensor_folders(veh, 'altimeter'):
-        doc = read_opencv_yaml(veh.mav / folder / 'sensor.yaml')
+        doc = veh.docs()[folder]
         topic = f'{veh.prefix}/{folder}'
         streams.append(altimeter_items(f, veh.table(folder, ALT_HEADER), doc, topic,
                                        veh.frame(folder.removesuffix('_clean')), order))
