@@ -228,6 +228,21 @@ DESCRIPTIONS: dict[str, str] = {
     'sensors.cameras[].resolution': '[width, height] in pixels.',
     'sensors.cameras[].f_stop': 'Aperture (depth of field).',
     'sensors.cameras[].focus_distance_m': 'Focus distance.',
+    'sensors.cameras[].exposure_s': 'How long each row collects light (0: an instant); the '
+                                    'render blurs with the true motion of camera and lamps. '
+                                    'Shorter than the frame period.',
+    'sensors.cameras[].exposure_stamp': 'Which instant of the (middle row\'s) exposure a '
+                                        'stamp marks: start, middle or end.',
+    'sensors.cameras[].readout_s': 'Rolling shutter: time from the first row\'s exposure to '
+                                   'the last row\'s (rows top to bottom; 0: global shutter).',
+    'sensors.cameras[].time_offset_s': 'Camera clock against the IMU clock: a frame stamped '
+                                       't was exposed at t + offset (Kalibr '
+                                       'timeshift_cam_imu).',
+    'sensors.cameras[].jitter_s': 'Trigger jitter: a seeded normal of this standard '
+                                  'deviation on each frame\'s exposure instant.',
+    'sensors.cameras[].clock_drift_ppm': 'The camera clock runs slow by this many ppm '
+                                         'against the IMU clock (frame k at t_k (1 + ppm '
+                                         '1e-6)).',
     'sensors.lights': 'Vehicle spotlights (default: a pair); [] for none.',
     'sensors.lights[].name': 'Lamp name (default light<k>).',
     'sensors.lights[].power_w': 'Blender watts, >= 0.',

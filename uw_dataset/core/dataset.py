@@ -8,11 +8,14 @@ import dataclasses
 import numpy as np
 
 from uw_dataset.config.scenario import Scenario, VehicleSpec
+from uw_dataset.config.camera_timing import CameraTiming
 from uw_dataset.config.nav_sensors import MagnetometerConfig
 from uw_dataset.config.sensors import CameraConfig, IDENTITY_MOUNT, ImuConfig, PressureConfig
+from uw_dataset.core.camera_timing import CameraExposure
 from uw_dataset.core.noise import imu_noise, quantise, sensor_rng, vector_noise, white_noise
-from uw_dataset.core.sensors import (SensorMotion, body_kinematics, depth_pressure, imu_clean,
-                                     magnetic_field_clean, sensor_motion)
+from uw_dataset.core.sensors import (BodyKinematics, SensorMotion, body_kinematics,
+                                     depth_pressure, imu_clean, magnetic_field_clean,
+                                     sensor_motion)
 from uw_dataset.core.simulate import Trajectory
 from uw_dataset.base.timebase import decimation
 
@@ -66,10 +69,14 @@ class MagnetometerStream:
 
 @dataclasses.dataclass(frozen=True)
 class CameraStream:
-    """Camera (optical frame) poses at the camera stamps."""
+    """Camera (optical frame) poses at the instants the camera stamps mark.
+
+    ``exposure``: when each frame and row was exposed (a camera with timing keys).
+    """
 
     config: CameraConfig
     motion: SensorMotion
+    exposure: CameraExposure | None = None
 
 
 @dataclasses.dataclass(frozen=True)
@@ -83,6 +90,20 @@ class VehicleData:
     pressures: tuple[PressureStream, ...]
     cameras: tuple[CameraStream, ...]
     magnetometers: tuple[MagnetometerStream, ...] = ()
+
+
+def _camera_stream(scenario: Scenario, spec: VehicleSpec, traj: Trajectory, cfg: CameraConfig,
+                   grid: BodyKinematics) -> CameraStream:
+    """Optical-frame poses at the instants the stamps mark (config/camera_timing.py)."""
+    if cfg.timing == CameraTiming():
+        return CameraStream(config=cfg, motion=sensor_motion(grid, cfg.mount))
+    from uw_dataset.core.camera_timing import camera_exposure, kinematics_at, stamp_instants_s
+    marks = stamp_instants_s(cfg.timing, scenario.seed, spec.id, cfg.name, grid.stamps_ns)
+    motion = sensor_motion(grid, cfg.mount) if not cfg.timing.shifts else sensor_motion(
+        kinematics_at(traj.stamps_ns, traj.data, marks, grid.stamps_ns), cfg.mount)
+    return CameraStream(config=cfg, motion=motion, exposure=camera_exposure(
+        cfg.timing, cfg.resolution[1], marks, traj.stamps_ns, traj.data, cfg.mount,
+        grid.stamps_ns))
 
 
 def synthesize_vehicle(scenario: Scenario, spec: VehicleSpec, traj: Trajectory) -> VehicleData:
@@ -116,8 +137,7 @@ def synthesize_vehicle(scenario: Scenario, spec: VehicleSpec, traj: Trajectory) 
         pressures.append(PressureStream(config=pcfg, stamps_ns=motion.stamps_ns,
                                         pressure_clean_pa=pressure_c, depth_clean_m=depth_c,
                                         pressure_pa=pressure, depth_m=depth))
-    cameras = tuple(CameraStream(config=cfg, motion=sensor_motion(kinematics(cfg.rate_hz),
-                                                                  cfg.mount))
+    cameras = tuple(_camera_stream(scenario, spec, traj, cfg, kinematics(cfg.rate_hz))
                     for cfg in spec.sensors.cameras)
     mags = []
     for mcfg in spec.sensors.magnetometers:

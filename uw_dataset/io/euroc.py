@@ -25,7 +25,7 @@ from uw_dataset.io.output import atomic_write_text
 __all__ = ['IMU_HEADER', 'GT_HEADER', 'CAM_HEADER', 'PRESSURE_HEADER', 'CAM_GT_HEADER',
            'GROUND_TRUTH_FOLDER', 'T_b_s', 'write_vehicle_folder', 'write_sensor_yaml',
            'write_imu_csv', 'write_ground_truth', 'write_pressure_csv', 'write_magnetometer_csv',
-           'write_image_list',
+           'write_image_list', 'EXPOSURE_HEADER', 'write_camera_exposure',
            'write_camera_ground_truth', 'read_table', 'read_camera_ground_truth']
 
 GROUND_TRUTH_FOLDER = 'state_groundtruth_estimate0'
@@ -113,6 +113,44 @@ def write_camera_ground_truth(folder: Path, stamps_ns: np.ndarray, position_m: n
     """``groundtruth.csv``: the camera's optical frame in the world at its stamps."""
     write_table_file(Path(folder) / 'groundtruth.csv', CAM_GT_HEADER, stamps_ns,
                      np.hstack([position_m, matrix_quaternion_wxyz(rotation)]))
+
+
+EXPOSURE_HEADER = ('#timestamp [ns],instant [ns],exposure_start [ns],exposure_end [ns],'
+                   'first_row_p_x [m],first_row_p_y [m],first_row_p_z [m],first_row_q_w [],'
+                   'first_row_q_x [],first_row_q_y [],first_row_q_z [],last_row_p_x [m],'
+                   'last_row_p_y [m],last_row_p_z [m],last_row_q_w [],last_row_q_x [],'
+                   'last_row_q_y [],last_row_q_z []')
+
+
+def write_camera_exposure(folder: Path, stamps_ns: np.ndarray, exposure: Any) -> None:
+    """``exposure.csv``: per frame the IMU-clock instant its stamp marks, the exposure's
+    first-row start and last-row end (ns, fractional), and the optical frame's pose at the
+    first and the last row's exposure centre (core/camera_timing.py)."""
+    rows = [exposure.marks_s * 1e9, exposure.start_s * 1e9, exposure.end_s * 1e9]
+    for motion in (exposure.first_row, exposure.last_row):
+        rows += [motion.position_m, matrix_quaternion_wxyz(motion.rotation)]
+    write_table_file(Path(folder) / 'exposure.csv', EXPOSURE_HEADER, stamps_ns,
+                     np.column_stack(rows))
+
+
+def _timing_fields(cfg: Any) -> list:
+    """The sensor.yaml keys of a camera's exposure and clock (none for today's cameras)."""
+    timing = cfg.timing
+    if timing == type(timing)():
+        return []
+    height = cfg.resolution[1]
+    return [('exposure_s', timing.exposure_s, 'each row collects light this long'),
+            ('exposure_stamp', timing.exposure_stamp, 'the instant of the exposure a stamp '
+             'marks (of the middle row)'),
+            ('readout_s', timing.readout_s, 'rolling shutter: first to last row'),
+            ('line_delay_s', timing.readout_s / (height - 1) if height > 1 else 0.0,
+             'row r is exposed (r - (H - 1) / 2) line_delay_s after the middle row'),
+            ('time_offset_s', timing.time_offset_s, 'timeshift_cam_imu: a frame stamped t '
+             'was exposed at t + shift of IMU time'),
+            ('jitter_s', timing.jitter_s, 'trigger jitter, standard deviation'),
+            ('clock_drift_ppm', timing.clock_drift_ppm, 'the camera clock against the IMU\'s'),
+            ('exposure_file', 'exposure.csv', 'per frame: true instants, first/last row '
+             'poses')]
 
 
 def read_table(path: Path, header: str, *, exact: bool = True) -> np.ndarray:
@@ -245,6 +283,8 @@ def _write_cameras(root: Path, data: VehicleData, body: Mount) -> list[Path]:
         write_image_list(folder, cam.motion.stamps_ns)
         write_camera_ground_truth(folder, cam.motion.stamps_ns, cam.motion.position_m,
                                   cam.motion.rotation)
+        if cam.exposure is not None:
+            write_camera_exposure(folder, cam.motion.stamps_ns, cam.exposure)
         write_sensor_yaml(
             folder, 'camera', f'uw_dataset {ccfg.name}: type {ccfg.type}{ccfg.number}, preset '
             f'{ccfg.preset}', T_b_s(body, ccfg.mount), ccfg.mount.matrix, [
@@ -258,6 +298,6 @@ def _write_cameras(root: Path, data: VehicleData, body: Mount) -> list[Path]:
                 ('sensor_width_mm', ccfg.sensor_width_mm, ''),
                 ('f_stop', ccfg.f_stop, ''),
                 ('focus_distance_m', ccfg.focus_distance_m, ''),
-            ])
+            ] + _timing_fields(ccfg))
         folders.append(folder)
     return folders

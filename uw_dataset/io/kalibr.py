@@ -52,6 +52,6 @@ def write_kalibr(folder: Path, data: VehicleData) -> None:
             'intrinsics': list(cam.intrinsics),
             'resolution': list(cam.resolution),
             'rostopic': f'/{cam.name}/image_raw',
-            'timeshift_cam_imu': 0.0,
+            'timeshift_cam_imu': float(cam.timing.time_offset_s),
         }
     atomic_write_text(folder / 'camchain.yaml', dump_flow_yaml(chain))

@@ -128,8 +128,11 @@ def _light_matrices(scenario: Scenario,
     return out
 
 
-def _frames(scenario: Scenario, poses: dict[str, _CameraPoses]) -> list[Frame]:
+def _frames(layout: DatasetLayout, scenario: Scenario,
+            poses: dict[str, _CameraPoses]) -> list[Frame]:
+    from uw_dataset.pipeline.exposure import motion_keys
     lamps = _light_matrices(scenario, poses)
+    moving = motion_keys(layout, scenario, render_key)
     frames = []
     for key, p in poses.items():
         for s, r, t in zip(p.stamps, p.rotation, p.position):
@@ -137,7 +140,8 @@ def _frames(scenario: Scenario, poses: dict[str, _CameraPoses]) -> list[Frame]:
             frames.append(Frame(camera=key, stamp_ns=stamp, rotation_world_optical=r.tolist(),
                                 position_m=t.tolist(),
                                 lights={name: m[stamp] for name, m in lamps.items()
-                                        if stamp in m}))
+                                        if stamp in m},
+                                motion=moving[key][stamp] if key in moving else None))
     return frames
 
 
@@ -177,9 +181,11 @@ def build_job(layout: DatasetLayout, scenario: Scenario, options: RenderOptions
     """Return the render job of a simulated dataset (its world built if needed), fingerprinted."""
     from uw_dataset.render.presets import PRESET_REVISION
     poses = _camera_poses(layout, scenario)
+    from uw_dataset.pipeline.exposure import shutter_of
     cameras = {key: Camera(lens_mm=p.camera.lens_mm, sensor_width_mm=p.camera.sensor_width_mm,
                            width=p.camera.resolution[0], height=p.camera.resolution[1],
-                           f_stop=p.camera.f_stop, focus_distance_m=p.camera.focus_distance_m)
+                           f_stop=p.camera.f_stop, focus_distance_m=p.camera.focus_distance_m,
+                           shutter=shutter_of(p.camera))
                for key, p in poses.items()}
     lights = {render_key(spec.id, li.name): Light(
         power_w=li.power_w, spot_angle_rad=li.spot_angle_rad, blend=li.blend,
@@ -196,7 +202,7 @@ def build_job(layout: DatasetLayout, scenario: Scenario, options: RenderOptions
         scene_id = hashlib.sha256(scene_blend.read_bytes()).hexdigest()
     job = RenderJob(scene_blend=str(scene_blend.resolve()), objects=objects,
                     output_dir=str(layout.frames_raw.resolve()), settings=settings,
-                    cameras=cameras, lights=lights, frames=_frames(scenario, poses),
+                    cameras=cameras, lights=lights, frames=_frames(layout, scenario, poses),
                     snow=snow_of(scenario))
     job.fingerprint = fingerprint(job.identity(scene_id, PRESET_REVISION.get(settings.preset)))
     return job, poses

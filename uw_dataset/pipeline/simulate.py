@@ -80,6 +80,19 @@ def _vehicle_summary(spec: VehicleSpec, system: System, traj: Trajectory) -> dic
     }
 
 
+def _warn_outside_motion(data: Any) -> None:
+    """Say where a camera's exposure reaches past the simulated motion (held there)."""
+    t_end = data.trajectory.stamps_ns[-1] * 1e-9
+    for cam in data.cameras:
+        if cam.exposure is None:
+            continue
+        late = int(np.sum(cam.exposure.end_s > t_end))
+        if late:
+            LOG.warning('vehicle %s %s: %d frame(s) exposed up to %.4f s past the end of the '
+                        'motion (the last pose is held there; see exposure.csv)', data.spec.id,
+                        cam.config.name, late, float(cam.exposure.end_s.max() - t_end))
+
+
 def simulate(scenario_path: Path, out: Path, *, overwrite: bool,
              progress: Callable[[int, int], None] = lambda done, total: None,
              force: bool = False) -> None:
@@ -129,6 +142,8 @@ def simulate(scenario_path: Path, out: Path, *, overwrite: bool,
             shutil.rmtree(layout.bag)
             LOG.info('removed %s (built from the replaced dataset)', layout.bag)
     LOG.info('wrote %d samples (%.3f s) to %s', summary['samples'], summary['duration_s'], out)
+    for data in vehicles:
+        _warn_outside_motion(data)
     for spec, traj in zip(scenario.vehicles, trajs):
         if scenario.sequence.end_at_last_waypoint and not traj.last_waypoint_reached:
             LOG.warning('vehicle %s: the last waypoint was not reached within '

@@ -26,7 +26,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Union
 
-__all__ = ['JOB_VERSION', 'JobError', 'Camera', 'Light', 'ImagePlane', 'Frame', 'Settings',
+__all__ = ['JOB_VERSION', 'JobError', 'Camera', 'Shutter', 'Light', 'ImagePlane', 'Frame',
+           'MotionKey', 'Settings',
            'MarineSnow', 'SNOW_KINDS',
            'RenderJob', 'SceneJob', 'FrameRecord', 'FRAME_KINDS', 'frame_files', 'is_done',
            'fingerprint', 'setting_from_text', 'ProtocolLine', 'parse_line', 'frame_line',
@@ -45,6 +46,20 @@ class JobError(ValueError):
 
 
 @dataclass
+class Shutter:
+    """A camera that moves while it exposes: Cycles motion blur over ``interval_s``.
+
+    ``interval_s`` spans the first row's exposure start to the last row's end;
+    ``rolling_duration`` is one row's exposure as a fraction of it (Cycles'
+    rolling_shutter_duration; rows top to bottom) when ``rolling``.
+    """
+
+    interval_s: float
+    rolling: bool = False
+    rolling_duration: float = 1.0
+
+
+@dataclass
 class Camera:
     """Optics and resolution of one camera."""
 
@@ -54,6 +69,7 @@ class Camera:
     height: int
     f_stop: float | None = None
     focus_distance_m: float | None = None
+    shutter: Shutter | None = None
 
 
 @dataclass
@@ -86,6 +102,17 @@ class Frame:
     stamp_ns: int
     rotation_world_optical: list[list[float]]
     position_m: list[float]
+    lights: dict[str, list[list[float]]] = field(default_factory=dict)
+    motion: list[MotionKey] | None = None   # with a Shutter: the poses over its interval
+
+
+@dataclass
+class MotionKey:
+    """The camera (Blender matrix) and lamp poses at ``t_s`` from the shutter interval's
+    centre (the frame's own pose is the one at its stamp)."""
+
+    t_s: float
+    camera: list[list[float]]
     lights: dict[str, list[list[float]]] = field(default_factory=dict)
 
 
@@ -163,6 +190,7 @@ class RenderJob:
     def to_dict(self) -> dict[str, Any]:
         """Return the JSON form (settings at their defaults left out)."""
         out = _plain(self)
+        _drop_unset(out)
         out['settings'] = self.settings.to_dict()
         for key in ('shard', 'snow'):           # absent unless set: older jobs' bytes
             if out[key] is None:
@@ -204,8 +232,9 @@ class RenderJob:
 
     def identity(self, scene_id: str, preset_revision: int | None) -> dict[str, Any]:
         """Return what the frames depend on (not where they go, not the device)."""
-        out = {'cameras': _plain(self.cameras), 'frames': _plain(self.frames),
-               'lights': _plain(self.lights), 'objects': _plain(self.objects),
+        plain = {'cameras': _plain(self.cameras), 'frames': _plain(self.frames)}
+        _drop_unset(plain)
+        out = {**plain, 'lights': _plain(self.lights), 'objects': _plain(self.objects),
                'scene': scene_id,
                'settings': {k: v for k, v in self.settings.to_dict().items() if k != 'device'}}
         if self.snow is not None:
@@ -387,6 +416,16 @@ def _plain(value: Any) -> Any:
     if isinstance(value, (list, tuple)):
         return [_plain(v) for v in value]
     return value
+
+
+def _drop_unset(out: dict[str, Any]) -> None:
+    """Leave out the shutter and motion keys where unset (the bytes of jobs before them)."""
+    for camera in out['cameras'].values():
+        if camera.get('shutter', 0) is None:
+            del camera['shutter']
+    for frame in out['frames']:
+        if frame.get('motion', 0) is None:
+            del frame['motion']
 
 
 def _parse(cls: Any, data: Any, where: str) -> Any:

@@ -314,6 +314,7 @@ def _render_frame(loaded: _Loaded, frame: Frame, files: dict[str, Path]) -> floa
 
     from uw_dataset.render.camera import blender_camera_matrix
     from uw_dataset.render.ground_truth import render_ground_truth, render_shadow_mask
+    from uw_dataset.render.motion_blur import moving_exposure
     from uw_dataset.render.snow_scene import place_snow, snow_hidden
     from uw_dataset.render.vegetation_scene import sway
     scene, cam_obj, lamps = loaded.scene, loaded.cams[frame.camera], loaded.lamps
@@ -343,12 +344,15 @@ def _render_frame(loaded: _Loaded, frame: Frame, files: dict[str, Path]) -> floa
     if loaded.snow is not None and loaded.job.snow is not None:
         place_snow(loaded.snow, loaded.job.snow, frame, loaded.job.cameras[frame.camera])
         timed('snow')
-    _render_rgb(scene, files['A.exr'], files['A.png'], files['passes.exr'])
+    shutter = loaded.job.cameras[frame.camera].shutter
+    with moving_exposure(scene, frame, shutter, cam_obj, lamps):   # blur: A, F, G and B
+        _render_rgb(scene, files['A.exr'], files['A.png'], files['passes.exr'])
     timed('A_F_G')
     with snow_hidden(loaded.snow):          # the snow is in A (and H, I) only
         shadow = render_shadow_mask(scene)
         timed('E')
-        with _uniform_light(scene, samples=scene.get('uw_uniform_samples')):
+        with _uniform_light(scene, samples=scene.get('uw_uniform_samples')), \
+                moving_exposure(scene, frame, shutter, cam_obj, lamps):
             _render_rgb(scene, files['B.exr'], files['B.png'])
         timed('B')
         positions, normals = render_ground_truth(scene)
