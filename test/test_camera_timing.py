@@ -129,3 +129,19 @@ def test_bad_timing_is_one_line_naming_the_key(tmp_path, capsys, keys, message):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].endswith(message), err
     assert not (tmp_path / 'out').exists()
+
+
+def test_validate_checks_the_exposure_file(dataset, tmp_path, capsys):
+    import shutil
+    assert main(['validate', str(dataset)]) == 0
+    assert 'ok   mav0/cam0/exposure.csv: instants = stamp (1 + drift) + offset (+ jitter)' \
+        in capsys.readouterr().out
+    copy = tmp_path / 'copy'
+    shutil.copytree(dataset, copy)
+    path = copy / 'mav0' / 'cam0' / 'exposure.csv'
+    lines = path.read_text().splitlines()
+    cells = lines[5].split(',')
+    cells[1] = str(float(cells[1]) + 5e6)               # 5 ms off: beyond 6 sigma of jitter
+    path.write_text('\n'.join(lines[:5] + [','.join(cells)] + lines[6:]) + '\n')
+    assert main(['validate', str(copy)]) == 1
+    assert 'FAIL mav0/cam0/exposure.csv: instants' in capsys.readouterr().out

@@ -5,7 +5,9 @@
 ``python tools/bench_render.py [--width 1280] [--reference-samples 2048]
 [--reference-seeds 2] [--presets balanced fast thesis balanced:96] [--view pipeline]
 [--water thesis|clear|coastal|turbid] [--far-m 3] [--detail-sigma-px 4]
-[--device CPU|AUTO|CUDA|OPTIX|...] [--blender PATH] [--workdir DIR] [--reuse-presets]``
+[--device CPU|AUTO|CUDA|OPTIX|...] [--blender PATH] [--workdir DIR] [--reuse-presets]
+[--exposure-ms E] [--readout-ms R]`` (E, R with ``--reference-seeds 0``: the cost of motion
+blur and a rolling shutter)
 (``NAME:SAMPLES`` overrides a preset's samples, ``,KEY=VALUE`` any job setting, e.g.
 ``balanced:64,denoise_guiding=none``).
 
@@ -48,6 +50,7 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -65,11 +68,39 @@ def encoded(linear: np.ndarray) -> np.ndarray:
     return srgb_encode(np.clip(linear.astype(np.float64), 0.0, 1.0))
 
 
-def _job(folder: Path, blend: Path, name: str, width: int, view: str, settings: dict) -> Path:
+# --exposure-ms / --readout-ms: the camera moves while it exposes, 0.5 m/s along its view
+# and turning 0.3 rad/s about its vertical axis (keys 1 ms apart), for the cost of blur
+MOVE_M_S, TURN_RAD_S = 0.5, 0.3
+
+
+def _moving(rot: np.ndarray, pos: np.ndarray, placed_body: dict, shutter: Any) -> list:
+    """Motion keys over the shutter interval of a camera moving at MOVE_M_S, TURN_RAD_S."""
+    from scipy.spatial.transform import Rotation
+    from uw_dataset.render.camera import blender_camera_matrix
+    from uw_dataset.render.job import MotionKey
+    keys = []
+    n = max(3, int(np.ceil(shutter.interval_s * 1000)) + 1)
+    for t in np.linspace(-shutter.interval_s / 2, shutter.interval_s / 2, n):
+        turn = Rotation.from_rotvec([0.0, -TURN_RAD_S * t, 0.0]).as_matrix()  # optical y: down
+        r = rot @ turn
+        p = pos + MOVE_M_S * t * rot[:, 2]
+        t_world_opt = np.eye(4)
+        t_world_opt[:3, :3], t_world_opt[:3, 3] = r, p
+        lights = {}
+        for name, body in placed_body.items():
+            m = t_world_opt @ body
+            lights[name] = blender_camera_matrix(m[:3, :3], m[:3, 3]).tolist()
+        keys.append(MotionKey(t_s=float(t), camera=blender_camera_matrix(r, p).tolist(),
+                              lights=lights))
+    return keys
+
+
+def _job(folder: Path, blend: Path, name: str, width: int, view: str, settings: dict,
+         exposure_s: float = 0.0, readout_s: float = 0.0) -> Path:
     from scene_previews import look_at, view_pose
     from uw_dataset.config.scenario import load_scenario
     from uw_dataset.render.camera import blender_camera_matrix
-    from uw_dataset.render.job import Camera, Frame, Light, RenderJob, Settings
+    from uw_dataset.render.job import Camera, Frame, Light, RenderJob, Settings, Shutter
 
     scenario = load_scenario(ROOT / 'config' / 'demo.yaml')
     spec = scenario.vehicles[0]
@@ -78,23 +109,31 @@ def _job(folder: Path, blend: Path, name: str, width: int, view: str, settings: 
     t_world_opt = np.eye(4)
     t_world_opt[:3, :3], t_world_opt[:3, 3] = rot, pos
     t_world_body = t_world_opt @ np.linalg.inv(cam.mount.matrix)
-    lights, placed = {}, {}
+    lights, placed, relative = {}, {}, {}
     for light in spec.sensors.lights:
         t = t_world_body @ light.mount.matrix
+        relative[light.name] = np.linalg.inv(t_world_opt) @ t
         lights[light.name] = Light(power_w=light.power_w, spot_angle_rad=light.spot_angle_rad,
                                    blend=light.blend, radius_m=light.radius_m,
                                    color=list(light.color))
         placed[light.name] = blender_camera_matrix(t[:3, :3], t[:3, 3]).tolist()
     height = width * cam.resolution[1] // cam.resolution[0]
+    shutter = None
+    if exposure_s or readout_s:
+        interval = exposure_s + readout_s * height / (height - 1)
+        shutter = Shutter(interval_s=interval, rolling=readout_s > 0,
+                          rolling_duration=exposure_s / interval)
     job = RenderJob(scene_blend=str(blend), output_dir=str(folder / name),
                     settings=Settings(**settings),
                     cameras={'cam0': Camera(lens_mm=cam.lens_mm,
                                             sensor_width_mm=cam.sensor_width_mm, width=width,
                                             height=height, f_stop=cam.f_stop,
-                                            focus_distance_m=4.0)},
+                                            focus_distance_m=4.0, shutter=shutter)},
                     lights=lights,
                     frames=[Frame(camera='cam0', stamp_ns=0, rotation_world_optical=rot.tolist(),
-                                  position_m=pos.tolist(), lights=placed)])
+                                  position_m=pos.tolist(), lights=placed,
+                                  motion=_moving(rot, pos, relative, shutter) if shutter
+                                  else None)])
     path = folder / f'{name}.json'
     path.write_text(job.to_json())
     return path
@@ -211,8 +250,11 @@ def _timing_only(args, folder: Path, blend: Path) -> int:
     lines = [f'| preset | s / frame ({args.width}x{height}, A-E + C/D ground truth) | of which '
              'A / E / B / C+D |', '|---|---|---|']
     for spec in args.presets:
-        record, _ = _render(_job(folder, blend, _folder_name(spec), args.width, args.view,
-                                 preset_settings(spec, args.device)),
+        moving = f'_e{args.exposure_ms:g}_r{args.readout_ms:g}' \
+            if args.exposure_ms or args.readout_ms else ''
+        record, _ = _render(_job(folder, blend, _folder_name(spec) + moving, args.width,
+                                 args.view, preset_settings(spec, args.device),
+                                 args.exposure_ms * 1e-3, args.readout_ms * 1e-3),
                             args.blender, reuse=args.reuse_presets)
         print(f'{spec}: {record["seconds"]:.1f} s ({_stages(record)})', flush=True)
         lines.append(f'| {spec} | {record["seconds"]:.1f} | {_stages(record)} |')
@@ -238,6 +280,11 @@ def main() -> int:
                              '0: time the presets only)')
     parser.add_argument('--presets', nargs='+', default=['balanced', 'fast', 'thesis'])
     parser.add_argument('--view', default='pipeline')
+    parser.add_argument('--exposure-ms', type=float, default=0.0,
+                        help='with --reference-seeds 0: motion blur over this exposure (the '
+                             'camera moving 0.5 m/s and turning 0.3 rad/s)')
+    parser.add_argument('--readout-ms', type=float, default=0.0,
+                        help='with --reference-seeds 0: a rolling shutter of this readout')
     parser.add_argument('--water', help='water preset (default: the demo scenario\'s, thesis); '
                                         'use a fresh --workdir per water')
     parser.add_argument('--far-m', type=float, default=3.0,

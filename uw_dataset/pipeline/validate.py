@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import dataclasses
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -20,9 +21,10 @@ from uw_dataset.config.scenario import Scenario, load_scenario
 from uw_dataset.base.rotations import euler_xyz_matrix, quaternions_wxyz_matrices
 from uw_dataset.base.timebase import decimation, stamps_ns
 from uw_dataset.errors import DatasetError, UwDatasetError
-from uw_dataset.io.euroc import (CAM_GT_HEADER, CAM_HEADER, GROUND_TRUTH_FOLDER, GT_HEADER,
-                                 IMU_HEADER, MAG_HEADER, PRESSURE_HEADER, ALT_HEADER,
-                                 dvl_header, read_table)
+from uw_dataset.config.camera_timing import CameraTiming
+from uw_dataset.io.euroc import (ALT_HEADER, CAM_GT_HEADER, CAM_HEADER, EXPOSURE_HEADER,
+                                 GROUND_TRUTH_FOLDER, GT_HEADER, IMU_HEADER, MAG_HEADER,
+                                 PRESSURE_HEADER, dvl_header, read_table)
 from uw_dataset.io.opencv_yaml import read_opencv_yaml
 from uw_dataset.io.trajectory_csv import read_trajectory
 from uw_dataset.pipeline.layout import DatasetLayout
@@ -304,6 +306,28 @@ def _camera_checks(v: _Vehicle) -> list[Check]:
         cam_gt = read_table(folder / 'groundtruth.csv', CAM_GT_HEADER)
         checks.append(_stamp_check(f'{where}/groundtruth.csv', cam_gt[:, 0].astype(np.int64),
                                    v.expected_stamps(cam.rate_hz)))
+        if cam.timing != CameraTiming():
+            checks += _exposure_checks(where, folder, cam, v.expected_stamps(cam.rate_hz))
+    return checks
+
+
+def _exposure_checks(where: str, folder: Path, cam: Any, stamps: np.ndarray) -> list[Check]:
+    """exposure.csv of a timed camera: its stamps, instants and exposure lengths."""
+    rows = read_table(folder / 'exposure.csv', EXPOSURE_HEADER)
+    timing = cam.timing
+    checks = [_stamp_check(f'{where}/exposure.csv', rows[:, 0].astype(np.int64), stamps)]
+    expected = stamps * 1e-9 * (1.0 + timing.clock_drift_ppm * 1e-6) + timing.time_offset_s
+    off = np.abs(rows[:, 1] * 1e-9 - expected) if rows.size else np.zeros(0)
+    bound = 6.0 * timing.jitter_s + 1e-9
+    checks.append(Check(bool(np.all(off <= bound)), f'{where}/exposure.csv: instants = stamp '
+                        '(1 + drift) + offset (+ jitter)',
+                        f'largest jitter {float(off.max(initial=0.0)) * 1e6:.1f} us'))
+    height = cam.resolution[1]
+    span = timing.exposure_s + (timing.readout_s if height > 1 else 0.0)
+    err = np.abs((rows[:, 3] - rows[:, 2]) * 1e-9 - span) if rows.size else np.zeros(0)
+    checks.append(Check(bool(np.all(err < 1e-9)), f'{where}/exposure.csv: first row start to '
+                        'last row end = exposure_s + readout_s',
+                        f'{span * 1e3:.3f} ms'))
     return checks
 
 
