@@ -229,6 +229,18 @@ def _add_render_commands(sub: Any) -> None:
                           'repeatable (every combination)')
     _add_render_quality(gen)
 
+    cal = sub.add_parser('calibration-sequence', help='render a checkerboard sequence with '
+                                                      "the scenario's cameras and IMU (EuRoC "
+                                                      'folder for Kalibr / OpenCV)')
+    cal.add_argument('scenario', type=Path, help='scenario YAML file (its first vehicle)')
+    cal.add_argument('-o', '--out', type=Path, required=True, help='output folder')
+    cal.add_argument('--rate-hz', type=float, metavar='X',
+                     help="the cameras' frame rate in the sequence (default: their own)")
+    cal.add_argument('--overwrite', action='store_true',
+                     help='replace a dataset of another scenario in OUT')
+    cal.add_argument('--blender', type=Path, help='use this Blender binary instead of bpy')
+    _add_render_quality(cal)
+
     scn = sub.add_parser('scene', help='build the underwater world of a scenario into '
                                        'OUT/scene/ (scene.blend, scene.ply, objects.csv, '
                                        'markers.csv)')
@@ -340,6 +352,11 @@ def _dispatch(args: argparse.Namespace) -> int:  # noqa: C901 - one branch per c
         with contextlib.closing(_progress(args, 'render', 'frames')) as bar:
             generate(args.scenario, args.out, _render_options(args), progress=bar,
                      variants=args.variants)
+    elif args.command == 'calibration-sequence':
+        from uw_dataset.pipeline.calibration import calibration_sequence
+        with contextlib.closing(_progress(args, 'render', 'frames')) as bar:
+            calibration_sequence(args.scenario, args.out, _render_options(args),
+                                 rate_hz=args.rate_hz, progress=bar)
     elif args.command == 'scene':
         from uw_dataset.pipeline.scene import build_scene_of
         build_scene_of(args.scenario, args.out, blender=args.blender, overwrite=args.overwrite)

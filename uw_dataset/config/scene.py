@@ -105,14 +105,21 @@ CONDITIONS: dict[str, dict[str, Any]] = {
 
 @dataclasses.dataclass(frozen=True)
 class MarkerPlatform:
-    """One ArUco platform."""
+    """One ArUco platform, or (``pattern: checkerboard``) a calibration checkerboard.
+
+    A checkerboard has ``inner_corners`` [columns, rows] inner corners of squares
+    ``square_m`` wide, centred on the plate (OpenCV's and Kalibr's convention).
+    """
 
     name: str
     dictionary: str
-    ids: tuple[int, int, int, int]
+    ids: tuple[int, ...]
     pose: tuple[float, ...]
     size_m: float
     marker_size_m: float
+    pattern: str = 'aruco'
+    inner_corners: tuple[int, int] = (9, 6)
+    square_m: float = 0.0
 
 
 @dataclasses.dataclass(frozen=True)
@@ -260,6 +267,55 @@ class SceneConfig:
     vegetation: tuple[VegetationConfig, ...] = ()
 
 
+def _aruco_platform(sub: Section, name: str, i: int) -> MarkerPlatform:
+    dictionary = sub.string('dictionary', 'DICT_4X4_50', choices=ARUCO_DICTIONARIES)
+    ids = sub.raw('ids', [4 * i, 4 * i + 1, 4 * i + 2, 4 * i + 3], kind='integers')
+    if not isinstance(ids, list) or len(ids) != 4 or not all(
+            isinstance(v, int) and not isinstance(v, bool) and v >= 0 for v in ids):
+        raise sub.error(f'expected 4 marker ids (integers >= 0), got {ids!r}', 'ids')
+    if len(set(ids)) != 4:
+        raise sub.error(f'marker ids must differ, got {ids}', 'ids')
+    capacity = int(dictionary.rsplit('_', 1)[1]) if dictionary[-1].isdigit() else 1024
+    if max(ids) >= capacity:
+        raise sub.error(f'{dictionary} has ids 0..{capacity - 1}, got {max(ids)}', 'ids')
+    size = sub.number('size_m', 2.0, exclusive_minimum=0.0)
+    marker = sub.number('marker_size_m', 0.5, exclusive_minimum=0.0)
+    if marker > size / 2:
+        raise sub.error(f'{marker:g} m markers do not fit 2 x 2 on a {size:g} m platform',
+                        'marker_size_m')
+    return MarkerPlatform(name=name, dictionary=dictionary, ids=tuple(ids),
+                          pose=sub.vector('pose', 6), size_m=size, marker_size_m=marker)
+
+
+def _checkerboard(sub: Section, name: str) -> MarkerPlatform:
+    corners = sub.vector('inner_corners', 2, (9, 6), minimum=2.0)
+    if any(v != int(v) for v in corners):
+        raise sub.error(f'expected whole numbers of corners, got {list(corners)}',
+                        'inner_corners')
+    cols, rows = int(corners[0]), int(corners[1])
+    square = sub.number('square_m', 0.08, exclusive_minimum=0.0)
+    board = square * (max(cols, rows) + 1)
+    size = sub.number('size_m', round(board + 2 * square, 9), exclusive_minimum=0.0)
+    if size < board:
+        raise sub.error(f'a {cols + 1} x {rows + 1} board of {square:g} m squares needs '
+                        f'{board:g} m, got {size:g}', 'size_m')
+    return MarkerPlatform(name=name, dictionary='', ids=(), pose=sub.vector('pose', 6),
+                          size_m=size, marker_size_m=0.0, pattern='checkerboard',
+                          inner_corners=(cols, rows), square_m=square)
+
+
+def _platform_dict(p: MarkerPlatform) -> dict[str, Any]:
+    """Return the resolved form of a platform (ArUco ones as before checkerboards existed)."""
+    out = _plain(dataclasses.asdict(p))
+    if p.pattern == 'aruco':
+        for key in ('pattern', 'inner_corners', 'square_m'):
+            del out[key]
+    else:
+        for key in ('dictionary', 'ids', 'marker_size_m'):
+            del out[key]
+    return out
+
+
 def _parse_markers(sec: Section) -> tuple[MarkerPlatform, ...]:
     raw = sec.raw('markers', [], kind='list')
     if not isinstance(raw, list):
@@ -272,24 +328,9 @@ def _parse_markers(sec: Section) -> tuple[MarkerPlatform, ...]:
         if name in names:
             raise sub.error(f'duplicate platform name {name!r}', 'name')
         names.add(name)
-        dictionary = sub.string('dictionary', 'DICT_4X4_50', choices=ARUCO_DICTIONARIES)
-        ids = sub.raw('ids', [4 * i, 4 * i + 1, 4 * i + 2, 4 * i + 3], kind='integers')
-        if not isinstance(ids, list) or len(ids) != 4 or not all(
-                isinstance(v, int) and not isinstance(v, bool) and v >= 0 for v in ids):
-            raise sub.error(f'expected 4 marker ids (integers >= 0), got {ids!r}', 'ids')
-        if len(set(ids)) != 4:
-            raise sub.error(f'marker ids must differ, got {ids}', 'ids')
-        capacity = int(dictionary.rsplit('_', 1)[1]) if dictionary[-1].isdigit() else 1024
-        if max(ids) >= capacity:
-            raise sub.error(f'{dictionary} has ids 0..{capacity - 1}, got {max(ids)}', 'ids')
-        size = sub.number('size_m', 2.0, exclusive_minimum=0.0)
-        marker = sub.number('marker_size_m', 0.5, exclusive_minimum=0.0)
-        if marker > size / 2:
-            raise sub.error(f'{marker:g} m markers do not fit 2 x 2 on a {size:g} m platform',
-                            'marker_size_m')
-        platforms.append(MarkerPlatform(name=name, dictionary=dictionary, ids=tuple(ids),
-                                        pose=sub.vector('pose', 6), size_m=size,
-                                        marker_size_m=marker))
+        pattern = sub.string('pattern', 'aruco', choices=('aruco', 'checkerboard'))
+        platforms.append(_checkerboard(sub, name) if pattern == 'checkerboard'
+                         else _aruco_platform(sub, name, i))
         sub.finish()
     return tuple(platforms)
 
@@ -544,7 +585,7 @@ def scene_to_dict(scene: SceneConfig) -> dict[str, Any]:
     out['sand_rock_threshold'] = scene.sand_rock_threshold
     if scene.pipeline is not None:
         out['pipeline'] = _plain(dataclasses.asdict(scene.pipeline))
-    out['markers'] = [_plain(dataclasses.asdict(p)) for p in scene.markers]
+    out['markers'] = [_platform_dict(p) for p in scene.markers]
     if scene.water is not None:
         out['water'] = _plain(dataclasses.asdict(scene.water))
     out['uniform_light'] = {'strength': scene.uniform_light_strength}

@@ -287,7 +287,12 @@ DESCRIPTIONS: dict[str, str] = {
     'scene.pipeline.turns': '`right` or `left`: a 90 degree bend between runs.',
     'scene.pipeline.support_height_m': 'Pillar height (thesis table 5.1); the pipe rests on '
                                        'them.',
-    'scene.markers': 'ArUco platforms (default: none).',
+    'scene.markers': 'ArUco platforms and calibration checkerboards (default: none).',
+    'scene.markers[].pattern': '`aruco` (four markers) or `checkerboard` (a calibration '
+                               'board centred on the plate; scene/checkerboard_<name>.csv).',
+    'scene.markers[].inner_corners': 'Checkerboard: [columns, rows] of inner corners '
+                                     '(OpenCV\'s pattern size, Kalibr\'s targetCols/Rows).',
+    'scene.markers[].square_m': 'Checkerboard: square size.',
     'scene.markers[].name': 'Platform name.',
     'scene.markers[].dictionary': 'An OpenCV ArUco dictionary (e.g. DICT_4X4_50).',
     'scene.markers[].ids': 'Marker ids: top-left, top-right, bottom-left, bottom-right.',
@@ -402,7 +407,9 @@ def _coverage_documents(mesh: Path) -> list[dict[str, Any]]:
         'sensors': {'magnetometer': [{'mount': {'translation_m': [0, 0, 0.1]}}],
                     'dvl': [{}], 'altimeter': [{}], 'sonar': [{'reflectivity': {'pipe': 1}}]}})
     docs.append({**base, 'scene': {'terrain': {'kind': 'mesh', 'mesh': {'path': str(mesh)}},
-                                   'markers': [{'name': 'aruco0', 'pose': [4, 0, 0, 0, 0, 0]}]}})
+                                   'markers': [{'name': 'aruco0', 'pose': [4, 0, 0, 0, 0, 0]},
+                                               {'name': 'board', 'pattern': 'checkerboard',
+                                                'pose': [4, 2, 0, 0, 0, 0]}]}})
     docs.append({**base, 'scene': {'conditions': 'snowfall', 'marine_snow': {'seed': 1},
                                    'growth': {'on': ['pipe'], 'seed': 3},
                                    'vegetation': [{'kind': 'seagrass', 'seed': 4},

@@ -16,7 +16,8 @@ import numpy as np
 from uw_dataset.config.scene import MarkerPlatform
 from uw_dataset.base.rotations import euler_xyz_matrix
 
-__all__ = ['marker_centres_local', 'marker_corners_world', 'platform_matrix']
+__all__ = ['marker_centres_local', 'marker_corners_world', 'platform_matrix',
+           'checkerboard_corners_local', 'checkerboard_corners_world']
 
 
 def marker_centres_local(platform: MarkerPlatform) -> np.ndarray:
@@ -43,3 +44,22 @@ def marker_corners_world(platform: MarkerPlatform) -> np.ndarray:
         local = np.column_stack([centre + offsets, np.zeros(4), np.ones(4)])
         corners.append((local @ matrix.T)[:, :3])
     return np.array(corners)
+
+
+def checkerboard_corners_local(platform: MarkerPlatform) -> np.ndarray:
+    """(rows x cols, 2) inner corners in the plate plane, row by row from the top left
+    (image x = local x, image down = local -y), as OpenCV's findChessboardCorners lists
+    them for an upright board; the board is centred on the plate."""
+    cols, rows = platform.inner_corners
+    step = platform.square_m
+    x = (np.arange(cols) - (cols - 1) / 2.0) * step
+    y = ((rows - 1) / 2.0 - np.arange(rows)) * step
+    gx, gy = np.meshgrid(x, y)
+    return np.column_stack([gx.ravel(), gy.ravel()])
+
+
+def checkerboard_corners_world(platform: MarkerPlatform) -> np.ndarray:
+    """(rows x cols, 3) inner corners of a checkerboard plate in the world."""
+    local = checkerboard_corners_local(platform)
+    points = np.column_stack([local, np.zeros(len(local)), np.ones(len(local))])
+    return (points @ platform_matrix(platform).T)[:, :3]

@@ -1,0 +1,126 @@
+#!/usr/bin/env python3
+# Copyright 2026 uw_dataset developers
+# Licensed under the Apache License, Version 2.0
+"""OpenCV ``calibrateCamera`` on our rendered checkerboard sequence, against our intrinsics.
+
+Runs ``uw-dataset calibration-sequence`` on a one-camera scenario (``--width`` x 9/16,
+the default optics, thesis water and lamps), detects the 9 x 6 board in every frame
+(``findChessboardCornersSB`` with ``CALIB_CB_ACCURACY``), calibrates with three
+distortion models and prints each estimate of fx, fy, cx, cy against the exported
+``sensor.yaml`` intrinsics, and the detected corners against the ground truth
+(the board corners of ``scene/checkerboard_board.csv`` projected through
+``cam0/groundtruth.csv``).
+
+    python tools/calibration_check.py [--width 320] [--rate-hz 0.5] [--samples 8]
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+MODELS = ('k1 k2 p1 p2 k3', 'k1 k2', 'none (pinhole)')
+
+
+def _flags(name: str) -> int:
+    import cv2
+    return {'k1 k2 p1 p2 k3': 0,
+            'k1 k2': cv2.CALIB_ZERO_TANGENT_DIST | cv2.CALIB_FIX_K3,
+            'none (pinhole)': cv2.CALIB_FIX_K1 | cv2.CALIB_FIX_K2 | cv2.CALIB_FIX_K3
+            | cv2.CALIB_ZERO_TANGENT_DIST}[name]
+
+
+def detections(out: Path) -> tuple[list, list, tuple[int, int], list]:
+    """Object points, image points, image size and the stamps of the frames the board is in."""
+    import cv2
+    square = yaml.safe_load((out / 'mav0' / 'kalibr' / 'checkerboard.yaml').read_text())[
+        'rowSpacingMeters']
+    grid = np.zeros((54, 3), np.float32)
+    grid[:, :2] = np.mgrid[0:9, 0:6].T.reshape(-1, 2) * square
+    objects, images, stamps, size = [], [], [], (0, 0)
+    for line in (out / 'mav0' / 'cam0' / 'data.csv').read_text().splitlines()[1:]:
+        stamp, name = line.split(',')
+        grey = cv2.imread(str(out / 'mav0' / 'cam0' / 'data' / name), cv2.IMREAD_GRAYSCALE)
+        size = grey.shape[::-1]
+        found, corners = cv2.findChessboardCornersSB(grey, (9, 6), flags=cv2.CALIB_CB_ACCURACY)
+        if found:
+            objects.append(grid)
+            images.append(corners)
+            stamps.append(int(stamp))
+    return objects, images, size, stamps
+
+
+def ground_truth_residuals(out: Path, images: list, stamps: list, k: np.ndarray) -> np.ndarray:
+    """Detected minus ground-truth corners (px), every corner of every detected frame."""
+    from uw_dataset.base.rotations import quaternion_wxyz_matrix
+    gt = np.loadtxt(out / 'mav0' / 'cam0' / 'groundtruth.csv', delimiter=',', comments='#')
+    world = np.loadtxt(out / 'scene' / 'checkerboard_board.csv', delimiter=',',
+                       skiprows=1)[:, 1:4]
+    rows = {int(r[0]): r for r in gt}
+    out_res = []
+    for corners, stamp in zip(images, stamps):
+        row = rows[stamp]
+        optical = (world - row[1:4]) @ quaternion_wxyz_matrix(row[4:8])
+        uv = ((optical / optical[:, 2:3]) @ k.T)[:, :2]
+        found = corners[:, 0]
+        nearest = [int(np.argmin(np.linalg.norm(uv - p, axis=1))) for p in found]
+        out_res.append(found - uv[nearest])
+    return np.vstack(out_res)
+
+
+def main() -> int:
+    """Generate, detect, calibrate, print."""
+    import cv2
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument('--width', type=int, default=320)
+    parser.add_argument('--rate-hz', type=float, default=0.5)
+    parser.add_argument('--samples', type=int, default=8)
+    parser.add_argument('--keep', type=Path, help='work in this folder (kept)')
+    args = parser.parse_args()
+    from uw_dataset.cli.main import main as cli
+    work = args.keep or Path(tempfile.mkdtemp(prefix='uw_calibration_'))
+    work.mkdir(parents=True, exist_ok=True)
+    (work / 's.yaml').write_text(yaml.safe_dump({
+        'sequence': {'id': '01', 'duration_s': 5},
+        'waypoints': {'poses': [[0, 0, 0, 0, 0, 0], [1, 0, 0, 0, 0, 0]]},
+        'sensors': {'cameras': [{'resolution': [args.width, args.width * 9 // 16]}]}}))
+    out = work / 'out'
+    start = time.monotonic()
+    if not (out / 'mav0' / 'kalibr' / 'checkerboard.yaml').exists():
+        assert cli(['-q', 'calibration-sequence', str(work / 's.yaml'), '-o', str(out),
+                    '--rate-hz', str(args.rate_hz), '--samples', str(args.samples)]) == 0
+    seconds = time.monotonic() - start
+    objects, images, size, stamps = detections(out)
+    doc = cv2.FileStorage(str(out / 'mav0' / 'cam0' / 'sensor.yaml'), cv2.FILE_STORAGE_READ)
+    node = doc.getNode('intrinsics')
+    exported = np.array([node.at(i).real() for i in range(4)])
+    frames = len((out / 'mav0' / 'cam0' / 'data.csv').read_text().splitlines()) - 1
+    print(f'{args.width}x{size[1]}: board found in {len(images)} of {frames} frames '
+          f'(sequence {seconds:.0f} s, {work})')
+    print('| model | rms (px) | fx | fy | cx | cy |\n|---|---|---|---|---|---|')
+    print(f'| exported | - | {exported[0]:.2f} | {exported[1]:.2f} | {exported[2]:.2f} | '
+          f'{exported[3]:.2f} |')
+    for name in MODELS:
+        rms, k, _, _, _ = cv2.calibrateCamera(objects, images, size, None, None,
+                                              flags=_flags(name))
+        est = np.array([k[0, 0], k[1, 1], k[0, 2], k[1, 2]])
+        rel = 100 * (est - exported) / exported
+        print(f'| {name} | {rms:.3f} | ' + ' | '.join(
+            f'{e:.2f} ({r:+.2f} %)' for e, r in zip(est, rel)) + ' |')
+    k = np.array([[exported[0], 0, exported[2]], [0, exported[1], exported[3]], [0, 0, 1]])
+    res = ground_truth_residuals(out, images, stamps, k)
+    print(f'detected - ground-truth corners: mean {res.mean(axis=0).round(3).tolist()} px, '
+          f'rms {float(np.sqrt((res ** 2).sum(axis=1).mean())):.3f} px ({len(res)} corners)')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
