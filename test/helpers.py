@@ -138,3 +138,14 @@ def assert_same_bags(first_bag, second_bag) -> None:
         assert len(second[topic][1]) == len(messages), topic
         for i, (a, b) in enumerate(zip(messages, second[topic][1])):
             _assert_same(a, b, f'{topic}[{i}]')
+
+
+def detect_aruco(bgr):
+    """ArUco corners and ids (DICT_4X4_50, sub-pixel refinement) of an 8-bit BGR image."""
+    import cv2
+    params = cv2.aruco.DetectorParameters()
+    params.cornerRefinementMethod = cv2.aruco.CORNER_REFINE_SUBPIX
+    detector = cv2.aruco.ArucoDetector(cv2.aruco.getPredefinedDictionary(cv2.aruco.DICT_4X4_50),
+                                       params)
+    corners, ids, _ = detector.detectMarkers(cv2.cvtColor(bgr, cv2.COLOR_BGR2GRAY))
+    return corners, ids

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from helpers import render_dataset, scenario
+from helpers import detect_aruco, render_dataset, scenario
 from test_render_worker import BUILD_SCENE
 from uw_dataset.base.rotations import quaternion_wxyz_matrix
 from uw_dataset.errors import ConfigError
@@ -28,11 +28,7 @@ def test_markers_csv_corners_match_opencv_detection(tmp_path):
     assert rows.shape == (16, 5)
     world = {int(m): rows[rows[:, 0] == m][:, 2:5] for m in PLATFORM['ids']}
     image = cv2.imread(str(out / 'mav0' / 'cam0_uniform' / 'data' / '0.png'))
-    params = cv2.aruco.DetectorParameters()
-    params.cornerRefinementMethod = cv2.aruco.CORNER_REFINE_SUBPIX
-    detector = cv2.aruco.ArucoDetector(cv2.aruco.getPredefinedDictionary(cv2.aruco.DICT_4X4_50),
-                                       params)
-    corners, ids, _ = detector.detectMarkers(cv2.cvtColor(image, cv2.COLOR_BGR2GRAY))
+    corners, ids = detect_aruco(image)
     assert ids is not None and sorted(ids.ravel().tolist()) == sorted(PLATFORM['ids'])
     gt = np.loadtxt(out / 'mav0' / 'cam0' / 'groundtruth.csv', delimiter=',', comments='#')
     r_wc = quaternion_wxyz_matrix(gt[0, 4:8])

@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from helpers import render_dataset, scenario
+from helpers import detect_aruco, render_dataset, scenario
 from test_render_worker import BUILD_SCENE
 
 os.environ.setdefault('OPENCV_IO_ENABLE_OPENEXR', '1')
@@ -106,11 +106,7 @@ def test_rolling_shutter_rows_follow_the_per_row_poses(dataset):
     raw = cv2.imread(str(dataset / 'mav0' / 'cam2_uniform_raw' / 'data' / f'{STAMP}.exr'),
                      cv2.IMREAD_UNCHANGED)[:, :, :3]
     image = np.clip(raw / np.percentile(raw, 99) * 255, 0, 255).astype(np.uint8)
-    params = cv2.aruco.DetectorParameters()
-    params.cornerRefinementMethod = cv2.aruco.CORNER_REFINE_SUBPIX
-    detector = cv2.aruco.ArucoDetector(cv2.aruco.getPredefinedDictionary(cv2.aruco.DICT_4X4_50),
-                                       params)
-    corners, ids, _ = detector.detectMarkers(cv2.cvtColor(image, cv2.COLOR_BGR2GRAY))
+    corners, ids = detect_aruco(image)
     assert ids is not None and sorted(ids.ravel().tolist()) == sorted(PLATFORM['ids'])
     world = np.loadtxt(dataset / 'scene' / 'markers.csv', delimiter=',', skiprows=1)
     doc = cv2.FileStorage(str(dataset / 'mav0' / 'cam2' / 'sensor.yaml'),
