@@ -39,9 +39,10 @@ def _flags(name: str) -> int:
 
 
 def detections(out: Path) -> tuple[list, list, tuple[int, int], list]:
-    """Object points, image points, image size and the stamps of the frames the board is in."""
+    """Return object and image points, image size and stamps of the frames with the board."""
     import cv2
-    square = yaml.safe_load((out / 'mav0' / 'kalibr' / 'checkerboard.yaml').read_text())[
+    from uw_dataset.pipeline.layout import DatasetLayout
+    square = yaml.safe_load(DatasetLayout(out).calibration_target('0').read_text())[
         'rowSpacingMeters']
     grid = np.zeros((54, 3), np.float32)
     grid[:, :2] = np.mgrid[0:9, 0:6].T.reshape(-1, 2) * square
@@ -59,10 +60,11 @@ def detections(out: Path) -> tuple[list, list, tuple[int, int], list]:
 
 
 def ground_truth_residuals(out: Path, images: list, stamps: list, k: np.ndarray) -> np.ndarray:
-    """Detected minus ground-truth corners (px), every corner of every detected frame."""
+    """Return detected minus ground-truth corners (px) of every detected frame."""
     from uw_dataset.base.rotations import quaternion_wxyz_matrix
     gt = np.loadtxt(out / 'mav0' / 'cam0' / 'groundtruth.csv', delimiter=',', comments='#')
-    world = np.loadtxt(out / 'scene' / 'checkerboard_board.csv', delimiter=',',
+    from uw_dataset.pipeline.layout import DatasetLayout
+    world = np.loadtxt(DatasetLayout(out).checkerboard('board'), delimiter=',',
                        skiprows=1)[:, 1:4]
     rows = {int(r[0]): r for r in gt}
     out_res = []
@@ -94,7 +96,8 @@ def main() -> int:
         'sensors': {'cameras': [{'resolution': [args.width, args.width * 9 // 16]}]}}))
     out = work / 'out'
     start = time.monotonic()
-    if not (out / 'mav0' / 'kalibr' / 'checkerboard.yaml').exists():
+    from uw_dataset.pipeline.layout import DatasetLayout
+    if not DatasetLayout(out).calibration_target('0').exists():
         assert cli(['-q', 'calibration-sequence', str(work / 's.yaml'), '-o', str(out),
                     '--rate-hz', str(args.rate_hz), '--samples', str(args.samples)]) == 0
     seconds = time.monotonic() - start

@@ -53,7 +53,7 @@ bpy.ops.wm.save_as_mainfile(filepath=sys.argv[-1])
 
 
 def _scenario(offset_s: float, seconds: float, rate_hz: float, pilot: Path) -> dict:
-    """A vehicle piloted to yaw and pitch back and forth (two sines), holding position."""
+    """Return a scenario piloted to yaw and pitch back and forth (two sines) in place."""
     from uw_dataset.core.reference import PILOT_HEADER
     rows = [PILOT_HEADER]
     for k in range(int(seconds * 10) + 1):                  # setpoints at 10 Hz
@@ -79,7 +79,7 @@ def _kabsch(b0: np.ndarray, b1: np.ndarray) -> np.ndarray:
 
 def _rotation_between(p0: np.ndarray, p1: np.ndarray, k: np.ndarray,
                       rng: np.random.Generator) -> np.ndarray | None:
-    """The rotation of a frame pair from tracked corners, RANSAC over bearing pairs."""
+    """Return a frame pair's rotation from tracked corners (RANSAC over bearing pairs)."""
     kinv = np.linalg.inv(k)
     b0 = np.column_stack([p0, np.ones(len(p0))]) @ kinv.T
     b1 = np.column_stack([p1, np.ones(len(p1))]) @ kinv.T
@@ -150,8 +150,11 @@ def _gyro_rates(out: Path, stamps: np.ndarray, shift_s: float, r_cam_imu: np.nda
 
 
 def _misfit(gyro: np.ndarray, image: np.ndarray) -> float:
-    """Squared residual after the best scale per axis (image rates from a rotation-only
-    fit run a little high where the camera also translates)."""
+    """Return the squared residual after the best scale per axis.
+
+    Image rates from a rotation-only fit run a little high where the camera also
+    translates.
+    """
     scale = np.sum(gyro * image, axis=0) / np.maximum(np.sum(gyro * gyro, axis=0), 1e-12)
     return float(np.sum((gyro * scale - image) ** 2))
 
@@ -160,7 +163,8 @@ def recover_offset(out: Path, essential: bool = False) -> tuple[float, int]:
     """Return the recovered time offset (s) and the frame pairs used."""
     from uw_dataset.config.scenario import load_scenario
     from uw_dataset.io.euroc import T_b_s
-    scenario = load_scenario(out / 'scenario.resolved.yaml')
+    from uw_dataset.pipeline.layout import DatasetLayout
+    scenario = load_scenario(DatasetLayout(out).resolved)
     sensors = scenario.vehicles[0].sensors
     cam = sensors.cameras[0]
     stamps = np.array([int(line.split(',')[0]) for line in

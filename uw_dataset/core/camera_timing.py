@@ -37,8 +37,10 @@ JITTER_STREAM = 31          # sensor_rng sub-stream of a camera's trigger jitter
 
 def stamp_instants_s(timing: CameraTiming, seed: int, vehicle_id: str, name: str,
                      stamps_ns: np.ndarray) -> np.ndarray:
-    """Return s_k, the IMU-clock instant (s) each stamp marks (k: index in ``stamps_ns``,
-    the camera's whole stamp list)."""
+    """Return s_k, the IMU-clock instant (s) each stamp marks.
+
+    k is the index in ``stamps_ns``, the camera's whole stamp list.
+    """
     t = np.asarray(stamps_ns, dtype=np.int64) * 1e-9
     out = t * (1.0 + timing.clock_drift_ppm * 1e-6) + timing.time_offset_s
     if timing.jitter_s:
@@ -107,9 +109,12 @@ def exposure_samples_s(timing: CameraTiming, height_px: int, sim_hz: int) -> np.
 
 @dataclasses.dataclass(frozen=True)
 class CameraExposure:
-    """Per frame: the instant its stamp marks, its first row's start, its last row's end
+    """When a camera's frames were exposed, and where its first and last rows were.
+
+    Per frame: the instant its stamp marks, its first row's start, its last row's end
     (IMU clock, s), and the optical-frame poses at the first and last rows' exposure
-    centres."""
+    centres.
+    """
 
     marks_s: np.ndarray
     start_s: np.ndarray

@@ -47,9 +47,12 @@ def marker_corners_world(platform: MarkerPlatform) -> np.ndarray:
 
 
 def checkerboard_corners_local(platform: MarkerPlatform) -> np.ndarray:
-    """(rows x cols, 2) inner corners in the plate plane, row by row from the top left
-    (image x = local x, image down = local -y), as OpenCV's findChessboardCorners lists
-    them for an upright board; the board is centred on the plate."""
+    """Return the (rows x cols, 2) inner corners of a checkerboard in the plate plane.
+
+    Row by row from the top left (image x = local x, image down = local -y), as
+    OpenCV's findChessboardCorners lists them for an upright board; the board is
+    centred on the plate.
+    """
     cols, rows = platform.inner_corners
     step = platform.square_m
     x = (np.arange(cols) - (cols - 1) / 2.0) * step
@@ -59,7 +62,7 @@ def checkerboard_corners_local(platform: MarkerPlatform) -> np.ndarray:
 
 
 def checkerboard_corners_world(platform: MarkerPlatform) -> np.ndarray:
-    """(rows x cols, 3) inner corners of a checkerboard plate in the world."""
+    """Return the (rows x cols, 3) inner corners of a checkerboard plate in the world."""
     local = checkerboard_corners_local(platform)
     points = np.column_stack([local, np.zeros(len(local)), np.ones(len(local))])
     return (points @ platform_matrix(platform).T)[:, :3]

@@ -123,9 +123,12 @@ EXPOSURE_HEADER = ('#timestamp [ns],instant [ns],exposure_start [ns],exposure_en
 
 
 def write_camera_exposure(folder: Path, stamps_ns: np.ndarray, exposure: Any) -> None:
-    """``exposure.csv``: per frame the IMU-clock instant its stamp marks, the exposure's
-    first-row start and last-row end (ns, fractional), and the optical frame's pose at the
-    first and the last row's exposure centre (core/camera_timing.py)."""
+    """Write ``exposure.csv``: per frame its instants and first/last row poses.
+
+    The IMU-clock instant its stamp marks, the exposure's first-row start and last-row
+    end (ns, fractional), and the optical frame's pose at the first and the last row's
+    exposure centre (core/camera_timing.py).
+    """
     rows = [exposure.marks_s * 1e9, exposure.start_s * 1e9, exposure.end_s * 1e9]
     for motion in (exposure.first_row, exposure.last_row):
         rows += [motion.position_m, matrix_quaternion_wxyz(motion.rotation)]
@@ -134,7 +137,7 @@ def write_camera_exposure(folder: Path, stamps_ns: np.ndarray, exposure: Any) ->
 
 
 def _timing_fields(cfg: Any) -> list:
-    """The sensor.yaml keys of a camera's exposure and clock (none for today's cameras)."""
+    """Return the sensor.yaml keys of a camera's exposure and clock (none: untimed)."""
     timing = cfg.timing
     if timing == type(timing)():
         return []

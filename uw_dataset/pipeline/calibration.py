@@ -40,7 +40,7 @@ _SECONDS_PER_VIEW = 6.0
 
 
 def _square_m(document: dict) -> float:
-    """A square size that makes the 9 x 6 board about 30 % of the narrowest view wide."""
+    """Return a square size making the 9 x 6 board ~30 % of the narrowest view wide."""
     from uw_dataset.config.scenario import parse_scenario
     scenario = parse_scenario(copy.deepcopy(document), '<calibration>')
     fov = min(2 * math.atan(c.sensor_width_mm / 2 / c.lens_mm)
@@ -108,6 +108,6 @@ def calibration_sequence(scenario_path: Path, out: Path, options: Any, *,
         report = generate(path, out, options, **kwargs)
     layout = DatasetLayout(out)
     spec = scenario.vehicles[0]
-    atomic_write_text(layout.kalibr(spec.id) / 'checkerboard.yaml',
+    atomic_write_text(layout.calibration_target(spec.id),
                       _kalibr_target(scenario.scene.markers[0]))
     return report

@@ -98,6 +98,10 @@ class DatasetLayout:
         """Return the vehicle's Kalibr yaml folder."""
         return self.mav(vehicle_id) / 'kalibr'
 
+    def calibration_target(self, vehicle_id: str) -> Path:
+        """Kalibr's target file of a calibration sequence (``kalibr/checkerboard.yaml``)."""
+        return self.kalibr(vehicle_id) / 'checkerboard.yaml'
+
     def tum(self, vehicle_id: str, sensor: str, *, relative: bool = False) -> Path:
         """Return the TUM trajectory of a sensor (``relative``: to the vehicle's start pose)."""
         suffix = '_ref' if relative else ''
@@ -161,6 +165,10 @@ class DatasetLayout:
     def markers(self) -> Path:
         """``markers.csv``: the ArUco corners in the world."""
         return self.scene / 'markers.csv'
+
+    def checkerboard(self, name: str) -> Path:
+        """``checkerboard_<name>.csv``: a checkerboard's inner corners (world and board)."""
+        return self.scene / f'checkerboard_{name}.csv'
 
     @property
     def vegetation(self) -> Path:

@@ -194,8 +194,10 @@ def _pressure_checks(v: _Vehicle) -> list[Check]:
 
 def _both_streams(v: _Vehicle, name: str, header: str, rate_hz: float,
                   checks: list[Check]) -> np.ndarray:
-    """Check the stamps of ``name`` and ``name_clean`` (and that sensor.yaml reads); return
-    the clean stream's rows."""
+    """Check the stamps of ``name`` and ``name_clean``; return the clean stream's rows.
+
+    Both sensor.yaml files must read.
+    """
     clean = np.zeros((0, 1))
     for suffix in ('', '_clean'):
         folder = v.mav / f'{name}{suffix}'
@@ -246,7 +248,7 @@ def _acoustic_checks(v: _Vehicle) -> list[Check]:
 
 
 def _sonar_checks(v: _Vehicle) -> list[Check]:
-    """A computed sonar (``uw-dataset sonar``): stamps, 16-bit pings of its shape, truth."""
+    """Check a computed sonar (``uw-dataset sonar``): stamps, 16-bit pings, truth files."""
     import cv2
     checks = []
     for sonar in v.spec.sensors.sonars:

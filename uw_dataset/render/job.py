@@ -108,8 +108,10 @@ class Frame:
 
 @dataclass
 class MotionKey:
-    """The camera (Blender matrix) and lamp poses at ``t_s`` from the shutter interval's
-    centre (the frame's own pose is the one at its stamp)."""
+    """The camera (Blender matrix) and lamp poses at ``t_s`` from the interval's centre.
+
+    The frame's own pose is the one at its stamp.
+    """
 
     t_s: float
     camera: list[list[float]]
