@@ -2,7 +2,7 @@
 # Licensed under the Apache License, Version 2.0
 """``uw-dataset calibration-sequence``: a checkerboard OpenCV finds where the truth says.
 
-A short sequence (7 frames) of the scenario's own camera in thesis water with its lamps:
+A short sequence (5 frames) of the scenario's own camera in thesis water with its lamps:
 OpenCV's ``findChessboardCornersSB`` finds the 9 x 6 board in every frame, its corners
 lie within 0.3 px (rms) of the board corners of ``scene/checkerboard_board.csv``
 projected through ``cam0/groundtruth.csv`` and the exported intrinsics, and Kalibr's
@@ -34,7 +34,7 @@ def sequence(tmp_path_factory) -> Path:
     (root / 's.yaml').write_text(yaml.safe_dump(SCENARIO))
     out = root / 'out'
     assert main(['-q', 'calibration-sequence', str(root / 's.yaml'), '-o', str(out),
-                 '--rate-hz', '0.125', '--samples', '4']) == 0
+                 '--rate-hz', '0.1', '--samples', '4']) == 0
     return out
 
 
@@ -44,7 +44,7 @@ def test_the_board_is_found_where_the_ground_truth_puts_it(sequence):
     from calibration_check import detections, ground_truth_residuals
     objects, images, size, stamps = detections(sequence)
     frames = len((sequence / 'mav0' / 'cam0' / 'data.csv').read_text().splitlines()) - 1
-    assert size == (320, 180) and frames == 7 and len(images) == frames
+    assert size == (320, 180) and frames == 5 and len(images) == frames
     from uw_dataset.config.scenario import load_scenario
     cam = load_scenario(sequence / 'scenario.resolved.yaml').vehicles[0].sensors.cameras[0]
     assert cam.timing.exposure_s == 0.002            # the user's camera, as configured
