@@ -141,7 +141,7 @@ def assert_same_bags(first_bag, second_bag) -> None:
 
 
 def detect_aruco(bgr):
-    """ArUco corners and ids (DICT_4X4_50, sub-pixel refinement) of an 8-bit BGR image."""
+    """Return the ArUco corners and ids (DICT_4X4_50, sub-pixel refined) of a BGR image."""
     import cv2
     params = cv2.aruco.DetectorParameters()
     params.cornerRefinementMethod = cv2.aruco.CORNER_REFINE_SUBPIX
