@@ -100,6 +100,7 @@ def _job(folder: Path, blend: Path, name: str, width: int, view: str, settings: 
     from scene_previews import look_at, view_pose
     from uw_dataset.config.scenario import load_scenario
     from uw_dataset.render.camera import blender_camera_matrix
+    from uw_dataset.config.camera_timing import CameraTiming
     from uw_dataset.render.job import Camera, Frame, Light, RenderJob, Settings, Shutter
 
     scenario = load_scenario(ROOT / 'config' / 'demo.yaml')
@@ -120,7 +121,7 @@ def _job(folder: Path, blend: Path, name: str, width: int, view: str, settings: 
     height = width * cam.resolution[1] // cam.resolution[0]
     shutter = None
     if exposure_s or readout_s:
-        interval = exposure_s + readout_s * height / (height - 1)
+        interval = CameraTiming(exposure_s=exposure_s, readout_s=readout_s).interval_s(height)
         shutter = Shutter(interval_s=interval, rolling=readout_s > 0,
                           rolling_duration=exposure_s / interval)
     job = RenderJob(scene_blend=str(blend), output_dir=str(folder / name),

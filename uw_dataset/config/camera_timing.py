@@ -46,6 +46,11 @@ class CameraTiming:
     clock_drift_ppm: float = 0.0
 
     @property
+    def is_set(self) -> bool:
+        """Whether any key differs from its default (an untimed camera writes as before)."""
+        return self != CameraTiming()
+
+    @property
     def moves(self) -> bool:
         """Whether the camera moves while an image is exposed (blur or rolling shutter)."""
         return self.exposure_s > 0.0 or self.readout_s > 0.0
@@ -60,6 +65,19 @@ class CameraTiming:
         """Return the middle of the exposure minus the stamped instant (start: +e/2)."""
         half = self.exposure_s / 2.0
         return {'start': half, 'middle': 0.0, 'end': -half}[self.exposure_stamp]
+
+    def line_delay_s(self, height_px: int) -> float:
+        """Return the time between the exposures of neighbouring rows (0: global shutter)."""
+        return self.readout_s / (height_px - 1) if height_px > 1 else 0.0
+
+    def interval_s(self, height_px: int) -> float:
+        """Return the span from the first row's exposure start to the last row's end.
+
+        Rows are exposed around the centres of H equal slices of readout_s H / (H - 1)
+        (how Cycles times its rolling shutter), so that the first and last rows' centres
+        are readout_s apart.
+        """
+        return self.exposure_s + self.line_delay_s(height_px) * height_px
 
 
 def parse_camera_timing(sec: Section, rate_hz: float) -> CameraTiming:

@@ -29,7 +29,7 @@ from uw_dataset.config.sensors import Mount
 from uw_dataset.core.noise import sensor_rng
 from uw_dataset.core.sensors import BodyKinematics, SensorMotion, body_kinematics, sensor_motion
 
-__all__ = ['stamp_instants_s', 'kinematics_at', 'row_offsets_s', 'exposure_samples_s',
+__all__ = ['stamp_instants_s', 'kinematics_at', 'exposure_samples_s',
            'CameraExposure', 'camera_exposure', 'JITTER_STREAM']
 
 JITTER_STREAM = 31          # sensor_rng sub-stream of a camera's trigger jitter
@@ -87,22 +87,13 @@ def kinematics_at(stamps_ns: np.ndarray, data: np.ndarray, t_s: np.ndarray,
     return body_kinematics(stamps, rows, 1)
 
 
-def row_offsets_s(timing: CameraTiming, height_px: int) -> np.ndarray:
-    """Return each row's exposure centre minus the middle row's (s), rows top to bottom."""
-    rows = np.arange(height_px, dtype=float)
-    if height_px < 2 or not timing.readout_s:
-        return np.zeros(height_px)
-    return (rows - (height_px - 1) / 2.0) * timing.readout_s / (height_px - 1)
-
-
 def exposure_samples_s(timing: CameraTiming, height_px: int, sim_hz: int) -> np.ndarray:
     """Return the instants, relative to the middle row's exposure centre, the render keys.
 
     The whole interval any row of the frame is exposed in (first row's start to last
     row's end), at the sim rate and always including both ends (at least 3 keys).
     """
-    half = timing.exposure_s / 2.0 + timing.readout_s * height_px / (height_px - 1) / 2.0 \
-        if height_px > 1 else timing.exposure_s / 2.0
+    half = timing.interval_s(height_px) / 2.0
     n = max(3, int(np.ceil(2 * half * sim_hz)) + 1)
     return np.linspace(-half, half, n)
 

@@ -8,7 +8,6 @@ import dataclasses
 import numpy as np
 
 from uw_dataset.config.scenario import Scenario, VehicleSpec
-from uw_dataset.config.camera_timing import CameraTiming
 from uw_dataset.config.nav_sensors import MagnetometerConfig
 from uw_dataset.config.sensors import CameraConfig, IDENTITY_MOUNT, ImuConfig, PressureConfig
 from uw_dataset.core.camera_timing import CameraExposure
@@ -95,7 +94,7 @@ class VehicleData:
 def _camera_stream(scenario: Scenario, spec: VehicleSpec, traj: Trajectory, cfg: CameraConfig,
                    grid: BodyKinematics) -> CameraStream:
     """Optical-frame poses at the instants the stamps mark (config/camera_timing.py)."""
-    if cfg.timing == CameraTiming():
+    if not cfg.timing.is_set:
         return CameraStream(config=cfg, motion=sensor_motion(grid, cfg.mount))
     from uw_dataset.core.camera_timing import camera_exposure, kinematics_at, stamp_instants_s
     marks = stamp_instants_s(cfg.timing, scenario.seed, spec.id, cfg.name, grid.stamps_ns)

@@ -139,14 +139,13 @@ def write_camera_exposure(folder: Path, stamps_ns: np.ndarray, exposure: Any) ->
 def _timing_fields(cfg: Any) -> list:
     """Return the sensor.yaml keys of a camera's exposure and clock (none: untimed)."""
     timing = cfg.timing
-    if timing == type(timing)():
+    if not timing.is_set:
         return []
-    height = cfg.resolution[1]
     return [('exposure_s', timing.exposure_s, 'each row collects light this long'),
             ('exposure_stamp', timing.exposure_stamp, 'the instant of the exposure a stamp '
              'marks (of the middle row)'),
             ('readout_s', timing.readout_s, 'rolling shutter: first to last row'),
-            ('line_delay_s', timing.readout_s / (height - 1) if height > 1 else 0.0,
+            ('line_delay_s', timing.line_delay_s(cfg.resolution[1]),
              'row r is exposed (r - (H - 1) / 2) line_delay_s after the middle row'),
             ('time_offset_s', timing.time_offset_s, 'timeshift_cam_imu: a frame stamped t '
              'was exposed at t + shift of IMU time'),

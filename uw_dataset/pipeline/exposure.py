@@ -28,9 +28,7 @@ def shutter_of(cam: Any) -> Shutter | None:
     timing = cam.timing
     if not timing.moves:
         return None
-    height = cam.resolution[1]
-    interval = timing.exposure_s + (timing.readout_s * height / (height - 1)
-                                    if height > 1 else 0.0)
+    interval = timing.interval_s(cam.resolution[1])
     return Shutter(interval_s=interval, rolling=timing.readout_s > 0.0,
                    rolling_duration=timing.exposure_s / interval)
 
@@ -40,10 +38,12 @@ def _blender(rotation: np.ndarray, position: np.ndarray) -> list[list[float]]:
     return blender_camera_matrix(rotation, position).tolist()
 
 
-def motion_keys(layout: DatasetLayout, scenario: Scenario, render_key: Any
-                ) -> dict[str, dict[int, list[MotionKey]]]:
-    """Per render camera key and stamp, the keyed poses of its moving exposure."""
-    from uw_dataset.io.euroc import read_camera_ground_truth
+def motion_keys(layout: DatasetLayout, scenario: Scenario, render_key: Any,
+                stamps_of: dict[str, np.ndarray]) -> dict[str, dict[int, list[MotionKey]]]:
+    """Per render camera key and stamp, the keyed poses of its moving exposure.
+
+    ``stamps_of``: each render camera key's frame stamps (its groundtruth.csv, as read).
+    """
     from uw_dataset.io.trajectory_csv import read_trajectory
     out: dict[str, dict[int, list[MotionKey]]] = {}
     for index, spec in enumerate(scenario.vehicles):
@@ -52,7 +52,7 @@ def motion_keys(layout: DatasetLayout, scenario: Scenario, render_key: Any
             continue
         traj_stamps, traj = read_trajectory(layout.trajectory(spec.id, index))
         for cam in moving:
-            stamps = read_camera_ground_truth(layout.mav(spec.id) / cam.name)[0]
+            stamps = stamps_of[render_key(spec.id, cam.name)]
             marks = stamp_instants_s(cam.timing, scenario.seed, spec.id, cam.name, stamps)
             offsets = exposure_samples_s(cam.timing, cam.resolution[1],
                                          scenario.rates.sim_hz)

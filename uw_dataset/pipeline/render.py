@@ -132,7 +132,8 @@ def _frames(layout: DatasetLayout, scenario: Scenario,
             poses: dict[str, _CameraPoses]) -> list[Frame]:
     from uw_dataset.pipeline.exposure import motion_keys
     lamps = _light_matrices(scenario, poses)
-    moving = motion_keys(layout, scenario, render_key)
+    moving = motion_keys(layout, scenario, render_key,
+                         {key: p.stamps for key, p in poses.items()})
     frames = []
     for key, p in poses.items():
         for s, r, t in zip(p.stamps, p.rotation, p.position):

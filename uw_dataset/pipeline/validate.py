@@ -21,7 +21,6 @@ from uw_dataset.config.scenario import Scenario, load_scenario
 from uw_dataset.base.rotations import euler_xyz_matrix, quaternions_wxyz_matrices
 from uw_dataset.base.timebase import decimation, stamps_ns
 from uw_dataset.errors import DatasetError, UwDatasetError
-from uw_dataset.config.camera_timing import CameraTiming
 from uw_dataset.io.euroc import (ALT_HEADER, CAM_GT_HEADER, CAM_HEADER, EXPOSURE_HEADER,
                                  GROUND_TRUTH_FOLDER, GT_HEADER, IMU_HEADER, MAG_HEADER,
                                  PRESSURE_HEADER, dvl_header, read_table)
@@ -308,7 +307,7 @@ def _camera_checks(v: _Vehicle) -> list[Check]:
         cam_gt = read_table(folder / 'groundtruth.csv', CAM_GT_HEADER)
         checks.append(_stamp_check(f'{where}/groundtruth.csv', cam_gt[:, 0].astype(np.int64),
                                    v.expected_stamps(cam.rate_hz)))
-        if cam.timing != CameraTiming():
+        if cam.timing.is_set:
             checks += _exposure_checks(where, folder, cam, v.expected_stamps(cam.rate_hz))
     return checks
 
