@@ -3,9 +3,13 @@
 """Integer-nanosecond sim time (thesis table 3.1: f_sim drives every stream), durations."""
 from __future__ import annotations
 
+import math
+from functools import reduce
+
 import numpy as np
 
-__all__ = ['NS_PER_S', 'stamps_ns', 'stamp_ns', 'decimation', 'divides', 'format_duration']
+__all__ = ['NS_PER_S', 'stamps_ns', 'stamp_ns', 'decimation', 'common_decimation', 'divides',
+           'format_duration']
 
 NS_PER_S = 1_000_000_000
 
@@ -28,6 +32,11 @@ def stamp_ns(step: int, sim_hz: int) -> int:
 def decimation(sim_hz: int, rate_hz: float) -> int:
     """Sim steps per sample of a stream at ``rate_hz`` (validated integer ratio)."""
     return int(round(sim_hz / rate_hz))
+
+
+def common_decimation(sim_hz: int, rates_hz: list[float]) -> int:
+    """Sim steps between the samples every stream of ``rates_hz`` shares (gcd; 1 if none)."""
+    return int(reduce(math.gcd, [decimation(sim_hz, r) for r in rates_hz] or [1]))
 
 
 def divides(rate_hz: float, sim_hz: float) -> bool:

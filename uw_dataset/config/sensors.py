@@ -163,6 +163,12 @@ class SensorsConfig:
     altimeters: tuple[AltimeterConfig, ...] = ()
     sonars: tuple[SonarConfig, ...] = ()
 
+    @property
+    def non_camera(self) -> tuple[Any, ...]:
+        """Every sampled sensor but the cameras (IMUs first; lamps are not sensors)."""
+        return (self.imus + self.pressures + self.magnetometers + self.dvls + self.altimeters
+                + self.sonars)
+
 
 @dataclasses.dataclass(frozen=True)
 class EnvironmentConfig:

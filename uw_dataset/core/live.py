@@ -21,10 +21,9 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from functools import reduce
 from typing import Any
 
-from uw_dataset.base.timebase import NS_PER_S, decimation, divides
+from uw_dataset.base.timebase import NS_PER_S, common_decimation, decimation, divides
 from uw_dataset.config.scenario import Scenario
 from uw_dataset.errors import ConfigError
 
@@ -109,11 +108,7 @@ def ground_truth_step(scenario: Scenario, vehicle: int = 0) -> int:
     """
     sim_hz = scenario.rates.sim_hz
     sensors = scenario.vehicles[vehicle].sensors
-    rates = [s.rate_hz for s in list(sensors.imus) + list(sensors.pressures)
-             + list(sensors.cameras) + list(sensors.magnetometers) + list(sensors.dvls)
-             + list(sensors.altimeters) + list(sensors.sonars)]
-    steps = [decimation(sim_hz, r) for r in rates] or [1]
-    return int(reduce(math.gcd, steps))
+    return common_decimation(sim_hz, [s.rate_hz for s in sensors.non_camera + sensors.cameras])
 
 
 def suite_nodes(scenario: Scenario) -> tuple[tuple[str, ...], tuple[str, ...]]:

@@ -185,9 +185,7 @@ class UwNode(Node):
     def sensor_mounts(self) -> list:
         """(frame, is_camera, pose in base_link) of every sensor, for /tf_static."""
         sensors = self.spec.sensors
-        plain = (list(sensors.imus) + list(sensors.pressures) + list(sensors.magnetometers)
-                 + list(sensors.dvls) + list(sensors.altimeters) + list(sensors.sonars))
-        return ([(self.frame(s.name), False, s.mount.matrix) for s in plain]
+        return ([(self.frame(s.name), False, s.mount.matrix) for s in sensors.non_camera]
                 + [(self.frame(s.name), True, s.mount.matrix) for s in sensors.cameras])
 
     def static_transforms(self, f: Any) -> list:

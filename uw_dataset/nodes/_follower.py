@@ -10,10 +10,8 @@ from __future__ import annotations
 import numpy as np
 
 import dataclasses
-import math
-from functools import reduce
 
-from uw_dataset.base.timebase import decimation
+from uw_dataset.base.timebase import common_decimation, decimation
 from uw_dataset.core.live import Decimator
 from uw_dataset.base.rotations import quaternion_wxyz_matrix
 from uw_dataset.core.sensors import BodyKinematics
@@ -25,7 +23,7 @@ __all__ = ['StateFollower', 'common_rate_hz']
 
 def common_rate_hz(sim_hz: int, rates_hz: list[float]) -> float:
     """Return the rate whose samples include those of every rate given (gcd of the decimations)."""
-    return sim_hz / reduce(math.gcd, [decimation(sim_hz, r) for r in rates_hz])
+    return sim_hz / common_decimation(sim_hz, rates_hz)
 
 
 class StateFollower(LockstepPeer, UwNode):

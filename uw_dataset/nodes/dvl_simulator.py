@@ -50,9 +50,9 @@ def open_scene(out: str, node: str) -> SceneMesh:
 class _Stream:
     """One published stream: its config, noise generator (None: clean) and message maker."""
 
-    def __init__(self, cfg: Any, rng: Any, topic: str, compute: Callable, table: Callable,
+    def __init__(self, cfg: Any, rng: Any, compute: Callable, table: Callable,
                  publish: Callable) -> None:
-        self.cfg, self.rng, self.topic = cfg, rng, topic
+        self.cfg, self.rng = cfg, rng
         self.compute, self.table, self.publish = compute, table, publish
 
 
@@ -81,7 +81,7 @@ class DvlSimulator(StateFollower):
             topic = f'{self.prefix}/{cfg.name}{suffix}'
             doc = {key: value for key, value, _ in fields(cfg, rng is not None)}
             pub = self.create_publisher(self.factory.cls(msgtype), topic, self.sensor_qos)
-            self._streams.append(_Stream(cfg, rng, topic, compute, table,
+            self._streams.append(_Stream(cfg, rng, compute, table,
                                          publisher(pub, topic, self.frame(cfg.name), doc)))
 
     def _dvl_publisher(self, pub: Any, topic: str, frame: str, doc: dict) -> Callable:

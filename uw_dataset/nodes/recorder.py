@@ -95,9 +95,9 @@ class Recorder(LockstepPeer, UwNode):
             self.bag.__exit__(type(exc), exc, None)     # no orphaned partial bag
             self._closed = True
             raise
-        self.twist_of = {f'{p}/{c.name}{suffix}': f'{p}/{c.name}{suffix}/twist'
-                         for p in (self.prefix,) for c in self.spec.sensors.dvls
-                         for suffix in ('', '_clean')}
+        # a DVL's twist topic has samples only where its Dvl message has a fix
+        self.twist_of = {t: f'{t}/twist' for t, msgtype, _ in streams
+                         if msgtype == 'marine_acoustic_msgs/msg/Dvl'}
         self.complete = StreamCompleteness({t: step for t, _, step in streams
                                             if (self.live_tf or t not in ('/tf', '/tf_static'))
                                             and t not in self.twist_of.values()},
