@@ -6,7 +6,7 @@ What a user would record to calibrate the rig before a dive: the scenario's firs
 vehicle with its own cameras (resolution, optics, mounts, timing), IMU, lamps, vehicle
 model and water, in front of an upright checkerboard (``inner_corners`` 9 x 6 by
 default, squares sized to the cameras' view) in an otherwise empty sea, flying a
-scripted path that views the board from five positions with roll, pitch and yaw, so
+scripted path that views the board from seven positions with roll, pitch and yaw, so
 that OpenCV's ``calibrateCamera`` and Kalibr (``kalibr_calibrate_cameras``,
 ``kalibr_calibrate_imu_camera``) have what they need. The result is an ordinary dataset
 (``generate``: EuRoC ``mav0/cam0/data``, ``sensor.yaml``, ``imu0``, bag, ground truth)
