@@ -12,7 +12,7 @@ nav:
   - The underwater world: world.md
   - Rendering: rendering.md
   - Underwater realism: realism.md
-  - Camera timing: camera.md
+  - The camera: camera.md
   - Many workers: cluster.md
   - ROS 2: ros.md
   - Scoring an estimator: benchmarking.md

@@ -243,6 +243,30 @@ DESCRIPTIONS: dict[str, str] = {
     'sensors.cameras[].clock_drift_ppm': 'The camera clock runs slow by this many ppm '
                                          'against the IMU clock (frame k at t_k (1 + ppm '
                                          '1e-6)).',
+    'sensors.cameras[].noise': 'Image sensor model (absent: none): an RGGB Bayer RAW with '
+                               'photon, dark and read noise, fixed pattern, gain and ADC '
+                               '(folders camK_bayer, camK_sensor). Needs exposure_s > 0.',
+    'sensors.cameras[].noise.sensitivity_e_per_s': 'Electrons per second of exposure at the '
+                                                   'scene-linear value 1.',
+    'sensors.cameras[].noise.full_well_e': 'Full-well capacity; the ADC spans it at gain 1.',
+    'sensors.cameras[].noise.bit_depth': 'ADC bits (8..16).',
+    'sensors.cameras[].noise.gain': 'Analog gain (>= 1): conversion gain = gain '
+                                    '(2^bit_depth - 1) / full_well_e DN per electron.',
+    'sensors.cameras[].noise.read_noise_e': 'Read noise, standard deviation in electrons.',
+    'sensors.cameras[].noise.dark_current_e_s': 'Mean dark current.',
+    'sensors.cameras[].noise.prnu': 'Photo-response non-uniformity: per-pixel gain standard '
+                                    'deviation, relative (fixed pattern).',
+    'sensors.cameras[].noise.dsnu_e_s': 'Dark-signal non-uniformity: per-pixel dark-current '
+                                        'standard deviation (fixed pattern).',
+    'sensors.cameras[].noise.black_level_dn': 'Offset of every pixel (below half the range).',
+    'sensors.cameras[].noise.auto_exposure': 'Closed-loop auto-exposure from the previous '
+                                             'frame (time first, then gain; '
+                                             'camK_sensor/exposure_gain.csv).',
+    'sensors.cameras[].noise.target_level': 'Auto-exposure target: mean RAW level as a '
+                                            'fraction of the range.',
+    'sensors.cameras[].noise.max_gain': 'Auto-exposure: the highest analog gain.',
+    'sensors.cameras[].noise.min_exposure_s': 'Auto-exposure: the shortest exposure (the '
+                                              'longest is the camera\'s exposure_s).',
     'sensors.lights': 'Vehicle spotlights (default: a pair); [] for none.',
     'sensors.lights[].name': 'Lamp name (default light<k>).',
     'sensors.lights[].power_w': 'Blender watts, >= 0.',
@@ -390,7 +414,8 @@ def _coverage_documents(mesh: Path) -> list[dict[str, Any]]:
     for form in _MOUNT_FORMS:
         sensors = {'imu': [{'noise': {'profile': 'adis16448'}, 'mount': {'rotation': form}}],
                    'pressure': [{'mount': {'rotation': form}}],
-                   'cameras': [{'mount': {'rotation': form}}],
+                   'cameras': [{'mount': {'rotation': form}, 'exposure_s': 0.01,
+                                'noise': {}}],
                    'lights': [{'mount': {'rotation': form}}]}
         docs.append({'sequence': base['sequence'],
                      'vehicles': [{'id': '0', 'waypoints': base['waypoints'],

@@ -18,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from uw_dataset.config.camera_sensor import SensorNoise, noise_to_dict, parse_sensor_noise
 from uw_dataset.config.camera_timing import CameraTiming, parse_camera_timing, timing_to_dict
 from uw_dataset.config.nav_sensors import (DEFAULT_FIELD, LOOKING_DOWN, SONAR_TILT,
                                            AltimeterConfig, DvlConfig, MagneticField,
@@ -122,6 +123,7 @@ class CameraConfig:
     focus_distance_m: float
     mount: Mount
     timing: CameraTiming = CameraTiming()
+    noise: SensorNoise | None = None
 
     @property
     def intrinsics(self) -> tuple[float, ...]:
@@ -335,11 +337,12 @@ def _parse_camera(sec: Section, index: int, rates: Any, names: set[str],
     focus = sec.number('focus_distance_m', preset['focus_distance_m'], exclusive_minimum=0.0)
     mount = _parse_mount(sec, (0.3, 0.0, 0.0), FRONT_OPTICAL)
     timing = parse_camera_timing(sec, rate)
+    noise = parse_sensor_noise(sec, timing.exposure_s)
     sec.finish()
     return CameraConfig(name=name, type=cam_type, number=number, preset=preset_name,
                         rate_hz=rate, resolution=(int(resolution[0]), int(resolution[1])),
                         lens_mm=lens, sensor_width_mm=sensor_width, f_stop=f_stop,
-                        focus_distance_m=focus, mount=mount, timing=timing)
+                        focus_distance_m=focus, mount=mount, timing=timing, noise=noise)
 
 
 # Default lamps: a pair beside the front camera, 0.25 m to either side, aimed forward.
@@ -472,7 +475,7 @@ def sensors_to_dict(sensors: SensorsConfig) -> dict[str, Any]:
                 'rate_hz': c.rate_hz, 'resolution': list(c.resolution), 'lens_mm': c.lens_mm,
                 'sensor_width_mm': c.sensor_width_mm, 'f_stop': c.f_stop,
                 'focus_distance_m': c.focus_distance_m, 'mount': _mount_dict(c.mount),
-                **timing_to_dict(c.timing)}
+                **timing_to_dict(c.timing), **noise_to_dict(c.noise)}
                for c in sensors.cameras]
     lights = [{'name': li.name, 'power_w': li.power_w, 'spot_angle_rad': li.spot_angle_rad,
                'blend': li.blend, 'radius_m': li.radius_m, 'color': list(li.color),

@@ -494,7 +494,8 @@ def _rate(stamps: list[int]) -> float:
 _PNG_ENCODINGS = {'rgb8': (np.uint8, 3), 'bgr8': (np.uint8, 3), 'mono8': (np.uint8, 1),
                   '8UC1': (np.uint8, 1), '8UC3': (np.uint8, 3), 'rgba8': (np.uint8, 4),
                   'bgra8': (np.uint8, 4), 'rgb16': (np.uint16, 3), 'bgr16': (np.uint16, 3),
-                  'mono16': (np.uint16, 1), '16UC1': (np.uint16, 1), '32FC1': (np.float32, 1)}
+                  'mono16': (np.uint16, 1), '16UC1': (np.uint16, 1), '32FC1': (np.float32, 1),
+                  'bayer_rggb16': (np.uint16, 1), 'bayer_rggb8': (np.uint8, 1)}
 
 
 def _image_pixels(msg: Any, topic: str) -> np.ndarray:

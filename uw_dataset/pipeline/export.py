@@ -19,6 +19,13 @@ For each camera ``camK`` of vehicle ``mav<id>`` (design.md section 5, issue 6):
   denoised where the preset splits denoising, render/split_denoise.py)
 * ``camK_volindirect/data/<stamp>.exr`` G, indirect volumetric light of A (the same)
 
+with a camera ``noise`` model (core/camera_sensor.py):
+
+* ``camK_bayer/data/<stamp>.png``      A through the sensor: 16-bit RGGB Bayer RAW (DN of
+  the ADC, black level included)
+* ``camK_sensor/data/<stamp>.png``     that RAW demosaiced, 8-bit sRGB RGB;
+  ``camK_sensor/exposure_gain.csv``: each frame's exposure, gain and level
+
 and with marine snow (render/snow.py):
 
 * ``camK_snow/data/<stamp>.png``       H, 8-bit 255 where the pixel centre sees a particle
@@ -38,6 +45,8 @@ from typing import Any
 
 import numpy as np
 
+from uw_dataset.core.camera_sensor import (BAYER_PATTERN, AutoExposure, CameraSensor,
+                                           demosaic_8bit, raw_level)
 from uw_dataset.core.exposure import auto_expose
 from uw_dataset.base.naming import format_image_name
 from uw_dataset.errors import DatasetError
@@ -62,6 +71,10 @@ IMAGE_FOLDERS: dict[str, tuple[str, str]] = {
 # the same, for datasets with marine snow (the depth ones with first_hit_depth only)
 SNOW_FOLDERS: dict[str, tuple[str, str]] = {
     '_snow': ('H', 'png'), '_snow_depth': ('I', 'png'), '_snow_depth_exr': ('I', 'exr')}
+# the same, for cameras with a sensor noise model
+SENSOR_FOLDERS: dict[str, tuple[str, str]] = {'_bayer': ('A', 'png'), '_sensor': ('A', 'png')}
+NO_THESIS_NAME = ('_exposed', '_bayer', '_sensor')     # the thesis name of A is cam0/data's
+SETTINGS_HEADER = '#timestamp [ns],exposure [s],gain,conversion_gain [DN/e-],level'
 PARTICLES_HEADER = ('#timestamp [ns],id,kind,p_RS_R_x [m],p_RS_R_y [m],p_RS_R_z [m],'
                     'radius [m],inner_radius [m],u [px],v [px],depth [m]')
 
@@ -89,19 +102,24 @@ def export_camera_frames(layout: DatasetLayout, *, sequence_id: str, vehicle_id:
                          camera: str, camera_type: str, camera_number: str,
                          stamps: list[int], r_world_optical: np.ndarray,
                          p_world_optical: np.ndarray, snow: MarineSnow | None = None,
-                         focal_px: float = 0.0) -> int:
+                         focal_px: float = 0.0, sensor: CameraSensor | None = None) -> int:
     """Convert the worker's files of one camera; returns the number of frames exported.
 
     Args:
         r_world_optical, p_world_optical: (N, 3, 3) and (N, 3) camera poses per stamp.
         snow, focal_px: the job's marine snow (None: none) and the camera's focal length.
+        sensor: the camera's sensor model (None: none); frames go through it in order.
     """
     mav = layout.mav(vehicle_id)
     folders = dict(IMAGE_FOLDERS)
     if snow is not None:
         folders.update({k: v for k, v in SNOW_FOLDERS.items()
                         if snow.first_hit_depth or 'depth' not in k})
+    if sensor is not None:
+        folders.update(SENSOR_FOLDERS)
+        auto = AutoExposure(sensor.noise, sensor.exposure_s)
     particles: list[str] = []
+    settings_rows: list[str] = []
     for suffix in folders:                     # leftovers of a killed export
         remove_stale_temporaries(mav / f'{camera}{suffix}' / 'data')
         remove_stale_temporaries(mav / f'{camera}{suffix}')
@@ -114,6 +132,16 @@ def export_camera_frames(layout: DatasetLayout, *, sequence_id: str, vehicle_id:
             raise DatasetError(f'{files["done"].parent}: frame {stamp} was not rendered')
         images = _frame_images(files, r_world_optical[k], p_world_optical[k])
         denoised_volume |= images.pop('denoised_volume')
+        linear = images.pop('linear')
+        if sensor is not None:
+            settings = auto.settings
+            raw = sensor.expose(linear, k, settings)
+            images['_bayer'], images['_sensor'] = raw, demosaic_8bit(raw, sensor.noise)
+            level = raw_level(raw, sensor.noise)
+            settings_rows.append(f'{stamp},{settings.exposure_s:.9g},{settings.gain:.9g},'
+                                 f'{sensor.noise.conversion_gain_dn_per_e(settings.gain):.9g},'
+                                 f'{level:.6f}')
+            auto.update(level)
         if snow is not None:
             images.update(_snow_images(files, snow.first_hit_depth))
             particles += _particle_rows(snow, stamp, r_world_optical[k], p_world_optical[k],
@@ -125,12 +153,17 @@ def export_camera_frames(layout: DatasetLayout, *, sequence_id: str, vehicle_id:
                 _link(source, path)
             else:
                 _write_image(path, source)
-            if suffix == '_exposed':
-                continue                       # the thesis name of A belongs to cam0/data
+            if suffix in NO_THESIS_NAME:
+                continue
             name = format_image_name(sequence_id, vehicle_id, camera_type, camera_number,
                                      kind, k, ext)
             _link(path, layout.frames / name)
-    _write_folder_files(mav, camera, stamps, denoised_volume, folders)
+    _write_folder_files(mav, camera, stamps, denoised_volume, folders,
+                        _sensor_fields(sensor) if sensor is not None else [])
+    if sensor is not None:
+        text = '\n'.join([SETTINGS_HEADER, *settings_rows]) + '\n'
+        atomic_write(mav / f'{camera}_sensor' / 'exposure_gain.csv',
+                     lambda s: s.write(text.encode()))
     if snow is not None:
         text = '\n'.join([PARTICLES_HEADER, *particles]) + '\n'
         atomic_write(mav / f'{camera}_snow' / 'particles.csv', lambda s: s.write(text.encode()))
@@ -172,10 +205,10 @@ def _frame_images(files: dict[str, Path], r_world_optical: np.ndarray,
     raw = cv2.imread(str(files['A.exr']), cv2.IMREAD_UNCHANGED)
     if raw is None:
         raise DatasetError(f'{files["A.exr"]}: cannot read EXR')
+    linear = cv2.cvtColor(raw[:, :, :3], cv2.COLOR_BGR2RGB)
     images: dict[str, Any] = {
-        '': files['A.png'], '_raw': files['A.exr'], '_uniform': files['B.png'],
-        '_uniform_raw': files['B.exr'],
-        '_exposed': auto_expose(cv2.cvtColor(raw[:, :, :3], cv2.COLOR_BGR2RGB)),
+        'linear': linear, '': files['A.png'], '_raw': files['A.exr'], '_uniform': files['B.png'],
+        '_uniform_raw': files['B.exr'], '_exposed': auto_expose(linear),
         '_depth': depth_to_kitti(depth), '_depth_exr': depth,
         '_normal': normals_to_png16(normals), '_normal_exr': normals.astype(np.float32),
         '_shadow': np.round(np.nan_to_num(shadow) * 255.0).astype(np.uint8),
@@ -187,8 +220,25 @@ def _frame_images(files: dict[str, Path], r_world_optical: np.ndarray,
     return images
 
 
+def _sensor_fields(sensor: CameraSensor) -> list[tuple[str, Any, str]]:
+    """Return the sensor model's ``sensor.yaml`` fields (the RAW and demosaiced folders)."""
+    n = sensor.noise
+    return [('bayer_pattern', BAYER_PATTERN, 'row 0: R G, row 1: G B'),
+            ('bit_depth', n.bit_depth, ''), ('black_level_dn', n.black_level_dn, ''),
+            ('white_level_dn', n.white_level_dn, ''), ('full_well_e', n.full_well_e, ''),
+            ('gain', n.gain, 'analog gain (auto-exposure: exposure_gain.csv per frame)'),
+            ('conversion_gain_dn_per_e', n.conversion_gain_dn_per_e(), 'at gain'),
+            ('read_noise_e', n.read_noise_e, ''), ('dark_current_e_s', n.dark_current_e_s, ''),
+            ('prnu', n.prnu, 'relative'), ('dsnu_e_s', n.dsnu_e_s, ''),
+            ('sensitivity_e_per_s', n.sensitivity_e_per_s,
+             'electrons per second of exposure at the scene-linear value 1'),
+            ('integration_s', sensor.exposure_s, 'the longest with auto-exposure'),
+            ('auto_exposure', int(n.auto_exposure), '')]
+
+
 def _write_folder_files(mav: Path, camera: str, stamps: list[int], denoised_volume: bool,
-                        folders: dict[str, tuple[str, str]]) -> None:
+                        folders: dict[str, tuple[str, str]],
+                        sensor_fields: list[tuple[str, Any, str]]) -> None:
     """``data.csv`` and ``sensor.yaml`` (the camera's, plus the encoding) of every folder."""
     base_yaml = read_opencv_yaml(mav / camera / 'sensor.yaml')
     volume_note = (', denoised apart from the surfaces\' light; raw pass in the render '
@@ -211,6 +261,10 @@ def _write_folder_files(mav: Path, camera: str, stamps: list[int], denoised_volu
                  '_volindirect': 'float RGB, scene linear: light scattered by the water after '
                                  f'other bounces (Cycles Volume Indirect pass of A{volume_note}, '
                                  'type G)',
+                 '_bayer': '16-bit RGGB Bayer RAW through the sensor noise model, DN with the '
+                           'black level (type A)',
+                 '_sensor': '8-bit sRGB RGB demosaiced from the RAW of the sensor noise model '
+                            '(type A)',
                  '_snow': '8-bit 255 where the pixel centre sees a marine snow particle first, '
                           'else 0 (type H)',
                  '_snow_depth': f'uint16 first-hit z-depth including marine snow * '
@@ -228,4 +282,6 @@ def _write_folder_files(mav: Path, camera: str, stamps: list[int], denoised_volu
             fields.append(('encoding', encodings[suffix], ''))
             if suffix in ('_depth', '_snow_depth'):
                 fields.append(('depth_scale', KITTI_DEPTH_SCALE, 'pixel value per metre'))
+            if suffix in SENSOR_FOLDERS:
+                fields += sensor_fields
             write_opencv_yaml(folder / 'sensor.yaml', fields)

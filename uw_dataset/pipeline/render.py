@@ -25,6 +25,7 @@ import numpy as np
 
 from uw_dataset.config.scenario import Scenario, VehicleSpec
 from uw_dataset.config.sensors import CameraConfig
+from uw_dataset.core.camera_sensor import CameraSensor
 from uw_dataset.errors import ConfigError, OutputError, UwDatasetError
 from uw_dataset.pipeline.layout import DatasetLayout, render_key
 from uw_dataset.pipeline.scene import check_blender, ensure_scene, run_blender_stage
@@ -337,7 +338,17 @@ def _export(layout: DatasetLayout, scenario: Scenario, poses: dict[str, _CameraP
                                  camera_type=p.camera.type, camera_number=p.camera.number,
                                  stamps=[int(s) for s in p.stamps], r_world_optical=p.rotation,
                                  p_world_optical=p.position, snow=snow,
-                                 focal_px=p.camera.intrinsics[0])
+                                 focal_px=p.camera.intrinsics[0],
+                                 sensor=_sensor_of(scenario, p.spec.id, p.camera))
+
+
+def _sensor_of(scenario: Scenario, vehicle_id: str, camera: CameraConfig
+               ) -> CameraSensor | None:
+    """Return a camera's sensor model for the export (None: no ``noise`` key)."""
+    if camera.noise is None:
+        return None
+    return CameraSensor(camera.noise, camera.timing.exposure_s, scenario.seed, vehicle_id,
+                        camera.name)
 
 
 def _render_on_dask(layout: DatasetLayout, job: RenderJob, blender: Path | None,

@@ -182,8 +182,9 @@ def _acoustic_streams(f: rm.RosbagsFactory, veh: _Vehicle, streams: list, types:
     return order
 
 
-def _image_msg(f: rm.RosbagsFactory, stamp: int, optical: str, path: Path, depth: bool) -> Any:
-    return rm.image_msg(f, stamp, optical, _read_png(path, depth))
+def _image_msg(f: rm.RosbagsFactory, stamp: int, optical: str, path: Path, kind: str) -> Any:
+    pixels = _read_png(path, kind in DEPTH_FOLDERS)
+    return rm.image_msg(f, stamp, optical, pixels, ENCODING_OF_FOLDER.get(kind))
 
 
 def _tf_of(f: rm.RosbagsFactory, stamp: int, world: str, base: str, r: np.ndarray,
@@ -192,10 +193,10 @@ def _tf_of(f: rm.RosbagsFactory, stamp: int, world: str, base: str, r: np.ndarra
 
 
 def _image_stream(f: rm.RosbagsFactory, present: list, order: int, topic: str, optical: str,
-                  depth: bool) -> Iterator[_Item]:
+                  kind: str) -> Iterator[_Item]:
     for s, p in present:
         yield (s, order, topic,
-               functools.partial(_image_msg, f, s, optical, p, depth))
+               functools.partial(_image_msg, f, s, optical, p, kind))
 
 
 def _ground_truth(f: rm.RosbagsFactory, veh: _Vehicle, order: int) -> Iterator[_Item]:
@@ -240,6 +241,8 @@ def _read_png(path: Path, depth: bool) -> np.ndarray:
 
 # image folder kinds whose topic is not their name (convert maps them back)
 TOPIC_OF_FOLDER = {'snow': 'snow_mask'}
+DEPTH_FOLDERS = ('depth', 'snow_depth')              # KITTI PNGs, published as metres
+ENCODING_OF_FOLDER = {'bayer': 'bayer_rggb16'}       # the sensor's RAW (core/camera_sensor)
 
 
 def _camera_streams(f: rm.RosbagsFactory, veh: _Vehicle, cam: str,
@@ -266,18 +269,18 @@ def _camera_streams(f: rm.RosbagsFactory, veh: _Vehicle, cam: str,
           functools.partial(rm.camera_info_msg, f, s, optical, width, height, intrinsics))
          for s, _ in entries)]
     topics = [{'topic': f'{base}/camera_info', 'type': 'sensor_msgs/msg/CameraInfo'}]
-    sources = [(veh.mav / cam / 'data', f'{base}/image_raw', False)]
+    sources = [(veh.mav / cam / 'data', f'{base}/image_raw', '')]
     for sibling in sorted(veh.mav.glob(f'{cam}_*')):
         kind = sibling.name[len(cam) + 1:]
         if (sibling / 'data').is_dir() and re.fullmatch(r'[a-z0-9_]+', kind):
             sources.append((sibling / 'data', f'{base}/{TOPIC_OF_FOLDER.get(kind, kind)}',
-                            kind in ('depth', 'snow_depth')))
-    for k, (folder, topic, depth) in enumerate(sources):
+                            kind))
+    for k, (folder, topic, kind) in enumerate(sources):
         present = [(s, folder / name) for s, name in entries if (folder / name).exists()]
         if not present:
             continue
         topics.append({'topic': topic, 'type': 'sensor_msgs/msg/Image'})
-        streams.append(_image_stream(f, present, order + 1 + k, topic, optical, depth))
+        streams.append(_image_stream(f, present, order + 1 + k, topic, optical, kind))
     return streams, topics
 
 

@@ -208,13 +208,18 @@ _ENCODINGS = {
 }
 
 
-def image_msg(f: MessageFactory, stamp_ns: int, frame_id: str, pixels: np.ndarray) -> Any:
-    """sensor_msgs/Image from an (H, W) or (H, W, 3) array (RGB channel order)."""
+def image_msg(f: MessageFactory, stamp_ns: int, frame_id: str, pixels: np.ndarray,
+              encoding: str | None = None) -> Any:
+    """sensor_msgs/Image from an (H, W) or (H, W, 3) array (RGB channel order).
+
+    ``encoding`` names what the pixels are where the dtype does not tell (``bayer_rggb16``).
+    """
     channels = 1 if pixels.ndim == 2 else pixels.shape[2]
     key = (pixels.dtype, channels)
     if key not in _ENCODINGS:
         raise ValueError(f'no ROS image encoding for {pixels.dtype} with {channels} channels')
-    encoding, bytes_per_pixel = _ENCODINGS[key]
+    default, bytes_per_pixel = _ENCODINGS[key]
+    encoding = encoding or default
     height, width = pixels.shape[:2]
     data = np.ascontiguousarray(pixels).view(np.uint8).reshape(-1)
     return f.make('sensor_msgs/msg/Image', header=header(f, stamp_ns, frame_id),
