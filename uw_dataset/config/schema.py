@@ -267,6 +267,20 @@ DESCRIPTIONS: dict[str, str] = {
     'sensors.cameras[].noise.max_gain': 'Auto-exposure: the highest analog gain.',
     'sensors.cameras[].noise.min_exposure_s': 'Auto-exposure: the shortest exposure (the '
                                               'longest is the camera\'s exposure_s).',
+    'sensors.cameras[].distortion': 'Lens distortion (absent: a pinhole). The image is '
+                                    'rendered wider and distorted exactly with the model; '
+                                    'ground truth remapped nearest (docs/camera.md).',
+    'sensors.cameras[].distortion.model': 'radtan (OpenCV default / Kalibr radtan: k1, k2, '
+                                          'p1, p2) or equidistant (OpenCV fisheye / Kalibr '
+                                          'equidistant: k1..k4).',
+    'sensors.cameras[].distortion.coefficients': 'The model\'s four coefficients; refused '
+                                                 'where they fold the image.',
+    'sensors.cameras[].vignetting': 'Light fall-off (absent: none): the light of a pixel '
+                                    'whose ray is r = tan(off-axis angle) is scaled by '
+                                    '(cos^4, with cos4) (1 + a1 r^2 + a2 r^4 + a3 r^6).',
+    'sensors.cameras[].vignetting.cos4': 'Include the natural cos^4 fall-off.',
+    'sensors.cameras[].vignetting.coefficients': '[a1, a2, a3]; the factor must stay in '
+                                                 '(0, 1] over the image.',
     'sensors.lights': 'Vehicle spotlights (default: a pair); [] for none.',
     'sensors.lights[].name': 'Lamp name (default light<k>).',
     'sensors.lights[].power_w': 'Blender watts, >= 0.',
@@ -415,7 +429,7 @@ def _coverage_documents(mesh: Path) -> list[dict[str, Any]]:
         sensors = {'imu': [{'noise': {'profile': 'adis16448'}, 'mount': {'rotation': form}}],
                    'pressure': [{'mount': {'rotation': form}}],
                    'cameras': [{'mount': {'rotation': form}, 'exposure_s': 0.01,
-                                'noise': {}}],
+                                'noise': {}, 'distortion': {}, 'vignetting': {}}],
                    'lights': [{'mount': {'rotation': form}}]}
         docs.append({'sequence': base['sequence'],
                      'vehicles': [{'id': '0', 'waypoints': base['waypoints'],

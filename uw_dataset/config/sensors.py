@@ -18,6 +18,8 @@ from typing import Any
 
 import numpy as np
 
+from uw_dataset.config.camera_optics import (LensDistortion, Vignetting, optics_to_dict,
+                                             parse_distortion, parse_vignetting)
 from uw_dataset.config.camera_sensor import SensorNoise, noise_to_dict, parse_sensor_noise
 from uw_dataset.config.camera_timing import CameraTiming, parse_camera_timing, timing_to_dict
 from uw_dataset.config.nav_sensors import (DEFAULT_FIELD, LOOKING_DOWN, SONAR_TILT,
@@ -101,6 +103,14 @@ class PressureConfig:
     resolution_pa: float
 
 
+def pinhole_intrinsics(lens_mm: float, sensor_width_mm: float, resolution: tuple[int, int]
+                       ) -> tuple[float, float, float, float]:
+    """Return [fu, fv, cu, cv] of Blender's horizontal sensor fit (see CameraConfig)."""
+    width, height = resolution
+    focal = lens_mm / sensor_width_mm * width
+    return (focal, focal, (width - 1) / 2.0, (height - 1) / 2.0)
+
+
 @dataclasses.dataclass(frozen=True)
 class CameraConfig:
     """A pinhole camera with square pixels and the principal point at the centre.
@@ -124,13 +134,33 @@ class CameraConfig:
     mount: Mount
     timing: CameraTiming = CameraTiming()
     noise: SensorNoise | None = None
+    distortion: LensDistortion | None = None
+    vignetting: Vignetting | None = None
 
     @property
     def intrinsics(self) -> tuple[float, ...]:
         """[fu, fv, cu, cv] in pixels."""
-        width, height = self.resolution
-        focal = self.lens_mm / self.sensor_width_mm * width
-        return (focal, focal, (width - 1) / 2.0, (height - 1) / 2.0)
+        return pinhole_intrinsics(self.lens_mm, self.sensor_width_mm, self.resolution)
+
+    @property
+    def lens_model(self) -> tuple[str, tuple[float, ...]]:
+        """Return the distortion model (Kalibr's name) and its four coefficients."""
+        if self.distortion is None:
+            return 'radtan', (0.0, 0.0, 0.0, 0.0)
+        return self.distortion.model, self.distortion.coefficients
+
+    @property
+    def render_resolution(self) -> tuple[int, int]:
+        """Return the rendered image's size: the image's, padded for a distortion model."""
+        pad = self.distortion.padding_px if self.distortion is not None else (0, 0)
+        return (self.resolution[0] + 2 * pad[0], self.resolution[1] + 2 * pad[1])
+
+    @property
+    def render_sensor_width_mm(self) -> float:
+        """Return the rendered sensor's width: the same focal length in pixels, wider."""
+        if self.render_resolution == self.resolution:
+            return self.sensor_width_mm
+        return self.sensor_width_mm * self.render_resolution[0] / self.resolution[0]
 
     @property
     def camera_matrix(self) -> np.ndarray:
@@ -338,11 +368,19 @@ def _parse_camera(sec: Section, index: int, rates: Any, names: set[str],
     mount = _parse_mount(sec, (0.3, 0.0, 0.0), FRONT_OPTICAL)
     timing = parse_camera_timing(sec, rate)
     noise = parse_sensor_noise(sec, timing.exposure_s)
+    size = (int(resolution[0]), int(resolution[1]))
+    intrinsics = pinhole_intrinsics(lens, sensor_width, size)
+    distortion = parse_distortion(sec, size, intrinsics)
+    vignetting = parse_vignetting(sec, size, intrinsics, distortion)
+    if distortion is not None and timing.readout_s > 0.0:
+        raise sec.error('a rolling shutter (readout_s) with a distortion model is not '
+                        'supported (the render\'s rows are not the image\'s)', 'distortion')
     sec.finish()
     return CameraConfig(name=name, type=cam_type, number=number, preset=preset_name,
                         rate_hz=rate, resolution=(int(resolution[0]), int(resolution[1])),
                         lens_mm=lens, sensor_width_mm=sensor_width, f_stop=f_stop,
-                        focus_distance_m=focus, mount=mount, timing=timing, noise=noise)
+                        focus_distance_m=focus, mount=mount, timing=timing, noise=noise,
+                        distortion=distortion, vignetting=vignetting)
 
 
 # Default lamps: a pair beside the front camera, 0.25 m to either side, aimed forward.
@@ -475,7 +513,8 @@ def sensors_to_dict(sensors: SensorsConfig) -> dict[str, Any]:
                 'rate_hz': c.rate_hz, 'resolution': list(c.resolution), 'lens_mm': c.lens_mm,
                 'sensor_width_mm': c.sensor_width_mm, 'f_stop': c.f_stop,
                 'focus_distance_m': c.focus_distance_m, 'mount': _mount_dict(c.mount),
-                **timing_to_dict(c.timing), **noise_to_dict(c.noise)}
+                **timing_to_dict(c.timing), **noise_to_dict(c.noise),
+                **optics_to_dict(c.distortion, c.vignetting)}
                for c in sensors.cameras]
     lights = [{'name': li.name, 'power_w': li.power_w, 'spot_angle_rad': li.spot_angle_rad,
                'blend': li.blend, 'radius_m': li.radius_m, 'color': list(li.color),

@@ -15,7 +15,9 @@ from typing import Any
 import numpy as np
 
 from uw_dataset.config.scenario import Scenario
-from uw_dataset.config.sensors import Mount
+from uw_dataset.base.lens import EUROC_NAMES, model_named
+from uw_dataset.config.sensors import CameraConfig, Mount
+from uw_dataset.errors import DatasetError
 from uw_dataset.core.dataset import VehicleData
 from uw_dataset.base.rotations import matrix_quaternion_wxyz, quaternions_wxyz_matrices
 from uw_dataset.io.fast_csv import read_table_file, write_table_file
@@ -26,7 +28,7 @@ __all__ = ['IMU_HEADER', 'GT_HEADER', 'CAM_HEADER', 'PRESSURE_HEADER', 'CAM_GT_H
            'GROUND_TRUTH_FOLDER', 'T_b_s', 'write_vehicle_folder', 'write_sensor_yaml',
            'write_imu_csv', 'write_ground_truth', 'write_pressure_csv', 'write_magnetometer_csv',
            'write_image_list', 'EXPOSURE_HEADER', 'write_camera_exposure',
-           'write_camera_ground_truth', 'read_table', 'read_camera_ground_truth']
+           'write_camera_ground_truth', 'read_table', 'read_camera_ground_truth', 'camera_lens']
 
 GROUND_TRUTH_FOLDER = 'state_groundtruth_estimate0'
 
@@ -277,6 +279,33 @@ def _write_magnetometers(root: Path, scenario: Scenario, data: VehicleData,
     return folders
 
 
+def _lens_fields(camera: CameraConfig) -> list[tuple[str, Any, str]]:
+    """Return a camera's distortion (and vignetting) fields of sensor.yaml."""
+    model, coefficients = camera.lens_model
+    fields: list[tuple[str, Any, str]] = [
+        ('distortion_model', EUROC_NAMES[model], ''),
+        ('distortion_coefficients', list(coefficients),
+         'k1, k2, p1, p2' if model == 'radtan' else 'k1, k2, k3, k4 (OpenCV fisheye)')]
+    if camera.vignetting is not None:
+        fields += [('vignetting_cos4', int(camera.vignetting.cos4), ''),
+                   ('vignetting_coefficients', list(camera.vignetting.coefficients),
+                    'light x (1 + a1 r^2 + a2 r^4 + a3 r^6), r = tan(off-axis angle)')]
+    return fields
+
+
+def camera_lens(doc: dict[str, Any], path: Path) -> tuple[str, tuple[float, ...]]:
+    """Return a camera sensor.yaml's distortion model and coefficients (none: a pinhole)."""
+    name = doc.get('distortion_model', 'radial-tangential')
+    try:
+        model = model_named(str(name))
+    except ValueError:
+        raise DatasetError(f'{path}: distortion_model {name!r} is not radial-tangential or '
+                           'equidistant') from None
+    coefficients = [float(v) for v in doc.get('distortion_coefficients', [])]
+    coefficients = (coefficients + [0.0] * 4)[:4]
+    return model, tuple(coefficients)
+
+
 def _write_cameras(root: Path, data: VehicleData, body: Mount) -> list[Path]:
     folders = []
     for cam in data.cameras:
@@ -294,8 +323,7 @@ def _write_cameras(root: Path, data: VehicleData, body: Mount) -> list[Path]:
                 ('resolution', list(ccfg.resolution), '[ width, height ] pixels'),
                 ('camera_model', 'pinhole', ''),
                 ('intrinsics', list(ccfg.intrinsics), 'fu, fv, cu, cv'),
-                ('distortion_model', 'radial-tangential', ''),
-                ('distortion_coefficients', [0.0, 0.0, 0.0, 0.0], 'k1, k2, p1, p2'),
+                *_lens_fields(ccfg),
                 ('lens_mm', ccfg.lens_mm, ''),
                 ('sensor_width_mm', ccfg.sensor_width_mm, ''),
                 ('f_stop', ccfg.f_stop, ''),

@@ -43,7 +43,7 @@ class CameraPublisher(StateFollower):
             width, height = cfg.resolution
             for k, stamp in enumerate(stamps_ns):
                 pub_info.publish(rm.camera_info_msg(f, int(stamp), optical, width, height,
-                                                    cfg.intrinsics))
+                                                    cfg.intrinsics, cfg.lens_model))
                 pub_pose.publish(rm.pose_stamped_msg(f, int(stamp), 'world',
                                                      motion.rotation[k], motion.position_m[k]))
 

@@ -17,6 +17,7 @@ direction; an unknown topic is an error.
 """
 from __future__ import annotations
 
+import logging
 import re
 import shutil
 from pathlib import Path
@@ -24,6 +25,7 @@ from typing import Any, Iterator, Literal
 
 import numpy as np
 
+from uw_dataset.base.lens import EUROC_NAMES, model_named
 from uw_dataset.base.naming import PLAIN_NAME
 from uw_dataset.base.rotations import matrix_quaternion_wxyz, quaternion_wxyz_matrix
 from uw_dataset.errors import ConfigError, DatasetError, OutputError
@@ -41,6 +43,8 @@ from uw_dataset.io.images import KITTI_DEPTH_SCALE, depth_to_kitti
 from uw_dataset.pipeline.layout import DatasetLayout
 
 __all__ = ['convert', 'bag_to_euroc', 'bag_to_ros1', 'parse_renames']
+
+LOG = logging.getLogger(__name__)
 
 
 def parse_renames(items: list[str] | None) -> dict[str, str]:
@@ -361,11 +365,17 @@ def _camera_fields(reader: Any, info_conn: Any | None) -> list:
         return []
     for info in _deserialized(reader, info_conn):
         coeffs = [float(v) for v in list(info.d)[:4]]
+        try:
+            name = EUROC_NAMES[model_named(info.distortion_model or 'plumb_bob')]
+        except ValueError:                  # e.g. rational_polynomial: kept as it is
+            LOG.warning('%s: distortion_model %r has no EuRoC name; written as it is, with '
+                        'all its coefficients', info_conn.topic, info.distortion_model)
+            name, coeffs = info.distortion_model, [float(v) for v in info.d]
         return [('resolution', [int(info.width), int(info.height)], ''),
                 ('camera_model', 'pinhole', ''),
                 ('intrinsics', [float(info.k[0]), float(info.k[4]), float(info.k[2]),
                                 float(info.k[5])], ''),
-                ('distortion_model', 'radial-tangential', ''),
+                ('distortion_model', name, ''),
                 ('distortion_coefficients', coeffs + [0.0] * (4 - len(coeffs)), '')]
     return []
 

@@ -47,7 +47,7 @@ import numpy as np
 
 from uw_dataset.core.camera_sensor import (BAYER_PATTERN, AutoExposure, CameraSensor,
                                            demosaic_8bit, raw_level)
-from uw_dataset.core.exposure import auto_expose
+from uw_dataset.core.exposure import auto_expose, srgb_encode
 from uw_dataset.base.naming import format_image_name
 from uw_dataset.errors import DatasetError
 from uw_dataset.io.euroc import write_image_list
@@ -55,6 +55,7 @@ from uw_dataset.io.images import KITTI_DEPTH_SCALE, depth_to_kitti, normals_to_p
 from uw_dataset.io.opencv_yaml import read_opencv_yaml, write_opencv_yaml
 from uw_dataset.io.output import atomic_write, remove_stale_temporaries
 from uw_dataset.pipeline.layout import DatasetLayout, render_key
+from uw_dataset.pipeline.lens_remap import LensRemap
 from uw_dataset.render.job import MarineSnow, frame_files
 from uw_dataset.render.split_denoise import DENOISED_PASSES
 
@@ -102,13 +103,15 @@ def export_camera_frames(layout: DatasetLayout, *, sequence_id: str, vehicle_id:
                          camera: str, camera_type: str, camera_number: str,
                          stamps: list[int], r_world_optical: np.ndarray,
                          p_world_optical: np.ndarray, snow: MarineSnow | None = None,
-                         focal_px: float = 0.0, sensor: CameraSensor | None = None) -> int:
+                         focal_px: float = 0.0, sensor: CameraSensor | None = None,
+                         remap: LensRemap | None = None) -> int:
     """Convert the worker's files of one camera; returns the number of frames exported.
 
     Args:
         r_world_optical, p_world_optical: (N, 3, 3) and (N, 3) camera poses per stamp.
         snow, focal_px: the job's marine snow (None: none) and the camera's focal length.
         sensor: the camera's sensor model (None: none); frames go through it in order.
+        remap: the camera's lens distortion and vignetting (None: a pinhole, even light).
     """
     mav = layout.mav(vehicle_id)
     folders = dict(IMAGE_FOLDERS)
@@ -130,22 +133,16 @@ def export_camera_frames(layout: DatasetLayout, *, sequence_id: str, vehicle_id:
         files = frame_files(layout.frames_raw, key, stamp)
         if not files['done'].exists():
             raise DatasetError(f'{files["done"].parent}: frame {stamp} was not rendered')
-        images = _frame_images(files, r_world_optical[k], p_world_optical[k])
+        images = _frame_images(files, r_world_optical[k], p_world_optical[k], remap)
         denoised_volume |= images.pop('denoised_volume')
         linear = images.pop('linear')
         if sensor is not None:
-            settings = auto.settings
-            raw = sensor.expose(linear, k, settings)
-            images['_bayer'], images['_sensor'] = raw, demosaic_8bit(raw, sensor.noise)
-            level = raw_level(raw, sensor.noise)
-            settings_rows.append(f'{stamp},{settings.exposure_s:.9g},{settings.gain:.9g},'
-                                 f'{sensor.noise.conversion_gain_dn_per_e(settings.gain):.9g},'
-                                 f'{level:.6f}')
-            auto.update(level)
+            settings_rows.append(_expose(images, sensor, auto, linear, k, stamp))
         if snow is not None:
-            images.update(_snow_images(files, snow.first_hit_depth))
+            images.update(_snow_images(files, snow.first_hit_depth, remap))
             particles += _particle_rows(snow, stamp, r_world_optical[k], p_world_optical[k],
-                                        focal_px, images['_depth_exr'])
+                                        focal_px, images['render_depth'], remap)
+        images.pop('render_depth')
         for suffix, (kind, ext) in folders.items():
             path = mav / f'{camera}{suffix}' / 'data' / f'{stamp}.{ext}'
             source = images[suffix]
@@ -170,22 +167,47 @@ def export_camera_frames(layout: DatasetLayout, *, sequence_id: str, vehicle_id:
     return len(stamps)
 
 
-def _snow_images(files: dict[str, Path], first_hit_depth: bool) -> dict[str, Any]:
+def _expose(images: dict[str, Any], sensor: CameraSensor, auto: AutoExposure,
+            linear: np.ndarray, index: int, stamp: int) -> str:
+    """Add frame ``index``'s RAW and demosaiced image; return its exposure_gain.csv row."""
+    settings = auto.settings
+    raw = sensor.expose(linear, index, settings)
+    images['_bayer'], images['_sensor'] = raw, demosaic_8bit(raw, sensor.noise)
+    level = raw_level(raw, sensor.noise)
+    auto.update(level)
+    return (f'{stamp},{settings.exposure_s:.9g},{settings.gain:.9g},'
+            f'{sensor.noise.conversion_gain_dn_per_e(settings.gain):.9g},{level:.6f}')
+
+
+def _snow_images(files: dict[str, Path], first_hit_depth: bool, remap: LensRemap | None
+                 ) -> dict[str, Any]:
     """Return the H mask (0 / 255) and, with ``first_hit_depth``, the I depth of a frame."""
-    images: dict[str, Any] = {'_snow': np.load(files['snow.npy']).astype(np.uint8) * 255}
+    lens = remap.nearest if remap is not None else (lambda image: image)
+    images: dict[str, Any] = {'_snow': lens(np.load(files['snow.npy'])).astype(np.uint8) * 255}
     if first_hit_depth:
-        depth = np.load(files['snowdepth.npy']).astype(np.float32)
+        depth = lens(np.load(files['snowdepth.npy'])).astype(np.float32)
         images['_snow_depth'], images['_snow_depth_exr'] = depth_to_kitti(depth), depth
     return images
 
 
 def _particle_rows(snow: MarineSnow, stamp: int, r_world_optical: np.ndarray,
-                   p_world_optical: np.ndarray, focal_px: float, depth: np.ndarray) -> list[str]:
-    """Return the ``particles.csv`` rows of one frame: the particles whose centre is in view."""
+                   p_world_optical: np.ndarray, focal_px: float, depth: np.ndarray,
+                   remap: LensRemap | None) -> list[str]:
+    """Return the ``particles.csv`` rows of one frame: the particles whose centre is in view.
+
+    ``depth`` is the render's; through a lens ``remap`` the pixels are the camera's (the
+    model applied), and only those inside its image are kept.
+    """
     from uw_dataset.render.snow import visible_particles
     height, width = depth.shape
     seen, pixels = visible_particles(snow, stamp * 1e-9, p_world_optical, r_world_optical,
                                      focal_px, (width, height), depth)
+    if remap is not None:
+        pixels[:, 0], pixels[:, 1] = remap.project(pixels[:, 0], pixels[:, 1])
+        w, h = remap.camera.resolution
+        inside = (pixels[:, 0] > -0.5) & (pixels[:, 0] < w - 0.5) & \
+            (pixels[:, 1] > -0.5) & (pixels[:, 1] < h - 0.5)
+        seen, pixels = seen.select(inside), pixels[inside]
     inner = seen.inner_radius_m
     return [f'{stamp},{seen.ids[i]},{"flake" if seen.kind[i] else "aggregate"},'
             f'{p[0]:.6f},{p[1]:.6f},{p[2]:.6f},{seen.radius_m[i]:.6g},{inner[i]:.6g},'
@@ -193,30 +215,55 @@ def _particle_rows(snow: MarineSnow, stamp: int, r_world_optical: np.ndarray,
             for i, p in enumerate(seen.position_m)]
 
 
-def _frame_images(files: dict[str, Path], r_world_optical: np.ndarray,
-                  p_world_optical: np.ndarray) -> dict[str, Any]:
-    """Every image folder's image of one frame: a file to link, or pixels to write."""
+def _read_rgb_exr(path: Path) -> np.ndarray:
     import cv2
+    raw = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
+    if raw is None:
+        raise DatasetError(f'{path}: cannot read EXR')
+    return cv2.cvtColor(raw[:, :, :3], cv2.COLOR_BGR2RGB)
+
+
+def _srgb8(linear: np.ndarray) -> np.ndarray:
+    """Return the 8-bit sRGB of scene-linear RGB: Blender's Standard view, undithered."""
+    return np.round(srgb_encode(np.clip(np.nan_to_num(linear), 0.0, 1.0)) * 255.0
+                    ).astype(np.uint8)
+
+
+def _frame_images(files: dict[str, Path], r_world_optical: np.ndarray,
+                  p_world_optical: np.ndarray, remap: LensRemap | None) -> dict[str, Any]:
+    """Every image folder's image of one frame: a file to link, or pixels to write.
+
+    Also 'linear' (A, scene-linear RGB) and 'render_depth' (the render's z-depth, before
+    any lens remap), which are not folders.
+    """
     positions = np.load(files['positions.npy']).astype(np.float64)
     normals = np.load(files['normals.npy'])
     shadow = np.load(files['shadow.npy'])
     passes = read_passes(files['passes.exr'])
-    depth = ((positions - p_world_optical) @ r_world_optical)[:, :, 2].astype(np.float32)
-    raw = cv2.imread(str(files['A.exr']), cv2.IMREAD_UNCHANGED)
-    if raw is None:
-        raise DatasetError(f'{files["A.exr"]}: cannot read EXR')
-    linear = cv2.cvtColor(raw[:, :, :3], cv2.COLOR_BGR2RGB)
+    linear = _read_rgb_exr(files['A.exr'])
     images: dict[str, Any] = {
-        'linear': linear, '': files['A.png'], '_raw': files['A.exr'], '_uniform': files['B.png'],
-        '_uniform_raw': files['B.exr'], '_exposed': auto_expose(linear),
-        '_depth': depth_to_kitti(depth), '_depth_exr': depth,
-        '_normal': normals_to_png16(normals), '_normal_exr': normals.astype(np.float32),
-        '_shadow': np.round(np.nan_to_num(shadow) * 255.0).astype(np.uint8),
-        '_shadow_exr': shadow.astype(np.float32), 'denoised_volume': False}
+        '': files['A.png'], '_raw': files['A.exr'], '_uniform': files['B.png'],
+        '_uniform_raw': files['B.exr'], 'denoised_volume': False,
+        'render_depth': ((positions - p_world_optical) @ r_world_optical)[:, :, 2]}
     for suffix, name in (('_voldirect', 'Volume Direct'), ('_volindirect', 'Volume Indirect')):
         name = DENOISED_PASSES[name] if DENOISED_PASSES[name] in passes else name
         images['denoised_volume'] |= name in DENOISED_PASSES.values()
         images[suffix] = passes[name][:, :, :3].astype(np.float32)
+    if remap is not None:                   # the camera's lens: light bilinear, truth nearest
+        linear = remap.light(linear)
+        uniform = remap.light(_read_rgb_exr(files['B.exr']))
+        images.update({'': _srgb8(linear), '_raw': linear, '_uniform': _srgb8(uniform),
+                       '_uniform_raw': uniform, '_voldirect': remap.light(images['_voldirect']),
+                       '_volindirect': remap.light(images['_volindirect'])})
+        positions, normals = remap.nearest(positions), remap.nearest(normals)
+        shadow = remap.nearest(shadow)
+    depth = ((positions - p_world_optical) @ r_world_optical)[:, :, 2].astype(np.float32)
+    images.update({
+        'linear': linear, '_exposed': auto_expose(linear),
+        '_depth': depth_to_kitti(depth), '_depth_exr': depth,
+        '_normal': normals_to_png16(normals), '_normal_exr': normals.astype(np.float32),
+        '_shadow': np.round(np.nan_to_num(shadow) * 255.0).astype(np.uint8),
+        '_shadow_exr': shadow.astype(np.float32)})
     return images
 
 

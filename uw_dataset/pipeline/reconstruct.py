@@ -106,7 +106,8 @@ def _apply(target: Any, values: dict[str, Any]) -> None:
 
 
 def _run_colmap(work: Path, data: Path, stamps: list[int], intrinsics: list[float],
-                options: ReconstructOptions) -> tuple[Any, list[int]]:
+                lens: tuple[str, tuple[float, ...]], options: ReconstructOptions
+                ) -> tuple[Any, list[int]]:
     """Extract, match, map; return the best-supported model (or None), every model's size."""
     import pycolmap
     pycolmap.logging.minloglevel = 0 if LOG.isEnabledFor(logging.DEBUG) else 3
@@ -120,6 +121,9 @@ def _run_colmap(work: Path, data: Path, stamps: list[int], intrinsics: list[floa
     reader = pycolmap.ImageReaderOptions()
     reader.camera_model = 'PINHOLE'
     reader.camera_params = f'{fu},{fv},{cu + 0.5},{cv + 0.5}'      # COLMAP's pixel centres
+    if any(lens[1]):                    # OpenCV's models, the same coefficients
+        reader.camera_model = 'OPENCV' if lens[0] == 'radtan' else 'OPENCV_FISHEYE'
+        reader.camera_params += ''.join(f',{c!r}' for c in lens[1])
     extraction = pycolmap.FeatureExtractionOptions()
     extraction.num_threads = -1     # all cores; the images' ids fixed by importing first
     _apply(extraction.sift, COLMAP_SETTINGS['sift'])
@@ -329,6 +333,7 @@ def _sequence_observed(layout: DatasetLayout, frames: list[tuple[str, int]], wor
 
 def reconstruct(out: Path, options: ReconstructOptions | None = None) -> dict[str, Any]:
     """Reconstruct, score, write the record; returns it."""
+    from uw_dataset.io.euroc import camera_lens
     from uw_dataset.io.opencv_yaml import read_opencv_yaml
     from uw_dataset.io.output import atomic_write_json
     options = options or ReconstructOptions()
@@ -336,11 +341,13 @@ def reconstruct(out: Path, options: ReconstructOptions | None = None) -> dict[st
     if not layout.mav(options.vehicle).is_dir():
         raise DatasetError(f'{out}: no {layout.mav(options.vehicle).name}/ (not a dataset)')
     data, stamps = _inputs(layout, options)
-    intrinsics = [float(v) for v in read_opencv_yaml(
-        layout.mav(options.vehicle) / options.camera / 'sensor.yaml')['intrinsics']]
+    camera_yaml = layout.mav(options.vehicle) / options.camera / 'sensor.yaml'
+    doc = read_opencv_yaml(camera_yaml)
+    intrinsics = [float(v) for v in doc['intrinsics']]
+    lens = camera_lens(doc, camera_yaml)
     name = f'{options.camera}_{options.images}'
     work = layout.reconstruction(name)
-    model, sizes = _run_colmap(work, data, stamps, intrinsics, options)
+    model, sizes = _run_colmap(work, data, stamps, intrinsics, lens, options)
     observed, frames = _observed(layout, options, stamps, work)
     _sequence_observed(layout, frames, work)
     record = {'camera': options.camera, 'images_kind': options.images,

@@ -184,8 +184,10 @@ def build_job(layout: DatasetLayout, scenario: Scenario, options: RenderOptions
     from uw_dataset.render.presets import PRESET_REVISION
     poses = _camera_poses(layout, scenario)
     from uw_dataset.pipeline.exposure import shutter_of
-    cameras = {key: Camera(lens_mm=p.camera.lens_mm, sensor_width_mm=p.camera.sensor_width_mm,
-                           width=p.camera.resolution[0], height=p.camera.resolution[1],
+    cameras = {key: Camera(lens_mm=p.camera.lens_mm,
+                           sensor_width_mm=p.camera.render_sensor_width_mm,
+                           width=p.camera.render_resolution[0],
+                           height=p.camera.render_resolution[1],
                            f_stop=p.camera.f_stop, focus_distance_m=p.camera.focus_distance_m,
                            shutter=shutter_of(p.camera))
                for key, p in poses.items()}
@@ -329,6 +331,7 @@ def _export(layout: DatasetLayout, scenario: Scenario, poses: dict[str, _CameraP
     import fcntl
 
     from uw_dataset.pipeline.export import export_camera_frames
+    from uw_dataset.pipeline.lens_remap import lens_remap
     snow = snow_of(scenario)
     with open(layout.export_lock, 'w') as lock:     # shards finishing together
         fcntl.flock(lock, fcntl.LOCK_EX)
@@ -339,7 +342,8 @@ def _export(layout: DatasetLayout, scenario: Scenario, poses: dict[str, _CameraP
                                  stamps=[int(s) for s in p.stamps], r_world_optical=p.rotation,
                                  p_world_optical=p.position, snow=snow,
                                  focal_px=p.camera.intrinsics[0],
-                                 sensor=_sensor_of(scenario, p.spec.id, p.camera))
+                                 sensor=_sensor_of(scenario, p.spec.id, p.camera),
+                                 remap=lens_remap(p.camera))
 
 
 def _sensor_of(scenario: Scenario, vehicle_id: str, camera: CameraConfig

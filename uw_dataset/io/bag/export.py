@@ -34,7 +34,7 @@ from uw_dataset.io.bag.writer import LATCHED_QOS, SENSOR_QOS, BagWriter
 from uw_dataset.io.bag.acoustic import (altimeter_items, dvl_items, sonar_frame_transform,
                                         sonar_items)
 from uw_dataset.io.euroc import (ALT_HEADER, GROUND_TRUTH_FOLDER, GT_HEADER, IMU_HEADER,
-                                 MAG_HEADER, PRESSURE_HEADER, dvl_header, read_table)
+                                 MAG_HEADER, PRESSURE_HEADER, camera_lens, dvl_header, read_table)
 from uw_dataset.io.opencv_yaml import node_matrix, read_opencv_yaml
 
 __all__ = ['build_bag', 'check_topics', 'TOPIC_OF_FOLDER']
@@ -262,11 +262,13 @@ def _camera_streams(f: rm.RosbagsFactory, veh: _Vehicle, cam: str,
         entries.append((int(cells[0]), cells[1]))
     width, height = (int(v) for v in doc['resolution'])
     intrinsics = tuple(float(v) for v in doc['intrinsics'])
+    lens = camera_lens(doc, veh.mav / cam / 'sensor.yaml')
     optical = veh.frame(f'{cam}_optical')
     base = f'{veh.prefix}/{cam}'
     streams: list[Iterator[_Item]] = [
         ((s, order, f'{base}/camera_info',
-          functools.partial(rm.camera_info_msg, f, s, optical, width, height, intrinsics))
+          functools.partial(rm.camera_info_msg, f, s, optical, width, height, intrinsics,
+                            lens))
          for s, _ in entries)]
     topics = [{'topic': f'{base}/camera_info', 'type': 'sensor_msgs/msg/CameraInfo'}]
     sources = [(veh.mav / cam / 'data', f'{base}/image_raw', '')]

@@ -13,6 +13,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
+from uw_dataset.base.lens import ROS_NAMES
 from uw_dataset.base.rotations import matrix_quaternion_wxyz
 
 __all__ = ['MessageFactory', 'RosbagsFactory', 'OPTICAL_TO_CAMERA_BODY', 'stamp', 'header',
@@ -186,14 +187,20 @@ def tf_msg(f: MessageFactory, transforms: list) -> Any:
 
 
 def camera_info_msg(f: MessageFactory, stamp_ns: int, frame_id: str, width: int, height: int,
-                    intrinsics: tuple[float, ...]) -> Any:
-    """sensor_msgs/CameraInfo of an undistorted pinhole camera."""
+                    intrinsics: tuple[float, ...],
+                    lens: tuple[str, tuple[float, ...]] = ('radtan', (0.0,) * 4)) -> Any:
+    """sensor_msgs/CameraInfo of a pinhole camera with a distortion ``lens`` (base/lens.py).
+
+    radtan is ROS's plumb_bob (d = k1, k2, p1, p2, k3 = 0); equidistant keeps its name
+    (d = k1..k4, image_pipeline's fisheye model).
+    """
     fu, fv, cu, cv = intrinsics
     k = np.array([fu, 0.0, cu, 0.0, fv, cv, 0.0, 0.0, 1.0])
     p = np.array([fu, 0.0, cu, 0.0, 0.0, fv, cv, 0.0, 0.0, 0.0, 1.0, 0.0])
     return f.make('sensor_msgs/msg/CameraInfo', header=header(f, stamp_ns, frame_id),
-                  height=int(height), width=int(width), distortion_model='plumb_bob',
-                  d=np.zeros(5), k=k, r=np.eye(3).ravel(), p=p, binning_x=0, binning_y=0,
+                  height=int(height), width=int(width), distortion_model=ROS_NAMES[lens[0]],
+                  d=np.array(list(lens[1]) + ([0.0] if lens[0] == 'radtan' else []), float),
+                  k=k, r=np.eye(3).ravel(), p=p, binning_x=0, binning_y=0,
                   roi=f.make('sensor_msgs/msg/RegionOfInterest', x_offset=0, y_offset=0,
                              height=0, width=0, do_rectify=False))
 
