@@ -119,6 +119,16 @@ def test_kalibr_and_sensor_yaml_state_the_offset_and_timing(dataset):
      'sensors.cameras[0].readout_s: exposure_s + readout_s = 0.06 s: the frame would overlap '
      'the next (0.05 s apart)'),
     ({'exposure_s': -0.01}, 'sensors.cameras[0].exposure_s: must be >= 0, got -0.01'),
+    ({'exposure_s': 0.01, 'shutter_curve': [1]},
+     'sensors.cameras[0].shutter_curve: expected a list of 2 to 33 weights, got [1]'),
+    ({'exposure_s': 0.01, 'shutter_curve': [0, 1.5]},
+     'sensors.cameras[0].shutter_curve[1]: must be <= 1, got 1.5'),
+    ({'exposure_s': 0.01, 'shutter_curve': [0, 0]},
+     'sensors.cameras[0].shutter_curve: the shutter never opens (every weight is 0)'),
+    ({'shutter_curve': [0, 1, 0]}, 'sensors.cameras[0].shutter_curve: needs exposure_s > 0 '
+                                   'and a global shutter (readout_s 0)'),
+    ({'exposure_s': 0.01, 'readout_s': 0.01, 'shutter_curve': [0, 1, 0]},
+     'needs exposure_s > 0 and a global shutter (readout_s 0)'),
 ])
 def test_bad_timing_is_one_line_naming_the_key(tmp_path, capsys, keys, message):
     doc = {'sequence': {'id': '01', 'duration_s': 1},
@@ -129,6 +139,25 @@ def test_bad_timing_is_one_line_naming_the_key(tmp_path, capsys, keys, message):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].endswith(message), err
     assert not (tmp_path / 'out').exists()
+
+
+def test_a_shutter_curve_reaches_the_render_job_sensor_yaml_and_sensor_model():
+    from helpers import scenario
+    from uw_dataset.pipeline.exposure import shutter_of
+    from uw_dataset.render.job import RenderJob
+    cams = scenario([[0] * 6, [1, 0, 0, 0, 0, 0]], extra={'sensors': {'cameras': [
+        {'name': 'cam0', 'exposure_s': 0.02, 'shutter_curve': [0, 1, 1, 0]},
+        {'name': 'cam1', 'number': 1, 'exposure_s': 0.02}]}}).vehicles[0].sensors.cameras
+    assert cams[0].timing.shutter_efficiency == pytest.approx(2 / 3)
+    assert shutter_of(cams[0]).curve == [0.0, 1.0, 1.0, 0.0]
+    assert shutter_of(cams[1]).curve is None and cams[1].timing.shutter_efficiency == 1.0
+    optics = {'lens_mm': 3.4, 'sensor_width_mm': 6.6, 'width': 32, 'height': 18}
+    job = RenderJob.from_dict({'scene_blend': 'x', 'output_dir': 'y', 'frames': [],
+                               'cameras': {'a': {**optics, 'shutter': {'interval_s': 0.02}},
+                                           'b': {**optics, 'shutter': {
+                                               'interval_s': 0.02, 'curve': [0.0, 1.0, 0.0]}}}})
+    assert 'curve' not in job.to_dict()['cameras']['a']['shutter']   # the bytes of before
+    assert RenderJob.from_dict(job.to_dict()).cameras['b'].shutter.curve == [0.0, 1.0, 0.0]
 
 
 def test_validate_checks_the_exposure_file(dataset, tmp_path, capsys):

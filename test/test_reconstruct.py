@@ -79,7 +79,7 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path, capsys):
 
 @pytest.fixture(scope='module')
 def rendered(tmp_path_factory) -> Path:
-    """The bundled survey (config/survey.yaml) at 480x270: 31 frames beside a pipe (bpy).
+    """The bundled survey (config/survey.yaml) at 384x216: 31 frames beside a pipe (bpy).
 
     Without its lamps: the test reconstructs the uniformly lit B images, which the lamps
     do not light, and the lamps' shadow mask (E) would be half of every frame's time.
@@ -89,7 +89,7 @@ def rendered(tmp_path_factory) -> Path:
     import yaml
     root = tmp_path_factory.mktemp('reconstruct')
     doc = yaml.safe_load((ROOT / 'config' / 'survey.yaml').read_text())
-    doc['sensors']['cameras'][0]['resolution'] = [480, 270]
+    doc['sensors']['cameras'][0]['resolution'] = [384, 216]
     doc['sensors']['lights'] = []
     (root / 'survey.yaml').write_text(yaml.safe_dump(doc))
     assert main(['-q', 'generate', str(root / 'survey.yaml'), '-o', str(root / 'out'),
@@ -103,7 +103,7 @@ def test_colmap_reconstructs_the_pass_accurately_with_our_intrinsics(rendered):
     record = json.loads((rendered / 'reconstruction' / 'cam0_B.json').read_text())
     sparse = rendered / 'reconstruction' / 'cam0_B' / 'sparse'
     assert record['images'] == 31 and record['registered_fraction'] >= 0.8, record
-    # measured 0.08 % / 0.07 deg / 1.6 cm (359 points; docs/benchmarking.md)
+    # measured 0.27 % / 0.07 deg / 1.6 cm (262 points; docs/benchmarking.md)
     assert record['camera_ate']['rmse_of_extent'] <= 0.01, record['camera_ate']
     assert record['rotation_error_deg']['median'] <= 0.5, record
     surface = record['surface']                          # ETH3D-style, against the truth
@@ -118,9 +118,9 @@ def test_colmap_reconstructs_the_pass_accurately_with_our_intrinsics(rendered):
     assert np.array_equal(counts, mine_counts)           # --frames 1: the same 31 frames
     camera = [line for line in (sparse / 'cameras.txt').read_text().splitlines()
               if not line.startswith('#')][0].split()
-    fu = 3.4 / 6.624 * 480                               # eely500 optics at 480 px
+    fu = 3.4 / 6.624 * 384                               # eely500 optics at 384 px
     assert camera[1] == 'PINHOLE' and [float(v) for v in camera[4:]] == pytest.approx(
-        [fu, fu, 240.0, 135.0])                          # (239.5, 134.5) + COLMAP's 0.5 px
+        [fu, fu, 192.0, 108.0])                          # (191.5, 107.5) + COLMAP's 0.5 px
     tracks = [len(line.split()[8:]) // 2 for line in (sparse / 'points3D.txt').read_text()
               .splitlines() if not line.startswith('#')]
     assert min(tracks) >= 6                              # --min-track 6

@@ -8,7 +8,8 @@ same mount render the frame at 2 s: cam0 with an 80 ms exposure, cam1 an instant
 
 - Blur: the sharp image, box-blurred along x by L pixels, best matches the blurred one
   at an L within 10 % of the platform centre's projected motion over the exposure
-  (from trajectory.csv, our interpolation).
+  (from trajectory.csv, our interpolation); cam3's triangular shutter curve blurs with
+  a triangle of that base.
 - Rolling shutter: ArUco corners (detected on the linear image: sRGB shrinks dark
   squares by ~0.4 px) reproject within 0.5 px on average through the pose of the row
   each lies on (row r exposed (r - (H - 1) / 2) readout / (H - 1) after the middle
@@ -38,7 +39,9 @@ CAMERAS = [{'name': 'cam0', 'number': 0, 'resolution': [320, 180], 'rate_hz': 0.
             'exposure_s': 0.08},
            {'name': 'cam1', 'number': 1, 'resolution': [320, 180], 'rate_hz': 0.5},
            {'name': 'cam2', 'number': 2, 'resolution': [640, 360], 'rate_hz': 0.5,
-            'readout_s': 0.09}]
+            'readout_s': 0.09},
+           {'name': 'cam3', 'number': 3, 'resolution': [320, 180], 'rate_hz': 0.5,
+            'exposure_s': 0.08, 'shutter_curve': [0.0, 1.0, 0.0]}]
 
 
 @pytest.fixture(scope='module')
@@ -78,21 +81,29 @@ def _project(out: Path, camera: int, point: np.ndarray, t_s: float) -> np.ndarra
     return (k @ (optical / optical[2]))[:2]
 
 
-def _box_blur(profile: np.ndarray, length_px: float, up: int = 20) -> np.ndarray:
+def _box_blur(profile: np.ndarray, length_px: float, up: int = 20,
+              triangle: bool = False) -> np.ndarray:
     fine = np.interp(np.arange(profile.size * up) / up, np.arange(profile.size), profile)
     n = max(1, int(round(length_px * up)))
-    return np.convolve(fine, np.ones(n) / n, mode='same')[::up]
+    kernel = 1.0 - np.abs(np.linspace(-1, 1, n)) if triangle and n > 2 else np.ones(n)
+    return np.convolve(fine, kernel / kernel.sum(), mode='same')[::up]
 
 
-def test_blur_length_is_the_projected_motion_over_the_exposure(dataset):
-    blurred, sharp = _linear(dataset, 'cam0'), _linear(dataset, 'cam1')
+def _blur_length(blurred: np.ndarray, sharp: np.ndarray, triangle: bool = False) -> float:
+    """Return the kernel length along x that best turns ``sharp`` into ``blurred``."""
     edges = np.abs(np.diff(sharp, axis=1)).sum(axis=1)
     rows = np.where(edges > 0.3 * edges.max())[0]
     assert rows.size > 20
     lengths = np.arange(0.0, 15.0, 0.05)
-    misfit = [sum(np.sum((_box_blur(sharp[r], length) - blurred[r])[15:-15] ** 2)
-                  for r in rows) for length in lengths]
-    measured = lengths[int(np.argmin(misfit))]
+    misfit = [sum(np.sum((_box_blur(sharp[r], length, triangle=triangle) - blurred[r])
+                         [15:-15] ** 2) for r in rows) for length in lengths]
+    return float(lengths[int(np.argmin(misfit))])
+
+
+def test_blur_length_is_the_projected_motion_over_the_exposure(dataset):
+    measured = _blur_length(_linear(dataset, 'cam0'), _linear(dataset, 'cam1'))
+    triangle = _blur_length(_linear(dataset, 'cam3'), _linear(dataset, 'cam1'), True)
+    box_fit_of_triangle = _blur_length(_linear(dataset, 'cam3'), _linear(dataset, 'cam1'))
     centre = np.loadtxt(dataset / 'scene' / 'markers.csv', delimiter=',',
                         skiprows=1)[:, 2:5].mean(axis=0)
     half = 0.04
@@ -100,6 +111,8 @@ def test_blur_length_is_the_projected_motion_over_the_exposure(dataset):
                                - _project(dataset, 0, centre, 2.0 - half))
     assert predicted > 4.0                      # a blur worth measuring
     assert measured == pytest.approx(predicted, rel=0.10), (measured, predicted)
+    assert triangle == pytest.approx(predicted, rel=0.10), (triangle, predicted)
+    assert box_fit_of_triangle < 0.8 * predicted          # the curve changes the blur
 
 
 def test_rolling_shutter_rows_follow_the_per_row_poses(dataset):

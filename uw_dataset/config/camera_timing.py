@@ -18,6 +18,9 @@ before):
   deviation added to each frame's exposure instant.
 * ``clock_drift_ppm`` (0): the camera clock runs slow (positive) against the IMU
   clock by this many parts per million: frame k is exposed at t_k (1 + ppm 1e-6).
+* ``shutter_curve`` ([1, 1]: a box): how open the shutter is over the exposure, weights
+  in [0, 1] at equally spaced instants from its start to its end, linear in between
+  (Cycles' motion-blur shutter curve); a global shutter only.
 
 The IMU clock is the reference clock (every stamp but the camera's is on it); the
 ground truth holds what happened at each true instant.
@@ -44,6 +47,13 @@ class CameraTiming:
     time_offset_s: float = 0.0
     jitter_s: float = 0.0
     clock_drift_ppm: float = 0.0
+    shutter_curve: tuple[float, ...] = (1.0, 1.0)
+
+    @property
+    def shutter_efficiency(self) -> float:
+        """Return the mean opening of the shutter curve (1 for a box): light collected."""
+        w = self.shutter_curve
+        return sum((a + b) / 2.0 for a, b in zip(w, w[1:])) / (len(w) - 1)
 
     @property
     def is_set(self) -> bool:
@@ -98,12 +108,35 @@ def parse_camera_timing(sec: Section, rate_hz: float) -> CameraTiming:
     offset = sec.number('time_offset_s', 0.0, minimum=-1.0, maximum=1.0)
     jitter = sec.number('jitter_s', 0.0, minimum=0.0, maximum=period / 10.0)
     drift = sec.number('clock_drift_ppm', 0.0, minimum=-1000.0, maximum=1000.0)
+    curve = _shutter_curve(sec, exposure, readout)
     return CameraTiming(exposure_s=exposure, exposure_stamp=point, readout_s=readout,
-                        time_offset_s=offset, jitter_s=jitter, clock_drift_ppm=drift)
+                        time_offset_s=offset, jitter_s=jitter, clock_drift_ppm=drift,
+                        shutter_curve=curve)
+
+
+def _shutter_curve(sec: Section, exposure_s: float, readout_s: float) -> tuple[float, ...]:
+    """Read ``shutter_curve`` (2 to 33 weights in [0, 1], not all 0; a box when absent)."""
+    if not sec.has('shutter_curve'):
+        sec.raw('shutter_curve', None, kind='list')
+        return CameraTiming().shutter_curve
+    raw = sec.raw('shutter_curve', kind='list')
+    if not isinstance(raw, list) or not 2 <= len(raw) <= 33:
+        raise sec.error(f'expected a list of 2 to 33 weights, got {raw!r}', 'shutter_curve')
+    curve = tuple(sec.check_number(w, sec.field(f'shutter_curve[{i}]'), minimum=0.0,
+                                   maximum=1.0) for i, w in enumerate(raw))
+    if max(curve) <= 0.0:
+        raise sec.error('the shutter never opens (every weight is 0)', 'shutter_curve')
+    if exposure_s <= 0.0 or readout_s > 0.0:
+        raise sec.error('needs exposure_s > 0 and a global shutter (readout_s 0)',
+                        'shutter_curve')
+    return curve
 
 
 def timing_to_dict(timing: CameraTiming) -> dict[str, Any]:
     """Return the keys that differ from the defaults (none: today's resolved scenario)."""
     default = CameraTiming()
-    return {f.name: getattr(timing, f.name) for f in dataclasses.fields(timing)
-            if getattr(timing, f.name) != getattr(default, f.name)}
+    out = {f.name: getattr(timing, f.name) for f in dataclasses.fields(timing)
+           if getattr(timing, f.name) != getattr(default, f.name)}
+    if 'shutter_curve' in out:
+        out['shutter_curve'] = list(out['shutter_curve'])
+    return out

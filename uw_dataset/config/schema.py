@@ -281,6 +281,10 @@ DESCRIPTIONS: dict[str, str] = {
     'sensors.cameras[].vignetting.cos4': 'Include the natural cos^4 fall-off.',
     'sensors.cameras[].vignetting.coefficients': '[a1, a2, a3]; the factor must stay in '
                                                  '(0, 1] over the image.',
+    'sensors.cameras[].shutter_curve': 'Shutter opening over the exposure: 2 to 33 '
+                                       'weights in [0, 1] equally spaced from its start to '
+                                       'its end, linear in between (default [1, 1]: a box). '
+                                       'Needs exposure_s, a global shutter.',
     'sensors.lights': 'Vehicle spotlights (default: a pair); [] for none.',
     'sensors.lights[].name': 'Lamp name (default light<k>).',
     'sensors.lights[].power_w': 'Blender watts, >= 0.',

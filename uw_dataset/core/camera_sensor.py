@@ -5,13 +5,14 @@
 Per pixel of colour c (RGGB: R at row 0 column 0) and frame k, with the scene-linear
 value L_c of the render, exposure t and analog gain g (config/camera_sensor.py):
 
-    signal electrons   s = L_c sensitivity t (1 + prnu a)              a ~ N(0, 1), fixed
+    signal electrons   s = L_c sensitivity t eta (1 + prnu a)          a ~ N(0, 1), fixed
     dark electrons     d = max(0, dark_current + dsnu b) t             b ~ N(0, 1), fixed
     collected          n = min(Poisson(s + d), full_well)
     read               n + N(0, read_noise^2)
     code (DN)          clip(round(K (n + read) + black_level), 0, 2^bits - 1)
 
-with the conversion gain K = g (2^bits - 1) / full_well. The fixed patterns a, b are drawn
+with the conversion gain K = g (2^bits - 1) / full_well and eta the shutter curve's mean
+opening (1 for a box). The fixed patterns a, b are drawn
 from (seed, vehicle, camera) alone; the temporal noise of frame k from (seed, vehicle,
 camera, k): the same frame is the same bytes in any run, order or shard. Hence the photon
 transfer curve: var(DN) = K (mean DN - black) + K^2 read_noise^2 + 1/12.
@@ -80,13 +81,15 @@ def demosaic_8bit(raw: np.ndarray, noise: SensorNoise) -> np.ndarray:
 class CameraSensor:
     """The sensor of one camera: its fixed pattern, and each frame's RAW (see module).
 
-    ``exposure_s`` is the camera's integration time (with auto-exposure, the longest).
+    ``exposure_s`` is the camera's integration time (with auto-exposure, the longest);
+    ``shutter_efficiency`` the mean opening of its shutter curve (the light it lets in).
     """
 
     def __init__(self, noise: SensorNoise, exposure_s: float, seed: int, vehicle_id: str,
-                 camera: str) -> None:
+                 camera: str, shutter_efficiency: float = 1.0) -> None:
         self.noise = noise
         self.exposure_s = exposure_s
+        self.shutter_efficiency = shutter_efficiency
         self._key = (seed, vehicle_id, camera)
         self._fixed: tuple[np.ndarray, np.ndarray] | None = None
 
@@ -107,7 +110,8 @@ class CameraSensor:
         n = self.noise
         light = np.clip(np.nan_to_num(bayer_mosaic(rgb_linear).astype(np.float64)), 0.0, None)
         gain_map, dark_e_s = self.fixed_pattern((light.shape[0], light.shape[1]))
-        mean_e = (light * n.sensitivity_e_per_s * gain_map + dark_e_s) * settings.exposure_s
+        signal_e_s = light * n.sensitivity_e_per_s * self.shutter_efficiency * gain_map
+        mean_e = (signal_e_s + dark_e_s) * settings.exposure_s
         rng = sensor_rng(*self._key, TEMPORAL_STREAM, index)
         electrons = np.minimum(rng.poisson(mean_e), n.full_well_e)
         electrons = electrons + n.read_noise_e * rng.standard_normal(mean_e.shape)

@@ -153,6 +153,9 @@ def _timing_fields(cfg: Any) -> list:
              'was exposed at t + shift of IMU time'),
             ('jitter_s', timing.jitter_s, 'trigger jitter, standard deviation'),
             ('clock_drift_ppm', timing.clock_drift_ppm, 'the camera clock against the IMU\'s'),
+            *([('shutter_curve', list(timing.shutter_curve), 'shutter opening from the '
+                'exposure start to its end, equally spaced, linear in between')]
+              if timing.shutter_curve != (1.0, 1.0) else []),
             ('exposure_file', 'exposure.csv', 'per frame: true instants, first/last row '
              'poses')]
 

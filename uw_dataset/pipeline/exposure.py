@@ -29,8 +29,9 @@ def shutter_of(cam: Any) -> Shutter | None:
     if not timing.moves:
         return None
     interval = timing.interval_s(cam.resolution[1])
+    curve = None if timing.shutter_curve == (1.0, 1.0) else list(timing.shutter_curve)
     return Shutter(interval_s=interval, rolling=timing.readout_s > 0.0,
-                   rolling_duration=timing.exposure_s / interval)
+                   rolling_duration=timing.exposure_s / interval, curve=curve)
 
 
 def _blender(rotation: np.ndarray, position: np.ndarray) -> list[list[float]]:

@@ -352,7 +352,7 @@ def _sensor_of(scenario: Scenario, vehicle_id: str, camera: CameraConfig
     if camera.noise is None:
         return None
     return CameraSensor(camera.noise, camera.timing.exposure_s, scenario.seed, vehicle_id,
-                        camera.name)
+                        camera.name, camera.timing.shutter_efficiency)
 
 
 def _render_on_dask(layout: DatasetLayout, job: RenderJob, blender: Path | None,

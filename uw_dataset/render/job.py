@@ -57,6 +57,7 @@ class Shutter:
     interval_s: float
     rolling: bool = False
     rolling_duration: float = 1.0
+    curve: list[float] | None = None     # shutter opening over the interval (None: a box)
 
 
 @dataclass
@@ -421,10 +422,12 @@ def _plain(value: Any) -> Any:
 
 
 def _drop_unset(out: dict[str, Any]) -> None:
-    """Leave out the shutter and motion keys where unset (the bytes of jobs before them)."""
+    """Leave out the shutter, its curve and motion keys where unset (jobs' bytes before them)."""
     for camera in out['cameras'].values():
         if camera.get('shutter', 0) is None:
             del camera['shutter']
+        elif camera.get('shutter') and camera['shutter'].get('curve', 0) is None:
+            del camera['shutter']['curve']
     for frame in out['frames']:
         if frame.get('motion', 0) is None:
             del frame['motion']

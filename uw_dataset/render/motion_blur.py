@@ -10,7 +10,9 @@ centred on frame 1 with shutter 1, and Cycles samples every key (object motion
 steps 2^(n-1) >= keys). A rolling shutter is Cycles' top-to-bottom one with
 ``rolling_shutter_duration`` = one row's exposure / interval: row r (0 = top) is
 exposed around (r + 1/2) / H of the interval's rolling span (measured against
-ArUco corners: test/test_render_exposure.py).
+ArUco corners: test/test_render_exposure.py). A shutter ``curve`` (weights equally
+spaced over the interval) becomes Cycles' motion-blur shutter curve, vector handles:
+linear in between.
 
 Only bpy, numpy and the standard library are used (render worker contract).
 """
@@ -58,6 +60,32 @@ def _fcurves(obj: Any) -> list:
 
 
 @contextmanager
+def _shutter_curve(render: Any, curve: list[float] | None) -> Iterator[None]:
+    """Set the render's shutter curve to ``curve`` (None: keep the box); restore after."""
+    if curve is None:
+        yield
+        return
+    mapping = render.motion_blur_shutter_curve
+    points = mapping.curves[0].points
+    saved = [(tuple(p.location), p.handle_type) for p in points]
+
+    def put(values: list[tuple[tuple[float, float], str]]) -> None:
+        while len(points) > 2:
+            points.remove(points[len(points) - 1])
+        for k, (location, handle) in enumerate(values):
+            point = points[k] if k < len(points) else points.new(*location)
+            point.location, point.handle_type = location, handle
+        mapping.update()
+
+    try:
+        n = len(curve) - 1
+        put([((k / n, float(w)), 'VECTOR') for k, w in enumerate(curve)])
+        yield
+    finally:
+        put(saved)
+
+
+@contextmanager
 def moving_exposure(scene: Any, frame: Any, shutter: Any, cam_obj: Any,
                     lamps: dict[str, Any]) -> Iterator[None]:
     """Render inside with the frame's motion blur (and rolling shutter); restore after."""
@@ -82,7 +110,8 @@ def moving_exposure(scene: Any, frame: Any, shutter: Any, cam_obj: Any,
         for obj, keys in objects:
             _key_object(obj, keys, shutter.interval_s)
         scene.frame_set(1)
-        yield
+        with _shutter_curve(render, getattr(shutter, 'curve', None)):
+            yield
     finally:
         (render.use_motion_blur, render.motion_blur_shutter, render.motion_blur_position,
          render.fps, render.fps_base, cycles.rolling_shutter_type,
