@@ -3,7 +3,8 @@
 """Geometric consistency of rendered frames, checked with OpenCV (issue 6).
 
 * the essential matrix between consecutive uniformly lit (B) frames recovers the
-  ground-truth relative rotation within 0.5 degrees;
+  ground-truth relative rotation within 0.5 degrees (384x216: measured 0.13-0.35 deg for
+  turns of 2.5-4.5 deg);
 * the depth of frame i, reprojected into frame i+1 with our intrinsics and
   ground-truth poses, matches frame i+1's depth (median relative error < 1 %) and
   its colour (uniformly lit images: median difference a fraction of the unwarped one).
@@ -46,7 +47,7 @@ def frames(tmp_path_factory) -> tuple[Path, np.ndarray, list]:
     root = tmp_path_factory.mktemp('geometry')
     # a far target saturates the torque: the vehicle turns fast within a few frames
     sc = scenario([[0, 0, 0, 0, 0, 0], [20, 5, 2, 30.0, -30.0, 100.0]], duration_s=0.9,
-                  threshold=0.0, extra={'sensors': {'cameras': [{'resolution': [480, 270]}],
+                  threshold=0.0, extra={'sensors': {'cameras': [{'resolution': [384, 216]}],
                                                     'lights': []}})   # B and depth only
     out = render_dataset(root, sc, TEXTURED_ROOM, 4)
     gt = np.loadtxt(out / 'mav0' / 'cam0' / 'groundtruth.csv', delimiter=',', comments='#')
