@@ -9,9 +9,13 @@ the default optics, thesis water and lamps), detects the 9 x 6 board in every fr
 distortion models and prints each estimate of fx, fy, cx, cy against the exported
 ``sensor.yaml`` intrinsics, and the detected corners against the ground truth
 (the board corners of ``scene/checkerboard_board.csv`` projected through
-``cam0/groundtruth.csv``).
+``cam0/groundtruth.csv``). With ``--port flat|dome`` the camera looks through a housing
+port (config/camera_port.py): the ground truth is then the projection through the port's
+exact rays (core/port.py), and the focal lengths are also given as ratios to the
+camera's own (in air) and to the exported underwater best fit.
 
     python tools/calibration_check.py [--width 320] [--rate-hz 0.5] [--samples 8]
+                                      [--port flat|dome] [--lens-mm 3.4]
 """
 from __future__ import annotations
 
@@ -59,8 +63,13 @@ def detections(out: Path) -> tuple[list, list, tuple[int, int], list]:
     return objects, images, size, stamps
 
 
-def ground_truth_residuals(out: Path, images: list, stamps: list, k: np.ndarray) -> np.ndarray:
-    """Return detected minus ground-truth corners (px) of every detected frame."""
+def ground_truth_residuals(out: Path, images: list, stamps: list, k: np.ndarray,
+                           camera=None) -> np.ndarray:
+    """Return detected minus ground-truth corners (px) of every detected frame.
+
+    ``camera`` (a CameraConfig with a port): project through its port's rays instead of
+    the pinhole ``k``.
+    """
     from uw_dataset.base.rotations import quaternion_wxyz_matrix
     gt = np.loadtxt(out / 'mav0' / 'cam0' / 'groundtruth.csv', delimiter=',', comments='#')
     from uw_dataset.pipeline.layout import DatasetLayout
@@ -71,11 +80,31 @@ def ground_truth_residuals(out: Path, images: list, stamps: list, k: np.ndarray)
     for corners, stamp in zip(images, stamps):
         row = rows[stamp]
         optical = (world - row[1:4]) @ quaternion_wxyz_matrix(row[4:8])
-        uv = ((optical / optical[:, 2:3]) @ k.T)[:, :2]
+        if camera is not None and camera.port is not None:
+            from uw_dataset.core.port import project
+            uv = project(camera.port, camera.intrinsics, optical)
+        else:
+            uv = ((optical / optical[:, 2:3]) @ k.T)[:, :2]
         found = corners[:, 0]
         nearest = [int(np.argmin(np.linalg.norm(uv - p, axis=1))) for p in found]
         out_res.append(found - uv[nearest])
     return np.vstack(out_res)
+
+
+def _port_ratios(camera, out: Path, fits: list) -> None:
+    """Print each calibrated focal length over the camera's own, and the exported best fit."""
+    from uw_dataset.io.opencv_yaml import read_opencv_yaml
+    doc = read_opencv_yaml(out / 'mav0' / 'cam0' / 'sensor.yaml')
+    best = doc['underwater_intrinsics']
+    ratio = camera.port.water_ior / 1.0
+    print(f'\n{camera.port.type} port: water/air index ratio {ratio:.4f}; exported underwater '
+          f'best fit fx {best[0]:.2f}, k {doc["underwater_distortion_coefficients"]}')
+    print('| model | fx / fx_air | against the index ratio | fx / best fit | k1 k2 |\n'
+          '|---|---|---|---|---|')
+    for name, est, dist in fits:
+        scale = est[0] / camera.intrinsics[0]
+        print(f'| {name} | {scale:.4f} | {100 * (scale / ratio - 1):+.2f} % | '
+              f'{100 * (est[0] / best[0] - 1):+.2f} % | {dist[0]:.4f} {dist[1]:.4f} |')
 
 
 def main() -> int:
@@ -86,6 +115,10 @@ def main() -> int:
     parser.add_argument('--rate-hz', type=float, default=0.5)
     parser.add_argument('--samples', type=int, default=8)
     parser.add_argument('--keep', type=Path, help='work in this folder (kept)')
+    parser.add_argument('--port', choices=('flat', 'dome'), help='a housing port of that '
+                        'type (the defaults of config/camera_port.py)')
+    parser.add_argument('--lens-mm', type=float, help='the camera\'s lens (default: the '
+                        'eely500 preset\'s 3.4 mm, 88 deg wide)')
     args = parser.parse_args()
     from uw_dataset.cli.main import main as cli
     work = args.keep or Path(tempfile.mkdtemp(prefix='uw_calibration_'))
@@ -93,7 +126,9 @@ def main() -> int:
     (work / 's.yaml').write_text(yaml.safe_dump({
         'sequence': {'id': '01', 'duration_s': 5},
         'waypoints': {'poses': [[0, 0, 0, 0, 0, 0], [1, 0, 0, 0, 0, 0]]},
-        'sensors': {'cameras': [{'resolution': [args.width, args.width * 9 // 16]}]}}))
+        'sensors': {'cameras': [{'resolution': [args.width, args.width * 9 // 16],
+                                 **({'port': {'type': args.port}} if args.port else {}),
+                                 **({'lens_mm': args.lens_mm} if args.lens_mm else {})}]}}))
     out = work / 'out'
     start = time.monotonic()
     from uw_dataset.pipeline.layout import DatasetLayout
@@ -111,15 +146,21 @@ def main() -> int:
     print('| model | rms (px) | fx | fy | cx | cy |\n|---|---|---|---|---|---|')
     print(f'| exported | - | {exported[0]:.2f} | {exported[1]:.2f} | {exported[2]:.2f} | '
           f'{exported[3]:.2f} |')
+    from uw_dataset.config.scenario import load_scenario
+    camera = load_scenario(DatasetLayout(out).resolved).vehicles[0].sensors.cameras[0]
+    fits = []
     for name in MODELS:
-        rms, k, _, _, _ = cv2.calibrateCamera(objects, images, size, None, None,
-                                              flags=_flags(name))
+        rms, k, dist, _, _ = cv2.calibrateCamera(objects, images, size, None, None,
+                                                 flags=_flags(name))
         est = np.array([k[0, 0], k[1, 1], k[0, 2], k[1, 2]])
+        fits.append((name, est, dist.ravel()))
         rel = 100 * (est - exported) / exported
         print(f'| {name} | {rms:.3f} | ' + ' | '.join(
             f'{e:.2f} ({r:+.2f} %)' for e, r in zip(est, rel)) + ' |')
+    if camera.port is not None:
+        _port_ratios(camera, out, fits)
     k = np.array([[exported[0], 0, exported[2]], [0, exported[1], exported[3]], [0, 0, 1]])
-    res = ground_truth_residuals(out, images, stamps, k)
+    res = ground_truth_residuals(out, images, stamps, k, camera)
     print(f'detected - ground-truth corners: mean {res.mean(axis=0).round(3).tolist()} px, '
           f'rms {float(np.sqrt((res ** 2).sum(axis=1).mean())):.3f} px ({len(res)} corners)')
     return 0

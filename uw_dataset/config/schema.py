@@ -285,6 +285,19 @@ DESCRIPTIONS: dict[str, str] = {
                                        'weights in [0, 1] equally spaced from its start to '
                                        'its end, linear in between (default [1, 1]: a box). '
                                        'Needs exposure_s, a global shutter.',
+    'sensors.cameras[].port': 'Housing port (absent: the camera is in the water): glass '
+                              'in front of the lens, air inside (docs/camera.md).',
+    'sensors.cameras[].port.type': 'flat (a glass plate) or dome (a hemispherical shell).',
+    'sensors.cameras[].port.thickness_m': 'Glass thickness, > 0.',
+    'sensors.cameras[].port.glass_ior': 'Refractive index of the glass (1.49: acrylic).',
+    'sensors.cameras[].port.water_ior': 'Refractive index of the water.',
+    'sensors.cameras[].port.air_gap_m': 'Flat: entrance pupil to the glass\'s inner face '
+                                        'along its normal.',
+    'sensors.cameras[].port.tilt_rad': 'Flat: the port normal turned from the optical axis '
+                                       '[about x, about y].',
+    'sensors.cameras[].port.radius_m': 'Dome: inner radius, > 0.',
+    'sensors.cameras[].port.decentring_m': 'Dome: its centre from the entrance pupil '
+                                           '[x, y, z] (0: centred).',
     'sensors.lights': 'Vehicle spotlights (default: a pair); [] for none.',
     'sensors.lights[].name': 'Lamp name (default light<k>).',
     'sensors.lights[].power_w': 'Blender watts, >= 0.',
@@ -433,7 +446,9 @@ def _coverage_documents(mesh: Path) -> list[dict[str, Any]]:
         sensors = {'imu': [{'noise': {'profile': 'adis16448'}, 'mount': {'rotation': form}}],
                    'pressure': [{'mount': {'rotation': form}}],
                    'cameras': [{'mount': {'rotation': form}, 'exposure_s': 0.01,
-                                'noise': {}, 'distortion': {}, 'vignetting': {}}],
+                                'noise': {}, 'distortion': {}, 'vignetting': {},
+                                'port': {'type': 'flat'}},
+                               {'name': 'cam1', 'number': 1, 'port': {'type': 'dome'}}],
                    'lights': [{'mount': {'rotation': form}}]}
         docs.append({'sequence': base['sequence'],
                      'vehicles': [{'id': '0', 'waypoints': base['waypoints'],

@@ -20,6 +20,7 @@ import numpy as np
 
 from uw_dataset.config.camera_optics import (LensDistortion, Vignetting, optics_to_dict,
                                              parse_distortion, parse_vignetting)
+from uw_dataset.config.camera_port import Port, parse_port, port_to_dict
 from uw_dataset.config.camera_sensor import SensorNoise, noise_to_dict, parse_sensor_noise
 from uw_dataset.config.camera_timing import CameraTiming, parse_camera_timing, timing_to_dict
 from uw_dataset.config.nav_sensors import (DEFAULT_FIELD, LOOKING_DOWN, SONAR_TILT,
@@ -136,6 +137,7 @@ class CameraConfig:
     noise: SensorNoise | None = None
     distortion: LensDistortion | None = None
     vignetting: Vignetting | None = None
+    port: Port | None = None
 
     @property
     def intrinsics(self) -> tuple[float, ...]:
@@ -372,6 +374,7 @@ def _parse_camera(sec: Section, index: int, rates: Any, names: set[str],
     intrinsics = pinhole_intrinsics(lens, sensor_width, size)
     distortion = parse_distortion(sec, size, intrinsics)
     vignetting = parse_vignetting(sec, size, intrinsics, distortion)
+    port = parse_port(sec)
     if distortion is not None and timing.readout_s > 0.0:
         raise sec.error('a rolling shutter (readout_s) with a distortion model is not '
                         'supported (the render\'s rows are not the image\'s)', 'distortion')
@@ -380,7 +383,7 @@ def _parse_camera(sec: Section, index: int, rates: Any, names: set[str],
                         rate_hz=rate, resolution=(int(resolution[0]), int(resolution[1])),
                         lens_mm=lens, sensor_width_mm=sensor_width, f_stop=f_stop,
                         focus_distance_m=focus, mount=mount, timing=timing, noise=noise,
-                        distortion=distortion, vignetting=vignetting)
+                        distortion=distortion, vignetting=vignetting, port=port)
 
 
 # Default lamps: a pair beside the front camera, 0.25 m to either side, aimed forward.
@@ -514,7 +517,7 @@ def sensors_to_dict(sensors: SensorsConfig) -> dict[str, Any]:
                 'sensor_width_mm': c.sensor_width_mm, 'f_stop': c.f_stop,
                 'focus_distance_m': c.focus_distance_m, 'mount': _mount_dict(c.mount),
                 **timing_to_dict(c.timing), **noise_to_dict(c.noise),
-                **optics_to_dict(c.distortion, c.vignetting)}
+                **optics_to_dict(c.distortion, c.vignetting), **port_to_dict(c.port)}
                for c in sensors.cameras]
     lights = [{'name': li.name, 'power_w': li.power_w, 'spot_angle_rad': li.spot_angle_rad,
                'blend': li.blend, 'radius_m': li.radius_m, 'color': list(li.color),

@@ -9,6 +9,7 @@ the sensor's mount on the REP-103 base_link.
 """
 from __future__ import annotations
 
+import functools
 from pathlib import Path
 from typing import Any
 
@@ -22,7 +23,7 @@ from uw_dataset.core.dataset import VehicleData
 from uw_dataset.base.rotations import matrix_quaternion_wxyz, quaternions_wxyz_matrices
 from uw_dataset.io.fast_csv import read_table_file, write_table_file
 from uw_dataset.io.opencv_yaml import matrix_node, write_opencv_yaml
-from uw_dataset.io.output import atomic_write_text
+from uw_dataset.io.output import atomic_write, atomic_write_text
 
 __all__ = ['IMU_HEADER', 'GT_HEADER', 'CAM_HEADER', 'PRESSURE_HEADER', 'CAM_GT_HEADER',
            'GROUND_TRUTH_FOLDER', 'T_b_s', 'write_vehicle_folder', 'write_sensor_yaml',
@@ -331,6 +332,30 @@ def _write_cameras(root: Path, data: VehicleData, body: Mount) -> list[Path]:
                 ('sensor_width_mm', ccfg.sensor_width_mm, ''),
                 ('f_stop', ccfg.f_stop, ''),
                 ('focus_distance_m', ccfg.focus_distance_m, ''),
-            ] + _timing_fields(ccfg))
+            ] + _timing_fields(ccfg) + _port_fields(folder, ccfg))
         folders.append(folder)
     return folders
+
+
+PORT_RAY_FILES = ('rays_origin.npy', 'rays_direction.npy')
+
+
+def _port_fields(folder: Path, camera: CameraConfig) -> list[tuple[str, Any, str]]:
+    """Write a port camera's per-pixel water rays; return its sensor.yaml port fields."""
+    from uw_dataset.config.camera_port import port_to_dict
+    from uw_dataset.core.port import best_fit_calibration, camera_rays
+    if camera.port is None:
+        return []
+    for name, array in zip(PORT_RAY_FILES, camera_rays(camera)):
+        rays = array.astype(np.float32)
+        atomic_write(folder / name, functools.partial(np.save, arr=rays))
+    fit = best_fit_calibration(camera)
+    fields: list[tuple[str, Any, str]] = [
+        (f'port_{k}', v, '') for k, v in port_to_dict(camera.port)['port'].items()]
+    return fields + [
+        ('port_rays', list(PORT_RAY_FILES), 'per pixel (H x W x 3 float32, optical frame): '
+         'the water ray leaving the port, origin (m) and unit direction'),
+        ('underwater_intrinsics', fit['intrinsics'], 'best-fit pinhole + radtan of the rays '
+         f'at {fit["distances_m"]} m (what calibrating underwater gives)'),
+        ('underwater_distortion_coefficients', fit['coefficients'], 'k1, k2, p1, p2'),
+        ('underwater_fit_rms_px', fit['rms_px'], 'the rays against that model')]

@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 from uw_dataset.config.scenario import dump_flow_yaml
 from uw_dataset.core.dataset import VehicleData
+from uw_dataset.core.port import published_model
 from uw_dataset.io.euroc import T_b_s
 from uw_dataset.io.output import atomic_write_text
 
@@ -43,13 +44,14 @@ def write_kalibr(folder: Path, data: VehicleData) -> None:
     chain = {}
     for i, cam in enumerate(data.spec.sensors.cameras):
         t_cam_imu = np.linalg.inv(T_b_s(imu0.mount, cam.mount))
+        intrinsics, (model, coefficients) = published_model(cam)
         chain[f'cam{i}'] = {
             'T_cam_imu': [[float(v) + 0.0 for v in row] for row in t_cam_imu],
             'cam_overlaps': [j for j in range(len(data.spec.sensors.cameras)) if j != i],
             'camera_model': 'pinhole',
-            'distortion_coeffs': list(cam.lens_model[1]),
-            'distortion_model': cam.lens_model[0],
-            'intrinsics': list(cam.intrinsics),
+            'distortion_coeffs': list(coefficients),
+            'distortion_model': model,
+            'intrinsics': list(intrinsics),
             'resolution': list(cam.resolution),
             'rostopic': f'/{cam.name}/image_raw',
             'timeshift_cam_imu': float(cam.timing.time_offset_s),

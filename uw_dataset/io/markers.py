@@ -70,6 +70,7 @@ def write_platform_texture(path: Path, platform: MarkerPlatform) -> Path:
 def write_markers_csv(path: Path, platforms: tuple[MarkerPlatform, ...]) -> None:
     """Every marker corner in world coordinates (m), corners 0-3 in OpenCV order."""
     lines = [MARKERS_HEADER]
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
     for platform in platforms:
         if platform.pattern == 'checkerboard':
             write_checkerboard_csv(Path(path).with_name(f'checkerboard_{platform.name}.csv'),
@@ -78,7 +79,6 @@ def write_markers_csv(path: Path, platforms: tuple[MarkerPlatform, ...]) -> None
         for marker_id, corners in zip(platform.ids, marker_corners_world(platform)):
             lines += [f'{marker_id},{k},{c[0]!r},{c[1]!r},{c[2]!r}'
                       for k, c in enumerate(corners)]
-    Path(path).parent.mkdir(parents=True, exist_ok=True)
     atomic_write_text(Path(path), '\n'.join(lines) + '\n')
 
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 from uw_dataset.core.sensors import sensor_motion
 from uw_dataset.io.bag import messages as rm
 from uw_dataset.nodes._common import run_node
+from uw_dataset.core.port import published_model
 from uw_dataset.nodes._follower import StateFollower
 
 __all__ = ['CameraPublisher', 'main']
@@ -28,6 +29,7 @@ class CameraPublisher(StateFollower):
                        self.create_publisher(f.cls('geometry_msgs/msg/PoseStamped'),
                                              f'{self.prefix}/{cfg.name}/pose', self.sensor_qos))
                       for cfg in self.spec.sensors.cameras]
+        self._models = {cfg.name: published_model(cfg) for cfg in self.spec.sensors.cameras}
 
     def rate_hz(self) -> float:
         """Return the first camera's rate (the scenario camera rate when there is none)."""
@@ -37,13 +39,14 @@ class CameraPublisher(StateFollower):
     def on_states(self, stamps_ns, kin) -> None:
         """Publish camera_info and pose of every camera for a batch of frames."""
         f = self.factory
+        models = self._models
         for cfg, pub_info, pub_pose in self._cams:
             motion = sensor_motion(kin, cfg.mount)
             optical = self.frame(f'{cfg.name}_optical')
             width, height = cfg.resolution
             for k, stamp in enumerate(stamps_ns):
                 pub_info.publish(rm.camera_info_msg(f, int(stamp), optical, width, height,
-                                                    cfg.intrinsics, cfg.lens_model))
+                                                    *models[cfg.name]))
                 pub_pose.publish(rm.pose_stamped_msg(f, int(stamp), 'world',
                                                      motion.rotation[k], motion.position_m[k]))
 

@@ -40,12 +40,18 @@ _SECONDS_PER_VIEW = 6.0
 
 
 def _square_m(document: dict) -> float:
-    """Return a square size making the 9 x 6 board ~30 % of the narrowest view wide."""
+    """Return a square size making the 9 x 6 board ~30 % of the narrowest view wide.
+
+    A camera behind a port sees through its underwater focal length (a flat port
+    narrows the view by the index ratio: core/port.py's best fit).
+    """
     from uw_dataset.config.scenario import parse_scenario
+    from uw_dataset.core.port import published_model
     scenario = parse_scenario(copy.deepcopy(document), '<calibration>')
-    fov = min(2 * math.atan(c.sensor_width_mm / 2 / c.lens_mm)
-              for c in scenario.vehicles[0].sensors.cameras)
-    width = 2 * BOARD_DISTANCE_M * math.tan(fov / 2)
+    half_tan = min(c.sensor_width_mm / 2 / c.lens_mm
+                   * (c.intrinsics[0] / published_model(c)[0][0] if c.port else 1.0)
+                   for c in scenario.vehicles[0].sensors.cameras)
+    width = 2 * BOARD_DISTANCE_M * half_tan
     return round(0.3 * width / 10, 3)
 
 

@@ -75,6 +75,7 @@ SNOW_FOLDERS: dict[str, tuple[str, str]] = {
 # the same, for cameras with a sensor noise model
 SENSOR_FOLDERS: dict[str, tuple[str, str]] = {'_bayer': ('A', 'png'), '_sensor': ('A', 'png')}
 NO_THESIS_NAME = ('_exposed', '_bayer', '_sensor')     # the thesis name of A is cam0/data's
+THROUGH_PORT_MISSING = ('_shadow', '_shadow_exr')     # E is not traced through a port
 SETTINGS_HEADER = '#timestamp [ns],exposure [s],gain,conversion_gain [DN/e-],level'
 PARTICLES_HEADER = ('#timestamp [ns],id,kind,p_RS_R_x [m],p_RS_R_y [m],p_RS_R_z [m],'
                     'radius [m],inner_radius [m],u [px],v [px],depth [m]')
@@ -104,7 +105,7 @@ def export_camera_frames(layout: DatasetLayout, *, sequence_id: str, vehicle_id:
                          stamps: list[int], r_world_optical: np.ndarray,
                          p_world_optical: np.ndarray, snow: MarineSnow | None = None,
                          focal_px: float = 0.0, sensor: CameraSensor | None = None,
-                         remap: LensRemap | None = None) -> int:
+                         remap: LensRemap | None = None, through_port: bool = False) -> int:
     """Convert the worker's files of one camera; returns the number of frames exported.
 
     Args:
@@ -112,6 +113,8 @@ def export_camera_frames(layout: DatasetLayout, *, sequence_id: str, vehicle_id:
         snow, focal_px: the job's marine snow (None: none) and the camera's focal length.
         sensor: the camera's sensor model (None: none); frames go through it in order.
         remap: the camera's lens distortion and vignetting (None: a pinhole, even light).
+        through_port: the camera looks through a housing port: no shadow mask (E), which
+            the worker does not trace through the glass.
     """
     mav = layout.mav(vehicle_id)
     folders = dict(IMAGE_FOLDERS)
@@ -121,6 +124,9 @@ def export_camera_frames(layout: DatasetLayout, *, sequence_id: str, vehicle_id:
     if sensor is not None:
         folders.update(SENSOR_FOLDERS)
         auto = AutoExposure(sensor.noise, sensor.exposure_s)
+    if through_port:
+        for suffix in THROUGH_PORT_MISSING:
+            del folders[suffix]
     particles: list[str] = []
     settings_rows: list[str] = []
     for suffix in folders:                     # leftovers of a killed export

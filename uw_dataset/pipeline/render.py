@@ -29,8 +29,9 @@ from uw_dataset.core.camera_sensor import CameraSensor
 from uw_dataset.errors import ConfigError, OutputError, UwDatasetError
 from uw_dataset.pipeline.layout import DatasetLayout, render_key
 from uw_dataset.pipeline.scene import check_blender, ensure_scene, run_blender_stage
-from uw_dataset.render.job import (Camera, Frame, ImagePlane, Light, MarineSnow, RenderJob,
-                                   Settings, fingerprint, frame_files, is_done, parse_line)
+from uw_dataset.render.job import (Camera, Frame, ImagePlane, Light, MarineSnow, PortGlass,
+                                   RenderJob, Settings, fingerprint, frame_files, is_done,
+                                   parse_line)
 
 __all__ = ['RenderOptions', 'Executor', 'render', 'build_job', 'snow_of']
 
@@ -161,6 +162,16 @@ def _user_scene_objects(layout: DatasetLayout, scenario: Scenario) -> list[Image
     return objects
 
 
+def _port_glass(camera: CameraConfig) -> PortGlass | None:
+    """Return the render job's port of a camera (None: the camera is in the water)."""
+    p = camera.port
+    if p is None:
+        return None
+    return PortGlass(type=p.type, thickness_m=p.thickness_m, glass_ior=p.glass_ior,
+                     water_ior=p.water_ior, air_gap_m=p.air_gap_m, tilt_rad=list(p.tilt_rad),
+                     radius_m=p.radius_m, decentring_m=list(p.decentring_m))
+
+
 def snow_of(scenario: Scenario) -> MarineSnow | None:
     """Return the render job's marine snow from the scenario's ``scene.marine_snow`` (or None)."""
     snow = scenario.scene.marine_snow
@@ -189,7 +200,7 @@ def build_job(layout: DatasetLayout, scenario: Scenario, options: RenderOptions
                            width=p.camera.render_resolution[0],
                            height=p.camera.render_resolution[1],
                            f_stop=p.camera.f_stop, focus_distance_m=p.camera.focus_distance_m,
-                           shutter=shutter_of(p.camera))
+                           shutter=shutter_of(p.camera), port=_port_glass(p.camera))
                for key, p in poses.items()}
     lights = {render_key(spec.id, li.name): Light(
         power_w=li.power_w, spot_angle_rad=li.spot_angle_rad, blend=li.blend,
@@ -343,7 +354,8 @@ def _export(layout: DatasetLayout, scenario: Scenario, poses: dict[str, _CameraP
                                  p_world_optical=p.position, snow=snow,
                                  focal_px=p.camera.intrinsics[0],
                                  sensor=_sensor_of(scenario, p.spec.id, p.camera),
-                                 remap=lens_remap(p.camera))
+                                 remap=lens_remap(p.camera),
+                                 through_port=p.camera.port is not None)
 
 
 def _sensor_of(scenario: Scenario, vehicle_id: str, camera: CameraConfig

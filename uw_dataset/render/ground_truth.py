@@ -25,7 +25,7 @@ import numpy as np
 from uw_dataset.render.materials import use_nodes
 
 __all__ = ['render_ground_truth', 'render_shadow_mask', 'render_object_mask',
-           'depth_from_positions']
+           'depth_from_positions', 'cast_ground_truth']
 
 SHADOW_SAMPLES = 16
 
@@ -180,6 +180,32 @@ def render_ground_truth(scene) -> tuple[np.ndarray, np.ndarray]:
     with np.errstate(invalid='ignore', divide='ignore'):
         t = np.sum(normals * (positions - centre), axis=2) / np.sum(normals * rays, axis=2)
     return centre + rays * t[:, :, None], normals
+
+
+def cast_ground_truth(scene, origins: np.ndarray, directions: np.ndarray
+                      ) -> tuple[np.ndarray, np.ndarray]:
+    """Return the first hits of given world rays (H, W, 3 each): positions and normals.
+
+    For cameras whose pixels' rays are not a pinhole's (a housing port, core/port.py):
+    Blender's ``Scene.ray_cast`` along each ray, from just past its origin; the normal
+    is the hit face's (geometric, not smooth-shaded). NaN where a ray has no hit.
+    """
+    import bpy
+    import mathutils
+    depsgraph = bpy.context.evaluated_depsgraph_get()
+    height, width = origins.shape[:2]
+    positions = np.full((height * width, 3), np.nan)
+    normals = np.full((height * width, 3), np.nan)
+    rays = zip(origins.reshape(-1, 3), directions.reshape(-1, 3))
+    for k, (origin, direction) in enumerate(rays):
+        if not np.all(np.isfinite(origin)) or not np.all(np.isfinite(direction)):
+            continue
+        hit, location, normal, *_ = scene.ray_cast(
+            depsgraph, mathutils.Vector(origin + 1e-5 * direction),
+            mathutils.Vector(direction), distance=OFFSET)
+        if hit:
+            positions[k], normals[k] = tuple(location), tuple(normal)
+    return positions.reshape(height, width, 3), normals.reshape(height, width, 3)
 
 
 def _index_material(pass_index: int):

@@ -61,6 +61,20 @@ class Shutter:
 
 
 @dataclass
+class PortGlass:
+    """A camera's housing port (config/camera_port.py's Port, as the job carries it)."""
+
+    type: str
+    thickness_m: float
+    glass_ior: float
+    water_ior: float
+    air_gap_m: float = 0.02
+    tilt_rad: list[float] = field(default_factory=lambda: [0.0, 0.0])
+    radius_m: float = 0.05
+    decentring_m: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
+
+
+@dataclass
 class Camera:
     """Optics and resolution of one camera."""
 
@@ -71,6 +85,7 @@ class Camera:
     f_stop: float | None = None
     focus_distance_m: float | None = None
     shutter: Shutter | None = None
+    port: PortGlass | None = None
 
 
 @dataclass
@@ -428,6 +443,8 @@ def _drop_unset(out: dict[str, Any]) -> None:
             del camera['shutter']
         elif camera.get('shutter') and camera['shutter'].get('curve', 0) is None:
             del camera['shutter']['curve']
+        if camera.get('port', 0) is None:
+            del camera['port']
     for frame in out['frames']:
         if frame.get('motion', 0) is None:
             del frame['motion']

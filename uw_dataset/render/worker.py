@@ -31,6 +31,7 @@ import contextlib
 import dataclasses
 import errno
 import fcntl
+import math
 import os
 import socket
 import sys
@@ -282,6 +283,7 @@ class _Loaded:
     lamps: dict[str, Any]
     snow: Any = None
     vegetation: list[tuple[Any, Any]] = dataclasses.field(default_factory=list)  # obj, Blades
+    ports: dict[str, list[Any]] = dataclasses.field(default_factory=dict)   # camera: glass
 
 
 def _render_snow(loaded: _Loaded, frame: Frame, files: dict[str, Path]) -> list[str]:
@@ -341,6 +343,9 @@ def _render_frame(loaded: _Loaded, frame: Frame, files: dict[str, Path]) -> floa
 
     for obj, blades in loaded.vegetation:   # every image of the frame sees this stamp's sway
         sway(obj, blades, frame.stamp_ns * 1e-9)
+    for name, glass in loaded.ports.items():    # a camera sees through its own port only
+        for obj in glass:
+            obj.hide_render = obj.hide_viewport = name != frame.camera
     if loaded.snow is not None and loaded.job.snow is not None:
         place_snow(loaded.snow, loaded.job.snow, frame, loaded.job.cameras[frame.camera])
         timed('snow')
@@ -348,14 +353,17 @@ def _render_frame(loaded: _Loaded, frame: Frame, files: dict[str, Path]) -> floa
     with moving_exposure(scene, frame, shutter, cam_obj, lamps):   # blur: A, F, G and B
         _render_rgb(scene, files['A.exr'], files['A.png'], files['passes.exr'])
     timed('A_F_G')
+    port = loaded.job.cameras[frame.camera].port
     with snow_hidden(loaded.snow):          # the snow is in A (and H, I) only
-        shadow = render_shadow_mask(scene)
+        shadow = render_shadow_mask(scene) if port is None else \
+            np.full((scene.render.resolution_y, scene.render.resolution_x), np.nan)
         timed('E')
         with _uniform_light(scene, samples=scene.get('uw_uniform_samples')), \
                 moving_exposure(scene, frame, shutter, cam_obj, lamps):
             _render_rgb(scene, files['B.exr'], files['B.png'])
         timed('B')
-        positions, normals = render_ground_truth(scene)
+        positions, normals = render_ground_truth(scene) if port is None else \
+            _port_ground_truth(loaded, frame)
     _save_arrays(files, {kind: array.astype(np.float32) for kind, array in (
         ('positions.npy', positions), ('normals.npy', normals), ('shadow.npy', shadow))})
     timed('C_D')
@@ -370,6 +378,29 @@ def _render_frame(loaded: _Loaded, frame: Frame, files: dict[str, Path]) -> floa
     _tmp(files['done']).write_text(record.to_json())
     os.replace(_tmp(files['done']), files['done'])
     return seconds
+
+
+def _port_ground_truth(loaded: _Loaded, frame: Frame) -> tuple[np.ndarray, np.ndarray]:
+    """Return positions and normals along the camera's rays through its port (exact)."""
+    from uw_dataset.core.port import pixel_rays
+    from uw_dataset.render.ground_truth import cast_ground_truth
+    from uw_dataset.render.port_scene import port_of
+    optics = loaded.job.cameras[frame.camera]
+    focal = optics.lens_mm / optics.sensor_width_mm * optics.width
+    intrinsics = (focal, focal, (optics.width - 1) / 2.0, (optics.height - 1) / 2.0)
+    origins, directions = pixel_rays(port_of(optics.port), intrinsics,
+                                     (optics.width, optics.height))
+    rotation, position = np.array(frame.rotation_world_optical), np.array(frame.position_m)
+    for obj in loaded.ports.get(frame.camera, []):   # the rays start outside the glass
+        obj.hide_viewport = True
+    try:
+        import bpy
+        bpy.context.view_layer.update()
+        return cast_ground_truth(loaded.scene, origins @ rotation.T + position,
+                                 directions @ rotation.T)
+    finally:
+        for obj in loaded.ports.get(frame.camera, []):
+            obj.hide_viewport = False
 
 
 def _open_job(job_path: Path) -> _Loaded:
@@ -393,13 +424,22 @@ def _open_job(job_path: Path) -> _Loaded:
                                 sensor_width_mm=optics.sensor_width_mm,
                                 width_px=optics.width, height_px=optics.height,
                                 f_stop=optics.f_stop, focus_distance_m=optics.focus_distance_m)
+    ports = {}
+    for name, optics in job.cameras.items():
+        if optics.port is not None:
+            from uw_dataset.render.port_scene import add_port
+            focal = optics.lens_mm / optics.sensor_width_mm * optics.width
+            cams[name].data.clip_start = 0.001          # the glass is centimetres away
+            ports[name] = add_port(scene, cams[name], name, optics.port,
+                                   math.hypot(optics.width, optics.height) / 2.0 / focal)
     output = Path(job.output_dir)
     for name in job.cameras:   # leftovers of killed renders (not of running shards)
         for stale in (output / name).glob('.*.tmp-*'):
             if _abandoned(stale):
                 stale.unlink(missing_ok=True)
     snow = add_snow(scene, job.snow) if job.snow is not None else None
-    return _Loaded(job, scene, cams, lamps, snow, _vegetation(scene, Path(job.scene_blend)))
+    return _Loaded(job, scene, cams, lamps, snow, _vegetation(scene, Path(job.scene_blend)),
+                   ports)
 
 
 def _vegetation(scene: Any, blend: Path) -> list[tuple[Any, Any]]:

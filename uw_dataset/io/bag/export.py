@@ -263,6 +263,9 @@ def _camera_streams(f: rm.RosbagsFactory, veh: _Vehicle, cam: str,
     width, height = (int(v) for v in doc['resolution'])
     intrinsics = tuple(float(v) for v in doc['intrinsics'])
     lens = camera_lens(doc, veh.mav / cam / 'sensor.yaml')
+    if 'underwater_intrinsics' in doc:        # behind a port: what calibrating it gives
+        intrinsics = tuple(float(v) for v in doc['underwater_intrinsics'])
+        lens = ('radtan', tuple(float(v) for v in doc['underwater_distortion_coefficients']))
     optical = veh.frame(f'{cam}_optical')
     base = f'{veh.prefix}/{cam}'
     streams: list[Iterator[_Item]] = [
