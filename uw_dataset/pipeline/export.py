@@ -117,16 +117,9 @@ def export_camera_frames(layout: DatasetLayout, *, sequence_id: str, vehicle_id:
             the worker does not trace through the glass.
     """
     mav = layout.mav(vehicle_id)
-    folders = dict(IMAGE_FOLDERS)
-    if snow is not None:
-        folders.update({k: v for k, v in SNOW_FOLDERS.items()
-                        if snow.first_hit_depth or 'depth' not in k})
+    folders = camera_folders(snow, sensor is not None, through_port)
     if sensor is not None:
-        folders.update(SENSOR_FOLDERS)
         auto = AutoExposure(sensor.noise, sensor.exposure_s)
-    if through_port:
-        for suffix in THROUGH_PORT_MISSING:
-            del folders[suffix]
     particles: list[str] = []
     settings_rows: list[str] = []
     for suffix in folders:                     # leftovers of a killed export
@@ -171,6 +164,20 @@ def export_camera_frames(layout: DatasetLayout, *, sequence_id: str, vehicle_id:
         text = '\n'.join([PARTICLES_HEADER, *particles]) + '\n'
         atomic_write(mav / f'{camera}_snow' / 'particles.csv', lambda s: s.write(text.encode()))
     return len(stamps)
+
+
+def camera_folders(snow: MarineSnow | None, sensor: bool, through_port: bool
+                   ) -> dict[str, tuple[str, str]]:
+    """Return a camera's image folders (suffix: thesis type, extension) as exported."""
+    folders = dict(IMAGE_FOLDERS)
+    if snow is not None:
+        folders.update({k: v for k, v in SNOW_FOLDERS.items()
+                        if snow.first_hit_depth or 'depth' not in k})
+    if sensor:
+        folders.update(SENSOR_FOLDERS)
+    for suffix in THROUGH_PORT_MISSING if through_port else ():
+        del folders[suffix]
+    return folders
 
 
 def _expose(images: dict[str, Any], sensor: CameraSensor, auto: AutoExposure,

@@ -311,10 +311,27 @@ def _save_arrays(files: dict[str, Path], arrays: dict[str, np.ndarray]) -> None:
         os.replace(_tmp(files[kind]), files[kind])
 
 
-def _render_frame(loaded: _Loaded, frame: Frame, files: dict[str, Path]) -> float:
+def _place(loaded: _Loaded, frame: Frame) -> None:
+    """Pose the frame's camera and lamps; show only its own port's glass."""
     import mathutils
 
     from uw_dataset.render.camera import blender_camera_matrix
+    cam_obj = loaded.cams[frame.camera]
+    cam_obj.matrix_world = mathutils.Matrix(
+        blender_camera_matrix(np.array(frame.rotation_world_optical),
+                              np.array(frame.position_m)).tolist())
+    loaded.scene.camera = cam_obj
+    placed = frame.lights
+    for name, lamp in loaded.lamps.items():   # lamps of vehicles without a pose here: dark
+        lamp.hide_render = name not in placed
+        if name in placed:
+            lamp.matrix_world = mathutils.Matrix(placed[name])
+    for name, glass in loaded.ports.items():    # a camera sees through its own port only
+        for obj in glass:
+            obj.hide_render = obj.hide_viewport = name != frame.camera
+
+
+def _render_frame(loaded: _Loaded, frame: Frame, files: dict[str, Path]) -> float:
     from uw_dataset.render.ground_truth import render_ground_truth, render_shadow_mask
     from uw_dataset.render.motion_blur import moving_exposure
     from uw_dataset.render.snow_scene import place_snow, snow_hidden
@@ -322,15 +339,7 @@ def _render_frame(loaded: _Loaded, frame: Frame, files: dict[str, Path]) -> floa
     scene, cam_obj, lamps = loaded.scene, loaded.cams[frame.camera], loaded.lamps
 
     start = time.monotonic()
-    cam_obj.matrix_world = mathutils.Matrix(
-        blender_camera_matrix(np.array(frame.rotation_world_optical),
-                              np.array(frame.position_m)).tolist())
-    scene.camera = cam_obj
-    placed = frame.lights
-    for name, lamp in lamps.items():        # lamps of vehicles without a pose here stay dark
-        lamp.hide_render = name not in placed
-        if name in placed:
-            lamp.matrix_world = mathutils.Matrix(placed[name])
+    _place(loaded, frame)
     files['A.exr'].parent.mkdir(parents=True, exist_ok=True)
     stages = {}                             # seconds per image type: where a frame's time goes
     lap = time.monotonic()
@@ -343,9 +352,6 @@ def _render_frame(loaded: _Loaded, frame: Frame, files: dict[str, Path]) -> floa
 
     for obj, blades in loaded.vegetation:   # every image of the frame sees this stamp's sway
         sway(obj, blades, frame.stamp_ns * 1e-9)
-    for name, glass in loaded.ports.items():    # a camera sees through its own port only
-        for obj in glass:
-            obj.hide_render = obj.hide_viewport = name != frame.camera
     if loaded.snow is not None and loaded.job.snow is not None:
         place_snow(loaded.snow, loaded.job.snow, frame, loaded.job.cameras[frame.camera])
         timed('snow')
