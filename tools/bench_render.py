@@ -6,8 +6,9 @@
 [--reference-seeds 2] [--presets balanced fast thesis balanced:96] [--view pipeline]
 [--water thesis|clear|coastal|turbid] [--far-m 3] [--detail-sigma-px 4]
 [--device CPU|AUTO|CUDA|OPTIX|...] [--blender PATH] [--workdir DIR] [--reuse-presets]
-[--exposure-ms E] [--readout-ms R]`` (E, R with ``--reference-seeds 0``: the cost of motion
-blur and a rolling shutter)
+[--exposure-ms E] [--readout-ms R] [--port flat|dome]`` (E, R, the port with
+``--reference-seeds 0``: the cost of motion
+blur, a rolling shutter and port glass)
 (``NAME:SAMPLES`` overrides a preset's samples, ``,KEY=VALUE`` any job setting, e.g.
 ``balanced:64,denoise_guiding=none``).
 
@@ -43,6 +44,7 @@ noise swamps the detail of turbid water, hence the 4 px default).
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import shutil
 import subprocess
@@ -96,12 +98,14 @@ def _moving(rot: np.ndarray, pos: np.ndarray, placed_body: dict, shutter: Any) -
 
 
 def _job(folder: Path, blend: Path, name: str, width: int, view: str, settings: dict,
-         exposure_s: float = 0.0, readout_s: float = 0.0) -> Path:
+         exposure_s: float = 0.0, readout_s: float = 0.0, port: str | None = None) -> Path:
     from scene_previews import look_at, view_pose
     from uw_dataset.config.scenario import load_scenario
     from uw_dataset.render.camera import blender_camera_matrix
     from uw_dataset.config.camera_timing import CameraTiming
     from uw_dataset.render.job import Camera, Frame, Light, RenderJob, Settings, Shutter
+    from uw_dataset.pipeline.render import port_glass
+    from uw_dataset.config.camera_port import Port
 
     scenario = load_scenario(ROOT / 'config' / 'demo.yaml')
     spec = scenario.vehicles[0]
@@ -129,7 +133,10 @@ def _job(folder: Path, blend: Path, name: str, width: int, view: str, settings: 
                     cameras={'cam0': Camera(lens_mm=cam.lens_mm,
                                             sensor_width_mm=cam.sensor_width_mm, width=width,
                                             height=height, f_stop=cam.f_stop,
-                                            focus_distance_m=4.0, shutter=shutter)},
+                                            focus_distance_m=4.0, shutter=shutter,
+                                            port=port_glass(dataclasses.replace(
+                                                cam, port=Port(type=port))) if port
+                                            else None)},
                     lights=lights,
                     frames=[Frame(camera='cam0', stamp_ns=0, rotation_world_optical=rot.tolist(),
                                   position_m=pos.tolist(), lights=placed,
@@ -253,9 +260,10 @@ def _timing_only(args, folder: Path, blend: Path) -> int:
     for spec in args.presets:
         moving = f'_e{args.exposure_ms:g}_r{args.readout_ms:g}' \
             if args.exposure_ms or args.readout_ms else ''
+        moving += f'_{args.port}' if args.port else ''
         record, _ = _render(_job(folder, blend, _folder_name(spec) + moving, args.width,
                                  args.view, preset_settings(spec, args.device),
-                                 args.exposure_ms * 1e-3, args.readout_ms * 1e-3),
+                                 args.exposure_ms * 1e-3, args.readout_ms * 1e-3, args.port),
                             args.blender, reuse=args.reuse_presets)
         print(f'{spec}: {record["seconds"]:.1f} s ({_stages(record)})', flush=True)
         lines.append(f'| {spec} | {record["seconds"]:.1f} | {_stages(record)} |')
@@ -286,6 +294,9 @@ def main() -> int:
                              'camera moving 0.5 m/s and turning 0.3 rad/s)')
     parser.add_argument('--readout-ms', type=float, default=0.0,
                         help='with --reference-seeds 0: a rolling shutter of this readout')
+    parser.add_argument('--port', choices=('flat', 'dome'),
+                        help='with --reference-seeds 0: the camera behind a housing port '
+                             '(config/camera_port.py defaults)')
     parser.add_argument('--water', help='water preset (default: the demo scenario\'s, thesis); '
                                         'use a fresh --workdir per water')
     parser.add_argument('--far-m', type=float, default=3.0,

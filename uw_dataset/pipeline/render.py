@@ -33,7 +33,7 @@ from uw_dataset.render.job import (Camera, Frame, ImagePlane, Light, MarineSnow,
                                    RenderJob, Settings, fingerprint, frame_files, is_done,
                                    parse_line)
 
-__all__ = ['RenderOptions', 'Executor', 'render', 'build_job', 'snow_of']
+__all__ = ['RenderOptions', 'Executor', 'render', 'build_job', 'snow_of', 'port_glass']
 
 LOG = logging.getLogger(__name__)
 Progress = Callable[[int, int], None]
@@ -162,7 +162,7 @@ def _user_scene_objects(layout: DatasetLayout, scenario: Scenario) -> list[Image
     return objects
 
 
-def _port_glass(camera: CameraConfig) -> PortGlass | None:
+def port_glass(camera: CameraConfig) -> PortGlass | None:
     """Return the render job's port of a camera (None: the camera is in the water)."""
     p = camera.port
     if p is None:
@@ -200,7 +200,7 @@ def build_job(layout: DatasetLayout, scenario: Scenario, options: RenderOptions
                            width=p.camera.render_resolution[0],
                            height=p.camera.render_resolution[1],
                            f_stop=p.camera.f_stop, focus_distance_m=p.camera.focus_distance_m,
-                           shutter=shutter_of(p.camera), port=_port_glass(p.camera))
+                           shutter=shutter_of(p.camera), port=port_glass(p.camera))
                for key, p in poses.items()}
     lights = {render_key(spec.id, li.name): Light(
         power_w=li.power_w, spot_angle_rad=li.spot_angle_rad, blend=li.blend,
