@@ -92,6 +92,9 @@ def test_exported_rays_are_the_model_and_depth_lies_on_the_board(dataset):
         on_board = (np.abs(world[:, :, 1]) < 0.4) & (np.abs(world[:, :, 2]) < 0.25)
         assert on_board.sum() > 2000
         assert np.abs(world[on_board][:, 0] - 2.2).max() < 1e-4
+        normals = _first(dataset, f'{cam.name}_normal_exr')[:, :, ::-1]     # BGR -> xyz
+        facing = np.tile([-1.0, 0.0, 0.0], (int(on_board.sum()), 1))      # towards the camera
+        np.testing.assert_allclose(normals[on_board], facing, atol=1e-5)
         assert not (dataset / 'mav0' / f'{cam.name}_shadow').exists()   # not through glass
 
 

@@ -182,29 +182,61 @@ def render_ground_truth(scene) -> tuple[np.ndarray, np.ndarray]:
     return centre + rays * t[:, :, None], normals
 
 
+def _world_triangles(depsgraph) -> tuple[np.ndarray, np.ndarray]:
+    """Return every rendered mesh triangle of the evaluated scene, instances included."""
+    vertices, triangles, offset = [], [], 0
+    for instance in depsgraph.object_instances:
+        obj = instance.object
+        if obj.type != 'MESH' or obj.original.hide_render:
+            continue
+        mesh = obj.to_mesh()
+        try:
+            mesh.calc_loop_triangles()
+            co = np.empty(len(mesh.vertices) * 3)
+            mesh.vertices.foreach_get('co', co)
+            tris = np.empty(len(mesh.loop_triangles) * 3, dtype=np.int64)
+            mesh.loop_triangles.foreach_get('vertices', tris)
+        finally:
+            obj.to_mesh_clear()
+        matrix = np.array(instance.matrix_world)
+        vertices.append(co.reshape(-1, 3) @ matrix[:3, :3].T + matrix[:3, 3])
+        triangles.append(tris.reshape(-1, 3) + offset)
+        offset += len(co) // 3
+    if not vertices:
+        return np.zeros((0, 3)), np.zeros((0, 3), dtype=np.int64)
+    return np.vstack(vertices), np.vstack(triangles)
+
+
 def cast_ground_truth(scene, origins: np.ndarray, directions: np.ndarray
                       ) -> tuple[np.ndarray, np.ndarray]:
     """Return the first hits of given world rays (H, W, 3 each): positions and normals.
 
     For cameras whose pixels' rays are not a pinhole's (a housing port, core/port.py):
-    Blender's ``Scene.ray_cast`` along each ray, from just past its origin; the normal
-    is the hit face's (geometric, not smooth-shaded). NaN where a ray has no hit.
+    one BVH (mathutils) over every rendered triangle of the evaluated scene (instances
+    included, objects hidden from the render left out), cast along each ray from just
+    past its origin; the normal is the hit face's (geometric, not smooth-shaded),
+    turned towards the ray. NaN where a ray has no hit.
     """
     import bpy
-    import mathutils
-    depsgraph = bpy.context.evaluated_depsgraph_get()
+    from mathutils import Vector
+    from mathutils.bvhtree import BVHTree
+    vertices, triangles = _world_triangles(bpy.context.evaluated_depsgraph_get())
     height, width = origins.shape[:2]
     positions = np.full((height * width, 3), np.nan)
     normals = np.full((height * width, 3), np.nan)
+    if not len(triangles):
+        return positions.reshape(height, width, 3), normals.reshape(height, width, 3)
+    tree = BVHTree.FromPolygons(vertices.tolist(), triangles.tolist(), all_triangles=True)
     rays = zip(origins.reshape(-1, 3), directions.reshape(-1, 3))
     for k, (origin, direction) in enumerate(rays):
         if not np.all(np.isfinite(origin)) or not np.all(np.isfinite(direction)):
             continue
-        hit, location, normal, *_ = scene.ray_cast(
-            depsgraph, mathutils.Vector(origin + 1e-5 * direction),
-            mathutils.Vector(direction), distance=OFFSET)
-        if hit:
+        location, normal, _, _ = tree.ray_cast(Vector(origin + 1e-5 * direction),
+                                               Vector(direction), OFFSET)
+        if location is not None:
             positions[k], normals[k] = tuple(location), tuple(normal)
+    flip = np.sum(normals * directions.reshape(-1, 3), axis=1) > 0.0   # facing the ray,
+    normals[flip] *= -1.0                                              # as Cycles shades
     return positions.reshape(height, width, 3), normals.reshape(height, width, 3)
 
 
