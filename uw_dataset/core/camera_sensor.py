@@ -36,7 +36,7 @@ import dataclasses
 import numpy as np
 
 from uw_dataset.config.camera_sensor import SensorNoise
-from uw_dataset.core.exposure import srgb_encode
+from uw_dataset.core.exposure import srgb8
 from uw_dataset.core.noise import sensor_rng
 
 __all__ = ['BAYER_PATTERN', 'SensorSettings', 'CameraSensor', 'AutoExposure', 'bayer_mosaic',
@@ -74,8 +74,7 @@ def demosaic_8bit(raw: np.ndarray, noise: SensorNoise) -> np.ndarray:
     import cv2
     rgb = cv2.cvtColor(raw, cv2.COLOR_BayerBG2RGB)       # OpenCV names RGGB 'BG'
     span = noise.white_level_dn - noise.black_level_dn
-    linear = np.clip((rgb.astype(np.float64) - noise.black_level_dn) / span, 0.0, 1.0)
-    return np.round(srgb_encode(linear) * 255.0).astype(np.uint8)
+    return srgb8((rgb.astype(np.float64) - noise.black_level_dn) / span)
 
 
 class CameraSensor:

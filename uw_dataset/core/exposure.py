@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ['KEY_VALUE', 'exposure_gain', 'auto_expose', 'srgb_encode']
+__all__ = ['KEY_VALUE', 'exposure_gain', 'auto_expose', 'srgb_encode', 'srgb8']
 
 KEY_VALUE = 0.18
 HIGHLIGHT_PERCENTILE = 99.5
@@ -40,8 +40,12 @@ def srgb_encode(linear: np.ndarray) -> np.ndarray:
                     1.055 * np.power(np.clip(linear, 0.0031308, None), 1 / 2.4) - 0.055)
 
 
+def srgb8(linear: np.ndarray) -> np.ndarray:
+    """Return 8-bit sRGB of linear values (NaN as 0, clipped to [0, 1]), undithered."""
+    return np.round(srgb_encode(np.clip(np.nan_to_num(linear), 0.0, 1.0)) * 255.0
+                    ).astype(np.uint8)
+
+
 def auto_expose(rgb_linear: np.ndarray) -> np.ndarray:
     """Return the 8-bit sRGB image (H, W, 3 uint8, RGB order) of a raw linear render."""
-    gain = exposure_gain(rgb_linear)
-    scaled = np.clip(np.nan_to_num(rgb_linear) * gain, 0.0, 1.0)
-    return np.round(srgb_encode(scaled) * 255.0).astype(np.uint8)
+    return srgb8(np.nan_to_num(rgb_linear) * exposure_gain(rgb_linear))

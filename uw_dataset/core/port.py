@@ -12,6 +12,7 @@ dome keeps every ray through the centre, a decentred one does not.
 """
 from __future__ import annotations
 
+import functools
 from typing import Any
 
 import numpy as np
@@ -80,15 +81,26 @@ def trace(port: Port, directions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return p2, refract(v2, -(p2 - centre) / outer, n_g / n_w)
 
 
-def pixel_rays(port: Port, intrinsics: tuple[float, ...], size: tuple[int, int]
-               ) -> tuple[np.ndarray, np.ndarray]:
-    """Return every pixel centre's water ray: origins and directions (H, W, 3)."""
+def _grid_rays(port: Port, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Return the water rays (H, W, 3 origins, directions) of air rays (x, y, 1) on a grid."""
+    air = np.stack([x, y, np.ones_like(x)], axis=-1).reshape(-1, 3)
+    origins, directions = trace(port, air)
+    return origins.reshape(*x.shape, 3), directions.reshape(*x.shape, 3)
+
+
+def _pixel_grid(intrinsics: tuple[float, ...], size: tuple[int, int]
+                ) -> tuple[np.ndarray, np.ndarray]:
+    """Return every pixel centre's normalised pinhole coordinates (H, W each)."""
     width, height = size
     fx, fy, cx, cy = intrinsics
     u, v = np.meshgrid(np.arange(width, dtype=np.float64), np.arange(height, dtype=np.float64))
-    air = np.stack([(u - cx) / fx, (v - cy) / fy, np.ones_like(u)], axis=-1).reshape(-1, 3)
-    origins, directions = trace(port, air)
-    return origins.reshape(height, width, 3), directions.reshape(height, width, 3)
+    return (u - cx) / fx, (v - cy) / fy
+
+
+def pixel_rays(port: Port, intrinsics: tuple[float, ...], size: tuple[int, int]
+               ) -> tuple[np.ndarray, np.ndarray]:
+    """Return every pixel centre's water ray of a pinhole: origins and directions (H, W, 3)."""
+    return _grid_rays(port, *_pixel_grid(intrinsics, size))
 
 
 def project(port: Port, intrinsics: tuple[float, ...], points: np.ndarray,
@@ -123,28 +135,23 @@ def project(port: Port, intrinsics: tuple[float, ...], points: np.ndarray,
     return uv
 
 
-def camera_rays(camera: Any, size: tuple[int, int] | None = None,
-                intrinsics: tuple[float, ...] | None = None) -> tuple[np.ndarray, np.ndarray]:
+def camera_rays(camera: Any) -> tuple[np.ndarray, np.ndarray]:
     """Return a camera's per-pixel water rays (H, W, 3 origins and directions, optical).
 
-    The pixel's air ray is its pinhole ray (undistorted with the camera's lens model,
-    base/lens.py), traced through the camera's port.
+    The pixel's air ray is its pinhole ray undistorted with the camera's lens model
+    (base/lens.py), traced through the camera's port.
     """
     from uw_dataset.base.lens import undistort
-    width, height = size or camera.resolution
-    fx, fy, cx, cy = intrinsics or camera.intrinsics
-    u, v = np.meshgrid(np.arange(width, dtype=np.float64), np.arange(height, dtype=np.float64))
-    x, y = (u - cx) / fx, (v - cy) / fy
-    if camera.distortion is not None and size is None:
+    x, y = _pixel_grid(camera.intrinsics, camera.resolution)
+    if camera.distortion is not None:
         x, y, _ = undistort(camera.distortion.model, camera.distortion.coefficients, x, y)
-    air = np.stack([x, y, np.ones_like(x)], axis=-1).reshape(-1, 3)
-    origins, directions = trace(camera.port, air)
-    return origins.reshape(height, width, 3), directions.reshape(height, width, 3)
+    return _grid_rays(camera.port, x, y)
 
 
 FIT_DISTANCES_M = (1.0, 1.5, 2.0, 3.0)      # where a user holds a calibration target
 
 
+@functools.lru_cache(maxsize=16)        # simulate's sensor.yaml, Kalibr and camera_info
 def best_fit_calibration(camera: Any, step_px: int = 8) -> dict[str, Any]:
     """Return the pinhole + radtan model OpenCV fits to the port's rays (what a user gets).
 

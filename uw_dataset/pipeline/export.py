@@ -47,7 +47,7 @@ import numpy as np
 
 from uw_dataset.core.camera_sensor import (BAYER_PATTERN, AutoExposure, CameraSensor,
                                            demosaic_8bit, raw_level)
-from uw_dataset.core.exposure import auto_expose, srgb_encode
+from uw_dataset.core.exposure import auto_expose, srgb8
 from uw_dataset.base.naming import format_image_name
 from uw_dataset.errors import DatasetError
 from uw_dataset.io.euroc import write_image_list
@@ -236,12 +236,6 @@ def _read_rgb_exr(path: Path) -> np.ndarray:
     return cv2.cvtColor(raw[:, :, :3], cv2.COLOR_BGR2RGB)
 
 
-def _srgb8(linear: np.ndarray) -> np.ndarray:
-    """Return the 8-bit sRGB of scene-linear RGB: Blender's Standard view, undithered."""
-    return np.round(srgb_encode(np.clip(np.nan_to_num(linear), 0.0, 1.0)) * 255.0
-                    ).astype(np.uint8)
-
-
 def _frame_images(files: dict[str, Path], r_world_optical: np.ndarray,
                   p_world_optical: np.ndarray, remap: LensRemap | None) -> dict[str, Any]:
     """Every image folder's image of one frame: a file to link, or pixels to write.
@@ -265,7 +259,7 @@ def _frame_images(files: dict[str, Path], r_world_optical: np.ndarray,
     if remap is not None:                   # the camera's lens: light bilinear, truth nearest
         linear = remap.light(linear)
         uniform = remap.light(_read_rgb_exr(files['B.exr']))
-        images.update({'': _srgb8(linear), '_raw': linear, '_uniform': _srgb8(uniform),
+        images.update({'': srgb8(linear), '_raw': linear, '_uniform': srgb8(uniform),
                        '_uniform_raw': uniform, '_voldirect': remap.light(images['_voldirect']),
                        '_volindirect': remap.light(images['_volindirect'])})
         positions, normals = remap.nearest(positions), remap.nearest(normals)
