@@ -2,12 +2,14 @@
 # Licensed under the Apache License, Version 2.0
 """``uw-dataset calibration-sequence``: a checkerboard OpenCV finds where the truth says.
 
-A short sequence (5 frames) of the scenario's own camera in thesis water with its lamps:
+A short sequence (5 frames, one every 20 s of the ~95 s path) of the scenario's own
+camera in thesis water with its lamps:
 OpenCV's ``findChessboardCornersSB`` finds the 9 x 6 board in every frame, its corners
 lie within 0.3 px (rms) of the board corners of ``scene/checkerboard_board.csv``
 projected through ``cam0/groundtruth.csv`` and the exported intrinsics, and Kalibr's
-target file describes the board. (The full calibration, ``calibrateCamera`` over 25
-frames against the exported intrinsics, is ``tools/calibration_check.py``:
+target file describes the board. (How well the planned views fix the focal length:
+test/test_calibration_views.py; the full calibration, ``calibrateCamera`` over the
+rendered frames against the exported intrinsics, is ``tools/calibration_check.py``:
 docs/camera.md.)
 """
 from __future__ import annotations
@@ -34,7 +36,7 @@ def sequence(tmp_path_factory) -> Path:
     (root / 's.yaml').write_text(yaml.safe_dump(SCENARIO))
     out = root / 'out'
     assert main(['-q', 'calibration-sequence', str(root / 's.yaml'), '-o', str(out),
-                 '--rate-hz', '0.1', '--samples', '4']) == 0
+                 '--rate-hz', '0.05', '--samples', '4']) == 0
     return out
 
 

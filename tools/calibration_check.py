@@ -15,7 +15,8 @@ exact rays (core/port.py), and the focal lengths are also given as ratios to the
 camera's own (in air) and to the exported underwater best fit.
 
     python tools/calibration_check.py [--width 320] [--rate-hz 0.5] [--samples 8]
-                                      [--port flat|dome] [--lens-mm 3.4]
+                                      [--port flat|dome] [--lens-mm 3.4] [--f-stop 1.7]
+                                      [--subpix]
 """
 from __future__ import annotations
 
@@ -42,8 +43,11 @@ def _flags(name: str) -> int:
             | cv2.CALIB_ZERO_TANGENT_DIST}[name]
 
 
-def detections(out: Path) -> tuple[list, list, tuple[int, int], list]:
-    """Return object and image points, image size and stamps of the frames with the board."""
+def detections(out: Path, subpix: bool = False) -> tuple[list, list, tuple[int, int], list]:
+    """Return object and image points, image size and stamps of the frames with the board.
+
+    ``subpix``: refine the corners with ``cornerSubPix`` (3 x 3 window) as well.
+    """
     import cv2
     from uw_dataset.pipeline.layout import DatasetLayout
     square = yaml.safe_load(DatasetLayout(out).calibration_target('0').read_text())[
@@ -56,6 +60,9 @@ def detections(out: Path) -> tuple[list, list, tuple[int, int], list]:
         grey = cv2.imread(str(out / 'mav0' / 'cam0' / 'data' / name), cv2.IMREAD_GRAYSCALE)
         size = grey.shape[::-1]
         found, corners = cv2.findChessboardCornersSB(grey, (9, 6), flags=cv2.CALIB_CB_ACCURACY)
+        if found and subpix:
+            corners = cv2.cornerSubPix(grey, corners, (3, 3), (-1, -1), (
+                cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_MAX_ITER, 100, 1e-4))
         if found:
             objects.append(grid)
             images.append(corners)
@@ -63,20 +70,22 @@ def detections(out: Path) -> tuple[list, list, tuple[int, int], list]:
     return objects, images, size, stamps
 
 
-def ground_truth_residuals(out: Path, images: list, stamps: list, k: np.ndarray,
-                           camera=None) -> np.ndarray:
-    """Return detected minus ground-truth corners (px) of every detected frame.
+def true_corners(out: Path, images: list, stamps: list, k: np.ndarray, camera=None
+                 ) -> tuple[list, list]:
+    """Return the board points and the ground-truth corners matched to each detection.
 
-    ``camera`` (a CameraConfig with a port): project through its port's rays instead of
-    the pinhole ``k``.
+    Each detected corner's nearest ground-truth projection (the board corners of
+    ``scene/checkerboard_board.csv`` through ``cam0/groundtruth.csv``); ``camera`` (a
+    CameraConfig with a port): projected through its port's rays instead of the
+    pinhole ``k``.
     """
     from uw_dataset.base.rotations import quaternion_wxyz_matrix
-    gt = np.loadtxt(out / 'mav0' / 'cam0' / 'groundtruth.csv', delimiter=',', comments='#')
     from uw_dataset.pipeline.layout import DatasetLayout
-    world = np.loadtxt(DatasetLayout(out).checkerboard('board'), delimiter=',',
-                       skiprows=1)[:, 1:4]
+    gt = np.loadtxt(out / 'mav0' / 'cam0' / 'groundtruth.csv', delimiter=',', comments='#')
+    table = np.loadtxt(DatasetLayout(out).checkerboard('board'), delimiter=',', skiprows=1)
+    world, board = table[:, 1:4], np.column_stack([table[:, 4:6], np.zeros(len(table))])
     rows = {int(r[0]): r for r in gt}
-    out_res = []
+    objects, truths = [], []
     for corners, stamp in zip(images, stamps):
         row = rows[stamp]
         optical = (world - row[1:4]) @ quaternion_wxyz_matrix(row[4:8])
@@ -85,10 +94,17 @@ def ground_truth_residuals(out: Path, images: list, stamps: list, k: np.ndarray,
             uv = project(camera.port, camera.intrinsics, optical)
         else:
             uv = ((optical / optical[:, 2:3]) @ k.T)[:, :2]
-        found = corners[:, 0]
-        nearest = [int(np.argmin(np.linalg.norm(uv - p, axis=1))) for p in found]
-        out_res.append(found - uv[nearest])
-    return np.vstack(out_res)
+        nearest = [int(np.argmin(np.linalg.norm(uv - p, axis=1))) for p in corners[:, 0]]
+        objects.append(board[nearest].astype(np.float32))
+        truths.append(uv[nearest].astype(np.float32))
+    return objects, truths
+
+
+def ground_truth_residuals(out: Path, images: list, stamps: list, k: np.ndarray,
+                           camera=None) -> np.ndarray:
+    """Return detected minus ground-truth corners (px) of every detected frame."""
+    _, truths = true_corners(out, images, stamps, k, camera)
+    return np.vstack([found[:, 0] - truth for found, truth in zip(images, truths)])
 
 
 def _port_ratios(camera, out: Path, fits: list) -> None:
@@ -117,6 +133,10 @@ def main() -> int:
     parser.add_argument('--keep', type=Path, help='work in this folder (kept)')
     parser.add_argument('--port', choices=('flat', 'dome'), help='a housing port of that '
                         'type (the defaults of config/camera_port.py)')
+    parser.add_argument('--subpix', action='store_true', help='refine the corners with '
+                        'cornerSubPix (3 x 3) after findChessboardCornersSB')
+    parser.add_argument('--f-stop', type=float, help='the camera\'s aperture (default: the '
+                        'preset\'s f/1.7, focused at 2 m: depth of field)')
     parser.add_argument('--lens-mm', type=float, help='the camera\'s lens (default: the '
                         'eely500 preset\'s 3.4 mm, 88 deg wide)')
     args = parser.parse_args()
@@ -128,7 +148,8 @@ def main() -> int:
         'waypoints': {'poses': [[0, 0, 0, 0, 0, 0], [1, 0, 0, 0, 0, 0]]},
         'sensors': {'cameras': [{'resolution': [args.width, args.width * 9 // 16],
                                  **({'port': {'type': args.port}} if args.port else {}),
-                                 **({'lens_mm': args.lens_mm} if args.lens_mm else {})}]}}))
+                                 **({'lens_mm': args.lens_mm} if args.lens_mm else {}),
+                                 **({'f_stop': args.f_stop} if args.f_stop else {})}]}}))
     out = work / 'out'
     start = time.monotonic()
     from uw_dataset.pipeline.layout import DatasetLayout
@@ -136,7 +157,7 @@ def main() -> int:
         assert cli(['-q', 'calibration-sequence', str(work / 's.yaml'), '-o', str(out),
                     '--rate-hz', str(args.rate_hz), '--samples', str(args.samples)]) == 0
     seconds = time.monotonic() - start
-    objects, images, size, stamps = detections(out)
+    objects, images, size, stamps = detections(out, args.subpix)
     doc = cv2.FileStorage(str(out / 'mav0' / 'cam0' / 'sensor.yaml'), cv2.FILE_STORAGE_READ)
     node = doc.getNode('intrinsics')
     exported = np.array([node.at(i).real() for i in range(4)])
@@ -161,8 +182,15 @@ def main() -> int:
         _port_ratios(camera, out, fits)
     k = np.array([[exported[0], 0, exported[2]], [0, exported[1], exported[3]], [0, 0, 1]])
     res = ground_truth_residuals(out, images, stamps, k, camera)
-    print(f'detected - ground-truth corners: mean {res.mean(axis=0).round(3).tolist()} px, '
+    mean = ', '.join(f'{m:+.3f}' for m in res.mean(axis=0))
+    print(f'detected - ground-truth corners: mean ({mean}) px, '
           f'rms {float(np.sqrt((res ** 2).sum(axis=1).mean())):.3f} px ({len(res)} corners)')
+    board, truths = true_corners(out, images, stamps, k, camera)
+    _, k_true, _, _, _ = cv2.calibrateCamera(board, truths, size, None, None,
+                                             flags=_flags('k1 k2'))
+    print(f'the same frames\' ground-truth corners, k1 k2: fx {k_true[0, 0]:.2f} '
+          f'({k_true[0, 0] / camera.intrinsics[0]:.4f} x the camera\'s own): what the views '
+          'give with perfect corners')
     return 0
 
 

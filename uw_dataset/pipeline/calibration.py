@@ -6,8 +6,9 @@ What a user would record to calibrate the rig before a dive: the scenario's firs
 vehicle with its own cameras (resolution, optics, mounts, timing), IMU, lamps, vehicle
 model and water, in front of an upright checkerboard (``inner_corners`` 9 x 6 by
 default, squares sized to the cameras' view) in an otherwise empty sea, flying a
-scripted path that views the board from seven positions with roll, pitch and yaw, so
-that OpenCV's ``calibrateCamera`` and Kalibr (``kalibr_calibrate_cameras``,
+path through nine views planned for the first camera (pipeline/calibration_views.py:
+the board 40 deg from the image plane, flush with each side and corner of the image),
+so that OpenCV's ``calibrateCamera`` and Kalibr (``kalibr_calibrate_cameras``,
 ``kalibr_calibrate_imu_camera``) have what they need. The result is an ordinary dataset
 (``generate``: EuRoC ``mav0/cam0/data``, ``sensor.yaml``, ``imu0``, bag, ground truth)
 plus ``mav0/kalibr/checkerboard.yaml``, Kalibr's target description; the board's
@@ -28,36 +29,40 @@ from uw_dataset.errors import ConfigError
 __all__ = ['calibration_document', 'calibration_sequence', 'BOARD_DISTANCE_M']
 
 BOARD_DISTANCE_M = 2.2
-# vehicle poses [x, y, z, roll, pitch, yaw] relative to the start, the board ahead at
-# BOARD_DISTANCE_M: near and far, left and right, above and below, each turned towards it
-# and rolled and pitched up to 0.35 rad (a calibration wants tilted views; the whole board
-# stays in view)
-_VIEWS = ((0.5, 0.4, 0.2, 0.35, 0.2, -0.25), (-0.3, -0.4, -0.2, -0.35, -0.2, 0.25),
-          (0.4, 0.35, -0.25, -0.3, -0.25, -0.2), (-0.2, -0.35, 0.25, 0.3, 0.25, 0.2),
-          (0.6, -0.2, 0.1, 0.2, -0.2, 0.15), (0.0, 0.2, -0.1, -0.2, 0.2, -0.1),
-          (0.4, 0.0, 0.0, 0.0, 0.0, 0.0))
-_SECONDS_PER_VIEW = 6.0
+# the vehicle passes each view within this distance of the pose (m and rad together) and
+# goes on to the next; the sequence ends HOLD_S after the last, or at the cap
+_THRESHOLD = 0.08
+_MAX_SECONDS_PER_VIEW = 20.0
 
 
-def _square_m(document: dict) -> float:
-    """Return a square size making the 9 x 6 board ~30 % of the narrowest view wide.
+def _square_m(camera: Any) -> float:
+    """Return a square size making the 9 x 6 board ~30 % of the view wide at 2.2 m.
 
     A camera behind a port sees through its underwater focal length (a flat port
     narrows the view by the index ratio: core/port.py's best fit).
     """
-    from uw_dataset.config.scenario import parse_scenario
     from uw_dataset.core.port import published_model
-    scenario = parse_scenario(copy.deepcopy(document), '<calibration>')
-    half_tan = min(c.sensor_width_mm / 2 / c.lens_mm
-                   * (c.intrinsics[0] / published_model(c)[0][0] if c.port else 1.0)
-                   for c in scenario.vehicles[0].sensors.cameras)
-    width = 2 * BOARD_DISTANCE_M * half_tan
-    return round(0.3 * width / 10, 3)
+    half_tan = camera.sensor_width_mm / 2 / camera.lens_mm * (
+        camera.intrinsics[0] / published_model(camera)[0][0] if camera.port else 1.0)
+    return round(0.3 * 2 * BOARD_DISTANCE_M * half_tan / 10, 3)
+
+
+def _parsed(doc: dict) -> Any:
+    """Parse ``doc`` as it is so far (its waypoints not yet planned: a stand-in)."""
+    from uw_dataset.config.scenario import parse_scenario
+    draft = copy.deepcopy(doc)
+    draft['waypoints'] = {'poses': [[0, 0, 0, 0, 0, 0], [0.1, 0, 0, 0, 0, 0]]}
+    return parse_scenario(draft, '<calibration>')
 
 
 def calibration_document(document: dict, *, rate_hz: float | None = None,
                          source: str = '<scenario>') -> dict:
-    """Return the calibration sequence's scenario for a user's scenario document."""
+    """Return the calibration sequence's scenario for a user's scenario document.
+
+    The views are planned for the first camera (pipeline/calibration_views.py); the
+    board's squares are sized by the narrowest camera's view.
+    """
+    from uw_dataset.pipeline.calibration_views import plan_views
     doc = copy.deepcopy(document)
     vehicles = doc.pop('vehicles', None)
     if vehicles:
@@ -77,14 +82,21 @@ def calibration_document(document: dict, *, rate_hz: float | None = None,
     doc['scene'] = {'terrain': {'kind': 'none'}, 'pipeline': {'enabled': False},
                     **({'water': scene['water']} if 'water' in scene else {})}
     doc['sequence'] = {'id': str((doc.get('sequence') or {}).get('id', '01')),
-                       'duration_s': _SECONDS_PER_VIEW * (len(_VIEWS) + 1),
-                       'end_at_last_waypoint': False}
-    doc['waypoints'] = {'handover': 'hard', 'threshold': 0.05,
-                        'poses': [[0, 0, 0, 0, 0, 0]] + [list(v) for v in _VIEWS]}
+                       'duration_s': 1.0, 'end_at_last_waypoint': True}
+    cameras = _parsed(doc).vehicles[0].sensors.cameras
     doc['scene']['markers'] = [{'name': 'board', 'pattern': 'checkerboard',
-                                'inner_corners': [9, 6], 'square_m': _square_m(doc),
+                                'inner_corners': [9, 6],
+                                'square_m': min(_square_m(c) for c in cameras),
                                 # upright, facing the start, its rows horizontal
                                 'pose': [BOARD_DISTANCE_M, 0, 0, math.pi / 2, 0, -math.pi / 2]}]
+    planned = _parsed(doc)
+    try:
+        views = plan_views(planned.vehicles[0].sensors.cameras[0], planned.scene.markers[0])
+    except ValueError as exc:
+        raise ConfigError(f'{source}: sensors.cameras: {exc}') from None
+    doc['sequence']['duration_s'] = _MAX_SECONDS_PER_VIEW * len(views)
+    doc['waypoints'] = {'handover': 'hard', 'threshold': _THRESHOLD,
+                        'poses': [[0, 0, 0, 0, 0, 0]] + views}
     return doc
 
 

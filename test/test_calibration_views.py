@@ -1,0 +1,110 @@
+# Copyright 2026 uw_dataset developers
+# Licensed under the Apache License, Version 2.0
+"""The calibration sequence's views pin down the focal length (no rendering).
+
+The sequence is simulated (the vehicle flies to the planned views with its own
+dynamics); the board's true corners are projected through the camera at its
+ground-truth poses (through the exact port model behind a flat port), the frames that
+hold the whole board are kept, 0.3 px of noise is added and OpenCV's
+``calibrateCamera`` (k1 k2) runs on them. A flat port must come out at the index ratio
+(x 1.333 of the in-air focal length), a bare camera at its own, within 0.5 %: the
+earlier near face-on views scattered by 2.4 % at this noise. (The rendered sequence,
+corners found by OpenCV in Blender's images: tools/calibration_check.py, docs/camera.md.)
+"""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import yaml
+
+from uw_dataset.cli.main import main
+
+cv2 = pytest.importorskip('cv2')
+
+CAMERA = {'resolution': [320, 180], 'exposure_s': 0.002}
+
+
+def _calibrate(tmp_path, camera: dict, trials: int = 3) -> tuple[list[float], int, float]:
+    """Return calibrated fx / in-air fx per noise trial, frames used and corner reach."""
+    from uw_dataset.base.rotations import quaternion_wxyz_matrix
+    from uw_dataset.config.scenario import load_scenario
+    from uw_dataset.core.markers import checkerboard_corners_local, checkerboard_corners_world
+    from uw_dataset.core.port import project
+    from uw_dataset.pipeline.calibration import calibration_document
+    from uw_dataset.pipeline.calibration_views import board_outline_world
+    from uw_dataset.pipeline.layout import DatasetLayout
+    doc = calibration_document({'sensors': {'cameras': [camera]}}, rate_hz=1.0)
+    (tmp_path / 'c.yaml').write_text(yaml.safe_dump(doc))
+    out = tmp_path / 'out'
+    assert main(['-q', 'simulate', str(tmp_path / 'c.yaml'), '-o', str(out)]) == 0
+    scenario = load_scenario(tmp_path / 'c.yaml')
+    cam, board = scenario.vehicles[0].sensors.cameras[0], scenario.scene.markers[0]
+    width, height = cam.resolution
+    fx, fy, cx, cy = cam.intrinsics
+
+    def pixels(optical):
+        if cam.port is not None:
+            return project(cam.port, cam.intrinsics, optical)
+        return np.column_stack([fx * optical[:, 0] / optical[:, 2] + cx,
+                                fy * optical[:, 1] / optical[:, 2] + cy])
+    corners, outline = checkerboard_corners_world(board), board_outline_world(board)
+    truth = np.loadtxt(DatasetLayout(out).mav('0') / 'cam0' / 'groundtruth.csv',
+                       delimiter=',', comments='#')
+    views = []
+    for row in truth:
+        rotation = quaternion_wxyz_matrix(row[4:8])
+        box = pixels((outline - row[1:4]) @ rotation)
+        if box.min() > 0 and np.all(box.max(axis=0) < (width - 1, height - 1)):
+            views.append(pixels((corners - row[1:4]) @ rotation).astype(np.float32))
+    board_points = np.column_stack([checkerboard_corners_local(board), np.zeros(54)])
+    objects = [board_points.astype(np.float32)] * len(views)
+    rng = np.random.default_rng(3)
+    scales = []
+    for _ in range(trials):
+        noisy = [(v + rng.normal(0, 0.3, v.shape)).astype(np.float32) for v in views]
+        _, k, _, _, _ = cv2.calibrateCamera(
+            objects, noisy, (width, height), None, None,
+            flags=cv2.CALIB_ZERO_TANGENT_DIST | cv2.CALIB_FIX_K3)
+        scales.append(k[0, 0] / fx)
+    reach = np.abs(np.vstack(views) - (cx, cy)) / (cx, cy)
+    return scales, len(views), float(reach.max(axis=0).min())
+
+
+def test_a_flat_port_calibrates_at_the_index_ratio(tmp_path):
+    scales, frames, reach = _calibrate(tmp_path, {**CAMERA, 'port': {'type': 'flat'}})
+    assert frames >= 40                     # of 95: the board whole in most
+    assert reach > 0.7                      # the corners reach the image's sides
+    assert np.allclose(scales, 1.3333, rtol=0.005), scales
+
+
+def test_a_bare_camera_calibrates_at_its_own_focal_length(tmp_path):
+    scales, frames, reach = _calibrate(tmp_path, CAMERA)
+    assert frames >= 40 and reach > 0.7
+    assert np.allclose(scales, 1.0, rtol=0.005), scales
+
+
+def test_the_views_fit_a_narrow_lens_and_go_round_the_image(tmp_path):
+    """An 8 mm lens (33 deg): every planned view holds the whole board; each is near the last."""
+    from uw_dataset.base.rotations import euler_xyz_matrix
+    from uw_dataset.config.scenario import parse_scenario
+    from uw_dataset.pipeline.calibration import calibration_document
+    from uw_dataset.pipeline.calibration_views import board_outline_world, image_points
+    doc = calibration_document({'sensors': {'cameras': [{**CAMERA, 'lens_mm': 8.0}]}})
+    scenario = parse_scenario(doc, '<test>')
+    cam, board = scenario.vehicles[0].sensors.cameras[0], scenario.scene.markers[0]
+    poses = np.array(doc['waypoints']['poses'][1:])
+    centres = []
+    for pose in poses:
+        body = euler_xyz_matrix(pose[3:])
+        origin = pose[:3] + body @ np.array(cam.mount.translation_m)
+        box = image_points(cam, (board_outline_world(board) - origin)
+                           @ (body @ np.array(cam.mount.rotation)))
+        assert box.min() > 0.03 * 180 and np.all(box.max(axis=0) < (0.97 * 320, 0.97 * 180))
+        centres.append(box.mean(axis=0) - (160, 90))
+    # round the image: right (three), top, left (three), bottom (the board is as tall
+    # as a 16:9 image at the corners)
+    signs = np.sign(np.round(np.array(centres[1:]) / 20)).astype(int)
+    assert signs[:, 0].tolist() == [1, 1, 1, 0, -1, -1, -1, 0]
+    assert (signs[3, 1], signs[7, 1]) == (-1, 1)
+    assert np.abs(poses[:, 4:]).max() >= 0.7           # the board 40 deg or more off
+    assert np.linalg.norm(np.diff(poses[1:, :3], axis=0), axis=1).max() < 1.5   # round it
