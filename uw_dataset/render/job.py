@@ -87,6 +87,11 @@ class Camera:
     shutter: Shutter | None = None
     port: PortGlass | None = None
 
+    @property
+    def focal_px(self) -> float:
+        """The focal length in pixels (Blender's horizontal sensor fit)."""
+        return self.lens_mm / self.sensor_width_mm * self.width
+
 
 @dataclass
 class Light:

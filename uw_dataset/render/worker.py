@@ -392,7 +392,7 @@ def _port_ground_truth(loaded: _Loaded, frame: Frame) -> tuple[np.ndarray, np.nd
     from uw_dataset.render.ground_truth import cast_ground_truth
     from uw_dataset.render.port_scene import port_of
     optics = loaded.job.cameras[frame.camera]
-    focal = optics.lens_mm / optics.sensor_width_mm * optics.width
+    focal = optics.focal_px
     intrinsics = (focal, focal, (optics.width - 1) / 2.0, (optics.height - 1) / 2.0)
     origins, directions = pixel_rays(port_of(optics.port), intrinsics,
                                      (optics.width, optics.height))
@@ -434,10 +434,10 @@ def _open_job(job_path: Path) -> _Loaded:
     for name, optics in job.cameras.items():
         if optics.port is not None:
             from uw_dataset.render.port_scene import add_port
-            focal = optics.lens_mm / optics.sensor_width_mm * optics.width
             cams[name].data.clip_start = 0.001          # the glass is centimetres away
             ports[name] = add_port(scene, cams[name], name, optics.port,
-                                   math.hypot(optics.width, optics.height) / 2.0 / focal)
+                                   math.hypot(optics.width, optics.height) / 2.0
+                                   / optics.focal_px)
     output = Path(job.output_dir)
     for name in job.cameras:   # leftovers of killed renders (not of running shards)
         for stale in (output / name).glob('.*.tmp-*'):
