@@ -334,10 +334,6 @@ def parse_scenario(data: object, source: str = '<scenario>') -> Scenario:
         if given and not all(isinstance(v.vehicle, FossenConfig) for v in scenario.vehicles):
             raise ConfigError(f'{source}: environment.{key}: the thesis vehicle model has no '
                               'current; use vehicle: {model: fossen} (or no current)')
-    ported = [c.name for v in scenario.vehicles for c in v.sensors.cameras if c.port]
-    if ported and scenario.scene.marine_snow is not None:
-        raise ConfigError(f'{source}: scene.marine_snow: not supported with a camera port yet '
-                          f'({ported[0]}: its snow masks would not see through the glass)')
     steps = scenario.sequence.duration_s * scenario.rates.sim_hz
     if steps < 1.0 or not math.isfinite(steps):
         raise ConfigError(f'{source}: sequence.duration_s: shorter than one simulation step')

@@ -20,7 +20,7 @@ import numpy as np
 from uw_dataset.config.camera_port import Port
 
 __all__ = ['port_normal', 'refract', 'trace', 'pixel_rays', 'project', 'camera_rays',
-           'best_fit_calibration', 'published_model', 'FIT_DISTANCES_M']
+           'best_fit_calibration', 'published_model', 'water_field', 'FIT_DISTANCES_M']
 
 
 def port_normal(port: Port) -> np.ndarray:
@@ -133,6 +133,27 @@ def project(port: Port, intrinsics: tuple[float, ...], points: np.ndarray,
         jtr = np.einsum('nki,nk->ni', jac, r)
         uv = uv - np.linalg.solve(jtj, jtr[:, :, None])[:, :, 0]
     return uv
+
+
+def water_field(port: Port, intrinsics: tuple[float, ...], size: tuple[int, int]
+                ) -> tuple[tuple[float, float], float]:
+    """Return what a pinhole behind ``port`` sees of the water: half-field tangents, reach.
+
+    The tangents (x, y) bound the water rays' directions along the image border (so a
+    frustum of them from the entrance pupil holds every pixel's ray but for the
+    rays' centimetre offsets); the reach is the farthest point of the port's outer
+    surface that a pixel's ray leaves from (m from the entrance pupil): nothing nearer
+    is in the water.
+    """
+    width, height = size
+    x, y = _pixel_grid(intrinsics, size)
+    border = np.concatenate([x[0], x[-1], x[:, 0], x[:, -1]]), \
+        np.concatenate([y[0], y[-1], y[:, 0], y[:, -1]])
+    origins, directions = _grid_rays(port, *border)
+    tangents = np.abs(directions[:, :2] / directions[:, 2:3]).max(axis=0)
+    centre, _ = _grid_rays(port, np.zeros(1), np.zeros(1))
+    reach = max(float(np.linalg.norm(origins, axis=1).max()), float(np.linalg.norm(centre)))
+    return (float(tangents[0]), float(tangents[1])), reach
 
 
 def camera_rays(camera: Any) -> tuple[np.ndarray, np.ndarray]:

@@ -105,7 +105,8 @@ def export_camera_frames(layout: DatasetLayout, *, sequence_id: str, vehicle_id:
                          stamps: list[int], r_world_optical: np.ndarray,
                          p_world_optical: np.ndarray, snow: MarineSnow | None = None,
                          focal_px: float = 0.0, sensor: CameraSensor | None = None,
-                         remap: LensRemap | None = None, through_port: bool = False) -> int:
+                         remap: LensRemap | None = None, through_port: bool = False,
+                         port_view: tuple[Any, ...] | None = None) -> int:
     """Convert the worker's files of one camera; returns the number of frames exported.
 
     Args:
@@ -115,6 +116,8 @@ def export_camera_frames(layout: DatasetLayout, *, sequence_id: str, vehicle_id:
         remap: the camera's lens distortion and vignetting (None: a pinhole, even light).
         through_port: the camera looks through a housing port: no shadow mask (E), which
             the worker does not trace through the glass.
+        port_view: such a camera's particle projection (render/snow.py
+            ``visible_particles``' ``through``), in the render's pixels.
     """
     mav = layout.mav(vehicle_id)
     folders = camera_folders(snow, sensor is not None, through_port)
@@ -140,7 +143,7 @@ def export_camera_frames(layout: DatasetLayout, *, sequence_id: str, vehicle_id:
         if snow is not None:
             images.update(_snow_images(files, snow.first_hit_depth, remap))
             particles += _particle_rows(snow, stamp, r_world_optical[k], p_world_optical[k],
-                                        focal_px, images['render_depth'], remap)
+                                        focal_px, images['render_depth'], remap, port_view)
         images.pop('render_depth')
         for suffix, (kind, ext) in folders.items():
             path = mav / f'{camera}{suffix}' / 'data' / f'{stamp}.{ext}'
@@ -205,16 +208,18 @@ def _snow_images(files: dict[str, Path], first_hit_depth: bool, remap: LensRemap
 
 def _particle_rows(snow: MarineSnow, stamp: int, r_world_optical: np.ndarray,
                    p_world_optical: np.ndarray, focal_px: float, depth: np.ndarray,
-                   remap: LensRemap | None) -> list[str]:
+                   remap: LensRemap | None, port_view: tuple[Any, ...] | None = None
+                   ) -> list[str]:
     """Return the ``particles.csv`` rows of one frame: the particles whose centre is in view.
 
     ``depth`` is the render's; through a lens ``remap`` the pixels are the camera's (the
-    model applied), and only those inside its image are kept.
+    model applied), and only those inside its image are kept; behind a port
+    (``port_view``) the pixels are where the port's rays meet the centres.
     """
     from uw_dataset.render.snow import visible_particles
     height, width = depth.shape
     seen, pixels = visible_particles(snow, stamp * 1e-9, p_world_optical, r_world_optical,
-                                     focal_px, (width, height), depth)
+                                     focal_px, (width, height), depth, through=port_view)
     if remap is not None:
         pixels[:, 0], pixels[:, 1] = remap.project(pixels[:, 0], pixels[:, 1])
         w, h = remap.camera.resolution

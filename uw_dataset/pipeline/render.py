@@ -13,6 +13,7 @@ cluster (render/dask_render.py). The last one to finish exports (pipeline/export
 from __future__ import annotations
 
 import dataclasses
+import functools
 import hashlib
 import json
 import logging
@@ -355,7 +356,20 @@ def _export(layout: DatasetLayout, scenario: Scenario, poses: dict[str, _CameraP
                                  focal_px=p.camera.intrinsics[0],
                                  sensor=_sensor_of(scenario, p.spec.id, p.camera),
                                  remap=lens_remap(p.camera),
-                                 through_port=p.camera.port is not None)
+                                 through_port=p.camera.port is not None,
+                                 port_view=_port_view(p.camera) if snow is not None else None)
+
+
+def _port_view(camera: CameraConfig) -> tuple[Any, ...] | None:
+    """Return a port camera's particle projection in its render's pixels (export's port_view)."""
+    if camera.port is None:
+        return None
+    from uw_dataset.core.port import project, water_field
+    size = camera.render_resolution
+    focal = camera.intrinsics[0]
+    intrinsics = (focal, focal, (size[0] - 1) / 2.0, (size[1] - 1) / 2.0)
+    return (functools.partial(project, camera.port, intrinsics),
+            *water_field(camera.port, intrinsics, size))
 
 
 def _sensor_of(scenario: Scenario, vehicle_id: str, camera: CameraConfig

@@ -25,7 +25,7 @@ import numpy as np
 from uw_dataset.render.materials import use_nodes
 
 __all__ = ['render_ground_truth', 'render_shadow_mask', 'render_object_mask',
-           'depth_from_positions', 'cast_ground_truth']
+           'depth_from_positions', 'cast_ground_truth', 'cast_first_hits']
 
 SHADOW_SAMPLES = 16
 
@@ -182,9 +182,13 @@ def render_ground_truth(scene) -> tuple[np.ndarray, np.ndarray]:
     return centre + rays * t[:, :, None], normals
 
 
-def _world_triangles(depsgraph) -> tuple[np.ndarray, np.ndarray]:
-    """Return every rendered mesh triangle of the evaluated scene, instances included."""
-    vertices, triangles, offset = [], [], 0
+def _world_triangles(depsgraph) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Return every rendered mesh triangle of the evaluated scene, instances included.
+
+    (vertices, triangles, each triangle's object pass index: an instance's is its
+    instancer's, as Cycles' Object Info gives it.)
+    """
+    vertices, triangles, indices, offset = [], [], [], 0
     for instance in depsgraph.object_instances:
         obj = instance.object
         if obj.type != 'MESH' or obj.original.hide_render:
@@ -201,43 +205,56 @@ def _world_triangles(depsgraph) -> tuple[np.ndarray, np.ndarray]:
         matrix = np.array(instance.matrix_world)
         vertices.append(co.reshape(-1, 3) @ matrix[:3, :3].T + matrix[:3, 3])
         triangles.append(tris.reshape(-1, 3) + offset)
+        indices.append(np.full(len(tris) // 3, obj.original.pass_index, dtype=np.int32))
         offset += len(co) // 3
     if not vertices:
-        return np.zeros((0, 3)), np.zeros((0, 3), dtype=np.int64)
-    return np.vstack(vertices), np.vstack(triangles)
+        return np.zeros((0, 3)), np.zeros((0, 3), dtype=np.int64), np.zeros(0, np.int32)
+    return np.vstack(vertices), np.vstack(triangles), np.concatenate(indices)
 
 
 def cast_ground_truth(scene, origins: np.ndarray, directions: np.ndarray
                       ) -> tuple[np.ndarray, np.ndarray]:
     """Return the first hits of given world rays (H, W, 3 each): positions and normals.
 
+    See :func:`cast_first_hits`.
+    """
+    return cast_first_hits(scene, origins, directions)[:2]
+
+
+def cast_first_hits(scene, origins: np.ndarray, directions: np.ndarray
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Return the first hits of given world rays: positions, normals (H, W, 3), pass indices.
+
     For cameras whose pixels' rays are not a pinhole's (a housing port, core/port.py):
     one BVH (mathutils) over every rendered triangle of the evaluated scene (instances
     included, objects hidden from the render left out), cast along each ray from just
     past its origin; the normal is the hit face's (geometric, not smooth-shaded),
-    turned towards the ray. NaN where a ray has no hit.
+    turned towards the ray; the pass index is the hit object's (H, W int32). NaN and
+    -1 where a ray has no hit.
     """
     import bpy
     from mathutils import Vector
     from mathutils.bvhtree import BVHTree
-    vertices, triangles = _world_triangles(bpy.context.evaluated_depsgraph_get())
+    vertices, triangles, pass_index = _world_triangles(bpy.context.evaluated_depsgraph_get())
     height, width = origins.shape[:2]
     positions = np.full((height * width, 3), np.nan)
     normals = np.full((height * width, 3), np.nan)
-    if not len(triangles):
-        return positions.reshape(height, width, 3), normals.reshape(height, width, 3)
-    tree = BVHTree.FromPolygons(vertices.tolist(), triangles.tolist(), all_triangles=True)
-    rays = zip(origins.reshape(-1, 3), directions.reshape(-1, 3))
-    for k, (origin, direction) in enumerate(rays):
-        if not np.all(np.isfinite(origin)) or not np.all(np.isfinite(direction)):
-            continue
-        location, normal, _, _ = tree.ray_cast(Vector(origin + 1e-5 * direction),
-                                               Vector(direction), OFFSET)
-        if location is not None:
-            positions[k], normals[k] = tuple(location), tuple(normal)
-    flip = np.sum(normals * directions.reshape(-1, 3), axis=1) > 0.0   # facing the ray,
-    normals[flip] *= -1.0                                              # as Cycles shades
-    return positions.reshape(height, width, 3), normals.reshape(height, width, 3)
+    hit_index = np.full(height * width, -1, dtype=np.int32)
+    if len(triangles):
+        tree = BVHTree.FromPolygons(vertices.tolist(), triangles.tolist(), all_triangles=True)
+        rays = zip(origins.reshape(-1, 3), directions.reshape(-1, 3))
+        for k, (origin, direction) in enumerate(rays):
+            if not np.all(np.isfinite(origin)) or not np.all(np.isfinite(direction)):
+                continue
+            location, normal, face, _ = tree.ray_cast(Vector(origin + 1e-5 * direction),
+                                                      Vector(direction), OFFSET)
+            if location is not None:
+                positions[k], normals[k] = tuple(location), tuple(normal)
+                hit_index[k] = pass_index[face]
+        flip = np.sum(normals * directions.reshape(-1, 3), axis=1) > 0.0   # facing the ray,
+        normals[flip] *= -1.0                                              # as Cycles shades
+    return (positions.reshape(height, width, 3), normals.reshape(height, width, 3),
+            hit_index.reshape(height, width))
 
 
 def _index_material(pass_index: int):

@@ -23,13 +23,15 @@ Blender's worker and in the export.
 from __future__ import annotations
 
 import dataclasses
+from typing import Any
 
 import numpy as np
 
 from uw_dataset.render.job import MarineSnow
 
 __all__ = ['CELL_M', 'SHAPES', 'INNER_RADIUS_FRACTION', 'MAX_PER_CELL', 'Particles',
-           'particles_in_frustum', 'visible_particles', 'cell_particles', 'particle_ids']
+           'particles_in_frustum', 'visible_particles', 'cell_particles', 'particle_ids',
+           'through_frustum']
 
 CELL_M = 1.0
 MAX_PER_CELL = 2 ** 15 - 1            # ids give the index in a cell 15 bits
@@ -155,9 +157,21 @@ def particles_in_frustum(field: MarineSnow, t_s: float, position_m, rotation_wor
     return every.select(inside)
 
 
+def through_frustum(through: tuple[Any, ...]) -> tuple[tuple[float, float], float]:
+    """Return the frustum tangents and near limit of a camera behind a port.
+
+    ``through`` ends with core/port.py ``water_field``'s (tangents, reach). The water
+    field's tangents with 10 % to spare (its rays start centimetres off the
+    entrance pupil) and the port's reach plus 5 mm.
+    """
+    (tx, ty), reach_m = through[-2:]
+    return (1.1 * tx, 1.1 * ty), reach_m + 0.005
+
+
 def visible_particles(field: MarineSnow, t_s: float, position_m, rotation_world_optical,
                       focal_px: float, size_px: tuple[int, int], surface_depth_m: np.ndarray,
-                      min_diameter_px: float = LISTED_MIN_DIAMETER_PX
+                      min_diameter_px: float = LISTED_MIN_DIAMETER_PX,
+                      through: tuple[Any, tuple[float, float], float] | None = None
                       ) -> tuple[Particles, np.ndarray]:
     """Return the particles whose centre is in the image, in front of the surface there.
 
@@ -169,17 +183,27 @@ def visible_particles(field: MarineSnow, t_s: float, position_m, rotation_world_
         focal_px, size_px: the pinhole camera (principal point at the image centre,
             OpenCV's pixel-centre convention) and its (width, height).
         surface_depth_m: (H, W) z-depth of the snow-free surface, NaN where none.
+        through: a camera behind a housing port: (the function of optical points to
+            their pixels through the port, its water field's half tangents, its reach
+            in m: core/port.py ``project``, ``water_field``); nothing nearer than the
+            reach (in the housing) is listed.
 
     Returns:
         (the particles, (N, 3) their pixel u, v and z-depth in metres).
     """
     width, height = size_px
-    tan_half = (width / 2.0 / focal_px, height / 2.0 / focal_px)
+    tan_half, near_m = (width / 2.0 / focal_px, height / 2.0 / focal_px), 0.02
+    if through is not None:
+        tan_half, near_m = through_frustum(through)
     near = particles_in_frustum(field, t_s, position_m, rotation_world_optical, tan_half,
-                                focal_px=focal_px, min_diameter_px=min_diameter_px)
+                                near_m=near_m, focal_px=focal_px,
+                                min_diameter_px=min_diameter_px)
     optical = (near.position_m - np.asarray(position_m)) @ np.asarray(rotation_world_optical)
-    u = focal_px * optical[:, 0] / optical[:, 2] + (width - 1) / 2.0
-    v = focal_px * optical[:, 1] / optical[:, 2] + (height - 1) / 2.0
+    if through is not None and len(optical):
+        u, v = through[0](optical).T
+    else:
+        u = focal_px * optical[:, 0] / optical[:, 2] + (width - 1) / 2.0
+        v = focal_px * optical[:, 1] / optical[:, 2] + (height - 1) / 2.0
     col, row = np.round(u).astype(int), np.round(v).astype(int)
     inside = (col >= 0) & (col < width) & (row >= 0) & (row < height)
     surface = np.full(len(u), np.inf)

@@ -86,12 +86,20 @@ def add_snow(scene, spec: MarineSnow):
     return obj
 
 
-def place_snow(obj, spec: MarineSnow, frame: Frame, camera: Camera) -> Particles:
-    """Rewrite the snow object with the particles near this frame's camera; returns them."""
-    focal_px = camera.lens_mm / camera.sensor_width_mm * camera.width
-    tan_half = (camera.width / 2.0 / focal_px, camera.height / 2.0 / focal_px)
+def place_snow(obj, spec: MarineSnow, frame: Frame, camera: Camera,
+               frustum: tuple[tuple[float, float], float] | None = None) -> Particles:
+    """Rewrite the snow object with the particles near this frame's camera; returns them.
+
+    ``frustum``: (half-field tangents, near limit in m) of a camera behind a port (the
+    water's field, nothing in the housing: render/snow.py ``through_frustum``).
+    """
+    focal_px = camera.focal_px
+    tan_half, near_m = (camera.width / 2.0 / focal_px, camera.height / 2.0 / focal_px), 0.02
+    if frustum is not None:
+        tan_half, near_m = frustum
     particles = particles_in_frustum(spec, frame.stamp_ns * 1e-9, frame.position_m,
-                                     frame.rotation_world_optical, tan_half, focal_px=focal_px)
+                                     frame.rotation_world_optical, tan_half, near_m=near_m,
+                                     focal_px=focal_px)
     mesh = obj.data
     mesh.clear_geometry()
     count = len(particles.ids)

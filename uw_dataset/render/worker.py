@@ -293,9 +293,16 @@ def _render_snow(loaded: _Loaded, frame: Frame, files: dict[str, Path]) -> list[
     from uw_dataset.render.snow_scene import SNOW_PASS_INDEX
     spec = loaded.job.snow
     assert spec is not None
-    arrays = {'snow.npy': render_object_mask(loaded.scene, SNOW_PASS_INDEX).astype(np.uint8)}
+    positions: np.ndarray | None = None
+    if loaded.job.cameras[frame.camera].port is not None:     # cast through the glass
+        positions, _, index = _port_casts(loaded, frame)
+        arrays = {'snow.npy': (index == SNOW_PASS_INDEX).astype(np.uint8)}
+    else:
+        arrays = {'snow.npy': render_object_mask(loaded.scene,
+                                                 SNOW_PASS_INDEX).astype(np.uint8)}
+        positions = render_ground_truth(loaded.scene)[0] if spec.first_hit_depth else None
     if spec.first_hit_depth:
-        positions, _ = render_ground_truth(loaded.scene)
+        assert positions is not None
         arrays['snowdepth.npy'] = depth_from_positions(
             positions, np.array(frame.rotation_world_optical),
             np.array(frame.position_m)).astype(np.float32)
@@ -353,7 +360,8 @@ def _render_frame(loaded: _Loaded, frame: Frame, files: dict[str, Path]) -> floa
     for obj, blades in loaded.vegetation:   # every image of the frame sees this stamp's sway
         sway(obj, blades, frame.stamp_ns * 1e-9)
     if loaded.snow is not None and loaded.job.snow is not None:
-        place_snow(loaded.snow, loaded.job.snow, frame, loaded.job.cameras[frame.camera])
+        optics = loaded.job.cameras[frame.camera]
+        place_snow(loaded.snow, loaded.job.snow, frame, optics, _snow_frustum(optics))
         timed('snow')
     shutter = loaded.job.cameras[frame.camera].shutter
     with moving_exposure(scene, frame, shutter, cam_obj, lamps):   # blur: A, F, G and B
@@ -369,7 +377,7 @@ def _render_frame(loaded: _Loaded, frame: Frame, files: dict[str, Path]) -> floa
             _render_rgb(scene, files['B.exr'], files['B.png'])
         timed('B')
         positions, normals = render_ground_truth(scene) if port is None else \
-            _port_ground_truth(loaded, frame)
+            _port_casts(loaded, frame)[:2]
     _save_arrays(files, {kind: array.astype(np.float32) for kind, array in (
         ('positions.npy', positions), ('normals.npy', normals), ('shadow.npy', shadow))})
     timed('C_D')
@@ -386,15 +394,22 @@ def _render_frame(loaded: _Loaded, frame: Frame, files: dict[str, Path]) -> floa
     return seconds
 
 
-def _port_ground_truth(loaded: _Loaded, frame: Frame) -> tuple[np.ndarray, np.ndarray]:
-    """Return positions and normals along the camera's rays through its port (exact)."""
+def _port_intrinsics(optics: Any) -> tuple[float, float, float, float]:
+    """Return the pinhole behind a job camera's port (principal point at the image centre)."""
+    focal = optics.focal_px
+    return (focal, focal, (optics.width - 1) / 2.0, (optics.height - 1) / 2.0)
+
+
+def _port_casts(loaded: _Loaded, frame: Frame) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Cast the camera's rays through its port (exact): positions, normals, pass indices.
+
+    What the render shows at the time (the snow in or hidden) is what the rays hit.
+    """
     from uw_dataset.core.port import pixel_rays
-    from uw_dataset.render.ground_truth import cast_ground_truth
+    from uw_dataset.render.ground_truth import cast_first_hits
     from uw_dataset.render.port_scene import port_of
     optics = loaded.job.cameras[frame.camera]
-    focal = optics.focal_px
-    intrinsics = (focal, focal, (optics.width - 1) / 2.0, (optics.height - 1) / 2.0)
-    origins, directions = pixel_rays(port_of(optics.port), intrinsics,
+    origins, directions = pixel_rays(port_of(optics.port), _port_intrinsics(optics),
                                      (optics.width, optics.height))
     rotation, position = np.array(frame.rotation_world_optical), np.array(frame.position_m)
     for obj in loaded.ports.get(frame.camera, []):   # the rays start outside the glass
@@ -402,11 +417,22 @@ def _port_ground_truth(loaded: _Loaded, frame: Frame) -> tuple[np.ndarray, np.nd
     try:
         import bpy
         bpy.context.view_layer.update()
-        return cast_ground_truth(loaded.scene, origins @ rotation.T + position,
-                                 directions @ rotation.T)
+        return cast_first_hits(loaded.scene, origins @ rotation.T + position,
+                               directions @ rotation.T)
     finally:
         for obj in loaded.ports.get(frame.camera, []):
             obj.hide_viewport = False
+
+
+def _snow_frustum(optics: Any) -> tuple[tuple[float, float], float] | None:
+    """Return a port camera's particle frustum (tangents, near limit); None without a port."""
+    if optics.port is None:
+        return None
+    from uw_dataset.core.port import water_field
+    from uw_dataset.render.port_scene import port_of
+    from uw_dataset.render.snow import through_frustum
+    return through_frustum(water_field(port_of(optics.port), _port_intrinsics(optics),
+                                       (optics.width, optics.height)))
 
 
 def _open_job(job_path: Path) -> _Loaded:
