@@ -95,7 +95,8 @@ def test_exported_rays_are_the_model_and_depth_lies_on_the_board(dataset):
         normals = _first(dataset, f'{cam.name}_normal_exr')[:, :, ::-1]     # BGR -> xyz
         facing = np.tile([-1.0, 0.0, 0.0], (int(on_board.sum()), 1))      # towards the camera
         np.testing.assert_allclose(normals[on_board], facing, atol=1e-5)
-        assert not (dataset / 'mav0' / f'{cam.name}_shadow').exists()   # not through glass
+        shadow = _first(dataset, f'{cam.name}_shadow_exr')          # E at the hit points
+        assert np.all(shadow[on_board] > 0.99)         # the lamps light the board unshadowed
 
 
 def test_sensor_yaml_and_kalibr_carry_the_port_and_its_best_fit(dataset):

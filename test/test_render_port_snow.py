@@ -1,16 +1,18 @@
 # Copyright 2026 uw_dataset developers
 # Licensed under the Apache License, Version 2.0
-"""Marine snow seen through housing ports: the masks follow the ports' rays.
+"""Marine snow and the shadow mask seen through housing ports: both follow the ports' rays.
 
-A flat-port camera (cam0) and a decentred-dome camera (cam1), 160x120, in dense snow
-lit by the vehicle's lamp. The particles are real geometry in front of the glass, so
+A flat-port camera (cam0), a decentred-dome camera (cam1) and a bare one (cam2) on the
+same mount, 160x120, in dense snow lit by the vehicle's lamp; the lamp's shadow of the
+sphere falls on the wall. The particles are real geometry in front of the glass, so
 Cycles refracts them in A like everything else; the snow mask H and the first-hit
 depth I are cast along the ports' exact rays (core/port.py). Checked: every listed
 particle big enough to cover its nearest pixel centre is in the mask where the port's
 rays put its centre (core.port.project), which the pinhole misses for many of them
 behind the flat port; off the mask the first hit is the surface; nothing is listed in
 the housing (nearer than the port's glass); and the mask's pixels are the bright ones
-of A (Cycles' image agrees with the cast).
+of A (Cycles' image agrees with the cast). The shadow mask E behind a port is the lit
+fraction at each pixel's hit point: the bare camera's E where that point projects.
 """
 from __future__ import annotations
 
@@ -33,8 +35,11 @@ CAMERAS = [{'name': 'cam0', 'number': 0, 'resolution': [160, 120], 'rate_hz': 4.
             'port': {'type': 'flat', 'thickness_m': 0.012, 'air_gap_m': 0.015}},
            {'name': 'cam1', 'number': 1, 'resolution': [160, 120], 'rate_hz': 4.0,
             'port': {'type': 'dome', 'radius_m': 0.05, 'thickness_m': 0.008,
-                     'decentring_m': [0.0, 0.0, 0.01]}}]
-LIGHTS = [{'power_w': 60, 'mount': {'translation_m': [0.2, 0.3, 0.0]}}]
+                     'decentring_m': [0.0, 0.0, 0.01]}},
+           {'name': 'cam2', 'number': 2, 'resolution': [160, 120], 'rate_hz': 4.0}]
+# the first lights the near particles, the second casts the sphere's shadow on the wall
+LIGHTS = [{'name': 'light0', 'power_w': 60, 'mount': {'translation_m': [0.2, 0.3, 0.0]}},
+          {'name': 'light1', 'power_w': 60, 'mount': {'translation_m': [0.2, -1.2, 0.8]}}]
 
 
 @pytest.fixture(scope='module')
@@ -108,3 +113,36 @@ def test_first_hit_depth_and_the_image_agree_with_the_mask(dataset, index):
         ratio = image[mask].mean() / image[~mask].mean()
         shifted = np.roll(mask, (3, 3), axis=(0, 1))
         assert ratio > 1.2 and ratio > image[shifted].mean() / image[~shifted].mean() + 0.2
+
+
+@pytest.mark.parametrize('index', [0, 1])
+def test_the_shadow_mask_is_the_lit_fraction_where_the_ports_rays_hit(dataset, index):
+    from uw_dataset.config.scenario import load_scenario
+    cams = load_scenario(dataset / 'scenario.resolved.yaml').vehicles[0].sensors.cameras
+    cam, bare = cams[index], cams[2]
+    mav = dataset / 'mav0'
+    origin = np.load(mav / cam.name / 'rays_origin.npy').astype(float)
+    direction = np.load(mav / cam.name / 'rays_direction.npy').astype(float)
+    stamp = (mav / cam.name / 'data.csv').read_text().splitlines()[1].split(',')[0]
+
+    def image(folder: str) -> np.ndarray:
+        return cv2.imread(str(mav / folder / 'data' / f'{stamp}.exr'), cv2.IMREAD_UNCHANGED)
+    depth, shadow = image(f'{cam.name}_depth_exr'), image(f'{cam.name}_shadow_exr')
+    reference = image('cam2_shadow_exr')
+    # the hit point along each pixel's ray (z-depth), seen by the bare camera (same pose)
+    t = (depth - origin[..., 2]) / direction[..., 2]
+    points = origin + t[..., None] * direction
+    col = np.round(bare.intrinsics[0] * points[..., 0] / points[..., 2] + bare.intrinsics[2])
+    row = np.round(bare.intrinsics[1] * points[..., 1] / points[..., 2] + bare.intrinsics[3])
+    ok = np.isfinite(col) & np.isfinite(row) & np.isfinite(shadow)
+    ok &= (col >= 0) & (col < 160) & (row >= 0) & (row < 120)
+    expected = reference[row[ok].astype(int), col[ok].astype(int)]
+    both = np.isfinite(expected)
+    assert both.sum() > 0.5 * shadow.size
+    assert 0.01 < np.mean(expected[both] < 0.9) < 0.9   # a shadow in view (~300 pixels)
+    port, bare_e = shadow[ok][both], expected[both]
+    dark = (port < 0.9) | (bare_e < 0.9)                 # in either's shadow or penumbra
+    # the same points in shadow (the dome's E is a render of another size: its 16-sample
+    # penumbra noise differs; the flat port's is the bare camera's to float precision)
+    assert np.mean((port[dark] < 0.5) == (bare_e[dark] < 0.5)) > 0.9
+    assert np.median(np.abs(port[dark] - bare_e[dark])) < 0.1

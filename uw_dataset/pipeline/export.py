@@ -75,7 +75,6 @@ SNOW_FOLDERS: dict[str, tuple[str, str]] = {
 # the same, for cameras with a sensor noise model
 SENSOR_FOLDERS: dict[str, tuple[str, str]] = {'_bayer': ('A', 'png'), '_sensor': ('A', 'png')}
 NO_THESIS_NAME = ('_exposed', '_bayer', '_sensor')     # the thesis name of A is cam0/data's
-THROUGH_PORT_MISSING = ('_shadow', '_shadow_exr')     # E is not traced through a port
 SETTINGS_HEADER = '#timestamp [ns],exposure [s],gain,conversion_gain [DN/e-],level'
 PARTICLES_HEADER = ('#timestamp [ns],id,kind,p_RS_R_x [m],p_RS_R_y [m],p_RS_R_z [m],'
                     'radius [m],inner_radius [m],u [px],v [px],depth [m]')
@@ -105,7 +104,7 @@ def export_camera_frames(layout: DatasetLayout, *, sequence_id: str, vehicle_id:
                          stamps: list[int], r_world_optical: np.ndarray,
                          p_world_optical: np.ndarray, snow: MarineSnow | None = None,
                          focal_px: float = 0.0, sensor: CameraSensor | None = None,
-                         remap: LensRemap | None = None, through_port: bool = False,
+                         remap: LensRemap | None = None,
                          port_view: tuple[Any, ...] | None = None) -> int:
     """Convert the worker's files of one camera; returns the number of frames exported.
 
@@ -114,13 +113,11 @@ def export_camera_frames(layout: DatasetLayout, *, sequence_id: str, vehicle_id:
         snow, focal_px: the job's marine snow (None: none) and the camera's focal length.
         sensor: the camera's sensor model (None: none); frames go through it in order.
         remap: the camera's lens distortion and vignetting (None: a pinhole, even light).
-        through_port: the camera looks through a housing port: no shadow mask (E), which
-            the worker does not trace through the glass.
-        port_view: such a camera's particle projection (render/snow.py
+        port_view: a camera behind a housing port: its particle projection (render/snow.py
             ``visible_particles``' ``through``), in the render's pixels.
     """
     mav = layout.mav(vehicle_id)
-    folders = camera_folders(snow, sensor is not None, through_port)
+    folders = camera_folders(snow, sensor is not None)
     if sensor is not None:
         auto = AutoExposure(sensor.noise, sensor.exposure_s)
     particles: list[str] = []
@@ -169,8 +166,7 @@ def export_camera_frames(layout: DatasetLayout, *, sequence_id: str, vehicle_id:
     return len(stamps)
 
 
-def camera_folders(snow: MarineSnow | None, sensor: bool, through_port: bool
-                   ) -> dict[str, tuple[str, str]]:
+def camera_folders(snow: MarineSnow | None, sensor: bool) -> dict[str, tuple[str, str]]:
     """Return a camera's image folders (suffix: thesis type, extension) as exported."""
     folders = dict(IMAGE_FOLDERS)
     if snow is not None:
@@ -178,8 +174,6 @@ def camera_folders(snow: MarineSnow | None, sensor: bool, through_port: bool
                         if snow.first_hit_depth or 'depth' not in k})
     if sensor:
         folders.update(SENSOR_FOLDERS)
-    for suffix in THROUGH_PORT_MISSING if through_port else ():
-        del folders[suffix]
     return folders
 
 

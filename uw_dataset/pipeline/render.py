@@ -356,7 +356,6 @@ def _export(layout: DatasetLayout, scenario: Scenario, poses: dict[str, _CameraP
                                  focal_px=p.camera.intrinsics[0],
                                  sensor=_sensor_of(scenario, p.spec.id, p.camera),
                                  remap=lens_remap(p.camera),
-                                 through_port=p.camera.port is not None,
                                  port_view=_port_view(p.camera) if snow is not None else None)
 
 

@@ -303,8 +303,7 @@ def _camera_checks(v: _Vehicle) -> list[Check]:
         else:
             checks.append(Check(True, f'{where}/data: not rendered yet'))
         checks += _image_folder_checks(v.mav, v.label, cam.name, stamps,
-                                       rendered=image_dir.is_dir(),
-                                       through_port=cam.port is not None)
+                                       rendered=image_dir.is_dir())
         cam_gt = read_table(folder / 'groundtruth.csv', CAM_GT_HEADER)
         checks.append(_stamp_check(f'{where}/groundtruth.csv', cam_gt[:, 0].astype(np.int64),
                                    v.expected_stamps(cam.rate_hz)))
@@ -342,18 +341,13 @@ def _validate_vehicle(layout: DatasetLayout, scenario: Scenario, index: int) -> 
 
 
 def _image_folder_checks(mav: Path, label: str, camera: str, stamps: np.ndarray, *,
-                         rendered: bool, through_port: bool = False) -> list[Check]:
-    """Every image folder beside ``camera/`` (depth, normals, ...): rows and files.
-
-    A camera behind a port has no shadow mask (pipeline/export.py).
-    """
-    from uw_dataset.pipeline.export import (IMAGE_FOLDERS, SENSOR_FOLDERS, SNOW_FOLDERS,
-                                            THROUGH_PORT_MISSING)
+                         rendered: bool) -> list[Check]:
+    """Every image folder beside ``camera/`` (depth, normals, ...): rows and files."""
+    from uw_dataset.pipeline.export import IMAGE_FOLDERS, SENSOR_FOLDERS, SNOW_FOLDERS
     checks = []
     for suffix, (kind, ext) in {**IMAGE_FOLDERS, **SNOW_FOLDERS, **SENSOR_FOLDERS}.items():
         folder = mav / f'{camera}{suffix}'
-        expected = rendered and suffix in IMAGE_FOLDERS and \
-            not (through_port and suffix in THROUGH_PORT_MISSING)   # snow, sensor: where made
+        expected = rendered and suffix in IMAGE_FOLDERS     # snow, sensor: where made
         if not suffix or not (expected or folder.exists()):
             continue
         where = f'{label}/{camera}{suffix}'

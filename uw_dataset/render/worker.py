@@ -369,8 +369,7 @@ def _render_frame(loaded: _Loaded, frame: Frame, files: dict[str, Path]) -> floa
     timed('A_F_G')
     port = loaded.job.cameras[frame.camera].port
     with snow_hidden(loaded.snow):          # the snow is in A (and H, I) only
-        shadow = render_shadow_mask(scene) if port is None else \
-            np.full((scene.render.resolution_y, scene.render.resolution_x), np.nan)
+        shadow = render_shadow_mask(scene) if port is None else None
         timed('E')
         with _uniform_light(scene, samples=scene.get('uw_uniform_samples')), \
                 moving_exposure(scene, frame, shutter, cam_obj, lamps):
@@ -378,6 +377,8 @@ def _render_frame(loaded: _Loaded, frame: Frame, files: dict[str, Path]) -> floa
         timed('B')
         positions, normals = render_ground_truth(scene) if port is None else \
             _port_casts(loaded, frame)[:2]
+        if shadow is None:
+            shadow = _port_shadow(loaded, frame, positions)
     _save_arrays(files, {kind: array.astype(np.float32) for kind, array in (
         ('positions.npy', positions), ('normals.npy', normals), ('shadow.npy', shadow))})
     timed('C_D')
@@ -422,6 +423,48 @@ def _port_casts(loaded: _Loaded, frame: Frame) -> tuple[np.ndarray, np.ndarray, 
     finally:
         for obj in loaded.ports.get(frame.camera, []):
             obj.hide_viewport = False
+
+
+def _port_shadow(loaded: _Loaded, frame: Frame, positions: np.ndarray) -> np.ndarray:
+    """Return type E through a port: the lit fraction at each pixel's first hit (H, W).
+
+    E belongs to the surface point (white diffuse, lit / unshadowed lamp light), not to
+    the ray that sees it: a pinhole of the camera's focal length at its entrance pupil,
+    without the glass and widened to the port's water field, renders E
+    (ground_truth.render_shadow_mask); each pixel takes the value of the pinhole pixel
+    nearest to where its hit point projects. NaN where there is no hit.
+    """
+    from uw_dataset.core.port import water_field
+    from uw_dataset.render.ground_truth import render_shadow_mask
+    from uw_dataset.render.port_scene import port_of
+    optics, scene = loaded.job.cameras[frame.camera], loaded.scene
+    camera = loaded.cams[frame.camera].data
+    (tx, ty), _ = water_field(port_of(optics.port), _port_intrinsics(optics),
+                              (optics.width, optics.height))
+    focal = optics.focal_px
+    width = max(optics.width, 2 * math.ceil(focal * tx) + 2)
+    height = max(optics.height, 2 * math.ceil(focal * ty) + 2)
+    saved = (scene.render.resolution_x, scene.render.resolution_y, camera.sensor_width)
+    glass = loaded.ports.get(frame.camera, [])
+    try:
+        scene.render.resolution_x, scene.render.resolution_y = width, height
+        camera.sensor_width = optics.sensor_width_mm * width / optics.width   # same focal
+        for obj in glass:
+            obj.hide_render = True
+        mask = render_shadow_mask(scene)
+    finally:
+        scene.render.resolution_x, scene.render.resolution_y, camera.sensor_width = saved
+        for obj in glass:
+            obj.hide_render = False
+    optical = (positions - np.array(frame.position_m)) @ np.array(frame.rotation_world_optical)
+    with np.errstate(invalid='ignore', divide='ignore'):
+        col = np.round(focal * optical[..., 0] / optical[..., 2] + (width - 1) / 2.0)
+        row = np.round(focal * optical[..., 1] / optical[..., 2] + (height - 1) / 2.0)
+    seen = np.isfinite(col) & np.isfinite(row) & (optical[..., 2] > 0)
+    seen &= (col >= 0) & (col < width) & (row >= 0) & (row < height)
+    out = np.full(positions.shape[:2], np.nan, dtype=np.float32)
+    out[seen] = mask[row[seen].astype(int), col[seen].astype(int)]
+    return out
 
 
 def _snow_frustum(optics: Any) -> tuple[tuple[float, float], float] | None:
