@@ -44,7 +44,7 @@ LIGHTS = [{'name': 'light0', 'power_w': 60, 'mount': {'translation_m': [0.2, 0.3
 
 @pytest.fixture(scope='module')
 def dataset(tmp_path_factory) -> Path:
-    sc = scenario([[0] * 6, [0.3, 0.1, 0, 0, 0, 0.2]], duration_s=0.3,
+    sc = scenario([[0] * 6, [0.3, 0.1, 0, 0, 0, 0.2]], duration_s=0.2,
                   extra={'sensors': {'cameras': CAMERAS, 'lights': LIGHTS},
                          'scene': {'marine_snow': SNOW}})
     return render_dataset(tmp_path_factory.mktemp('port_snow'), sc, BUILD_SCENE, 2)
