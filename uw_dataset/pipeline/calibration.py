@@ -30,7 +30,7 @@ __all__ = ['calibration_document', 'calibration_sequence', 'BOARD_DISTANCE_M']
 
 BOARD_DISTANCE_M = 2.2
 # the vehicle passes each view within this distance of the pose (m and rad together) and
-# goes on to the next; the sequence ends HOLD_S after the last, or at the cap
+# goes on to the next; the sequence ends hold_s (2 s) after the last, or at the cap
 _THRESHOLD = 0.08
 _MAX_SECONDS_PER_VIEW = 20.0
 

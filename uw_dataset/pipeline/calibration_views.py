@@ -16,7 +16,7 @@ underwater best fit behind a port, :func:`uw_dataset.core.port.published_model`)
   with a side or corner of the image (``MARGIN`` free), on the side opposite to the
   turn, so that little translation is needed;
 * the views go round the image (right top, right, right bottom, ...) so that each is
-  close to the last: the vehicle reaches all nine in about 80 s.
+  close to the last: the default vehicle reaches all nine in about 95 s.
 
 A synthetic check of these views (true corners of the simulated camera poses projected
 through the exact port model, 0.15 px noise, OpenCV ``calibrateCamera``) is in
