@@ -363,10 +363,10 @@ def _port_view(camera: CameraConfig) -> tuple[Any, ...] | None:
     """Return a port camera's particle projection in its render's pixels (export's port_view)."""
     if camera.port is None:
         return None
+    from uw_dataset.config.sensors import pinhole_intrinsics
     from uw_dataset.core.port import project, water_field
     size = camera.render_resolution
-    focal = camera.intrinsics[0]
-    intrinsics = (focal, focal, (size[0] - 1) / 2.0, (size[1] - 1) / 2.0)
+    intrinsics = pinhole_intrinsics(camera.lens_mm, camera.render_sensor_width_mm, size)
     return (functools.partial(project, camera.port, intrinsics),
             *water_field(camera.port, intrinsics, size))
 

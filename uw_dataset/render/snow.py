@@ -31,7 +31,7 @@ from uw_dataset.render.job import MarineSnow
 
 __all__ = ['CELL_M', 'SHAPES', 'INNER_RADIUS_FRACTION', 'MAX_PER_CELL', 'Particles',
            'particles_in_frustum', 'visible_particles', 'cell_particles', 'particle_ids',
-           'through_frustum']
+           'camera_frustum']
 
 CELL_M = 1.0
 MAX_PER_CELL = 2 ** 15 - 1            # ids give the index in a cell 15 bits
@@ -157,14 +157,20 @@ def particles_in_frustum(field: MarineSnow, t_s: float, position_m, rotation_wor
     return every.select(inside)
 
 
-def through_frustum(through: tuple[Any, ...]) -> tuple[tuple[float, float], float]:
-    """Return the frustum tangents and near limit of a camera behind a port.
+def camera_frustum(focal_px: float, size_px: tuple[int, int],
+                   water: tuple[tuple[float, float], float] | None = None
+                   ) -> tuple[tuple[float, float], float]:
+    """Return the half-field tangents and near limit (m) a camera's particles come from.
 
-    ``through`` ends with core/port.py ``water_field``'s (tangents, reach). The water
-    field's tangents with 10 % to spare (its rays start centimetres off the
-    entrance pupil) and the port's reach plus 5 mm.
+    A pinhole: its image's field, 2 cm. Behind a port, ``water`` is core/port.py
+    ``water_field``'s (tangents, reach): the water field's tangents with 10 % to spare
+    (its rays start centimetres off the entrance pupil) and the reach plus 5 mm
+    (nothing in the housing).
     """
-    (tx, ty), reach_m = through[-2:]
+    if water is None:
+        width, height = size_px
+        return (width / 2.0 / focal_px, height / 2.0 / focal_px), 0.02
+    (tx, ty), reach_m = water
     return (1.1 * tx, 1.1 * ty), reach_m + 0.005
 
 
@@ -192,9 +198,8 @@ def visible_particles(field: MarineSnow, t_s: float, position_m, rotation_world_
         (the particles, (N, 3) their pixel u, v and z-depth in metres).
     """
     width, height = size_px
-    tan_half, near_m = (width / 2.0 / focal_px, height / 2.0 / focal_px), 0.02
-    if through is not None:
-        tan_half, near_m = through_frustum(through)
+    tan_half, near_m = camera_frustum(focal_px, size_px,
+                                      None if through is None else through[1:])
     near = particles_in_frustum(field, t_s, position_m, rotation_world_optical, tan_half,
                                 near_m=near_m, focal_px=focal_px,
                                 min_diameter_px=min_diameter_px)

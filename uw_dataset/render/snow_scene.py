@@ -19,7 +19,7 @@ from typing import Any, Iterator
 import numpy as np
 
 from uw_dataset.render.job import Camera, Frame, MarineSnow
-from uw_dataset.render.snow import SHAPES, Particles, particles_in_frustum
+from uw_dataset.render.snow import SHAPES, Particles, camera_frustum, particles_in_frustum
 
 __all__ = ['SNOW_PASS_INDEX', 'add_snow', 'named_attribute', 'place_snow', 'snow_hidden']
 
@@ -87,16 +87,13 @@ def add_snow(scene, spec: MarineSnow):
 
 
 def place_snow(obj, spec: MarineSnow, frame: Frame, camera: Camera,
-               frustum: tuple[tuple[float, float], float] | None = None) -> Particles:
+               water: tuple[tuple[float, float], float] | None = None) -> Particles:
     """Rewrite the snow object with the particles near this frame's camera; returns them.
 
-    ``frustum``: (half-field tangents, near limit in m) of a camera behind a port (the
-    water's field, nothing in the housing: render/snow.py ``through_frustum``).
+    ``water``: a camera behind a port, its water field (render/snow.py ``camera_frustum``).
     """
     focal_px = camera.focal_px
-    tan_half, near_m = (camera.width / 2.0 / focal_px, camera.height / 2.0 / focal_px), 0.02
-    if frustum is not None:
-        tan_half, near_m = frustum
+    tan_half, near_m = camera_frustum(focal_px, (camera.width, camera.height), water)
     particles = particles_in_frustum(spec, frame.stamp_ns * 1e-9, frame.position_m,
                                      frame.rotation_world_optical, tan_half, near_m=near_m,
                                      focal_px=focal_px)

@@ -273,6 +273,25 @@ def _uniform_light(scene, strength: float = 1.0, samples: int | None = None):
             lamp.hide_render = False
 
 
+@dataclasses.dataclass(frozen=True)
+class _PortRays:
+    """A port camera's pixel-centre water rays and water field (core/port.py), per job."""
+
+    origins: np.ndarray             # (H, W, 3), optical frame
+    directions: np.ndarray
+    water: tuple[tuple[float, float], float]    # half-field tangents, reach (m)
+
+
+def _port_rays(optics: Any) -> _PortRays:
+    """Trace a job camera's pixel centres through its port (once per camera and job)."""
+    from uw_dataset.config.sensors import pinhole_intrinsics
+    from uw_dataset.core.port import pixel_rays, water_field
+    from uw_dataset.render.port_scene import port_of
+    port, size = port_of(optics.port), (optics.width, optics.height)
+    intrinsics = pinhole_intrinsics(optics.lens_mm, optics.sensor_width_mm, size)
+    return _PortRays(*pixel_rays(port, intrinsics, size), water_field(port, intrinsics, size))
+
+
 @dataclasses.dataclass
 class _Loaded:
     """A job's scene as loaded: cameras, lamps and the marine snow object (or None)."""
@@ -284,6 +303,8 @@ class _Loaded:
     snow: Any = None
     vegetation: list[tuple[Any, Any]] = dataclasses.field(default_factory=list)  # obj, Blades
     ports: dict[str, list[Any]] = dataclasses.field(default_factory=dict)   # camera: glass
+    # camera behind a port: its pixels' water rays (optical frame) and water field
+    port_rays: dict[str, _PortRays] = dataclasses.field(default_factory=dict)
 
 
 def _render_snow(loaded: _Loaded, frame: Frame, files: dict[str, Path]) -> list[str]:
@@ -360,8 +381,9 @@ def _render_frame(loaded: _Loaded, frame: Frame, files: dict[str, Path]) -> floa
     for obj, blades in loaded.vegetation:   # every image of the frame sees this stamp's sway
         sway(obj, blades, frame.stamp_ns * 1e-9)
     if loaded.snow is not None and loaded.job.snow is not None:
-        optics = loaded.job.cameras[frame.camera]
-        place_snow(loaded.snow, loaded.job.snow, frame, optics, _snow_frustum(optics))
+        rays = loaded.port_rays.get(frame.camera)
+        place_snow(loaded.snow, loaded.job.snow, frame, loaded.job.cameras[frame.camera],
+                   None if rays is None else rays.water)
         timed('snow')
     shutter = loaded.job.cameras[frame.camera].shutter
     with moving_exposure(scene, frame, shutter, cam_obj, lamps):   # blur: A, F, G and B
@@ -395,31 +417,21 @@ def _render_frame(loaded: _Loaded, frame: Frame, files: dict[str, Path]) -> floa
     return seconds
 
 
-def _port_intrinsics(optics: Any) -> tuple[float, float, float, float]:
-    """Return the pinhole behind a job camera's port (principal point at the image centre)."""
-    focal = optics.focal_px
-    return (focal, focal, (optics.width - 1) / 2.0, (optics.height - 1) / 2.0)
-
-
 def _port_casts(loaded: _Loaded, frame: Frame) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Cast the camera's rays through its port (exact): positions, normals, pass indices.
 
     What the render shows at the time (the snow in or hidden) is what the rays hit.
     """
-    from uw_dataset.core.port import pixel_rays
     from uw_dataset.render.ground_truth import cast_first_hits
-    from uw_dataset.render.port_scene import port_of
-    optics = loaded.job.cameras[frame.camera]
-    origins, directions = pixel_rays(port_of(optics.port), _port_intrinsics(optics),
-                                     (optics.width, optics.height))
+    rays = loaded.port_rays[frame.camera]
     rotation, position = np.array(frame.rotation_world_optical), np.array(frame.position_m)
     for obj in loaded.ports.get(frame.camera, []):   # the rays start outside the glass
         obj.hide_viewport = True
     try:
         import bpy
         bpy.context.view_layer.update()
-        return cast_first_hits(loaded.scene, origins @ rotation.T + position,
-                               directions @ rotation.T)
+        return cast_first_hits(loaded.scene, rays.origins @ rotation.T + position,
+                               rays.directions @ rotation.T)
     finally:
         for obj in loaded.ports.get(frame.camera, []):
             obj.hide_viewport = False
@@ -434,13 +446,10 @@ def _port_shadow(loaded: _Loaded, frame: Frame, positions: np.ndarray) -> np.nda
     (ground_truth.render_shadow_mask); each pixel takes the value of the pinhole pixel
     nearest to where its hit point projects. NaN where there is no hit.
     """
-    from uw_dataset.core.port import water_field
     from uw_dataset.render.ground_truth import render_shadow_mask
-    from uw_dataset.render.port_scene import port_of
     optics, scene = loaded.job.cameras[frame.camera], loaded.scene
     camera = loaded.cams[frame.camera].data
-    (tx, ty), _ = water_field(port_of(optics.port), _port_intrinsics(optics),
-                              (optics.width, optics.height))
+    (tx, ty), _ = loaded.port_rays[frame.camera].water
     focal = optics.focal_px
     width = max(optics.width, 2 * math.ceil(focal * tx) + 2)
     height = max(optics.height, 2 * math.ceil(focal * ty) + 2)
@@ -465,17 +474,6 @@ def _port_shadow(loaded: _Loaded, frame: Frame, positions: np.ndarray) -> np.nda
     out = np.full(positions.shape[:2], np.nan, dtype=np.float32)
     out[seen] = mask[row[seen].astype(int), col[seen].astype(int)]
     return out
-
-
-def _snow_frustum(optics: Any) -> tuple[tuple[float, float], float] | None:
-    """Return a port camera's particle frustum (tangents, near limit); None without a port."""
-    if optics.port is None:
-        return None
-    from uw_dataset.core.port import water_field
-    from uw_dataset.render.port_scene import port_of
-    from uw_dataset.render.snow import through_frustum
-    return through_frustum(water_field(port_of(optics.port), _port_intrinsics(optics),
-                                       (optics.width, optics.height)))
 
 
 def _open_job(job_path: Path) -> _Loaded:
@@ -514,7 +512,8 @@ def _open_job(job_path: Path) -> _Loaded:
                 stale.unlink(missing_ok=True)
     snow = add_snow(scene, job.snow) if job.snow is not None else None
     return _Loaded(job, scene, cams, lamps, snow, _vegetation(scene, Path(job.scene_blend)),
-                   ports)
+                   ports, {name: _port_rays(optics) for name, optics in job.cameras.items()
+                           if optics.port is not None})
 
 
 def _vegetation(scene: Any, blend: Path) -> list[tuple[Any, Any]]:
