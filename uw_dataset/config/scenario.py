@@ -25,13 +25,14 @@ from uw_dataset.config.scene import SceneConfig, parse_scene, scene_to_dict
 from uw_dataset.config.sensors import (ALPHABET, EnvironmentConfig, SensorsConfig,
                                        environment_to_dict, parse_environment, parse_sensors,
                                        sensors_to_dict)
+from uw_dataset.config.yaml_loader import load_yaml_file
 from uw_dataset.base.timebase import divides
 from uw_dataset.errors import ConfigError
 
 __all__ = [
     'Scenario', 'SequenceConfig', 'RatesConfig', 'VehicleConfig', 'ControllerConfig',
     'Waypoint', 'WaypointsConfig', 'VehicleSpec', 'load_scenario', 'parse_scenario',
-    'scenario_to_dict', 'dump_scenario_yaml', 'dump_flow_yaml',
+    'scenario_to_dict', 'dump_scenario_yaml', 'dump_flow_yaml', 'load_yaml_file',
 ]
 
 SEQUENCE_ID_PATTERN = re.compile(r'^[0-9a-zA-Z]{2}$')
@@ -338,45 +339,6 @@ def parse_scenario(data: object, source: str = '<scenario>') -> Scenario:
     if steps < 1.0 or not math.isfinite(steps):
         raise ConfigError(f'{source}: sequence.duration_s: shorter than one simulation step')
     return scenario
-
-
-class _UniqueKeyLoader(yaml.SafeLoader):
-    """SafeLoader that refuses duplicate keys (a silent override is a typo)."""
-
-
-def _construct_mapping(loader: _UniqueKeyLoader, node: yaml.MappingNode,
-                       deep: bool = False) -> dict:
-    mapping: dict = {}
-    for key_node, value_node in node.value:
-        key = loader.construct_object(key_node, deep=deep)
-        if key in mapping:
-            mark = key_node.start_mark
-            raise yaml.constructor.ConstructorError(
-                None, None, f'duplicate key {key!r}', mark)
-        mapping[key] = loader.construct_object(value_node, deep=deep)
-    return mapping
-
-
-_UniqueKeyLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG,
-                                 _construct_mapping)
-
-
-def load_yaml_file(path: str | Path) -> object:
-    """Read a YAML file, turning I/O and syntax errors into one-line ConfigErrors."""
-    path = Path(path)
-    try:
-        text = path.read_text(encoding='utf-8')
-    except FileNotFoundError:
-        raise ConfigError(f'{path}: no such file') from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ConfigError(f'{path}: cannot read: {exc}') from None
-    try:
-        return yaml.load(text, Loader=_UniqueKeyLoader)  # noqa: S506 (safe loader subclass)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, 'problem_mark', None)
-        problem = getattr(exc, 'problem', None) or str(exc).splitlines()[0]
-        where = f'line {mark.line + 1}, column {mark.column + 1}: ' if mark else ''
-        raise ConfigError(f'{path}: malformed YAML: {where}{problem}') from None
 
 
 def load_scenario(path: str | Path) -> Scenario:

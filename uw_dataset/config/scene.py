@@ -57,6 +57,7 @@ import os
 from pathlib import Path
 from typing import Any
 
+from uw_dataset.config.mesh_header import check_ply_header
 from uw_dataset.config.reader import REQUIRED, Section
 from uw_dataset.config.vegetation import VegetationConfig, parse_vegetation
 
@@ -347,13 +348,18 @@ def _parse_mesh(sec: Section) -> TerrainMesh:
         with open(resolved, 'rb') as stream:
             if not stream.read(1):
                 raise sec.error(f'{resolved}: empty file', 'path')
-            if os.fstat(stream.fileno()).st_size > MAX_MESH_BYTES:
+            size = os.fstat(stream.fileno()).st_size
+            if size > MAX_MESH_BYTES:
                 raise sec.error(f'{resolved}: larger than {MAX_MESH_BYTES // 2 ** 30} GiB '
                                 '(the terrain mesh size limit)', 'path')
+        if resolved.suffix.lower() == '.ply':
+            check_ply_header(resolved, size)
     except FileNotFoundError:
         raise sec.error(f'{resolved}: no such mesh file', 'path') from None
     except OSError as exc:
         raise sec.error(f'{resolved}: cannot read: {exc.strerror}', 'path') from None
+    except ValueError as exc:
+        raise sec.error(f'{resolved}: {exc}', 'path') from None
     mesh = TerrainMesh(path=str(resolved.resolve()),
                        scale=sec.vector('scale', 3, (1.0, 1.0, 1.0), exclusive_minimum=0.0),
                        rotation_rpy_rad=sec.vector('rotation_rpy_rad', 3, (0.0, 0.0, 0.0)),

@@ -509,7 +509,7 @@ def keys() -> dict[str, Key]:
     found: dict[str, Key] = {}
     with tempfile.TemporaryDirectory() as tmp:
         mesh = Path(tmp) / 'mesh.ply'
-        mesh.write_bytes(b'ply\n')
+        mesh.write_bytes(b'ply\nformat ascii 1.0\nelement vertex 0\nend_header\n')
         with recording() as record:        # defaults: those of the first (preset-free) read
             for doc in _coverage_documents(mesh):
                 parse_scenario(copy.deepcopy(doc), '<schema>')

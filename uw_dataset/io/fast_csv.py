@@ -287,9 +287,13 @@ def read_table_file(path: Path, columns: int, *, header: str | None = None) -> n
     """
     from uw_dataset.errors import DatasetError
 
+    from uw_dataset.base.untrusted import DATA_FILE_LIMITS
     path = Path(path)
     if not path.exists():
         raise DatasetError(f'{path}: missing')
+    if path.stat().st_size > DATA_FILE_LIMITS.max_bytes:
+        raise DatasetError(f'{path}: past the input limits: larger than '
+                           f'{DATA_FILE_LIMITS.max_bytes // 2 ** 30} GiB')
     fast = _read_fast(path, columns, header)
     if fast is not None:
         return fast

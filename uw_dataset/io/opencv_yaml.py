@@ -8,16 +8,18 @@ not accept; :func:`read_opencv_yaml` strips it before parsing.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Sequence
 
 import numpy as np
-import yaml
-
+from uw_dataset.base.untrusted import SCENARIO_LIMITS, LimitError, read_text_limited
+from uw_dataset.config.yaml_loader import load_yaml_text
 from uw_dataset.errors import DatasetError
 from uw_dataset.io.output import atomic_write_text
 
-__all__ = ['write_opencv_yaml', 'read_opencv_yaml', 'matrix_node', 'node_matrix']
+__all__ = ['write_opencv_yaml', 'read_opencv_yaml', 'matrix_node', 'node_matrix',
+           'OpenCvMatrix']
 
 
 def _scalar(value: Any) -> str:
@@ -52,7 +54,25 @@ def node_matrix(node: Any) -> np.ndarray:
     return np.array(node['data'], dtype=float).reshape(int(node['rows']), int(node['cols']))
 
 
+@dataclass(frozen=True)
+class OpenCvMatrix:
+    """A matrix written as OpenCV's ``!!opencv-matrix`` (rows, cols, dt, row-major data)."""
+
+    matrix: np.ndarray
+    dt: str = 'd'                       # OpenCV's element type: d double, f float
+
+
 def _emit(key: str, value: Any, indent: str) -> list[str]:
+    if isinstance(value, OpenCvMatrix):
+        rows, cols = value.matrix.shape
+        data = ', '.join(_scalar(float(v)) for v in value.matrix.ravel())
+        return [f'{indent}{key}: !!opencv-matrix', f'{indent}   rows: {rows}',
+                f'{indent}   cols: {cols}', f'{indent}   dt: {value.dt}',
+                f'{indent}   data: [{data}]']
+    if isinstance(value, (list, tuple)) and value and \
+            all(isinstance(row, (list, tuple)) for row in value):
+        return [f'{indent}{key}:'] + [f'{indent}  - [' + ', '.join(_scalar(v) for v in row)
+                                      + ']' for row in value]
     if isinstance(value, dict):
         lines = [f'{indent}{key}:']
         for sub_key, sub_value in value.items():
@@ -75,20 +95,24 @@ def write_opencv_yaml(path: Path, fields: Sequence[tuple[str, Any, str]]) -> Non
 
 
 def read_opencv_yaml(path: Path) -> dict[str, Any]:
-    """Parse a file written by :func:`write_opencv_yaml` (or EuRoC's own)."""
+    """Parse a file written by :func:`write_opencv_yaml` (or EuRoC's own).
+
+    Read within the scenario file's input limits (base/untrusted.py).
+    """
     path = Path(path)
     try:
-        text = path.read_text(encoding='utf-8')
+        text = read_text_limited(path, SCENARIO_LIMITS.max_bytes)
     except FileNotFoundError:
         raise DatasetError(f'{path}: no such file') from None
     except UnicodeDecodeError:
         raise DatasetError(f'{path}: not UTF-8 text') from None
+    except LimitError as exc:
+        raise DatasetError(f'{path}: past the input limits: {exc}') from None
+    except OSError as exc:
+        raise DatasetError(f'{path}: cannot read: {exc.strerror or exc}') from None
     if text.startswith('%YAML:'):
         text = text.split('\n', 1)[1] if '\n' in text else ''
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        raise DatasetError(f'{path}: malformed YAML: {str(exc).splitlines()[0]}') from None
+    data = load_yaml_text(text, str(path), SCENARIO_LIMITS, DatasetError)
     if not isinstance(data, dict):
         raise DatasetError(f'{path}: expected a mapping')
     return data

@@ -9,6 +9,8 @@ magnetometer at its own; each publishes its configured and its ``_clean`` stream
 """
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from uw_dataset.core.noise import ImuNoiseStream, VectorNoiseStream, quantise, sensor_rng
@@ -43,11 +45,13 @@ class ImuSimulator(StateFollower):
                                       f'{self.prefix}/{cfg.name}', self.sensor_qos), noisy,
                 self.create_publisher(f.cls('sensor_msgs/msg/Imu'),
                                       f'{self.prefix}/{cfg.name}_clean', self.sensor_qos), clean))
-        self._mags = [(cfg, VectorNoiseStream(cfg.rate_hz, cfg.noise_density_t, cfg.random_walk_t,
-                                              np.array(cfg.hard_iron_t), sensor_rng(
-                                                  self.scenario.seed, self.spec.id, cfg.name)),
-                       *self._mag_pair(cfg))
-                      for cfg in self.spec.sensors.magnetometers]
+        # (config, noise, publisher, message, clean publisher, clean message) per sensor
+        self._mags: list[tuple[Any, ...]] = [
+            (cfg, VectorNoiseStream(cfg.rate_hz, cfg.noise_density_t, cfg.random_walk_t,
+                                    np.array(cfg.hard_iron_t),
+                                    sensor_rng(self.scenario.seed, self.spec.id, cfg.name)),
+             *self._mag_pair(cfg))
+            for cfg in self.spec.sensors.magnetometers]
 
     def _mag_pair(self, cfg) -> tuple:
         """Return (publisher, kept message) of a magnetometer's configured and clean stream."""

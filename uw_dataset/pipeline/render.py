@@ -15,7 +15,6 @@ from __future__ import annotations
 import dataclasses
 import functools
 import hashlib
-import json
 import logging
 import shutil
 from dataclasses import dataclass, field
@@ -24,6 +23,7 @@ from typing import Any, Callable
 
 import numpy as np
 
+from uw_dataset.base.untrusted import JOB_LIMITS, load_json_file
 from uw_dataset.config.scenario import Scenario, VehicleSpec
 from uw_dataset.config.sensors import CameraConfig
 from uw_dataset.core.camera_sensor import CameraSensor
@@ -229,9 +229,10 @@ def _claim_render_dir(layout: DatasetLayout, job: RenderJob, *, overwrite: bool,
     """Keep the frames of this job, discard (overwrite) or refuse those of another."""
     if layout.render_job.exists():
         try:
-            old = json.loads(layout.render_job.read_text()).get('fingerprint')
-        except ValueError:
-            old = None
+            data = load_json_file(layout.render_job, JOB_LIMITS)
+        except (OSError, ValueError):          # damaged: not this job's, as any other
+            data = None
+        old = data.get('fingerprint') if isinstance(data, dict) else None
         if old != job.fingerprint:
             if not overwrite:
                 raise OutputError(f'{layout.render}: holds frames rendered for another '

@@ -26,6 +26,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Union
 
+from uw_dataset.base.untrusted import JOB_LIMITS, LimitError, check_json_shape, load_json_file
+
 __all__ = ['JOB_VERSION', 'JobError', 'Camera', 'Shutter', 'Light', 'ImagePlane', 'Frame',
            'MotionKey', 'Settings',
            'MarineSnow', 'SNOW_KINDS',
@@ -246,9 +248,13 @@ class RenderJob:
     def load(cls, path: Path) -> RenderJob:
         """Read a job file."""
         try:
-            data = json.loads(Path(path).read_text())
+            data = load_json_file(Path(path), JOB_LIMITS)
         except FileNotFoundError:
             raise JobError(f'{path}: no such job file') from None
+        except LimitError as exc:
+            raise JobError(f'{path}: past the input limits: {exc}') from None
+        except OSError as exc:
+            raise JobError(f'{path}: cannot read: {exc.strerror or exc}') from None
         except ValueError as exc:
             raise JobError(f'{path}: malformed JSON: {exc}') from None
         return cls.from_dict(data, str(path))
@@ -291,8 +297,8 @@ class SceneJob:
     def load(cls, path: Path) -> SceneJob:
         """Read a scene job file."""
         try:
-            data = json.loads(Path(path).read_text())
-        except (OSError, ValueError) as exc:
+            data = load_json_file(Path(path), JOB_LIMITS)
+        except (OSError, ValueError) as exc:      # LimitError is a ValueError
             raise JobError(f'{path}: cannot read job: {exc}') from None
         job = _parse(cls, data, str(path))
         if job.version != JOB_VERSION:
@@ -311,10 +317,14 @@ def setting_from_text(text: str) -> tuple[str, Any]:
     known = {f.name: f for f in dataclasses.fields(Settings)}
     if not sep or name not in known or name in _ALWAYS:
         settable = sorted(set(known) - set(_ALWAYS))
-        raise JobError(f'--set {text}: expected NAME=VALUE with NAME one of '
+        shown = text if len(text) <= 80 else text[:80] + '...'
+        raise JobError(f'--set {shown}: expected NAME=VALUE with NAME one of '
                        f'{", ".join(settable)}')
     try:
+        check_json_shape(raw, JOB_LIMITS)
         value = json.loads(raw)
+    except LimitError as exc:
+        raise JobError(f'--set {name}: past the input limits: {exc}') from None
     except ValueError:
         value = raw                         # a bare word: a string
     hints = typing.get_type_hints(Settings)
@@ -352,7 +362,7 @@ class FrameRecord:
     def read(cls, path: Path) -> FrameRecord | None:
         """Return the record at ``path``, or None where it is missing or unreadable."""
         try:
-            return _parse(cls, json.loads(Path(path).read_text()), str(path))
+            return _parse(cls, load_json_file(Path(path), JOB_LIMITS), str(path))
         except (OSError, ValueError):
             return None
 
@@ -363,7 +373,7 @@ def is_done(files: dict[str, Path]) -> bool:
     Only the record's ``files`` matter here (records of older versions count too).
     """
     try:
-        record = json.loads(files['done'].read_text())
+        record = load_json_file(files['done'], JOB_LIMITS)
     except (OSError, ValueError):
         return False
     listed = record.get('files', []) if isinstance(record, dict) else None

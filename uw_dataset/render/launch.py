@@ -75,8 +75,9 @@ def run_blender(module: str, job_path: Path, blender: str | os.PathLike | None,
     SIGTERM exits with 143 (128 + SIGTERM), as the signal would have without us.
     """
     cmd, env = blender_module_command(module, [str(job_path)], blender)
+    # errors='replace': Blender's importers echo a user's file's bytes in their warnings
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            env=env, bufsize=1)
+                            errors='replace', env=env, bufsize=1)
     tail: collections.deque[str] = collections.deque(maxlen=stderr_lines)
     ours: collections.deque[str] = collections.deque(maxlen=1)
 
@@ -108,4 +109,7 @@ def run_blender(module: str, job_path: Path, blender: str | os.PathLike | None,
         raise KeyboardInterrupt
     if code != 0:
         lines = [x for x in tail if x.strip()]
-        raise BlenderFailed(code, (list(ours) or lines or [f'exit code {code}'])[-1])
+        last = (list(ours) or lines or [f'exit code {code}'])[-1]
+        if code < 0 and not ours:               # killed by a signal: Blender itself crashed
+            last = f'Blender crashed ({signal.Signals(-code).name}); its last line: {last.strip()}'
+        raise BlenderFailed(code, last)

@@ -486,7 +486,13 @@ def _open_job(job_path: Path) -> _Loaded:
     job = _load_job(job_path)
     # a user's .blend is untrusted: no registered text blocks, no Python driver expressions
     bpy.context.preferences.filepaths.use_scripts_auto_execute = False
-    bpy.ops.wm.open_mainfile(filepath=str(job.scene_blend), load_ui=False, use_scripts=False)
+    try:
+        bpy.ops.wm.open_mainfile(filepath=str(job.scene_blend), load_ui=False,
+                                 use_scripts=False)
+    except RuntimeError as exc:                 # not a .blend, or a damaged one
+        reason = ' '.join(str(exc).replace('Error: ', '').split())
+        raise JobError(f'{job.scene_blend}: cannot open as a Blender scene: {reason}') \
+            from None
     scene = bpy.context.scene
     _configure(scene, job.settings)
     _add_objects(scene, job.objects)

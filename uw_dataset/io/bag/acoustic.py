@@ -17,6 +17,8 @@ from typing import Any, Callable, Iterator
 
 import numpy as np
 
+from uw_dataset.base.naming import PLAIN_NAME
+from uw_dataset.base.untrusted import read_data_csv
 from uw_dataset.io.bag import messages as rm
 from uw_dataset.io.bag.marine import ACOUSTIC_FROM_SONAR
 from uw_dataset.io.opencv_yaml import node_matrix
@@ -165,9 +167,12 @@ def sonar_items(f: rm.MessageFactory, folder: Any, doc: dict, topic: str, frame:
                 order: int) -> Iterator[_Item]:
     """Return the ProjectedSonarImage stream of a sonar folder (its frame: ``frame``)."""
     geometry = sonar_geometry(f, doc)
-    lines = (folder / 'data.csv').read_text().splitlines()[1:]
+    lines = read_data_csv(folder / 'data.csv').splitlines()[1:]
     for line in lines:
         stamp, name = line.split(',')
+        if not PLAIN_NAME.fullmatch(name):          # never read a file outside data/
+            raise ValueError(f'{folder / "data.csv"}: {name[:40]!r} is not a plain file name '
+                             'in data/')
         path = folder / 'data' / name
         if path.exists():
             yield (int(stamp), order, topic, functools.partial(

@@ -28,6 +28,7 @@ import numpy as np
 
 from uw_dataset.base.naming import MAV_GLOB, PLAIN_NAME
 from uw_dataset.base.rotations import quaternion_wxyz_matrix
+from uw_dataset.base.untrusted import read_data_csv
 from uw_dataset.errors import ConfigError, DatasetError
 from uw_dataset.io.bag import messages as rm
 from uw_dataset.io.bag.writer import LATCHED_QOS, SENSOR_QOS, BagWriter
@@ -248,7 +249,7 @@ ENCODING_OF_FOLDER = {'bayer': 'bayer_rggb16'}       # the sensor's RAW (core/ca
 def _camera_streams(f: rm.RosbagsFactory, veh: _Vehicle, cam: str,
                     order: int) -> tuple[list[Iterator[_Item]], list[dict]]:
     doc = read_opencv_yaml(veh.mav / cam / 'sensor.yaml')
-    lines = (veh.mav / cam / 'data.csv').read_text().splitlines()
+    lines = read_data_csv(veh.mav / cam / 'data.csv').splitlines()
     entries = []
     for number, line in enumerate(lines, start=1):
         if not line.strip() or line.startswith('#'):
