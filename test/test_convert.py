@@ -36,6 +36,38 @@ def test_ros1_bag_is_read_by_evo(bag, tmp_path):
     np.testing.assert_allclose(traj.timestamps, tum[:, 0], atol=1e-9)
 
 
+# ROS 1's own md5 of the types rosbags' Noetic store lacks (tf2_msgs' generated
+# TFMessage._md5sum, as Debian's python3-tf2-msgs prints it)
+ROS1_MD5 = {'tf2_msgs/msg/TFMessage': '94810edda583a504dfda3829e70d7eec'}
+
+
+def test_ros1_bag_has_ros1_noetic_types_and_field_names(bag, tmp_path):
+    """A ROS 1 subscriber drops a connection whose md5 is not ROS 1's (CameraInfo's d/D)."""
+    from rosbags.rosbag1 import Reader
+    from rosbags.typesys import Stores, get_typestore
+    noetic = get_typestore(Stores.ROS1_NOETIC)
+    dst = tmp_path / 'seq.bag'
+    assert main(['-q', 'convert', str(bag / 'bag'), str(dst)]) == 0
+    with Reader(dst) as reader:
+        types = {c.msgtype for c in reader.connections}
+        assert {'sensor_msgs/msg/CameraInfo', 'sensor_msgs/msg/Imu',
+                'tf2_msgs/msg/TFMessage'} <= types, types
+        for conn in reader.connections:
+            if conn.msgtype in noetic.fielddefs:
+                msgdef, md5 = noetic.generate_msgdef(conn.msgtype, ros_version=1)
+                assert (conn.msgdef.data, conn.digest) == (msgdef, md5), conn.topic
+            else:
+                assert conn.digest == ROS1_MD5[conn.msgtype], conn.topic
+        assert {c.topic: c.ext.latching for c in reader.connections}['/tf_static'] == 1
+        info = [c for c in reader.connections if c.topic == '/cam0/camera_info'][0]
+        _, _, raw = next(reader.messages(connections=[info]))
+    msg = noetic.deserialize_ros1(raw, 'sensor_msgs/msg/CameraInfo')
+    sensor = (bag / 'mav0' / 'cam0' / 'sensor.yaml').read_text()
+    fu = float(sensor.split('intrinsics: [')[1].split(',')[0])
+    assert msg.K[0] == msg.P[0] == fu and msg.K[8] == 1.0 and msg.R[0] == 1.0
+    assert len(msg.D) == 5 and msg.header.frame_id == 'cam0_optical'
+
+
 def test_bag_to_euroc_and_back(bag, tmp_path):
     euroc = tmp_path / 'euroc'
     assert main(['-q', 'convert', str(bag / 'bag'), str(euroc)]) == 0

@@ -42,7 +42,7 @@ from uw_dataset.io.opencv_yaml import matrix_node
 from uw_dataset.io.images import KITTI_DEPTH_SCALE, depth_to_kitti
 from uw_dataset.pipeline.layout import DatasetLayout
 
-__all__ = ['convert', 'bag_to_euroc', 'bag_to_ros1', 'parse_renames']
+__all__ = ['convert', 'bag_to_euroc', 'bag_to_ros1', 'ros1_typestore', 'parse_renames']
 
 LOG = logging.getLogger(__name__)
 
@@ -59,19 +59,38 @@ def parse_renames(items: list[str] | None) -> dict[str, str]:
     return out
 
 
+def ros1_typestore() -> Any:
+    """ROS 1 Noetic's message types, the destination of :func:`bag_to_ros1`.
+
+    A ROS 1 subscriber accepts a connection only if its md5 is ROS 1's: the ROS 2
+    definitions differ for some types (CameraInfo's ``d k r p`` are ``D K R P`` in ROS 1),
+    so every type Noetic knows is written with Noetic's definition and the messages are
+    converted field by field (rosbags matches renamed fields by type, in order); a type
+    Noetic lacks (tf2_msgs, marine_acoustic_msgs) is copied from the bag in ROS 1 form.
+    """
+    from rosbags.typesys import Stores, get_typestore
+    return get_typestore(Stores.ROS1_NOETIC)
+
+
 def bag_to_ros1(src: Path, dst: Path, *, select: list[str] | None = None) -> None:
-    """Convert a rosbag2 bag into a ROS 1 ``.bag`` file with rosbags."""
+    """Convert a rosbag2 bag into a ROS 1 ``.bag`` file with ROS 1 Noetic's message types."""
+    import contextlib
+    import io
+
     from rosbags.convert import convert as rosbags_convert
     from rosbags.highlevel import AnyReader
 
     with AnyReader([src]) as reader:
         check_topics({c.topic for c in reader.connections}, select, {}, 'the bag')
-    # rosbags takes dst_version None (its newest) though its annotation says int
-    rosbags_convert([Path(src)], Path(dst), dst_storage='sqlite3',
-                    dst_version=None,  # type: ignore[arg-type]
-                    compress=None, compress_mode='file', default_typestore=None,
-                    typestore=None, exclude_topics=[], include_topics=list(select or []),
-                    exclude_msgtypes=[], include_msgtypes=[])
+    # rosbags takes dst_version None (its newest) though its annotation says int; it
+    # prints each type it migrates ("Msgtype will be migrated: ...") on stdout
+    with contextlib.redirect_stdout(io.StringIO()):
+        rosbags_convert([Path(src)], Path(dst), dst_storage='sqlite3',
+                        dst_version=None,  # type: ignore[arg-type]
+                        compress=None, compress_mode='file', default_typestore=None,
+                        typestore=ros1_typestore(), exclude_topics=[],
+                        include_topics=list(select or []),
+                        exclude_msgtypes=[], include_msgtypes=[])
 
 
 def _columns(stamps: list[int], rows: list) -> tuple[np.ndarray, np.ndarray]:
