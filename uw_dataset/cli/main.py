@@ -183,6 +183,21 @@ def _add_benchmark_commands(sub: Any) -> None:
                      help='reconstruct OUT and every OUT/variants/<name>; prints the table')
 
 
+def _add_estimator_command(sub: Any) -> None:
+    from uw_dataset.pipeline.estimator_config import STACKS
+    est = sub.add_parser('estimator-config', help='write a VIO stack\'s calibration and '
+                                                  'settings files from a dataset\'s sensors')
+    est.add_argument('out', type=Path, help='dataset folder (or an EuRoC folder with mav0/)')
+    est.add_argument('--for', dest='stack', required=True, choices=STACKS,
+                     help='the stack whose files to write')
+    est.add_argument('-o', '--output', type=Path, metavar='DIR',
+                     help='folder for the files (default OUT/estimators/STACK)')
+    est.add_argument('--vehicle', default='0', metavar='ID', help='vehicle id (default 0)')
+    est.add_argument('--noise-scale', type=float, default=1.0, metavar='X',
+                     help='multiply every IMU noise figure by X (default 1: the true model)')
+    est.add_argument('--overwrite', action='store_true', help='replace an existing DIR')
+
+
 def _add_render_commands(sub: Any) -> None:
     """scene, render, generate."""
     ren = sub.add_parser('render', help='render every camera frame of a simulated dataset in '
@@ -280,6 +295,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest='command', required=True, metavar='COMMAND')
     _add_dataset_commands(sub)
     _add_render_commands(sub)
+    _add_estimator_command(sub)
     _add_benchmark_commands(sub)
     _add_live_command(sub)
     return parser
@@ -382,6 +398,11 @@ def _dispatch(args: argparse.Namespace) -> int:  # noqa: C901 - one branch per c
         sys.stdout.write(f'{build_marine_msgs(args.prefix)}\n')
     elif args.command in ('evaluate', 'reconstruct'):
         return _dispatch_benchmark(args)
+    elif args.command == 'estimator-config':
+        from uw_dataset.pipeline.estimator_config import estimator_config
+        for path in estimator_config(args.out, args.stack, args.output, vehicle=args.vehicle,
+                                     noise_scale=args.noise_scale, overwrite=args.overwrite):
+            sys.stdout.write(f'{path}\n')
     elif args.command == 'check':
         from uw_dataset.config.scenario import dump_scenario_yaml, load_scenario
         from uw_dataset.core.system import build_systems

@@ -22,6 +22,7 @@ Standard library and ``uw_dataset.base`` only, so any layer above ``io`` may imp
     OUT/plots/  OUT/report/      PNG plots; report.md
     OUT/evaluation/              scores of trajectory estimates (``evaluate``)
     OUT/reconstruction/          COLMAP models of the images, scored (``reconstruct``)
+    OUT/estimators/<stack>/      a VIO stack's calibration and settings (``estimator-config``)
     OUT/variants/<name>/         the run under other conditions (``generate --variants``)
     OUT/pilot.csv  OUT/pilot.yaml  a piloted run (``teleop_bridge``): setpoints, replay scenario
 """
@@ -93,6 +94,10 @@ class DatasetLayout:
     def mav_folders(self) -> list[Path]:
         """Every ``mav*`` folder present."""
         return sorted(p for p in self.root.glob(MAV_GLOB) if p.is_dir())
+
+    def estimators(self, stack: str) -> Path:
+        """Return the default folder of a VIO stack's files (``estimator-config``)."""
+        return self.root / 'estimators' / stack
 
     def kalibr(self, vehicle_id: str) -> Path:
         """Return the vehicle's Kalibr yaml folder."""
