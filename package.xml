@@ -29,6 +29,13 @@
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-numba</exec_depend>
+  <!-- the recorder's bags and the DVL/sonar nodes: rosdep keys where rosdistro has one; the
+       rest (mcap, mcap-ros2-support, zstandard, lz4, OpenEXR, embreex) come from PyPI:
+       docs/ros.md, "Installing with rosdep and colcon" -->
+  <exec_depend>python3-rosbags-pip</exec_depend>
+  <exec_depend>python3-trimesh-pip</exec_depend>
+  <exec_depend>python3-rtree</exec_depend>
+  <exec_depend>marine_acoustic_msgs</exec_depend>
 
   <test_depend>ament_copyright</test_depend>
   <test_depend>ament_flake8</test_depend>

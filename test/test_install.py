@@ -43,6 +43,11 @@ def test_editable_install_over_a_used_regular_install_starts(tmp_path):
                   'print(len(format_table(np.arange(3), np.ones((3, 2)))))')
     subprocess.run([str(python), '-c', run_kernel], cwd=elsewhere, env=env, check=True,
                    capture_output=True, timeout=300)
+    # the schema is built from the bundled demo, found where pip put setup.py's data_files
+    schema = subprocess.run([str(venv / 'bin' / 'uw-dataset'), 'schema', '--json'],
+                            cwd=elsewhere, env=env, capture_output=True, text=True, timeout=300)
+    assert schema.returncode == 0, schema.stderr
+    assert '"sequence"' in schema.stdout and not (elsewhere / 'config').exists()
     _pip(python, '-e', str(ROOT), cwd=elsewhere)
     done = subprocess.run([str(venv / 'bin' / 'uw-dataset'), '--version'], cwd=elsewhere,
                           env=env, capture_output=True, text=True, timeout=120)

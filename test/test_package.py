@@ -90,3 +90,58 @@ def test_every_source_file_carries_the_license_header():
     missing = [str(p.relative_to(ROOT)) for d in folders for p in (ROOT / d).rglob('*.py')
                if 'Copyright 2026 uw_dataset developers' not in p.read_text()[:300]]
     assert missing == []
+
+
+# import name -> package.xml exec_depend (rosdep key), or None: PyPI only, in docs/ros.md
+NODE_IMPORTS = {'numpy': 'python3-numpy', 'scipy': 'python3-scipy', 'yaml': 'python3-yaml',
+                'cv2': 'python3-opencv', 'numba': 'python3-numba',
+                'rosbags': 'python3-rosbags-pip',
+                'trimesh': 'python3-trimesh-pip', 'rtree': 'python3-rtree', 'rclpy': 'rclpy',
+                'rcl_interfaces': 'rcl_interfaces', 'mcap': None, 'mcap_ros2': None,
+                'zstandard': None, 'lz4': None, 'OpenEXR': None, 'embreex': None}
+PIP_NAMES = {'mcap': 'mcap', 'mcap_ros2': 'mcap-ros2-support', 'zstandard': 'zstandard',
+             'lz4': 'lz4', 'OpenEXR': 'OpenEXR', 'embreex': 'embreex'}
+
+
+def _node_closure() -> set[str]:
+    """Top-level third-party names imported anywhere in the modules the nodes reach."""
+    import ast
+    found, seen = set(), set()
+    stack = [f'uw_dataset.nodes.{p.stem}' for p in (ROOT / 'uw_dataset' / 'nodes').glob('*.py')]
+    while stack:
+        name = stack.pop()
+        path = ROOT / Path(*name.split('.'))
+        if path.with_suffix('.py').exists():
+            path = path.with_suffix('.py')
+        else:
+            path = path / '__init__.py'
+        if name in seen or not path.exists():
+            continue
+        seen.add(name)
+        for node in ast.walk(ast.parse(path.read_text())):
+            names = [a.name for a in node.names] if isinstance(node, ast.Import) else \
+                [node.module] + [f'{node.module}.{a.name}' for a in node.names] \
+                if isinstance(node, ast.ImportFrom) and node.module else []
+            for full in names:
+                parts = full.split('.')
+                if parts[0] == 'uw_dataset':
+                    stack += ['.'.join(parts[:i]) for i in range(2, len(parts) + 1)]
+                elif parts[0] not in sys.stdlib_module_names:
+                    found.add(parts[0])
+    return found
+
+
+def test_every_module_the_nodes_import_is_a_declared_dependency():
+    """A rosdep + colcon user gets each import from package.xml or the documented pip line."""
+    from uw_dataset.nodes import MESSAGE_PACKAGES
+    declared = {e.text for e in ET.parse(ROOT / 'package.xml').getroot().iter('exec_depend')}
+    imports = _node_closure()
+    assert imports - set(NODE_IMPORTS) == set(), 'a new import: map it in NODE_IMPORTS'
+    assert {'numpy', 'rclpy', 'rosbags', 'mcap', 'cv2'} <= imports    # the walk is not blind
+    for name in sorted(imports):
+        if NODE_IMPORTS[name] is not None:
+            assert NODE_IMPORTS[name] in declared, name
+    pip_line = next(line for line in (ROOT / 'docs' / 'ros.md').read_text().splitlines()
+                    if line.startswith('pip install mcap'))
+    assert {PIP_NAMES[n] for n in imports if NODE_IMPORTS[n] is None} <= set(pip_line.split())
+    assert set(MESSAGE_PACKAGES) | {'marine_acoustic_msgs'} <= declared

@@ -29,7 +29,27 @@ from uw_dataset.config.reader import REQUIRED, recording
 
 __all__ = ['Key', 'keys', 'schema_json', 'schema_markdown', 'DESCRIPTIONS']
 
-_DEMO = Path(__file__).resolve().parents[2] / 'config' / 'demo.yaml'
+
+def _demo() -> Path:
+    """Return the bundled demo scenario: in the source tree, or where setup.py put it.
+
+    ``pip install .`` puts setup.py's data_files under ``<prefix>/share/uw_dataset``
+    (``sys.prefix``: the venv's); colcon under the package's ament share directory.
+    """
+    import sys
+    tree = Path(__file__).resolve().parents[2] / 'config' / 'demo.yaml'
+    for path in (tree, Path(sys.prefix) / 'share' / 'uw_dataset' / 'config' / 'demo.yaml'):
+        if path.is_file():
+            return path
+    try:
+        from ament_index_python.packages import get_package_share_directory
+        path = Path(get_package_share_directory('uw_dataset')) / 'config' / 'demo.yaml'
+        if path.is_file():
+            return path
+    except (ImportError, LookupError, ValueError, OSError):  # no ament index: not a colcon
+        pass
+    return tree                               # the error then names the source-tree path
+
 
 DESCRIPTIONS: dict[str, str] = {
     'seed': 'Seeds every noise stream (independently per vehicle and sensor) and, by '
@@ -513,7 +533,7 @@ def keys() -> dict[str, Key]:
         with recording() as record:        # defaults: those of the first (preset-free) read
             for doc in _coverage_documents(mesh):
                 parse_scenario(copy.deepcopy(doc), '<schema>')
-            load_scenario(_DEMO)
+            load_scenario(_demo())
     for where, kind, default, constraints in record:
         path = re.sub(r'\[\d+\]', '[]', where)
         key = found.setdefault(path, Key(path))

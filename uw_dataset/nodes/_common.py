@@ -16,9 +16,10 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 
 from uw_dataset.base.naming import mav_name
 from uw_dataset.config.scenario import Scenario, load_scenario
-from uw_dataset.core.live import DEFAULT_WINDOW_STEPS, parse_node_parameters
+from uw_dataset.core.live import parse_node_parameters
 from uw_dataset.errors import UwDatasetError
 from uw_dataset.nodes import MESSAGE_PACKAGES
+from uw_dataset.nodes.parameters import declare_parameters
 
 __all__ = ['RclpyFactory', 'UwNode', 'LockstepPeer', 'sensor_qos', 'LATCHED_QOS', 'RECORD_QOS',
            'run_node', 'stamp_ns_of', 'ACK_TOPIC', 'END_TOPIC', 'STATE_TOPIC',
@@ -132,17 +133,15 @@ def stamp_ns_of(stamp: Any) -> int:
 class UwNode(Node):
     """A node configured by the scenario file (ROS parameter ``scenario``)."""
 
+    # the parameters this node reads beyond nodes.parameters.COMMON
+    PARAMETERS: tuple[str, ...] = ()
+
     def __init__(self, name: str, overrides: dict[str, Any] | None = None) -> None:
         from rclpy.parameter import Parameter
         require_packages()
         super().__init__(name, parameter_overrides=[Parameter(k, value=v) for k, v in
                                                     (overrides or {}).items()])
-        defaults = {'scenario': '', 'vehicle': 0, 'real_time_factor': 1.0,
-                    'lockstep_peers': '', 'lockstep_window': DEFAULT_WINDOW_STEPS, 'out': '',
-                    'render_folder': ''}
-        values = {key: self.declare_parameter(key, value).value
-                  for key, value in defaults.items()}
-        self.params = parse_node_parameters(values)
+        self.params = parse_node_parameters(declare_parameters(self, self.PARAMETERS))
         self.scenario = load_scenario(self.params.scenario)
         if self.params.vehicle >= len(self.scenario.vehicles):
             raise UwDatasetError(f'parameter vehicle: scenario has '

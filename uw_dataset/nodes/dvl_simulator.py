@@ -59,6 +59,8 @@ class _Stream:
 class DvlSimulator(StateFollower):
     """Publish every DVL (Dvl + twist) and altimeter (Range) stream of the vehicle."""
 
+    PARAMETERS = ('out',)
+
     def __init__(self, overrides: dict | None = None) -> None:
         require_packages(MARINE_PACKAGE)
         super().__init__('dvl_simulator', overrides)

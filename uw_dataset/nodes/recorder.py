@@ -70,6 +70,8 @@ def dvl_has_fix(data: bytes) -> bool:
 class Recorder(LockstepPeer, UwNode):
     """Record the live streams into a rosbag2 MCAP bag and an EuRoC folder."""
 
+    PARAMETERS = ('out', 'render_folder')
+
     def __init__(self, overrides: dict | None = None) -> None:
         super().__init__('recorder', overrides)
         if not self.params.out:

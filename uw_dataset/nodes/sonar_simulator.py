@@ -28,6 +28,8 @@ __all__ = ['SonarSimulator']
 class SonarSimulator(StateFollower):
     """Publish every sonar of the vehicle."""
 
+    PARAMETERS = ('out',)
+
     def __init__(self, overrides: dict | None = None) -> None:
         require_packages(MARINE_PACKAGE)
         super().__init__('sonar_simulator', overrides)

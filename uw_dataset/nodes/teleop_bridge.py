@@ -35,6 +35,8 @@ __all__ = ['TeleopBridge', 'main']
 class TeleopBridge(UwNode):
     """Forward /cmd_vel to the vehicle; record the applied setpoints as pilot.csv."""
 
+    PARAMETERS = ('out',)
+
     def __init__(self, overrides: dict | None = None) -> None:
         super().__init__('teleop_bridge', overrides)
         if self.spec.reference is None:

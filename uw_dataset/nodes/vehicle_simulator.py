@@ -46,6 +46,8 @@ _SETTLE_S = 0.5
 class VehicleSimulator(UwNode):
     """Step the vehicle and publish its exact state."""
 
+    PARAMETERS = ('real_time_factor', 'lockstep_peers')
+
     def __init__(self, overrides: dict | None = None) -> None:
         super().__init__('vehicle_simulator', overrides)
         f = self.factory
