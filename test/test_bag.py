@@ -167,9 +167,45 @@ def test_static_tf_equals_the_mounts(dataset):
                                ['matrix'], atol=1e-12)
     np.testing.assert_allclose(optical[:3, 3], sensors['cameras'][0]['mount']['translation_m'],
                                atol=1e-15)
-    # the dynamic tree closes: world -> base_link on /tf
+    # the ground truth moves a frame of its own (REP-105: the estimator owns base_link)
     tf0 = msgs['/tf'][0][1].transforms[0]
-    assert (tf0.header.frame_id, tf0.child_frame_id) == ('world', 'base_link')
+    assert (tf0.header.frame_id, tf0.child_frame_id) == ('world', 'base_link_gt')
+
+
+def _parents(msgs: dict, extra: list[tuple[str, str]]) -> dict[str, set[str]]:
+    """child -> every parent frame any /tf or /tf_static message (or ``extra``) gives it."""
+    parents: dict[str, set[str]] = {}
+    for topic in ('/tf', '/tf_static'):
+        for _, msg in msgs.get(topic, []):
+            for t in msg.transforms:
+                parents.setdefault(t.child_frame_id, set()).add(t.header.frame_id)
+    for parent, child in extra:
+        parents.setdefault(child, set()).add(parent)
+    return parents
+
+
+def _roots(parents: dict[str, set[str]]) -> set[str]:
+    frames = set(parents) | {p for ps in parents.values() for p in ps}
+    return {f for f in frames if f not in parents}
+
+
+def test_an_estimators_odom_tree_joins_the_bag_without_a_second_parent(dataset, tmp_path):
+    """Replayed with a VIO stack that publishes odom -> base_link, tf stays a forest."""
+    msgs = _rosbags_messages(dataset / 'bag')
+    assert all(t.child_frame_id != 'base_link' for _, m in msgs['/tf'] for t in m.transforms)
+    assert msgs['/tf'][0][0] == msgs['/imu0'][0][0]             # the first stamp: the start
+    parents = _parents(msgs, [('odom', 'base_link')])
+    assert all(len(p) == 1 for p in parents.values()), parents
+    assert _roots(parents) == {'world', 'odom'}                  # one root per tree
+    # asked for: the ground truth drives base_link (then an estimator's odom would clash)
+    out = tmp_path / 'bl'
+    assert main(['-q', 'convert', str(dataset), str(out), '--ground-truth-tf', 'base_link']) == 0
+    old = _rosbags_messages(out)
+    assert {t.child_frame_id for _, m in old['/tf'] for t in m.transforms} == {'base_link'}
+    assert len(_parents(old, [('odom', 'base_link')])['base_link']) == 2
+    none = tmp_path / 'none'
+    assert main(['-q', 'convert', str(dataset), str(none), '--ground-truth-tf', 'none']) == 0
+    assert '/tf' not in _rosbags_messages(none) and '/ground_truth/pose' in old
 
 
 def test_mcap_reader_with_ros2_decoder_decodes_every_message(dataset):

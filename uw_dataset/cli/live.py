@@ -58,8 +58,11 @@ def _prepare_scene(scenario, scenario_path: Path, out: Path) -> None:
 
 
 def _command(node: str, scenario: Path, out: Path, real_time_factor: float,
-             render_folder: Path | None, peers: tuple[str, ...]) -> list[str]:
+             render_folder: Path | None, peers: tuple[str, ...],
+             ground_truth_tf: str = 'base_link_gt') -> list[str]:
     params = [f'scenario:={scenario.resolve()}']
+    if node in ('vehicle_simulator', 'recorder'):
+        params.append(f'ground_truth_tf:={ground_truth_tf}')
     if node == 'vehicle_simulator':
         params += [f'real_time_factor:={float(real_time_factor)!r}',
                    f'lockstep_peers:={",".join(peers)}']
@@ -135,8 +138,11 @@ def _supervise(procs: dict[str, subprocess.Popen], logs: Path, timeout_s: float)
 
 
 def run_live(scenario_path: Path, out: Path, *, real_time_factor: float = 0.0,
-             render_folder: Path | None = None, timeout_s: float = 3600.0) -> int:
+             render_folder: Path | None = None, timeout_s: float = 3600.0,
+             ground_truth_tf: str = 'base_link_gt') -> int:
     """Run the node suite on a scenario into ``out/bag`` and ``out/euroc``; returns 0.
+
+    ``ground_truth_tf``: the frame the ground truth moves on /tf (the nodes' parameter).
 
     Raises:
         ConfigError: Bad scenario or option, or ROS 2 not installed.
@@ -173,7 +179,7 @@ def run_live(scenario_path: Path, out: Path, *, real_time_factor: float = 0.0,
             with open(logs / f'{node}.log', 'wb') as log:
                 procs[node] = subprocess.Popen(
                     _command(node, Path(scenario_path), out, real_time_factor, render_folder,
-                             peers),
+                             peers, ground_truth_tf),
                     stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, env=env)
         _supervise(procs, logs, timeout_s)
     except BaseException:

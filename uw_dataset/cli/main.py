@@ -93,6 +93,14 @@ def parse_shard(spec: str | None) -> tuple[int, int] | None:
     return int(match[1]), int(match[2])
 
 
+def _add_ground_truth_tf(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument('--ground-truth-tf', default='base_link_gt',
+                        choices=('base_link_gt', 'base_link', 'none'),
+                        help='the frame the ground truth moves on /tf, world -> it (default '
+                             'base_link_gt: an estimator replayed with the bag owns '
+                             'odom -> base_link, REP-105)')
+
+
 def _add_dataset_commands(sub: Any) -> None:
     """simulate, plot, validate, bag, info, convert, check, schema."""
     sim = sub.add_parser('simulate', help='run the vehicle control system on a scenario')
@@ -120,6 +128,7 @@ def _add_dataset_commands(sub: Any) -> None:
                      help='MCAP chunk compression (default zstd)')
     bag.add_argument('--overwrite', action='store_true', help='replace an existing OUT/bag')
     bag.add_argument('--topics', nargs='+', metavar='TOPIC', help='only these topics')
+    _add_ground_truth_tf(bag)
 
     info = sub.add_parser('info', help='summarise a rosbag2 bag (topics, types, counts, rates)')
     info.add_argument('bag', type=Path, help='bag folder')
@@ -133,6 +142,7 @@ def _add_dataset_commands(sub: Any) -> None:
     conv.add_argument('--topics', nargs='+', metavar='TOPIC', help='only these topics')
     conv.add_argument('--rename', nargs='+', metavar='OLD:NEW', help='rename topics')
     conv.add_argument('--compression', choices=('zstd', 'lz4', 'none'), default='zstd')
+    _add_ground_truth_tf(conv)
 
     check = sub.add_parser('check', help='validate a scenario and print it resolved')
     check.add_argument('scenario', type=Path, help='scenario YAML file')
@@ -274,6 +284,7 @@ def _add_live_command(sub: Any) -> None:
     live.add_argument('--real-time-factor', type=float, default=0.0, metavar='X',
                       help='pace the vehicle at X times real time (default 0: as fast as '
                            'possible, in lockstep with the sensor nodes)')
+    _add_ground_truth_tf(live)
     live.add_argument('--render-folder', type=Path,
                       help='a rendered dataset whose cam images the recorder adds to the bag')
     live.add_argument('--timeout', type=float, default=3600.0, metavar='S',
@@ -359,7 +370,8 @@ def _dispatch(args: argparse.Namespace) -> int:  # noqa: C901 - one branch per c
         return _print_checks(validate_dataset(args.out))
     elif args.command == 'bag':
         from uw_dataset.pipeline.bag import bag
-        bag(args.out, compression=args.compression, overwrite=args.overwrite, topics=args.topics)
+        bag(args.out, compression=args.compression, overwrite=args.overwrite, topics=args.topics,
+            ground_truth_tf=args.ground_truth_tf)
     elif args.command == 'info':
         from uw_dataset.io.bag.info import bag_summary
         sys.stdout.write(bag_summary(args.bag))
@@ -388,11 +400,13 @@ def _dispatch(args: argparse.Namespace) -> int:  # noqa: C901 - one branch per c
         from uw_dataset.pipeline.convert import convert, parse_renames
         log.info('%s', convert(args.src, args.dst, to=args.to, select=args.topics,
                                rename=parse_renames(args.rename),
-                               compression=args.compression))
+                               compression=args.compression,
+                               ground_truth_tf=args.ground_truth_tf))
     elif args.command == 'live':
         from uw_dataset.cli.live import run_live
         return run_live(args.scenario, args.out, real_time_factor=args.real_time_factor,
-                        render_folder=args.render_folder, timeout_s=args.timeout)
+                        render_folder=args.render_folder, timeout_s=args.timeout,
+                        ground_truth_tf=args.ground_truth_tf)
     elif args.command == 'ros-msgs':
         from uw_dataset.pipeline.ros_msgs import build_marine_msgs
         sys.stdout.write(f'{build_marine_msgs(args.prefix)}\n')

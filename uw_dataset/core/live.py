@@ -191,6 +191,10 @@ class NodeParameters:
     lockstep_window: int
     out: str
     render_folder: str
+    ground_truth_tf: str = 'base_link_gt'
+
+
+GROUND_TRUTH_TF_CHOICES = ('base_link_gt', 'base_link', 'none')   # io.bag.messages' too
 
 
 def parse_node_parameters(values: dict[str, Any]) -> NodeParameters:
@@ -218,7 +222,12 @@ def parse_node_parameters(values: dict[str, Any]) -> NodeParameters:
     window = values.get('lockstep_window', DEFAULT_WINDOW_STEPS)
     if isinstance(window, bool) or not isinstance(window, int) or window < 1:
         raise ConfigError(f'parameter lockstep_window: expected an integer >= 1, got {window!r}')
+    gt_tf = values.get('ground_truth_tf', 'base_link_gt')
+    if gt_tf not in GROUND_TRUTH_TF_CHOICES:
+        raise ConfigError(f'parameter ground_truth_tf: expected one of '
+                          f'{", ".join(GROUND_TRUTH_TF_CHOICES)}, got {gt_tf!r}')
     return NodeParameters(scenario=scenario, vehicle=vehicle, real_time_factor=float(rtf),
                           lockstep_peers=tuple(peers), lockstep_window=window,
                           out=str(values.get('out', '')),
-                          render_folder=str(values.get('render_folder', '')))
+                          render_folder=str(values.get('render_folder', '')),
+                          ground_truth_tf=gt_tf)

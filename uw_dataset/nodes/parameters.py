@@ -45,6 +45,9 @@ PARAMETERS = {p.name: p for p in (
                   'teleop_bridge: pilot.csv; DVL and sonar: the scene under OUT/scene).'),
     ParameterSpec('render_folder', '', 'string', 'A rendered dataset whose images the '
                   'recorder merges into the bag (empty: none).'),
+    ParameterSpec('ground_truth_tf', 'base_link_gt', 'string', 'The frame the ground truth '
+                  'moves on /tf (world -> it): base_link_gt (default, REP-105: an estimator '
+                  'owns odom -> base_link), base_link, or none (no /tf).'),
 )}
 COMMON = ('scenario', 'vehicle', 'lockstep_window')      # every node reads these
 

@@ -70,7 +70,7 @@ def dvl_has_fix(data: bytes) -> bool:
 class Recorder(LockstepPeer, UwNode):
     """Record the live streams into a rosbag2 MCAP bag and an EuRoC folder."""
 
-    PARAMETERS = ('out', 'render_folder')
+    PARAMETERS = ('out', 'render_folder', 'ground_truth_tf')
 
     def __init__(self, overrides: dict | None = None) -> None:
         super().__init__('recorder', overrides)
@@ -116,7 +116,9 @@ class Recorder(LockstepPeer, UwNode):
         streams = [(f'{p}/ground_truth/pose', 'geometry_msgs/msg/PoseStamped', gt),
                    (f'{p}/ground_truth/odom', 'nav_msgs/msg/Odometry', gt),
                    (f'{p}/ground_truth/accel', 'geometry_msgs/msg/AccelStamped', gt),
-                   ('/tf', _TF, gt), ('/tf_static', _TF, None)]
+                   ('/tf_static', _TF, None)]
+        if self.params.ground_truth_tf != 'none':
+            streams.insert(3, ('/tf', _TF, gt))
         if sensors.imus:
             imu = decimation(sim_hz, sensors.imus[0].rate_hz)
             for cfg in sensors.imus:
@@ -187,7 +189,8 @@ class Recorder(LockstepPeer, UwNode):
             return
         stamp = self._stamp(topic, data)
         self.bag.write_raw(topic, stamp, data)
-        if topic.endswith('/ground_truth/pose') and not self.live_tf:
+        if topic.endswith('/ground_truth/pose') and not self.live_tf and \
+                self.params.ground_truth_tf != 'none':
             self._write_tf(data)
         cam = self.cameras.get(topic)
         if cam is not None and self.params.render_folder:
@@ -200,12 +203,12 @@ class Recorder(LockstepPeer, UwNode):
         self.progress()
 
     def _write_tf(self, data: bytes) -> None:
-        """/tf world -> base_link from a ground-truth pose (what the vehicle would send)."""
+        """/tf world -> the ground-truth frame from a pose (what the vehicle would send)."""
         f = self.bag_factory
         pose: Any = f.typestore.deserialize_cdr(data, 'geometry_msgs/msg/PoseStamped')
         position = pose.pose.position
         transform = f.make('geometry_msgs/msg/TransformStamped', header=pose.header,
-                           child_frame_id=self.frame('base_link'),
+                           child_frame_id=self.frame(self.params.ground_truth_tf),
                            transform=f.make('geometry_msgs/msg/Transform',
                                             translation=f.make('geometry_msgs/msg/Vector3',
                                                                x=position.x, y=position.y,

@@ -46,7 +46,7 @@ _SETTLE_S = 0.5
 class VehicleSimulator(UwNode):
     """Step the vehicle and publish its exact state."""
 
-    PARAMETERS = ('real_time_factor', 'lockstep_peers')
+    PARAMETERS = ('real_time_factor', 'lockstep_peers', 'ground_truth_tf')
 
     def __init__(self, overrides: dict | None = None) -> None:
         super().__init__('vehicle_simulator', overrides)
@@ -91,8 +91,10 @@ class VehicleSimulator(UwNode):
         else:
             self.get_logger().info('tf2_msgs is not installed: /tf and /tf_static are not '
                                    'published live (the recorder writes them into the bag)')
+        gt_tf = self.params.ground_truth_tf
         self.messages = GroundTruthMessages(f, 'world', self.frame('base_link'),
-                                            self.pub_tf is not None)
+                                            None if self.pub_tf is None or gt_tf == 'none'
+                                            else self.frame(gt_tf))
         self.buffer = np.zeros((_CHUNK, 24))
         self.start: float | None = None      # wall clock of step 0, once the peers are up
         self.lateness_s: list[float] = []    # paced runs: wall time behind schedule
@@ -208,7 +210,7 @@ class VehicleSimulator(UwNode):
             self.pub_pose.publish(m.pose)
             self.pub_odom.publish(m.odom)
             self.pub_accel.publish(m.accel)
-            if self.pub_tf is not None:
+            if self.pub_tf is not None and m.tf is not None:
                 self.pub_tf.publish(m.tf)
 
 
@@ -219,7 +221,8 @@ class GroundTruthMessages:
     rclpy's field checks; setting the scalars of a kept one about 2 us.
     """
 
-    def __init__(self, f, world: str, base: str, with_tf: bool) -> None:
+    def __init__(self, f, world: str, base: str, tf_child: str | None) -> None:
+        """``tf_child``: the frame the ground truth moves on /tf (None: no /tf)."""
         zero, eye = np.zeros(3), np.eye(3)
         self.clock = f.make('rosgraph_msgs/msg/Clock', clock=rm.stamp(f, 0))
         self.pose = rm.pose_stamped_msg(f, 0, world, eye, zero)
@@ -227,8 +230,8 @@ class GroundTruthMessages:
         self.accel = f.make('geometry_msgs/msg/AccelStamped', header=rm.header(f, 0, base),
                             accel=f.make('geometry_msgs/msg/Accel', linear=rm.vector(f, zero),
                                          angular=rm.vector(f, zero)))
-        self.tf = rm.tf_msg(f, [rm.transform_msg(f, 0, world, base, eye, zero)]) \
-            if with_tf else None
+        self.tf = rm.tf_msg(f, [rm.transform_msg(f, 0, world, tf_child, eye, zero)]) \
+            if tf_child is not None else None
         self._state = f.make(STATE_TYPE, header=rm.header(f, 0, world), joint_names=[base])
         self._points: list[Any] = []
         self._factory = f

@@ -16,8 +16,9 @@ LOG = logging.getLogger(__name__)
 
 
 def bag(out: Path, *, compression: str = 'zstd', overwrite: bool = False,
-        topics: list[str] | None = None) -> dict[str, int]:
-    """Build the bag; returns messages per topic."""
+        topics: list[str] | None = None,
+        ground_truth_tf: str = 'base_link_gt') -> dict[str, int]:
+    """Build the bag; returns messages per topic (``ground_truth_tf``: build_bag's)."""
     from uw_dataset.io.bag.export import build_bag
 
     layout = DatasetLayout(out)
@@ -25,7 +26,8 @@ def bag(out: Path, *, compression: str = 'zstd', overwrite: bool = False,
     if layout.bag.exists() and not overwrite:
         raise OutputError(f'{layout.bag}: bag already exists; pass --overwrite to rebuild it')
     counts = build_bag(out, layout.bag, compression=compression, select=topics,
-                       overwrite=overwrite, scenario_file=layout.resolved)
+                       overwrite=overwrite, scenario_file=layout.resolved,
+                       ground_truth_tf=ground_truth_tf)
     LOG.info('wrote %s: %d messages on %d topics', layout.bag, sum(counts.values()),
              len(counts))
     return counts

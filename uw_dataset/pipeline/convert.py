@@ -562,8 +562,12 @@ def _write_sensor_yaml(folder: Path, kind: str, mounts: dict[str, np.ndarray], f
 
 
 def convert(src: Path, dst: Path, *, to: str | None = None, select: list[str] | None = None,
-            rename: dict[str, str] | None = None, compression: str = 'zstd') -> str:
-    """Convert between an EuRoC folder, a rosbag2 bag and a ROS 1 bag; returns what it did."""
+            rename: dict[str, str] | None = None, compression: str = 'zstd',
+            ground_truth_tf: str = 'base_link_gt') -> str:
+    """Convert between an EuRoC folder, a rosbag2 bag and a ROS 1 bag; returns what it did.
+
+    ``ground_truth_tf``: EuRoC -> bag, the frame the ground truth moves on ``/tf``.
+    """
     src, dst = Path(src), Path(dst)
     if not src.exists():
         raise DatasetError(f'{src}: no such file or folder')
@@ -582,7 +586,8 @@ def convert(src: Path, dst: Path, *, to: str | None = None, select: list[str] | 
             raise ConfigError(f'--to {to}: an EuRoC folder converts to a bag only')
         with reading_folder(src):
             build_bag(src, dst, compression=compression, select=select, rename=rename,
-                      scenario_file=DatasetLayout(src).resolved)
+                      scenario_file=DatasetLayout(src).resolved,
+                      ground_truth_tf=ground_truth_tf)
         return f'EuRoC folder {src} -> rosbag2 bag {dst}'
     if to not in ('ros1', 'euroc'):
         raise ConfigError(f'--to {to}: a rosbag2 bag converts to euroc or ros1')

@@ -6,8 +6,8 @@ Topics per vehicle (prefixed ``/mav<id>`` when a dataset has several vehicles):
 ``/imu0`` (configured stream, covariances from the noise model), ``/imu0_clean``,
 ``/pressure`` (absolute Pa), ``/ground_truth/pose`` (PoseStamped of base_link in
 world), ``/ground_truth/odom`` (Odometry world -> base_link, twist in base_link),
-``/tf`` (world -> base_link), ``/tf_static`` (base_link -> every sensor, and
-cam -> cam_optical), ``/cam0/camera_info`` and, where images exist,
+``/tf`` (world -> base_link_gt: messages.GROUND_TRUTH_TF), ``/tf_static`` (base_link ->
+every sensor, and cam -> cam_optical), ``/cam0/camera_info`` and, where images exist,
 ``/cam0/image_raw`` (rgb8) and one topic per sibling image folder
 (``cam0_depth`` -> ``/cam0/depth`` as 32FC1 metres, REP-118, and so
 ``cam0_snow_depth``; ``cam0_snow`` -> ``/cam0/snow_mask`` mono8; others
@@ -66,6 +66,8 @@ def _matrix(node: Any, default: np.ndarray | None = None) -> np.ndarray:
 
 class _Vehicle:
     """Paths and mounts of one ``mav<id>`` folder."""
+
+    ground_truth_tf = rm.GROUND_TRUTH_TF       # build_bag sets the run's choice
 
     def __init__(self, mav: Path, prefix: str) -> None:
         self.mav = mav
@@ -221,8 +223,9 @@ def _ground_truth(f: rm.RosbagsFactory, veh: _Vehicle, order: int) -> Iterator[_
         yield (stamp, order + 1, f'{veh.prefix}/ground_truth/odom',
                functools.partial(rm.odometry_msg, f, stamp, world, base, r_wb, p_wb, v_body,
                                  omega_b))
-        yield (stamp, order + 2, '/tf',
-               functools.partial(_tf_of, f, stamp, world, base, r_wb, p_wb))
+        if veh.ground_truth_tf != 'none':
+            yield (stamp, order + 2, '/tf', functools.partial(
+                _tf_of, f, stamp, world, veh.frame(veh.ground_truth_tf), r_wb, p_wb))
 
 
 def _read_png(path: Path, depth: bool) -> np.ndarray:
@@ -365,11 +368,13 @@ def _metadata(root: Path, scenario_file: Path | None) -> dict[str, str]:
 
 def build_bag(root: Path, bag_path: Path, *, compression: str = 'zstd',
               select: list[str] | None = None, rename: dict[str, str] | None = None,
-              overwrite: bool = False, scenario_file: Path | None = None) -> dict:
+              overwrite: bool = False, scenario_file: Path | None = None,
+              ground_truth_tf: str = rm.GROUND_TRUTH_TF) -> dict:
     """Write the bag of dataset folder ``root`` to ``bag_path``; returns topic counts.
 
     ``scenario_file``: the resolved scenario, if any (its seed and SHA-256 go into the
-    bag's metadata).
+    bag's metadata). ``ground_truth_tf``: the frame the ground truth moves on ``/tf``
+    (messages.GROUND_TRUTH_TF_CHOICES; ``none``: no ``/tf``).
 
     Raises:
         DatasetError: Missing or malformed input files.
@@ -377,10 +382,16 @@ def build_bag(root: Path, bag_path: Path, *, compression: str = 'zstd',
         OutputError: ``bag_path`` exists.
     """
     f = rm.RosbagsFactory()
+    if ground_truth_tf not in rm.GROUND_TRUTH_TF_CHOICES:
+        raise ConfigError(f'--ground-truth-tf {ground_truth_tf}: expected one of '
+                          f'{", ".join(rm.GROUND_TRUTH_TF_CHOICES)}')
     vehicles = _vehicles(root)
+    for veh in vehicles:
+        veh.ground_truth_tf = ground_truth_tf
     streams: list[Iterator[_Item]] = []
-    types: dict[str, str] = {'/tf': 'tf2_msgs/msg/TFMessage',
-                             '/tf_static': 'tf2_msgs/msg/TFMessage'}
+    types: dict[str, str] = {'/tf_static': 'tf2_msgs/msg/TFMessage'}
+    if ground_truth_tf != 'none':
+        types['/tf'] = 'tf2_msgs/msg/TFMessage'
     firsts = [_vehicle_streams(f, veh, streams, types) for veh in vehicles]
     stamp0 = min((s for s in firsts if s is not None), default=0)
     static_msg = rm.tf_msg(f, [t for veh in vehicles for t in _static_tf(f, veh, stamp0)])
