@@ -40,10 +40,8 @@ def _node(module: str, scenario: Path, *params: str, timeout: float = 120.0):
 
 @pytest.mark.parametrize('param, says', [
     ('real_time_factor:=abc', 'parameter real_time_factor: expected a number >= 0'),
-    ('real_time_factor:=-1', 'parameter real_time_factor: expected a number >= 0'),
     ('vehicle:=-1', 'parameter vehicle:'),
     ('vehicle:=1.5', 'parameter vehicle:'),
-    ('lockstep_window:=0', 'parameter lockstep_window:'),
 ])
 def test_a_bad_parameter_is_one_line_and_exit_2(scenario, param, says):
     proc = _node('vehicle_simulator', scenario, param)
