@@ -145,3 +145,17 @@ def test_live_without_rclpy_is_one_line_naming_the_install(tmp_path, capsys, mon
     assert err[0].startswith("uw-dataset: error: ROS 2 package rclpy is not installed: pip "
                              "install 'uw_dataset[ros]'")
     assert not (tmp_path / 'run').exists()
+
+
+def test_step_of_stamp_inverts_stamp_ns_on_every_grid():
+    """The one stamp -> step conversion (base.timebase) is exact where float rounding is not.
+
+    At 1024 Hz a step's stamp is k * 976 562.5 ns rounded half up; ``round()`` of the float
+    ratio (what five places computed before) rounds halves to even and loses digits past
+    2^53.
+    """
+    from uw_dataset.base.timebase import stamp_ns, step_of_stamp
+    for sim_hz in (1, 7, 200, 1000, 1024, 99_991, 100_000):
+        for k in (*range(2000), 10 ** 12 + 3, 2 ** 53 + 1):
+            assert step_of_stamp(stamp_ns(k, sim_hz), sim_hz) == k, (sim_hz, k)
+    assert stamp_ns(1, 1024) == 976_563 and int(round(1 * 1e9 / 1024)) == 976_562

@@ -8,8 +8,8 @@ from functools import reduce
 
 import numpy as np
 
-__all__ = ['NS_PER_S', 'stamps_ns', 'stamp_ns', 'decimation', 'common_decimation', 'divides',
-           'format_duration']
+__all__ = ['NS_PER_S', 'stamps_ns', 'stamp_ns', 'step_of_stamp', 'decimation',
+           'common_decimation', 'divides', 'format_duration']
 
 NS_PER_S = 1_000_000_000
 
@@ -27,6 +27,15 @@ def stamps_ns(count: int, sim_hz: int) -> np.ndarray:
 def stamp_ns(step: int, sim_hz: int) -> int:
     """Return the stamp of one sim step (the same integer rounding as :func:`stamps_ns`)."""
     return (int(step) * NS_PER_S + sim_hz // 2) // sim_hz
+
+
+def step_of_stamp(stamp_ns: int, sim_hz: int) -> int:
+    """Return the sim step nearest to a stamp: the inverse of :func:`stamp_ns` on its grid.
+
+    Integer arithmetic (half up), exact for any stamp; a stamp off the grid maps to the
+    nearest step (callers that need the grid compare ``stamp_ns(step) == stamp``).
+    """
+    return (int(stamp_ns) * int(sim_hz) + NS_PER_S // 2) // NS_PER_S
 
 
 def decimation(sim_hz: int, rate_hz: float) -> int:

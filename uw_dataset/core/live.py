@@ -23,7 +23,7 @@ import dataclasses
 import math
 from typing import Any
 
-from uw_dataset.base.timebase import NS_PER_S, common_decimation, decimation, divides
+from uw_dataset.base.timebase import common_decimation, decimation, divides, step_of_stamp
 from uw_dataset.config.scenario import Scenario
 from uw_dataset.errors import ConfigError
 
@@ -45,7 +45,7 @@ class Decimator:
 
     def step_of(self, stamp_ns: int) -> int:
         """Sim step index of a stamp (stamps are round(k 1e9 / sim_hz))."""
-        return int(round(stamp_ns * self.sim_hz / NS_PER_S))
+        return step_of_stamp(stamp_ns, self.sim_hz)
 
     def takes(self, stamp_ns: int) -> bool:
         """Whether the stream samples at this sim stamp."""

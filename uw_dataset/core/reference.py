@@ -27,7 +27,7 @@ from pathlib import Path
 import numpy as np
 from numba import njit
 
-from uw_dataset.base.timebase import NS_PER_S, stamp_ns
+from uw_dataset.base.timebase import stamp_ns, step_of_stamp
 from uw_dataset.base.untrusted import DATA_FILE_LIMITS, LimitError, read_text_limited
 from uw_dataset.core.euler_jit import euler_rates, rotation
 from uw_dataset.errors import ConfigError
@@ -89,7 +89,7 @@ def read_pilot(path: str | Path, sim_hz: int) -> PilotSchedule:
             raise _fail(path, number, f'not a stamp and six numbers: {line[:80]!r}') from None
         if not all(math.isfinite(v) for v in setpoint):
             raise _fail(path, number, 'setpoint not finite')
-        step = int(round(stamp * sim_hz / NS_PER_S))
+        step = step_of_stamp(stamp, sim_hz)
         if stamp < 0 or stamp_ns(step, sim_hz) != stamp:
             raise _fail(path, number, f'stamp {stamp} ns is not on the {sim_hz} Hz sim grid')
         if steps and step <= steps[-1]:

@@ -15,6 +15,7 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from uw_dataset.base.naming import mav_name
+from uw_dataset.base.timebase import stamp_ns, step_of_stamp
 from uw_dataset.config.scenario import Scenario, load_scenario
 from uw_dataset.core.live import parse_node_parameters
 from uw_dataset.errors import UwDatasetError
@@ -248,7 +249,7 @@ class LockstepPeer:
 
     def _publish_ack(self, step: int) -> None:
         from uw_dataset.io.bag.messages import header
-        stamp = int(round(step * 1e9 / self.scenario.rates.sim_hz))
+        stamp = stamp_ns(step, self.scenario.rates.sim_hz)
         self.pub_ack.publish(header(self.factory, stamp, self.get_name()))
 
     def progress(self) -> None:
@@ -262,7 +263,8 @@ class LockstepPeer:
 
     def on_end(self, msg) -> None:
         """Note the final step announced by the vehicle; acknowledge it once handled."""
-        self.final_step = int(round(stamp_ns_of(msg.stamp) * self.scenario.rates.sim_hz / 1e9))
+        self.final_step = step_of_stamp(stamp_ns_of(msg.stamp),
+                                        self.scenario.rates.sim_hz)
         self._try_final_ack()
 
     def _try_final_ack(self) -> None:

@@ -25,7 +25,7 @@ from pathlib import Path
 from typing import Any
 
 from uw_dataset.core.live import StreamCompleteness, ground_truth_step
-from uw_dataset.base.timebase import decimation
+from uw_dataset.base.timebase import decimation, step_of_stamp
 from uw_dataset.errors import OutputError, UwDatasetError
 from uw_dataset.io.bag import messages as rm
 from uw_dataset.io.bag.writer import LATCHED_QOS as BAG_LATCHED
@@ -195,7 +195,7 @@ class Recorder(LockstepPeer, UwNode):
         cam = self.cameras.get(topic)
         if cam is not None and self.params.render_folder:
             self._add_image(cam, stamp)
-        step = int(round(stamp * self.sim_hz / 1e9))
+        step = step_of_stamp(stamp, self.sim_hz)
         twist = self.twist_of.get(topic)
         if twist is not None and dvl_has_fix(data):
             self.complete.expect(twist, step)

@@ -29,7 +29,7 @@ import rclpy
 from uw_dataset.core.live import LockstepGate, Pacer, ground_truth_step
 from uw_dataset.base.rotations import body_rates, euler_xyz_matrix, matrix_quaternion_wxyz
 from uw_dataset.core.simulate import make_stepper
-from uw_dataset.base.timebase import stamp_ns, stamps_ns
+from uw_dataset.base.timebase import stamp_ns, stamps_ns, step_of_stamp
 from uw_dataset.io.bag import messages as rm
 from uw_dataset.nodes._common import (ACK_TOPIC, END_TOPIC, LATCHED_QOS, PILOT_TOPIC,
                                       RECORD_QOS, SETPOINT_TOPIC, STATE_TOPIC, STATE_TYPE, UwNode,
@@ -120,7 +120,7 @@ class VehicleSimulator(UwNode):
                                       twist=twist))
 
     def _on_ack(self, msg) -> None:
-        step = int(round(stamp_ns_of(msg.stamp) * self.scenario.rates.sim_hz / 1e9))
+        step = step_of_stamp(stamp_ns_of(msg.stamp), self.scenario.rates.sim_hz)
         self.gate.ack(msg.frame_id, step)
 
     def _tick(self) -> None:
