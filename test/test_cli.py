@@ -110,3 +110,11 @@ def test_overwrite_removes_the_stale_bag(tmp_path, config_dir):
     assert main(['-q', 'simulate', scenario, '-o', str(out), '--overwrite']) == 0
     assert not (out / 'bag').exists()
     assert main(['-q', 'bag', str(out)]) == 0
+
+
+def test_every_command_has_one_parser_and_one_runner():
+    """cli/main.py keeps one table of commands: each subcommand is parsed and run."""
+    from uw_dataset.cli.main import _COMMANDS, build_parser
+    subparsers = [a for a in build_parser()._actions if a.__class__.__name__ ==
+                  '_SubParsersAction'][0]
+    assert sorted(subparsers.choices) == sorted(_COMMANDS)

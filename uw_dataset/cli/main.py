@@ -12,12 +12,14 @@ import contextlib
 import logging
 import sys
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any, Callable, Sequence
 
 from uw_dataset import __version__
 from uw_dataset.errors import ConfigError, OutputError, UwDatasetError
 
 __all__ = ['main', 'build_parser', 'parse_shard']
+
+_LOG = logging.getLogger(__name__)
 
 
 def _add_render_quality(parser: argparse.ArgumentParser) -> None:
@@ -350,85 +352,166 @@ def _dispatch_benchmark(args: argparse.Namespace) -> int:
     return 0
 
 
-def _dispatch(args: argparse.Namespace) -> int:  # noqa: C901 - one branch per command
-    log = logging.getLogger(__name__)
-    if args.command == 'simulate':
-        from uw_dataset.pipeline.simulate import simulate
-        with contextlib.closing(_progress(args, 'simulate', 'steps', off=args.no_progress,
-                                          line_interval_s=5.0)) as bar:
-            simulate(args.scenario, args.out, overwrite=args.overwrite, progress=bar,
-                     force=args.force)
-    elif args.command == 'plot':
-        from uw_dataset.pipeline.plots import plot
-        for path in plot(args.out):
-            log.info('wrote %s', path)
-    elif args.command == 'sonar':
-        from uw_dataset.pipeline.sonar import render_sonars
-        log.info('wrote %d sonar folders', len(render_sonars(args.out)))
-    elif args.command == 'validate':
-        from uw_dataset.pipeline.validate import validate_dataset
-        return _print_checks(validate_dataset(args.out))
-    elif args.command == 'bag':
-        from uw_dataset.pipeline.bag import bag
-        bag(args.out, compression=args.compression, overwrite=args.overwrite, topics=args.topics,
-            ground_truth_tf=args.ground_truth_tf)
-    elif args.command == 'info':
-        from uw_dataset.io.bag.info import bag_summary
-        sys.stdout.write(bag_summary(args.bag))
-    elif args.command == 'generate':
-        from uw_dataset.pipeline.generate import generate
-        with contextlib.closing(_progress(args, 'render', 'frames')) as bar:
-            generate(args.scenario, args.out, _render_options(args), progress=bar,
-                     variants=args.variants)
-    elif args.command == 'calibration-sequence':
-        from uw_dataset.pipeline.calibration import calibration_sequence
-        with contextlib.closing(_progress(args, 'render', 'frames')) as bar:
-            calibration_sequence(args.scenario, args.out, _render_options(args),
-                                 rate_hz=args.rate_hz, progress=bar)
-    elif args.command == 'scene':
-        from uw_dataset.pipeline.scene import build_scene_of
-        build_scene_of(args.scenario, args.out, blender=args.blender, overwrite=args.overwrite)
-    elif args.command == 'render':
-        from uw_dataset.pipeline.render import Executor, render
-        executor = Executor(shard=parse_shard(args.shard), workers=args.workers,
-                            scheduler=args.scheduler, slurm=args.slurm, tls=_tls_files(args),
-                            insecure=args.insecure)
-        with contextlib.closing(_progress(args, 'render', 'frames')) as bar:
-            render(args.out, _render_options(args), executor=executor, progress=bar,
-                   dry_run=args.dry_run)
-    elif args.command == 'convert':
-        from uw_dataset.pipeline.convert import convert, parse_renames
-        log.info('%s', convert(args.src, args.dst, to=args.to, select=args.topics,
-                               rename=parse_renames(args.rename),
-                               compression=args.compression,
-                               ground_truth_tf=args.ground_truth_tf))
-    elif args.command == 'live':
-        from uw_dataset.cli.live import run_live
-        return run_live(args.scenario, args.out, real_time_factor=args.real_time_factor,
-                        render_folder=args.render_folder, timeout_s=args.timeout,
-                        ground_truth_tf=args.ground_truth_tf)
-    elif args.command == 'ros-msgs':
-        from uw_dataset.pipeline.ros_msgs import build_marine_msgs
-        sys.stdout.write(f'{build_marine_msgs(args.prefix)}\n')
-    elif args.command in ('evaluate', 'reconstruct'):
-        return _dispatch_benchmark(args)
-    elif args.command == 'estimator-config':
-        from uw_dataset.pipeline.estimator_config import estimator_config
-        for path in estimator_config(args.out, args.stack, args.output, vehicle=args.vehicle,
-                                     noise_scale=args.noise_scale, overwrite=args.overwrite):
-            sys.stdout.write(f'{path}\n')
-    elif args.command == 'check':
-        from uw_dataset.config.scenario import dump_scenario_yaml, load_scenario
-        from uw_dataset.core.system import build_systems
-        scenario = load_scenario(args.scenario)
-        build_systems(scenario, str(args.scenario), offline=False)
-        sys.stdout.write(dump_scenario_yaml(scenario))
-    elif args.command == 'schema':
-        from uw_dataset.config.schema import schema_json, schema_markdown
-        sys.stdout.write(schema_markdown() if args.markdown else schema_json())
-    else:
-        raise AssertionError(args.command)
-    return 0
+def _run_simulate(args: argparse.Namespace) -> int | None:
+    """``simulate``: run the vehicle control system and write the dataset files."""
+    from uw_dataset.pipeline.simulate import simulate
+    with contextlib.closing(_progress(args, 'simulate', 'steps', off=args.no_progress,
+                                      line_interval_s=5.0)) as bar:
+        simulate(args.scenario, args.out, overwrite=args.overwrite, progress=bar,
+                 force=args.force)
+    return None
+
+
+def _run_plot(args: argparse.Namespace) -> int | None:
+    """``plot``: draw the plots of a simulated dataset."""
+    from uw_dataset.pipeline.plots import plot
+    for path in plot(args.out):
+        _LOG.info('wrote %s', path)
+    return None
+
+
+def _run_sonar(args: argparse.Namespace) -> int | None:
+    """``sonar``: compute the imaging sonars by ray casts."""
+    from uw_dataset.pipeline.sonar import render_sonars
+    _LOG.info('wrote %d sonar folders', len(render_sonars(args.out)))
+    return None
+
+
+def _run_validate(args: argparse.Namespace) -> int | None:
+    """``validate``: check a dataset; 1 where a check fails."""
+    from uw_dataset.pipeline.validate import validate_dataset
+    return _print_checks(validate_dataset(args.out))
+
+
+def _run_bag(args: argparse.Namespace) -> int | None:
+    """``bag``: build OUT/bag from the dataset folder."""
+    from uw_dataset.pipeline.bag import bag
+    bag(args.out, compression=args.compression, overwrite=args.overwrite, topics=args.topics,
+        ground_truth_tf=args.ground_truth_tf)
+    return None
+
+
+def _run_info(args: argparse.Namespace) -> int | None:
+    """``info``: summarise a bag."""
+    from uw_dataset.io.bag.info import bag_summary
+    sys.stdout.write(bag_summary(args.bag))
+    return None
+
+
+def _run_generate(args: argparse.Namespace) -> int | None:
+    """``generate``: simulate, build the world, render, export, bag, report."""
+    from uw_dataset.pipeline.generate import generate
+    with contextlib.closing(_progress(args, 'render', 'frames')) as bar:
+        generate(args.scenario, args.out, _render_options(args), progress=bar,
+                 variants=args.variants)
+    return None
+
+
+def _run_calibration_sequence(args: argparse.Namespace) -> int | None:
+    """``calibration-sequence``: render a checkerboard calibration sequence."""
+    from uw_dataset.pipeline.calibration import calibration_sequence
+    with contextlib.closing(_progress(args, 'render', 'frames')) as bar:
+        calibration_sequence(args.scenario, args.out, _render_options(args),
+                             rate_hz=args.rate_hz, progress=bar)
+    return None
+
+
+def _run_scene(args: argparse.Namespace) -> int | None:
+    """``scene``: build the world into OUT/scene."""
+    from uw_dataset.pipeline.scene import build_scene_of
+    build_scene_of(args.scenario, args.out, blender=args.blender, overwrite=args.overwrite)
+    return None
+
+
+def _run_render(args: argparse.Namespace) -> int | None:
+    """``render``: render every camera frame (serial, Dask, SLURM or a shard)."""
+    from uw_dataset.pipeline.render import Executor, render
+    executor = Executor(shard=parse_shard(args.shard), workers=args.workers,
+                        scheduler=args.scheduler, slurm=args.slurm, tls=_tls_files(args),
+                        insecure=args.insecure)
+    with contextlib.closing(_progress(args, 'render', 'frames')) as bar:
+        render(args.out, _render_options(args), executor=executor, progress=bar,
+               dry_run=args.dry_run)
+    return None
+
+
+def _run_convert(args: argparse.Namespace) -> int | None:
+    """``convert``: convert between EuRoC folders, rosbag2 and ROS 1 bags."""
+    from uw_dataset.pipeline.convert import convert, parse_renames
+    _LOG.info('%s', convert(args.src, args.dst, to=args.to, select=args.topics,
+                            rename=parse_renames(args.rename),
+                            compression=args.compression,
+                            ground_truth_tf=args.ground_truth_tf))
+    return None
+
+
+def _run_live(args: argparse.Namespace) -> int | None:
+    """``live``: run the ROS 2 node suite and record it."""
+    from uw_dataset.cli.live import run_live
+    return run_live(args.scenario, args.out, real_time_factor=args.real_time_factor,
+                    render_folder=args.render_folder, timeout_s=args.timeout,
+                    ground_truth_tf=args.ground_truth_tf)
+
+
+def _run_ros_msgs(args: argparse.Namespace) -> int | None:
+    """``ros-msgs``: build marine_acoustic_msgs for rclpy."""
+    from uw_dataset.pipeline.ros_msgs import build_marine_msgs
+    sys.stdout.write(f'{build_marine_msgs(args.prefix)}\n')
+    return None
+
+
+def _run_estimator_config(args: argparse.Namespace) -> int | None:
+    """``estimator-config``: write a VIO stack's files from the dataset."""
+    from uw_dataset.pipeline.estimator_config import estimator_config
+    for path in estimator_config(args.out, args.stack, args.output, vehicle=args.vehicle,
+                                 noise_scale=args.noise_scale, overwrite=args.overwrite):
+        sys.stdout.write(f'{path}\n')
+    return None
+
+
+def _run_check(args: argparse.Namespace) -> int | None:
+    """``check``: validate a scenario and print it resolved."""
+    from uw_dataset.config.scenario import dump_scenario_yaml, load_scenario
+    from uw_dataset.core.system import build_systems
+    scenario = load_scenario(args.scenario)
+    build_systems(scenario, str(args.scenario), offline=False)
+    sys.stdout.write(dump_scenario_yaml(scenario))
+    return None
+
+
+def _run_schema(args: argparse.Namespace) -> int | None:
+    """``schema``: print the scenario schema (JSON Schema or Markdown)."""
+    from uw_dataset.config.schema import schema_json, schema_markdown
+    sys.stdout.write(schema_markdown() if args.markdown else schema_json())
+    return None
+
+
+# every command: its name -> the function that runs it (the parsers: build_parser)
+_COMMANDS: dict[str, Callable[[argparse.Namespace], int | None]] = {
+    'simulate': _run_simulate,
+    'plot': _run_plot,
+    'sonar': _run_sonar,
+    'validate': _run_validate,
+    'bag': _run_bag,
+    'info': _run_info,
+    'generate': _run_generate,
+    'calibration-sequence': _run_calibration_sequence,
+    'scene': _run_scene,
+    'render': _run_render,
+    'convert': _run_convert,
+    'live': _run_live,
+    'ros-msgs': _run_ros_msgs,
+    'evaluate': _dispatch_benchmark,
+    'reconstruct': _dispatch_benchmark,
+    'estimator-config': _run_estimator_config,
+    'check': _run_check,
+    'schema': _run_schema,
+}
+
+
+def _dispatch(args: argparse.Namespace) -> int:
+    """Run the parsed command; its exit code (0 where it returns none)."""
+    return _COMMANDS[args.command](args) or 0
 
 
 def _os_error_text(exc: OSError) -> str:
