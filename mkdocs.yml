@@ -19,6 +19,7 @@ nav:
   - Benchmarks: benchmarks.md
   - Reliability: reliability.md
   - Development: development.md
+  - Design facts: design.md
 validation:
   omitted_files: warn
   absolute_links: warn

@@ -1,6 +1,6 @@
 # Copyright 2026 uw_dataset developers
 # Licensed under the Apache License, Version 2.0
-"""LQR, feed-forward and input dynamics: thesis fig. 2.3 and design.md section 2."""
+"""LQR, feed-forward and input dynamics: thesis fig. 2.3 and docs/design.md, section 2."""
 from __future__ import annotations
 
 import numpy as np
@@ -15,7 +15,7 @@ from uw_dataset.core.simulate import build_system, simulate
 from uw_dataset.core.vehicle import vehicle_model
 from uw_dataset.errors import ConfigError
 
-# design.md section 2: about 13 s (x, y), 21 s (z), 15 s (rotations)
+# docs/design.md, section 2: about 13 s (x, y), 21 s (z), 15 s (rotations)
 EXPECTED_SETTLE_S = [13.0, 13.0, 21.0, 15.0, 15.0, 15.0]
 
 
@@ -29,7 +29,7 @@ def test_gains_have_thesis_shapes_and_feedforward_cancels_steady_state():
     # P = (C (BK - A)^-1 B)^-1  <=>  C (BK - A)^-1 B P = I   (eq. 2.15)
     identity = design.C @ np.linalg.solve(plant.B @ design.K - plant.A, plant.B) @ design.P
     np.testing.assert_allclose(identity, np.eye(6), atol=1e-9)
-    # LQR closed loop of the plant alone: the fast poles design.md quotes
+    # LQR closed loop of the plant alone: the fast poles docs/design.md quotes
     fast = np.sort(np.linalg.eigvals(plant.A - plant.B @ design.K).real)[:6]
     np.testing.assert_allclose(fast[:3], -31.62, atol=0.01)
     np.testing.assert_allclose(fast[3:], -25.0, atol=0.01)

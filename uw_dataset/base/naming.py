@@ -8,7 +8,7 @@ SS: sequence id, two symbols; V: vehicle; T: camera type; N: camera number; I: i
 type -- each one symbol of the 62-symbol alphabet [0-9a-zA-Z] (thesis table 4.4);
 FFFFFFFF: frame number, eight digits. The thesis's own example in 4.4.8
 ("seq02_camM0_A-000000000.png") drops the vehicle field and has nine digits; its
-rule wins (design.md section 3).
+rule wins (docs/design.md, section 3).
 """
 from __future__ import annotations
 

@@ -5,7 +5,7 @@
 The VCS rotation states theta = [theta_x, theta_y, theta_z] are total CCW
 angles about the *world-fixed* x, y, z axes applied in that order, i.e.
 R_WB = Rz(theta_z) Ry(theta_y) Rx(theta_x) (Blender's XYZ Euler mode). Their
-rates are not the body angular velocity (design.md section 3): with
+rates are not the body angular velocity (docs/design.md, section 3): with
 R = Rz Ry Rx,
 
     omega_W = dtheta_z e_z + Rz dtheta_y e_y + Rz Ry dtheta_x e_x,

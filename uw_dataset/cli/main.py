@@ -353,7 +353,7 @@ def _dispatch_benchmark(args: argparse.Namespace) -> int:
 
 
 def _run_simulate(args: argparse.Namespace) -> int | None:
-    """``simulate``: run the vehicle control system and write the dataset files."""
+    """Run ``simulate``: run the vehicle control system and write the dataset files."""
     from uw_dataset.pipeline.simulate import simulate
     with contextlib.closing(_progress(args, 'simulate', 'steps', off=args.no_progress,
                                       line_interval_s=5.0)) as bar:
@@ -363,7 +363,7 @@ def _run_simulate(args: argparse.Namespace) -> int | None:
 
 
 def _run_plot(args: argparse.Namespace) -> int | None:
-    """``plot``: draw the plots of a simulated dataset."""
+    """Run ``plot``: draw the plots of a simulated dataset."""
     from uw_dataset.pipeline.plots import plot
     for path in plot(args.out):
         _LOG.info('wrote %s', path)
@@ -371,20 +371,20 @@ def _run_plot(args: argparse.Namespace) -> int | None:
 
 
 def _run_sonar(args: argparse.Namespace) -> int | None:
-    """``sonar``: compute the imaging sonars by ray casts."""
+    """Run ``sonar``: compute the imaging sonars by ray casts."""
     from uw_dataset.pipeline.sonar import render_sonars
     _LOG.info('wrote %d sonar folders', len(render_sonars(args.out)))
     return None
 
 
 def _run_validate(args: argparse.Namespace) -> int | None:
-    """``validate``: check a dataset; 1 where a check fails."""
+    """Run ``validate``: check a dataset; 1 where a check fails."""
     from uw_dataset.pipeline.validate import validate_dataset
     return _print_checks(validate_dataset(args.out))
 
 
 def _run_bag(args: argparse.Namespace) -> int | None:
-    """``bag``: build OUT/bag from the dataset folder."""
+    """Run ``bag``: build OUT/bag from the dataset folder."""
     from uw_dataset.pipeline.bag import bag
     bag(args.out, compression=args.compression, overwrite=args.overwrite, topics=args.topics,
         ground_truth_tf=args.ground_truth_tf)
@@ -392,14 +392,14 @@ def _run_bag(args: argparse.Namespace) -> int | None:
 
 
 def _run_info(args: argparse.Namespace) -> int | None:
-    """``info``: summarise a bag."""
+    """Run ``info``: summarise a bag."""
     from uw_dataset.io.bag.info import bag_summary
     sys.stdout.write(bag_summary(args.bag))
     return None
 
 
 def _run_generate(args: argparse.Namespace) -> int | None:
-    """``generate``: simulate, build the world, render, export, bag, report."""
+    """Run ``generate``: simulate, build the world, render, export, bag, report."""
     from uw_dataset.pipeline.generate import generate
     with contextlib.closing(_progress(args, 'render', 'frames')) as bar:
         generate(args.scenario, args.out, _render_options(args), progress=bar,
@@ -408,7 +408,7 @@ def _run_generate(args: argparse.Namespace) -> int | None:
 
 
 def _run_calibration_sequence(args: argparse.Namespace) -> int | None:
-    """``calibration-sequence``: render a checkerboard calibration sequence."""
+    """Run ``calibration-sequence``: render a checkerboard calibration sequence."""
     from uw_dataset.pipeline.calibration import calibration_sequence
     with contextlib.closing(_progress(args, 'render', 'frames')) as bar:
         calibration_sequence(args.scenario, args.out, _render_options(args),
@@ -417,14 +417,14 @@ def _run_calibration_sequence(args: argparse.Namespace) -> int | None:
 
 
 def _run_scene(args: argparse.Namespace) -> int | None:
-    """``scene``: build the world into OUT/scene."""
+    """Run ``scene``: build the world into OUT/scene."""
     from uw_dataset.pipeline.scene import build_scene_of
     build_scene_of(args.scenario, args.out, blender=args.blender, overwrite=args.overwrite)
     return None
 
 
 def _run_render(args: argparse.Namespace) -> int | None:
-    """``render``: render every camera frame (serial, Dask, SLURM or a shard)."""
+    """Run ``render``: render every camera frame (serial, Dask, SLURM or a shard)."""
     from uw_dataset.pipeline.render import Executor, render
     executor = Executor(shard=parse_shard(args.shard), workers=args.workers,
                         scheduler=args.scheduler, slurm=args.slurm, tls=_tls_files(args),
@@ -436,7 +436,7 @@ def _run_render(args: argparse.Namespace) -> int | None:
 
 
 def _run_convert(args: argparse.Namespace) -> int | None:
-    """``convert``: convert between EuRoC folders, rosbag2 and ROS 1 bags."""
+    """Run ``convert``: convert between EuRoC folders, rosbag2 and ROS 1 bags."""
     from uw_dataset.pipeline.convert import convert, parse_renames
     _LOG.info('%s', convert(args.src, args.dst, to=args.to, select=args.topics,
                             rename=parse_renames(args.rename),
@@ -446,7 +446,7 @@ def _run_convert(args: argparse.Namespace) -> int | None:
 
 
 def _run_live(args: argparse.Namespace) -> int | None:
-    """``live``: run the ROS 2 node suite and record it."""
+    """Run ``live``: run the ROS 2 node suite and record it."""
     from uw_dataset.cli.live import run_live
     return run_live(args.scenario, args.out, real_time_factor=args.real_time_factor,
                     render_folder=args.render_folder, timeout_s=args.timeout,
@@ -454,14 +454,14 @@ def _run_live(args: argparse.Namespace) -> int | None:
 
 
 def _run_ros_msgs(args: argparse.Namespace) -> int | None:
-    """``ros-msgs``: build marine_acoustic_msgs for rclpy."""
+    """Run ``ros-msgs``: build marine_acoustic_msgs for rclpy."""
     from uw_dataset.pipeline.ros_msgs import build_marine_msgs
     sys.stdout.write(f'{build_marine_msgs(args.prefix)}\n')
     return None
 
 
 def _run_estimator_config(args: argparse.Namespace) -> int | None:
-    """``estimator-config``: write a VIO stack's files from the dataset."""
+    """Run ``estimator-config``: write a VIO stack's files from the dataset."""
     from uw_dataset.pipeline.estimator_config import estimator_config
     for path in estimator_config(args.out, args.stack, args.output, vehicle=args.vehicle,
                                  noise_scale=args.noise_scale, overwrite=args.overwrite):
@@ -470,7 +470,7 @@ def _run_estimator_config(args: argparse.Namespace) -> int | None:
 
 
 def _run_check(args: argparse.Namespace) -> int | None:
-    """``check``: validate a scenario and print it resolved."""
+    """Run ``check``: validate a scenario and print it resolved."""
     from uw_dataset.config.scenario import dump_scenario_yaml, load_scenario
     from uw_dataset.core.system import build_systems
     scenario = load_scenario(args.scenario)
@@ -480,7 +480,7 @@ def _run_check(args: argparse.Namespace) -> int | None:
 
 
 def _run_schema(args: argparse.Namespace) -> int | None:
-    """``schema``: print the scenario schema (JSON Schema or Markdown)."""
+    """Run ``schema``: print the scenario schema (JSON Schema or Markdown)."""
     from uw_dataset.config.schema import schema_json, schema_markdown
     sys.stdout.write(schema_markdown() if args.markdown else schema_json())
     return None

@@ -69,7 +69,7 @@ CONTROLLER_PRESETS: dict[str, dict[str, Any]] = {
     },
 }
 
-# IMU noise, Kalibr continuous-time parameters (design.md section 5).
+# IMU noise, Kalibr continuous-time parameters (docs/design.md, section 5).
 IMU_NOISE_PRESETS: dict[str, dict[str, float]] = {
     'none': {
         'gyroscope_noise_density': 0.0,

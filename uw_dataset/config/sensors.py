@@ -2,7 +2,7 @@
 # Licensed under the Apache License, Version 2.0
 """Sensor and environment sections of the scenario file.
 
-Frames (design.md section 4): every sensor hangs off ``base_link`` (REP-103: x
+Frames (docs/design.md, section 4): every sensor hangs off ``base_link`` (REP-103: x
 forward, y left, z up) through a mount, the pose of the sensor frame in
 base_link. For a camera the sensor frame is its optical frame (z forward, x
 right, y down), as in EuRoC's ``T_BS``. The thesis's vehicle frame (z forward,

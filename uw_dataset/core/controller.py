@@ -13,7 +13,7 @@ computed with the same SciPy calls in the same order, so it is bit-identical to
 ``control.lqr`` (test_controller) without importing python-control (1.5 s).
 
 The filter's DC gain is 1/lambda^2, not 1; with the thesis weights that is what
-keeps the loop stable (design.md section 2). Because the plant is decoupled and
+keeps the loop stable (docs/design.md, section 2). Because the plant is decoupled and
 Q, R are diagonal, K and P are block diagonal: each DOF closes its own
 four-state loop z = [s, ds, v1, u]:
 

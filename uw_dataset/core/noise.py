@@ -2,7 +2,7 @@
 # Licensed under the Apache License, Version 2.0
 """Sensor noise: the Kalibr IMU model, white pressure noise, and quantisation.
 
-Kalibr / EuRoC model per axis (design.md section 5), with continuous-time
+Kalibr / EuRoC model per axis (docs/design.md, section 5), with continuous-time
 parameters and sample period dt:
 
     y[k] = y_true[k] + b[k] + sigma / sqrt(dt) * n[k]

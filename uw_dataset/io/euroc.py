@@ -1,6 +1,6 @@
 # Copyright 2026 uw_dataset developers
 # Licensed under the Apache License, Version 2.0
-"""The EuRoC-style folder of one vehicle, ``OUT/mav<id>/`` (design.md section 5): its writer.
+"""The EuRoC-style folder of one vehicle, ``OUT/mav<id>/`` (docs/design.md, section 5): its writer.
 
 The body frame B of EuRoC is the frame of the vehicle's first IMU (imu0): the
 ground truth is the pose of B in the world frame R = W, and each sensor's

@@ -2,7 +2,7 @@
 # Licensed under the Apache License, Version 2.0
 """Turn render-worker output into the EuRoC image folders and the flat thesis-named frames.
 
-For each camera ``camK`` of vehicle ``mav<id>`` (design.md section 5, issue 6):
+For each camera ``camK`` of vehicle ``mav<id>`` (docs/design.md, section 5, issue 6):
 
 * ``camK/data/<stamp>.png``            A, 8-bit RGB (scene view transform)
 * ``camK_raw/data/<stamp>.exr``        A, raw linear float RGB

@@ -2,7 +2,7 @@
 # Licensed under the Apache License, Version 2.0
 """Stage ``scene``: build the scenario's underwater world into ``OUT/scene/`` with Blender.
 
-The world runs in its own process (design.md section 7): render/scene_builder.py,
+The world runs in its own process (docs/design.md, section 7): render/scene_builder.py,
 through render/launch.py. ``OUT/scene/scene.json`` records the SHA-256 of what the
 scene was built from (scene section, seed, vehicle paths); a later run with other
 inputs refuses to replace it unless told to (``--overwrite``).

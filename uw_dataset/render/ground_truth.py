@@ -2,7 +2,7 @@
 # Licensed under the Apache License, Version 2.0
 """Exact per-pixel ground truth from Cycles: world position, depth and normals.
 
-design.md section 3: depth and normals rendered with the world volume, depth of
+docs/design.md, section 3: depth and normals rendered with the world volume, depth of
 field and the pixel filter are sampled, filtered values at edges. Here every
 surface is overridden (view-layer material override) by an emission of its own
 world position or shading normal, the world volume and DoF are switched off,
@@ -298,7 +298,7 @@ def _white_diffuse():
 def render_shadow_mask(scene) -> np.ndarray:
     """Thesis image type E: the fraction of the lamps' direct light that is not shadowed.
 
-    Cycles has no shadow pass any more (design.md section 8), so the mask is
+    Cycles has no shadow pass any more (docs/design.md, section 8), so the mask is
     derived: two renders of direct light only (no bounces, no water, no world
     light, every surface white diffuse, the pixel-centre rays of D), with the
     lamps casting shadows and without; E = lit / unshadowed in [0, 1] (1 = fully

@@ -1,6 +1,6 @@
 # Copyright 2026 uw_dataset developers
 # Licensed under the Apache License, Version 2.0
-"""The render worker: ``python -m uw_dataset.render.worker JOB.json`` (design.md section 7).
+"""The render worker: ``python -m uw_dataset.render.worker JOB.json`` (docs/design.md, section 7).
 
 Runs inside a Python that has ``bpy`` (the bpy wheel, or a user's Blender via
 ``blender --background --python-exit-code 2 --python worker.py -- JOB.json``) and
