@@ -203,7 +203,8 @@ def test_damaged_set_values_give_one_line(tmp_path, capsys):
 
 
 def test_damaged_slurm_files_give_one_line(tmp_path):
-    from uw_dataset.render.dask_render import ClusterError, read_slurm_options
+    from uw_dataset.pipeline.cluster_file import read_slurm_options
+    from uw_dataset.render.dask_render import ClusterError
     rng = random.Random(38)
     valid = {'workers': 2, 'queue': 'gpu', 'cores': 8, 'memory': '32GB',
              'job_extra_directives': ['--gres=gpu:1']}

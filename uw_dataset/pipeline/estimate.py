@@ -30,8 +30,8 @@ def _measure(layout: DatasetLayout, job: RenderJob,
     """
     from uw_dataset.io.output import atomic_write_text
     from uw_dataset.pipeline.scene import run_blender_stage
-    from uw_dataset.pipeline.render import frames_pending
-    todo = frames_pending(layout, job)
+    from uw_dataset.render.job import pending_frames
+    todo = pending_frames(layout.frames_raw, job)
     seconds = [r.seconds for r in done_records(layout)]
     if not seconds and todo:
         probe = dataclasses.replace(job, shard=[todo[0], len(job.frames)])

@@ -31,8 +31,8 @@ from uw_dataset.errors import ConfigError, OutputError, UwDatasetError
 from uw_dataset.pipeline.layout import DatasetLayout, render_key
 from uw_dataset.pipeline.scene import check_blender, ensure_scene, run_blender_stage
 from uw_dataset.render.job import (Camera, Frame, ImagePlane, Light, MarineSnow, PortGlass,
-                                   RenderJob, Settings, fingerprint, frame_files, is_done,
-                                   parse_line)
+                                   RenderJob, Settings, fingerprint, parse_line,
+                                   pending_frames)
 
 __all__ = ['RenderOptions', 'Executor', 'render', 'build_job', 'snow_of', 'port_glass']
 
@@ -249,10 +249,7 @@ def _claim_render_dir(layout: DatasetLayout, job: RenderJob, *, overwrite: bool,
 def frames_pending(layout: DatasetLayout, job: RenderJob,
                    indices: list[int] | None = None) -> list[int]:
     """Return the indices of the job's frames (or of ``indices``) not complete yet."""
-    indices = list(range(len(job.frames))) if indices is None else indices
-    return [i for i in indices if not is_done(frame_files(layout.frames_raw,
-                                                          job.frames[i].camera,
-                                                          job.frames[i].stamp_ns))]
+    return pending_frames(layout.frames_raw, job, indices)
 
 
 def frames_done(layout: DatasetLayout, job: RenderJob, indices: list[int] | None = None) -> int:
@@ -385,14 +382,16 @@ def _render_on_dask(layout: DatasetLayout, job: RenderJob, blender: Path | None,
                     progress: Progress, executor: Executor) -> None:
     import time
 
+    from uw_dataset.pipeline.cluster_file import read_slurm_options
     from uw_dataset.render import dask_render
     if executor.workers is not None and executor.workers < 1:
         raise ConfigError(f'--workers: must be >= 1, got {executor.workers}')
     todo = frames_pending(layout, job)
     try:
+        slurm = None if executor.slurm is None else read_slurm_options(executor.slurm)
         client, cluster = dask_render.open_cluster(workers=executor.workers,
                                                    scheduler=executor.scheduler,
-                                                   slurm=executor.slurm, tls=executor.tls,
+                                                   slurm=slurm, tls=executor.tls,
                                                    insecure=executor.insecure)
     except dask_render.ClusterError as exc:
         raise ConfigError(str(exc)) from None

@@ -32,8 +32,7 @@ from typing import Any, Callable
 from uw_dataset.pipeline.layout import ATTEMPTS_LOG, MANIFEST
 from uw_dataset.render.job import FrameRecord, RenderJob, frame_files, parse_line
 
-__all__ = ['render_frame', 'render_on_cluster', 'open_cluster', 'read_slurm_options',
-           'ClusterError']
+__all__ = ['render_frame', 'render_on_cluster', 'open_cluster', 'ClusterError']
 
 _PROCESSES: dict[tuple[str, str | None], subprocess.Popen] = {}
 _LOCK = threading.Lock()
@@ -143,9 +142,13 @@ def scheduler_security(address: str, tls: tuple[str, str, str] | None, insecure:
 
 
 def open_cluster(*, workers: int | None = None, scheduler: str | None = None,
-                 slurm: Path | None = None, tls: tuple[str, str, str] | None = None,
-                 insecure: bool = False):
-    """Return (client, cluster or None) for one of the three executors."""
+                 slurm: tuple[int, dict[str, Any]] | None = None,
+                 tls: tuple[str, str, str] | None = None, insecure: bool = False):
+    """Return (client, cluster or None) for one of the three executors.
+
+    ``slurm``: (workers, SLURMCluster keyword arguments), as pipeline.cluster_file reads
+    them from a ``--slurm`` file.
+    """
     import logging
     for name in ('distributed', 'dask'):          # their INFO lines would drown ours
         logging.getLogger(name).setLevel(logging.WARNING)
@@ -166,38 +169,17 @@ def open_cluster(*, workers: int | None = None, scheduler: str | None = None,
         except ImportError:
             raise ClusterError('--slurm needs dask-jobqueue: pip install dask-jobqueue '
                                '(or "uw_dataset[cluster]")') from None
-        count, options = read_slurm_options(Path(slurm))
+        count, options = slurm
         try:
             slurm_cluster = SLURMCluster(**options)
         except (TypeError, ValueError) as exc:
-            raise ClusterError(f'--slurm {slurm}: dask-jobqueue refused the options: '
+            raise ClusterError('--slurm: dask-jobqueue refused the options: '
                                f'{str(exc).splitlines()[0] if str(exc) else exc!r}') from None
         slurm_cluster.scale(count)
         return Client(slurm_cluster), slurm_cluster
     cluster = LocalCluster(n_workers=int(workers or 1), threads_per_worker=1, processes=True,
                            dashboard_address=None, silence_logs=logging.ERROR)
     return Client(cluster), cluster
-
-
-def read_slurm_options(path: Path) -> tuple[int, dict[str, Any]]:
-    """Read a ``--slurm`` file: (workers, the rest as SLURMCluster keyword arguments).
-
-    Read within the scenario file's input limits (base/untrusted.py); a mapping of
-    option names, ``workers`` a positive integer (default 1).
-    """
-    from uw_dataset.config.yaml_loader import load_yaml_file
-    options = load_yaml_file(path, error=lambda text: ClusterError(f'--slurm {text}')) or {}
-    if not isinstance(options, dict):
-        raise ClusterError(f'--slurm {path}: expected a mapping of SLURMCluster options, got '
-                           f'{type(options).__name__}')
-    for key in options:
-        if not isinstance(key, str) or not key.isidentifier():
-            raise ClusterError(f'--slurm {path}: {str(key)[:40]!r} is not an option name')
-    count = options.pop('workers', 1)
-    if isinstance(count, bool) or not isinstance(count, int) or not 1 <= count <= 100_000:
-        raise ClusterError(f'--slurm {path}: workers: expected an integer from 1 to 100000, '
-                           f'got {str(count)[:40]!r}')
-    return count, options
 
 
 def render_on_cluster(job_path: Path, todo: list[int], client, *, blender: str | None,

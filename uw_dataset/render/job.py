@@ -32,7 +32,8 @@ __all__ = ['JOB_VERSION', 'JobError', 'Camera', 'Shutter', 'Light', 'ImagePlane'
            'MotionKey', 'Settings',
            'MarineSnow', 'SNOW_KINDS',
            'RenderJob', 'SceneJob', 'FrameRecord', 'FRAME_KINDS', 'frame_files', 'is_done',
-           'fingerprint', 'setting_from_text', 'ProtocolLine', 'parse_line', 'frame_line',
+           'fingerprint', 'setting_from_text', 'pending_frames', 'ProtocolLine', 'parse_line',
+           'frame_line',
            'scene_line', 'served_line', 'failed_line', 'READY_LINE']
 
 JOB_VERSION = 1
@@ -365,6 +366,14 @@ class FrameRecord:
             return _parse(cls, load_json_file(Path(path), JOB_LIMITS), str(path))
         except (OSError, ValueError):
             return None
+
+
+def pending_frames(frames_dir: Path, job: RenderJob,
+                   indices: list[int] | None = None) -> list[int]:
+    """Return the indices of the job's frames (or ``indices``) not complete in ``frames_dir``."""
+    indices = list(range(len(job.frames))) if indices is None else indices
+    return [i for i in indices if not is_done(frame_files(frames_dir, job.frames[i].camera,
+                                                          job.frames[i].stamp_ns))]
 
 
 def is_done(files: dict[str, Path]) -> bool:

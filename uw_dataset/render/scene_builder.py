@@ -27,6 +27,7 @@ from typing import Any
 import numpy as np
 
 from uw_dataset.pipeline.layout import SCENE_BLEND, SCENE_MESH, SCENE_OBJECTS, SCENE_VEGETATION
+from uw_dataset.render.blender_mesh import new_mesh
 from uw_dataset.render.job import JobError, SceneJob, scene_line
 from uw_dataset.render.materials import use_nodes
 
@@ -44,29 +45,6 @@ class SceneJobError(ValueError):
 
 def _tmp(path: Path) -> Path:
     return path.with_name(f'.{path.name}.tmp-{os.getpid()}{path.suffix}')
-
-
-def new_mesh(name: str, vertices: np.ndarray, faces) -> Any:
-    """Make a Blender mesh of vertices and faces (an (N, k) array or lists), validated."""
-    import bpy
-    mesh = bpy.data.meshes.new(name)
-    if isinstance(faces, np.ndarray):
-        sizes = np.full(len(faces), faces.shape[1], dtype=np.int64)
-        flat = faces.ravel()
-    else:
-        sizes = np.array([len(f) for f in faces], dtype=np.int64)
-        flat = np.array([i for f in faces for i in f], dtype=np.int64)
-    mesh.vertices.add(len(vertices))
-    mesh.vertices.foreach_set('co', np.asarray(vertices, dtype=np.float64).ravel())
-    mesh.loops.add(len(flat))
-    mesh.loops.foreach_set('vertex_index', flat.astype(np.int32))
-    mesh.polygons.add(len(sizes))
-    starts = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(np.int32)
-    mesh.polygons.foreach_set('loop_start', starts)
-    mesh.update()
-    if mesh.validate():
-        raise RuntimeError(f'mesh {name}: invalid geometry')
-    return mesh
 
 
 def _bevel(mesh, width_m: float, angle_deg: float = 30.0) -> None:

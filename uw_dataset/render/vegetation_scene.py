@@ -69,7 +69,7 @@ def add_vegetation(collection: Any, entry: int, blades: Blades) -> Any:
     import bpy
 
     from uw_dataset.render.materials import translucent_material
-    from uw_dataset.render.scene_builder import new_mesh
+    from uw_dataset.render.blender_mesh import new_mesh
     name = f'{PREFIX}{entry}'
     blade = bpy.data.objects.new(f'{name}_blade',
                                  new_mesh(f'{name}_blade', *blade_prototype(blades.kind)))
