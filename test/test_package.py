@@ -85,6 +85,16 @@ def test_mypy_finds_no_type_errors_in_the_package():
     assert proc.returncode == 0, proc.stdout + proc.stderr
 
 
+def test_the_bottom_layer_passes_mypy_strict():
+    """base/ under ``mypy --strict`` (docs/development.md: what core/ and io/ still lack)."""
+    pytest.importorskip('mypy')
+    proc = subprocess.run([sys.executable, '-m', 'mypy', '--strict', '--ignore-missing-imports',
+                           '--follow-imports=silent', 'uw_dataset/base'],
+                          cwd=ROOT, capture_output=True, text=True, check=False)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert (ROOT / 'uw_dataset' / 'py.typed').exists()
+
+
 def test_every_source_file_carries_the_license_header():
     folders = ('uw_dataset', 'test', 'tools', 'launch')
     missing = [str(p.relative_to(ROOT)) for d in folders for p in (ROOT / d).rglob('*.py')

@@ -16,6 +16,9 @@
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import NDArray
+
+FloatArray = NDArray[np.float64]      # (the annotations of this module)
 
 __all__ = ['MODELS', 'EUROC_NAMES', 'ROS_NAMES', 'model_named', 'distort', 'undistort',
            'radial_fold_radius']
@@ -33,8 +36,8 @@ def model_named(name: str) -> str:
     raise ValueError(f'unknown distortion model {name!r}')
 
 
-def distort(model: str, coefficients: tuple[float, ...], x: np.ndarray, y: np.ndarray
-            ) -> tuple[np.ndarray, np.ndarray]:
+def distort(model: str, coefficients: tuple[float, ...], x: FloatArray, y: FloatArray
+            ) -> tuple[FloatArray, FloatArray]:
     """Return the distorted normalised coordinates of undistorted ones (see module)."""
     if model == 'radtan':
         k1, k2, p1, p2 = coefficients
@@ -53,8 +56,8 @@ def distort(model: str, coefficients: tuple[float, ...], x: np.ndarray, y: np.nd
     raise ValueError(f'unknown distortion model {model!r} (known: {", ".join(MODELS)})')
 
 
-def undistort(model: str, coefficients: tuple[float, ...], xd: np.ndarray, yd: np.ndarray,
-              iterations: int = 30) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def undistort(model: str, coefficients: tuple[float, ...], xd: FloatArray, yd: FloatArray,
+              iterations: int = 30) -> tuple[FloatArray, FloatArray, FloatArray]:
     """Invert :func:`distort` (Newton, numerical Jacobian); return x, y and the residual.
 
     The residual is |distort(x, y) - (xd, yd)| per point: a point whose residual stays
@@ -69,7 +72,7 @@ def undistort(model: str, coefficients: tuple[float, ...], xd: np.ndarray, yd: n
         bx, by = distort(model, coefficients, x, y + h)
         j11, j21 = (ax - fx) / h, (ay - fy) / h
         j12, j22 = (bx - fx) / h, (by - fy) / h
-        det = j11 * j22 - j12 * j21
+        det: FloatArray = j11 * j22 - j12 * j21
         safe = np.where(np.abs(det) > 1e-12, det, 1e-12)
         dx = (j22 * ex - j12 * ey) / safe
         dy = (-j21 * ex + j11 * ey) / safe

@@ -17,12 +17,15 @@ All functions take (N, 3) arrays (or (3,)) and return stacked results.
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import NDArray
+
+FloatArray = NDArray[np.float64]      # (the annotations of this module)
 
 __all__ = ['euler_xyz_matrix', 'matrix_euler_xyz', 'body_rates', 'matrix_quaternion_wxyz',
            'quaternion_wxyz_matrix', 'skew', 'rotation_angle_rad', 'quaternions_wxyz_matrices']
 
 
-def _axis_rotations(theta: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _axis_rotations(theta: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
     theta = np.atleast_2d(theta)
     n = theta.shape[0]
     cx, sx = np.cos(theta[:, 0]), np.sin(theta[:, 0])
@@ -40,15 +43,15 @@ def _axis_rotations(theta: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarr
     return rx, ry, rz
 
 
-def euler_xyz_matrix(theta: np.ndarray) -> np.ndarray:
+def euler_xyz_matrix(theta: FloatArray) -> FloatArray:
     """R = Rz(theta_z) Ry(theta_y) Rx(theta_x); (3,) -> (3, 3), (N, 3) -> (N, 3, 3)."""
     single = np.ndim(theta) == 1
     rx, ry, rz = _axis_rotations(np.asarray(theta, dtype=float))
-    out = rz @ ry @ rx
+    out: FloatArray = rz @ ry @ rx
     return out[0] if single else out
 
 
-def matrix_euler_xyz(rotations: np.ndarray) -> np.ndarray:
+def matrix_euler_xyz(rotations: FloatArray) -> FloatArray:
     """Inverse of :func:`euler_xyz_matrix` for (N, 3, 3) rotations with |pitch| < 90 deg.
 
     Returns (N, 3) [roll, pitch, yaw]: Blender's XYZ Euler order (R = Rz Ry Rx).
@@ -59,8 +62,8 @@ def matrix_euler_xyz(rotations: np.ndarray) -> np.ndarray:
                             np.arctan2(r[:, 1, 0], r[:, 0, 0])])
 
 
-def body_rates(theta: np.ndarray, dtheta: np.ndarray,
-               ddtheta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def body_rates(theta: FloatArray, dtheta: FloatArray,
+               ddtheta: FloatArray) -> tuple[FloatArray, FloatArray]:
     """Body angular velocity and acceleration (rad/s, rad/s^2) from Euler states.
 
     Args:
@@ -90,12 +93,12 @@ def body_rates(theta: np.ndarray, dtheta: np.ndarray,
     return omega_b, domega_b
 
 
-def skew(v: np.ndarray) -> np.ndarray:
+def skew(v: FloatArray) -> FloatArray:
     """[v]x for a (3,) vector."""
     return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
 
 
-def matrix_quaternion_wxyz(rot: np.ndarray) -> np.ndarray:
+def matrix_quaternion_wxyz(rot: FloatArray) -> FloatArray:
     """Return unit quaternions [w, x, y, z], w >= 0, of (N, 3, 3) or (3, 3) matrices."""
     single = rot.ndim == 2
     r = np.atleast_3d(rot) if not single else rot[None]
@@ -131,7 +134,7 @@ def matrix_quaternion_wxyz(rot: np.ndarray) -> np.ndarray:
     return q[0] if single else q
 
 
-def quaternion_wxyz_matrix(q: np.ndarray) -> np.ndarray:
+def quaternion_wxyz_matrix(q: FloatArray) -> FloatArray:
     """Rotation matrix of a unit quaternion [w, x, y, z]."""
     w, x, y, z = q
     return np.array([
@@ -141,13 +144,13 @@ def quaternion_wxyz_matrix(q: np.ndarray) -> np.ndarray:
     ])
 
 
-def quaternions_wxyz_matrices(quats: np.ndarray) -> np.ndarray:
+def quaternions_wxyz_matrices(quats: FloatArray) -> FloatArray:
     """(N, 3, 3) rotation matrices of (N, 4) quaternions [w, x, y, z], normalised first."""
     q = np.asarray(quats, dtype=float)
     return np.array([quaternion_wxyz_matrix(row / np.linalg.norm(row)) for row in q])
 
 
-def rotation_angle_rad(r_a: np.ndarray, r_b: np.ndarray) -> np.ndarray:
+def rotation_angle_rad(r_a: FloatArray, r_b: FloatArray) -> FloatArray:
     """Angle of R_a^T R_b, (N,) for stacks, robust near 0.
 
     atan2 of the sine (from the skew part) and the cosine (from the trace): arccos of
@@ -158,4 +161,5 @@ def rotation_angle_rad(r_a: np.ndarray, r_b: np.ndarray) -> np.ndarray:
     sin = 0.5 * np.linalg.norm(np.stack([rel[..., 2, 1] - rel[..., 1, 2],
                                          rel[..., 0, 2] - rel[..., 2, 0],
                                          rel[..., 1, 0] - rel[..., 0, 1]], axis=-1), axis=-1)
-    return np.arctan2(sin, cos)
+    angle: FloatArray = np.arctan2(sin, cos)
+    return angle

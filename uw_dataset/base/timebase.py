@@ -7,6 +7,7 @@ import math
 from functools import reduce
 
 import numpy as np
+from numpy.typing import NDArray
 
 __all__ = ['NS_PER_S', 'stamps_ns', 'stamp_ns', 'step_of_stamp', 'decimation',
            'common_decimation', 'divides', 'format_duration']
@@ -14,7 +15,7 @@ __all__ = ['NS_PER_S', 'stamps_ns', 'stamp_ns', 'step_of_stamp', 'decimation',
 NS_PER_S = 1_000_000_000
 
 
-def stamps_ns(count: int, sim_hz: int) -> np.ndarray:
+def stamps_ns(count: int, sim_hz: int) -> NDArray[np.int64]:
     """Stamps of the first ``count`` sim steps: round(k * 1e9 / sim_hz), exact in int64.
 
     Rounding is half up, done in integer arithmetic, so a stream decimated from
