@@ -7,10 +7,11 @@
   :func:`uw_dataset.io.bag.export.build_bag`.
 * rosbag2 -> EuRoC: sensor_msgs/Imu topics become ``imu<k>/``,
   ``/ground_truth/pose`` (with ``/ground_truth/odom`` for velocity) becomes
-  ``state_groundtruth_estimate0/``, FluidPressure ``pressure<k>/`` and Image
-  topics with their CameraInfo ``cam<k>/`` (rgb8/mono8/16-bit PNGs); static tf
+  ``state_groundtruth_estimate0/``, the sampled streams of convert_streams.STREAMS
+  (FluidPressure ``pressure<k>/``, MagneticField, Dvl, Range) their folders, and
+  Image topics with their CameraInfo ``cam<k>/`` (rgb8/mono8/16-bit PNGs); static tf
   gives each sensor's ``T_BS``.
-* rosbag2 -> ROS 1 bag: rosbags' converter.
+* rosbag2 -> ROS 1 bag: rosbags' converter into ROS 1 Noetic's message types.
 
 Topic selection (``--topics``) and renaming (``--rename OLD:NEW``) apply to every
 direction; an unknown topic is an error.
@@ -21,25 +22,25 @@ import logging
 import re
 import shutil
 from pathlib import Path
-from typing import Any, Iterator, Literal
+from typing import Any, Literal
 
 import numpy as np
 
 from uw_dataset.base.lens import EUROC_NAMES, model_named
-from uw_dataset.base.naming import PLAIN_NAME
 from uw_dataset.base.rotations import matrix_quaternion_wxyz, quaternion_wxyz_matrix
 from uw_dataset.errors import ConfigError, DatasetError, OutputError
 from uw_dataset.io.bag.export import TOPIC_OF_FOLDER, build_bag, check_topics
 from uw_dataset.io.bag.info import reading_bag, reading_folder
-# what the depth column of a converted pressure stream assumes (a bag does not say):
-# the scenario defaults of section ``environment``
-from uw_dataset.config.sensors import ATMOSPHERE_PA, GRAVITY_M_S2, WATER_DENSITY_KG_M3
-from uw_dataset.io.euroc import (ALT_HEADER, GROUND_TRUTH_FOLDER, dvl_header,
-                                 write_ground_truth, write_image_list, write_imu_csv,
-                                 write_magnetometer_csv, write_pressure_csv, write_sensor_yaml)
-from uw_dataset.io.fast_csv import write_table_file
+from uw_dataset.io.euroc import GROUND_TRUTH_FOLDER, write_ground_truth, write_image_list
 from uw_dataset.io.opencv_yaml import matrix_node
 from uw_dataset.io.images import KITTI_DEPTH_SCALE, depth_to_kitti
+from uw_dataset.pipeline.convert_streams import IMU, STREAMS, columns as _columns
+from uw_dataset.pipeline.convert_streams import deserialized as _deserialized
+from uw_dataset.pipeline.convert_streams import folder_name as _folder_name
+from uw_dataset.pipeline.convert_streams import rate_of as _rate
+from uw_dataset.pipeline.convert_streams import stamp_of as _stamp
+from uw_dataset.pipeline.convert_streams import write_converted_yaml as _write_sensor_yaml
+from uw_dataset.pipeline.convert_streams import write_streams
 from uw_dataset.pipeline.layout import DatasetLayout
 
 __all__ = ['convert', 'bag_to_euroc', 'bag_to_ros1', 'ros1_typestore', 'parse_renames']
@@ -93,15 +94,6 @@ def bag_to_ros1(src: Path, dst: Path, *, select: list[str] | None = None) -> Non
                         exclude_msgtypes=[], include_msgtypes=[])
 
 
-def _columns(stamps: list[int], rows: list) -> tuple[np.ndarray, np.ndarray]:
-    return (np.array(stamps, dtype=np.int64),
-            np.array(rows, dtype=float).reshape(len(stamps), -1))
-
-
-def _stamp(msg: Any) -> int:
-    return int(msg.header.stamp.sec) * 1_000_000_000 + int(msg.header.stamp.nanosec)
-
-
 def _tf_mounts(reader: Any, conns: list) -> dict[str, np.ndarray]:
     """Pose of every frame in base_link (or the root parent) from /tf_static."""
     edges: dict[str, tuple[str, np.ndarray]] = {}
@@ -128,52 +120,6 @@ def _tf_mounts(reader: Any, conns: list) -> dict[str, np.ndarray]:
             frame = parent
         mounts[child] = m
     return mounts
-
-
-def _deserialized(reader: Any, conn: Any) -> Iterator[Any]:
-    for c2, _, raw in reader.messages(connections=[conn]):
-        yield reader.deserialize(raw, c2.msgtype)
-
-
-def _folder_name(topic: str) -> str:
-    """Return the folder of a topic (``/cam0/depth`` -> ``cam0_depth``), never a path out.
-
-    A name from a bag is untrusted: it must be letters, digits, ``_ . -`` and must not
-    start with a dot (no ``..``, no hidden or absolute names).
-    """
-    name = topic.strip('/').replace('/', '_')
-    if not PLAIN_NAME.fullmatch(name):
-        raise DatasetError(f'topic {topic!r}: not usable as a folder name (letters, digits, '
-                           '_ . - only, not starting with a dot)')
-    return name
-
-
-def _write_imus(reader: Any, conns: list, mav: Path, mounts: dict, rename: dict,
-                written: dict[str, int]) -> str | None:
-    """sensor_msgs/Imu topics -> ``imu*/``; returns the body frame (the first IMU's)."""
-    body_frame = None
-    for conn in sorted(conns, key=lambda c: c.topic):
-        stamps, rows, frame, cov = [], [], '', (0.0, 0.0)
-        for m in _deserialized(reader, conn):
-            frame = m.header.frame_id
-            stamps.append(_stamp(m))
-            rows.append([m.angular_velocity.x, m.angular_velocity.y, m.angular_velocity.z,
-                         m.linear_acceleration.x, m.linear_acceleration.y,
-                         m.linear_acceleration.z])
-            cov = (float(m.angular_velocity_covariance[0]),
-                   float(m.linear_acceleration_covariance[0]))
-        name = _folder_name(rename.get(conn.topic, conn.topic))
-        times, table = _columns(stamps, rows)
-        write_imu_csv(mav / name, times, table[:, :3], table[:, 3:])
-        body_frame = body_frame or frame
-        written[name] = len(stamps)
-        rate = _rate(stamps)
-        # the per-sample covariance N^2 rate (io/bag/messages.py imu_covariances), back to N
-        density = [float(np.sqrt(max(c, 0.0) / rate)) if rate else 0.0 for c in cov]
-        _write_sensor_yaml(mav / name, 'imu', mounts, frame, body_frame,
-                           [('rate_hz', rate, ''), ('gyroscope_noise_density', density[0], ''),
-                            ('accelerometer_noise_density', density[1], '')])
-    return body_frame
 
 
 def _write_ground_truth(reader: Any, topics: dict, mav: Path, t_base_body: np.ndarray,
@@ -207,91 +153,6 @@ def _write_ground_truth(reader: Any, topics: dict, mav: Path, t_base_body: np.nd
                        'converted from a rosbag2 bag: /ground_truth/pose (+ odom twist) moved '
                        'from base_link to B (the first IMU); biases unknown (0)')
     written[GROUND_TRUTH_FOLDER] = len(stamps)
-
-
-def _write_pressures(reader: Any, conns: list, mav: Path, mounts: dict, body_frame: str | None,
-                     rename: dict, written: dict[str, int]) -> None:
-    for k, conn in enumerate(conns):
-        stamps, rows, frame, variance = [], [], '', 0.0
-        for m in _deserialized(reader, conn):
-            frame = m.header.frame_id
-            variance = float(m.variance)
-            stamps.append(_stamp(m))
-            rows.append([m.fluid_pressure, (m.fluid_pressure - ATMOSPHERE_PA)
-                         / (WATER_DENSITY_KG_M3 * GRAVITY_M_S2)])
-        name = _folder_name(rename.get(conn.topic, conn.topic))
-        match = re.fullmatch(r'pressure(\d*)(_clean)?', name)
-        name = (f'pressure{match.group(1) or 0}{match.group(2) or ""}' if match
-                else f'pressure{k}')
-        times, table = _columns(stamps, rows)
-        write_pressure_csv(mav / name, times, table[:, 0], table[:, 1])
-        _write_sensor_yaml(mav / name, 'pressure', mounts, frame, body_frame,
-                           [('rate_hz', _rate(stamps), ''),
-                            ('noise_pa', float(np.sqrt(max(variance, 0.0))), ''),
-                            ('comment_depth', f'depth assumes {ATMOSPHERE_PA:g} Pa, '
-                                              f'{WATER_DENSITY_KG_M3:g} kg/m^3, '
-                                              f'{GRAVITY_M_S2:g} m/s^2', '')])
-        written[name] = len(stamps)
-
-
-def _write_magnetometers(reader: Any, conns: list, mav: Path, mounts: dict,
-                         body_frame: str | None, rename: dict, written: dict[str, int]) -> None:
-    for k, conn in enumerate(conns):
-        stamps, rows, frame, variance = [], [], '', 0.0
-        for m in _deserialized(reader, conn):
-            frame = m.header.frame_id
-            variance = float(m.magnetic_field_covariance[0])
-            stamps.append(_stamp(m))
-            f = m.magnetic_field
-            rows.append([f.x, f.y, f.z])
-        name = _folder_name(rename.get(conn.topic, conn.topic))
-        times, table = _columns(stamps, rows)
-        write_magnetometer_csv(mav / name, times, table)
-        rate = _rate(stamps)
-        _write_sensor_yaml(mav / name, 'magnetometer', mounts, frame, body_frame,
-                           [('rate_hz', rate, ''),
-                            ('noise_density', float(np.sqrt(max(variance, 0.0) / rate))
-                             if rate > 0 else 0.0, '[ T / sqrt(Hz) ] from the covariance')])
-        written[name] = len(stamps)
-
-
-def _write_dvls(reader: Any, conns: list, mav: Path, mounts: dict, body_frame: str | None,
-                rename: dict, written: dict[str, int]) -> None:
-    for conn in conns:
-        stamps, rows, frame, beams = [], [], '', np.zeros((4, 3))
-        for m in _deserialized(reader, conn):
-            frame = m.header.frame_id
-            beams = np.array([[b.x, b.y, b.z] for b in m.beam_unit_vec])
-            stamps.append(_stamp(m))
-            v = m.velocity
-            rows.append([v.x, v.y, v.z, m.velocity_mode, m.altitude, *m.range,
-                         *np.asarray(m.beam_velocity, dtype=float)])
-        name = _folder_name(rename.get(conn.topic, conn.topic))
-        times, table = _columns(stamps, rows)
-        write_table_file(mav / name / 'data.csv', dvl_header(), times, table)
-        _write_sensor_yaml(mav / name, 'dvl', mounts, frame, body_frame,
-                           [('rate_hz', _rate(stamps), ''),
-                            ('beam_unit_vectors', matrix_node(beams), 'DVL frame')])
-        written[name] = len(stamps)
-
-
-def _write_altimeters(reader: Any, conns: list, mav: Path, mounts: dict,
-                      body_frame: str | None, rename: dict, written: dict[str, int]) -> None:
-    for conn in conns:
-        stamps, rows, frame, limits = [], [], '', (0.0, 0.0, 0.0)
-        for m in _deserialized(reader, conn):
-            frame = m.header.frame_id
-            limits = (float(m.min_range), float(m.max_range), float(m.field_of_view))
-            stamps.append(_stamp(m))
-            valid = bool(np.isfinite(m.range) and m.min_range <= m.range <= m.max_range)
-            rows.append([float(m.range) if valid else -1.0, float(valid)])
-        name = _folder_name(rename.get(conn.topic, conn.topic))
-        times, table = _columns(stamps, rows)
-        write_table_file(mav / name / 'data.csv', ALT_HEADER, times, table)
-        _write_sensor_yaml(mav / name, 'altimeter', mounts, frame, body_frame,
-                           [('rate_hz', _rate(stamps), ''), ('min_range_m', limits[0], ''),
-                            ('max_range_m', limits[1], ''), ('field_of_view_rad', limits[2], '')])
-        written[name] = len(stamps)
 
 
 _SONAR_TYPE = 'marine_acoustic_msgs/msg/ProjectedSonarImage'
@@ -488,20 +349,13 @@ def bag_to_euroc(src: Path, dst: Path, *, select: list[str] | None = None,
         check_topics(set(topics), select, rename, 'the bag')
         keep = [c for c in reader.connections if not select or c.topic in select]
         mounts = _tf_mounts(reader, [c for c in reader.connections if c.topic == '/tf_static'])
-        body_frame = _write_imus(reader, [c for c in keep if c.msgtype == 'sensor_msgs/msg/Imu'],
-                                 mav, mounts, rename, written)
+        body_frame = write_streams(reader, [c for c in keep if c.msgtype == IMU.msgtype], IMU,
+                                   mav, mounts, None, rename, written)
         if '/ground_truth/pose' in {c.topic for c in keep}:
             _write_ground_truth(reader, topics, mav, mounts.get(body_frame or '', np.eye(4)),
                                 written)
-        _write_pressures(reader, [c for c in keep
-                                  if c.msgtype == 'sensor_msgs/msg/FluidPressure'],
-                         mav, mounts, body_frame, rename, written)
-        _write_magnetometers(reader, [c for c in keep
-                                      if c.msgtype == 'sensor_msgs/msg/MagneticField'],
-                             mav, mounts, body_frame, rename, written)
-        _write_dvls(reader, [c for c in keep if c.msgtype == 'marine_acoustic_msgs/msg/Dvl'],
-                    mav, mounts, body_frame, rename, written)
-        _write_altimeters(reader, [c for c in keep if c.msgtype == 'sensor_msgs/msg/Range'],
+        for stream in STREAMS:
+            write_streams(reader, [c for c in keep if c.msgtype == stream.msgtype], stream,
                           mav, mounts, body_frame, rename, written)
         _write_sonars(reader, [c for c in keep if c.msgtype == _SONAR_TYPE], mav, mounts,
                       body_frame, rename, written)
@@ -512,12 +366,6 @@ def bag_to_euroc(src: Path, dst: Path, *, select: list[str] | None = None,
     if not written:
         raise DatasetError(f'{src}: no topic that maps to an EuRoC folder')
     return written
-
-
-def _rate(stamps: list[int]) -> float:
-    if len(stamps) < 2:
-        return 0.0
-    return float(round(1e9 * (len(stamps) - 1) / (stamps[-1] - stamps[0]), 6))
 
 
 _PNG_ENCODINGS = {'rgb8': (np.uint8, 3), 'bgr8': (np.uint8, 3), 'mono8': (np.uint8, 1),
@@ -550,15 +398,6 @@ def _image_pixels(msg: Any, topic: str) -> np.ndarray:
     if msg.encoding.startswith('rgb'):
         return cv2.cvtColor(pixels, cv2.COLOR_RGBA2BGRA if channels == 4 else cv2.COLOR_RGB2BGR)
     return pixels
-
-
-def _write_sensor_yaml(folder: Path, kind: str, mounts: dict[str, np.ndarray], frame: str,
-                       body: str | None, extra: list) -> None:
-    t_base_s = mounts.get(frame, np.eye(4))
-    t_base_b = mounts.get(body or '', np.eye(4))
-    t_bs = np.linalg.inv(t_base_b) @ t_base_s
-    write_sensor_yaml(folder, kind, f'converted from a rosbag2 bag, frame {frame}', t_bs,
-                      t_base_s, extra)
 
 
 def convert(src: Path, dst: Path, *, to: str | None = None, select: list[str] | None = None,
