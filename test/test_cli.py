@@ -118,3 +118,9 @@ def test_every_command_has_one_parser_and_one_runner():
     subparsers = [a for a in build_parser()._actions if a.__class__.__name__ ==
                   '_SubParsersAction'][0]
     assert sorted(subparsers.choices) == sorted(_COMMANDS)
+
+
+def test_the_estimator_stacks_of_the_parser_are_the_writers():
+    from uw_dataset.cli.main import ESTIMATOR_STACKS
+    from uw_dataset.io.estimators import WRITERS
+    assert ESTIMATOR_STACKS == tuple(WRITERS)

@@ -195,12 +195,16 @@ def _add_benchmark_commands(sub: Any) -> None:
                      help='reconstruct OUT and every OUT/variants/<name>; prints the table')
 
 
+# estimator-config's stacks, spelt here so that building the parser imports nothing heavy
+# (test_cli checks them against io.estimators.WRITERS)
+ESTIMATOR_STACKS = ('openvins', 'orbslam3', 'vins-fusion', 'basalt')
+
+
 def _add_estimator_command(sub: Any) -> None:
-    from uw_dataset.pipeline.estimator_config import STACKS
     est = sub.add_parser('estimator-config', help='write a VIO stack\'s calibration and '
                                                   'settings files from a dataset\'s sensors')
     est.add_argument('out', type=Path, help='dataset folder (or an EuRoC folder with mav0/)')
-    est.add_argument('--for', dest='stack', required=True, choices=STACKS,
+    est.add_argument('--for', dest='stack', required=True, choices=ESTIMATOR_STACKS,
                      help='the stack whose files to write')
     est.add_argument('-o', '--output', type=Path, metavar='DIR',
                      help='folder for the files (default OUT/estimators/STACK)')
