@@ -61,8 +61,9 @@ def test_a_file_system_without_locks_renders_with_one_warning(tmp_path, monkeypa
     def no_locks(stream, operation):
         raise OSError(errno.ENOLCK, 'No locks available')
 
-    monkeypatch.setattr(worker.fcntl, 'flock', no_locks)
-    monkeypatch.setattr(worker, '_WARNED', set())
+    from uw_dataset.render import frame_files            # the worker's locks live there
+    monkeypatch.setattr(frame_files.fcntl, 'flock', no_locks)
+    monkeypatch.setattr(frame_files, '_WARNED', set())
     for stamp in (1, 2):
         with worker._claim(worker.frame_files(tmp_path, 'cam0', stamp)):
             pass

@@ -122,7 +122,7 @@ def write_streams(reader: Any, conns: list, stream: StreamKind, mav: Path, mount
 
 
 def _density(variance: float, rate: float) -> float:
-    """A per-sample variance N^2 rate (io/bag/messages.py imu_covariances) back to N."""
+    """Return the density N of a per-sample variance N^2 rate (messages.imu_covariances)."""
     return float(np.sqrt(max(variance, 0.0) / rate)) if rate else 0.0
 
 
