@@ -3,6 +3,7 @@
 # Licensed under the Apache License, Version 2.0
 #
 # Run an OpenVINS you have built (ROS 1, catkin) on a rendered dataset and score it.
+# (Building OpenVINS is its own documentation's business: this script only runs it.)
 #
 #   tools/openvins/run.sh OUT --devel DEVEL [--images A|B] [--work DIR] [--init-imu-thresh X]
 #
@@ -12,7 +13,8 @@
 # types), starts a private roscore, runs ros1_serial_msckf over the bag while
 # pose_to_tum.py records /ov_msckf/poseimu, and scores the estimate with
 # `uw-dataset evaluate --align posyaw` into OUT/evaluation/openvins[_B].json.
-# Needs uw-dataset on PATH (or UW_DATASET=...) and ROS 1's roscore and rospy.
+# Needs uw-dataset on PATH (or UW_DATASET=...), ROS 1's roscore, and rospy in python3 (or
+# ROS_PYTHON=...).
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 out="" devel="" images=A work="" thresh=""
@@ -42,10 +44,10 @@ export ROS_MASTER_URI="http://127.0.0.1:${UW_ROS_PORT:-11399}" ROS_IP=127.0.0.1
 roscore -p "${UW_ROS_PORT:-11399}" > "$work/roscore.log" 2>&1 & core=$!
 trap 'kill $core ${rec:-} 2>/dev/null || true' EXIT
 sleep 4
-python3 "$here/pose_to_tum.py" "$work/estimate.tum" > "$work/recorder.log" 2>&1 & rec=$!
+"${ROS_PYTHON:-python3}" "$here/pose_to_tum.py" "$work/estimate.tum" > "$work/recorder.log" 2>&1 & rec=$!
 sleep 2
 start=$(date +%s)
-"$devel/lib/ov_msckf/ros1_serial_msckf" _path_bag:="$work/seq.bag" \
+"$devel/lib/ov_msckf/ros1_serial_msckf" __name:=ov_msckf _path_bag:="$work/seq.bag" \
   _config_path:="$work/config/estimator_config.yaml" > "$work/openvins.log" 2>&1 || \
   echo "run.sh: ros1_serial_msckf exited with $? (log: $work/openvins.log)" >&2
 echo "openvins: $(( $(date +%s) - start )) s, $(wc -l < "$work/estimate.tum") poses" >&2
