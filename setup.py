@@ -52,7 +52,7 @@ setup(
         # hypothesis generates the fuzzed scenarios
         'test': ['pytest>=7', 'control>=0.10.2,<0.11', 'flake8>=6', 'pydocstyle>=6',
                  'mypy>=1.8', 'types-PyYAML', 'jsonschema>=4', 'mkdocs>=1.5',
-                 "pycolmap>=4.2; python_version == '3.11'", 'rtree>=1.0',
+                 "pycolmap==4.1.1; python_version == '3.11'", 'rtree>=1.0',
                  'colcon-common-extensions',
                  'gtsam>=4.2', 'evo>=1.28', 'pandas<3', 'trimesh>=4', 'embreex>=2.17',
                  'dask[distributed]>=2024.1', 'dask-jobqueue>=0.8', 'cryptography>=41',
@@ -67,7 +67,7 @@ setup(
         # sensors.dvl / sensors.altimeter: Embree ray casts of the scene mesh
         'nav': ['trimesh>=4', 'embreex>=2.17'],
         # uw-dataset reconstruct: COLMAP, and the point-to-mesh distances (trimesh + rtree)
-        'benchmark': ["pycolmap>=4.2; python_version == '3.11'", 'trimesh>=4', 'rtree>=1.0'],
+        'benchmark': ["pycolmap==4.1.1; python_version == '3.11'", 'trimesh>=4', 'rtree>=1.0'],
         # the documentation site: mkdocs build (docs/ and mkdocs.yml)
         'docs': ['mkdocs>=1.5'],
         # Blender as a Python module, for the render worker (a user's own Blender works too)
