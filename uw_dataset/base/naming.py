@@ -18,7 +18,8 @@ import re
 from uw_dataset.errors import ConfigError
 
 __all__ = ['ALPHABET', 'CAMERA_TYPES', 'IMAGE_TYPES', 'FRAME_DIGITS', 'ImageName',
-           'format_image_name', 'parse_image_name', 'mav_name', 'MAV_GLOB', 'PLAIN_NAME']
+           'format_image_name', 'parse_image_name', 'mav_name', 'MAV_GLOB', 'PLAIN_NAME',
+           'GROUND_TRUTH_TF', 'GROUND_TRUTH_TF_CHOICES']
 
 ALPHABET = '0123456789abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ'
 FRAME_DIGITS = 8
@@ -32,6 +33,13 @@ _SYMBOL = '[0-9a-zA-Z]'
 MAV_GLOB = 'mav*'           # every vehicle folder of an EuRoC dataset
 # a file or folder name read from untrusted input (a bag's topic, a data.csv row) that can
 # only name something inside its folder: no separator, no leading dot (no ., .., hidden)
+# The frame the ground truth moves on /tf (world -> it). REP-105: an estimator replayed
+# with the bag publishes odom -> base_link itself, so by default the ground truth has a
+# frame of its own; 'base_link' (the sensors then move with it in rviz) and 'none' (no
+# /tf) on request.
+GROUND_TRUTH_TF = 'base_link_gt'
+GROUND_TRUTH_TF_CHOICES = ('base_link_gt', 'base_link', 'none')
+
 PLAIN_NAME = re.compile(r'[A-Za-z0-9_][A-Za-z0-9_.-]*')
 
 

@@ -24,6 +24,7 @@ import sys
 import time
 from pathlib import Path
 
+from uw_dataset.base.naming import GROUND_TRUTH_TF
 from uw_dataset.errors import ConfigError, OutputError, UwDatasetError
 from uw_dataset.pipeline.layout import DatasetLayout
 
@@ -59,7 +60,7 @@ def _prepare_scene(scenario, scenario_path: Path, out: Path) -> None:
 
 def _command(node: str, scenario: Path, out: Path, real_time_factor: float,
              render_folder: Path | None, peers: tuple[str, ...],
-             ground_truth_tf: str = 'base_link_gt') -> list[str]:
+             ground_truth_tf: str = GROUND_TRUTH_TF) -> list[str]:
     params = [f'scenario:={scenario.resolve()}']
     if node in ('vehicle_simulator', 'recorder'):
         params.append(f'ground_truth_tf:={ground_truth_tf}')
@@ -139,7 +140,7 @@ def _supervise(procs: dict[str, subprocess.Popen], logs: Path, timeout_s: float)
 
 def run_live(scenario_path: Path, out: Path, *, real_time_factor: float = 0.0,
              render_folder: Path | None = None, timeout_s: float = 3600.0,
-             ground_truth_tf: str = 'base_link_gt') -> int:
+             ground_truth_tf: str = GROUND_TRUTH_TF) -> int:
     """Run the node suite on a scenario into ``out/bag`` and ``out/euroc``; returns 0.
 
     ``ground_truth_tf``: the frame the ground truth moves on /tf (the nodes' parameter).

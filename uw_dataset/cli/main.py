@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import Any, Callable, Sequence
 
 from uw_dataset import __version__
+from uw_dataset.base.naming import GROUND_TRUTH_TF, GROUND_TRUTH_TF_CHOICES
 from uw_dataset.errors import ConfigError, OutputError, UwDatasetError
 
 __all__ = ['main', 'build_parser', 'parse_shard']
@@ -96,8 +97,8 @@ def parse_shard(spec: str | None) -> tuple[int, int] | None:
 
 
 def _add_ground_truth_tf(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument('--ground-truth-tf', default='base_link_gt',
-                        choices=('base_link_gt', 'base_link', 'none'),
+    parser.add_argument('--ground-truth-tf', default=GROUND_TRUTH_TF,
+                        choices=GROUND_TRUTH_TF_CHOICES,
                         help='the frame the ground truth moves on /tf, world -> it (default '
                              'base_link_gt: an estimator replayed with the bag owns '
                              'odom -> base_link, REP-105)')

@@ -23,6 +23,7 @@ import dataclasses
 import math
 from typing import Any
 
+from uw_dataset.base.naming import GROUND_TRUTH_TF, GROUND_TRUTH_TF_CHOICES
 from uw_dataset.base.timebase import common_decimation, decimation, divides, step_of_stamp
 from uw_dataset.config.scenario import Scenario
 from uw_dataset.errors import ConfigError
@@ -191,10 +192,7 @@ class NodeParameters:
     lockstep_window: int
     out: str
     render_folder: str
-    ground_truth_tf: str = 'base_link_gt'
-
-
-GROUND_TRUTH_TF_CHOICES = ('base_link_gt', 'base_link', 'none')   # io.bag.messages' too
+    ground_truth_tf: str = GROUND_TRUTH_TF
 
 
 def parse_node_parameters(values: dict[str, Any]) -> NodeParameters:
@@ -222,7 +220,7 @@ def parse_node_parameters(values: dict[str, Any]) -> NodeParameters:
     window = values.get('lockstep_window', DEFAULT_WINDOW_STEPS)
     if isinstance(window, bool) or not isinstance(window, int) or window < 1:
         raise ConfigError(f'parameter lockstep_window: expected an integer >= 1, got {window!r}')
-    gt_tf = values.get('ground_truth_tf', 'base_link_gt')
+    gt_tf = values.get('ground_truth_tf', GROUND_TRUTH_TF)
     if gt_tf not in GROUND_TRUTH_TF_CHOICES:
         raise ConfigError(f'parameter ground_truth_tf: expected one of '
                           f'{", ".join(GROUND_TRUTH_TF_CHOICES)}, got {gt_tf!r}')

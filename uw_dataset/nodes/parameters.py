@@ -13,6 +13,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
+from uw_dataset.base.naming import GROUND_TRUTH_TF
 from uw_dataset.core.live import DEFAULT_WINDOW_STEPS
 from uw_dataset.errors import ConfigError
 
@@ -45,7 +46,7 @@ PARAMETERS = {p.name: p for p in (
                   'teleop_bridge: pilot.csv; DVL and sonar: the scene under OUT/scene).'),
     ParameterSpec('render_folder', '', 'string', 'A rendered dataset whose images the '
                   'recorder merges into the bag (empty: none).'),
-    ParameterSpec('ground_truth_tf', 'base_link_gt', 'string', 'The frame the ground truth '
+    ParameterSpec('ground_truth_tf', GROUND_TRUTH_TF, 'string', 'The frame the ground truth '
                   'moves on /tf (world -> it): base_link_gt (default, REP-105: an estimator '
                   'owns odom -> base_link), base_link, or none (no /tf).'),
 )}

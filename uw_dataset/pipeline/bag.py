@@ -6,6 +6,7 @@ from __future__ import annotations
 import logging
 from pathlib import Path
 
+from uw_dataset.base.naming import GROUND_TRUTH_TF
 from uw_dataset.errors import OutputError
 from uw_dataset.pipeline.layout import DatasetLayout
 from uw_dataset.pipeline.simulate import load_simulated
@@ -17,7 +18,7 @@ LOG = logging.getLogger(__name__)
 
 def bag(out: Path, *, compression: str = 'zstd', overwrite: bool = False,
         topics: list[str] | None = None,
-        ground_truth_tf: str = 'base_link_gt') -> dict[str, int]:
+        ground_truth_tf: str = GROUND_TRUTH_TF) -> dict[str, int]:
     """Build the bag; returns messages per topic (``ground_truth_tf``: build_bag's)."""
     from uw_dataset.io.bag.export import build_bag
 

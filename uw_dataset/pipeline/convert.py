@@ -26,6 +26,7 @@ from typing import Any, Literal
 
 import numpy as np
 
+from uw_dataset.base.naming import GROUND_TRUTH_TF
 from uw_dataset.base.lens import EUROC_NAMES, model_named
 from uw_dataset.base.rotations import matrix_quaternion_wxyz, quaternion_wxyz_matrix
 from uw_dataset.errors import ConfigError, DatasetError, OutputError
@@ -402,7 +403,7 @@ def _image_pixels(msg: Any, topic: str) -> np.ndarray:
 
 def convert(src: Path, dst: Path, *, to: str | None = None, select: list[str] | None = None,
             rename: dict[str, str] | None = None, compression: str = 'zstd',
-            ground_truth_tf: str = 'base_link_gt') -> str:
+            ground_truth_tf: str = GROUND_TRUTH_TF) -> str:
     """Convert between an EuRoC folder, a rosbag2 bag and a ROS 1 bag; returns what it did.
 
     ``ground_truth_tf``: EuRoC -> bag, the frame the ground truth moves on ``/tf``.

@@ -6,7 +6,7 @@ Topics per vehicle (prefixed ``/mav<id>`` when a dataset has several vehicles):
 ``/imu0`` (configured stream, covariances from the noise model), ``/imu0_clean``,
 ``/pressure`` (absolute Pa), ``/ground_truth/pose`` (PoseStamped of base_link in
 world), ``/ground_truth/odom`` (Odometry world -> base_link, twist in base_link),
-``/tf`` (world -> base_link_gt: messages.GROUND_TRUTH_TF), ``/tf_static`` (base_link ->
+``/tf`` (world -> base_link_gt: base.naming.GROUND_TRUTH_TF), ``/tf_static`` (base_link ->
 every sensor, and cam -> cam_optical), ``/cam0/camera_info`` and, where images exist,
 ``/cam0/image_raw`` (rgb8) and one topic per sibling image folder
 (``cam0_depth`` -> ``/cam0/depth`` as 32FC1 metres, REP-118, and so
@@ -26,7 +26,8 @@ from typing import Any, Callable, Iterator
 
 import numpy as np
 
-from uw_dataset.base.naming import MAV_GLOB, PLAIN_NAME
+from uw_dataset.base.naming import (GROUND_TRUTH_TF, GROUND_TRUTH_TF_CHOICES, MAV_GLOB,
+                                    PLAIN_NAME)
 from uw_dataset.base.rotations import quaternion_wxyz_matrix
 from uw_dataset.base.untrusted import read_data_csv
 from uw_dataset.errors import ConfigError, DatasetError
@@ -67,7 +68,7 @@ def _matrix(node: Any, default: np.ndarray | None = None) -> np.ndarray:
 class _Vehicle:
     """Paths and mounts of one ``mav<id>`` folder."""
 
-    ground_truth_tf = rm.GROUND_TRUTH_TF       # build_bag sets the run's choice
+    ground_truth_tf = GROUND_TRUTH_TF       # build_bag sets the run's choice
 
     def __init__(self, mav: Path, prefix: str) -> None:
         self.mav = mav
@@ -369,12 +370,12 @@ def _metadata(root: Path, scenario_file: Path | None) -> dict[str, str]:
 def build_bag(root: Path, bag_path: Path, *, compression: str = 'zstd',
               select: list[str] | None = None, rename: dict[str, str] | None = None,
               overwrite: bool = False, scenario_file: Path | None = None,
-              ground_truth_tf: str = rm.GROUND_TRUTH_TF) -> dict:
+              ground_truth_tf: str = GROUND_TRUTH_TF) -> dict:
     """Write the bag of dataset folder ``root`` to ``bag_path``; returns topic counts.
 
     ``scenario_file``: the resolved scenario, if any (its seed and SHA-256 go into the
     bag's metadata). ``ground_truth_tf``: the frame the ground truth moves on ``/tf``
-    (messages.GROUND_TRUTH_TF_CHOICES; ``none``: no ``/tf``).
+    (base.naming.GROUND_TRUTH_TF_CHOICES; ``none``: no ``/tf``).
 
     Raises:
         DatasetError: Missing or malformed input files.
@@ -382,9 +383,9 @@ def build_bag(root: Path, bag_path: Path, *, compression: str = 'zstd',
         OutputError: ``bag_path`` exists.
     """
     f = rm.RosbagsFactory()
-    if ground_truth_tf not in rm.GROUND_TRUTH_TF_CHOICES:
+    if ground_truth_tf not in GROUND_TRUTH_TF_CHOICES:
         raise ConfigError(f'--ground-truth-tf {ground_truth_tf}: expected one of '
-                          f'{", ".join(rm.GROUND_TRUTH_TF_CHOICES)}')
+                          f'{", ".join(GROUND_TRUTH_TF_CHOICES)}')
     vehicles = _vehicles(root)
     for veh in vehicles:
         veh.ground_truth_tf = ground_truth_tf

@@ -19,14 +19,8 @@ from uw_dataset.base.rotations import matrix_quaternion_wxyz
 __all__ = ['MessageFactory', 'RosbagsFactory', 'OPTICAL_TO_CAMERA_BODY', 'stamp', 'header',
            'vector', 'imu_msg', 'fluid_pressure_msg', 'magnetic_field_msg', 'pose_stamped_msg',
            'odometry_msg', 'transform_msg', 'static_transforms', 'tf_msg', 'camera_info_msg',
-           'image_msg', 'imu_covariances', 'GROUND_TRUTH_TF', 'GROUND_TRUTH_TF_CHOICES']
+           'image_msg', 'imu_covariances']
 
-# The frame the ground truth moves on /tf (world -> it). REP-105: an estimator replayed
-# with the bag publishes odom -> base_link itself, so by default the ground truth has a
-# frame of its own; 'base_link' (the sensors then move with it in rviz) and 'none' (no
-# /tf) on request.
-GROUND_TRUTH_TF = 'base_link_gt'
-GROUND_TRUTH_TF_CHOICES = ('base_link_gt', 'base_link', 'none')      # core.live's too
 
 # Axes of the REP-103 camera body frame (x forward, y left, z up) in the optical
 # frame (z forward, x right, y down), as columns: R_optical_body.
