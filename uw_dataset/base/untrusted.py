@@ -14,9 +14,10 @@ import json
 import os
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Callable
 
 __all__ = ['Limits', 'LimitError', 'SCENARIO_LIMITS', 'DATA_FILE_LIMITS', 'JOB_LIMITS',
-           'read_text_limited', 'check_json_shape', 'load_json_file',
+           'read_text_limited', 'read_user_text', 'check_json_shape', 'load_json_file',
            'read_data_csv']
 
 
@@ -70,6 +71,26 @@ def read_text_limited(path: Path, max_bytes: int) -> str:
     if len(data) > max_bytes:
         raise LimitError(f'larger than the {_size_text(max_bytes)} limit for this file')
     return data.decode('utf-8')
+
+
+def read_user_text(path: Path, max_bytes: int, error: Callable[[str], Exception]) -> str:
+    """Return a user's UTF-8 file within ``max_bytes``; every failure is ``error(one line)``.
+
+    The line names the file: no such file, a folder, not UTF-8, past the limit, or the
+    operating system's reason.
+    """
+    try:
+        return read_text_limited(path, max_bytes)
+    except FileNotFoundError:
+        raise error(f'{path}: no such file') from None
+    except IsADirectoryError:
+        raise error(f'{path}: is a folder, not a file') from None
+    except UnicodeDecodeError:
+        raise error(f'{path}: not UTF-8 text') from None
+    except LimitError as exc:
+        raise error(f'{path}: past the input limits: {exc}') from None
+    except OSError as exc:
+        raise error(f'{path}: cannot read: {exc.strerror or exc}') from None
 
 
 def _size_text(size: int) -> str:

@@ -23,7 +23,7 @@ from typing import Callable
 
 import yaml
 
-from uw_dataset.base.untrusted import SCENARIO_LIMITS, Limits, LimitError, read_text_limited
+from uw_dataset.base.untrusted import SCENARIO_LIMITS, Limits, read_user_text
 from uw_dataset.errors import ConfigError
 
 __all__ = ['load_yaml_text', 'load_yaml_file']
@@ -152,16 +152,5 @@ def load_yaml_file(path: str | Path, limits: Limits = SCENARIO_LIMITS,
                    error: Callable[[str], Exception] = ConfigError) -> object:
     """Read a YAML file within ``limits``; I/O, encoding and syntax errors are one line."""
     path = Path(path)
-    try:
-        text = read_text_limited(path, limits.max_bytes)
-    except FileNotFoundError:
-        raise error(f'{path}: no such file') from None
-    except IsADirectoryError:
-        raise error(f'{path}: is a folder, not a file') from None
-    except UnicodeDecodeError:
-        raise error(f'{path}: not UTF-8 text') from None
-    except LimitError as exc:
-        raise error(f'{path}: past the input limits: {exc}') from None
-    except OSError as exc:
-        raise error(f'{path}: cannot read: {exc.strerror or exc}') from None
-    return load_yaml_text(text, str(path), limits, error)
+    return load_yaml_text(read_user_text(path, limits.max_bytes, error), str(path), limits,
+                          error)

@@ -28,7 +28,7 @@ import numpy as np
 from numba import njit
 
 from uw_dataset.base.timebase import stamp_ns, step_of_stamp
-from uw_dataset.base.untrusted import DATA_FILE_LIMITS, LimitError, read_text_limited
+from uw_dataset.base.untrusted import DATA_FILE_LIMITS, read_user_text
 from uw_dataset.core.euler_jit import euler_rates, rotation
 from uw_dataset.errors import ConfigError
 
@@ -64,14 +64,7 @@ def _fail(path: Path, line: int, message: str) -> ConfigError:
 def read_pilot(path: str | Path, sim_hz: int) -> PilotSchedule:
     """Read a pilot.csv; ConfigError naming the file and line on anything malformed."""
     path = Path(path)
-    try:
-        lines = read_text_limited(path, DATA_FILE_LIMITS.max_bytes).splitlines()
-    except LimitError as exc:
-        raise ConfigError(f'{path}: past the input limits: {exc}') from None
-    except UnicodeDecodeError:
-        raise ConfigError(f'{path}: not UTF-8 text') from None
-    except OSError as exc:
-        raise ConfigError(f'{path}: cannot read: {exc.strerror or exc}') from None
+    lines = read_user_text(path, DATA_FILE_LIMITS.max_bytes, ConfigError).splitlines()
     if not lines or lines[0].strip() != PILOT_HEADER:
         raise _fail(path, 1, f'expected the header {PILOT_HEADER}')
     steps: list[int] = []

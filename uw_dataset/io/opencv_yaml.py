@@ -13,7 +13,7 @@ from pathlib import Path
 from typing import Any, Sequence
 
 import numpy as np
-from uw_dataset.base.untrusted import SCENARIO_LIMITS, LimitError, read_text_limited
+from uw_dataset.base.untrusted import SCENARIO_LIMITS, read_user_text
 from uw_dataset.config.yaml_loader import load_yaml_text
 from uw_dataset.errors import DatasetError
 from uw_dataset.io.output import atomic_write_text
@@ -100,16 +100,7 @@ def read_opencv_yaml(path: Path) -> dict[str, Any]:
     Read within the scenario file's input limits (base/untrusted.py).
     """
     path = Path(path)
-    try:
-        text = read_text_limited(path, SCENARIO_LIMITS.max_bytes)
-    except FileNotFoundError:
-        raise DatasetError(f'{path}: no such file') from None
-    except UnicodeDecodeError:
-        raise DatasetError(f'{path}: not UTF-8 text') from None
-    except LimitError as exc:
-        raise DatasetError(f'{path}: past the input limits: {exc}') from None
-    except OSError as exc:
-        raise DatasetError(f'{path}: cannot read: {exc.strerror or exc}') from None
+    text = read_user_text(path, SCENARIO_LIMITS.max_bytes, DatasetError)
     if text.startswith('%YAML:'):
         text = text.split('\n', 1)[1] if '\n' in text else ''
     data = load_yaml_text(text, str(path), SCENARIO_LIMITS, DatasetError)
