@@ -65,7 +65,8 @@ def test_denoise_guiding_overrides_the_preset_and_bad_values_are_named():
 
 
 def test_the_uniformly_lit_b_renders_with_its_own_sample_count():
-    from uw_dataset.render.worker import _configure, _uniform_light
+    from uw_dataset.render.cycles_setup import configure as _configure
+    from uw_dataset.render.frame_images import uniform_light as _uniform_light
     bpy.ops.wm.read_factory_settings(use_empty=True)
     scene = bpy.context.scene
     _configure(scene, _settings({'preset': 'thesis'}))
@@ -82,7 +83,7 @@ def test_the_uniformly_lit_b_renders_with_its_own_sample_count():
 
 
 def test_any_cycles_setting_can_be_overridden_by_name_and_bad_ones_are_named():
-    from uw_dataset.render.worker import _configure, JobError
+    from uw_dataset.render.cycles_setup import JobError, configure as _configure
     bpy.ops.wm.read_factory_settings(use_empty=True)
     scene = bpy.context.scene
     scene.world = bpy.data.worlds.new('water')
@@ -98,7 +99,7 @@ def test_any_cycles_setting_can_be_overridden_by_name_and_bad_ones_are_named():
 
 
 def test_split_denoising_follows_the_preset_denoising_and_bad_values_are_named():
-    from uw_dataset.render.worker import _configure, JobError
+    from uw_dataset.render.cycles_setup import JobError, configure as _configure
     bpy.ops.wm.read_factory_settings(use_empty=True)
     scene = bpy.context.scene
     _configure(scene, _settings({'preset': 'balanced'}))

@@ -35,13 +35,9 @@ from uw_dataset.io.bag.info import reading_bag, reading_folder
 from uw_dataset.io.euroc import GROUND_TRUTH_FOLDER, write_ground_truth, write_image_list
 from uw_dataset.io.opencv_yaml import matrix_node
 from uw_dataset.io.images import KITTI_DEPTH_SCALE, depth_to_kitti
-from uw_dataset.pipeline.convert_streams import IMU, STREAMS, columns as _columns
-from uw_dataset.pipeline.convert_streams import deserialized as _deserialized
-from uw_dataset.pipeline.convert_streams import folder_name as _folder_name
-from uw_dataset.pipeline.convert_streams import rate_of as _rate
-from uw_dataset.pipeline.convert_streams import stamp_of as _stamp
-from uw_dataset.pipeline.convert_streams import write_converted_yaml as _write_sensor_yaml
-from uw_dataset.pipeline.convert_streams import write_streams
+from uw_dataset.pipeline.convert_streams import (IMU, STREAMS, columns, deserialized,
+                                                 folder_name, rate_of, stamp_of,
+                                                 write_converted_yaml, write_streams)
 from uw_dataset.pipeline.layout import DatasetLayout
 
 __all__ = ['convert', 'bag_to_euroc', 'bag_to_ros1', 'ros1_typestore', 'parse_renames']
@@ -132,10 +128,10 @@ def _write_ground_truth(reader: Any, topics: dict, mav: Path, t_base_body: np.nd
     """
     odom = {}
     if '/ground_truth/odom' in topics:
-        odom = {_stamp(m): m for m in _deserialized(reader, topics['/ground_truth/odom'])}
+        odom = {stamp_of(m): m for m in deserialized(reader, topics['/ground_truth/odom'])}
     stamps, rows = [], []
-    for m in _deserialized(reader, topics['/ground_truth/pose']):
-        s = _stamp(m)
+    for m in deserialized(reader, topics['/ground_truth/pose']):
+        s = stamp_of(m)
         o, p = m.pose.orientation, m.pose.position
         r_wb = quaternion_wxyz_matrix(np.array([o.w, o.x, o.y, o.z]))
         lever = r_wb @ t_base_body[:3, 3]
@@ -148,7 +144,7 @@ def _write_ground_truth(reader: Any, topics: dict, mav: Path, t_base_body: np.nd
         q_ws = matrix_quaternion_wxyz(r_wb @ t_base_body[:3, :3])
         rows.append([*(np.array([p.x, p.y, p.z]) + lever), *q_ws, *v_w, 0, 0, 0, 0, 0, 0])
         stamps.append(s)
-    times, table = _columns(stamps, rows)
+    times, table = columns(stamps, rows)
     write_ground_truth(mav / GROUND_TRUTH_FOLDER, times, table[:, 0:3], table[:, 3:7],
                        table[:, 7:10], table[:, 10:13], table[:, 13:16],
                        'converted from a rosbag2 bag: /ground_truth/pose (+ odom twist) moved '
@@ -185,7 +181,7 @@ def _sonar_fields(m: Any, pixels: np.ndarray, stamps: list[int]) -> list:
     low = float(ranges[0]) - bin_m / 2
     rx = np.asarray(m.ping_info.rx_beamwidths, dtype=float)
     tx = np.asarray(m.ping_info.tx_beamwidths, dtype=float)
-    return [('rate_hz', _rate(stamps), ''), ('beams', int(pixels.shape[1]), ''),
+    return [('rate_hz', rate_of(stamps), ''), ('beams', int(pixels.shape[1]), ''),
             ('bins', int(pixels.shape[0]), ''),
             ('beam_azimuths_rad', matrix_node(azimuths[None]), 'left positive'),
             ('horizontal_fov_deg', float(np.degrees(rx[0] * pixels.shape[1])) if rx.size
@@ -200,21 +196,22 @@ def _sonar_fields(m: Any, pixels: np.ndarray, stamps: list[int]) -> list:
 def _write_sonars(reader: Any, conns: list, mav: Path, mounts: dict, body_frame: str | None,
                   rename: dict, written: dict[str, int]) -> None:
     for conn in conns:
-        name = _folder_name(rename.get(conn.topic, conn.topic))
+        name = folder_name(rename.get(conn.topic, conn.topic))
         (mav / name / 'data').mkdir(parents=True, exist_ok=True)
         stamps: list[int] = []
         m, pixels = None, np.zeros((0, 0), np.uint16)
-        for m in _deserialized(reader, conn):
+        for m in deserialized(reader, conn):
             pixels = _sonar_pixels(m, conn.topic)
-            stamps.append(_stamp(m))
+            stamps.append(stamp_of(m))
             _write_png(mav / name / 'data' / f'{stamps[-1]}.png', pixels, conn.topic)
         if m is None:
             continue
         write_image_list(mav / name, stamps)
         # the message's frame is <sonar>_acoustic (z forward): the folder's is the sonar's
         frame = m.header.frame_id.removesuffix('_acoustic')
-        _write_sensor_yaml(mav / name, 'sonar', mounts, frame if frame in mounts
-                           else m.header.frame_id, body_frame, _sonar_fields(m, pixels, stamps))
+        write_converted_yaml(mav / name, 'sonar', mounts,
+                             frame if frame in mounts else m.header.frame_id, body_frame,
+                             _sonar_fields(m, pixels, stamps))
         written[name] = len(stamps)
 
 
@@ -234,9 +231,9 @@ def _camera_groups(conns: list, rename: dict) -> list[tuple[str, list[tuple[str,
     groups = []
     for k, space in enumerate(sorted(spaces)):
         leaves = sorted(spaces[space], key=lambda lc: (lc[0] != 'image_raw', lc[0]))
-        name = _folder_name(space)
+        name = folder_name(space)
         name = name if re.fullmatch(r'cam\d+', name) else f'cam{k}'
-        groups.append((name, [('' if i == 0 else '_' + _folder_name(_FOLDER_OF.get(leaf, leaf)),
+        groups.append((name, [('' if i == 0 else '_' + folder_name(_FOLDER_OF.get(leaf, leaf)),
                                conn) for i, (leaf, conn) in enumerate(leaves)]))
     return groups
 
@@ -244,7 +241,7 @@ def _camera_groups(conns: list, rename: dict) -> list[tuple[str, list[tuple[str,
 def _camera_fields(reader: Any, info_conn: Any | None) -> list:
     if info_conn is None:
         return []
-    for info in _deserialized(reader, info_conn):
+    for info in deserialized(reader, info_conn):
         coeffs = [float(v) for v in list(info.d)[:4]]
         try:
             name = EUROC_NAMES[model_named(info.distortion_model or 'plumb_bob')]
@@ -264,8 +261,8 @@ def _camera_fields(reader: Any, info_conn: Any | None) -> list:
 def _write_image_folder(reader: Any, conn: Any, folder: Path, float_folder: Path) -> list[int]:
     """One Image topic -> ``folder/data/<stamp>.png`` (+ exact float EXRs); returns stamps."""
     stamps = []
-    for m in _deserialized(reader, conn):
-        s = _stamp(m)
+    for m in deserialized(reader, conn):
+        s = stamp_of(m)
         pixels = _image_pixels(m, conn.topic)
         if pixels.dtype == np.float32:          # depth (REP-118 metres): KITTI PNG + EXR
             (float_folder / 'data').mkdir(parents=True, exist_ok=True)
@@ -287,13 +284,13 @@ def _write_camera_info_only(reader: Any, name: str, info: Any, mav: Path, mounts
                             body_frame: str | None) -> int:
     """Write a camera with CameraInfo but no images (not rendered): data.csv and yaml."""
     stamps, frame = [], ''
-    for m in _deserialized(reader, info):
-        stamps.append(_stamp(m))
+    for m in deserialized(reader, info):
+        stamps.append(stamp_of(m))
         frame = m.header.frame_id
     folder = mav / name
     write_image_list(folder, stamps)
-    _write_sensor_yaml(folder, 'camera', mounts, frame, body_frame,
-                       [('rate_hz', _rate(stamps), '')] + _camera_fields(reader, info))
+    write_converted_yaml(folder, 'camera', mounts, frame, body_frame,
+                         [('rate_hz', rate_of(stamps), '')] + _camera_fields(reader, info))
     return len(stamps)
 
 
@@ -302,7 +299,7 @@ def _write_cameras(reader: Any, conns: list, infos: dict, mav: Path, mounts: dic
     groups = _camera_groups(conns, rename)
     with_images = {members[0][1].topic.rsplit('/', 1)[0] for _, members in groups}
     for space in sorted(set(infos) - with_images):
-        name = _folder_name(rename.get(space, space))
+        name = folder_name(rename.get(space, space))
         if re.fullmatch(r'cam\d+', name) and not (mav / name).exists():
             written[name] = _write_camera_info_only(reader, name, infos[space], mav, mounts,
                                                     body_frame)
@@ -310,7 +307,7 @@ def _write_cameras(reader: Any, conns: list, infos: dict, mav: Path, mounts: dic
         first = members[0][1]
         fields = _camera_fields(reader, infos.get(first.topic.rsplit('/', 1)[0]))
         frame = ''
-        for m in _deserialized(reader, first):
+        for m in deserialized(reader, first):
             frame = m.header.frame_id
             break
         for suffix, conn in members:
@@ -323,12 +320,12 @@ def _write_cameras(reader: Any, conns: list, infos: dict, mav: Path, mounts: dic
                                                      '(exact; the PNG is KITTI uint16 256 m)'))
             for out_folder, ext, encoding in outputs:
                 write_image_list(out_folder, stamps, ext)
-                extra = [('rate_hz', _rate(stamps), '')] + fields
+                extra = [('rate_hz', rate_of(stamps), '')] + fields
                 if out_folder.name != name:
                     extra.append(('encoding', encoding, ''))
                 if out_folder == folder and float_folder.exists():
                     extra.append(('depth_scale', KITTI_DEPTH_SCALE, 'pixel value per metre'))
-                _write_sensor_yaml(out_folder, 'camera', mounts, frame, body_frame, extra)
+                write_converted_yaml(out_folder, 'camera', mounts, frame, body_frame, extra)
                 written[out_folder.name] = len(stamps)
 
 

@@ -43,23 +43,15 @@ from typing import Any
 
 import numpy as np
 
-from uw_dataset.render.cycles_setup import configure as _configure
-from uw_dataset.render.frame_files import (abandoned as _abandoned, check_room as _check_room,
-                                           claim as _claim, save_arrays as _save_arrays,
-                                           tmp_path as _tmp, writer_name)
-from uw_dataset.render.frame_images import render_rgb as _render_rgb
-from uw_dataset.render.frame_images import uniform_light as _uniform_light
+from uw_dataset.render.cycles_setup import configure
+from uw_dataset.render.frame_files import (abandoned, check_room, claim, save_arrays, tmp_path,
+                                           writer_name)
+from uw_dataset.render.frame_images import render_rgb, uniform_light
 from uw_dataset.render.job import (FRAME_KINDS, READY_LINE, Frame, FrameRecord, JobError,
                                    RenderJob, failed_line, frame_files, frame_line, is_done,
                                    served_line)
-from uw_dataset.render.port_frames import PortRays as _PortRays
-from uw_dataset.render.port_frames import port_casts as _port_casts
-from uw_dataset.render.port_frames import port_rays as _port_rays
-from uw_dataset.render.port_frames import port_shadow as _port_shadow
-from uw_dataset.render.scene_setup import add_lights as _add_lights
-from uw_dataset.render.scene_setup import add_objects as _add_objects
-from uw_dataset.render.scene_setup import place as _place
-from uw_dataset.render.scene_setup import vegetation as _vegetation
+from uw_dataset.render.port_frames import PortRays, port_casts, port_rays, port_shadow
+from uw_dataset.render.scene_setup import add_lights, add_objects, place, vegetation
 
 __all__ = ['main', 'run_job', 'serve', 'writer_name', 'EXIT_BAD_JOB', 'EXIT_RENDER_FAILED']
 
@@ -86,7 +78,7 @@ class _Loaded:
     vegetation: list[tuple[Any, Any]] = dataclasses.field(default_factory=list)  # obj, Blades
     ports: dict[str, list[Any]] = dataclasses.field(default_factory=dict)   # camera: glass
     # camera behind a port: its pixels' water rays (optical frame) and water field
-    port_rays: dict[str, _PortRays] = dataclasses.field(default_factory=dict)
+    port_rays: dict[str, PortRays] = dataclasses.field(default_factory=dict)
 
 
 def _render_snow(loaded: _Loaded, frame: Frame, files: dict[str, Path]) -> list[str]:
@@ -98,7 +90,7 @@ def _render_snow(loaded: _Loaded, frame: Frame, files: dict[str, Path]) -> list[
     assert spec is not None
     positions: np.ndarray | None = None
     if loaded.job.cameras[frame.camera].port is not None:     # cast through the glass
-        positions, _, index = _port_casts(loaded, frame)
+        positions, _, index = port_casts(loaded, frame)
         arrays = {'snow.npy': (index == SNOW_PASS_INDEX).astype(np.uint8)}
     else:
         arrays = {'snow.npy': render_object_mask(loaded.scene,
@@ -109,7 +101,7 @@ def _render_snow(loaded: _Loaded, frame: Frame, files: dict[str, Path]) -> list[
         arrays['snowdepth.npy'] = depth_from_positions(
             positions, np.array(frame.rotation_world_optical),
             np.array(frame.position_m)).astype(np.float32)
-    _save_arrays(files, arrays)
+    save_arrays(files, arrays)
     return list(arrays)
 
 
@@ -121,7 +113,7 @@ def _render_frame(loaded: _Loaded, frame: Frame, files: dict[str, Path]) -> floa
     scene, cam_obj, lamps = loaded.scene, loaded.cams[frame.camera], loaded.lamps
 
     start = time.monotonic()
-    _place(loaded, frame)
+    place(loaded, frame)
     files['A.exr'].parent.mkdir(parents=True, exist_ok=True)
     stages = {}                             # seconds per image type: where a frame's time goes
     lap = time.monotonic()
@@ -141,21 +133,21 @@ def _render_frame(loaded: _Loaded, frame: Frame, files: dict[str, Path]) -> floa
         timed('snow')
     shutter = loaded.job.cameras[frame.camera].shutter
     with moving_exposure(scene, frame, shutter, cam_obj, lamps):   # blur: A, F, G and B
-        _render_rgb(scene, files['A.exr'], files['A.png'], files['passes.exr'])
+        render_rgb(scene, files['A.exr'], files['A.png'], files['passes.exr'])
     timed('A_F_G')
     port = loaded.job.cameras[frame.camera].port
     with snow_hidden(loaded.snow):          # the snow is in A (and H, I) only
         shadow = render_shadow_mask(scene) if port is None else None
         timed('E')
-        with _uniform_light(scene, samples=scene.get('uw_uniform_samples')), \
+        with uniform_light(scene, samples=scene.get('uw_uniform_samples')), \
                 moving_exposure(scene, frame, shutter, cam_obj, lamps):
-            _render_rgb(scene, files['B.exr'], files['B.png'])
+            render_rgb(scene, files['B.exr'], files['B.png'])
         timed('B')
         positions, normals = render_ground_truth(scene) if port is None else \
-            _port_casts(loaded, frame)[:2]
+            port_casts(loaded, frame)[:2]
         if shadow is None:
-            shadow = _port_shadow(loaded, frame, positions)
-    _save_arrays(files, {kind: array.astype(np.float32) for kind, array in (
+            shadow = port_shadow(loaded, frame, positions)
+    save_arrays(files, {kind: array.astype(np.float32) for kind, array in (
         ('positions.npy', positions), ('normals.npy', normals), ('shadow.npy', shadow))})
     timed('C_D')
     kinds = list(FRAME_KINDS)
@@ -166,8 +158,8 @@ def _render_frame(loaded: _Loaded, frame: Frame, files: dict[str, Path]) -> floa
     record = FrameRecord(stamp_ns=frame.stamp_ns, camera=frame.camera, seconds=seconds,
                          stage_seconds=stages, writer=writer_name(),
                          files=[str(files[k]) for k in kinds])
-    _tmp(files['done']).write_text(record.to_json())
-    os.replace(_tmp(files['done']), files['done'])
+    tmp_path(files['done']).write_text(record.to_json())
+    os.replace(tmp_path(files['done']), files['done'])
     return seconds
 
 
@@ -189,9 +181,9 @@ def _open_job(job_path: Path) -> _Loaded:
         raise JobError(f'{job.scene_blend}: cannot open as a Blender scene: {reason}') \
             from None
     scene = bpy.context.scene
-    _configure(scene, job.settings)
-    _add_objects(scene, job.objects)
-    lamps = _add_lights(scene, job.lights)
+    configure(scene, job.settings)
+    add_objects(scene, job.objects)
+    lamps = add_lights(scene, job.lights)
     cams = {}
     for name, optics in job.cameras.items():
         cams[name] = add_camera(scene, f'uw_{name}', lens_mm=optics.lens_mm,
@@ -209,11 +201,11 @@ def _open_job(job_path: Path) -> _Loaded:
     output = Path(job.output_dir)
     for name in job.cameras:   # leftovers of killed renders (not of running shards)
         for stale in (output / name).glob('.*.tmp-*'):
-            if _abandoned(stale):
+            if abandoned(stale):
                 stale.unlink(missing_ok=True)
     snow = add_snow(scene, job.snow) if job.snow is not None else None
-    return _Loaded(job, scene, cams, lamps, snow, _vegetation(scene, Path(job.scene_blend)),
-                   ports, {name: _port_rays(optics) for name, optics in job.cameras.items()
+    return _Loaded(job, scene, cams, lamps, snow, vegetation(scene, Path(job.scene_blend)),
+                   ports, {name: port_rays(optics) for name, optics in job.cameras.items()
                            if optics.port is not None})
 
 
@@ -224,18 +216,18 @@ def _render_index(loaded: _Loaded, index: int) -> float | None:
     files = frame_files(Path(job.output_dir), frame.camera, frame.stamp_ns)
     if is_done(files):
         return None
-    with _claim(files):
+    with claim(files):
         if is_done(files):                 # rendered by another process while we waited
             return None
         optics = job.cameras[frame.camera]
-        _check_room(files['done'].parent, optics.width, optics.height)
+        check_room(files['done'].parent, optics.width, optics.height)
         scene.render.resolution_x = optics.width
         scene.render.resolution_y = optics.height
         try:
             return _render_frame(loaded, frame, files)
         except BaseException:               # a full disk, a kill: no half-written file left
             for path in files.values():
-                _tmp(path).unlink(missing_ok=True)
+                tmp_path(path).unlink(missing_ok=True)
             raise
 
 
