@@ -22,7 +22,8 @@ from helpers import scenario
 from uw_dataset.base.rotations import body_rates
 from uw_dataset.config.presets import FOSSEN_PRESETS
 from uw_dataset.core.fossen import fossen_model, rk4_step
-from uw_dataset.core.fossen_control import fossen_trajectory_rows
+from uw_dataset.core.euler_jit import euler_rates, rotation
+from uw_dataset.core.fossen_control import trajectory_row
 from uw_dataset.core.simulate import simulate
 
 SIM_HZ = 1000
@@ -174,13 +175,30 @@ def test_roll_oscillates_with_the_period_of_its_metacentric_height():
 
 def test_trajectory_rows_give_back_the_body_rates_exactly():
     rng = np.random.default_rng(3)
-    rows = np.zeros((500, 24))
-    rows[:, 3:6] = rng.uniform(-1.2, 1.2, (500, 3))
-    rows[:, 6:18] = rng.normal(size=(500, 12))
-    data = fossen_trajectory_rows(rows)
+    states = np.zeros((500, 20))
+    states[:, 3:6] = rng.uniform(-1.2, 1.2, (500, 3))
+    states[:, 6:12] = rng.normal(size=(500, 6))
+    dnu = rng.normal(size=(500, 6))
+    thrust = rng.normal(size=(6, 8))
+    data = np.zeros((500, 24))
+    for state, d, row in zip(states, dnu, data):
+        r_wb = rotation(state[3:6])
+        rate = np.zeros(20)
+        rate[:3] = r_wb @ state[6:9]
+        euler_rates(state[3:6], state[9:12], rate[3:6])
+        rate[6:12] = d
+        trajectory_row(state, rate, r_wb, thrust, np.zeros((4, 3)), row)
     omega, domega = body_rates(data[:, 3:6], data[:, 9:12], data[:, 15:18])
-    np.testing.assert_allclose(omega, rows[:, 9:12], atol=1e-12)
-    np.testing.assert_allclose(domega, rows[:, 15:18], atol=1e-11)
+    np.testing.assert_allclose(omega, states[:, 9:12], atol=1e-12)
+    np.testing.assert_allclose(domega, dnu[:, 3:], atol=1e-11)
+    # and the world velocity, acceleration and generalised force of the same rows
+    r_all = np.array([rotation(t) for t in states[:, 3:6]])
+    accel_b = dnu[:, :3] + np.cross(states[:, 9:12], states[:, 6:9])
+    np.testing.assert_allclose(data[:, 6:9], np.einsum('nij,nj->ni', r_all, states[:, 6:9]),
+                               atol=1e-12)
+    np.testing.assert_allclose(data[:, 12:15], np.einsum('nij,nj->ni', r_all, accel_b),
+                               atol=1e-12)
+    np.testing.assert_allclose(data[:, 18:24], states[:, 12:] @ thrust.T, atol=1e-12)
 
 
 def test_closed_loop_flies_the_waypoints_in_a_current_and_holds_the_last():

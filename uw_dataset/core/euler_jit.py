@@ -14,23 +14,46 @@ import math
 import numpy as np
 from numba import njit
 
-__all__ = ['rotation', 'euler_rates']
+__all__ = ['rotation', 'rotation_into', 'rotation_rates_into', 'euler_rates']
 
 
-@njit(cache=True)
+@njit(cache=True, error_model='numpy')
 def rotation(theta: np.ndarray) -> np.ndarray:
     """R = Rz Ry Rx of three Euler angles (as base.rotations.euler_xyz_matrix)."""
-    cx, sx = math.cos(theta[0]), math.sin(theta[0])
-    cy, sy = math.cos(theta[1]), math.sin(theta[1])
-    cz, sz = math.cos(theta[2]), math.sin(theta[2])
     r = np.empty((3, 3))
-    r[0, 0], r[0, 1], r[0, 2] = cz * cy, cz * sy * sx - sz * cx, cz * sy * cx + sz * sx
-    r[1, 0], r[1, 1], r[1, 2] = sz * cy, sz * sy * sx + cz * cx, sz * sy * cx - cz * sx
-    r[2, 0], r[2, 1], r[2, 2] = -sy, cy * sx, cy * cx
+    rotation_into(theta, r)
     return r
 
 
-@njit(cache=True)
+@njit(cache=True, error_model='numpy')
+def rotation_into(theta: np.ndarray, r: np.ndarray) -> None:
+    """Write R = Rz Ry Rx of three Euler angles into ``r`` (3, 3)."""
+    cx, sx = math.cos(theta[0]), math.sin(theta[0])
+    cy, sy = math.cos(theta[1]), math.sin(theta[1])
+    cz, sz = math.cos(theta[2]), math.sin(theta[2])
+    r[0, 0], r[0, 1], r[0, 2] = cz * cy, cz * sy * sx - sz * cx, cz * sy * cx + sz * sx
+    r[1, 0], r[1, 1], r[1, 2] = sz * cy, sz * sy * sx + cz * cx, sz * sy * cx - cz * sx
+    r[2, 0], r[2, 1], r[2, 2] = -sy, cy * sx, cy * cx
+
+
+@njit(cache=True, error_model='numpy')
+def rotation_rates_into(theta: np.ndarray, omega: np.ndarray, r: np.ndarray,
+                        rates: np.ndarray) -> None:
+    """rotation_into and euler_rates at once (their sines and cosines computed once)."""
+    cx, sx = math.cos(theta[0]), math.sin(theta[0])
+    cy, sy = math.cos(theta[1]), math.sin(theta[1])
+    cz, sz = math.cos(theta[2]), math.sin(theta[2])
+    r[0, 0], r[0, 1], r[0, 2] = cz * cy, cz * sy * sx - sz * cx, cz * sy * cx + sz * sx
+    r[1, 0], r[1, 1], r[1, 2] = sz * cy, sz * sy * sx + cz * cx, sz * sy * cx - cz * sx
+    r[2, 0], r[2, 1], r[2, 2] = -sy, cy * sx, cy * cx
+    ty = math.tan(theta[1])
+    p, q, w = omega[0], omega[1], omega[2]
+    rates[0] = p + (sx * q + cx * w) * ty
+    rates[1] = cx * q - sx * w
+    rates[2] = (sx * q + cx * w) / cy
+
+
+@njit(cache=True, error_model='numpy')
 def euler_rates(theta: np.ndarray, omega: np.ndarray, out: np.ndarray) -> None:
     """Write dtheta/dt = T(theta) omega_B into ``out`` (3,)."""
     cx, sx = math.cos(theta[0]), math.sin(theta[0])

@@ -27,7 +27,7 @@ from uw_dataset.config.scenario import Scenario
 from uw_dataset.core import waypoints as wp
 from uw_dataset.core.controller import ControllerDesign, discretise_axes
 from uw_dataset.core.fossen import FossenModel, restoring
-from uw_dataset.core.fossen_control import FossenDesign, fossen_trajectory_rows, run_fossen_chunk
+from uw_dataset.core.fossen_control import FossenDesign, run_fossen_chunk
 from uw_dataset.core.vehicle import VehicleModel
 from uw_dataset.core.reference import VelocityReference, read_pilot
 from uw_dataset.base.rotations import euler_xyz_matrix
@@ -321,20 +321,16 @@ class FossenStepper(VehicleStepper):
         rest = restoring(euler_xyz_matrix(self.waypoints[0, 3:6]), plant.weight_n,
                          plant.buoyancy_n, plant.cg_m, plant.cb_m)
         self._state[12:] = design.allocation @ rest
-        self._raw = np.zeros((_CHUNK_STEPS, 24))
 
     def _kernel(self, k_first: int, k_limit: int, ref_pose: np.ndarray, ref_vel: np.ndarray,
                 out: np.ndarray) -> int:
         (plant, design), wcfg = self._fossen(), self._wcfg
-        n = k_limit - k_first
-        raw = self._raw[:n] if n <= self._raw.shape[0] else np.zeros((n, 24))
         k = run_fossen_chunk(  # type: ignore[call-arg]
             k_first, k_limit, self._state, self._hstate, self._sstate, self.waypoints,
             self._thresholds, wcfg.handover == 'soft', wcfg.degree, wcfg.distance_condition,
             self._end_at_last, self._hold_steps, self.velocity, ref_pose, ref_vel, design.K,
             design.allocation, plant.max_thrust_n, design.error_limits, 1.0 / self.sim_hz,
-            *plant.params, raw, k_first, self._ev_k, self._ev_index, self._ev_reason)
-        out[:k - k_first] = fossen_trajectory_rows(raw[:k - k_first])
+            *plant.params, out, k_first, self._ev_k, self._ev_index, self._ev_reason)
         return k
 
 

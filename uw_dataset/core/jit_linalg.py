@@ -1,0 +1,56 @@
+# Copyright 2026 uw_dataset developers
+# Licensed under the Apache License, Version 2.0
+"""Small dense products for compiled loops (numba) that write into given arrays.
+
+numba's ``@`` on small arrays allocates its result and calls BLAS (a 6 x 6 product cost
+more in the call than in the arithmetic), whose summation order depends on the kernel
+OpenBLAS picks for the CPU (SkylakeX, Haswell and Sandybridge kernels give different last
+bits). These loops allocate nothing and sum in index order on every CPU. (What the
+simulation takes from LAPACK, the LQR gain and the thrust allocation, may still differ
+between CPUs in the last bits.)
+"""
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+__all__ = ['mat_vec', 'mat_t_vec', 'cross_into', 'mat_t_mat']
+
+
+@njit(cache=True, error_model='numpy')
+def mat_vec(a: np.ndarray, x: np.ndarray, out: np.ndarray) -> None:
+    """out = a x (sums in index order)."""
+    for i in range(a.shape[0]):
+        s = 0.0
+        for j in range(a.shape[1]):
+            s += a[i, j] * x[j]
+        out[i] = s
+
+
+@njit(cache=True, error_model='numpy')
+def mat_t_vec(a: np.ndarray, x: np.ndarray, out: np.ndarray) -> None:
+    """out = a^T x."""
+    for i in range(a.shape[1]):
+        s = 0.0
+        for j in range(a.shape[0]):
+            s += a[j, i] * x[j]
+        out[i] = s
+
+
+@njit(cache=True, error_model='numpy')
+def cross_into(a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:
+    """out = a x b (as np.cross: a1 b2 - a2 b1, ...); out may not alias a or b."""
+    out[0] = a[1] * b[2] - a[2] * b[1]
+    out[1] = a[2] * b[0] - a[0] * b[2]
+    out[2] = a[0] * b[1] - a[1] * b[0]
+
+
+@njit(cache=True, error_model='numpy')
+def mat_t_mat(a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:
+    """out = a^T b of 3 x 3 matrices."""
+    for i in range(3):
+        for j in range(3):
+            s = 0.0
+            for m in range(3):
+                s += a[m, i] * b[m, j]
+            out[i, j] = s
