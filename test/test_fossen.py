@@ -21,9 +21,10 @@ from scipy.spatial.transform import Rotation
 from helpers import scenario
 from uw_dataset.base.rotations import body_rates
 from uw_dataset.config.presets import FOSSEN_PRESETS
-from uw_dataset.core.fossen import fossen_model, rk4_step
+from uw_dataset.core.fossen import fossen_model
+from uw_dataset.core.fossen_dynamics import rk4_step
 from uw_dataset.core.euler_jit import euler_rates, rotation
-from uw_dataset.core.fossen_control import trajectory_row
+from uw_dataset.core.fossen_loop import trajectory_row
 from uw_dataset.core.simulate import simulate
 
 SIM_HZ = 1000

@@ -27,7 +27,7 @@ import yaml
 
 from test_fuzz import DEMO, SCALE, _deadline, _one_line_or_success, _outside, small_dataset
 from uw_dataset.cli.main import main
-from uw_dataset.core.reference import PILOT_HEADER
+from uw_dataset.core.pilot import PILOT_HEADER
 from uw_dataset.render.job import FrameRecord, JobError, RenderJob, is_done
 
 __all__ = ['small_dataset']           # the module fixture, shared with test_fuzz

@@ -16,7 +16,7 @@ import yaml
 
 from helpers import scenario
 from uw_dataset.cli.main import main
-from uw_dataset.core.reference import PILOT_HEADER, format_pilot_row
+from uw_dataset.core.pilot import PILOT_HEADER, format_pilot_row
 from uw_dataset.core.simulate import make_stepper, simulate
 from uw_dataset.pipeline.layout import DatasetLayout
 

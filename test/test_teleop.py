@@ -20,7 +20,7 @@ import pytest
 from helpers import scenario
 from uw_dataset.base.rotations import euler_xyz_matrix, matrix_quaternion_wxyz
 from uw_dataset.config.scenario import dump_scenario_yaml, load_scenario
-from uw_dataset.core.reference import read_pilot
+from uw_dataset.core.pilot import read_pilot
 from uw_dataset.core.simulate import simulate
 from uw_dataset.pipeline.layout import DatasetLayout
 

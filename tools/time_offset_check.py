@@ -54,7 +54,7 @@ bpy.ops.wm.save_as_mainfile(filepath=sys.argv[-1])
 
 def _scenario(offset_s: float, seconds: float, rate_hz: float, pilot: Path) -> dict:
     """Return a scenario piloted to yaw and pitch back and forth (two sines) in place."""
-    from uw_dataset.core.reference import PILOT_HEADER
+    from uw_dataset.core.pilot import PILOT_HEADER
     rows = [PILOT_HEADER]
     for k in range(int(seconds * 10) + 1):                  # setpoints at 10 Hz
         t = k / 10

@@ -18,7 +18,9 @@ f_g = R^T [0, 0, -m g], f_b = R^T [0, 0, rho g V]; tau = B_thr f, f the thrust o
 thruster, df/dt = (f_cmd - f) / T_i (first-order lag; T_i = 0: f = f_cmd).
 
 The state at sim step k is held with the thrust command of step k (the controller is
-digital at f_sim) and advanced by classic RK4 over 1/f_sim.
+digital at f_sim) and advanced by classic RK4 over 1/f_sim (the compiled equations:
+core/fossen_dynamics.py; this module builds the matrices and needs no compiler, so that
+``uw-dataset check`` starts without numba).
 """
 from __future__ import annotations
 
@@ -26,19 +28,12 @@ import dataclasses
 import math
 
 import numpy as np
-from numba import njit
-
 from uw_dataset.config.fossen import FossenConfig
 from uw_dataset.config.sensors import EnvironmentConfig
 from uw_dataset.base.rotations import skew
-from uw_dataset.core.euler_jit import rotation_rates_into
-from uw_dataset.core.jit_linalg import cross_into, mat_t_vec, mat_vec
 from uw_dataset.errors import ConfigError
 
-__all__ = ['FossenModel', 'fossen_model', 'state_derivative', 'derivative_into', 'rk4_step',
-           'rk4_into', 'rk4_after_first', 'restoring', 'restoring_into', 'coriolis_times',
-           'coriolis_into', 'current_at', 'current_into', 'current_field', 'WORK_ROWS',
-           'DOF_NAMES']
+__all__ = ['FossenModel', 'fossen_model', 'current_field', 'DOF_NAMES']
 
 DOF_NAMES = ('surge', 'sway', 'heave', 'roll', 'pitch', 'yaw')
 
@@ -56,7 +51,7 @@ class FossenModel:
         thrust_matrix: 6 x n, column i the generalised force of 1 N of thruster i.
         max_thrust_n, time_constant_s: (n,) per thruster.
         current_field: (K + 1, 8) world current: row 0 the constant part, rows 1.. the
-            seeded modes of ``environment.current_field`` (see :func:`current_at`).
+            seeded modes of ``environment.current_field`` (see fossen_dynamics.current_at).
     """
 
     M_rb: np.ndarray
@@ -105,7 +100,7 @@ def _check_allocation(thrust: np.ndarray) -> None:
 
 
 def current_field(env: EnvironmentConfig) -> np.ndarray:
-    """Return the current as :func:`current_at` takes it: constant part, then seeded modes.
+    """Return the current as fossen_dynamics.current_at takes it: constant part, then seeded modes.
 
     Mode i: horizontal wave vector of length 2 pi / (wavelength U(0.5, 1.5)) at a uniform
     direction, amplitude amplitude / sqrt(modes) along the horizontal perpendicular (either
@@ -157,210 +152,3 @@ def fossen_model(cfg: FossenConfig, env: EnvironmentConfig) -> FossenModel:
         max_thrust_n=np.array([t.max_thrust_n for t in cfg.thrusters]),
         time_constant_s=np.array([t.time_constant_s for t in cfg.thrusters]),
         current_field=current_field(env))
-
-
-# rows of the derivative's scratch array (WORK_ROWS x 6)
-_DP, _VW, _DVW, _VC, _NUR, _DNUC, _TAU, _A, _B, _CRB, _CA, _G, _T1, _T2, _MADNU, _RHS = range(16)
-WORK_ROWS = 16
-
-
-@njit(cache=True, error_model='numpy')
-def coriolis_into(mass: np.ndarray, nu: np.ndarray, a: np.ndarray, b: np.ndarray,
-                  out: np.ndarray) -> None:
-    """out = C(nu) nu of a symmetric 6x6 mass matrix (Fossen 2021, thm 3.2).
-
-    a, b: (>= 3,) scratch for M11 v + M12 omega and M21 v + M22 omega.
-    """
-    for i in range(3):
-        sa = 0.0
-        sb = 0.0
-        for j in range(6):
-            sa += mass[i, j] * nu[j]
-            sb += mass[3 + i, j] * nu[j]
-        a[i] = sa
-        b[i] = sb
-    w0, w1, w2 = nu[3], nu[4], nu[5]
-    v0, v1, v2 = nu[0], nu[1], nu[2]
-    out[0] = w1 * a[2] - w2 * a[1]
-    out[1] = w2 * a[0] - w0 * a[2]
-    out[2] = w0 * a[1] - w1 * a[0]
-    out[3] = (v1 * a[2] - v2 * a[1]) + (w1 * b[2] - w2 * b[1])
-    out[4] = (v2 * a[0] - v0 * a[2]) + (w2 * b[0] - w0 * b[2])
-    out[5] = (v0 * a[1] - v1 * a[0]) + (w0 * b[1] - w1 * b[0])
-
-
-@njit(cache=True, error_model='numpy')
-def coriolis_times(mass: np.ndarray, nu: np.ndarray) -> np.ndarray:
-    """C(nu) nu of a symmetric 6x6 mass matrix (Fossen 2021, thm 3.2)."""
-    out = np.empty(6)
-    coriolis_into(mass, nu, np.empty(3), np.empty(3), out)
-    return out
-
-
-@njit(cache=True, error_model='numpy')
-def restoring_into(r_wb: np.ndarray, weight: float, buoyancy: float, cg: np.ndarray,
-                   cb: np.ndarray, out: np.ndarray) -> None:
-    """out = g(eta): minus the generalised force of gravity and buoyancy in the body frame."""
-    g0, g1, g2 = -weight * r_wb[2, 0], -weight * r_wb[2, 1], -weight * r_wb[2, 2]
-    b0, b1, b2 = buoyancy * r_wb[2, 0], buoyancy * r_wb[2, 1], buoyancy * r_wb[2, 2]
-    out[0] = -(g0 + b0)
-    out[1] = -(g1 + b1)
-    out[2] = -(g2 + b2)
-    out[3] = -((cg[1] * g2 - cg[2] * g1) + (cb[1] * b2 - cb[2] * b1))
-    out[4] = -((cg[2] * g0 - cg[0] * g2) + (cb[2] * b0 - cb[0] * b2))
-    out[5] = -((cg[0] * g1 - cg[1] * g0) + (cb[0] * b1 - cb[1] * b0))
-
-
-@njit(cache=True, error_model='numpy')
-def restoring(r_wb: np.ndarray, weight: float, buoyancy: float, cg: np.ndarray,
-              cb: np.ndarray) -> np.ndarray:
-    """g(eta): minus the generalised force of gravity and buoyancy in the body frame."""
-    out = np.empty(6)
-    restoring_into(r_wb, weight, buoyancy, cg, cb, out)
-    return out
-
-
-@njit(cache=True, error_model='numpy')
-def current_into(field: np.ndarray, p: np.ndarray, t: float, dp: np.ndarray, v: np.ndarray,
-                 dv: np.ndarray) -> None:
-    """Write the world current and its rate along the path at (p, t) moving at dp.
-
-    ``field`` row 0: the constant part; rows 1..: modes [k (3), a (3), omega, phase],
-    v = v0 + sum a sin(k . p - omega t + phase) (a perpendicular to k: divergence free),
-    dv/dt = sum a cos(...) (k . dp - omega).
-    """
-    for j in range(3):
-        v[j] = field[0, j]
-        dv[j] = 0.0
-    for i in range(1, field.shape[0]):
-        arg = field[i, 0] * p[0] + field[i, 1] * p[1] + field[i, 2] * p[2] \
-            - field[i, 6] * t + field[i, 7]
-        s, c = math.sin(arg), math.cos(arg)
-        rate = c * (field[i, 0] * dp[0] + field[i, 1] * dp[1] + field[i, 2] * dp[2]
-                    - field[i, 6])
-        for j in range(3):
-            v[j] += field[i, 3 + j] * s
-            dv[j] += field[i, 3 + j] * rate
-
-
-@njit(cache=True, error_model='numpy')
-def current_at(field: np.ndarray, p: np.ndarray, t: float, dp: np.ndarray
-               ) -> tuple[np.ndarray, np.ndarray]:
-    """World current and its rate along the path at (p, t) moving at dp (:func:`current_into`)."""
-    v, dv = np.empty(3), np.empty(3)
-    current_into(field, p, t, dp, v, dv)
-    return v, dv
-
-
-@njit(cache=True, error_model='numpy')
-def derivative_into(state: np.ndarray, f_cmd: np.ndarray, t: float, m_rb, m_a, m_inv, d_lin,
-                    d_quad, weight, buoyancy, cg, cb, thrust, lag, field, out: np.ndarray,
-                    w: np.ndarray, r_wb: np.ndarray) -> None:
-    """Write d/dt of [p (3), theta (3), nu (6), f (n)] (command held) into ``out``.
-
-    ``w`` (WORK_ROWS, 6) and ``r_wb`` (3, 3): scratch; nothing is allocated.
-    """
-    theta = state[3:6]
-    nu = state[6:12]
-    rotation_rates_into(theta, nu[3:], r_wb, out[3:6])
-    dp, v_w, dv_w, v_c = w[_DP], w[_VW], w[_DVW], w[_VC]
-    mat_vec(r_wb, nu[:3], dp)
-    current_into(field, state[:3], t, dp, v_w, dv_w)
-    mat_t_vec(r_wb, v_w, v_c)
-    nu_r, dnu_c = w[_NUR], w[_DNUC]
-    for i in range(6):
-        nu_r[i] = nu[i]
-        dnu_c[i] = 0.0
-    for i in range(3):
-        nu_r[i] -= v_c[i]
-    cross_into(nu[3:], v_c, w[_T1])
-    for i in range(3):
-        dnu_c[i] = -w[_T1, i]
-    if field.shape[0] > 1:
-        mat_t_vec(r_wb, dv_w, w[_T2])
-        for i in range(3):
-            dnu_c[i] += w[_T2, i]
-    tau = w[_TAU]
-    mat_vec(thrust, state[12:], tau)
-    coriolis_into(m_rb, nu, w[_A], w[_B], w[_CRB])
-    coriolis_into(m_a, nu_r, w[_A], w[_B], w[_CA])
-    restoring_into(r_wb, weight, buoyancy, cg, cb, w[_G])
-    mat_vec(m_a, dnu_c, w[_MADNU])
-    rhs = w[_RHS]
-    for i in range(6):
-        damping = (d_lin[i] + d_quad[i] * abs(nu_r[i])) * nu_r[i]
-        rhs[i] = tau[i] - w[_CRB, i] - w[_CA, i] - damping - w[_G, i] + w[_MADNU, i]
-    for i in range(3):
-        out[i] = dp[i]
-    mat_vec(m_inv, rhs, out[6:12])
-    for i in range(state.shape[0] - 12):
-        out[12 + i] = 0.0 if lag[i] <= 0.0 else (f_cmd[i] - state[12 + i]) / lag[i]
-
-
-@njit(cache=True, error_model='numpy')
-def state_derivative(state: np.ndarray, f_cmd: np.ndarray, t: float, m_rb, m_a, m_inv, d_lin,
-                     d_quad, weight, buoyancy, cg, cb, thrust, lag, field) -> np.ndarray:
-    """d/dt of [p (3), theta (3), nu (6), f (n)] at time t with the thrust command held."""
-    out = np.empty(state.shape[0])
-    derivative_into(state, f_cmd, t, m_rb, m_a, m_inv, d_lin, d_quad, weight, buoyancy, cg,
-                    cb, thrust, lag, field, out, np.empty((WORK_ROWS, 6)), np.empty((3, 3)))
-    return out
-
-
-@njit(cache=True, error_model='numpy')
-def rk4_into(state: np.ndarray, f_cmd: np.ndarray, t: float, dt: float, m_rb, m_a, m_inv,
-             d_lin, d_quad, weight, buoyancy, cg, cb, thrust, lag, field, w: np.ndarray,
-             r_wb: np.ndarray, stages: np.ndarray) -> None:
-    """Advance ``state`` in place by one classic Runge-Kutta step of ``dt`` (command held).
-
-    Lag-free thrusters take the command at once. ``stages`` (6, len(state)): scratch.
-    """
-    for i in range(lag.shape[0]):
-        if lag[i] <= 0.0:
-            state[12 + i] = f_cmd[i]
-    derivative_into(state, f_cmd, t, m_rb, m_a, m_inv, d_lin, d_quad, weight, buoyancy, cg,
-                    cb, thrust, lag, field, stages[1], w, r_wb)
-    rk4_after_first(state, f_cmd, t, dt, m_rb, m_a, m_inv, d_lin, d_quad, weight, buoyancy,
-                    cg, cb, thrust, lag, field, w, r_wb, stages)
-
-
-@njit(cache=True, error_model='numpy')
-def rk4_after_first(state: np.ndarray, f_cmd: np.ndarray, t: float, dt: float, m_rb, m_a,
-                    m_inv, d_lin, d_quad, weight, buoyancy, cg, cb, thrust, lag, field,
-                    w: np.ndarray, r_wb: np.ndarray, stages: np.ndarray) -> None:
-    """The rest of :func:`rk4_into` with its first stage given in ``stages[1]``.
-
-    ``state``: lag-free thrusters already at the command; ``stages[1]``: its derivative at t.
-    """
-    s, k1, k2, k3, k4, x = stages[0], stages[1], stages[2], stages[3], stages[4], stages[5]
-    n = state.shape[0]
-    for i in range(n):
-        s[i] = state[i]
-    half = t + 0.5 * dt
-    h = 0.5 * dt
-    for i in range(n):
-        x[i] = s[i] + h * k1[i]
-    derivative_into(x, f_cmd, half, m_rb, m_a, m_inv, d_lin, d_quad, weight, buoyancy, cg,
-                    cb, thrust, lag, field, k2, w, r_wb)
-    for i in range(n):
-        x[i] = s[i] + h * k2[i]
-    derivative_into(x, f_cmd, half, m_rb, m_a, m_inv, d_lin, d_quad, weight, buoyancy, cg,
-                    cb, thrust, lag, field, k3, w, r_wb)
-    for i in range(n):
-        x[i] = s[i] + dt * k3[i]
-    derivative_into(x, f_cmd, t + dt, m_rb, m_a, m_inv, d_lin, d_quad, weight, buoyancy, cg,
-                    cb, thrust, lag, field, k4, w, r_wb)
-    sixth = dt / 6.0
-    for i in range(n):
-        state[i] = s[i] + sixth * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
-
-
-@njit(cache=True, error_model='numpy')
-def rk4_step(state: np.ndarray, f_cmd: np.ndarray, t: float, dt: float, m_rb, m_a, m_inv,
-             d_lin, d_quad, weight, buoyancy, cg, cb, thrust, lag, field) -> np.ndarray:
-    """Return ``state`` advanced by one classic Runge-Kutta step of ``dt`` (:func:`rk4_into`)."""
-    out = state.copy()
-    rk4_into(out, f_cmd, t, dt, m_rb, m_a, m_inv, d_lin, d_quad, weight, buoyancy, cg, cb,
-             thrust, lag, field, np.empty((WORK_ROWS, 6)), np.empty((3, 3)),
-             np.empty((6, state.shape[0])))
-    return out

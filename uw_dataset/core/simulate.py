@@ -26,10 +26,13 @@ from uw_dataset.config.fossen import FossenConfig
 from uw_dataset.config.scenario import Scenario
 from uw_dataset.core import waypoints as wp
 from uw_dataset.core.controller import ControllerDesign, discretise_axes
-from uw_dataset.core.fossen import FossenModel, restoring
-from uw_dataset.core.fossen_control import FossenDesign, run_fossen_chunk
+from uw_dataset.core.fossen import FossenModel
+from uw_dataset.core.fossen_dynamics import restoring
+from uw_dataset.core.fossen_control import FossenDesign
+from uw_dataset.core.fossen_loop import run_fossen_chunk
 from uw_dataset.core.vehicle import VehicleModel
-from uw_dataset.core.reference import VelocityReference, read_pilot
+from uw_dataset.core.pilot import read_pilot
+from uw_dataset.core.reference import VelocityReference
 from uw_dataset.base.rotations import euler_xyz_matrix
 from uw_dataset.errors import ConfigError
 from uw_dataset.core.system import System, build_system

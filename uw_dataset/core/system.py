@@ -56,7 +56,7 @@ def build_systems(scenario: Scenario, source: str, *, offline: bool = True) -> l
         ConfigError: One line naming ``source`` (the scenario file) and the field, or the
             pilot file and its line.
     """
-    from uw_dataset.core.reference import read_pilot
+    from uw_dataset.core.pilot import read_pilot
     systems = []
     for i, spec in enumerate(scenario.vehicles):
         try:

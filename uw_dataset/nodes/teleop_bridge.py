@@ -22,7 +22,7 @@ import numpy as np
 
 from uw_dataset.config.reference import ReferenceConfig
 from uw_dataset.config.scenario import dump_scenario_yaml
-from uw_dataset.core.reference import PILOT_HEADER, format_pilot_row
+from uw_dataset.core.pilot import PILOT_HEADER, format_pilot_row
 from uw_dataset.errors import UwDatasetError
 from uw_dataset.io.output import atomic_write_text
 from uw_dataset.nodes._common import (PILOT_TOPIC, RECORD_QOS, SETPOINT_TOPIC, UwNode, run_node,

@@ -22,7 +22,8 @@ from uw_dataset.config.nav_sensors import AltimeterConfig, DvlConfig
 from uw_dataset.config.scenario import Scenario
 from uw_dataset.core.acoustic import AltimeterReadings, DvlFix, altimeter_readings, dvl_fixes
 from uw_dataset.core.dataset import VehicleData
-from uw_dataset.core.fossen import current_at, current_field
+from uw_dataset.core.fossen import current_field
+from uw_dataset.core.fossen_dynamics import current_at
 from uw_dataset.core.noise import sensor_rng
 from uw_dataset.core.sensors import body_kinematics, sensor_motion
 from uw_dataset.base.timebase import decimation
