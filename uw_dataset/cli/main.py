@@ -216,7 +216,13 @@ def _add_estimator_command(sub: Any) -> None:
 
 
 def _add_render_commands(sub: Any) -> None:
-    """scene, render, generate."""
+    """render (with its cluster options), generate, calibration-sequence, scene."""
+    _add_render_command(sub)
+    _add_generate_commands(sub)
+
+
+def _add_render_command(sub: Any) -> None:
+    """render, and where it renders (local, Dask, SLURM, a shard)."""
     ren = sub.add_parser('render', help='render every camera frame of a simulated dataset in '
                                         'a Blender scene (.blend)')
     ren.add_argument('out', type=Path, help='dataset folder written by simulate')
@@ -245,6 +251,9 @@ def _add_render_commands(sub: Any) -> None:
                      help='render only frames K, K+N, K+2N, ... (job arrays: run K = 0..N-1 '
                           'anywhere sharing OUT; the last one to finish exports)')
 
+
+def _add_generate_commands(sub: Any) -> None:
+    """generate, calibration-sequence, scene: the commands that start from a scenario."""
     gen = sub.add_parser('generate', help='scenario -> simulate -> scene -> render -> EuRoC '
                                           'folder -> bag -> plots -> report, in one go')
     gen.add_argument('scenario', type=Path, help='scenario YAML file')

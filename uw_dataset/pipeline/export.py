@@ -39,6 +39,7 @@ encoding). ``OUT/frames/`` holds a hard link per image under its thesis name
 """
 from __future__ import annotations
 
+import functools
 import os
 from pathlib import Path
 from typing import Any
@@ -142,18 +143,9 @@ def export_camera_frames(layout: DatasetLayout, *, sequence_id: str, vehicle_id:
             particles += _particle_rows(snow, stamp, r_world_optical[k], p_world_optical[k],
                                         focal_px, images['render_depth'], remap, port_view)
         images.pop('render_depth')
-        for suffix, (kind, ext) in folders.items():
-            path = mav / f'{camera}{suffix}' / 'data' / f'{stamp}.{ext}'
-            source = images[suffix]
-            if isinstance(source, Path):
-                _link(source, path)
-            else:
-                _write_image(path, source)
-            if suffix in NO_THESIS_NAME:
-                continue
-            name = format_image_name(sequence_id, vehicle_id, camera_type, camera_number,
-                                     kind, k, ext)
-            _link(path, layout.frames / name)
+        thesis_name = functools.partial(format_image_name, sequence_id, vehicle_id,
+                                        camera_type, camera_number)
+        _place_frame(layout, mav / camera, folders, images, stamp, k, thesis_name)
     _write_folder_files(mav, camera, stamps, denoised_volume, folders,
                         _sensor_fields(sensor) if sensor is not None else [])
     if sensor is not None:
@@ -164,6 +156,24 @@ def export_camera_frames(layout: DatasetLayout, *, sequence_id: str, vehicle_id:
         text = '\n'.join([PARTICLES_HEADER, *particles]) + '\n'
         atomic_write(mav / f'{camera}_snow' / 'particles.csv', lambda s: s.write(text.encode()))
     return len(stamps)
+
+
+def _place_frame(layout: DatasetLayout, camera_base: Path, folders: dict[str, tuple[str, str]],
+                 images: dict[str, Any], stamp: int, k: int, thesis_name: Any) -> None:
+    """Write (or link) one frame's images into the camera's folders and the thesis names.
+
+    ``camera_base``: ``mav/<camera>``, each folder ``<camera><suffix>/data``;
+    ``thesis_name(kind, k, ext)``: the frame's file name in ``layout.frames``.
+    """
+    for suffix, (kind, ext) in folders.items():
+        path = camera_base.parent / f'{camera_base.name}{suffix}' / 'data' / f'{stamp}.{ext}'
+        source = images[suffix]
+        if isinstance(source, Path):
+            _link(source, path)
+        else:
+            _write_image(path, source)
+        if suffix not in NO_THESIS_NAME:
+            _link(path, layout.frames / thesis_name(kind, k, ext))
 
 
 def camera_folders(snow: MarineSnow | None, sensor: bool) -> dict[str, tuple[str, str]]:

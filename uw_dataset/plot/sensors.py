@@ -10,6 +10,7 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -80,8 +81,6 @@ def plot_sensors(layout: DatasetLayout, scenario: Scenario) -> list[Path]:
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
 
-    from uw_dataset.io.opencv_yaml import read_opencv_yaml
-
     folder = layout.plots
     folder.mkdir(parents=True, exist_ok=True)
     written = []
@@ -96,42 +95,56 @@ def plot_sensors(layout: DatasetLayout, scenario: Scenario) -> list[Path]:
             written.append(_imu_figure(plt, folder, mav, imu.name, r_wb @ r_bs,
                                        env.gravity_m_s2, title))
         if spec.sensors.pressures:
-            fig, axes = plt.subplots(2, 1, figsize=(10, 6), sharex=True)
-            for i, pressure in enumerate(spec.sensors.pressures):
-                rows = _load(mav / pressure.name / 'data.csv', PRESSURE_HEADER)
-                axes[0].plot(rows[:, 0] / 1e9, rows[:, 2], color=f'C{i}', label=pressure.name)
-                axes[1].plot(rows[:, 0] / 1e9, rows[:, 1] / 1e3, color=f'C{i}',
-                             label=pressure.name)
-            axes[0].set_ylabel('depth [m] (positive down)')
-            axes[0].invert_yaxis()
-            axes[1].set_ylabel('absolute pressure [kPa]')
-            axes[1].set_xlabel('t [s]')
-            for ax in axes:
-                ax.grid(alpha=0.3)
-                ax.legend(loc='best', fontsize=8)
-            fig.suptitle(f'{title}: depth gauge, {mav_name(spec.id)}')
-            fig.tight_layout()
-            written.append(folder / f'{mav_name(spec.id)}_depth_pressure.png')
-            fig.savefig(written[-1], dpi=110)
-            plt.close(fig)
-        fig = plt.figure(figsize=(8, 7))
-        ax = fig.add_subplot(projection='3d')
-        ax.plot(gt[:, 1], gt[:, 2], gt[:, 3], lw=1.2, label=f'{spec.sensors.imus[0].name} path')
-        wps = np.array([w.pose for w in spec.waypoints.poses])
-        ax.scatter(wps[:, 0], wps[:, 1], wps[:, 2], color='C3', s=18, label='waypoints')
-        for cam in spec.sensors.cameras:
-            yaml_doc = read_opencv_yaml(mav / cam.name / 'sensor.yaml')
-            _frusta(ax, _load(mav / cam.name / 'groundtruth.csv', CAM_GT_HEADER),
-                    yaml_doc['intrinsics'],
-                    yaml_doc['resolution'])
-        ax.plot([], [], color='C2', lw=0.6, label='camera frusta')
-        ax.set_xlabel('x [m]')
-        ax.set_ylabel('y [m]')
-        ax.set_zlabel('z [m]')
-        ax.set_box_aspect(np.ptp(np.vstack([gt[:, 1:4], wps[:, :3]]), axis=0) + 0.5)
-        ax.legend(loc='best', fontsize=8)
-        ax.set_title(f'{title}: {mav_name(spec.id)} trajectory and cameras')
-        written.append(folder / f'{mav_name(spec.id)}_trajectory_3d.png')
-        fig.savefig(written[-1], dpi=110)
-        plt.close(fig)
+            written.append(_pressure_figure(plt, folder, mav, spec, title))
+        written.append(_trajectory_figure(plt, folder, mav, spec, gt, title))
     return written
+
+
+def _pressure_figure(plt: Any, folder: Path, mav: Path, spec: Any, title: str) -> Path:
+    """Depth and absolute pressure of every pressure sensor of one vehicle."""
+    fig, axes = plt.subplots(2, 1, figsize=(10, 6), sharex=True)
+    for i, pressure in enumerate(spec.sensors.pressures):
+        rows = _load(mav / pressure.name / 'data.csv', PRESSURE_HEADER)
+        axes[0].plot(rows[:, 0] / 1e9, rows[:, 2], color=f'C{i}', label=pressure.name)
+        axes[1].plot(rows[:, 0] / 1e9, rows[:, 1] / 1e3, color=f'C{i}',
+                     label=pressure.name)
+    axes[0].set_ylabel('depth [m] (positive down)')
+    axes[0].invert_yaxis()
+    axes[1].set_ylabel('absolute pressure [kPa]')
+    axes[1].set_xlabel('t [s]')
+    for ax in axes:
+        ax.grid(alpha=0.3)
+        ax.legend(loc='best', fontsize=8)
+    fig.suptitle(f'{title}: depth gauge, {mav_name(spec.id)}')
+    fig.tight_layout()
+    path = folder / f'{mav_name(spec.id)}_depth_pressure.png'
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def _trajectory_figure(plt: Any, folder: Path, mav: Path, spec: Any, gt: np.ndarray,
+                       title: str) -> Path:
+    """The vehicle's 3-D path, its waypoints and its cameras' frusta."""
+    from uw_dataset.io.opencv_yaml import read_opencv_yaml
+    fig = plt.figure(figsize=(8, 7))
+    ax = fig.add_subplot(projection='3d')
+    ax.plot(gt[:, 1], gt[:, 2], gt[:, 3], lw=1.2, label=f'{spec.sensors.imus[0].name} path')
+    wps = np.array([w.pose for w in spec.waypoints.poses])
+    ax.scatter(wps[:, 0], wps[:, 1], wps[:, 2], color='C3', s=18, label='waypoints')
+    for cam in spec.sensors.cameras:
+        yaml_doc = read_opencv_yaml(mav / cam.name / 'sensor.yaml')
+        _frusta(ax, _load(mav / cam.name / 'groundtruth.csv', CAM_GT_HEADER),
+                yaml_doc['intrinsics'],
+                yaml_doc['resolution'])
+    ax.plot([], [], color='C2', lw=0.6, label='camera frusta')
+    ax.set_xlabel('x [m]')
+    ax.set_ylabel('y [m]')
+    ax.set_zlabel('z [m]')
+    ax.set_box_aspect(np.ptp(np.vstack([gt[:, 1:4], wps[:, :3]]), axis=0) + 0.5)
+    ax.legend(loc='best', fontsize=8)
+    ax.set_title(f'{title}: {mav_name(spec.id)} trajectory and cameras')
+    path = folder / f'{mav_name(spec.id)}_trajectory_3d.png'
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
