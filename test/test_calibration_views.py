@@ -13,6 +13,8 @@ corners found by OpenCV in Blender's images: tools/calibration_check.py, docs/ca
 """
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 import yaml
@@ -108,3 +110,44 @@ def test_the_views_fit_a_narrow_lens_and_go_round_the_image(tmp_path):
     assert (signs[3, 1], signs[7, 1]) == (-1, 1)
     assert np.abs(poses[:, 4:]).max() >= 0.7           # the board 40 deg or more off
     assert np.linalg.norm(np.diff(poses[1:, :3], axis=0), axis=1).max() < 1.5   # round it
+
+
+def _lamp_ratio(doc: dict) -> float:
+    from uw_dataset.config.scenario import parse_scenario
+    from uw_dataset.pipeline.calibration_light import corner_irradiance
+    scenario = parse_scenario(doc, '<calibration>')
+    light = corner_irradiance(scenario.vehicles[0].sensors.lights, doc['waypoints']['poses'][1],
+                              scenario.scene.markers[0])
+    return float(light.min() / light.max()) if light.max() > 0 else 0.0
+
+
+def test_lamps_far_beside_the_camera_are_replaced_by_a_pair_that_lights_the_board(caplog):
+    """The survey's lamps (1.5 m to either side) leave the board's middle dark: replaced, warned.
+
+    Rendered, the survey's own lamps gave 0 detections in 48 frames (docs/camera.md).
+    """
+    from uw_dataset.config.scenario import load_yaml_file
+    from uw_dataset.pipeline.calibration import calibration_document
+    from uw_dataset.pipeline.calibration_light import EVEN_RATIO
+    survey = load_yaml_file(Path(__file__).parents[1] / 'config' / 'survey.yaml')
+    far = [{'power_w': 400, 'spot_angle_rad': 1.2, 'mount': {'translation_m': [0.3, s, 0.5]}}
+           for s in (1.5, -1.5)]
+    assert survey['sensors']['lights'] == far
+    as_given = calibration_document(survey, source='survey.yaml')
+    assert 'unevenly' in caplog.text and 'survey.yaml: sensors.lights' in caplog.text
+    lamps = as_given['sensors']['lights']
+    assert [lamp['mount']['translation_m'] for lamp in lamps] == [[0.3, 0.25, 0.0],
+                                                                  [0.3, -0.25, 0.0]]
+    assert sum(lamp['power_w'] for lamp in lamps) == 800
+    assert _lamp_ratio(as_given) >= EVEN_RATIO
+    # one lamp of the same power beside the camera lights it evenly enough: kept
+    near = [{**far[0], 'mount': {'translation_m': [0.3, 0.2, 0.0]}}]
+    kept = calibration_document({**survey, 'sensors': {**survey['sensors'], 'lights': near}})
+    assert kept['sensors']['lights'] == near
+
+
+def test_the_default_lamps_are_kept(caplog):
+    from uw_dataset.pipeline.calibration import calibration_document
+    doc = calibration_document({'sensors': {'cameras': [CAMERA]}})
+    assert 'lights' not in doc['sensors'] and 'unevenly' not in caplog.text
+    assert _lamp_ratio(doc) > 0.5

@@ -9,7 +9,9 @@ default, squares sized to the cameras' view) in an otherwise empty sea, flying a
 path through nine views planned for the first camera (pipeline/calibration_views.py:
 the board 40 deg from the image plane, flush with each side and corner of the image),
 so that OpenCV's ``calibrateCamera`` and Kalibr (``kalibr_calibrate_cameras``,
-``kalibr_calibrate_imu_camera``) have what they need. The result is an ordinary dataset
+``kalibr_calibrate_imu_camera``) have what they need. Lamps that leave part of the board
+dark (pipeline/calibration_light.py) are replaced, with a warning, by a pair beside the
+camera. The result is an ordinary dataset
 (``generate``: EuRoC ``mav0/cam0/data``, ``sensor.yaml``, ``imu0``, bag, ground truth)
 plus ``mav0/kalibr/checkerboard.yaml``, Kalibr's target description; the board's
 corners in the world and on the board are ``scene/checkerboard_board.csv``.
@@ -17,6 +19,7 @@ corners in the world and on the board are ``scene/checkerboard_board.csv``.
 from __future__ import annotations
 
 import copy
+import logging
 import math
 import tempfile
 from pathlib import Path
@@ -27,6 +30,8 @@ import yaml
 from uw_dataset.errors import ConfigError
 
 __all__ = ['calibration_document', 'calibration_sequence', 'BOARD_DISTANCE_M']
+
+LOG = logging.getLogger(__name__)
 
 BOARD_DISTANCE_M = 2.2
 # the vehicle passes each view within this distance of the pose (m and rad together) and
@@ -97,7 +102,26 @@ def calibration_document(document: dict, *, rate_hz: float | None = None,
     doc['sequence']['duration_s'] = _MAX_SECONDS_PER_VIEW * len(views)
     doc['waypoints'] = {'handover': 'hard', 'threshold': _THRESHOLD,
                         'poses': [[0, 0, 0, 0, 0, 0]] + views}
+    _light_the_board(doc, planned, views[0], source)
     return doc
+
+
+def _light_the_board(doc: dict, planned: Any, view: list[float], source: str) -> None:
+    """Replace lamps that leave part of the board dark by a pair beside the camera (warned).
+
+    pipeline/calibration_light.py says how evenness is estimated, and why.
+    """
+    from uw_dataset.pipeline.calibration_light import EVEN_RATIO, corner_irradiance, even_lamps
+    sensors = planned.vehicles[0].sensors
+    light = corner_irradiance(sensors.lights, view, planned.scene.markers[0])
+    ratio = float(light.min() / light.max()) if light.max() > 0 else 0.0
+    if ratio >= EVEN_RATIO:
+        return
+    doc['sensors']['lights'] = even_lamps(sensors.cameras[0], sensors.lights)
+    LOG.warning('%s: sensors.lights: the lamps light the calibration board unevenly (its '
+                'darkest inner corner gets %.0f %% of the brightest\'s light in the face-on '
+                'view); the sequence flies with two lamps 0.25 m beside %s instead, as an '
+                'operator lights a board evenly', source, 100 * ratio, sensors.cameras[0].name)
 
 
 def _kalibr_target(platform: Any) -> str:
