@@ -2,7 +2,7 @@
 # Licensed under the Apache License, Version 2.0
 """``uw-dataset calibration-sequence``: a checkerboard OpenCV finds where the truth says.
 
-A short sequence (5 frames, one every 20 s of the ~95 s path) of the scenario's own
+A short sequence (5 frames, one every 40 s of the ~160 s path) of the scenario's own
 camera in thesis water with its lamps:
 OpenCV's ``findChessboardCornersSB`` finds the 9 x 6 board in every frame, its corners
 lie within 0.3 px (rms) of the board corners of ``scene/checkerboard_board.csv``
@@ -36,7 +36,7 @@ def sequence(tmp_path_factory) -> Path:
     (root / 's.yaml').write_text(yaml.safe_dump(SCENARIO))
     out = root / 'out'
     assert main(['-q', 'calibration-sequence', str(root / 's.yaml'), '-o', str(out),
-                 '--rate-hz', '0.05', '--samples', '4']) == 0
+                 '--rate-hz', '0.025', '--samples', '4']) == 0
     return out
 
 

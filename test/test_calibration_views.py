@@ -35,7 +35,7 @@ def _calibrate(tmp_path, camera: dict, trials: int = 3) -> tuple[list[float], in
     from uw_dataset.pipeline.calibration import calibration_document
     from uw_dataset.pipeline.calibration_views import board_outline_world
     from uw_dataset.pipeline.layout import DatasetLayout
-    doc = calibration_document({'sensors': {'cameras': [camera]}}, rate_hz=1.0)
+    doc = calibration_document({'sensors': {'cameras': [camera]}}, rate_hz=0.5)
     (tmp_path / 'c.yaml').write_text(yaml.safe_dump(doc))
     out = tmp_path / 'out'
     assert main(['-q', 'simulate', str(tmp_path / 'c.yaml'), '-o', str(out)]) == 0
@@ -74,7 +74,7 @@ def _calibrate(tmp_path, camera: dict, trials: int = 3) -> tuple[list[float], in
 
 def test_a_flat_port_calibrates_at_the_index_ratio(tmp_path):
     scales, frames, reach = _calibrate(tmp_path, {**CAMERA, 'port': {'type': 'flat'}})
-    assert frames >= 40                     # of 95: the board whole in most
+    assert frames >= 40                     # of 81: the board whole in most
     assert reach > 0.7                      # the corners reach the image's sides
     assert np.allclose(scales, 1.3333, rtol=0.005), scales
 
@@ -86,7 +86,7 @@ def test_a_bare_camera_calibrates_at_its_own_focal_length(tmp_path):
 
 
 def test_the_views_fit_a_narrow_lens_and_go_round_the_image(tmp_path):
-    """An 8 mm lens (33 deg): every planned view holds the whole board; each is near the last."""
+    """An 8 mm lens (33 deg): every planned view holds the whole board, round the image twice."""
     from uw_dataset.base.rotations import euler_xyz_matrix
     from uw_dataset.config.scenario import parse_scenario
     from uw_dataset.pipeline.calibration import calibration_document
@@ -106,8 +106,14 @@ def test_the_views_fit_a_narrow_lens_and_go_round_the_image(tmp_path):
     # round the image: right (three), top, left (three), bottom (the board is as tall
     # as a 16:9 image at the corners)
     signs = np.sign(np.round(np.array(centres[1:]) / 20)).astype(int)
-    assert signs[:, 0].tolist() == [1, 1, 1, 0, -1, -1, -1, 0]
+    assert len(poses) == 18
+    assert signs[:8, 0].tolist() == [1, 1, 1, 0, -1, -1, -1, 0]
     assert (signs[3, 1], signs[7, 1]) == (-1, 1)
+    # then back the other way, the board less tilted, and face-on again
+    assert signs[8:, 0].tolist() == [0, -1, -1, -1, 0, 1, 1, 1, 0]
+    assert signs[16].tolist() == [0, 0]
+    tilt = np.degrees(np.abs(poses[:, 4:6]).max(axis=1))
+    assert np.all(tilt[1:9] > 39) and np.all((tilt[9:17] > 23) & (tilt[9:17] < 30))
     assert np.abs(poses[:, 4:]).max() >= 0.7           # the board 40 deg or more off
     assert np.linalg.norm(np.diff(poses[1:, :3], axis=0), axis=1).max() < 1.5   # round it
 

@@ -6,8 +6,9 @@ What a user would record to calibrate the rig before a dive: the scenario's firs
 vehicle with its own cameras (resolution, optics, mounts, timing), IMU, lamps, vehicle
 model and water, in front of an upright checkerboard (``inner_corners`` 9 x 6 by
 default, squares sized to the cameras' view) in an otherwise empty sea, flying a
-path through nine views planned for the first camera (pipeline/calibration_views.py:
-the board 40 deg from the image plane, flush with each side and corner of the image),
+path through eighteen views planned for the first camera (pipeline/calibration_views.py:
+the board 40 deg, then 24 deg from the image plane, flush with each side and corner of
+the image),
 so that OpenCV's ``calibrateCamera`` and Kalibr (``kalibr_calibrate_cameras``,
 ``kalibr_calibrate_imu_camera``) have what they need. Lamps that leave part of the board
 dark (pipeline/calibration_light.py) are replaced, with a warning, by a pair beside the

@@ -16,7 +16,11 @@ underwater best fit behind a port, :func:`uw_dataset.core.port.published_model`)
   with a side or corner of the image (``MARGIN`` free), on the side opposite to the
   turn, so that little translation is needed;
 * the views go round the image (right top, right, right bottom, ...) so that each is
-  close to the last: the default vehicle reaches all nine in about 95 s.
+  close to the last, then back round the other way with the board ``SECOND_TILT_RAD``
+  (24 deg) from the image plane and rolled the other way: eighteen views, which the
+  default vehicle reaches in about 160 s. The second ring halves the scatter of the
+  principal point (the plain OpenCV recipe, k3 fixed, on the demo: cy -0.61 % with the
+  first ring alone, +0.09 % with both; docs/camera.md).
 
 A synthetic check of these views (true corners of the simulated camera poses projected
 through the exact port model, 0.15 px noise, OpenCV ``calibrateCamera``) is in
@@ -30,7 +34,8 @@ from uw_dataset.base.lens import distort
 from uw_dataset.base.rotations import euler_xyz_matrix
 from uw_dataset.core.markers import platform_matrix
 
-__all__ = ['plan_views', 'board_outline_world', 'image_points', 'TILT_RAD', 'FILL', 'MARGIN']
+__all__ = ['plan_views', 'board_outline_world', 'image_points', 'TILT_RAD', 'SECOND_TILT_RAD',
+           'FILL', 'MARGIN']
 
 TILT_RAD = 0.7
 FILL = 0.45
@@ -40,6 +45,12 @@ MARGIN = 0.12
 _SIDES = ((0, 0, 0.0), (1, 1, 0.25), (1, 0, 0.15), (1, -1, -0.25), (0, -1, -0.15),
           (-1, -1, 0.25), (-1, 0, -0.15), (-1, 1, -0.25), (0, 1, 0.15))
 _EDGE_TILT = 1.2          # a view at an edge turns about one axis only: a little more
+# the second ring: back round the image the other way, the board 24 deg from the image
+# plane and rolled the other way, then face-on rolled 29 deg (nine more views: the
+# principal point, which p1 and p2 trade against, scatters half as much)
+SECOND_TILT_RAD = 0.42
+_SECOND_RING = tuple((su, sv, -roll - 0.3) for su, sv, roll in reversed(_SIDES[1:])) \
+    + ((0, 0, 0.5),)
 
 
 def board_outline_world(board) -> np.ndarray:
@@ -106,9 +117,10 @@ def _fit_view(camera, board, side: np.ndarray, angles: np.ndarray) -> np.ndarray
 def plan_views(camera, board) -> list[list[float]]:
     """Return the vehicle poses [x, y, z, roll, pitch, yaw] of the calibration views."""
     views = []
-    for su, sv, roll in _SIDES:
-        tilt = TILT_RAD * (1.0 if su and sv else _EDGE_TILT)
-        angles = np.array([roll, -tilt * sv, tilt * su])
-        position = _fit_view(camera, board, np.array([su, sv], float), angles)
-        views.append([round(float(v), 3) for v in (*position, *angles)])
+    for sides, tilt_rad in ((_SIDES, TILT_RAD), (_SECOND_RING, SECOND_TILT_RAD)):
+        for su, sv, roll in sides:
+            tilt = tilt_rad * (1.0 if su and sv else _EDGE_TILT)
+            angles = np.array([roll, -tilt * sv, tilt * su])
+            position = _fit_view(camera, board, np.array([su, sv], float), angles)
+            views.append([round(float(v), 3) for v in (*position, *angles)])
     return views
