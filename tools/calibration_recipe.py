@@ -49,7 +49,7 @@ def plain_detections(out: Path) -> tuple[list, list, tuple[int, int], list, int]
 
 
 def row(out: Path) -> str:
-    """The markdown row of one dataset."""
+    """Return the markdown row of one dataset."""
     import cv2
     from calibration_check import ground_truth_residuals
     from uw_dataset.config.scenario import load_scenario

@@ -216,13 +216,13 @@ def _add_estimator_command(sub: Any) -> None:
 
 
 def _add_render_commands(sub: Any) -> None:
-    """render (with its cluster options), generate, calibration-sequence, scene."""
+    """Add render (with its cluster options), generate, calibration-sequence, scene."""
     _add_render_command(sub)
     _add_generate_commands(sub)
 
 
 def _add_render_command(sub: Any) -> None:
-    """render, and where it renders (local, Dask, SLURM, a shard)."""
+    """Add render, and where it renders (local, Dask, SLURM, a shard)."""
     ren = sub.add_parser('render', help='render every camera frame of a simulated dataset in '
                                         'a Blender scene (.blend)')
     ren.add_argument('out', type=Path, help='dataset folder written by simulate')
@@ -253,7 +253,7 @@ def _add_render_command(sub: Any) -> None:
 
 
 def _add_generate_commands(sub: Any) -> None:
-    """generate, calibration-sequence, scene: the commands that start from a scenario."""
+    """Add generate, calibration-sequence and scene: the commands that start from a scenario."""
     gen = sub.add_parser('generate', help='scenario -> simulate -> scene -> render -> EuRoC '
                                           'folder -> bag -> plots -> report, in one go')
     gen.add_argument('scenario', type=Path, help='scenario YAML file')

@@ -29,7 +29,7 @@ WORK_ROWS = 16
 @njit(cache=True, error_model='numpy')
 def coriolis_into(mass: np.ndarray, nu: np.ndarray, a: np.ndarray, b: np.ndarray,
                   out: np.ndarray) -> None:
-    """out = C(nu) nu of a symmetric 6x6 mass matrix (Fossen 2021, thm 3.2).
+    """Write C(nu) nu of a symmetric 6x6 mass matrix into ``out`` (Fossen 2021, thm 3.2).
 
     a, b: (>= 3,) scratch for M11 v + M12 omega and M21 v + M22 omega.
     """
@@ -62,7 +62,7 @@ def coriolis_times(mass: np.ndarray, nu: np.ndarray) -> np.ndarray:
 @njit(cache=True, error_model='numpy')
 def restoring_into(r_wb: np.ndarray, weight: float, buoyancy: float, cg: np.ndarray,
                    cb: np.ndarray, out: np.ndarray) -> None:
-    """out = g(eta): minus the generalised force of gravity and buoyancy in the body frame."""
+    """Write g(eta), minus the force of gravity and buoyancy in the body frame, into out."""
     g0, g1, g2 = -weight * r_wb[2, 0], -weight * r_wb[2, 1], -weight * r_wb[2, 2]
     b0, b1, b2 = buoyancy * r_wb[2, 0], buoyancy * r_wb[2, 1], buoyancy * r_wb[2, 2]
     out[0] = -(g0 + b0)
@@ -190,7 +190,7 @@ def rk4_into(state: np.ndarray, f_cmd: np.ndarray, t: float, dt: float, m_rb, m_
 def rk4_after_first(state: np.ndarray, f_cmd: np.ndarray, t: float, dt: float, m_rb, m_a,
                     m_inv, d_lin, d_quad, weight, buoyancy, cg, cb, thrust, lag, field,
                     w: np.ndarray, r_wb: np.ndarray, stages: np.ndarray) -> None:
-    """The rest of :func:`rk4_into` with its first stage given in ``stages[1]``.
+    """Do the rest of :func:`rk4_into`, its first stage given in ``stages[1]``.
 
     ``state``: lag-free thrusters already at the command; ``stages[1]``: its derivative at t.
     """

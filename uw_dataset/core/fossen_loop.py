@@ -1,7 +1,8 @@
 # Copyright 2026 uw_dataset developers
 # Licensed under the Apache License, Version 2.0
-"""The Fossen vehicle's closed loop, compiled (numba): fossen_control.py's LQR flying
-fossen_dynamics.py's equations, one chunk of sim steps per call (as simulate._run_chunk).
+"""The Fossen vehicle's closed loop, compiled (numba), one chunk of sim steps per call.
+
+fossen_control.py's LQR flying fossen_dynamics.py's equations (as simulate._run_chunk).
 """
 from __future__ import annotations
 

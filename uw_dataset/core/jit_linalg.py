@@ -19,7 +19,7 @@ __all__ = ['mat_vec', 'mat_t_vec', 'cross_into', 'mat_t_mat']
 
 @njit(cache=True, error_model='numpy')
 def mat_vec(a: np.ndarray, x: np.ndarray, out: np.ndarray) -> None:
-    """out = a x (sums in index order)."""
+    """Write a x into ``out`` (sums in index order)."""
     for i in range(a.shape[0]):
         s = 0.0
         for j in range(a.shape[1]):
@@ -29,7 +29,7 @@ def mat_vec(a: np.ndarray, x: np.ndarray, out: np.ndarray) -> None:
 
 @njit(cache=True, error_model='numpy')
 def mat_t_vec(a: np.ndarray, x: np.ndarray, out: np.ndarray) -> None:
-    """out = a^T x."""
+    """Write a^T x into ``out``."""
     for i in range(a.shape[1]):
         s = 0.0
         for j in range(a.shape[0]):
@@ -39,7 +39,7 @@ def mat_t_vec(a: np.ndarray, x: np.ndarray, out: np.ndarray) -> None:
 
 @njit(cache=True, error_model='numpy')
 def cross_into(a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:
-    """out = a x b (as np.cross: a1 b2 - a2 b1, ...); out may not alias a or b."""
+    """Write a x b into ``out`` (as np.cross: a1 b2 - a2 b1, ...; not aliasing a or b)."""
     out[0] = a[1] * b[2] - a[2] * b[1]
     out[1] = a[2] * b[0] - a[0] * b[2]
     out[2] = a[0] * b[1] - a[1] * b[0]
@@ -47,7 +47,7 @@ def cross_into(a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:
 
 @njit(cache=True, error_model='numpy')
 def mat_t_mat(a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:
-    """out = a^T b of 3 x 3 matrices."""
+    """Write a^T b of 3 x 3 matrices into ``out``."""
     for i in range(3):
         for j in range(3):
             s = 0.0

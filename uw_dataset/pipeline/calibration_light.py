@@ -63,7 +63,7 @@ def corner_irradiance(lights: Any, vehicle_pose: list[float], board: Any) -> np.
 
 
 def even_lamps(camera: Any, lights: Any) -> list[dict]:
-    """A lamp pair 0.25 m beside the camera, aimed along its axis, the lamps' total power."""
+    """Return a lamp pair 0.25 m beside the camera, aimed along its axis, the lamps' power."""
     power = sum(light.power_w for light in lights) or 300.0
     t = np.array(camera.mount.translation_m)
     r = np.array(camera.mount.rotation)

@@ -101,7 +101,7 @@ def plot_sensors(layout: DatasetLayout, scenario: Scenario) -> list[Path]:
 
 
 def _pressure_figure(plt: Any, folder: Path, mav: Path, spec: Any, title: str) -> Path:
-    """Depth and absolute pressure of every pressure sensor of one vehicle."""
+    """Draw depth and absolute pressure of every pressure sensor of one vehicle."""
     fig, axes = plt.subplots(2, 1, figsize=(10, 6), sharex=True)
     for i, pressure in enumerate(spec.sensors.pressures):
         rows = _load(mav / pressure.name / 'data.csv', PRESSURE_HEADER)
@@ -125,7 +125,7 @@ def _pressure_figure(plt: Any, folder: Path, mav: Path, spec: Any, title: str) -
 
 def _trajectory_figure(plt: Any, folder: Path, mav: Path, spec: Any, gt: np.ndarray,
                        title: str) -> Path:
-    """The vehicle's 3-D path, its waypoints and its cameras' frusta."""
+    """Draw the vehicle's 3-D path, its waypoints and its cameras' frusta."""
     from uw_dataset.io.opencv_yaml import read_opencv_yaml
     fig = plt.figure(figsize=(8, 7))
     ax = fig.add_subplot(projection='3d')
