@@ -26,39 +26,43 @@ def rotation(theta: np.ndarray) -> np.ndarray:
 
 
 @njit(cache=True, error_model='numpy')
-def rotation_into(theta: np.ndarray, r: np.ndarray) -> None:
-    """Write R = Rz Ry Rx of three Euler angles into ``r`` (3, 3)."""
-    cx, sx = math.cos(theta[0]), math.sin(theta[0])
-    cy, sy = math.cos(theta[1]), math.sin(theta[1])
-    cz, sz = math.cos(theta[2]), math.sin(theta[2])
+def _fill_rotation(cx: float, sx: float, cy: float, sy: float, cz: float, sz: float,
+                   r: np.ndarray) -> None:
+    """Write Rz Ry Rx from the angles' cosines and sines into ``r`` (3, 3)."""
     r[0, 0], r[0, 1], r[0, 2] = cz * cy, cz * sy * sx - sz * cx, cz * sy * cx + sz * sx
     r[1, 0], r[1, 1], r[1, 2] = sz * cy, sz * sy * sx + cz * cx, sz * sy * cx - cz * sx
     r[2, 0], r[2, 1], r[2, 2] = -sy, cy * sx, cy * cx
+
+
+@njit(cache=True, error_model='numpy')
+def _fill_rates(cx: float, sx: float, cy: float, ty: float, omega: np.ndarray,
+                out: np.ndarray) -> None:
+    """Write T(theta) omega from cos, sin of roll and cos, tan of pitch into ``out``."""
+    p, q, r = omega[0], omega[1], omega[2]
+    out[0] = p + (sx * q + cx * r) * ty
+    out[1] = cx * q - sx * r
+    out[2] = (sx * q + cx * r) / cy
+
+
+@njit(cache=True, error_model='numpy')
+def rotation_into(theta: np.ndarray, r: np.ndarray) -> None:
+    """Write R = Rz Ry Rx of three Euler angles into ``r`` (3, 3)."""
+    _fill_rotation(math.cos(theta[0]), math.sin(theta[0]), math.cos(theta[1]),
+                   math.sin(theta[1]), math.cos(theta[2]), math.sin(theta[2]), r)
 
 
 @njit(cache=True, error_model='numpy')
 def rotation_rates_into(theta: np.ndarray, omega: np.ndarray, r: np.ndarray,
                         rates: np.ndarray) -> None:
-    """rotation_into and euler_rates at once (their sines and cosines computed once)."""
+    """Do rotation_into and euler_rates at once (their sines and cosines computed once)."""
     cx, sx = math.cos(theta[0]), math.sin(theta[0])
     cy, sy = math.cos(theta[1]), math.sin(theta[1])
-    cz, sz = math.cos(theta[2]), math.sin(theta[2])
-    r[0, 0], r[0, 1], r[0, 2] = cz * cy, cz * sy * sx - sz * cx, cz * sy * cx + sz * sx
-    r[1, 0], r[1, 1], r[1, 2] = sz * cy, sz * sy * sx + cz * cx, sz * sy * cx - cz * sx
-    r[2, 0], r[2, 1], r[2, 2] = -sy, cy * sx, cy * cx
-    ty = math.tan(theta[1])
-    p, q, w = omega[0], omega[1], omega[2]
-    rates[0] = p + (sx * q + cx * w) * ty
-    rates[1] = cx * q - sx * w
-    rates[2] = (sx * q + cx * w) / cy
+    _fill_rotation(cx, sx, cy, sy, math.cos(theta[2]), math.sin(theta[2]), r)
+    _fill_rates(cx, sx, cy, math.tan(theta[1]), omega, rates)
 
 
 @njit(cache=True, error_model='numpy')
 def euler_rates(theta: np.ndarray, omega: np.ndarray, out: np.ndarray) -> None:
     """Write dtheta/dt = T(theta) omega_B into ``out`` (3,)."""
-    cx, sx = math.cos(theta[0]), math.sin(theta[0])
-    cy, ty = math.cos(theta[1]), math.tan(theta[1])
-    p, q, r = omega[0], omega[1], omega[2]
-    out[0] = p + (sx * q + cx * r) * ty
-    out[1] = cx * q - sx * r
-    out[2] = (sx * q + cx * r) / cy
+    _fill_rates(math.cos(theta[0]), math.sin(theta[0]), math.cos(theta[1]),
+                math.tan(theta[1]), omega, out)
