@@ -43,10 +43,12 @@ def _flags(name: str) -> int:
             | cv2.CALIB_ZERO_TANGENT_DIST}[name]
 
 
-def detections(out: Path, subpix: bool = False) -> tuple[list, list, tuple[int, int], list]:
+def detections(out: Path, subpix: bool = False, accuracy: bool = True
+               ) -> tuple[list, list, tuple[int, int], list]:
     """Return object and image points, image size and stamps of the frames with the board.
 
-    ``subpix``: refine the corners with ``cornerSubPix`` (3 x 3 window) as well.
+    ``subpix``: refine the corners with ``cornerSubPix`` (3 x 3 window) as well;
+    ``accuracy``: ``findChessboardCornersSB`` with ``CALIB_CB_ACCURACY`` (else no flags).
     """
     import cv2
     from uw_dataset.pipeline.layout import DatasetLayout
@@ -59,7 +61,8 @@ def detections(out: Path, subpix: bool = False) -> tuple[list, list, tuple[int, 
         stamp, name = line.split(',')
         grey = cv2.imread(str(out / 'mav0' / 'cam0' / 'data' / name), cv2.IMREAD_GRAYSCALE)
         size = grey.shape[::-1]
-        found, corners = cv2.findChessboardCornersSB(grey, (9, 6), flags=cv2.CALIB_CB_ACCURACY)
+        found, corners = cv2.findChessboardCornersSB(
+            grey, (9, 6), flags=cv2.CALIB_CB_ACCURACY if accuracy else 0)
         if found and subpix:
             corners = cv2.cornerSubPix(grey, corners, (3, 3), (-1, -1), (
                 cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_MAX_ITER, 100, 1e-4))

@@ -19,43 +19,21 @@ import sys
 from pathlib import Path
 
 import numpy as np
-import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / 'tools'))
 
 
-def plain_detections(out: Path) -> tuple[list, list, tuple[int, int], list, int]:
-    """Board points, corners, image size, stamps of the frames with the board; frame count."""
-    import cv2
-    from uw_dataset.pipeline.layout import DatasetLayout
-    square = yaml.safe_load(DatasetLayout(out).calibration_target('0').read_text())[
-        'rowSpacingMeters']
-    grid = np.zeros((54, 3), np.float32)
-    grid[:, :2] = np.mgrid[0:9, 0:6].T.reshape(-1, 2) * square
-    objects, images, stamps, size = [], [], [], (0, 0)
-    rows = (out / 'mav0' / 'cam0' / 'data.csv').read_text().splitlines()[1:]
-    for line in rows:
-        stamp, name = line.split(',')
-        grey = cv2.imread(str(out / 'mav0' / 'cam0' / 'data' / name), cv2.IMREAD_GRAYSCALE)
-        size = grey.shape[::-1]
-        found, corners = cv2.findChessboardCornersSB(grey, (9, 6))
-        if found:
-            objects.append(grid)
-            images.append(corners)
-            stamps.append(int(stamp))
-    return objects, images, size, stamps, len(rows)
-
-
 def row(out: Path) -> str:
     """Return the markdown row of one dataset."""
     import cv2
-    from calibration_check import ground_truth_residuals
+    from calibration_check import detections, ground_truth_residuals
     from uw_dataset.config.scenario import load_scenario
     from uw_dataset.io.opencv_yaml import read_opencv_yaml
     from uw_dataset.pipeline.layout import DatasetLayout
-    objects, images, size, stamps, frames = plain_detections(out)
+    objects, images, size, stamps = detections(out, accuracy=False)
+    frames = len((out / 'mav0' / 'cam0' / 'data.csv').read_text().splitlines()) - 1
     if len(images) < 3:
         return f'| {out} | {len(images)} of {frames} | too few views to calibrate |'
     exported = np.array(read_opencv_yaml(out / 'mav0' / 'cam0' / 'sensor.yaml')['intrinsics'])

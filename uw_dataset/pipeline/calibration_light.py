@@ -22,21 +22,11 @@ from typing import Any
 import numpy as np
 
 from uw_dataset.base.rotations import euler_xyz_matrix
-from uw_dataset.core.markers import platform_matrix
+from uw_dataset.core.markers import checkerboard_corners_world, platform_matrix
 
 __all__ = ['corner_irradiance', 'EVEN_RATIO', 'even_lamps']
 
 EVEN_RATIO = 0.25       # darkest inner corner over the brightest, below which: uneven
-
-
-def _inner_corners_world(board: Any) -> tuple[np.ndarray, np.ndarray]:
-    """(N, 3) world inner corners of a checkerboard and its unit normal (its +z)."""
-    cols, rows = board.inner_corners
-    i, j = np.meshgrid(np.arange(cols) - (cols - 1) / 2, np.arange(rows) - (rows - 1) / 2)
-    local = np.column_stack([i.ravel() * board.square_m, j.ravel() * board.square_m,
-                             np.zeros(i.size), np.ones(i.size)])
-    matrix = platform_matrix(board)
-    return (local @ matrix.T)[:, :3], matrix[:3, 2]
 
 
 def _spot_mask(cos_angle: np.ndarray, spot_angle_rad: float, blend: float) -> np.ndarray:
@@ -47,7 +37,7 @@ def _spot_mask(cos_angle: np.ndarray, spot_angle_rad: float, blend: float) -> np
 
 def corner_irradiance(lights: Any, vehicle_pose: list[float], board: Any) -> np.ndarray:
     """Relative irradiance of every inner corner of ``board`` by ``lights`` (W / m^2 / sr)."""
-    corners, normal = _inner_corners_world(board)
+    corners, normal = checkerboard_corners_world(board), platform_matrix(board)[:3, 2]
     body = euler_xyz_matrix(np.array(vehicle_pose[3:6]))
     total = np.zeros(len(corners))
     for light in lights:

@@ -48,12 +48,17 @@ def _imu_figure(plt, folder: Path, mav: Path, name: str, r_ws: np.ndarray, gravi
     axes[0].set_ylabel('specific force + g [m/s$^2$]\n(gravity removed)')
     axes[1].set_ylabel('angular velocity [rad/s]')
     axes[1].set_xlabel('t [s]')
+    return _finish(plt, fig, axes, f'{title}: {name} in its own frame (thick: clean, thin: '
+                   'configured stream)', folder / f'{mav.name}_{name}.png')
+
+
+def _finish(plt: Any, fig: Any, axes: Any, suptitle: str, path: Path) -> Path:
+    """Grid and legend every axis, title the figure and write it to ``path``."""
     for ax in axes:
         ax.grid(alpha=0.3)
         ax.legend(loc='best', fontsize=8)
-    fig.suptitle(f'{title}: {name} in its own frame (thick: clean, thin: configured stream)')
+    fig.suptitle(suptitle)
     fig.tight_layout()
-    path = folder / f'{mav.name}_{name}.png'
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
@@ -112,15 +117,8 @@ def _pressure_figure(plt: Any, folder: Path, mav: Path, spec: Any, title: str) -
     axes[0].invert_yaxis()
     axes[1].set_ylabel('absolute pressure [kPa]')
     axes[1].set_xlabel('t [s]')
-    for ax in axes:
-        ax.grid(alpha=0.3)
-        ax.legend(loc='best', fontsize=8)
-    fig.suptitle(f'{title}: depth gauge, {mav_name(spec.id)}')
-    fig.tight_layout()
-    path = folder / f'{mav_name(spec.id)}_depth_pressure.png'
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _finish(plt, fig, axes, f'{title}: depth gauge, {mav_name(spec.id)}',
+                   folder / f'{mav_name(spec.id)}_depth_pressure.png')
 
 
 def _trajectory_figure(plt: Any, folder: Path, mav: Path, spec: Any, gt: np.ndarray,
