@@ -18,9 +18,14 @@ R_B_V = [[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]]
 def scenario(poses: list, *, duration_s: float = 30.0, handover: str = 'hard',
              threshold: float = 0.0, imu: dict | None = None, extra: dict | None = None,
              vehicle: str = 'thesis') -> Scenario:
-    """Build a one-vehicle scenario; ``imu`` is the imu0 entry of ``sensors``."""
+    """Build a one-vehicle scenario; ``imu`` is the imu0 entry of ``sensors``.
+
+    Its stamps start at 0 (``start_time: 0``): the tests built on it name frames and
+    samples by sim time; test_timebase.py checks the default start's shift.
+    """
     data: dict[str, Any] = {
-        'sequence': {'id': 't1', 'duration_s': duration_s, 'end_at_last_waypoint': False},
+        'sequence': {'id': 't1', 'duration_s': duration_s, 'end_at_last_waypoint': False,
+                     'start_time': 0},
         'rates': {'sim_hz': 1000, 'imu_hz': 200, 'camera_hz': 10},
         'vehicle': {'preset': vehicle},
         'controller': {'preset': vehicle},
@@ -44,11 +49,15 @@ def _merge(base: dict, extra: dict) -> dict:
 
 
 def live_scenario(duration_s: float) -> Scenario:
-    """Return a short tumbling run with a noisy, offset IMU, for the node tests."""
+    """Return a short tumbling run with a noisy, offset IMU, for the node tests.
+
+    At the default start time (2025): the nodes' stamps are sim time + the start.
+    """
     return scenario([[0, 0, 0, 0, 0, 0], [0.5, -0.2, 0.1, 0.2, -0.1, 0.5]], handover='soft',
                     threshold=0.1, duration_s=duration_s,
                     imu={'name': 'imu0', 'noise': 'adis16448',
-                         'mount': {'translation_m': [0.2, 0.0, -0.1]}})
+                         'mount': {'translation_m': [0.2, 0.0, -0.1]}},
+                    extra={'sequence': {'start_time': '2025-01-01T00:00:00Z'}})
 
 
 def render_dataset(root, sc: Scenario, blend_script: str, samples: int, *extra: str):
@@ -149,3 +158,16 @@ def detect_aruco(bgr):
                                        params)
     corners, ids, _ = detector.detectMarkers(cv2.cvtColor(bgr, cv2.COLOR_BGR2GRAY))
     return corners, ids
+
+
+def csv_stamps(path) -> np.ndarray:
+    """Read the first column of an EuRoC-style CSV as exact int64 ns (floats: 256 ns steps)."""
+    return np.loadtxt(path, delimiter=',', comments='#', usecols=0, dtype=np.int64, ndmin=1)
+
+
+def start_ns(out) -> int:
+    """Return a dataset's ``sequence.start_time`` in ns (its stamps are sim time + this)."""
+    from pathlib import Path
+
+    from uw_dataset.config.scenario import resolved_start_ns
+    return resolved_start_ns(Path(out) / 'scenario.resolved.yaml')

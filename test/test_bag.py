@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 import yaml
 
-from helpers import scenario
+from helpers import csv_stamps, scenario
 from uw_dataset.cli.main import main
 from uw_dataset.config.scenario import dump_scenario_yaml
 from uw_dataset.base.rotations import quaternion_wxyz_matrix
@@ -98,7 +98,8 @@ def test_values_equal_the_csv_files(dataset):
     got = np.array([[s, m.angular_velocity.x, m.angular_velocity.y, m.angular_velocity.z,
                      m.linear_acceleration.x, m.linear_acceleration.y, m.linear_acceleration.z]
                     for s, m in msgs['/imu0']])
-    np.testing.assert_array_equal(got[:, 0], imu[:, 0])
+    stamps = csv_stamps(dataset / 'mav0' / 'imu0' / 'data.csv')          # exact ns
+    assert [s for s, _ in msgs['/imu0']] == stamps.tolist()
     np.testing.assert_allclose(got[:, 1:], imu[:, 1:], rtol=1e-15, atol=0)
     first = msgs['/imu0'][0][1]
     assert first.orientation_covariance[0] == -1.0
@@ -112,7 +113,7 @@ def test_values_equal_the_csv_files(dataset):
     # ground truth: base_link pose; the same instant as the IMU sample carries the same stamp
     base = np.loadtxt(dataset / 'tum' / 'mav0_base_link.txt')
     poses = msgs['/ground_truth/pose']
-    assert [s for s, _ in poses] == [int(s) for s in imu[:, 0]]
+    assert [s for s, _ in poses] == stamps.tolist()
     pos = np.array([[m.pose.position.x, m.pose.position.y, m.pose.position.z] for _, m in poses])
     np.testing.assert_allclose(pos, base[:, 1:4], atol=1e-12)
     quat = np.array([[m.pose.orientation.x, m.pose.orientation.y, m.pose.orientation.z,

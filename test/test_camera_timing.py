@@ -21,7 +21,8 @@ from uw_dataset.cli.main import main
 
 OFFSET_S, JITTER_S, DRIFT_PPM = 0.0042, 0.0004, 80.0
 SCENARIO = {
-    'sequence': {'id': '01', 'duration_s': 6.0, 'end_at_last_waypoint': False},
+    # stamps from 0: this file does float arithmetic on them (test_timebase.py: the offset)
+    'sequence': {'id': '01', 'duration_s': 6.0, 'end_at_last_waypoint': False, 'start_time': 0},
     'waypoints': {'poses': [[0, 0, 0, 0, 0, 0], [1.0, 0.5, 0.2, 0.1, 0.0, 2.0]]},
     'sensors': {'cameras': [{'resolution': [64, 36], 'rate_hz': 20, 'exposure_s': 0.01,
                              'exposure_stamp': 'start', 'time_offset_s': OFFSET_S,

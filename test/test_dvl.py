@@ -18,6 +18,7 @@ import pytest
 import yaml
 from scipy.spatial.transform import Rotation
 
+from helpers import csv_stamps, start_ns
 from uw_dataset.cli.main import main
 from uw_dataset.io.opencv_yaml import node_matrix, read_opencv_yaml
 from uw_dataset.pipeline.layout import DatasetLayout
@@ -96,7 +97,8 @@ def dvl(dataset):
     ranges = _reference_ranges(dataset, rotation, position, beams)
     return {'clean': _csv(dataset / 'mav0' / 'dvl0_clean' / 'data.csv'),
             'noisy': _csv(dataset / 'mav0' / 'dvl0' / 'data.csv'), 'beams': beams,
-            'rotation': rotation, 'velocity': velocity, 'stamps': stamps, 'ranges': ranges}
+            'rotation': rotation, 'velocity': velocity, 'stamps': stamps, 'ranges': ranges,
+            'folder': dataset / 'mav0' / 'dvl0_clean', 'out': dataset}
 
 
 def test_beams_are_the_janus_configuration(dvl):
@@ -108,7 +110,8 @@ def test_beams_are_the_janus_configuration(dvl):
 
 def test_beam_ranges_equal_an_independent_ray_cast_within_1_mm(dvl):
     clean, ranges = dvl['clean'], dvl['ranges']
-    assert np.array_equal(clean[:, 0], dvl['stamps'])
+    stamps = csv_stamps(dvl['folder'] / 'data.csv') - start_ns(dvl['out'])      # sim time
+    assert np.array_equal(stamps, dvl['stamps'].astype(np.int64))
     ours = clean[:, 6:10]
     locked = ours >= 0
     assert locked.sum() > 200

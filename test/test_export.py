@@ -44,7 +44,9 @@ def test_euroc_headers_and_stamps(demo):
         == '#timestamp [ns],p [Pa],depth [m]'
     cam = (mav / 'cam0' / 'data.csv').read_text().splitlines()
     assert cam[0] == '#timestamp [ns],filename'
-    assert cam[1:3] == ['0,0.png', '100000000,100000000.png']
+    # the demo starts at the default start time, 2025-01-01T00:00:00Z: no stamp is 0
+    assert cam[1:3] == ['1735689600000000000,1735689600000000000.png',
+                        '1735689600100000000,1735689600100000000.png']
     imu = np.loadtxt(mav / 'imu0' / 'data.csv', delimiter=',', comments='#', dtype=np.int64,
                      usecols=0)
     gt = np.loadtxt(mav / 'state_groundtruth_estimate0' / 'data.csv', delimiter=',',

@@ -137,6 +137,8 @@ def test_variants_table_and_a_rerun_is_identical(rendered, capsys):
     if not base_sparse.is_file():
         assert main(['-q', 'reconstruct', str(rendered)]) == 0
     twin = DatasetLayout(rendered).variant('same')
+    twin.mkdir(parents=True, exist_ok=True)              # its start time: the resolved file
+    os.link(DatasetLayout(rendered).resolved, DatasetLayout(twin).resolved)
     for src in [p for top in ('mav0', 'scene', 'render') for p in (rendered / top).rglob('*')]:
         dst = twin / src.relative_to(rendered)
         if src.is_dir():

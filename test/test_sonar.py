@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 import yaml
 
+from uw_dataset.base.timebase import DEFAULT_START_TIME_NS
 from uw_dataset.cli.main import main
 
 pytest.importorskip('bpy', reason='the scene (OUT/scene/scene.ply) is built with Blender')
@@ -46,9 +47,17 @@ def dataset(tmp_path_factory) -> Path:
     return out
 
 
+def _pings(out: Path) -> list[str]:
+    """The pings' stamps as data.csv names them (sim time + the default start time)."""
+    lines = (out / 'mav0' / 'sonar0' / 'data.csv').read_text().splitlines()[1:]
+    return [line.split(',')[0] for line in lines]
+
+
 def _first_ping(out: Path) -> tuple[np.ndarray, dict]:
-    polar = cv2.imread(str(out / 'mav0' / 'sonar0' / 'data' / '0.png'), cv2.IMREAD_UNCHANGED)
-    truth = dict(np.load(out / 'mav0' / 'sonar0_truth' / 'data' / '0.npz'))
+    first = _pings(out)[0]
+    polar = cv2.imread(str(out / 'mav0' / 'sonar0' / 'data' / f'{first}.png'),
+                       cv2.IMREAD_UNCHANGED)
+    truth = dict(np.load(out / 'mav0' / 'sonar0_truth' / 'data' / f'{first}.npz'))
     return polar, truth
 
 
@@ -92,14 +101,16 @@ def test_truth_holds_the_exact_range_and_elevation_of_each_pixel(dataset):
 
 
 def test_pings_are_reproducible_and_the_fan_is_written(dataset, tmp_path):
-    fan = cv2.imread(str(dataset / 'mav0' / 'sonar0_fan' / 'data' / '0.png'),
+    first, _, third = _pings(dataset)
+    assert int(first) == DEFAULT_START_TIME_NS              # sim time 0 + the default start
+    fan = cv2.imread(str(dataset / 'mav0' / 'sonar0_fan' / 'data' / f'{first}.png'),
                      cv2.IMREAD_UNCHANGED)
     assert fan.dtype == np.uint8 and fan.max() > 0
     lines = (dataset / 'mav0' / 'sonar0' / 'data.csv').read_text().splitlines()
     assert lines[0] == '#timestamp [ns],filename' and len(lines) == 1 + 3
-    before = (dataset / 'mav0' / 'sonar0' / 'data' / '200000000.png').read_bytes()
+    before = (dataset / 'mav0' / 'sonar0' / 'data' / f'{third}.png').read_bytes()
     assert main(['-q', 'sonar', str(dataset)]) == 0
-    assert (dataset / 'mav0' / 'sonar0' / 'data' / '200000000.png').read_bytes() == before
+    assert (dataset / 'mav0' / 'sonar0' / 'data' / f'{third}.png').read_bytes() == before
 
 
 def test_bag_holds_projected_sonar_images_decoded_by_rosbags_and_mcap(dataset):
@@ -167,8 +178,9 @@ def test_validate_checks_the_pings_and_names_a_bad_one(dataset, tmp_path, capsys
         in capsys.readouterr().out
     copy = tmp_path / 'copy'
     shutil.copytree(dataset, copy, ignore=shutil.ignore_patterns('bag', 'scene'))
-    cv2.imwrite(str(copy / 'mav0' / 'sonar0' / 'data' / '200000000.png'),
+    third = _pings(dataset)[2]
+    cv2.imwrite(str(copy / 'mav0' / 'sonar0' / 'data' / f'{third}.png'),
                 np.zeros((1000, 512), np.uint8))
     assert main(['validate', str(copy)]) == 1
     assert ('FAIL mav0/sonar0: 16-bit 1000 x 512 pings and their truth present -- 1 bad, '
-            'first 200000000.png') in capsys.readouterr().out
+            f'first {third}.png') in capsys.readouterr().out

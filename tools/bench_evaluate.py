@@ -30,7 +30,7 @@ def main() -> int:
     parser.add_argument('--duration-s', type=float, default=600.0)
     args = parser.parse_args()
     from uw_dataset.base.rotations import quaternions_wxyz_matrices
-    from uw_dataset.io.euroc import GROUND_TRUTH_FOLDER, GT_HEADER, read_table
+    from uw_dataset.io.euroc import GROUND_TRUTH_FOLDER, GT_HEADER, read_stamped_table
     from uw_dataset.io.tum import write_tum
     from uw_dataset.pipeline.layout import DatasetLayout
     with tempfile.TemporaryDirectory(prefix='uw_bench_evaluate_') as tmp:
@@ -42,11 +42,11 @@ def main() -> int:
         out = Path(tmp) / 'out'
         subprocess.run([sys.executable, '-m', 'uw_dataset.cli.main', '-q', 'simulate',
                         str(scenario), '-o', str(out), '--no-progress'], check=True)
-        gt = read_table(DatasetLayout(out).mav('0') / GROUND_TRUTH_FOLDER / 'data.csv',
-                        GT_HEADER)
+        stamps, gt = read_stamped_table(
+            DatasetLayout(out).mav('0') / GROUND_TRUTH_FOLDER / 'data.csv', GT_HEADER)
         noise = np.random.default_rng(1).normal(0.0, 0.05, (len(gt), 3))
         estimate = Path(tmp) / 'estimate.tum'
-        write_tum(estimate, gt[:, 0].astype(np.int64), quaternions_wxyz_matrices(gt[:, 4:8]),
+        write_tum(estimate, stamps, quaternions_wxyz_matrices(gt[:, 4:8]),
                   gt[:, 1:4] + noise + [1.0, 2.0, 0.5])
         start = time.perf_counter()
         subprocess.run([sys.executable, '-m', 'uw_dataset.cli.main', '-q', 'evaluate', str(out),

@@ -33,7 +33,7 @@ def main() -> int:
     args = parser.parse_args()
 
     from uw_dataset.cli.main import main as cli
-    from uw_dataset.config.scenario import load_scenario
+    from uw_dataset.config.scenario import load_resolved_scenario
     from uw_dataset.core.dataset import synthesize_vehicle
     from uw_dataset.core.simulate import simulate_all
     from uw_dataset.pipeline.layout import DatasetLayout
@@ -50,7 +50,7 @@ def main() -> int:
         t0 = time.perf_counter()
         assert cli(['-q', 'simulate', str(path), '-o', str(out)]) == 0
         t_all = time.perf_counter() - t0
-        scenario = load_scenario(DatasetLayout(out).resolved)
+        scenario = load_resolved_scenario(DatasetLayout(out).resolved)
         traj = simulate_all(scenario)[0]              # the same trajectory, in memory
         vehicles = [synthesize_vehicle(scenario, scenario.vehicles[0], traj)]
         t0 = time.perf_counter()

@@ -30,7 +30,7 @@ def main() -> int:
     args = parser.parse_args()
 
     from uw_dataset.cli.main import main as cli
-    from uw_dataset.config.scenario import load_scenario
+    from uw_dataset.config.scenario import load_resolved_scenario
     from uw_dataset.core.sensors import body_kinematics, sensor_motion
     from uw_dataset.core.sonar import sonar_image, sonar_rays
     from uw_dataset.io.trajectory_csv import read_trajectory
@@ -47,7 +47,7 @@ def main() -> int:
         out = Path(tmp) / 'out'
         assert cli(['-q', 'simulate', str(path), '-o', str(out)]) == 0
         layout = DatasetLayout(out)
-        scenario = load_scenario(layout.resolved)
+        scenario = load_resolved_scenario(layout.resolved)
         ensure_scene(scenario, out, None)
         cfg = scenario.vehicles[0].sensors.sonars[0]
         stamps, data = read_trajectory(layout.trajectory('0'))

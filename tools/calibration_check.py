@@ -82,16 +82,16 @@ def true_corners(out: Path, images: list, stamps: list, k: np.ndarray, camera=No
     CameraConfig with a port): projected through its port's rays instead of the
     pinhole ``k``.
     """
-    from uw_dataset.base.rotations import quaternion_wxyz_matrix
+    from uw_dataset.io.euroc import read_camera_ground_truth
     from uw_dataset.pipeline.layout import DatasetLayout
-    gt = np.loadtxt(out / 'mav0' / 'cam0' / 'groundtruth.csv', delimiter=',', comments='#')
+    gt_stamps, gt_rotation, gt_position = read_camera_ground_truth(out / 'mav0' / 'cam0')
     table = np.loadtxt(DatasetLayout(out).checkerboard('board'), delimiter=',', skiprows=1)
     world, board = table[:, 1:4], np.column_stack([table[:, 4:6], np.zeros(len(table))])
-    rows = {int(r[0]): r for r in gt}
+    rows = {int(s): k for k, s in enumerate(gt_stamps)}
     objects, truths = [], []
     for corners, stamp in zip(images, stamps):
-        row = rows[stamp]
-        optical = (world - row[1:4]) @ quaternion_wxyz_matrix(row[4:8])
+        k_row = rows[stamp]
+        optical = (world - gt_position[k_row]) @ gt_rotation[k_row]
         if camera is not None and camera.port is not None:
             from uw_dataset.core.port import project
             uv = project(camera.port, camera.intrinsics, optical)
@@ -170,8 +170,8 @@ def main() -> int:
     print('| model | rms (px) | fx | fy | cx | cy |\n|---|---|---|---|---|---|')
     print(f'| exported | - | {exported[0]:.2f} | {exported[1]:.2f} | {exported[2]:.2f} | '
           f'{exported[3]:.2f} |')
-    from uw_dataset.config.scenario import load_scenario
-    camera = load_scenario(DatasetLayout(out).resolved).vehicles[0].sensors.cameras[0]
+    from uw_dataset.config.scenario import load_resolved_scenario
+    camera = load_resolved_scenario(DatasetLayout(out).resolved).vehicles[0].sensors.cameras[0]
     fits = []
     for name in MODELS:
         rms, k, dist, _, _ = cv2.calibrateCamera(objects, images, size, None, None,

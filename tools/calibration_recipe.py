@@ -29,7 +29,7 @@ def row(out: Path) -> str:
     """Return the markdown row of one dataset."""
     import cv2
     from calibration_check import detections, ground_truth_residuals
-    from uw_dataset.config.scenario import load_scenario
+    from uw_dataset.config.scenario import load_resolved_scenario
     from uw_dataset.io.opencv_yaml import read_opencv_yaml
     from uw_dataset.pipeline.layout import DatasetLayout
     objects, images, size, stamps = detections(out, accuracy=False)
@@ -40,7 +40,7 @@ def row(out: Path) -> str:
     rms, k, _, _, _ = cv2.calibrateCamera(objects, images, size, None, None,
                                           flags=cv2.CALIB_FIX_K3)
     est = np.array([k[0, 0], k[1, 1], k[0, 2], k[1, 2]])
-    camera = load_scenario(DatasetLayout(out).resolved).vehicles[0].sensors.cameras[0]
+    camera = load_resolved_scenario(DatasetLayout(out).resolved).vehicles[0].sensors.cameras[0]
     k_exp = np.array([[exported[0], 0, exported[2]], [0, exported[1], exported[3]], [0, 0, 1]])
     res = ground_truth_residuals(out, images, stamps, k_exp, camera)
     cells = ' | '.join(f'{e:.2f} ({100 * (e - x) / x:+.2f} %)' for e, x in zip(est, exported))

@@ -139,14 +139,15 @@ def _image_rates(folder: Path, k: np.ndarray, stamps: np.ndarray, essential: boo
 
 def _gyro_rates(out: Path, stamps: np.ndarray, shift_s: float, r_cam_imu: np.ndarray
                 ) -> np.ndarray:
-    imu = np.loadtxt(out / 'mav0' / 'imu0' / 'data.csv', delimiter=',', comments='#')
-    t = imu[:, 0] * 1e-9
+    from uw_dataset.io.euroc import IMU_HEADER, read_stamped_table
+    imu_stamps, imu = read_stamped_table(out / 'mav0' / 'imu0' / 'data.csv', IMU_HEADER)
+    t = (imu_stamps - stamps[0]) * 1e-9             # seconds since the first frame: exact
     gyro = imu[:, 1:4] @ r_cam_imu.T
     cumulative = np.vstack([np.zeros(3), np.cumsum(0.5 * (gyro[1:] + gyro[:-1])
                                                    * np.diff(t)[:, None], axis=0)])
-    ends = stamps * 1e-9 + shift_s
+    ends = (stamps - stamps[0]) * 1e-9 + shift_s
     at = np.column_stack([np.interp(ends, t, cumulative[:, j]) for j in range(3)])
-    return np.diff(at, axis=0) / np.diff(stamps * 1e-9)[:, None]
+    return np.diff(at, axis=0) / (np.diff(stamps) * 1e-9)[:, None]
 
 
 def _misfit(gyro: np.ndarray, image: np.ndarray) -> float:
@@ -161,10 +162,10 @@ def _misfit(gyro: np.ndarray, image: np.ndarray) -> float:
 
 def recover_offset(out: Path, essential: bool = False) -> tuple[float, int]:
     """Return the recovered time offset (s) and the frame pairs used."""
-    from uw_dataset.config.scenario import load_scenario
+    from uw_dataset.config.scenario import load_resolved_scenario
     from uw_dataset.io.euroc import T_b_s
     from uw_dataset.pipeline.layout import DatasetLayout
-    scenario = load_scenario(DatasetLayout(out).resolved)
+    scenario = load_resolved_scenario(DatasetLayout(out).resolved)
     sensors = scenario.vehicles[0].sensors
     cam = sensors.cameras[0]
     stamps = np.array([int(line.split(',')[0]) for line in

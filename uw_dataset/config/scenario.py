@@ -26,13 +26,15 @@ from uw_dataset.config.sensors import (ALPHABET, EnvironmentConfig, SensorsConfi
                                        environment_to_dict, parse_environment, parse_sensors,
                                        sensors_to_dict)
 from uw_dataset.config.yaml_loader import load_yaml_file
-from uw_dataset.base.timebase import divides
+from uw_dataset.base.timebase import (DEFAULT_START_TIME, DEFAULT_START_TIME_NS, divides,
+                                      start_time_ns)
 from uw_dataset.errors import ConfigError
 
 __all__ = [
     'Scenario', 'SequenceConfig', 'RatesConfig', 'VehicleConfig', 'ControllerConfig',
-    'Waypoint', 'WaypointsConfig', 'VehicleSpec', 'load_scenario', 'parse_scenario',
-    'scenario_to_dict', 'dump_scenario_yaml', 'dump_flow_yaml', 'load_yaml_file',
+    'load_resolved_scenario', 'resolved_start_ns', 'Waypoint', 'WaypointsConfig',
+    'VehicleSpec', 'load_scenario', 'parse_scenario', 'scenario_to_dict', 'dump_scenario_yaml',
+    'dump_flow_yaml', 'load_yaml_file',
 ]
 
 SEQUENCE_ID_PATTERN = re.compile(r'^[0-9a-zA-Z]{2}$')
@@ -49,12 +51,15 @@ class SequenceConfig:
         duration_s: Longest sequence length in seconds.
         end_at_last_waypoint: End ``hold_s`` after the last waypoint is reached.
         hold_s: Seconds simulated after the last waypoint is reached.
+        start_time_ns: Nanoseconds since the epoch of the first sample: every stamp the
+            dataset is written with is sim time + this (base/timebase.py).
     """
 
     id: str
     duration_s: float
     end_at_last_waypoint: bool
     hold_s: float
+    start_time_ns: int = DEFAULT_START_TIME_NS
 
 
 @dataclasses.dataclass(frozen=True)
@@ -183,9 +188,17 @@ def _parse_sequence(sec: Section) -> SequenceConfig:
         duration_s=sec.number('duration_s', exclusive_minimum=0.0, maximum=MAX_DURATION_S),
         end_at_last_waypoint=sec.boolean('end_at_last_waypoint', True),
         hold_s=sec.number('hold_s', 2.0, minimum=0.0),
+        start_time_ns=_start_time(sec),
     )
     sec.finish()
     return result
+
+
+def _start_time(sec: Section) -> int:
+    try:
+        return start_time_ns(sec.raw('start_time', DEFAULT_START_TIME, kind='instant'))
+    except ValueError as exc:
+        raise sec.error(str(exc), 'start_time') from None
 
 
 def _parse_rates(sec: Section) -> RatesConfig:
@@ -346,6 +359,37 @@ def load_scenario(path: str | Path) -> Scenario:
     return parse_scenario(load_yaml_file(path), str(path))
 
 
+def load_resolved_scenario(path: str | Path) -> Scenario:
+    """Load a dataset's ``scenario.resolved.yaml``: no ``sequence.start_time`` means 0.
+
+    A dataset written before the time base has its stamps from 0 and no start time in
+    its resolved scenario; a scenario file of the user's without one gets the default.
+    """
+    doc = load_yaml_file(path)
+    if isinstance(doc, dict) and isinstance(doc.get('sequence'), dict) and \
+            'start_time' not in doc['sequence']:
+        doc = {**doc, 'sequence': {**doc['sequence'], 'start_time': 0}}
+    return parse_scenario(doc, str(path))
+
+
+def resolved_start_ns(path: str | Path) -> int:
+    """``sequence.start_time`` of a dataset's resolved scenario (0: absent, or no file).
+
+    A dataset written before the time base (or converted from a bag) has its stamps from 0,
+    and no ``start_time``: 0 is its start.
+    """
+    path = Path(path)
+    if not path.is_file():
+        return 0
+    doc = load_yaml_file(path)
+    sequence = doc.get('sequence') if isinstance(doc, dict) else None
+    value = sequence.get('start_time', 0) if isinstance(sequence, dict) else 0
+    try:
+        return start_time_ns(value)
+    except ValueError as exc:
+        raise ConfigError(f'{path}: sequence.start_time: {exc}') from None
+
+
 def _plain(value: Any) -> Any:
     if isinstance(value, tuple):
         return [_plain(v) for v in value]
@@ -374,10 +418,16 @@ def _vehicle_spec_to_dict(spec: VehicleSpec) -> dict[str, Any]:
     }
 
 
+def _sequence_to_dict(sequence: SequenceConfig) -> dict[str, Any]:
+    doc = {k: _plain(v) for k, v in dataclasses.asdict(sequence).items()}
+    doc['start_time'] = doc.pop('start_time_ns')         # integer ns: exact on re-reading
+    return doc
+
+
 def scenario_to_dict(scenario: Scenario) -> dict[str, Any]:
     """Return the resolved scenario as plain YAML-ready data (``vehicles:`` form)."""
     return {
-        'sequence': {k: _plain(v) for k, v in dataclasses.asdict(scenario.sequence).items()},
+        'sequence': _sequence_to_dict(scenario.sequence),
         'rates': dataclasses.asdict(scenario.rates),
         'environment': environment_to_dict(scenario.environment),
         'vehicles': [_vehicle_spec_to_dict(spec) for spec in scenario.vehicles],

@@ -61,6 +61,10 @@ DESCRIPTIONS: dict[str, str] = {
     'sequence.end_at_last_waypoint': 'End `hold_s` after the last waypoint is reached (else '
                                      'run the full `duration_s`).',
     'sequence.hold_s': 'Seconds held at the last waypoint before the end.',
+    'sequence.start_time': 'When the sequence starts: an ISO date with its time zone '
+                           '(`2025-01-01T00:00:00Z`) or nanoseconds since the epoch. Every '
+                           'stamp written (EuRoC, TUM, bags, image names, the live nodes and '
+                           '`/clock`) is sim time + this; `0` gives stamps from 0 (docs/ros.md).',
     'rates': 'Rates of the simulation and the default sensor rates (thesis table 3.1).',
     'rates.sim_hz': 'Simulation rate, integer; the rate of trajectory.csv.',
     'rates.imu_hz': 'Default IMU rate; `sim_hz` must be an integer multiple of it.',
@@ -577,6 +581,7 @@ def _value_schema(key: Key) -> dict[str, Any]:
     row = {'type': 'array', 'items': {'type': 'number'}, 'minItems': 3, 'maxItems': 3}
     fixed: dict[str, dict[str, Any]] = {
         'identifier': {'type': ['string', 'integer']},
+        'instant': {'type': ['string', 'integer'], 'minimum': 0},
         'integers': {'type': 'array', 'items': {'type': 'integer'}},
         'strings': {'type': 'array', 'items': {'type': 'string'}},
         'matrix': {**row, 'items': row}}
@@ -647,6 +652,7 @@ def _type_text(key: Key) -> str:
     c, kinds = key.constraints, key.kinds - {'any'}
     text = {'vector': f'{c.get("length")} numbers', 'number': 'number', 'integer': 'integer',
             'boolean': 'true/false', 'string': 'string', 'identifier': 'string',
+            'instant': 'ISO date or integer ns, >= 0',
             'integers': 'list of integers', 'strings': 'list of strings',
             'matrix': '3 x 3 numbers', 'square': f'{c.get("length")} numbers (diagonal) or '
             f'{c.get("length")} x {c.get("length")}', 'list': 'list', 'mapping': 'mapping'}

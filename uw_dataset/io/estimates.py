@@ -35,11 +35,15 @@ class Poses:
     rotation: np.ndarray         # (N, 3, 3), world <- frame
 
 
-def _rows(path: Path, columns: int) -> np.ndarray:
+def _lines(path: Path) -> list[str]:
     text = Path(path).read_text(errors='replace').replace(',', ' ')
-    lines = [line for line in text.splitlines() if line.strip() and not line.startswith('#')]
+    return [line for line in text.splitlines() if line.strip() and not line.startswith('#')]
+
+
+def _rows(path: Path, columns: int) -> np.ndarray:
     try:
-        rows = np.array([[float(v) for v in line.split()] for line in lines], dtype=np.float64)
+        rows = np.array([[float(v) for v in line.split()] for line in _lines(path)],
+                        dtype=np.float64)
     except ValueError as exc:
         raise ConfigError(f'{path}: not a table of numbers ({exc})') from None
     if rows.ndim != 2 or rows.shape[0] == 0:
@@ -47,6 +51,19 @@ def _rows(path: Path, columns: int) -> np.ndarray:
     if rows.shape[1] < columns:
         raise ConfigError(f'{path}: expected at least {columns} columns, got {rows.shape[1]}')
     return rows
+
+
+def _first_column_ns(path: Path, scale: int) -> np.ndarray:
+    """Read the first column in ns, exactly: a float holds an epoch stamp to 256 ns only.
+
+    ``scale``: ns per unit of the column (1e9 for TUM's seconds, 1 for EuRoC's ns).
+    """
+    from decimal import Decimal, InvalidOperation
+    try:
+        return np.array([int((Decimal(line.split()[0]) * scale).to_integral_value())
+                         for line in _lines(path)], dtype=np.int64)
+    except (InvalidOperation, ValueError, OverflowError) as exc:
+        raise ConfigError(f'{path}: a stamp is not a number ({exc})') from None
 
 
 def quaternion_matrices(quats_wxyz: np.ndarray) -> np.ndarray:
@@ -74,11 +91,11 @@ def read_estimate(path: Path, fmt: str, image_stamps_ns: np.ndarray | None = Non
         raise ConfigError(f'{path}: no such estimate file')
     if fmt == 'tum':
         rows = _rows(path, 8)
-        stamps = np.round(rows[:, 0] * 1e9).astype(np.int64)
+        stamps = _first_column_ns(path, 1_000_000_000)
         return Poses(stamps, rows[:, 1:4], _matrices(rows[:, [7, 4, 5, 6]], path))
     if fmt == 'euroc':
         rows = _rows(path, 8)
-        return Poses(rows[:, 0].astype(np.int64), rows[:, 1:4], _matrices(rows[:, 4:8], path))
+        return Poses(_first_column_ns(path, 1), rows[:, 1:4], _matrices(rows[:, 4:8], path))
     if image_stamps_ns is None:
         raise ConfigError('--format kitti: KITTI poses carry no stamps; give --frame camK (the '
                           'camera whose images they were estimated from)')

@@ -21,7 +21,9 @@ from uw_dataset.config.sensors import CameraConfig, Mount
 from uw_dataset.errors import DatasetError
 from uw_dataset.core.dataset import VehicleData
 from uw_dataset.base.rotations import matrix_quaternion_wxyz, quaternions_wxyz_matrices
-from uw_dataset.io.fast_csv import read_table_file, write_table_file
+from uw_dataset.base.untrusted import read_data_csv
+from uw_dataset.io.fast_csv import (format_table, read_first_column_ns, read_table_file,
+                                    write_table_file)
 from uw_dataset.io.opencv_yaml import matrix_node, write_opencv_yaml
 from uw_dataset.io.output import atomic_write, atomic_write_text
 
@@ -29,7 +31,8 @@ __all__ = ['IMU_HEADER', 'GT_HEADER', 'CAM_HEADER', 'PRESSURE_HEADER', 'CAM_GT_H
            'GROUND_TRUTH_FOLDER', 'T_b_s', 'write_vehicle_folder', 'write_sensor_yaml',
            'write_imu_csv', 'write_ground_truth', 'write_pressure_csv', 'write_magnetometer_csv',
            'write_image_list', 'EXPOSURE_HEADER', 'write_camera_exposure',
-           'write_camera_ground_truth', 'read_table', 'read_camera_ground_truth', 'camera_lens']
+           'write_camera_ground_truth', 'read_table', 'read_stamped_table',
+           'read_camera_ground_truth', 'camera_lens', 'read_exposure_instants']
 
 GROUND_TRUTH_FOLDER = 'state_groundtruth_estimate0'
 
@@ -125,18 +128,49 @@ EXPOSURE_HEADER = ('#timestamp [ns],instant [ns],exposure_start [ns],exposure_en
                    'last_row_q_y [],last_row_q_z []')
 
 
-def write_camera_exposure(folder: Path, stamps_ns: np.ndarray, exposure: Any) -> None:
+def write_camera_exposure(folder: Path, stamps_ns: np.ndarray, exposure: Any,
+                          start_ns: int = 0) -> None:
     """Write ``exposure.csv``: per frame its instants and first/last row poses.
 
     The IMU-clock instant its stamp marks, the exposure's first-row start and last-row
     end (ns, fractional), and the optical frame's pose at the first and the last row's
-    exposure centre (core/camera_timing.py).
+    exposure centre (core/camera_timing.py). ``stamps_ns`` and the instants are sim time;
+    ``start_ns`` (``sequence.start_time``) is added to each in exact decimal arithmetic.
     """
     rows = [exposure.marks_s * 1e9, exposure.start_s * 1e9, exposure.end_s * 1e9]
     for motion in (exposure.first_row, exposure.last_row):
         rows += [motion.position_m, matrix_quaternion_wxyz(motion.rotation)]
-    write_table_file(Path(folder) / 'exposure.csv', EXPOSURE_HEADER, stamps_ns,
-                     np.column_stack(rows))
+    body = format_table(np.asarray(stamps_ns, dtype=np.int64) + start_ns, np.column_stack(rows))
+    if start_ns:
+        body = _shift_instant_columns(body, start_ns, EXPOSURE_INSTANT_COLUMNS)
+    data = (EXPOSURE_HEADER + '\n').encode('ascii') + body
+    atomic_write(Path(folder) / 'exposure.csv', lambda stream: stream.write(data))
+
+
+EXPOSURE_INSTANT_COLUMNS = (1, 2, 3)       # instant, exposure_start, exposure_end [ns]
+
+
+def _shift_instant_columns(body: bytes, start_ns: int, columns: tuple[int, ...]) -> bytes:
+    """Add ``start_ns`` to fractional-ns columns, exactly (a float would round to 256 ns)."""
+    from decimal import Decimal
+    lines = []
+    for line in body.decode('ascii').splitlines():
+        cells = line.split(',')
+        for c in columns:
+            cells[c] = format(Decimal(cells[c]) + start_ns, 'f')
+        lines.append(','.join(cells) + '\n')
+    return ''.join(lines).encode('ascii')
+
+
+def read_exposure_instants(path: Path, start_ns: int) -> np.ndarray:
+    """(N, 3) sim-time ns of exposure.csv's instant, exposure_start, exposure_end columns."""
+    from decimal import Decimal
+    rows = []
+    for line in read_data_csv(Path(path)).splitlines()[1:]:
+        if line.strip() and not line.startswith('#'):
+            cells = line.split(',')
+            rows.append([float(Decimal(cells[c]) - start_ns) for c in EXPOSURE_INSTANT_COLUMNS])
+    return np.array(rows, dtype=float).reshape(-1, len(EXPOSURE_INSTANT_COLUMNS))
 
 
 def _timing_fields(cfg: Any) -> list:
@@ -170,21 +204,30 @@ def read_table(path: Path, header: str, *, exact: bool = True) -> np.ndarray:
     return read_table_file(path, header.count(',') + 1, header=header if exact else None)
 
 
+def read_stamped_table(path: Path, header: str, *,
+                       exact: bool = True) -> tuple[np.ndarray, np.ndarray]:
+    """Read a table as (int64 stamps exact to the ns, the float64 table)."""
+    table = read_table(path, header, exact=exact)
+    return read_first_column_ns(Path(path), table.shape[0]), table
+
+
 def read_camera_ground_truth(folder: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(stamps, rotations world <- optical, positions) of a camera's ``groundtruth.csv``."""
-    gt = read_table(Path(folder) / 'groundtruth.csv', CAM_GT_HEADER)
-    return gt[:, 0].astype(np.int64), quaternions_wxyz_matrices(gt[:, 4:8]), gt[:, 1:4]
+    stamps, gt = read_stamped_table(Path(folder) / 'groundtruth.csv', CAM_GT_HEADER)
+    return stamps, quaternions_wxyz_matrices(gt[:, 4:8]), gt[:, 1:4]
 
 
 def write_vehicle_folder(root: Path, scenario: Scenario, data: VehicleData) -> list[Path]:
     """Write one vehicle's EuRoC folder ``root`` and return the written sensor folders."""
     body = data.spec.sensors.imus[0].mount
-    return (_write_imus(root, data, body) + _write_ground_truth_of(root, data)
-            + _write_pressures(root, scenario, data, body) + _write_cameras(root, data, body)
-            + _write_magnetometers(root, scenario, data, body))
+    start = scenario.sequence.start_time_ns         # stamps = start + sim time
+    return (_write_imus(root, data, body, start) + _write_ground_truth_of(root, data, start)
+            + _write_pressures(root, scenario, data, body, start)
+            + _write_cameras(root, data, body, start)
+            + _write_magnetometers(root, scenario, data, body, start))
 
 
-def _write_imus(root: Path, data: VehicleData, body: Mount) -> list[Path]:
+def _write_imus(root: Path, data: VehicleData, body: Mount, start: int) -> list[Path]:
     folders = []
     for imu in data.imus:
         cfg = imu.config
@@ -192,7 +235,7 @@ def _write_imus(root: Path, data: VehicleData, body: Mount) -> list[Path]:
         for suffix, gyro, accel, noise_on in (('', imu.gyro, imu.accel, True),
                                               ('_clean', imu.gyro_clean, imu.accel_clean, False)):
             folder = root / f'{cfg.name}{suffix}'
-            write_imu_csv(folder, imu.motion.stamps_ns, gyro, accel)
+            write_imu_csv(folder, imu.motion.stamps_ns + start, gyro, accel)
             scale = 1.0 if noise_on else 0.0
             what = (f'noise profile {noise.profile}' if noise_on
                     else 'clean: no noise, bias or quantisation')
@@ -215,10 +258,10 @@ def _write_imus(root: Path, data: VehicleData, body: Mount) -> list[Path]:
     return folders
 
 
-def _write_ground_truth_of(root: Path, data: VehicleData) -> list[Path]:
+def _write_ground_truth_of(root: Path, data: VehicleData, start: int) -> list[Path]:
     imu0 = data.imus[0]
     gt = root / GROUND_TRUTH_FOLDER
-    write_ground_truth(gt, imu0.motion.stamps_ns, imu0.motion.position_m,
+    write_ground_truth(gt, imu0.motion.stamps_ns + start, imu0.motion.position_m,
                        matrix_quaternion_wxyz(imu0.motion.rotation), imu0.motion.velocity_m_s,
                        imu0.gyro_bias, imu0.accel_bias,
                        'uw_dataset exact ground truth: pose and velocity of B (imu0) in the '
@@ -227,7 +270,7 @@ def _write_ground_truth_of(root: Path, data: VehicleData) -> list[Path]:
 
 
 def _write_pressures(root: Path, scenario: Scenario, data: VehicleData,
-                     body: Mount) -> list[Path]:
+                     body: Mount, start: int) -> list[Path]:
     folders = []
     env = scenario.environment
     for pressure in data.pressures:
@@ -236,7 +279,7 @@ def _write_pressures(root: Path, scenario: Scenario, data: VehicleData,
                 ('', pressure.pressure_pa, pressure.depth_m, True),
                 ('_clean', pressure.pressure_clean_pa, pressure.depth_clean_m, False)):
             folder = root / f'{pcfg.name}{suffix}'
-            write_pressure_csv(folder, pressure.stamps_ns, p_pa, depth)
+            write_pressure_csv(folder, pressure.stamps_ns + start, p_pa, depth)
             write_sensor_yaml(
                 folder, 'pressure', f'uw_dataset {pcfg.name}: absolute pressure = atmosphere + '
                 'rho g depth' + ('' if noise_on else ' (clean)'), T_b_s(body, pcfg.mount),
@@ -254,7 +297,7 @@ def _write_pressures(root: Path, scenario: Scenario, data: VehicleData,
 
 
 def _write_magnetometers(root: Path, scenario: Scenario, data: VehicleData,
-                         body: Mount) -> list[Path]:
+                         body: Mount, start: int) -> list[Path]:
     folders = []
     field = scenario.environment.field
     for mag in data.magnetometers:
@@ -262,7 +305,7 @@ def _write_magnetometers(root: Path, scenario: Scenario, data: VehicleData,
         for suffix, values, noise_on in (('', mag.field_t, True),
                                          ('_clean', mag.field_clean_t, False)):
             folder = root / f'{cfg.name}{suffix}'
-            write_magnetometer_csv(folder, mag.stamps_ns, values)
+            write_magnetometer_csv(folder, mag.stamps_ns + start, values)
             scale = 1.0 if noise_on else 0.0
             write_sensor_yaml(
                 folder, 'magnetometer', f'uw_dataset {cfg.name}: the world field R_WS^T B_W '
@@ -310,16 +353,16 @@ def camera_lens(doc: dict[str, Any], path: Path) -> tuple[str, tuple[float, ...]
     return model, tuple(coefficients)
 
 
-def _write_cameras(root: Path, data: VehicleData, body: Mount) -> list[Path]:
+def _write_cameras(root: Path, data: VehicleData, body: Mount, start: int) -> list[Path]:
     folders = []
     for cam in data.cameras:
         ccfg = cam.config
         folder = root / ccfg.name
-        write_image_list(folder, cam.motion.stamps_ns)
-        write_camera_ground_truth(folder, cam.motion.stamps_ns, cam.motion.position_m,
-                                  cam.motion.rotation)
+        stamps = cam.motion.stamps_ns + start
+        write_image_list(folder, stamps)
+        write_camera_ground_truth(folder, stamps, cam.motion.position_m, cam.motion.rotation)
         if cam.exposure is not None:
-            write_camera_exposure(folder, cam.motion.stamps_ns, cam.exposure)
+            write_camera_exposure(folder, cam.motion.stamps_ns, cam.exposure, start)
         write_sensor_yaml(
             folder, 'camera', f'uw_dataset {ccfg.name}: type {ccfg.type}{ccfg.number}, preset '
             f'{ccfg.preset}', T_b_s(body, ccfg.mount), ccfg.mount.matrix, [

@@ -24,7 +24,7 @@ import numpy as np
 from numba import njit
 
 __all__ = ['SIGNIFICANT_DIGITS', 'write_table', 'format_table', 'write_table_file',
-           'read_table_file']
+           'read_table_file', 'read_first_column_ns']
 
 SIGNIFICANT_DIGITS = 16
 _ROW_CHUNK = 20_000
@@ -271,6 +271,27 @@ def _read_fast(path: Path, columns: int, header: str | None) -> np.ndarray | Non
     if table.size and table.shape[1] != columns:
         return None
     return table.reshape(-1, columns)
+
+
+def read_first_column_ns(path: Path, rows: int) -> np.ndarray:
+    """Read the first column of a table :func:`read_table_file` read, as exact int64 ns.
+
+    The float64 table holds a stamp to 256 ns only past 2^53 ns (104 days): an epoch stamp
+    needs its integer read on its own. ``rows``: the count the table read (checked).
+    """
+    from uw_dataset.errors import DatasetError
+    import warnings
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter('ignore')         # "empty input": a header-only file
+            first = np.loadtxt(path, delimiter=',', comments='#', usecols=0, ndmin=1,
+                               dtype=np.int64, encoding='ascii')
+    except (ValueError, UnicodeDecodeError) as exc:
+        raise DatasetError(f'{path}: the timestamp column is not whole nanoseconds: '
+                           f'{exc}') from None
+    if first.shape[0] != rows:
+        raise DatasetError(f'{path}: {first.shape[0]} stamps for {rows} rows')
+    return first
 
 
 def read_table_file(path: Path, columns: int, *, header: str | None = None) -> np.ndarray:

@@ -148,11 +148,18 @@ class UwNode(Node):
             raise UwDatasetError(f'parameter vehicle: scenario has '
                                  f'{len(self.scenario.vehicles)} vehicle(s)')
         self.spec = self.scenario.vehicles[self.params.vehicle]
+        # the suite's own topics (state, ack, end, pilot) carry sim time; every message a
+        # ROS user sees carries sim time + sequence.start_time (``out_stamps``)
+        self.start_ns = self.scenario.sequence.start_time_ns
         self.prefix = f'/{mav_name(self.spec.id)}' if len(self.scenario.vehicles) > 1 else ''
         self.factory = RclpyFactory()
         self.sensor_qos = sensor_qos(self.params.lockstep_window)
         self.exit_code = 0
         self.add_on_set_parameters_callback(self._refuse_changes)
+
+    def out_stamps(self, stamps_ns: Any) -> list[int]:
+        """Return the stamps ROS sees of sim-time stamps: + ``sequence.start_time``."""
+        return [self.start_ns + int(s) for s in stamps_ns]
 
     def exit_when_vehicle_gone(self) -> None:
         """Shut down once the vehicle simulator, seen before, has left (the run is over)."""
@@ -192,8 +199,9 @@ class UwNode(Node):
         """/tf_static of this vehicle: every mount, and each sonar's message frame."""
         from uw_dataset.io.bag import messages as rm
         from uw_dataset.io.bag.acoustic import sonar_frame_transform
-        return rm.static_transforms(f, 0, self.frame('base_link'), self.sensor_mounts()) + [
-            sonar_frame_transform(f, 0, self.frame(s.name)) for s in self.spec.sensors.sonars]
+        start = self.start_ns                    # the first stamp, as in a converted bag
+        return rm.static_transforms(f, start, self.frame('base_link'), self.sensor_mounts()) + [
+            sonar_frame_transform(f, start, self.frame(s.name)) for s in self.spec.sensors.sonars]
 
     def frame(self, name: str) -> str:
         """Frame id, prefixed with the vehicle when the scenario has several."""

@@ -44,10 +44,10 @@ class CameraPublisher(StateFollower):
             motion = sensor_motion(kin, cfg.mount)
             optical = self.frame(f'{cfg.name}_optical')
             width, height = cfg.resolution
-            for k, stamp in enumerate(stamps_ns):
-                pub_info.publish(rm.camera_info_msg(f, int(stamp), optical, width, height,
+            for k, stamp in enumerate(self.out_stamps(stamps_ns)):
+                pub_info.publish(rm.camera_info_msg(f, stamp, optical, width, height,
                                                     *models[cfg.name]))
-                pub_pose.publish(rm.pose_stamped_msg(f, int(stamp), 'world',
+                pub_pose.publish(rm.pose_stamped_msg(f, stamp, 'world',
                                                      motion.rotation[k], motion.position_m[k]))
 
 

@@ -91,15 +91,15 @@ class DvlSimulator(StateFollower):
             self.factory.cls('geometry_msgs/msg/TwistWithCovarianceStamped'), f'{topic}/twist',
             self.sensor_qos)
 
-        def publish(row: np.ndarray) -> None:
-            dvl, twist = dvl_messages(self.factory, row, frame, doc)
+        def publish(stamp: int, row: np.ndarray) -> None:
+            dvl, twist = dvl_messages(self.factory, stamp, row, frame, doc)
             pub.publish(dvl)
             if twist is not None:
                 twist_pub.publish(twist)
         return publish
 
     def _range_publisher(self, pub: Any, topic: str, frame: str, doc: dict) -> Callable:
-        return lambda row: pub.publish(range_msg(self.factory, row, frame, doc))
+        return lambda stamp, row: pub.publish(range_msg(self.factory, stamp, row, frame, doc))
 
     def rate_hz(self) -> float:
         """Return the rate that holds every DVL's and altimeter's samples."""
@@ -116,8 +116,8 @@ class DvlSimulator(StateFollower):
             motion: SensorMotion = sensor_motion(taken, stream.cfg.mount)
             values = stream.compute(stream.cfg, motion, stream.rng)
             rows = np.column_stack([motion.stamps_ns.astype(float), stream.table(values)])
-            for row in rows:
-                stream.publish(row)
+            for stamp, row in zip(self.out_stamps(motion.stamps_ns), rows):
+                stream.publish(stamp, row)
 
 
 def main() -> None:

@@ -77,22 +77,22 @@ class ImuSimulator(StateFollower):
             motion = sensor_motion(self.samples_of(kin, cfg.rate_hz)[0], cfg.mount)
             clean = magnetic_field_clean(motion, field_w)
             noisy = quantise(noise.apply(clean)[0], cfg.resolution_t)
-            for k, stamp in enumerate(motion.stamps_ns):
+            for k, stamp in enumerate(self.out_stamps(motion.stamps_ns)):
                 for m, p, value in ((msg, pub, noisy[k]), (clean_msg, pub_clean, clean[k])):
-                    set_stamp(m.header, int(stamp))
+                    set_stamp(m.header, stamp)
                     set_vector(m.magnetic_field, value)
                     p.publish(m)
 
     def _publish_imus(self, kin) -> None:
         gravity = self.scenario.environment.gravity_m_s2
-        stamps_ns = kin.stamps_ns
+        stamps_ns = self.out_stamps(kin.stamps_ns)
         for cfg, noise, pub, noisy_msg, pub_clean, clean_msg in self._imus:
             gyro, accel = imu_clean(kin, cfg.mount, gravity)
             noisy_g, noisy_a, _, _ = noise.apply(gyro, accel)
             for k, stamp in enumerate(stamps_ns):
-                fill_imu(noisy_msg, int(stamp), noisy_g[k], noisy_a[k])
+                fill_imu(noisy_msg, stamp, noisy_g[k], noisy_a[k])
                 pub.publish(noisy_msg)
-                fill_imu(clean_msg, int(stamp), gyro[k], accel[k])
+                fill_imu(clean_msg, stamp, gyro[k], accel[k])
                 pub_clean.publish(clean_msg)
 
 

@@ -41,11 +41,11 @@ class PressureSimulator(StateFollower):
         for cfg, rng, pub, msg, pub_clean, clean_msg in self._sensors:
             _, clean = depth_pressure(sensor_motion(kin, cfg.mount), self.scenario.environment)
             noisy = quantise(white_noise(clean, cfg.noise_pa, rng), cfg.resolution_pa)
-            for k, stamp in enumerate(stamps_ns):
-                set_stamp(msg.header, int(stamp))
+            for k, stamp in enumerate(self.out_stamps(stamps_ns)):
+                set_stamp(msg.header, stamp)
                 msg.fluid_pressure = float(noisy[k])
                 pub.publish(msg)
-                set_stamp(clean_msg.header, int(stamp))
+                set_stamp(clean_msg.header, stamp)
                 clean_msg.fluid_pressure = float(clean[k])
                 pub_clean.publish(clean_msg)
 

@@ -173,7 +173,7 @@ class Recorder(LockstepPeer, UwNode):
                 LATCHED_QOS if latched else RECORD_QOS, raw=True))
         if not self.live_tf:
             f = self.bag_factory
-            self.bag.write('/tf_static', 0, rm.tf_msg(f, self.static_transforms(f)))
+            self.bag.write('/tf_static', self.start_ns, rm.tf_msg(f, self.static_transforms(f)))
 
     def _stamp(self, topic: str, data: bytes) -> int:
         stamp = header_stamp_ns(data, self.types[topic])
@@ -195,7 +195,7 @@ class Recorder(LockstepPeer, UwNode):
         cam = self.cameras.get(topic)
         if cam is not None and self.params.render_folder:
             self._add_image(cam, stamp)
-        step = step_of_stamp(stamp, self.sim_hz)
+        step = step_of_stamp(stamp - self.start_ns, self.sim_hz)
         twist = self.twist_of.get(topic)
         if twist is not None and dvl_has_fix(data):
             self.complete.expect(twist, step)

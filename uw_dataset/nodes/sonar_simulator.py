@@ -54,12 +54,12 @@ class SonarSimulator(StateFollower):
         for cfg, doc, geometry, rays, strength, pub in self._sonars:
             taken, indices = self.samples_of(kin, cfg.rate_hz)
             motion = sensor_motion(taken, cfg.mount)
-            for k, stamp in enumerate(motion.stamps_ns):
+            for k, stamp in enumerate(self.out_stamps(motion.stamps_ns)):
                 ping = sonar_image(cfg, motion.rotation[k], motion.position_m[k],
                                    self.scene.hits, self.normals, strength,
                                    ping_rng(self.scenario.seed, self.spec.id, cfg.name,
                                             int(indices[k])), rays)
-                pub.publish(sonar_msg(self.factory, int(stamp), polar_png(ping),
+                pub.publish(sonar_msg(self.factory, stamp, polar_png(ping),
                                       self.frame(f'{cfg.name}_acoustic'), geometry, doc))
 
 

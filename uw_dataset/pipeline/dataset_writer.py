@@ -18,18 +18,22 @@ __all__ = ['write_dataset']
 
 
 def _tum_pair(layout: DatasetLayout, vehicle_id: str, sensor: str, motion, origin_rotation,
-              origin_position) -> None:
-    write_tum(layout.tum(vehicle_id, sensor), motion.stamps_ns, motion.rotation,
-              motion.position_m)
+              origin_position, start_ns: int) -> None:
+    stamps = motion.stamps_ns + start_ns
+    write_tum(layout.tum(vehicle_id, sensor), stamps, motion.rotation, motion.position_m)
     rot, pos = relative_to_first(motion.rotation, motion.position_m, origin_rotation,
                                  origin_position)
-    write_tum(layout.tum(vehicle_id, sensor, relative=True), motion.stamps_ns, rot, pos)
+    write_tum(layout.tum(vehicle_id, sensor, relative=True), stamps, rot, pos)
 
 
 def write_dataset(out: Path, scenario: Scenario, vehicles: list[VehicleData]) -> None:
-    """Write every file of a simulated dataset into ``out``."""
+    """Write every file of a simulated dataset into ``out``.
+
+    trajectory.csv and the waypoint events keep sim time (from 0); every other file's
+    stamps are sim time + ``sequence.start_time``.
+    """
     layout = DatasetLayout(out)
-    seq = scenario.sequence.id
+    seq, start = scenario.sequence.id, scenario.sequence.start_time_ns
     for index, data in enumerate(vehicles):
         vid = data.spec.id
         write_trajectory(layout.trajectory(vid, index), data.trajectory)
@@ -38,16 +42,16 @@ def write_dataset(out: Path, scenario: Scenario, vehicles: list[VehicleData]) ->
         write_kalibr(layout.kalibr(vid), data)
         base = data.base_link
         origin_r, origin_p = base.rotation[0], base.position_m[0]
-        _tum_pair(layout, vid, 'base_link', base, origin_r, origin_p)
+        _tum_pair(layout, vid, 'base_link', base, origin_r, origin_p, start)
         for imu in data.imus:
             name = imu.config.name
-            _tum_pair(layout, vid, name, imu.motion, origin_r, origin_p)
-            write_thesis_imu(layout.thesis(seq, vid, name), imu.motion.stamps_ns,
-                             imu.gyro, imu.accel)
-            write_thesis_imu(layout.thesis(seq, vid, name, '_clean'), imu.motion.stamps_ns,
+            _tum_pair(layout, vid, name, imu.motion, origin_r, origin_p, start)
+            stamps = imu.motion.stamps_ns + start
+            write_thesis_imu(layout.thesis(seq, vid, name), stamps, imu.gyro, imu.accel)
+            write_thesis_imu(layout.thesis(seq, vid, name, '_clean'), stamps,
                              imu.gyro_clean, imu.accel_clean)
         for cam in data.cameras:
-            _tum_pair(layout, vid, cam.config.name, cam.motion, origin_r, origin_p)
+            _tum_pair(layout, vid, cam.config.name, cam.motion, origin_r, origin_p, start)
         for pressure in data.pressures:
             write_thesis_depth(layout.thesis(seq, vid, pressure.config.name),
-                               pressure.stamps_ns, pressure.depth_m)
+                               pressure.stamps_ns + start, pressure.depth_m)

@@ -55,10 +55,10 @@ class EvaluationOptions:
 
 def _ground_truth(layout: DatasetLayout, vehicle: str) -> Any:
     """Return the ground truth of B as an evo trajectory."""
-    from uw_dataset.io.euroc import GROUND_TRUTH_FOLDER, GT_HEADER, read_table
-    table = read_table(layout.mav(vehicle) / GROUND_TRUTH_FOLDER / 'data.csv', GT_HEADER)
-    return _trajectory(quaternion_matrices(table[:, 4:8]), table[:, 1:4],
-                       table[:, 0].astype(np.int64))
+    from uw_dataset.io.euroc import GROUND_TRUTH_FOLDER, GT_HEADER, read_stamped_table
+    stamps, table = read_stamped_table(layout.mav(vehicle) / GROUND_TRUTH_FOLDER / 'data.csv',
+                                       GT_HEADER)
+    return _trajectory(quaternion_matrices(table[:, 4:8]), table[:, 1:4], stamps)
 
 
 def _trajectory(rotation: np.ndarray, position: np.ndarray, stamps_ns: np.ndarray) -> Any:

@@ -106,10 +106,13 @@ def export_camera_frames(layout: DatasetLayout, *, sequence_id: str, vehicle_id:
                          p_world_optical: np.ndarray, snow: MarineSnow | None = None,
                          focal_px: float = 0.0, sensor: CameraSensor | None = None,
                          remap: LensRemap | None = None,
-                         port_view: tuple[Any, ...] | None = None) -> int:
+                         port_view: tuple[Any, ...] | None = None,
+                         start_ns: int = 0) -> int:
     """Convert the worker's files of one camera; returns the number of frames exported.
 
     Args:
+        stamps: The frames' sim-time stamps (the render's file names); the files and
+            rows written carry ``start_ns`` + stamp (``sequence.start_time``).
         r_world_optical, p_world_optical: (N, 3, 3) and (N, 3) camera poses per stamp.
         snow, focal_px: the job's marine snow (None: none) and the camera's focal length.
         sensor: the camera's sensor model (None: none); frames go through it in order.
@@ -137,16 +140,17 @@ def export_camera_frames(layout: DatasetLayout, *, sequence_id: str, vehicle_id:
         denoised_volume |= images.pop('denoised_volume')
         linear = images.pop('linear')
         if sensor is not None:
-            settings_rows.append(_expose(images, sensor, auto, linear, k, stamp))
+            settings_rows.append(_expose(images, sensor, auto, linear, k, start_ns + stamp))
         if snow is not None:
             images.update(_snow_images(files, snow.first_hit_depth, remap))
             particles += _particle_rows(snow, stamp, r_world_optical[k], p_world_optical[k],
-                                        focal_px, images['render_depth'], remap, port_view)
+                                        focal_px, images['render_depth'], remap, port_view,
+                                        start_ns)
         images.pop('render_depth')
         thesis_name = functools.partial(format_image_name, sequence_id, vehicle_id,
                                         camera_type, camera_number)
-        _place_frame(layout, mav / camera, folders, images, stamp, k, thesis_name)
-    _write_folder_files(mav, camera, stamps, denoised_volume, folders,
+        _place_frame(layout, mav / camera, folders, images, start_ns + stamp, k, thesis_name)
+    _write_folder_files(mav, camera, [start_ns + s for s in stamps], denoised_volume, folders,
                         _sensor_fields(sensor) if sensor is not None else [])
     if sensor is not None:
         text = '\n'.join([SETTINGS_HEADER, *settings_rows]) + '\n'
@@ -212,9 +216,11 @@ def _snow_images(files: dict[str, Path], first_hit_depth: bool, remap: LensRemap
 
 def _particle_rows(snow: MarineSnow, stamp: int, r_world_optical: np.ndarray,
                    p_world_optical: np.ndarray, focal_px: float, depth: np.ndarray,
-                   remap: LensRemap | None, port_view: tuple[Any, ...] | None = None
-                   ) -> list[str]:
+                   remap: LensRemap | None, port_view: tuple[Any, ...] | None = None,
+                   start_ns: int = 0) -> list[str]:
     """Return the ``particles.csv`` rows of one frame: the particles whose centre is in view.
+
+    ``stamp`` is sim time (where the snow is), the rows carry ``start_ns`` + stamp.
 
     ``depth`` is the render's; through a lens ``remap`` the pixels are the camera's (the
     model applied), and only those inside its image are kept; behind a port
@@ -231,7 +237,7 @@ def _particle_rows(snow: MarineSnow, stamp: int, r_world_optical: np.ndarray,
             (pixels[:, 1] > -0.5) & (pixels[:, 1] < h - 0.5)
         seen, pixels = seen.select(inside), pixels[inside]
     inner = seen.inner_radius_m
-    return [f'{stamp},{seen.ids[i]},{"flake" if seen.kind[i] else "aggregate"},'
+    return [f'{start_ns + stamp},{seen.ids[i]},{"flake" if seen.kind[i] else "aggregate"},'
             f'{p[0]:.6f},{p[1]:.6f},{p[2]:.6f},{seen.radius_m[i]:.6g},{inner[i]:.6g},'
             f'{pixels[i, 0]:.3f},{pixels[i, 1]:.3f},{pixels[i, 2]:.6f}'
             for i, p in enumerate(seen.position_m)]

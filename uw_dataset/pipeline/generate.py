@@ -80,7 +80,8 @@ def _render_and_report(out: Path, scenario: Scenario, options: RenderOptions,
 def _variant(out: Path, scenario_path: Path, name: str, document: dict, base: Scenario,
              options: RenderOptions, progress: Progress) -> Path:
     """Render the run of ``out`` under one variant's conditions in OUT/variants/<name>."""
-    from uw_dataset.config.scenario import dump_scenario_yaml, load_scenario, parse_scenario
+    from uw_dataset.config.scenario import (dump_scenario_yaml, load_resolved_scenario,
+                                            parse_scenario)
     from uw_dataset.io.output import atomic_write_text
     from uw_dataset.pipeline.variants import link_simulation, link_world
     layout = DatasetLayout(out)
@@ -95,7 +96,7 @@ def _variant(out: Path, scenario_path: Path, name: str, document: dict, base: Sc
     count = link_simulation(layout, target, base)
     atomic_write_text(target.resolved, text)
     LOG.info('generate [%s]: %d simulation files linked from %s', name, count, out)
-    loaded = load_scenario(target.resolved)
+    loaded = load_resolved_scenario(target.resolved)
     report = _render_and_report(target.root, loaded, options, progress, f' [{name}]')
     link_world(layout, target)
     return report

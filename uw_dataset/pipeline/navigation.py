@@ -146,9 +146,10 @@ def dvl_fields(cfg: DvlConfig, noise_on: bool) -> list[tuple[str, Any, str]]:
             ('water_track', cfg.water_track, '')]
 
 
-def _write_dvl(folder: Path, fix: DvlFix, body: Any, cfg: DvlConfig, noise_on: bool) -> None:
-    write_table_file(folder / 'data.csv', dvl_header(fix.range_m.shape[1]), fix.stamps_ns,
-                     dvl_table(fix))
+def _write_dvl(folder: Path, fix: DvlFix, body: Any, cfg: DvlConfig, noise_on: bool,
+               start_ns: int) -> None:
+    write_table_file(folder / 'data.csv', dvl_header(fix.range_m.shape[1]),
+                     fix.stamps_ns + start_ns, dvl_table(fix))
     write_sensor_yaml(folder, 'dvl', f'uw_dataset {cfg.name}: Janus DVL, bottom lock by ray '
                       'casts of OUT/scene/scene.ply (frame: z along the look direction, x '
                       'forward; mode 1 bottom, 2 water track, 0 none)'
@@ -171,8 +172,9 @@ def altimeter_fields(cfg: AltimeterConfig, noise_on: bool) -> list[tuple[str, An
 
 
 def _write_altimeter(folder: Path, alt: AltimeterReadings, body: Any, cfg: AltimeterConfig,
-                     noise_on: bool) -> None:
-    write_table_file(folder / 'data.csv', ALT_HEADER, alt.stamps_ns, altimeter_table(alt))
+                     noise_on: bool, start_ns: int) -> None:
+    write_table_file(folder / 'data.csv', ALT_HEADER, alt.stamps_ns + start_ns,
+                     altimeter_table(alt))
     write_sensor_yaml(folder, 'altimeter', f'uw_dataset {cfg.name}: range along the frame\'s z '
                       'axis to OUT/scene/scene.ply' + ('' if noise_on else ' (clean)'),
                       T_b_s(body, cfg.mount), cfg.mount.matrix, altimeter_fields(cfg, noise_on))
@@ -203,7 +205,8 @@ def write_acoustic(out: Path, scenario: Scenario, vehicles: list[VehicleData]) -
             for suffix, rng in (('', sensor_rng(scenario.seed, spec.id, cfg.name)),
                                 ('_clean', None)):
                 folder = layout.mav(spec.id) / f'{cfg.name}{suffix}'
-                write(folder, compute(motion, rng), body, cfg, rng is not None)
+                write(folder, compute(motion, rng), body, cfg, rng is not None,
+                      scenario.sequence.start_time_ns)
                 folders.append(folder)
         for dcfg in spec.sensors.dvls:
             both(dcfg, lambda m, rng, c=dcfg: dvl_fixes(

@@ -309,12 +309,14 @@ def _surface(layout: DatasetLayout, model: Any, rotation: np.ndarray, translatio
 def _observed(layout: DatasetLayout, options: ReconstructOptions, stamps: list[int],
               work: Path) -> tuple[np.ndarray | None, list[tuple[str, int]]]:
     """Return the surface the frames saw (written to work/observed.ply) and the frames."""
+    from uw_dataset.config.scenario import resolved_start_ns
     from uw_dataset.pipeline.layout import render_key
     from uw_dataset.pipeline.observed import write_observed
     from uw_dataset.render.job import frame_files
     key = render_key(options.vehicle, options.camera)
-    frames = [(key, s) for s in stamps
-              if frame_files(layout.frames_raw, key, s)['positions.npy'].is_file()]
+    start = resolved_start_ns(layout.resolved)         # the render's frames are in sim time
+    frames = [(key, s - start) for s in stamps
+              if frame_files(layout.frames_raw, key, s - start)['positions.npy'].is_file()]
     if len(frames) < len(stamps):
         return None, []                 # rendered elsewhere: no exact positions here
     points, _ = write_observed(layout, frames, work / 'observed.ply')

@@ -98,12 +98,14 @@ class _CameraPoses:
 
 
 def _camera_poses(layout: DatasetLayout, scenario: Scenario) -> dict[str, _CameraPoses]:
+    """Every camera's poses at its stamps in sim time (the render works in sim time)."""
     from uw_dataset.io.euroc import read_camera_ground_truth
     poses = {}
     for spec in scenario.vehicles:
         for cam in spec.sensors.cameras:
             stamps, rot, pos = read_camera_ground_truth(layout.mav(spec.id) / cam.name)
-            poses[render_key(spec.id, cam.name)] = _CameraPoses(spec, cam, stamps, rot, pos)
+            poses[render_key(spec.id, cam.name)] = _CameraPoses(
+                spec, cam, stamps - scenario.sequence.start_time_ns, rot, pos)
     return poses
 
 
@@ -354,7 +356,8 @@ def _export(layout: DatasetLayout, scenario: Scenario, poses: dict[str, _CameraP
                                  focal_px=p.camera.intrinsics[0],
                                  sensor=_sensor_of(scenario, p.spec.id, p.camera),
                                  remap=lens_remap(p.camera),
-                                 port_view=_port_view(p.camera) if snow is not None else None)
+                                 port_view=_port_view(p.camera) if snow is not None else None,
+                                 start_ns=scenario.sequence.start_time_ns)
 
 
 def _port_view(camera: CameraConfig) -> tuple[Any, ...] | None:

@@ -206,12 +206,15 @@ def _render_section(layout: DatasetLayout) -> list[str]:
 def write_report(out: Path, scenario: Scenario, checks: list[Check] | None = None) -> Path:
     """Write ``OUT/report/report.md`` (+ ``mosaic_<vehicle>_<camera>.png``); returns the path."""
     from uw_dataset import __version__
+    from uw_dataset.base.timebase import iso_of_ns
     layout = DatasetLayout(out)
     layout.report.mkdir(exist_ok=True)
     seq = scenario.sequence
     lines = [f'# Dataset report: sequence {seq.id}', '',
              f'uw_dataset {__version__}; seed {scenario.seed}; {_simulated(layout, seq)} at '
-             f'{scenario.rates.sim_hz} Hz; {len(scenario.vehicles)} vehicle(s).', '']
+             f'{scenario.rates.sim_hz} Hz; {len(scenario.vehicles)} vehicle(s); stamps from '
+             f'{iso_of_ns(seq.start_time_ns)} ({seq.start_time_ns} ns, sequence.start_time).',
+             '']
     for spec in scenario.vehicles:
         lines += _vehicle_section(layout, spec)
     lines += _scene_section(layout) + _render_section(layout)

@@ -117,7 +117,7 @@ def ensure_scene(scenario: Scenario, out: Path, blender: Path | None, *,
 def build_scene_of(scenario_path: Path, out: Path, *, blender: Path | None,
                    overwrite: bool) -> dict[str, Any]:
     """``uw-dataset scene``: (re)build OUT/scene/ from a scenario file; returns its record."""
-    from uw_dataset.config.scenario import load_scenario
+    from uw_dataset.config.scenario import load_resolved_scenario, load_scenario
     layout = DatasetLayout(out)
     scenario = load_scenario(scenario_path)
     check_blender(blender)
@@ -128,7 +128,7 @@ def build_scene_of(scenario_path: Path, out: Path, *, blender: Path | None,
         raise OutputError(f'{out}: folder is not empty and holds no dataset; refusing to '
                           'write into it')
     if layout.resolved.exists():
-        existing = load_scenario(layout.resolved)
+        existing = load_resolved_scenario(layout.resolved)
         if scene_fingerprint(existing) != scene_fingerprint(scenario) and not overwrite:
             raise OutputError(f'{out}: holds a dataset of another scenario; its scene would '
                               'not match it (pass --overwrite to build it anyway)')

@@ -24,11 +24,11 @@ LOG = logging.getLogger(__name__)
 
 def load_simulated(out: Path) -> Scenario:
     """Return the resolved scenario of a simulated dataset; DatasetError if there is none."""
-    from uw_dataset.config.scenario import load_scenario
+    from uw_dataset.config.scenario import load_resolved_scenario
     layout = DatasetLayout(out)
     if not layout.resolved.exists():
         raise DatasetError(f'{out}: no {layout.resolved.name}; run "uw-dataset simulate" first')
-    return load_scenario(layout.resolved)
+    return load_resolved_scenario(layout.resolved)
 
 
 def holds_simulation_of(out: Path, scenario: Scenario) -> bool:

@@ -132,13 +132,14 @@ def render_sonars(out: Path) -> list[Path]:
             for folder in folders:
                 (folder / 'data').mkdir(parents=True, exist_ok=True)
             rays = sonar_rays(cfg)
-            for k, stamp in enumerate(motion.stamps_ns):
+            stamps_out = motion.stamps_ns + scenario.sequence.start_time_ns
+            for k, stamp in enumerate(stamps_out):
                 ping = sonar_image(cfg, motion.rotation[k], motion.position_m[k], scene.hits,
                                    normals, strength, ping_rng(scenario.seed, spec.id,
                                                                cfg.name, k), rays)
                 _write_ping(folders, int(stamp), cfg, ping)
             for folder, ext in zip(folders, ('png', 'png', 'npz')):
-                write_image_list(folder, motion.stamps_ns, ext)
+                write_image_list(folder, stamps_out, ext)
             _sensor_yaml(folders[0], cfg, body)
             LOG.info('%s: %d pings of %d beams x %d bins', folders[0], len(motion.stamps_ns),
                      cfg.beams, cfg.bins)

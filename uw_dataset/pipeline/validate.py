@@ -17,13 +17,14 @@ from typing import Any
 
 import numpy as np
 
-from uw_dataset.config.scenario import Scenario, load_scenario
+from uw_dataset.config.scenario import Scenario, load_resolved_scenario
 from uw_dataset.base.rotations import euler_xyz_matrix, quaternions_wxyz_matrices
 from uw_dataset.base.timebase import decimation, stamps_ns
 from uw_dataset.errors import DatasetError, UwDatasetError
 from uw_dataset.io.euroc import (ALT_HEADER, CAM_GT_HEADER, CAM_HEADER, EXPOSURE_HEADER,
                                  GROUND_TRUTH_FOLDER, GT_HEADER, IMU_HEADER, MAG_HEADER,
-                                 PRESSURE_HEADER, dvl_header, read_table)
+                                 PRESSURE_HEADER, dvl_header, read_exposure_instants,
+                                 read_stamped_table)
 from uw_dataset.io.opencv_yaml import read_opencv_yaml
 from uw_dataset.io.trajectory_csv import read_trajectory
 from uw_dataset.pipeline.layout import DatasetLayout
@@ -114,9 +115,12 @@ class _Vehicle:
         self.label = self.mav.name
         self.trajectory_file = layout.trajectory(self.spec.id, index)
         self.traj_stamps, self.traj = read_trajectory(self.trajectory_file)
+        self.start_ns = scenario.sequence.start_time_ns
 
     def expected_stamps(self, rate_hz: float) -> np.ndarray:
-        return self.traj_stamps[::decimation(self.scenario.rates.sim_hz, rate_hz)]
+        """Return the stamps of a stream at ``rate_hz``: its sim steps + the start time."""
+        return self.traj_stamps[::decimation(self.scenario.rates.sim_hz, rate_hz)] + \
+            self.start_ns
 
 
 def _trajectory_checks(v: _Vehicle) -> list[Check]:
@@ -130,10 +134,10 @@ def _imu_checks(v: _Vehicle) -> tuple[list[Check], dict[str, np.ndarray]]:
     checks, imu_data = [], {}
     for imu in v.spec.sensors.imus:
         for suffix in ('', '_clean'):
-            rows = read_table(v.mav / f'{imu.name}{suffix}' / 'data.csv', IMU_HEADER)
+            stamps, rows = read_stamped_table(v.mav / f'{imu.name}{suffix}' / 'data.csv',
+                                              IMU_HEADER)
             read_opencv_yaml(v.mav / f'{imu.name}{suffix}' / 'sensor.yaml')
-            checks.append(_stamp_check(f'{v.label}/{imu.name}{suffix}',
-                                       rows[:, 0].astype(np.int64),
+            checks.append(_stamp_check(f'{v.label}/{imu.name}{suffix}', stamps,
                                        v.expected_stamps(imu.rate_hz)))
             imu_data[imu.name + suffix] = rows
     return checks, imu_data
@@ -141,8 +145,7 @@ def _imu_checks(v: _Vehicle) -> tuple[list[Check], dict[str, np.ndarray]]:
 
 def _ground_truth_checks(v: _Vehicle, imu_data: dict[str, np.ndarray]) -> list[Check]:
     imu0 = v.spec.sensors.imus[0]
-    gt = read_table(v.mav / GROUND_TRUTH_FOLDER / 'data.csv', GT_HEADER)
-    gt_stamps = gt[:, 0].astype(np.int64)
+    gt_stamps, gt = read_stamped_table(v.mav / GROUND_TRUTH_FOLDER / 'data.csv', GT_HEADER)
     checks = [_stamp_check(f'{v.label}/{GROUND_TRUTH_FOLDER}', gt_stamps,
                            v.expected_stamps(imu0.rate_hz))]
     # ground truth = base_link pose from trajectory.csv composed with the imu0 mount
@@ -167,7 +170,7 @@ def _ground_truth_checks(v: _Vehicle, imu_data: dict[str, np.ndarray]) -> list[C
         checks.append(Check(ok, f'{v.label}: {imu0.name}_clean integrated over '
                                 f'{err_p.size} windows of {WINDOW_S:g} s matches ground truth',
                             f'largest error {err_p.max() * 1e3:.3g} mm (window at '
-                            f'{gt_stamps[worst * window] / 1e9:.1f} s), '
+                            f'{(gt_stamps[worst * window] - v.start_ns) / 1e9:.1f} s), '
                             f'{err_r.max():.3g} deg (limits {POSITION_TOLERANCE_M * 1e3:g} mm, '
                             f'{ROTATION_TOLERANCE_DEG:g} deg)'))
     return checks
@@ -177,11 +180,10 @@ def _pressure_checks(v: _Vehicle) -> list[Check]:
     env, checks = v.scenario.environment, []
     for pressure in v.spec.sensors.pressures:
         for suffix in ('', '_clean'):
-            rows_p = read_table(v.mav / f'{pressure.name}{suffix}' / 'data.csv',
-                                PRESSURE_HEADER)
+            stamps, rows_p = read_stamped_table(
+                v.mav / f'{pressure.name}{suffix}' / 'data.csv', PRESSURE_HEADER)
             read_opencv_yaml(v.mav / f'{pressure.name}{suffix}' / 'sensor.yaml')
-            checks.append(_stamp_check(f'{v.label}/{pressure.name}{suffix}',
-                                       rows_p[:, 0].astype(np.int64),
+            checks.append(_stamp_check(f'{v.label}/{pressure.name}{suffix}', stamps,
                                        v.expected_stamps(pressure.rate_hz)))
             implied = env.atmosphere_pa + env.water_density_kg_m3 * env.gravity_m_s2 * rows_p[:, 2]
             err = float(np.max(np.abs(implied - rows_p[:, 1]) / rows_p[:, 1]))
@@ -200,9 +202,9 @@ def _both_streams(v: _Vehicle, name: str, header: str, rate_hz: float,
     clean = np.zeros((0, 1))
     for suffix in ('', '_clean'):
         folder = v.mav / f'{name}{suffix}'
-        rows = read_table(folder / 'data.csv', header)
+        stamps, rows = read_stamped_table(folder / 'data.csv', header)
         read_opencv_yaml(folder / 'sensor.yaml')
-        checks.append(_stamp_check(f'{v.label}/{name}{suffix}', rows[:, 0].astype(np.int64),
+        checks.append(_stamp_check(f'{v.label}/{name}{suffix}', stamps,
                                    v.expected_stamps(rate_hz)))
         if suffix:
             clean = rows
@@ -304,20 +306,25 @@ def _camera_checks(v: _Vehicle) -> list[Check]:
             checks.append(Check(True, f'{where}/data: not rendered yet'))
         checks += _image_folder_checks(v.mav, v.label, cam.name, stamps,
                                        rendered=image_dir.is_dir())
-        cam_gt = read_table(folder / 'groundtruth.csv', CAM_GT_HEADER)
-        checks.append(_stamp_check(f'{where}/groundtruth.csv', cam_gt[:, 0].astype(np.int64),
+        gt_stamps, _ = read_stamped_table(folder / 'groundtruth.csv', CAM_GT_HEADER)
+        checks.append(_stamp_check(f'{where}/groundtruth.csv', gt_stamps,
                                    v.expected_stamps(cam.rate_hz)))
         if cam.timing.is_set:
-            checks += _exposure_checks(where, folder, cam, v.expected_stamps(cam.rate_hz))
+            checks += _exposure_checks(where, folder, cam, v.expected_stamps(cam.rate_hz),
+                                       v.start_ns)
     return checks
 
 
-def _exposure_checks(where: str, folder: Path, cam: Any, stamps: np.ndarray) -> list[Check]:
+def _exposure_checks(where: str, folder: Path, cam: Any, stamps: np.ndarray,
+                     start_ns: int) -> list[Check]:
     """exposure.csv of a timed camera: its stamps, instants and exposure lengths."""
-    rows = read_table(folder / 'exposure.csv', EXPOSURE_HEADER)
+    read_stamps, _ = read_stamped_table(folder / 'exposure.csv', EXPOSURE_HEADER)
+    rows = read_exposure_instants(folder / 'exposure.csv', start_ns)      # sim time
+    rows = np.column_stack([read_stamps - start_ns, rows]) if rows.size else np.zeros((0, 4))
     timing = cam.timing
-    checks = [_stamp_check(f'{where}/exposure.csv', rows[:, 0].astype(np.int64), stamps)]
-    expected = stamps * 1e-9 * (1.0 + timing.clock_drift_ppm * 1e-6) + timing.time_offset_s
+    checks = [_stamp_check(f'{where}/exposure.csv', read_stamps, stamps)]
+    expected = (stamps - start_ns) * 1e-9 * (1.0 + timing.clock_drift_ppm * 1e-6) + \
+        timing.time_offset_s
     off = np.abs(rows[:, 1] * 1e-9 - expected) if rows.size else np.zeros(0)
     bound = 6.0 * timing.jitter_s + 1e-9
     checks.append(Check(bool(np.all(off <= bound)), f'{where}/exposure.csv: instants = stamp '
@@ -377,7 +384,7 @@ def validate_dataset(out: Path) -> list[Check]:
     if not resolved.exists():
         return [Check(False, f'{resolved}: missing (not a finished dataset)')]
     try:
-        scenario = load_scenario(resolved)
+        scenario = load_resolved_scenario(resolved)
     except UwDatasetError as exc:
         return [Check(False, resolved.name, str(exc))]
     checks = [Check(True, f'{resolved.name}: sequence {scenario.sequence.id}, '

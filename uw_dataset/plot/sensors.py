@@ -17,7 +17,7 @@ import numpy as np
 from uw_dataset.config.scenario import Scenario
 from uw_dataset.base.rotations import quaternion_wxyz_matrix, quaternions_wxyz_matrices
 from uw_dataset.io.euroc import (CAM_GT_HEADER, GROUND_TRUTH_FOLDER, GT_HEADER, IMU_HEADER,
-                                 PRESSURE_HEADER, T_b_s, read_table)
+                                 PRESSURE_HEADER, T_b_s, read_stamped_table)
 from uw_dataset.pipeline.layout import DatasetLayout, mav_name
 
 __all__ = ['plot_sensors']
@@ -27,7 +27,11 @@ _FRUSTUM_DEPTH_M = 0.4
 
 
 def _load(path: Path, header: str) -> np.ndarray:
-    return read_table(path, header)
+    """Read a table, its stamps made ns since its first sample (every stream starts at 0)."""
+    stamps, table = read_stamped_table(path, header)
+    if stamps.size:
+        table[:, 0] = stamps - stamps[0]
+    return table
 
 
 def _imu_figure(plt, folder: Path, mav: Path, name: str, r_ws: np.ndarray, gravity: float,

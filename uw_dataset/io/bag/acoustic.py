@@ -46,7 +46,7 @@ def _ping_noise(row: np.ndarray, beams: np.ndarray, doc: dict) -> tuple[float, n
     return sigma, _velocity_covariance(beams, used, sigma) if mode else np.full(9, -1.0)
 
 
-def _dvl_msg(f: rm.MessageFactory, row: np.ndarray, frame: str, beams: np.ndarray,
+def _dvl_msg(f: rm.MessageFactory, stamp: int, row: np.ndarray, frame: str, beams: np.ndarray,
              doc: dict) -> Any:
     velocity, mode, altitude = row[1:4], int(row[4]), float(row[5])
     ranges, beam_v = row[6:10], row[10:14]
@@ -54,7 +54,7 @@ def _dvl_msg(f: rm.MessageFactory, row: np.ndarray, frame: str, beams: np.ndarra
     sigma, covariance = _ping_noise(row, beams, doc)
     range_var = float(doc.get('range_noise_m', 0.0)) ** 2
     return f.make(
-        'marine_acoustic_msgs/msg/Dvl', header=rm.header(f, int(row[0]), frame),
+        'marine_acoustic_msgs/msg/Dvl', header=rm.header(f, stamp, frame),
         velocity_mode=mode, dvl_type=0, velocity=rm.vector(f, velocity),
         velocity_covar=covariance,
         altitude=altitude, course_gnd=float(np.arctan2(velocity[1], velocity[0])),
@@ -67,57 +67,59 @@ def _dvl_msg(f: rm.MessageFactory, row: np.ndarray, frame: str, beams: np.ndarra
         beam_velocity_covar=np.full(4, sigma ** 2, np.float32))
 
 
-def _twist_msg(f: rm.MessageFactory, row: np.ndarray, frame: str, covariance: np.ndarray) -> Any:
+def _twist_msg(f: rm.MessageFactory, stamp: int, row: np.ndarray, frame: str,
+               covariance: np.ndarray) -> Any:
     cov = np.zeros((6, 6))
     cov[:3, :3] = covariance.reshape(3, 3)
     twist = f.make('geometry_msgs/msg/Twist', linear=rm.vector(f, row[1:4]),
                    angular=rm.vector(f, np.zeros(3)))
     return f.make('geometry_msgs/msg/TwistWithCovarianceStamped',
-                  header=rm.header(f, int(row[0]), frame),
+                  header=rm.header(f, stamp, frame),
                   twist=f.make('geometry_msgs/msg/TwistWithCovariance', twist=twist,
                                covariance=cov.ravel()))
 
 
-def _fix_twist(f: rm.MessageFactory, row: np.ndarray, frame: str, beams: np.ndarray,
-               doc: dict) -> Any:
-    return _twist_msg(f, row, frame, np.maximum(_ping_noise(row, beams, doc)[1], 0.0))
+def _fix_twist(f: rm.MessageFactory, stamp: int, row: np.ndarray, frame: str,
+               beams: np.ndarray, doc: dict) -> Any:
+    return _twist_msg(f, stamp, row, frame, np.maximum(_ping_noise(row, beams, doc)[1], 0.0))
 
 
-def dvl_messages(f: rm.MessageFactory, row: np.ndarray, frame: str, doc: dict
+def dvl_messages(f: rm.MessageFactory, stamp: int, row: np.ndarray, frame: str, doc: dict
                  ) -> tuple[Any, Any]:
     """Return the Dvl and (with a fix; else None) the twist message of one DVL_HEADER row.
 
+    ``stamp``: the row's stamp in ns (exact; the float row holds it to 256 ns only);
     ``doc``: the DVL's sensor.yaml fields (beam_unit_vectors and the noise model).
     """
     beams = node_matrix(doc['beam_unit_vectors'])
-    twist = _fix_twist(f, row, frame, beams, doc) if int(row[4]) != 0 else None
-    return _dvl_msg(f, row, frame, beams, doc), twist
+    twist = _fix_twist(f, stamp, row, frame, beams, doc) if int(row[4]) != 0 else None
+    return _dvl_msg(f, stamp, row, frame, beams, doc), twist
 
 
-def dvl_items(f: rm.MessageFactory, rows: np.ndarray, doc: dict, topic: str, frame: str,
-              order: int) -> tuple[Iterator[_Item], Iterator[_Item]]:
+def dvl_items(f: rm.MessageFactory, stamps: np.ndarray, rows: np.ndarray, doc: dict,
+              topic: str, frame: str, order: int) -> tuple[Iterator[_Item], Iterator[_Item]]:
     """Return the Dvl stream and the twist stream (fixes only) of one DVL folder's rows."""
     beams = node_matrix(doc['beam_unit_vectors'])
-    dvl = ((int(r[0]), order, topic, functools.partial(_dvl_msg, f, r, frame, beams, doc))
-           for r in rows)
-    twists = ((int(r[0]), order + 1, f'{topic}/twist',
-               functools.partial(_fix_twist, f, r, frame, beams, doc))
-              for r in rows if int(r[4]) != 0)
+    dvl = ((int(s), order, topic, functools.partial(_dvl_msg, f, int(s), r, frame, beams, doc))
+           for s, r in zip(stamps, rows))
+    twists = ((int(s), order + 1, f'{topic}/twist',
+               functools.partial(_fix_twist, f, int(s), r, frame, beams, doc))
+              for s, r in zip(stamps, rows) if int(r[4]) != 0)
     return dvl, twists
 
 
-def altimeter_items(f: rm.MessageFactory, rows: np.ndarray, doc: dict, topic: str, frame: str,
-                    order: int) -> Iterator[_Item]:
+def altimeter_items(f: rm.MessageFactory, stamps: np.ndarray, rows: np.ndarray, doc: dict,
+                    topic: str, frame: str, order: int) -> Iterator[_Item]:
     """Return the Range stream of one altimeter folder's rows."""
-    return ((int(r[0]), order, topic, functools.partial(range_msg, f, r, frame, doc))
-            for r in rows)
+    return ((int(s), order, topic, functools.partial(range_msg, f, int(s), r, frame, doc))
+            for s, r in zip(stamps, rows))
 
 
-def range_msg(f: rm.MessageFactory, row: np.ndarray, frame: str, doc: dict) -> Any:
+def range_msg(f: rm.MessageFactory, stamp: int, row: np.ndarray, frame: str, doc: dict) -> Any:
     """sensor_msgs/Range of one ALT_HEADER row (``doc``: the altimeter's sensor.yaml)."""
     low, high = float(doc.get('min_range_m', 0.0)), float(doc.get('max_range_m', np.inf))
     value = float(row[1]) if row[2] == 1 else float('inf')
-    return f.make('sensor_msgs/msg/Range', header=rm.header(f, int(row[0]), frame),
+    return f.make('sensor_msgs/msg/Range', header=rm.header(f, stamp, frame),
                   radiation_type=0, field_of_view=float(doc.get('field_of_view_rad', 0.1)),
                   min_range=low, max_range=high, range=value,
                   variance=float(doc.get('noise_m', 0.0)) ** 2)

@@ -36,7 +36,8 @@ from uw_dataset.io.bag.writer import LATCHED_QOS, SENSOR_QOS, BagWriter
 from uw_dataset.io.bag.acoustic import (altimeter_items, dvl_items, sonar_frame_transform,
                                         sonar_items)
 from uw_dataset.io.euroc import (ALT_HEADER, GROUND_TRUTH_FOLDER, GT_HEADER, IMU_HEADER,
-                                 MAG_HEADER, PRESSURE_HEADER, camera_lens, dvl_header, read_table)
+                                 MAG_HEADER, PRESSURE_HEADER, camera_lens, dvl_header,
+                                 read_stamped_table)
 from uw_dataset.io.opencv_yaml import node_matrix, read_opencv_yaml
 
 __all__ = ['build_bag', 'check_topics', 'TOPIC_OF_FOLDER']
@@ -51,10 +52,6 @@ def check_topics(available: set[str], select: list[str] | None, rename: dict[str
     if unknown:
         raise ConfigError(f'unknown topic {unknown[0]} ({source} has: '
                           f'{", ".join(sorted(available))})')
-
-
-def _stamps(rows: np.ndarray) -> np.ndarray:
-    return rows[:, 0].astype(np.int64)
 
 
 def _matrix(node: Any, default: np.ndarray | None = None) -> np.ndarray:
@@ -80,17 +77,22 @@ class _Vehicle:
             if (mav / 'imu0' / 'sensor.yaml').exists() else {}
         # base_link <- imu0 (ours) ; for plain EuRoC, base_link := B = imu0 frame
         self.t_base_imu0 = _matrix(imu_yaml.get('T_base_link_S'), np.eye(4))
-        self._tables: dict[tuple[str, str], np.ndarray] = {}
+        self._tables: dict[tuple[str, str], tuple[np.ndarray, np.ndarray]] = {}
         self._docs: dict[str, dict] | None = None
 
-    def table(self, folder: str, header: str) -> np.ndarray:
-        """``<folder>/data.csv`` of this vehicle, read once (several streams use imu0)."""
+    def table(self, folder: str, header: str) -> tuple[np.ndarray, np.ndarray]:
+        """``<folder>/data.csv`` as (exact int64 stamps, float rows), read once.
+
+        Several streams use imu0. The float rows' column 0 holds a stamp past 2^53 ns
+        to 256 ns only: the stamps come from the int64 column.
+        """
         key = (folder, header)
         if key not in self._tables:
-            table = read_table(self.mav / folder / 'data.csv', header, exact=False)
+            stamps, table = read_stamped_table(self.mav / folder / 'data.csv', header,
+                                               exact=False)
             if not table.size:
                 raise DatasetError(f'{self.mav / folder / "data.csv"}: no data rows')
-            self._tables[key] = table
+            self._tables[key] = (stamps, table)
         return self._tables[key]
 
     def docs(self) -> dict[str, dict]:
@@ -111,7 +113,7 @@ class _Vehicle:
 
 def _imu_stream(f: rm.RosbagsFactory, veh: _Vehicle, folder: str, topic: str,
                 order: int) -> tuple[Iterator[_Item], int | None]:
-    rows = veh.table(folder, IMU_HEADER)
+    stamps, rows = veh.table(folder, IMU_HEADER)
     doc = read_opencv_yaml(veh.mav / folder / 'sensor.yaml') \
         if (veh.mav / folder / 'sensor.yaml').exists() else {}
     rate = float(doc.get('rate_hz', 200.0))
@@ -119,16 +121,16 @@ def _imu_stream(f: rm.RosbagsFactory, veh: _Vehicle, folder: str, topic: str,
                                              float(doc.get('accelerometer_noise_density', 0.0)),
                                              rate)
     frame = veh.frame(folder.removesuffix('_clean'))
-    items = ((int(r[0]), order, topic,
-              (lambda r=r: rm.imu_msg(f, int(r[0]), frame, r[1:4], r[4:7], gyro_cov,
-                                      accel_cov)))
-             for r in rows)
-    return items, (int(rows[0, 0]) if rows.size else None)
+    items = ((int(s), order, topic,
+              (lambda s=s, r=r: rm.imu_msg(f, int(s), frame, r[1:4], r[4:7], gyro_cov,
+                                           accel_cov)))
+             for s, r in zip(stamps, rows))
+    return items, (int(stamps[0]) if stamps.size else None)
 
 
 def _pressure_stream(f: rm.RosbagsFactory, veh: _Vehicle, folder: str,
                      order: int) -> tuple[str, Iterator[_Item]]:
-    rows = veh.table(folder, PRESSURE_HEADER)
+    stamps, rows = veh.table(folder, PRESSURE_HEADER)
     doc = read_opencv_yaml(veh.mav / folder / 'sensor.yaml')
     variance = float(doc.get('noise_pa', 0.0)) ** 2
     name = folder.removesuffix('_clean')
@@ -136,21 +138,22 @@ def _pressure_stream(f: rm.RosbagsFactory, veh: _Vehicle, folder: str,
     index = name.removeprefix('pressure')
     topic = f'{veh.prefix}/pressure{index if index != "0" else ""}{suffix}'
     frame = veh.frame(name)
-    return topic, ((int(r[0]), order, topic,
-                    lambda r=r: rm.fluid_pressure_msg(f, int(r[0]), frame, r[1], variance))
-                   for r in rows)
+    return topic, ((int(s), order, topic,
+                    lambda s=s, r=r: rm.fluid_pressure_msg(f, int(s), frame, r[1], variance))
+                   for s, r in zip(stamps, rows))
 
 
 def _magnetometer_stream(f: rm.RosbagsFactory, veh: _Vehicle, folder: str,
                          order: int) -> tuple[str, Iterator[_Item]]:
-    rows = veh.table(folder, MAG_HEADER)
+    stamps, rows = veh.table(folder, MAG_HEADER)
     doc = read_opencv_yaml(veh.mav / folder / 'sensor.yaml')
     variance = (float(doc.get('noise_density', 0.0)) ** 2) * float(doc.get('rate_hz', 1.0))
     topic = f'{veh.prefix}/{folder}'
     frame = veh.frame(folder.removesuffix('_clean'))
-    return topic, ((int(r[0]), order, topic,
-                    lambda r=r: rm.magnetic_field_msg(f, int(r[0]), frame, r[1:4], variance))
-                   for r in rows)
+    return topic, ((int(s), order, topic,
+                    lambda s=s, r=r: rm.magnetic_field_msg(f, int(s), frame, r[1:4],
+                                                           variance))
+                   for s, r in zip(stamps, rows))
 
 
 def _sensor_folders(veh: _Vehicle, kind: str) -> list[str]:
@@ -163,7 +166,7 @@ def _acoustic_streams(f: rm.RosbagsFactory, veh: _Vehicle, streams: list, types:
     for folder in _sensor_folders(veh, 'dvl'):
         doc = veh.docs()[folder]
         topic = f'{veh.prefix}/{folder}'
-        dvl, twist = dvl_items(f, veh.table(folder, dvl_header()), doc, topic,
+        dvl, twist = dvl_items(f, *veh.table(folder, dvl_header()), doc, topic,
                                veh.frame(folder.removesuffix('_clean')), order)
         streams += [dvl, twist]
         types[topic] = 'marine_acoustic_msgs/msg/Dvl'
@@ -179,7 +182,7 @@ def _acoustic_streams(f: rm.RosbagsFactory, veh: _Vehicle, streams: list, types:
     for folder in _sensor_folders(veh, 'altimeter'):
         doc = veh.docs()[folder]
         topic = f'{veh.prefix}/{folder}'
-        streams.append(altimeter_items(f, veh.table(folder, ALT_HEADER), doc, topic,
+        streams.append(altimeter_items(f, *veh.table(folder, ALT_HEADER), doc, topic,
                                        veh.frame(folder.removesuffix('_clean')), order))
         types[topic] = 'sensor_msgs/msg/Range'
         order += 1
@@ -204,15 +207,14 @@ def _image_stream(f: rm.RosbagsFactory, present: list, order: int, topic: str, o
 
 
 def _ground_truth(f: rm.RosbagsFactory, veh: _Vehicle, order: int) -> Iterator[_Item]:
-    gt = veh.table(GROUND_TRUTH_FOLDER, GT_HEADER)
-    gyro = veh.table('imu0_clean' if (veh.mav / 'imu0_clean' / 'data.csv').exists()
-                     else 'imu0', IMU_HEADER)
-    by_stamp = dict(zip(_stamps(gyro), gyro[:, 1:4]))
+    gt_stamps, gt = veh.table(GROUND_TRUTH_FOLDER, GT_HEADER)
+    gyro_folder = 'imu0_clean' if (veh.mav / 'imu0_clean' / 'data.csv').exists() else 'imu0'
+    gyro_stamps, gyro = veh.table(gyro_folder, IMU_HEADER)
+    by_stamp = dict(zip(gyro_stamps.tolist(), gyro[:, 1:4]))
     r_bs = veh.t_base_imu0[:3, :3]
     t_bs = veh.t_base_imu0[:3, 3]
     world, base = 'world', veh.frame('base_link')
-    for row in gt:
-        stamp = int(row[0])
+    for stamp, row in zip(gt_stamps.tolist(), gt):
         r_ws = quaternion_wxyz_matrix(row[4:8] / np.linalg.norm(row[4:8]))
         r_wb = r_ws @ r_bs.T
         p_wb = row[1:4] - r_wb @ t_bs
