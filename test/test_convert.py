@@ -232,3 +232,54 @@ def test_info_and_convert_never_show_a_traceback(bag, tmp_path, capsys):
             line = _one_line_error(capsys, ['convert', str(path), str(dst), '--to', to])
             assert not dst.exists(), line
     assert sorted(p.name for p in tmp_path.iterdir()) == ['broken']
+
+
+def test_block_decoding_gives_rosbags_own_values_bit_for_bit(bag):
+    """io/bag/cdr_arrays.py reads the fixed-layout topics with numpy: the same numbers.
+
+    Every IMU, pressure, magnetometer, pose and odometry topic of the bag: the stamps and
+    each float64 field equal rosbags' deserialisation of the same message, bit for bit;
+    a topic whose frame ids differ falls back (None).
+    """
+    from rosbags.highlevel import AnyReader
+
+    from uw_dataset.io.bag.cdr_arrays import FIXED_TYPES, decode_fixed
+    checked = 0
+    with AnyReader([bag / 'bag']) as reader:
+        for conn in reader.connections:
+            if conn.msgtype not in FIXED_TYPES:
+                continue
+            raws = [bytes(raw) for _, _, raw in reader.messages(connections=[conn])]
+            stamps, block = decode_fixed(raws, conn.msgtype)
+            msgs = [reader.deserialize(raw, conn.msgtype) for raw in raws]
+            assert stamps.tolist() == [m.header.stamp.sec * 10 ** 9 + m.header.stamp.nanosec
+                                       for m in msgs]
+            assert np.array_equal(block.view(np.uint64),
+                                  np.array([_floats(m) for m in msgs]).view(np.uint64))
+            checked += 1
+            mixed = raws[:1] + [raws[1].replace(b'imu0', b'imuX')] \
+                if conn.msgtype.endswith('/Imu') else None
+            if mixed is not None:
+                assert decode_fixed(mixed, conn.msgtype) is None
+    assert checked >= 5
+
+
+def _floats(msg) -> list[float]:
+    """Every float64 of a fixed-layout message after its header, in CDR order."""
+    vec = lambda v: [v.x, v.y, v.z]                       # noqa: E731
+    quat = lambda q: [q.x, q.y, q.z, q.w]                 # noqa: E731
+    name = type(msg).__name__
+    if name.endswith('Imu'):
+        return [*quat(msg.orientation), *msg.orientation_covariance,
+                *vec(msg.angular_velocity), *msg.angular_velocity_covariance,
+                *vec(msg.linear_acceleration), *msg.linear_acceleration_covariance]
+    if name.endswith('FluidPressure'):
+        return [msg.fluid_pressure, msg.variance]
+    if name.endswith('MagneticField'):
+        return [*vec(msg.magnetic_field), *msg.magnetic_field_covariance]
+    if name.endswith('PoseStamped'):
+        return [*vec(msg.pose.position), *quat(msg.pose.orientation)]
+    twist = msg.twist.twist
+    return [*vec(msg.pose.pose.position), *quat(msg.pose.pose.orientation),
+            *msg.pose.covariance, *vec(twist.linear), *vec(twist.angular),
+            *msg.twist.covariance]

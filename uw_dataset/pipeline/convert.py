@@ -34,8 +34,9 @@ from uw_dataset.io.euroc import GROUND_TRUTH_FOLDER, write_ground_truth, write_i
 from uw_dataset.io.opencv_yaml import matrix_node
 from uw_dataset.pipeline.convert_cameras import write_cameras, write_png
 from uw_dataset.pipeline.convert_streams import (IMU, STREAMS, columns, deserialized,
-                                                 folder_name, rate_of, stamp_of,
-                                                 write_converted_yaml, write_streams)
+                                                 RawMessages, folder_name, rate_of,
+                                                 raw_messages, stamp_of, write_converted_yaml,
+                                                 write_streams)
 from uw_dataset.pipeline.layout import DatasetLayout
 
 __all__ = ['convert', 'bag_to_euroc', 'bag_to_ros1', 'ros1_typestore', 'parse_renames']
@@ -117,30 +118,53 @@ def _tf_mounts(reader: Any, conns: list) -> dict[str, np.ndarray]:
     return mounts
 
 
+def _pose_block(reader: Any, conn: Any, cache: RawMessages) -> tuple[np.ndarray, np.ndarray]:
+    """(stamps, float64 block) of a PoseStamped or Odometry topic (io/bag/cdr_arrays.py).
+
+    Position, orientation x y z w first; an Odometry's twist at 43:49. Messages that do not
+    share one layout are deserialised one by one into the same columns.
+    """
+    from uw_dataset.io.bag.cdr_arrays import decode_fixed
+    raws = raw_messages(reader, conn, cache)
+    fast = decode_fixed(raws, conn.msgtype)
+    if fast is not None:
+        return fast
+    stamps, rows = [], []
+    for raw in raws:
+        m = reader.deserialize(raw, conn.msgtype)
+        pose = m.pose.pose if hasattr(m, 'twist') else m.pose
+        p, o = pose.position, pose.orientation
+        row = [p.x, p.y, p.z, o.x, o.y, o.z, o.w] + [0.0] * 36
+        if hasattr(m, 'twist'):
+            lin, ang = m.twist.twist.linear, m.twist.twist.angular
+            row += [lin.x, lin.y, lin.z, ang.x, ang.y, ang.z]
+        stamps.append(stamp_of(m))
+        rows.append(row)
+    return np.array(stamps, dtype=np.int64), np.array(rows, dtype=float).reshape(len(rows), -1)
+
+
 def _write_ground_truth(reader: Any, topics: dict, mav: Path, t_base_body: np.ndarray,
-                        written: dict[str, int]) -> None:
+                        written: dict[str, int], cache: RawMessages) -> None:
     """/ground_truth/pose (+ /ground_truth/odom) -> the body (first IMU) frame's ground truth.
 
     The bag holds base_link's pose; EuRoC's ground truth is that of B, the IMU
     frame: T_WS = T_WB T_BS, v_S = v_B + w x (R_WB t_BS).
     """
-    odom = {}
+    twists: dict[int, np.ndarray] = {}       # stamp -> [linear, angular] in base_link
     if '/ground_truth/odom' in topics:
-        odom = {stamp_of(m): m for m in deserialized(reader, topics['/ground_truth/odom'])}
+        odom_stamps, odom = _pose_block(reader, topics['/ground_truth/odom'], cache)
+        twists = dict(zip(odom_stamps.tolist(), odom[:, 43:49]))
+    pose_stamps, pose = _pose_block(reader, topics['/ground_truth/pose'], cache)
     stamps, rows = [], []
-    for m in deserialized(reader, topics['/ground_truth/pose']):
-        s = stamp_of(m)
-        o, p = m.pose.orientation, m.pose.position
-        r_wb = quaternion_wxyz_matrix(np.array([o.w, o.x, o.y, o.z]))
+    for s, values in zip(pose_stamps.tolist(), pose):
+        r_wb = quaternion_wxyz_matrix(values[[6, 3, 4, 5]])
         lever = r_wb @ t_base_body[:3, 3]
         v_w = np.zeros(3)
-        if s in odom:
-            tw = odom[s].twist.twist
-            omega_w = r_wb @ np.array([tw.angular.x, tw.angular.y, tw.angular.z])
-            v_w = r_wb @ np.array([tw.linear.x, tw.linear.y, tw.linear.z]) + \
-                np.cross(omega_w, lever)
+        if s in twists:
+            omega_w = r_wb @ twists[s][3:6]
+            v_w = r_wb @ twists[s][0:3] + np.cross(omega_w, lever)
         q_ws = matrix_quaternion_wxyz(r_wb @ t_base_body[:3, :3])
-        rows.append([*(np.array([p.x, p.y, p.z]) + lever), *q_ws, *v_w, 0, 0, 0, 0, 0, 0])
+        rows.append([*(values[0:3] + lever), *q_ws, *v_w, 0, 0, 0, 0, 0, 0])
         stamps.append(s)
     times, table = columns(stamps, rows)
     write_ground_truth(mav / GROUND_TRUTH_FOLDER, times, table[:, 0:3], table[:, 3:7],
@@ -231,14 +255,17 @@ def bag_to_euroc(src: Path, dst: Path, *, select: list[str] | None = None,
         check_topics(set(topics), select, rename, 'the bag')
         keep = [c for c in reader.connections if not select or c.topic in select]
         mounts = _tf_mounts(reader, [c for c in reader.connections if c.topic == '/tf_static'])
+        samples = {IMU.msgtype, *(s.msgtype for s in STREAMS)}
+        cache = RawMessages(reader, [c for c in keep if c.msgtype in samples or c.topic in
+                                     ('/ground_truth/pose', '/ground_truth/odom')])
         body_frame = write_streams(reader, [c for c in keep if c.msgtype == IMU.msgtype], IMU,
-                                   mav, mounts, None, rename, written)
+                                   mav, mounts, None, rename, written, cache)
         if '/ground_truth/pose' in {c.topic for c in keep}:
             _write_ground_truth(reader, topics, mav, mounts.get(body_frame or '', np.eye(4)),
-                                written)
+                                written, cache)
         for stream in STREAMS:
             write_streams(reader, [c for c in keep if c.msgtype == stream.msgtype], stream,
-                          mav, mounts, body_frame, rename, written)
+                          mav, mounts, body_frame, rename, written, cache)
         _write_sonars(reader, [c for c in keep if c.msgtype == _SONAR_TYPE], mav, mounts,
                       body_frame, rename, written)
         infos = {c.topic.rsplit('/', 1)[0]: c for c in reader.connections

@@ -25,7 +25,8 @@ from uw_dataset.io.fast_csv import write_table_file
 from uw_dataset.io.opencv_yaml import matrix_node
 
 __all__ = ['StreamKind', 'STREAMS', 'IMU', 'write_streams', 'deserialized', 'folder_name',
-           'columns', 'stamp_of', 'rate_of', 'write_converted_yaml']
+           'columns', 'stamp_of', 'rate_of', 'write_converted_yaml', 'raw_messages',
+           'RawMessages']
 
 
 def columns(stamps: list[int], rows: list) -> tuple[np.ndarray, np.ndarray]:
@@ -98,27 +99,75 @@ class StreamKind:
     name: Callable[[str, int], str] = lambda folder, index: folder
     defines_body: bool = False
     by_topic: bool = False
+    # the rows from the float64 block of io/bag/cdr_arrays.py (None: deserialise each)
+    block_rows: Callable[[np.ndarray], np.ndarray] | None = None
 
 
 def write_streams(reader: Any, conns: list, stream: StreamKind, mav: Path, mounts: dict,
-                  body_frame: str | None, rename: dict, written: dict[str, int]) -> str | None:
+                  body_frame: str | None, rename: dict, written: dict[str, int],
+                  cache: RawMessages | None = None) -> str | None:
     """Write every topic of one kind into ``mav``; returns the body frame after them."""
     for index, conn in enumerate(sorted(conns, key=lambda c: c.topic) if stream.by_topic
                                  else conns):
-        stamps, rows, last = [], [], None
-        for last in deserialized(reader, conn):
-            stamps.append(stamp_of(last))
-            rows.append(stream.row(last))
+        times, table, last = _stream_rows(reader, conn, stream, cache)
         frame = last.header.frame_id if last is not None else ''
         if stream.defines_body:
             body_frame = body_frame or frame
         name = stream.name(folder_name(rename.get(conn.topic, conn.topic)), index)
-        times, table = columns(stamps, rows)
         stream.write(mav / name, times, table)
+        stamps = times.tolist()
         write_converted_yaml(mav / name, stream.kind, mounts, frame, body_frame,
                              stream.fields(stamps, last))
         written[name] = len(stamps)
     return body_frame
+
+
+class RawMessages:
+    """The serialised messages of a bag's sample topics, read in one pass, then by topic.
+
+    rosbags' MCAP reader walks every record of the file for each call of ``messages``;
+    one pass over all the IMU, pressure, ground-truth ... topics instead of one per topic
+    (images are left to their own pass: they do not fit in memory together).
+    """
+
+    def __init__(self, reader: Any, conns: list) -> None:
+        self._raws: dict[int, list[bytes]] = {c.id: [] for c in conns}
+        if conns:
+            for conn, _, raw in reader.messages(connections=conns):
+                self._raws[conn.id].append(bytes(raw))
+
+    def of(self, reader: Any, conn: Any) -> list[bytes]:
+        """Return one connection's messages (read now if it was not in the pass)."""
+        if conn.id in self._raws:
+            return self._raws[conn.id]
+        return [bytes(raw) for _, _, raw in reader.messages(connections=[conn])]
+
+
+def raw_messages(reader: Any, conn: Any, cache: RawMessages | None = None) -> list[bytes]:
+    """Return the serialised messages of one connection, in the bag's order."""
+    if cache is not None:
+        return cache.of(reader, conn)
+    return [bytes(raw) for _, _, raw in reader.messages(connections=[conn])]
+
+
+def _stream_rows(reader: Any, conn: Any, stream: StreamKind, cache: RawMessages | None
+                 ) -> tuple[np.ndarray, np.ndarray, Any]:
+    """(int64 stamps, rows, the last message deserialised or None) of one connection."""
+    from uw_dataset.io.bag.cdr_arrays import decode_fixed
+    raws = raw_messages(reader, conn, cache)
+    block_rows = stream.block_rows
+    fast = decode_fixed(raws, conn.msgtype) if block_rows is not None else None
+    if fast is not None and block_rows is not None:
+        stamps, block = fast
+        last = reader.deserialize(raws[-1], conn.msgtype)
+        return stamps, block_rows(block), last
+    stamps_list, rows, last = [], [], None
+    for raw in raws:
+        last = reader.deserialize(raw, conn.msgtype)
+        stamps_list.append(stamp_of(last))
+        rows.append(stream.row(last))
+    times, table = columns(stamps_list, rows)
+    return times, table, last
 
 
 def _density(variance: float, rate: float) -> float:
@@ -186,7 +235,8 @@ IMU = StreamKind(
     row=lambda m: [m.angular_velocity.x, m.angular_velocity.y, m.angular_velocity.z,
                    m.linear_acceleration.x, m.linear_acceleration.y, m.linear_acceleration.z],
     write=lambda folder, t, rows: write_imu_csv(folder, t, rows[:, :3], rows[:, 3:]),
-    fields=_imu_fields, defines_body=True, by_topic=True)
+    fields=_imu_fields, defines_body=True, by_topic=True,
+    block_rows=lambda v: v[:, [13, 14, 15, 25, 26, 27]])
 
 # the streams after the IMUs (which define the body frame) and the ground truth
 STREAMS = (
@@ -195,10 +245,13 @@ STREAMS = (
                               / (WATER_DENSITY_KG_M3 * GRAVITY_M_S2)],
                write=lambda folder, t, rows: write_pressure_csv(folder, t, rows[:, 0],
                                                                 rows[:, 1]),
-               fields=_pressure_fields, name=_pressure_name),
+               fields=_pressure_fields, name=_pressure_name,
+               block_rows=lambda v: np.column_stack(
+                   [v[:, 0], (v[:, 0] - ATMOSPHERE_PA) / (WATER_DENSITY_KG_M3 * GRAVITY_M_S2)])),
     StreamKind('sensor_msgs/msg/MagneticField', 'magnetometer',
                row=lambda m: [m.magnetic_field.x, m.magnetic_field.y, m.magnetic_field.z],
-               write=write_magnetometer_csv, fields=_magnetometer_fields),
+               write=write_magnetometer_csv, fields=_magnetometer_fields,
+               block_rows=lambda v: v[:, 0:3]),
     StreamKind('marine_acoustic_msgs/msg/Dvl', 'dvl', row=_dvl_row,
                write=lambda folder, t, rows: write_table_file(folder / 'data.csv',
                                                               dvl_header(), t, rows),
