@@ -49,9 +49,9 @@ setup(
         # gtsam, evo, OpenCV, python-control and trimesh (+ Embree) are independent
         # readers, integrators, LQR designs and ray casters the tests check against;
         # cryptography makes distributed's temporary TLS certificates for the TLS test;
-        # hypothesis generates the fuzzed scenarios
-        'test': ['pytest>=7', 'control>=0.10.2,<0.11', 'flake8>=6', 'pydocstyle>=6',
-                 'mypy>=1.8', 'types-PyYAML', 'jsonschema>=4', 'mkdocs>=1.5',
+        # hypothesis generates the fuzzed scenarios; pytest-xdist runs two test files at once
+        'test': ['pytest>=7', 'pytest-xdist>=3.5', 'control>=0.10.2,<0.11', 'flake8>=6',
+                 'pydocstyle>=6', 'mypy>=1.8', 'types-PyYAML', 'jsonschema>=4', 'mkdocs>=1.5',
                  "pycolmap==4.1.1; python_version == '3.11'", 'rtree>=1.0',
                  'colcon-common-extensions',
                  'gtsam>=4.2', 'evo>=1.28', 'pandas<3', 'trimesh>=4', 'embreex>=2.17',
