@@ -53,6 +53,10 @@ class VehicleSimulator(UwNode):
         f = self.factory
         self.velocity = self.spec.reference is not None
         self.stepper = make_stepper(self.scenario, self.params.vehicle, live=self.velocity)
+        # compile the kernel now (numba, seconds with a cold cache): a paced run whose first
+        # chunk compiled after its clock had started ran the first setpoint seconds too long
+        make_stepper(self.scenario, self.params.vehicle, live=self.velocity).advance(
+            np.zeros((2, 24)))
         self._pending: np.ndarray | None = None
         if self.velocity:
             # velocity reference: setpoints from the teleop bridge, each applied from the
