@@ -3,10 +3,7 @@
 """Shared fixtures: bundled scenarios and cached simulations."""
 from __future__ import annotations
 
-import fcntl
 import functools
-import os
-import tempfile
 from pathlib import Path
 
 import pytest
@@ -30,25 +27,6 @@ def pytest_collection_modifyitems(config, items):
         name = item.path.name
         item.add_marker(pytest.mark.xdist_group('ros_graph' if name in ROS_GRAPH_FILES
                                                 else name))
-
-
-@pytest.hookimpl(hookwrapper=True)
-def pytest_runtest_protocol(item, nextitem):
-    """Run a ROS graph file's test alone: the other worker waits (a file lock, shared/own).
-
-    Their paced runs follow the wall clock (the teleop test holds the stick 5 s of wall
-    time at real_time_factor 1): a render on the other core delayed the pilot by 3.9 s in
-    one run. Every other test takes the lock shared, so those still run two at a time.
-    Fixture setup and teardown are inside the protocol: a module's render is covered too.
-    """
-    run = os.environ.get('PYTEST_XDIST_TESTRUNUID')
-    if run is None:                     # one process: nothing runs beside the test
-        yield
-        return
-    alone = item.path.name in ROS_GRAPH_FILES
-    with open(Path(tempfile.gettempdir()) / f'uw_dataset_tests_{run}.lock', 'a') as lock:
-        fcntl.flock(lock, fcntl.LOCK_EX if alone else fcntl.LOCK_SH)
-        yield
 
 
 @functools.lru_cache(maxsize=None)
