@@ -379,15 +379,7 @@ def resolved_start_ns(path: str | Path) -> int:
     and no ``start_time``: 0 is its start.
     """
     path = Path(path)
-    if not path.is_file():
-        return 0
-    doc = load_yaml_file(path)
-    sequence = doc.get('sequence') if isinstance(doc, dict) else None
-    value = sequence.get('start_time', 0) if isinstance(sequence, dict) else 0
-    try:
-        return start_time_ns(value)
-    except ValueError as exc:
-        raise ConfigError(f'{path}: sequence.start_time: {exc}') from None
+    return load_resolved_scenario(path).sequence.start_time_ns if path.is_file() else 0
 
 
 def _plain(value: Any) -> Any:

@@ -40,10 +40,9 @@ def _lines(path: Path) -> list[str]:
     return [line for line in text.splitlines() if line.strip() and not line.startswith('#')]
 
 
-def _rows(path: Path, columns: int) -> np.ndarray:
+def _rows(path: Path, lines: list[str], columns: int) -> np.ndarray:
     try:
-        rows = np.array([[float(v) for v in line.split()] for line in _lines(path)],
-                        dtype=np.float64)
+        rows = np.array([[float(v) for v in line.split()] for line in lines], dtype=np.float64)
     except ValueError as exc:
         raise ConfigError(f'{path}: not a table of numbers ({exc})') from None
     if rows.ndim != 2 or rows.shape[0] == 0:
@@ -53,7 +52,7 @@ def _rows(path: Path, columns: int) -> np.ndarray:
     return rows
 
 
-def _first_column_ns(path: Path, scale: int) -> np.ndarray:
+def _first_column_ns(path: Path, lines: list[str], scale: int) -> np.ndarray:
     """Read the first column in ns, exactly: a float holds an epoch stamp to 256 ns only.
 
     ``scale``: ns per unit of the column (1e9 for TUM's seconds, 1 for EuRoC's ns).
@@ -61,7 +60,7 @@ def _first_column_ns(path: Path, scale: int) -> np.ndarray:
     from decimal import Decimal, InvalidOperation
     try:
         return np.array([int((Decimal(line.split()[0]) * scale).to_integral_value())
-                         for line in _lines(path)], dtype=np.int64)
+                         for line in lines], dtype=np.int64)
     except (InvalidOperation, ValueError, OverflowError) as exc:
         raise ConfigError(f'{path}: a stamp is not a number ({exc})') from None
 
@@ -89,17 +88,19 @@ def read_estimate(path: Path, fmt: str, image_stamps_ns: np.ndarray | None = Non
         raise ConfigError(f'--format {fmt}: unknown (known: {", ".join(FORMATS)})')
     if not path.is_file():
         raise ConfigError(f'{path}: no such estimate file')
+    lines = _lines(path)
     if fmt == 'tum':
-        rows = _rows(path, 8)
-        stamps = _first_column_ns(path, 1_000_000_000)
+        rows = _rows(path, lines, 8)
+        stamps = _first_column_ns(path, lines, 1_000_000_000)
         return Poses(stamps, rows[:, 1:4], _matrices(rows[:, [7, 4, 5, 6]], path))
     if fmt == 'euroc':
-        rows = _rows(path, 8)
-        return Poses(_first_column_ns(path, 1), rows[:, 1:4], _matrices(rows[:, 4:8], path))
+        rows = _rows(path, lines, 8)
+        return Poses(_first_column_ns(path, lines, 1), rows[:, 1:4],
+                     _matrices(rows[:, 4:8], path))
     if image_stamps_ns is None:
         raise ConfigError('--format kitti: KITTI poses carry no stamps; give --frame camK (the '
                           'camera whose images they were estimated from)')
-    rows = _rows(path, 12)
+    rows = _rows(path, lines, 12)
     if rows.shape[0] > len(image_stamps_ns):
         raise ConfigError(f'{path}: {rows.shape[0]} KITTI poses but the camera has only '
                           f'{len(image_stamps_ns)} images')

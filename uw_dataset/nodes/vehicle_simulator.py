@@ -206,9 +206,8 @@ class VehicleSimulator(UwNode):
         if stamps.size:
             self.pub_state.publish(m.state(stamps, quats, rows[:, 0:3], v_body, omega, a_body,
                                            domega))
-        start = self.scenario.sequence.start_time_ns    # what ROS sees: start + sim time
-        for i, stamp in enumerate(stamps):
-            m.fill(start + int(stamp), quats[i], rows[i, 0:3], v_body[i], omega[i], a_body[i],
+        for i, stamp in enumerate(self.out_stamps(stamps)):     # what ROS sees
+            m.fill(stamp, quats[i], rows[i, 0:3], v_body[i], omega[i], a_body[i],
                    domega[i])
             if clock:
                 self.pub_clock.publish(m.clock)

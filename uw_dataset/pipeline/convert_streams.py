@@ -136,17 +136,16 @@ class RawMessages:
             for conn, _, raw in reader.messages(connections=conns):
                 self._raws[conn.id].append(bytes(raw))
 
-    def of(self, reader: Any, conn: Any) -> list[bytes]:
-        """Return one connection's messages (read now if it was not in the pass)."""
-        if conn.id in self._raws:
-            return self._raws[conn.id]
-        return [bytes(raw) for _, _, raw in reader.messages(connections=[conn])]
+    def of(self, conn: Any) -> list[bytes] | None:
+        """Return one connection's messages, or None if it was not in the pass."""
+        return self._raws.get(conn.id)
 
 
 def raw_messages(reader: Any, conn: Any, cache: RawMessages | None = None) -> list[bytes]:
     """Return the serialised messages of one connection, in the bag's order."""
-    if cache is not None:
-        return cache.of(reader, conn)
+    cached = cache.of(conn) if cache is not None else None
+    if cached is not None:
+        return cached
     return [bytes(raw) for _, _, raw in reader.messages(connections=[conn])]
 
 
@@ -230,6 +229,11 @@ def _altimeter_fields(stamps: list[int], m: Any) -> list:
             ('max_range_m', limits[1], ''), ('field_of_view_rad', limits[2], '')]
 
 
+def _depth_m(pressure_pa: Any) -> Any:
+    """Depth of an absolute pressure (one or an array) at the standard sea constants."""
+    return (pressure_pa - ATMOSPHERE_PA) / (WATER_DENSITY_KG_M3 * GRAVITY_M_S2)
+
+
 IMU = StreamKind(
     'sensor_msgs/msg/Imu', 'imu',
     row=lambda m: [m.angular_velocity.x, m.angular_velocity.y, m.angular_velocity.z,
@@ -241,13 +245,11 @@ IMU = StreamKind(
 # the streams after the IMUs (which define the body frame) and the ground truth
 STREAMS = (
     StreamKind('sensor_msgs/msg/FluidPressure', 'pressure',
-               row=lambda m: [m.fluid_pressure, (m.fluid_pressure - ATMOSPHERE_PA)
-                              / (WATER_DENSITY_KG_M3 * GRAVITY_M_S2)],
+               row=lambda m: [m.fluid_pressure, _depth_m(m.fluid_pressure)],
                write=lambda folder, t, rows: write_pressure_csv(folder, t, rows[:, 0],
                                                                 rows[:, 1]),
                fields=_pressure_fields, name=_pressure_name,
-               block_rows=lambda v: np.column_stack(
-                   [v[:, 0], (v[:, 0] - ATMOSPHERE_PA) / (WATER_DENSITY_KG_M3 * GRAVITY_M_S2)])),
+               block_rows=lambda v: np.column_stack([v[:, 0], _depth_m(v[:, 0])])),
     StreamKind('sensor_msgs/msg/MagneticField', 'magnetometer',
                row=lambda m: [m.magnetic_field.x, m.magnetic_field.y, m.magnetic_field.z],
                write=write_magnetometer_csv, fields=_magnetometer_fields,

@@ -319,20 +319,21 @@ def _exposure_checks(where: str, folder: Path, cam: Any, stamps: np.ndarray,
                      start_ns: int) -> list[Check]:
     """exposure.csv of a timed camera: its stamps, instants and exposure lengths."""
     read_stamps, _ = read_stamped_table(folder / 'exposure.csv', EXPOSURE_HEADER)
-    rows = read_exposure_instants(folder / 'exposure.csv', start_ns)      # sim time
-    rows = np.column_stack([read_stamps - start_ns, rows]) if rows.size else np.zeros((0, 4))
+    # instant, exposure start, exposure end of each frame, sim time
+    instants = read_exposure_instants(folder / 'exposure.csv', start_ns)
     timing = cam.timing
     checks = [_stamp_check(f'{where}/exposure.csv', read_stamps, stamps)]
     expected = (stamps - start_ns) * 1e-9 * (1.0 + timing.clock_drift_ppm * 1e-6) + \
         timing.time_offset_s
-    off = np.abs(rows[:, 1] * 1e-9 - expected) if rows.size else np.zeros(0)
+    off = np.abs(instants[:, 0] * 1e-9 - expected) if instants.size else np.zeros(0)
     bound = 6.0 * timing.jitter_s + 1e-9
     checks.append(Check(bool(np.all(off <= bound)), f'{where}/exposure.csv: instants = stamp '
                         '(1 + drift) + offset (+ jitter)',
                         f'largest jitter {float(off.max(initial=0.0)) * 1e6:.1f} us'))
     height = cam.resolution[1]
     span = timing.exposure_s + (timing.readout_s if height > 1 else 0.0)
-    err = np.abs((rows[:, 3] - rows[:, 2]) * 1e-9 - span) if rows.size else np.zeros(0)
+    err = np.abs((instants[:, 2] - instants[:, 1]) * 1e-9 - span) if instants.size \
+        else np.zeros(0)
     checks.append(Check(bool(np.all(err < 1e-9)), f'{where}/exposure.csv: first row start to '
                         'last row end = exposure_s + readout_s',
                         f'{span * 1e3:.3f} ms'))
