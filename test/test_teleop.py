@@ -55,7 +55,8 @@ class Pilot:
         self.applied: float | None = None
         # the vehicle's batched ground truth (the values of /ground_truth/pose, per chunk)
         node.create_subscription(state_cls, STATE_TOPIC, self._on_state, qos)
-        node.create_subscription(stamped_cls, PILOT_TOPIC, self._on_applied, qos)
+        self._applied_sub = node.create_subscription(stamped_cls, PILOT_TOPIC,
+                                                     self._on_applied, qos)
         node.create_timer(0.05, self._tick)
 
     def _on_applied(self, _msg) -> None:
@@ -71,6 +72,8 @@ class Pilot:
                                np.array([q.w, q.x, q.y, q.z])))
 
     def _tick(self) -> None:
+        if not self._applied_sub.get_publisher_count():
+            return          # the vehicle announces a setpoint once: be matched before pushing
         twist = self.twist_cls()
         held = self.applied is None or time.monotonic() - self.applied < PILOT_S
         twist.linear.x = SURGE_M_S if held else 0.0
