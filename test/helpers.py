@@ -123,6 +123,11 @@ def _tf_static(messages: list) -> dict:
     return {t['child_frame_id']: t for m in messages for t in m['transforms']}
 
 
+def _tf_key(msg: dict) -> tuple:
+    stamp = msg['transforms'][0]['header']['stamp']
+    return stamp['sec'], stamp['nanosec'], msg['transforms'][0]['child_frame_id']
+
+
 def assert_live_equals_offline(live_bag, offline_bag) -> None:
     """Every topic of the offline bag is in the live one, same count, values to 1e-12."""
     live, ours = _messages(live_bag), _messages(offline_bag)
@@ -134,7 +139,10 @@ def assert_live_equals_offline(live_bag, offline_bag) -> None:
         if topic == '/tf_static':           # the same transforms, in another order
             _assert_same(_tf_static(messages), _tf_static(live[topic][1]), topic)
             continue
-        for i, (a, b) in enumerate(zip(messages, live[topic][1])):
+        theirs = live[topic][1]
+        if topic == '/tf':          # several vehicles' transforms of one instant: any order
+            messages, theirs = (sorted(m, key=_tf_key) for m in (messages, theirs))
+        for i, (a, b) in enumerate(zip(messages, theirs)):
             _assert_same(a, b, f'{topic}[{i}]')
 
 

@@ -283,3 +283,30 @@ def _floats(msg) -> list[float]:
     return [*vec(msg.pose.pose.position), *quat(msg.pose.pose.orientation),
             *msg.pose.covariance, *vec(twist.linear), *vec(twist.angular),
             *msg.twist.covariance]
+
+
+def test_a_bag_of_two_vehicles_converts_to_one_folder_each(tmp_path):
+    """/mav<id>/... topics go to mav<id>/, each vehicle's streams and ground truth as written."""
+    import yaml
+
+    from uw_dataset.config.scenario import load_scenario, scenario_to_dict
+    base = scenario_to_dict(load_scenario(Path(__file__).parents[1] / 'config' /
+                                          'waypoints_single.yaml'))
+    base['sequence']['duration_s'] = 2.0
+    second = yaml.safe_load(yaml.safe_dump(base['vehicles'][0]))
+    second['id'] = '1'
+    second['waypoints']['poses'] = second['waypoints']['poses'][:2]
+    base['vehicles'].append(second)
+    (tmp_path / 'two.yaml').write_text(yaml.safe_dump(base))
+    out = tmp_path / 'out'
+    assert main(['-q', 'simulate', str(tmp_path / 'two.yaml'), '-o', str(out)]) == 0
+    assert main(['-q', 'bag', str(out)]) == 0
+    assert main(['-q', 'convert', str(out / 'bag'), str(tmp_path / 'back')]) == 0
+    assert sorted(p.name for p in (tmp_path / 'back').iterdir()) == ['mav0', 'mav1']
+    for mav in ('mav0', 'mav1'):
+        for folder in ('imu0', 'pressure0', 'state_groundtruth_estimate0'):
+            ours = np.loadtxt(out / mav / folder / 'data.csv', delimiter=',')
+            back = np.loadtxt(tmp_path / 'back' / mav / folder / 'data.csv', delimiter=',')
+            np.testing.assert_allclose(back[:, :8], ours[:, :8], atol=1e-9,
+                                       err_msg=f'{mav}/{folder}')
+        assert (tmp_path / 'back' / mav / 'cam0' / 'sensor.yaml').exists()

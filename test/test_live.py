@@ -3,6 +3,8 @@
 """The ROS-free logic of the live nodes: decimation, pacing, lockstep, parameters."""
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -121,15 +123,47 @@ def test_a_sparse_stream_is_complete_up_to_its_first_announced_sample_not_receiv
     assert done.complete_until() == 299 and done.missing(300) == ['/dvl0/twist']
 
 
+def _peers(nodes) -> list[str]:
+    vehicle = [n for n in nodes if n.executable == 'vehicle_simulator']
+    return [p for v in vehicle for p in dict(v.parameters)['lockstep_peers'].split(',')]
+
+
 def test_suite_nodes_add_the_acoustic_nodes_only_for_their_sensors():
     from uw_dataset.core.live import suite_nodes
-    nodes, peers = suite_nodes(live_scenario(1.0))
-    assert 'dvl_simulator' not in nodes and 'sonar_simulator' not in nodes
-    assert nodes[-1] == 'vehicle_simulator' and 'vehicle_simulator' not in peers
+    nodes = suite_nodes(live_scenario(1.0))
+    names = [n.executable for n in nodes]
+    assert 'dvl_simulator' not in names and 'sonar_simulator' not in names
+    assert names[0] == 'recorder' and names[-1] == 'vehicle_simulator'
+    assert {n.namespace for n in nodes} == {'/'}           # one vehicle: today's names
+    assert _peers(nodes) == ['/imu_simulator', '/pressure_simulator', '/camera_publisher',
+                             '/recorder']
     sonar = scenario([[0, 0, 0, 0, 0, 0], [1, 0, 0, 0, 0, 0]],
                      extra={'sensors': {'sonar': [{}], 'altimeter': [{}]}})
-    nodes, peers = suite_nodes(sonar)
-    assert {'dvl_simulator', 'sonar_simulator'} <= set(peers) & set(nodes)
+    nodes = suite_nodes(sonar)
+    assert {'/dvl_simulator', '/sonar_simulator'} <= set(_peers(nodes)) & {n.fqn for n in nodes}
+
+
+def test_suite_nodes_run_every_vehicle_in_its_namespace():
+    """Two vehicles: each its nodes under /NS/mav<id>, one recorder, one /clock."""
+    from uw_dataset.core.live import suite_nodes
+    two = live_scenario(1.0)
+    two = dataclasses.replace(two, vehicles=(two.vehicles[0], dataclasses.replace(
+        two.vehicles[0], id='1')))
+    nodes = suite_nodes(two, 'auv')
+    assert [n.fqn for n in nodes if n.executable == 'recorder'] == ['/auv/recorder']
+    for vid in ('0', '1'):
+        ns = f'/auv/mav{vid}'
+        mine = [n for n in nodes if n.namespace == ns]
+        assert [n.executable for n in mine] == ['waypoint_publisher', 'imu_simulator',
+                                                'pressure_simulator', 'camera_publisher',
+                                                'vehicle_simulator']
+        vehicle = dict(mine[-1].parameters)
+        assert vehicle['lockstep_peers'].split(',') == [
+            f'{ns}/imu_simulator', f'{ns}/pressure_simulator', f'{ns}/camera_publisher',
+            '/auv/recorder']
+        assert vehicle['publish_clock'] == (vid == '0')
+        assert {dict(n.parameters)['vehicle'] for n in mine} == {int(vid)}
+    assert len({n.label for n in nodes}) == len(nodes)      # one log file each
 
 
 def test_live_without_rclpy_is_one_line_naming_the_install(tmp_path, capsys, monkeypatch):

@@ -42,6 +42,8 @@ def _node(module: str, scenario: Path, *params: str, timeout: float = 120.0):
     ('real_time_factor:=abc', 'parameter real_time_factor: expected a number >= 0'),
     ('vehicle:=-1', 'parameter vehicle:'),
     ('vehicle:=1.5', 'parameter vehicle:'),
+    ('publish_clock:=3', 'parameter publish_clock:'),
+    ('startup_timeout_s:=-1', 'parameter startup_timeout_s: expected a number >= 0'),
 ])
 def test_a_bad_parameter_is_one_line_and_exit_2(scenario, param, says):
     proc = _node('vehicle_simulator', scenario, param)

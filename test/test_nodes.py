@@ -107,6 +107,126 @@ def test_separate_processes_record_the_offline_bag_and_euroc_folder(offline, tmp
     np.testing.assert_allclose(live[:, 8:11], ours[:, 8:11], atol=1e-12)  # velocity
 
 
+@pytest.fixture(scope='module')
+def two_vehicles(tmp_path_factory) -> tuple[Path, Path]:
+    """A two-vehicle scenario simulated and bagged offline: (scenario file, dataset)."""
+    import yaml
+    root = tmp_path_factory.mktemp('two')
+    doc = yaml.safe_load(dump_scenario_yaml(live_scenario(1.5)))
+    second = yaml.safe_load(yaml.safe_dump(doc['vehicles'][0]))
+    second['id'] = '1'
+    second['waypoints']['poses'][1]['pose'] = [-0.4, 0.3, 0.2, -0.1, 0.2, -0.4]
+    doc['vehicles'].append(second)
+    path = root / 'two.yaml'
+    path.write_text(yaml.safe_dump(doc))
+    assert main(['-q', 'simulate', str(path), '-o', str(root / 'out')]) == 0
+    assert main(['-q', 'bag', str(root / 'out')]) == 0
+    return path, root / 'out'
+
+
+def test_live_runs_every_vehicle_each_in_its_namespace(two_vehicles, tmp_path):
+    """``uw-dataset live`` on two vehicles: 11 processes, /mav0 and /mav1, one recorder;
+    the bag equals the offline bag of the scenario, every topic message for message."""
+    path, out = two_vehicles
+    run = tmp_path / 'run'
+    env = {**os.environ, 'ROS_DOMAIN_ID': str(int(os.environ['ROS_DOMAIN_ID']) + 2)}
+    done = subprocess.run([sys.executable, '-m', 'uw_dataset.cli.main', 'live', str(path),
+                           '-o', str(run), '--timeout', '240', '--record-clock'],
+                          capture_output=True, text=True, timeout=300, env=env)
+    logs = sorted(p.name for p in (run / 'logs').glob('*.log'))
+    assert done.returncode == 0, done.stderr + ''.join(
+        p.read_text() for p in (run / 'logs').glob('*.log'))
+    assert logs == sorted(['recorder.log'] + [
+        f'mav{v}.{n}.log' for v in '01' for n in (
+            'waypoint_publisher', 'imu_simulator', 'pressure_simulator', 'camera_publisher',
+            'vehicle_simulator')])
+    assert_live_equals_offline(run / 'bag', out / 'bag')
+    from rosbags.highlevel import AnyReader
+    with AnyReader([run / 'bag']) as reader:
+        topics = {c.topic: c.msgcount for c in reader.connections}
+    for vid in '01':
+        for topic in ('imu0', 'imu0_clean', 'pressure', 'cam0/camera_info'):
+            assert topics[f'/mav{vid}/{topic}'] > 0, topic
+    clock = topics['/clock']                     # recorded on request, from vehicle 0 alone
+    assert clock == topics['/mav0/ground_truth/pose'], (clock, topics)
+    for vid in '01':
+        live = np.loadtxt(run / 'euroc' / f'mav{vid}' / 'imu0' / 'data.csv', delimiter=',')
+        ours = np.loadtxt(out / f'mav{vid}' / 'imu0' / 'data.csv', delimiter=',')
+        np.testing.assert_allclose(live, ours, rtol=1e-12, atol=1e-12)
+
+
+def test_a_namespaced_renamed_suite_in_one_process(offline, tmp_path):
+    """Relative names: under -r __ns:=/auv every topic is /auv/...; a renamed IMU node
+    (-r __node:=imu_x) is its own lockstep peer by fully qualified name; use_sim_time
+    does not stall the timers. The recorded bag is still the offline one."""
+    from rclpy.executors import MultiThreadedExecutor
+
+    from uw_dataset.nodes.camera_publisher import CameraPublisher
+    from uw_dataset.nodes.imu_simulator import ImuSimulator
+    from uw_dataset.nodes.pressure_simulator import PressureSimulator
+    from uw_dataset.nodes.recorder import Recorder
+    from uw_dataset.nodes.vehicle_simulator import VehicleSimulator
+    path, out = offline
+    run = tmp_path / 'run'
+    common = {'scenario': str(path), 'use_sim_time': True}
+    ns = ['--ros-args', '-r', '__ns:=/auv']
+    peers = 'imu_x,pressure_simulator,/auv/camera_publisher,recorder'
+    rclpy.init()
+    nodes = []
+    try:
+        nodes = [Recorder({**common, 'out': str(run)}, cli_args=ns),
+                 ImuSimulator(common, cli_args=ns + ['-r', '__node:=imu_x']),
+                 PressureSimulator(common, cli_args=ns), CameraPublisher(common, cli_args=ns),
+                 VehicleSimulator({**common, 'real_time_factor': 0.0, 'lockstep_peers': peers},
+                                  cli_args=ns)]
+        names = rclpy.create_node('uw_names_probe')
+        executor = MultiThreadedExecutor()
+        for node in nodes + [names]:
+            executor.add_node(node)
+        thread = threading.Thread(target=executor.spin, daemon=True)
+        thread.start()
+        seen: set[str] = set()
+        while thread.is_alive() and '/auv/imu0' not in seen:
+            seen |= {t for t, _ in names.get_topic_names_and_types()}
+            thread.join(timeout=0.1)
+        thread.join(timeout=120)
+        assert not thread.is_alive(), 'the suite did not finish'
+        assert nodes[0].finished.wait(120), 'the recorder did not finish its files'
+    finally:
+        for node in nodes:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    assert {'/auv/imu0', '/auv/pressure', '/auv/cam0/camera_info', '/auv/ground_truth/odom',
+            '/auv/vehicle_simulator/state', '/auv/vehicle_simulator/ack'} <= seen, sorted(seen)
+    assert not {'/imu0', '/uw_dataset/state'} & seen
+    assert nodes[-1].gate.acked.keys() == {'/auv/imu_x', '/auv/pressure_simulator',
+                                           '/auv/camera_publisher', '/auv/recorder'}
+    assert_live_equals_offline(run / 'bag', out / 'bag')
+
+
+def test_the_vehicle_names_the_peers_missing_after_its_startup_timeout(offline):
+    """A peer that never comes: exit 1 after startup_timeout_s, the peer named."""
+    path, _ = offline
+    env = {**os.environ, 'ROS_DOMAIN_ID': str(int(os.environ['ROS_DOMAIN_ID']) + 3)}
+    done = subprocess.run([sys.executable, '-m', 'uw_dataset.nodes.vehicle_simulator',
+                           '--ros-args', '-p', f'scenario:={path}', '-p',
+                           'lockstep_peers:=imu_simulator', '-p', 'startup_timeout_s:=2'],
+                          capture_output=True, text=True, timeout=120, env=env)
+    assert done.returncode == 1, done.stderr
+    assert 'lockstep peers not up within startup_timeout_s 2 s: /imu_simulator' in done.stderr
+
+
+def test_a_vehicle_of_several_outside_its_namespace_is_one_line(two_vehicles):
+    path, _ = two_vehicles
+    done = subprocess.run([sys.executable, '-m', 'uw_dataset.nodes.imu_simulator',
+                           '--ros-args', '-p', f'scenario:={path}', '-p', 'vehicle:=1'],
+                          capture_output=True, text=True, timeout=120)
+    assert done.returncode == 2
+    assert done.stderr.strip().splitlines()[-1].startswith(
+        'uw_dataset: error: namespace /: vehicle 1 of a scenario with 2 vehicles runs in a '
+        'namespace ending in mav1 (--ros-args -r __ns:=/mav1')
+
+
 def test_a_missing_message_package_is_one_line_and_leaves_no_bag(offline, tmp_path):
     path, _ = offline
     run = tmp_path / 'run'

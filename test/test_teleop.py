@@ -24,8 +24,8 @@ from uw_dataset.core.pilot import read_pilot
 from uw_dataset.core.simulate import simulate
 from uw_dataset.pipeline.layout import DatasetLayout
 
-STATE_TOPIC = '/uw_dataset/state'       # nodes._common's (imported only once rclpy is)
-PILOT_TOPIC = '/uw_dataset/pilot'
+STATE_TOPIC = '/vehicle_simulator/state'       # the vehicle's private topics
+PILOT_TOPIC = '/vehicle_simulator/pilot'
 
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 os.environ.setdefault('ROS_DOMAIN_ID', '87')
@@ -141,7 +141,7 @@ def test_cmd_vel_pilots_the_vehicle_and_the_recorded_run_replays_bit_for_bit(tmp
     assert np.all(np.abs(moved[1:]) < 0.01)
 
     # the replay scenario the bridge wrote reproduces the live ground truth exactly
-    traj = simulate(load_scenario(layout.pilot_scenario))
+    traj = simulate(load_scenario(layout.pilot_scenario()))
     steps = stamps // 1_000_000
     assert np.array_equal(traj.pose[steps, :3], positions)
     quats = matrix_quaternion_wxyz(euler_xyz_matrix(traj.pose[steps, 3:6]))

@@ -3,21 +3,25 @@
 """``uw-dataset live``: run the ROS 2 node suite without ``ros2 launch`` and supervise it.
 
 ``ros2 launch`` (launch, launch_ros) has no PyPI wheel; this starts the same nodes as
-``launch/simulate.launch.py`` (core.live.suite_nodes: six, and the DVL and sonar nodes
-for a vehicle with those sensors), each in its own process
-(``python -m uw_dataset.nodes.<node> --ros-args -p ...``), waits for the
+``launch/simulate.launch.py`` (core.live.suite_nodes: per vehicle, in its namespace, the
+waypoint, IMU, pressure and camera nodes, the DVL and sonar nodes for a vehicle with
+those sensors, and the vehicle; one recorder for all), each in its own process
+(``python -m uw_dataset.nodes.<node> --ros-args [-r __ns:=NS] -p ...``), waits for the
 recorder to finish its bag and EuRoC folder, lets the others leave, and reports.
 A node that fails stops the run: the others are terminated and its last log
-line is the error. Logs go to ``OUT/logs/<node>.log``. A scenario whose vehicle follows a
-live velocity reference (``reference: {kind: velocity}``) also gets the ``teleop_bridge``
-(pilot it with any /cmd_vel publisher; OUT/pilot.csv and OUT/pilot.yaml are recorded).
+line is the error. Logs go to ``OUT/logs/<node>.log`` (``mav<id>.<node>.log`` with
+several vehicles). A vehicle that follows a live velocity reference
+(``reference: {kind: velocity}``) also gets the ``teleop_bridge`` (pilot it with any
+``cmd_vel`` publisher in its namespace; OUT/pilot.csv and OUT/pilot.yaml are recorded).
 DVLs, altimeters and sonars cast against ``OUT/scene``, built first if missing (Blender).
 """
 from __future__ import annotations
 
+import dataclasses
 import importlib.util
 import logging
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -25,6 +29,7 @@ import time
 from pathlib import Path
 
 from uw_dataset.base.naming import GROUND_TRUTH_TF
+from uw_dataset.core.live import SuiteNode, suite_nodes
 from uw_dataset.errors import ConfigError, OutputError, UwDatasetError
 from uw_dataset.pipeline.layout import DatasetLayout
 
@@ -51,29 +56,47 @@ def _check_ros(nodes: tuple[str, ...]) -> None:
 def _prepare_scene(scenario, scenario_path: Path, out: Path) -> None:
     """Build (or reuse) OUT/scene when a DVL, altimeter or sonar casts against it."""
     from uw_dataset.pipeline.navigation import check_caster, needs_scene
-    if not (needs_scene(scenario) or scenario.vehicles[0].sensors.sonars):
+    if not (needs_scene(scenario) or any(v.sensors.sonars for v in scenario.vehicles)):
         return
     check_caster(f'{scenario_path}: the acoustic sensors', out)
     from uw_dataset.pipeline.scene import ensure_scene
     ensure_scene(scenario, out, None)
 
 
-def _command(node: str, scenario: Path, out: Path, real_time_factor: float,
-             render_folder: Path | None, peers: tuple[str, ...],
-             ground_truth_tf: str = GROUND_TRUTH_TF) -> list[str]:
-    params = [f'scenario:={scenario.resolve()}']
-    if node in ('vehicle_simulator', 'recorder'):
-        params.append(f'ground_truth_tf:={ground_truth_tf}')
-    if node == 'vehicle_simulator':
-        params += [f'real_time_factor:={float(real_time_factor)!r}',
-                   f'lockstep_peers:={",".join(peers)}']
-    if node in ('dvl_simulator', 'sonar_simulator'):
-        params.append(f'out:={out.resolve()}')
-    if node in ('recorder', 'teleop_bridge'):
-        params.append(f'out:={out.resolve()}')
-        if render_folder is not None:
-            params.append(f'render_folder:={Path(render_folder).resolve()}')
-    args = [sys.executable, '-m', f'uw_dataset.nodes.{node}', '--ros-args']
+@dataclasses.dataclass(frozen=True)
+class _RunOptions:
+    """What every node of a run is told beside its own parameters."""
+
+    scenario: Path
+    out: Path
+    real_time_factor: float
+    render_folder: Path | None
+    ground_truth_tf: str = GROUND_TRUTH_TF
+    record_clock: bool = False
+
+
+def _ros_value(value: object) -> str:
+    return str(value).lower() if isinstance(value, bool) else str(value)
+
+
+def _command(node: SuiteNode, run: _RunOptions) -> list[str]:
+    """Return the command line of one node of the suite (``--ros-args``: namespace, parameters)."""
+    name = node.executable
+    params = [f'scenario:={run.scenario.resolve()}']
+    params += [f'{key}:={_ros_value(value)}' for key, value in node.parameters]
+    if name in ('vehicle_simulator', 'recorder'):
+        params.append(f'ground_truth_tf:={run.ground_truth_tf}')
+    if name == 'vehicle_simulator':
+        params.append(f'real_time_factor:={float(run.real_time_factor)!r}')
+    if name in ('dvl_simulator', 'sonar_simulator', 'recorder', 'teleop_bridge'):
+        params.append(f'out:={run.out.resolve()}')
+    if name == 'recorder':
+        params.append(f'record_clock:={_ros_value(run.record_clock)}')
+        if run.render_folder is not None:
+            params.append(f'render_folder:={Path(run.render_folder).resolve()}')
+    args = [sys.executable, '-m', f'uw_dataset.nodes.{name}', '--ros-args']
+    if node.namespace != '/':
+        args += ['-r', f'__ns:={node.namespace}']
     for param in params:
         args += ['-p', param]
     return args
@@ -101,9 +124,10 @@ def _stop(procs: dict[str, subprocess.Popen]) -> None:
             proc.wait()
 
 
-def _supervise(procs: dict[str, subprocess.Popen], logs: Path, timeout_s: float) -> None:
+def _supervise(procs: dict[str, subprocess.Popen], logs: Path, timeout_s: float,
+               recorder_label: str) -> None:
     start = time.monotonic()
-    recorder = procs['recorder']
+    recorder = procs[recorder_label]
     while recorder.poll() is None:
         for name, proc in procs.items():
             code = proc.poll()
@@ -115,8 +139,8 @@ def _supervise(procs: dict[str, subprocess.Popen], logs: Path, timeout_s: float)
                                  f'(logs in {logs})')
         time.sleep(0.1)
     if recorder.returncode != 0:
-        raise UwDatasetError(f'node recorder failed (exit {recorder.returncode}): '
-                             f'{_last_line(logs / "recorder.log")}')
+        raise UwDatasetError(f'node {recorder_label} failed (exit {recorder.returncode}): '
+                             f'{_last_line(logs / f"{recorder_label}.log")}')
     # the recorder leaves last of the lockstep peers (after the vehicle, which waited for
     # everyone's final acknowledgement): what is still running has nothing left to lose;
     # a node that missed the vehicle in the graph (a short run) is asked to stop
@@ -140,10 +164,13 @@ def _supervise(procs: dict[str, subprocess.Popen], logs: Path, timeout_s: float)
 
 def run_live(scenario_path: Path, out: Path, *, real_time_factor: float = 0.0,
              render_folder: Path | None = None, timeout_s: float = 3600.0,
-             ground_truth_tf: str = GROUND_TRUTH_TF) -> int:
+             ground_truth_tf: str = GROUND_TRUTH_TF, namespace: str = '',
+             record_clock: bool = False) -> int:
     """Run the node suite on a scenario into ``out/bag`` and ``out/euroc``; returns 0.
 
     ``ground_truth_tf``: the frame the ground truth moves on /tf (the nodes' parameter).
+    ``namespace``: the ROS namespace of the run (each of several vehicles under
+    ``<namespace>/mav<id>``). ``record_clock``: /clock goes into the bag too.
 
     Raises:
         ConfigError: Bad scenario or option, or ROS 2 not installed.
@@ -156,13 +183,14 @@ def run_live(scenario_path: Path, out: Path, *, real_time_factor: float = 0.0,
         raise ConfigError(f'--real-time-factor: must be >= 0 (0 = as fast as possible), got '
                           f'{real_time_factor:g}')
     # a velocity reference is piloted: the teleop bridge joins, at a pace a pilot can follow
-    piloted = scenario.vehicles[0].reference is not None
+    piloted = any(v.reference is not None for v in scenario.vehicles)
     if piloted and real_time_factor == 0:
         raise ConfigError('--real-time-factor: a piloted run (reference: {kind: velocity}) '
                           'needs a pace a pilot can follow, e.g. 1')
-    from uw_dataset.core.live import suite_nodes
-    nodes, peers = suite_nodes(scenario)
-    _check_ros(nodes)
+    if namespace and not re.fullmatch(r'/?([A-Za-z_][A-Za-z0-9_]*/?)*', namespace):
+        raise ConfigError(f'--namespace {namespace}: expected a ROS namespace such as /auv')
+    nodes = suite_nodes(scenario, namespace)
+    _check_ros(tuple(n.executable for n in nodes))
     out = Path(out)
     layout = DatasetLayout(out)
     for path in (layout.bag, layout.euroc):
@@ -174,15 +202,16 @@ def run_live(scenario_path: Path, out: Path, *, real_time_factor: float = 0.0,
     env = dict(os.environ)
     env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     procs: dict[str, subprocess.Popen] = {}
+    run = _RunOptions(Path(scenario_path), out, real_time_factor, render_folder,
+                      ground_truth_tf, record_clock)
     start = time.monotonic()
     try:
         for node in nodes:
-            with open(logs / f'{node}.log', 'wb') as log:
-                procs[node] = subprocess.Popen(
-                    _command(node, Path(scenario_path), out, real_time_factor, render_folder,
-                             peers, ground_truth_tf),
-                    stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, env=env)
-        _supervise(procs, logs, timeout_s)
+            with open(logs / f'{node.label}.log', 'wb') as log:
+                procs[node.label] = subprocess.Popen(
+                    _command(node, run), stdout=log, stderr=subprocess.STDOUT,
+                    stdin=subprocess.DEVNULL, env=env)
+        _supervise(procs, logs, timeout_s, nodes[0].label)
     except BaseException:
         _stop(procs)
         raise

@@ -11,9 +11,10 @@
 * :func:`ground_truth_step`: the sim-step decimation of the live ground truth.
 * :class:`StreamCompleteness`: up to which sim step a recorder holds every stream.
 * :func:`parse_node_parameters`: validated node parameters.
+* :func:`suite_nodes`: the processes of a live run of every vehicle, each in its namespace.
 
-Shutdown without loss: the vehicle publishes the last step it published on
-``/uw_dataset/end``; every lockstep peer acknowledges that step once it has
+Shutdown without loss: the vehicle publishes the last step it published on its
+private ``~/end``; every lockstep peer acknowledges that step once it has
 handled it (the recorder: once every stream it records is complete up to it),
 and the vehicle ends only when all have, or fails naming those that did not.
 """
@@ -21,18 +22,22 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import re
 from typing import Any
 
-from uw_dataset.base.naming import GROUND_TRUTH_TF, GROUND_TRUTH_TF_CHOICES
+from uw_dataset.base.naming import GROUND_TRUTH_TF, GROUND_TRUTH_TF_CHOICES, mav_name
 from uw_dataset.base.timebase import common_decimation, decimation, divides, step_of_stamp
 from uw_dataset.config.scenario import Scenario
 from uw_dataset.errors import ConfigError
 
-__all__ = ['suite_nodes', 'Decimator', 'Pacer', 'LockstepGate', 'NodeParameters',
+__all__ = ['suite_nodes', 'SuiteNode', 'vehicle_namespace', 'join_name', 'VEHICLE_NODE',
+           'Decimator', 'Pacer', 'LockstepGate', 'NodeParameters',
            'parse_node_parameters',
-           'ground_truth_step', 'StreamCompleteness', 'DEFAULT_WINDOW_STEPS']
+           'ground_truth_step', 'StreamCompleteness', 'DEFAULT_WINDOW_STEPS',
+           'DEFAULT_STARTUP_TIMEOUT_S']
 
 DEFAULT_WINDOW_STEPS = 4000
+DEFAULT_STARTUP_TIMEOUT_S = 120.0
 
 
 class Decimator:
@@ -112,21 +117,75 @@ def ground_truth_step(scenario: Scenario, vehicle: int = 0) -> int:
     return common_decimation(sim_hz, [s.rate_hz for s in sensors.non_camera + sensors.cameras])
 
 
-def suite_nodes(scenario: Scenario) -> tuple[tuple[str, ...], tuple[str, ...]]:
-    """Return the nodes a run of vehicle 0 needs (vehicle last) and its lockstep peers.
+VEHICLE_NODE = 'vehicle_simulator'
 
-    The six of every run; ``dvl_simulator`` when the vehicle has a DVL or an altimeter,
-    ``sonar_simulator`` with a sonar, ``teleop_bridge`` when it is piloted.
+
+def join_name(namespace: str, name: str) -> str:
+    """Return ``name`` resolved in ``namespace`` (an absolute name stays as it is)."""
+    if name.startswith('/'):
+        return name
+    return f'{namespace.rstrip("/")}/{name}'
+
+
+def vehicle_namespace(scenario: Scenario, index: int, namespace: str = '') -> str:
+    """Return the namespace of vehicle ``index``'s nodes in a run under ``namespace``.
+
+    One vehicle: the run's namespace itself (``/`` by default: today's topic names).
+    Several: ``<namespace>/mav<id>``, so that every vehicle has the same relative names.
     """
-    sensors = scenario.vehicles[0].sensors
-    acoustic = ('dvl_simulator',) * bool(sensors.dvls or sensors.altimeters) \
-        + ('sonar_simulator',) * bool(sensors.sonars)
-    peers = ('imu_simulator', 'pressure_simulator', 'camera_publisher') + acoustic \
-        + ('recorder',)
-    piloted = ('teleop_bridge',) * (scenario.vehicles[0].reference is not None)
-    nodes = ('recorder', 'waypoint_publisher', 'imu_simulator', 'pressure_simulator',
-             'camera_publisher') + acoustic + piloted + ('vehicle_simulator',)
-    return nodes, peers
+    root = '/' + namespace.strip('/')
+    if len(scenario.vehicles) == 1:
+        return root
+    return join_name(root, mav_name(scenario.vehicles[index].id))
+
+
+@dataclasses.dataclass(frozen=True)
+class SuiteNode:
+    """One process of a live run: the node, its namespace and the parameters it gets."""
+
+    executable: str
+    namespace: str                          # absolute
+    parameters: tuple[tuple[str, Any], ...] = ()
+
+    @property
+    def fqn(self) -> str:
+        """The node's fully qualified name."""
+        return join_name(self.namespace, self.executable)
+
+    @property
+    def label(self) -> str:
+        """A file-name-safe name: ``mav1.imu_simulator`` (``imu_simulator`` at the root)."""
+        return self.fqn.strip('/').replace('/', '.')
+
+
+def suite_nodes(scenario: Scenario, namespace: str = '') -> list[SuiteNode]:
+    """Return the nodes of a live run of every vehicle (the recorder first, each vehicle last).
+
+    Per vehicle, in its namespace (:func:`vehicle_namespace`): the waypoints, IMU,
+    pressure and camera nodes; ``dvl_simulator`` when the vehicle has a DVL or an
+    altimeter, ``sonar_simulator`` with a sonar, ``teleop_bridge`` when it is piloted;
+    then ``vehicle_simulator``, whose lockstep peers (by fully qualified name) are its
+    sensor nodes and the one recorder, in ``namespace``, which records every vehicle.
+    The first vehicle alone publishes ``/clock``.
+    """
+    root = '/' + namespace.strip('/')
+    recorder = SuiteNode('recorder', root)
+    nodes = [recorder]
+    for index, spec in enumerate(scenario.vehicles):
+        ns = vehicle_namespace(scenario, index, namespace)
+        sensors = spec.sensors
+        acoustic = ('dvl_simulator',) * bool(sensors.dvls or sensors.altimeters) \
+            + ('sonar_simulator',) * bool(sensors.sonars)
+        peers = tuple(join_name(ns, n) for n in ('imu_simulator', 'pressure_simulator',
+                                                 'camera_publisher') + acoustic)
+        piloted = ('teleop_bridge',) * (spec.reference is not None)
+        for name in ('waypoint_publisher', 'imu_simulator', 'pressure_simulator',
+                     'camera_publisher') + acoustic + piloted:
+            nodes.append(SuiteNode(name, ns, (('vehicle', index),)))
+        nodes.append(SuiteNode(VEHICLE_NODE, ns, (
+            ('vehicle', index), ('lockstep_peers', ','.join(peers + (recorder.fqn,))),
+            ('publish_clock', index == 0))))
+    return nodes
 
 
 class StreamCompleteness:
@@ -193,6 +252,33 @@ class NodeParameters:
     out: str
     render_folder: str
     ground_truth_tf: str = GROUND_TRUTH_TF
+    vehicle_node: str = VEHICLE_NODE
+    publish_clock: bool = True
+    startup_timeout_s: float = DEFAULT_STARTUP_TIMEOUT_S
+    record_clock: bool = False
+
+
+def _number(values: dict[str, Any], name: str, default: float, meaning: str) -> float:
+    value = values.get(name, default)
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or value < 0 \
+            or not math.isfinite(value):
+        raise ConfigError(f'parameter {name}: expected a number >= 0 ({meaning}), got {value!r}')
+    return float(value)
+
+
+def _flag(values: dict[str, Any], name: str, default: bool) -> bool:
+    value = values.get(name, default)
+    if not isinstance(value, bool):
+        raise ConfigError(f'parameter {name}: expected true or false, got {value!r}')
+    return value
+
+
+def _node_name(values: dict[str, Any]) -> str:
+    name = values.get('vehicle_node', VEHICLE_NODE)
+    if not isinstance(name, str) or not re.fullmatch(r'(/?[A-Za-z_][A-Za-z0-9_]*)+', name):
+        raise ConfigError(f'parameter vehicle_node: expected a node name (relative or fully '
+                          f'qualified), got {name!r}')
+    return name
 
 
 def parse_node_parameters(values: dict[str, Any]) -> NodeParameters:
@@ -207,11 +293,7 @@ def parse_node_parameters(values: dict[str, Any]) -> NodeParameters:
     vehicle = values.get('vehicle', 0)
     if isinstance(vehicle, bool) or not isinstance(vehicle, int) or vehicle < 0:
         raise ConfigError(f'parameter vehicle: expected a vehicle index >= 0, got {vehicle!r}')
-    rtf = values.get('real_time_factor', 1.0)
-    if isinstance(rtf, bool) or not isinstance(rtf, (int, float)) or rtf < 0 \
-            or not math.isfinite(rtf):
-        raise ConfigError(f'parameter real_time_factor: expected a number >= 0 '
-                          f'(0 = as fast as possible), got {rtf!r}')
+    rtf = _number(values, 'real_time_factor', 1.0, '0 = as fast as possible')
     peers = values.get('lockstep_peers', [])
     if isinstance(peers, str):
         peers = [p for p in peers.split(',') if p]
@@ -228,4 +310,9 @@ def parse_node_parameters(values: dict[str, Any]) -> NodeParameters:
                           lockstep_peers=tuple(peers), lockstep_window=window,
                           out=str(values.get('out', '')),
                           render_folder=str(values.get('render_folder', '')),
-                          ground_truth_tf=gt_tf)
+                          ground_truth_tf=gt_tf, vehicle_node=_node_name(values),
+                          publish_clock=_flag(values, 'publish_clock', True),
+                          startup_timeout_s=_number(values, 'startup_timeout_s',
+                                                    DEFAULT_STARTUP_TIMEOUT_S,
+                                                    '0 = wait for ever'),
+                          record_clock=_flag(values, 'record_clock', False))

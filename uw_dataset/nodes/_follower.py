@@ -15,8 +15,8 @@ from uw_dataset.base.timebase import common_decimation, decimation
 from uw_dataset.core.live import Decimator
 from uw_dataset.base.rotations import quaternion_wxyz_matrix
 from uw_dataset.core.sensors import BodyKinematics
-from uw_dataset.nodes._common import (STATE_TOPIC, STATE_TYPE, LockstepPeer, UwNode,
-                                      stamp_ns_of)
+from uw_dataset.nodes._common import (STATE_TOPIC, STATE_TYPE, LockstepChannel, UwNode,
+                                      stamp_ns_of, start_lockstep)
 
 __all__ = ['StateFollower', 'common_rate_hz']
 
@@ -26,21 +26,29 @@ def common_rate_hz(sim_hz: int, rates_hz: list[float]) -> float:
     return sim_hz / common_decimation(sim_hz, rates_hz)
 
 
-class StateFollower(LockstepPeer, UwNode):
-    """Follow the vehicle state on /uw_dataset/state; call :meth:`on_states`.
+class StateFollower(UwNode):
+    """Follow the vehicle state on ``<vehicle_node>/state``; call :meth:`on_states`.
 
     Subclasses implement ``rate_hz()`` (called once the scenario is loaded) and
     ``on_states(stamps_ns, kinematics)`` for the samples their rate takes, a
     batch at a time (a BodyKinematics of N >= 1 samples, in stamp order).
     """
 
-    def __init__(self, name: str, overrides: dict | None = None) -> None:
-        super().__init__(name, overrides)
+    PARAMETERS: tuple[str, ...] = ('vehicle_node',)
+
+    def __init__(self, name: str, overrides: dict | None = None, **where) -> None:
+        super().__init__(name, overrides, **where)
         self.decimator = Decimator(self.scenario.rates.sim_hz, self.rate_hz())
         self._handled = -1          # last ground-truth step whose samples are published
-        self.init_lockstep()
-        self.create_subscription(self.factory.cls(STATE_TYPE), STATE_TOPIC, self._on_state,
-                                 self.sensor_qos)
+        vehicle = self.params.vehicle_node
+        self.lockstep = LockstepChannel(self, vehicle, self.handled_until)
+        start_lockstep(self, [self.lockstep])
+        self.create_subscription(self.factory.cls(STATE_TYPE), f'{vehicle}/{STATE_TOPIC}',
+                                 self._on_state, self.sensor_qos)
+
+    def on_end(self, vehicle: str, msg) -> None:
+        """Acknowledge the vehicle's final step once handled."""
+        self.lockstep.end(msg)
 
     def _on_state(self, msg) -> None:
         first = stamp_ns_of(msg.header.stamp)
@@ -52,7 +60,7 @@ class StateFollower(LockstepPeer, UwNode):
             points = [p for p, t in zip(msg.points, take) if t]
             self.on_states(stamps[take], self._kinematics(stamps[take], points))
         self._handled = max(self._handled, max(steps))
-        self.progress()
+        self.lockstep.progress()
 
     def handled_until(self) -> int:
         """Return the last ground-truth step whose samples are published."""

@@ -19,15 +19,15 @@ __all__ = ['CameraPublisher', 'main']
 class CameraPublisher(StateFollower):
     """Publish camera_info and the ground-truth optical-frame pose of every camera."""
 
-    def __init__(self, overrides: dict | None = None) -> None:
-        super().__init__('camera_publisher', overrides)
+    def __init__(self, overrides: dict | None = None, **where) -> None:
+        super().__init__('camera_publisher', overrides, **where)
         f = self.factory
         self._cams = [(cfg,
                        self.create_publisher(f.cls('sensor_msgs/msg/CameraInfo'),
-                                             f'{self.prefix}/{cfg.name}/camera_info',
+                                             f'{cfg.name}/camera_info',
                                              self.sensor_qos),
                        self.create_publisher(f.cls('geometry_msgs/msg/PoseStamped'),
-                                             f'{self.prefix}/{cfg.name}/pose', self.sensor_qos))
+                                             f'{cfg.name}/pose', self.sensor_qos))
                       for cfg in self.spec.sensors.cameras]
         self._models = {cfg.name: published_model(cfg) for cfg in self.spec.sensors.cameras}
 

@@ -59,11 +59,11 @@ class _Stream:
 class DvlSimulator(StateFollower):
     """Publish every DVL (Dvl + twist) and altimeter (Range) stream of the vehicle."""
 
-    PARAMETERS = ('out',)
+    PARAMETERS = ('vehicle_node', 'out')
 
-    def __init__(self, overrides: dict | None = None) -> None:
+    def __init__(self, overrides: dict | None = None, **where) -> None:
         require_packages(MARINE_PACKAGE)
-        super().__init__('dvl_simulator', overrides)
+        super().__init__('dvl_simulator', overrides, **where)
         self.cast = open_scene(self.params.out, 'dvl_simulator').distances
         self.field = current_field(self.scenario.environment)
         self._streams: list[_Stream] = []
@@ -80,7 +80,7 @@ class DvlSimulator(StateFollower):
              compute: Callable, table: Callable) -> None:
         for suffix, rng in (('', sensor_rng(self.scenario.seed, self.spec.id, cfg.name)),
                             ('_clean', None)):
-            topic = f'{self.prefix}/{cfg.name}{suffix}'
+            topic = f'{cfg.name}{suffix}'
             doc = {key: value for key, value, _ in fields(cfg, rng is not None)}
             pub = self.create_publisher(self.factory.cls(msgtype), topic, self.sensor_qos)
             self._streams.append(_Stream(cfg, rng, compute, table,

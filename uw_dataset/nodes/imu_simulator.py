@@ -23,10 +23,10 @@ __all__ = ['ImuSimulator', 'main']
 
 
 class ImuSimulator(StateFollower):
-    """Publish /<imu> and /<imu>_clean."""
+    """Publish <imu> and <imu>_clean (relative: in the vehicle's namespace)."""
 
-    def __init__(self, overrides: dict | None = None) -> None:
-        super().__init__('imu_simulator', overrides)
+    def __init__(self, overrides: dict | None = None, **where) -> None:
+        super().__init__('imu_simulator', overrides, **where)
         f = self.factory
         self._imus = []
         for cfg in self.spec.sensors.imus:
@@ -42,9 +42,9 @@ class ImuSimulator(StateFollower):
             self._imus.append((
                 cfg, ImuNoiseStream(cfg, rng),
                 self.create_publisher(f.cls('sensor_msgs/msg/Imu'),
-                                      f'{self.prefix}/{cfg.name}', self.sensor_qos), noisy,
+                                      cfg.name, self.sensor_qos), noisy,
                 self.create_publisher(f.cls('sensor_msgs/msg/Imu'),
-                                      f'{self.prefix}/{cfg.name}_clean', self.sensor_qos), clean))
+                                      f'{cfg.name}_clean', self.sensor_qos), clean))
         # (config, noise, publisher, message, clean publisher, clean message) per sensor
         self._mags: list[tuple[Any, ...]] = [
             (cfg, VectorNoiseStream(cfg.rate_hz, cfg.noise_density_t, cfg.random_walk_t,
@@ -59,7 +59,7 @@ class ImuSimulator(StateFollower):
         variance = cfg.noise_density_t ** 2 * cfg.rate_hz
         return tuple(x for suffix, var in (('', variance), ('_clean', 0.0))
                      for x in (self.create_publisher(f.cls('sensor_msgs/msg/MagneticField'),
-                                                     f'{self.prefix}/{cfg.name}{suffix}',
+                                                     f'{cfg.name}{suffix}',
                                                      self.sensor_qos),
                                rm.magnetic_field_msg(f, 0, frame, np.zeros(3), var)))
 

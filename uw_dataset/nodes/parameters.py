@@ -14,7 +14,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from uw_dataset.base.naming import GROUND_TRUTH_TF
-from uw_dataset.core.live import DEFAULT_WINDOW_STEPS
+from uw_dataset.core.live import DEFAULT_STARTUP_TIMEOUT_S, DEFAULT_WINDOW_STEPS, VEHICLE_NODE
 from uw_dataset.errors import ConfigError
 
 __all__ = ['ParameterSpec', 'PARAMETERS', 'COMMON', 'declare_parameters']
@@ -26,7 +26,7 @@ class ParameterSpec:
 
     name: str
     default: Any
-    kind: str                 # 'string', 'integer' (a range from minimum) or 'number'
+    kind: str                 # 'string', 'bool', 'integer' (a range from minimum) or 'number'
     description: str
     minimum: int = 0
 
@@ -49,13 +49,25 @@ PARAMETERS = {p.name: p for p in (
     ParameterSpec('ground_truth_tf', GROUND_TRUTH_TF, 'string', 'The frame the ground truth '
                   'moves on /tf (world -> it): base_link_gt (default, REP-105: an estimator '
                   'owns odom -> base_link), base_link, or none (no /tf).'),
+    ParameterSpec('vehicle_node', VEHICLE_NODE, 'string', 'The vehicle_simulator this node '
+                  'follows, by name: relative to this node\'s namespace (the recorder: to each '
+                  'vehicle\'s) or fully qualified. Its private topics ~/state, ~/ack, ~/end, '
+                  '~/velocity_reference and ~/pilot are the suite\'s own.'),
+    ParameterSpec('publish_clock', True, 'bool', 'Publish /clock (the ground-truth stamps). '
+                  'One publisher per graph: with several vehicles only the first does.'),
+    ParameterSpec('startup_timeout_s', DEFAULT_STARTUP_TIMEOUT_S, 'number', 'How long the '
+                  'vehicle waits for its lockstep peers to come up before it fails naming '
+                  'those missing (>= 0; 0 waits for ever).'),
+    ParameterSpec('record_clock', False, 'bool', 'Record /clock (from the first vehicle) in '
+                  'the bag, for players that replay it as it was published.'),
 )}
-COMMON = ('scenario', 'vehicle', 'lockstep_window')      # every node reads these
+COMMON = ('scenario', 'lockstep_window')      # every node reads these
 
 
 def _descriptor(spec: ParameterSpec) -> Any:
     from rcl_interfaces.msg import IntegerRange, ParameterDescriptor, ParameterType
     kinds = {'string': ParameterType.PARAMETER_STRING,
+             'bool': ParameterType.PARAMETER_BOOL,
              'integer': ParameterType.PARAMETER_INTEGER,
              'number': ParameterType.PARAMETER_NOT_SET}       # dynamic: int or double
     descriptor = ParameterDescriptor(name=spec.name, type=kinds[spec.kind],

@@ -15,12 +15,12 @@ __all__ = ['PressureSimulator', 'main']
 class PressureSimulator(StateFollower):
     """Publish /pressure (/pressure<k> for further sensors) and the _clean streams."""
 
-    def __init__(self, overrides: dict | None = None) -> None:
-        super().__init__('pressure_simulator', overrides)
+    def __init__(self, overrides: dict | None = None, **where) -> None:
+        super().__init__('pressure_simulator', overrides, **where)
         f = self.factory
         self._sensors = []
         for k, cfg in enumerate(self.spec.sensors.pressures):
-            topic = f'{self.prefix}/pressure{k if k else ""}'
+            topic = f'pressure{k if k else ""}'
             frame = self.frame(cfg.name)
             self._sensors.append((
                 cfg, sensor_rng(self.scenario.seed, self.spec.id, cfg.name),

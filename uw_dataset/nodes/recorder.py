@@ -2,22 +2,27 @@
 # Licensed under the Apache License, Version 2.0
 """``recorder``: everything the suite publishes -> ``<out>/bag`` (MCAP) + ``<out>/euroc``.
 
-Subscribes to every stream of the scenario's vehicle with reliable keep-all QoS
-(/tf_static transient_local) and writes the serialised messages unchanged.
-Without tf2_msgs (no PyPI wheel) it writes /tf_static from the scenario's
-mounts and one /tf per ground-truth pose itself, the same messages the vehicle
-would publish. When a camera_info arrives, the rendered image of the same stamp
-(``<render_folder>/mav<id>/<cam>/data/<stamp>.png``, the EuRoC layout of a render
-output, or ``<render_folder>/<cam>/<stamp>.png``) is added as ``/<cam>/image_raw``.
+One recorder per run, for every vehicle of the scenario: subscribes to each
+vehicle's streams (relative names: ``imu0`` for one vehicle, ``mav<id>/imu0`` for
+each of several, i.e. the vehicles' namespaces under the recorder's) with reliable
+keep-all QoS and writes the serialised messages unchanged, under the offline bag's
+topic names. Without tf2_msgs (no PyPI wheel), or with several vehicles, it
+writes /tf_static from the scenario's mounts (one message for all vehicles) and
+one /tf per ground-truth pose itself, the same messages the vehicles would
+publish. With ``record_clock`` it records /clock too. When a camera_info arrives,
+the rendered image of the same stamp (``<render_folder>/mav<id>/<cam>/data/<stamp>.png``,
+the EuRoC layout of a render output, or ``<render_folder>/<cam>/<stamp>.png``) is
+added as ``/<cam>/image_raw``.
 
-A lockstep peer of the vehicle: it acknowledges the step up to which every stream
-it records is complete, and when the vehicle announces the final step it waits
-for every stream to reach it, acknowledges, closes the bag (renamed into place
-only when complete), exports the EuRoC folder, and exits once the vehicle,
-which waits for that acknowledgement, has left.
+A lockstep peer of every vehicle: it acknowledges to each the step up to which
+every stream of that vehicle is complete, and when the vehicles announce their
+final steps it waits for every stream to reach them, acknowledges, closes the bag
+(renamed into place only when complete), exports the EuRoC folder, and exits once
+the vehicles, which wait for that acknowledgement, have left.
 """
 from __future__ import annotations
 
+import dataclasses
 import functools
 import struct
 import threading
@@ -25,16 +30,17 @@ from pathlib import Path
 from typing import Any
 
 from uw_dataset.core.live import StreamCompleteness, ground_truth_step
+from uw_dataset.base.naming import mav_name
 from uw_dataset.base.timebase import decimation, step_of_stamp
-from uw_dataset.errors import OutputError, UwDatasetError
+from uw_dataset.errors import ConfigError, OutputError, UwDatasetError
 from uw_dataset.io.bag import messages as rm
 from uw_dataset.io.bag.writer import LATCHED_QOS as BAG_LATCHED
 from uw_dataset.io.bag.writer import SENSOR_QOS as BAG_SENSOR
 from uw_dataset.io.bag.writer import BagWriter
 from uw_dataset.pipeline.convert import convert     # imported now: nothing heavy at shutdown
 from uw_dataset.pipeline.layout import DatasetLayout
-from uw_dataset.nodes._common import (LATCHED_QOS, RECORD_QOS, LockstepPeer, UwNode,
-                                      has_tf2_msgs, run_node, stamp_ns_of)
+from uw_dataset.nodes._common import (LATCHED_QOS, RECORD_QOS, LockstepChannel, UwNode,
+                                      has_tf2_msgs, run_node, stamp_ns_of, start_lockstep)
 
 __all__ = ['Recorder', 'main']
 
@@ -42,12 +48,12 @@ _TF = 'tf2_msgs/msg/TFMessage'
 
 
 def header_stamp_ns(data: bytes, msgtype: str) -> int | None:
-    """Stamp of a little-endian CDR message whose first field is a Header (or TFMessage).
+    """Stamp of a little-endian CDR message that starts with a Header (or a TFMessage, Clock).
 
     Reads sec/nanosec straight from the bytes (a full deserialisation in Python
     costs more than the rest of recording a message); None if it cannot.
     """
-    if len(data) < 16 or data[1] != 1:      # encapsulation CDR_LE
+    if len(data) < 12 or data[1] != 1:      # encapsulation CDR_LE; a Clock is 4 + 8 bytes
         return None
     offset = 4
     if msgtype == _TF:
@@ -67,13 +73,36 @@ def dvl_has_fix(data: bytes) -> bool:
     return data[16 + frame_len] != 0
 
 
-class Recorder(LockstepPeer, UwNode):
-    """Record the live streams into a rosbag2 MCAP bag and an EuRoC folder."""
+@dataclasses.dataclass
+class _Vehicle:
+    """What the recorder keeps of one vehicle: its streams, completeness and handshake."""
 
-    PARAMETERS = ('out', 'render_folder', 'ground_truth_tf')
+    index: int
+    spec: Any
+    prefix: str                     # '' (one vehicle) or 'mav<id>/': relative to the recorder
+    streams: list[tuple[str, str, int | None]]          # (relative topic, type, step)
+    complete: Any = None            # core.live.StreamCompleteness of its bag topics
+    channel: Any = None             # nodes._common.LockstepChannel to its vehicle
+    subscriptions: list = dataclasses.field(default_factory=list)
 
-    def __init__(self, overrides: dict | None = None) -> None:
-        super().__init__('recorder', overrides)
+
+def bag_topic(topic: str) -> str:
+    """Return the bag's name of a topic the recorder subscribes (relative to its namespace).
+
+    The bag names topics as the offline bag does (``/imu0``, ``/mav1/imu0``) wherever
+    the run is namespaced; ``/clock``, ``/tf`` and ``/tf_static`` are global already.
+    """
+    return topic if topic.startswith('/') else f'/{topic}'
+
+
+class Recorder(UwNode):
+    """Record the live streams of every vehicle into a rosbag2 MCAP bag and an EuRoC folder."""
+
+    PARAMETERS = ('out', 'render_folder', 'ground_truth_tf', 'vehicle_node', 'record_clock')
+    SERVES_VEHICLE = False
+
+    def __init__(self, overrides: dict | None = None, **where) -> None:
+        super().__init__('recorder', overrides, **where)
         if not self.params.out:
             raise UwDatasetError('parameter out: output folder is required')
         self.out = Path(self.params.out)
@@ -81,10 +110,21 @@ class Recorder(LockstepPeer, UwNode):
         for path in (self.layout.bag, self.layout.euroc):
             if path.exists():
                 raise OutputError(f'{path}: exists; refusing to overwrite')
-        self.live_tf = has_tf2_msgs()
+        several = len(self.scenario.vehicles) > 1
+        # with several vehicles the recorder writes /tf and /tf_static itself, as the
+        # offline bag has them (one /tf_static for all), whether tf2_msgs exists or not
+        self.live_tf = has_tf2_msgs() and not several
         self.bag_factory = rm.RosbagsFactory()
-        streams = self._streams()
-        self.types = {topic: msgtype for topic, msgtype, _ in streams}
+        self.sim_hz = self.scenario.rates.sim_hz
+        self.vehicles = [_Vehicle(i, spec, f'{mav_name(spec.id)}/' if several else '',
+                                  self._streams(i, spec, f'{mav_name(spec.id)}/' if several
+                                                else ''))
+                         for i, spec in enumerate(self.scenario.vehicles)]
+        self.types = {bag_topic(t): msgtype for v in self.vehicles for t, msgtype, _ in v.streams}
+        if not self.live_tf:
+            self.types['/tf_static'] = _TF
+            if self.params.ground_truth_tf != 'none':
+                self.types['/tf'] = _TF
         self.out.mkdir(parents=True, exist_ok=True)
         self.bag = BagWriter(self.layout.bag, self.bag_factory.typestore, compression='zstd',
                              metadata={'seed': str(self.scenario.seed), 'source': 'recorder'})
@@ -92,56 +132,73 @@ class Recorder(LockstepPeer, UwNode):
         self._closed = False
         self.finished = threading.Event()     # set once the bag and EuRoC folder are written
         try:
-            self._open_topics(streams)
+            self._open_topics()
         except BaseException as exc:
             self.bag.__exit__(type(exc), exc, None)     # no orphaned partial bag
             self._closed = True
             raise
-        # a DVL's twist topic has samples only where its Dvl message has a fix
-        self.twist_of = {t: f'{t}/twist' for t, msgtype, _ in streams
-                         if msgtype == 'marine_acoustic_msgs/msg/Dvl'}
-        self.complete = StreamCompleteness({t: step for t, _, step in streams
-                                            if (self.live_tf or t not in ('/tf', '/tf_static'))
-                                            and t not in self.twist_of.values()},
-                                           sparse=tuple(self.twist_of.values()))
-        self.sim_hz = self.scenario.rates.sim_hz
-        self.init_lockstep()
-        self.get_logger().info(f'recording {len(streams)} topics into {self.layout.bag}')
+        for v in self.vehicles:
+            self._start_tracking(v)
+        start_lockstep(self, [v.channel for v in self.vehicles])
+        self.get_logger().info(f'recording {len(self.types)} topics of '
+                               f'{len(self.vehicles)} vehicle(s) into {self.layout.bag}')
 
-    def _streams(self) -> list[tuple[str, str, int | None]]:
-        """(topic, type, sim steps between samples; None = latched once) of every stream."""
-        p, sim_hz = self.prefix, self.scenario.rates.sim_hz
-        sensors = self.spec.sensors
-        gt = ground_truth_step(self.scenario, self.params.vehicle)
-        streams = [(f'{p}/ground_truth/pose', 'geometry_msgs/msg/PoseStamped', gt),
-                   (f'{p}/ground_truth/odom', 'nav_msgs/msg/Odometry', gt),
-                   (f'{p}/ground_truth/accel', 'geometry_msgs/msg/AccelStamped', gt),
-                   ('/tf_static', _TF, None)]
-        if self.params.ground_truth_tf != 'none':
-            streams.insert(3, ('/tf', _TF, gt))
+    def _start_tracking(self, v: _Vehicle) -> None:
+        """Track a vehicle's completeness (a DVL's twist is sparse: a sample only with a fix)."""
+        twists = {f'{t}/twist' for t, msgtype, _ in v.streams
+                  if msgtype == 'marine_acoustic_msgs/msg/Dvl'}
+        v.complete = StreamCompleteness({bag_topic(t): step for t, _, step in v.streams
+                                         if t not in twists},
+                                        sparse=tuple(bag_topic(t) for t in sorted(twists)))
+        name = self.params.vehicle_node
+        if v.prefix and name.startswith('/'):
+            raise ConfigError(f'parameter vehicle_node: {name} is fully qualified; with several '
+                              f'vehicles it names the node relative to each one\'s namespace')
+        v.channel = LockstepChannel(
+            self, f'{v.prefix}{name}', v.complete.complete_until,
+            ready=functools.partial(self._publishers_up, v), on_final=self._on_final)
+
+    def _streams(self, index: int, spec: Any, p: str) -> list[tuple[str, str, int | None]]:
+        """(topic, type, sim steps between samples; None = latched once) of a vehicle's streams.
+
+        Topics relative to the recorder's namespace; the global /tf, /tf_static (where
+        tf2_msgs is live, one vehicle) and /clock (``record_clock``) go with vehicle 0.
+        """
+        sim_hz = self.sim_hz
+        sensors = spec.sensors
+        gt = ground_truth_step(self.scenario, index)
+        streams: list[tuple[str, str, int | None]] = [
+            (f'{p}ground_truth/pose', 'geometry_msgs/msg/PoseStamped', gt),
+            (f'{p}ground_truth/odom', 'nav_msgs/msg/Odometry', gt),
+            (f'{p}ground_truth/accel', 'geometry_msgs/msg/AccelStamped', gt)]
+        if index == 0 and self.live_tf:
+            if self.params.ground_truth_tf != 'none':
+                streams.append(('/tf', _TF, gt))
+            streams.append(('/tf_static', _TF, None))
+        if index == 0 and self.params.record_clock:
+            streams.append(('/clock', 'rosgraph_msgs/msg/Clock', gt))
         if sensors.imus:
             imu = decimation(sim_hz, sensors.imus[0].rate_hz)
             for cfg in sensors.imus:
-                streams += [(f'{p}/{cfg.name}', 'sensor_msgs/msg/Imu', imu),
-                            (f'{p}/{cfg.name}_clean', 'sensor_msgs/msg/Imu', imu)]
+                streams += [(f'{p}{cfg.name}', 'sensor_msgs/msg/Imu', imu),
+                            (f'{p}{cfg.name}_clean', 'sensor_msgs/msg/Imu', imu)]
         if sensors.pressures:
             step = decimation(sim_hz, sensors.pressures[0].rate_hz)
             for k, _ in enumerate(sensors.pressures):
-                base = f'{p}/pressure{k if k else ""}'
+                base = f'{p}pressure{k if k else ""}'
                 streams += [(base, 'sensor_msgs/msg/FluidPressure', step),
                             (f'{base}_clean', 'sensor_msgs/msg/FluidPressure', step)]
-        streams += self._navigation_streams()
-        self.cameras = {f'{p}/{c.name}/camera_info': c for c in sensors.cameras}
+        streams += self._navigation_streams(spec, p)
         if sensors.cameras:
             step = decimation(sim_hz, sensors.cameras[0].rate_hz)
             for cam in sensors.cameras:
-                streams += [(f'{p}/{cam.name}/camera_info', 'sensor_msgs/msg/CameraInfo', step),
-                            (f'{p}/{cam.name}/pose', 'geometry_msgs/msg/PoseStamped', step)]
+                streams += [(f'{p}{cam.name}/camera_info', 'sensor_msgs/msg/CameraInfo', step),
+                            (f'{p}{cam.name}/pose', 'geometry_msgs/msg/PoseStamped', step)]
         return streams
 
-    def _navigation_streams(self) -> list[tuple[str, str, int | None]]:
+    def _navigation_streams(self, spec: Any, p: str) -> list[tuple[str, str, int | None]]:
         """Magnetometer, DVL (+ twist, sparse), altimeter and sonar streams."""
-        sensors, sim_hz = self.spec.sensors, self.scenario.rates.sim_hz
+        sensors, sim_hz = spec.sensors, self.sim_hz
         streams: list[tuple[str, str, int | None]] = []
         for group, msgtype, clean in (
                 (sensors.magnetometers, 'sensor_msgs/msg/MagneticField', True),
@@ -151,29 +208,35 @@ class Recorder(LockstepPeer, UwNode):
             for cfg in group:
                 step = decimation(sim_hz, cfg.rate_hz)
                 for suffix in ('', '_clean') if clean else ('',):
-                    topic = f'{self.prefix}/{cfg.name}{suffix}'
+                    topic = f'{p}{cfg.name}{suffix}'
                     streams.append((topic, msgtype, step))
                     if msgtype.endswith('/Dvl'):
                         streams.append((f'{topic}/twist',
                                         'geometry_msgs/msg/TwistWithCovarianceStamped', step))
         return streams
 
-    def _open_topics(self, streams: list) -> None:
-        self._recorded_subs: list = []
-        for cam in self.spec.sensors.cameras:
-            self.bag.add_topic(f'{self.prefix}/{cam.name}/image_raw', 'sensor_msgs/msg/Image',
-                               BAG_SENSOR)
-        for topic, msgtype, _ in streams:
-            latched = topic == '/tf_static'
-            self.bag.add_topic(topic, msgtype, BAG_LATCHED if latched else BAG_SENSOR)
-            if topic in ('/tf', '/tf_static') and not self.live_tf:
-                continue
-            self._recorded_subs.append(self.create_subscription(
-                self.factory.cls(msgtype), topic, functools.partial(self._on_message, topic),
-                LATCHED_QOS if latched else RECORD_QOS, raw=True))
+    def _open_topics(self) -> None:
+        for v in self.vehicles:
+            for cam in v.spec.sensors.cameras:
+                self.bag.add_topic(bag_topic(f'{v.prefix}{cam.name}/image_raw'),
+                                   'sensor_msgs/msg/Image', BAG_SENSOR)
+            for topic, msgtype, _ in v.streams:
+                latched = topic == '/tf_static'
+                self.bag.add_topic(bag_topic(topic), msgtype,
+                                   BAG_LATCHED if latched else BAG_SENSOR)
+                v.subscriptions.append(self.create_subscription(
+                    self.factory.cls(msgtype), topic,
+                    functools.partial(self._on_message, v, bag_topic(topic)),
+                    LATCHED_QOS if latched else RECORD_QOS, raw=True))
         if not self.live_tf:
             f = self.bag_factory
-            self.bag.write('/tf_static', self.start_ns, rm.tf_msg(f, self.static_transforms(f)))
+            self.bag.add_topic('/tf_static', _TF, BAG_LATCHED)
+            if '/tf' in self.types:
+                self.bag.add_topic('/tf', _TF, BAG_SENSOR)
+            self.bag.write('/tf_static', self.start_ns, rm.tf_msg(f, [
+                t for v in self.vehicles for t in self.static_transforms(f, v.spec)]))
+        self.cameras = {bag_topic(f'{v.prefix}{c.name}/camera_info'): (v, c)
+                        for v in self.vehicles for c in v.spec.sensors.cameras}
 
     def _stamp(self, topic: str, data: bytes) -> int:
         stamp = header_stamp_ns(data, self.types[topic])
@@ -182,33 +245,31 @@ class Recorder(LockstepPeer, UwNode):
         msg: Any = self.bag_factory.typestore.deserialize_cdr(data, self.types[topic])
         if self.types[topic] == _TF:
             return stamp_ns_of(msg.transforms[0].header.stamp) if msg.transforms else 0
-        return stamp_ns_of(msg.header.stamp)
+        return stamp_ns_of(msg.clock if topic == '/clock' else msg.header.stamp)
 
-    def _on_message(self, topic: str, data: bytes) -> None:
+    def _on_message(self, v: _Vehicle, topic: str, data: bytes) -> None:
         if self._closed:
             return
         stamp = self._stamp(topic, data)
         self.bag.write_raw(topic, stamp, data)
-        if topic.endswith('/ground_truth/pose') and not self.live_tf and \
-                self.params.ground_truth_tf != 'none':
-            self._write_tf(data)
-        cam = self.cameras.get(topic)
-        if cam is not None and self.params.render_folder:
-            self._add_image(cam, stamp)
+        if topic.endswith('/ground_truth/pose') and '/tf' in self.types and not self.live_tf:
+            self._write_tf(v, data)
+        camera = self.cameras.get(topic)
+        if camera is not None and self.params.render_folder:
+            self._add_image(*camera, stamp)
         step = step_of_stamp(stamp - self.start_ns, self.sim_hz)
-        twist = self.twist_of.get(topic)
-        if twist is not None and dvl_has_fix(data):
-            self.complete.expect(twist, step)
-        self.complete.received(topic, step)
-        self.progress()
+        if self.types[topic] == 'marine_acoustic_msgs/msg/Dvl' and dvl_has_fix(data):
+            v.complete.expect(f'{topic}/twist', step)
+        v.complete.received(topic, step)
+        v.channel.progress()
 
-    def _write_tf(self, data: bytes) -> None:
+    def _write_tf(self, v: _Vehicle, data: bytes) -> None:
         """/tf world -> the ground-truth frame from a pose (what the vehicle would send)."""
         f = self.bag_factory
         pose: Any = f.typestore.deserialize_cdr(data, 'geometry_msgs/msg/PoseStamped')
         position = pose.pose.position
         transform = f.make('geometry_msgs/msg/TransformStamped', header=pose.header,
-                           child_frame_id=self.frame(self.params.ground_truth_tf),
+                           child_frame_id=self.frame(self.params.ground_truth_tf, v.spec),
                            transform=f.make('geometry_msgs/msg/Transform',
                                             translation=f.make('geometry_msgs/msg/Vector3',
                                                                x=position.x, y=position.y,
@@ -216,57 +277,71 @@ class Recorder(LockstepPeer, UwNode):
                                             rotation=pose.pose.orientation))
         self.bag.write('/tf', stamp_ns_of(pose.header.stamp), rm.tf_msg(f, [transform]))
 
-    def ready_to_start(self) -> bool:
-        """Let the vehicle start only once every recorded stream has its publisher.
+    def _publishers_up(self, v: _Vehicle) -> bool:
+        """Whether every stream of a vehicle has its publisher (its vehicle may then start).
 
         A sample published before the recorder is matched would be lost, and a
         stream missing its first sample holds the lockstep back for good.
         """
-        waiting = [s.topic_name for s in self._recorded_subs if not s.get_publisher_count()]
-        return not waiting
+        return all(s.get_publisher_count() for s in v.subscriptions)
 
-    def handled_until(self) -> int:
-        """Return the last sim step up to which every recorded stream is complete."""
-        return self.complete.complete_until()
+    def on_end(self, vehicle: str, msg) -> None:
+        """Acknowledge a vehicle's final step once its streams are complete up to it."""
+        for v in self.vehicles:
+            if v.channel.vehicle == vehicle:
+                v.channel.end(msg)
 
-    def on_final(self) -> None:
-        """Every stream reached the final step: finish the files (leave with the vehicle).
+    def _on_final(self) -> None:
+        """Once every vehicle's streams reached their final step: finish the files.
 
-        The recorder stays until the vehicle has left, so that its final
-        acknowledgement is delivered before its process ends.
+        The recorder stays until the vehicles have left, so that its final
+        acknowledgements are delivered before its process ends.
         """
-        self.close()
+        if all(v.channel.final_acked for v in self.vehicles):
+            self.close()
 
     def on_vehicle_gone(self) -> None:
-        """Leave with the vehicle; if it left before the end was complete, say what is missing."""
+        """Leave with the vehicles; if one left before its end was complete, name what misses."""
         if not self._closed:
-            final = self.final_step if self.final_step is not None else -1
-            missing = self.complete.missing(final) if final >= 0 else ['(no end announced)']
-            self.get_logger().error('the vehicle left before every stream was complete: '
+            missing: list[str] = []
+            for v in self.vehicles:
+                final = v.channel.final_step
+                missing += v.complete.missing(final) if final is not None else [
+                    f'{v.channel.vehicle} (no end announced)']
+            self.get_logger().error('a vehicle left before every stream was complete: '
                                     + ', '.join(missing))
             self.exit_code = 1
         super().on_vehicle_gone()
 
-    def _add_image(self, cam, stamp: int) -> None:
+    def _add_image(self, v: _Vehicle, cam: Any, stamp: int) -> None:
         import cv2
         root = Path(self.params.render_folder)
-        for path in (DatasetLayout(root).mav(self.spec.id) / cam.name / 'data' / f'{stamp}.png',
+        for path in (DatasetLayout(root).mav(v.spec.id) / cam.name / 'data' / f'{stamp}.png',
                      root / cam.name / f'{stamp}.png'):
             if path.exists():
                 bgr = cv2.imread(str(path), cv2.IMREAD_COLOR)
                 if bgr is None:
                     self.get_logger().warning(f'{path}: cannot read image')
                     return
-                msg = rm.image_msg(self.bag_factory, stamp, self.frame(f'{cam.name}_optical'),
+                msg = rm.image_msg(self.bag_factory, stamp,
+                                   self.frame(f'{cam.name}_optical', v.spec),
                                    cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB))
-                self.bag.write(f'{self.prefix}/{cam.name}/image_raw', stamp, msg)
+                self.bag.write(bag_topic(f'{v.prefix}{cam.name}/image_raw'), stamp, msg)
                 return
 
-    def close(self) -> None:
-        """Finish the bag and export the EuRoC folder (once; at the end or at shutdown)."""
+    def close(self, failed: BaseException | None = None) -> None:
+        """Finish the bag and export the EuRoC folder (once; at the end or at shutdown).
+
+        After a callback failed (``failed``) the partial bag is dropped, as the bag
+        writer drops any bag whose writing failed, and nothing is exported.
+        """
         if self._closed:
             return
         self._closed = True
+        if failed is not None:
+            self.bag.__exit__(type(failed), failed, None)
+            self.finished.set()
+            return
         try:
             self.bag.__exit__(None, None, None)
             convert(self.layout.bag, self.layout.euroc, to='euroc')

@@ -28,11 +28,11 @@ __all__ = ['SonarSimulator']
 class SonarSimulator(StateFollower):
     """Publish every sonar of the vehicle."""
 
-    PARAMETERS = ('out',)
+    PARAMETERS = ('vehicle_node', 'out')
 
-    def __init__(self, overrides: dict | None = None) -> None:
+    def __init__(self, overrides: dict | None = None, **where) -> None:
         require_packages(MARINE_PACKAGE)
-        super().__init__('sonar_simulator', overrides)
+        super().__init__('sonar_simulator', overrides, **where)
         self.scene = open_scene(self.params.out, 'sonar_simulator')
         self.normals = np.asarray(self.scene.mesh.face_normals)
         self._sonars: list[tuple[Any, ...]] = []
@@ -40,7 +40,7 @@ class SonarSimulator(StateFollower):
             doc = {key: value for key, value, _ in sonar_fields(cfg)}
             pub = self.create_publisher(
                 self.factory.cls('marine_acoustic_msgs/msg/ProjectedSonarImage'),
-                f'{self.prefix}/{cfg.name}', self.sensor_qos)
+                cfg.name, self.sensor_qos)
             self._sonars.append((cfg, doc, sonar_geometry(self.factory, doc), sonar_rays(cfg),
                                  self.scene.face_strength(dict(cfg.reflectivity)), pub))
 

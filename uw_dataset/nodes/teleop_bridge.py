@@ -2,7 +2,8 @@
 # Licensed under the Apache License, Version 2.0
 """``teleop_bridge``: pilot the simulated vehicle with /cmd_vel and record the run.
 
-For a scenario with ``reference: {kind: velocity}``. Subscribes /cmd_vel
+For a scenario with ``reference: {kind: velocity}``. Subscribes ``cmd_vel`` (relative:
+``/cmd_vel`` for one vehicle, ``/mav<id>/cmd_vel`` for each of several)
 (geometry_msgs/msg/Twist, as teleop_twist_keyboard and teleop_twist_joy publish it:
 linear x, y, z = surge, sway, heave in m/s, angular x, y, z = roll, pitch, yaw rate
 in rad/s, body frame) and forwards each command to the running ``vehicle_simulator``.
@@ -33,12 +34,12 @@ __all__ = ['TeleopBridge', 'main']
 
 
 class TeleopBridge(UwNode):
-    """Forward /cmd_vel to the vehicle; record the applied setpoints as pilot.csv."""
+    """Forward ``cmd_vel`` to the vehicle; record the applied setpoints as pilot.csv."""
 
-    PARAMETERS = ('out',)
+    PARAMETERS = ('vehicle_node', 'out')
 
-    def __init__(self, overrides: dict | None = None) -> None:
-        super().__init__('teleop_bridge', overrides)
+    def __init__(self, overrides: dict | None = None, **where) -> None:
+        super().__init__('teleop_bridge', overrides, **where)
         if self.spec.reference is None:
             raise UwDatasetError('teleop_bridge: the scenario follows waypoints; give the '
                                  'vehicle reference: {kind: velocity} to pilot it')
@@ -52,14 +53,15 @@ class TeleopBridge(UwNode):
         self._stream.write(PILOT_HEADER + '\n')
         self._stream.flush()
         self.rows = 0
+        vehicle = self.params.vehicle_node
         self.forward = self.create_publisher(f.cls('geometry_msgs/msg/Twist'),
-                                             f'{self.prefix}{SETPOINT_TOPIC}', RECORD_QOS)
-        self.create_subscription(f.cls('geometry_msgs/msg/Twist'), '/cmd_vel',
-                                 self.forward.publish, 10)
+                                             f'{vehicle}/{SETPOINT_TOPIC}', RECORD_QOS)
+        cmd_vel = self.create_subscription(f.cls('geometry_msgs/msg/Twist'), 'cmd_vel',
+                                           self.forward.publish, 10)
         self.create_subscription(f.cls('geometry_msgs/msg/TwistStamped'),
-                                 f'{self.prefix}{PILOT_TOPIC}', self._record, RECORD_QOS)
-        self.get_logger().info(f'piloting vehicle {self.spec.id} from /cmd_vel; recording '
-                               f'{self.path}')
+                                 f'{vehicle}/{PILOT_TOPIC}', self._record, RECORD_QOS)
+        self.get_logger().info(f'piloting vehicle {self.spec.id} from {cmd_vel.topic_name}; '
+                               f'recording {self.path}')
         self.exit_when_vehicle_gone()
 
     def _record(self, msg) -> None:
@@ -72,8 +74,12 @@ class TeleopBridge(UwNode):
         self._stream.flush()
         self.rows += 1
 
-    def close(self) -> None:
-        """Close pilot.csv and write the replay scenario pilot.yaml beside it."""
+    def close(self, failed: BaseException | None = None) -> None:
+        """Close pilot.csv and write the replay scenario pilot.yaml beside it.
+
+        Its rows are flushed as they come: after a failure (``failed``) the file
+        holds every setpoint applied until then, and replays that far.
+        """
         if self._stream is None:
             return
         self._stream.close()
@@ -84,7 +90,7 @@ class TeleopBridge(UwNode):
                                     sha256=hashlib.sha256(self.path.read_bytes()).hexdigest())
         vehicles[self.params.vehicle] = dataclasses.replace(
             vehicles[self.params.vehicle], reference=reference)
-        replay = self.layout.pilot_scenario
+        replay = self.layout.pilot_scenario(self.spec.id, self.params.vehicle)
         atomic_write_text(replay, dump_scenario_yaml(
             dataclasses.replace(scenario, vehicles=tuple(vehicles))))
         self.get_logger().info(f'recorded {self.rows} setpoints; replay offline with: '

@@ -4,18 +4,21 @@
 
 Steps at sim rate and publishes, at the ground-truth rate (core.live.
 ground_truth_step: imu0's rate with the usual rates, the offline ground truth's),
-/clock, /ground_truth/pose, /ground_truth/odom (twist in base_link),
-/ground_truth/accel (AccelStamped in base_link: linear acceleration without
-gravity, angular acceleration), /tf (world -> base_link) and /tf_static (the
-sensor mounts) -- the last two only where tf2_msgs is installed (it has no PyPI
-wheel; the recorder then writes them into the bag itself).
-``real_time_factor`` paces it (0 = as fast as possible); with ``lockstep_peers``
-it never runs more than ``lockstep_window`` steps ahead of the slowest peer's
-acknowledgement on /uw_dataset/ack, so no sample is lost however fast it runs.
-The sensor nodes follow /uw_dataset/state instead: the same samples in batches
-(one message per simulated chunk), which spares them a callback per sample.
-When the sequence ends it publishes the last step on /uw_dataset/end and exits
-once every peer has acknowledged it (exit 1 naming the peers that did not within
+``ground_truth/pose``, ``ground_truth/odom`` (twist in base_link),
+``ground_truth/accel`` (AccelStamped in base_link: linear acceleration without
+gravity, angular acceleration) -- relative names, placed by the namespace --
+``/clock`` (``publish_clock``: one vehicle per graph), ``/tf`` (world -> the
+ground-truth frame) and ``/tf_static`` (the sensor mounts) -- the last two only
+where tf2_msgs is installed (it has no PyPI wheel; the recorder then writes them
+into the bag itself). ``real_time_factor`` paces it (0 = as fast as possible);
+with ``lockstep_peers`` (node names, fully qualified or relative to this node's
+namespace) it never runs more than ``lockstep_window`` steps ahead of the slowest
+peer's acknowledgement on ``~/ack``, so no sample is lost however fast it runs;
+it fails naming the peers not up after ``startup_timeout_s``. The sensor nodes
+follow ``~/state`` instead: the same samples in batches (one message per
+simulated chunk), which spares them a callback per sample. When the sequence
+ends it publishes the last step on ``~/end`` and exits once every peer has
+acknowledged it (exit 1 naming the peers that did not within
 ``final_ack_timeout_s``).
 """
 from __future__ import annotations
@@ -26,7 +29,7 @@ from typing import Any
 import numpy as np
 import rclpy
 
-from uw_dataset.core.live import LockstepGate, Pacer, ground_truth_step
+from uw_dataset.core.live import LockstepGate, Pacer, ground_truth_step, join_name
 from uw_dataset.base.rotations import body_rates, euler_xyz_matrix, matrix_quaternion_wxyz
 from uw_dataset.core.simulate import make_stepper
 from uw_dataset.base.timebase import stamp_ns, stamps_ns, step_of_stamp
@@ -46,10 +49,11 @@ _SETTLE_S = 0.5
 class VehicleSimulator(UwNode):
     """Step the vehicle and publish its exact state."""
 
-    PARAMETERS = ('real_time_factor', 'lockstep_peers', 'ground_truth_tf')
+    PARAMETERS = ('real_time_factor', 'lockstep_peers', 'ground_truth_tf', 'publish_clock',
+                  'startup_timeout_s')
 
-    def __init__(self, overrides: dict | None = None) -> None:
-        super().__init__('vehicle_simulator', overrides)
+    def __init__(self, overrides: dict | None = None, **where) -> None:
+        super().__init__('vehicle_simulator', overrides, **where)
         f = self.factory
         self.velocity = self.spec.reference is not None
         self.stepper = make_stepper(self.scenario, self.params.vehicle, live=self.velocity)
@@ -62,25 +66,28 @@ class VehicleSimulator(UwNode):
             # velocity reference: setpoints from the teleop bridge, each applied from the
             # next sim step and announced (with that step's stamp) on the pilot topic
             self.create_subscription(f.cls('geometry_msgs/msg/Twist'),
-                                     f'{self.prefix}{SETPOINT_TOPIC}', self._on_setpoint,
-                                     RECORD_QOS)
+                                     f'~/{SETPOINT_TOPIC}', self._on_setpoint, RECORD_QOS)
             self.pub_pilot = self.create_publisher(f.cls('geometry_msgs/msg/TwistStamped'),
-                                                   f'{self.prefix}{PILOT_TOPIC}', RECORD_QOS)
+                                                   f'~/{PILOT_TOPIC}', RECORD_QOS)
         self.pacer = Pacer(self.scenario.rates.sim_hz, self.params.real_time_factor)
-        self.gate = LockstepGate(list(self.params.lockstep_peers), self.params.lockstep_window)
-        p = self.prefix
+        # peers by fully qualified name: a relative name is in this node's namespace
+        self.peers = [join_name(self.get_namespace(), p) for p in self.params.lockstep_peers]
+        self.gate = LockstepGate(self.peers, self.params.lockstep_window)
+        self._strangers: set[str] = set()
         self.pub_clock = self.create_publisher(f.cls('rosgraph_msgs/msg/Clock'), '/clock',
-                                               self.sensor_qos)
+                                               self.sensor_qos) \
+            if self.params.publish_clock else None
         self.pub_pose = self.create_publisher(f.cls('geometry_msgs/msg/PoseStamped'),
-                                              f'{p}/ground_truth/pose', self.sensor_qos)
+                                              'ground_truth/pose', self.sensor_qos)
         self.pub_odom = self.create_publisher(f.cls('nav_msgs/msg/Odometry'),
-                                              f'{p}/ground_truth/odom', self.sensor_qos)
+                                              'ground_truth/odom', self.sensor_qos)
         self.pub_accel = self.create_publisher(f.cls('geometry_msgs/msg/AccelStamped'),
-                                               f'{p}/ground_truth/accel', self.sensor_qos)
-        self.pub_end = self.create_publisher(f.cls('std_msgs/msg/Header'), END_TOPIC,
+                                               'ground_truth/accel', self.sensor_qos)
+        self.pub_end = self.create_publisher(f.cls('std_msgs/msg/Header'), f'~/{END_TOPIC}',
                                              LATCHED_QOS)
-        self.pub_state = self.create_publisher(f.cls(STATE_TYPE), STATE_TOPIC, self.sensor_qos)
-        self.create_subscription(f.cls('std_msgs/msg/Header'), ACK_TOPIC, self._on_ack,
+        self.pub_state = self.create_publisher(f.cls(STATE_TYPE), f'~/{STATE_TOPIC}',
+                                               self.sensor_qos)
+        self.create_subscription(f.cls('std_msgs/msg/Header'), f'~/{ACK_TOPIC}', self._on_ack,
                                  self.sensor_qos)
         self.gt_step = ground_truth_step(self.scenario, self.params.vehicle)
         self.final_step: int | None = None
@@ -103,6 +110,7 @@ class VehicleSimulator(UwNode):
         self.start: float | None = None      # wall clock of step 0, once the peers are up
         self.lateness_s: list[float] = []    # paced runs: wall time behind schedule
         self._ready_since: float | None = None
+        self._created = time.monotonic()
         self.timer = self.create_timer(0.005, self._tick)
 
     def _on_setpoint(self, msg) -> None:
@@ -125,23 +133,53 @@ class VehicleSimulator(UwNode):
 
     def _on_ack(self, msg) -> None:
         step = step_of_stamp(stamp_ns_of(msg.stamp), self.scenario.rates.sim_hz)
+        if msg.frame_id not in self.gate.acked and msg.frame_id not in self._strangers:
+            self._strangers.add(msg.frame_id)
+            self.get_logger().warning(
+                f'{msg.frame_id} acknowledges steps but is not a lockstep peer (lockstep_peers: '
+                f'{", ".join(self.peers) or "none"}); the vehicle does not wait for it')
         self.gate.ack(msg.frame_id, step)
 
+    def _not_listening(self) -> list[str]:
+        """Return the lockstep peers not up yet: silent, or not matched on the state or odom.
+
+        A peer is up once it has announced itself on ``~/ack`` and its subscription
+        to ``~/state`` (sensor nodes) or ``ground_truth/odom`` (the recorder) is
+        matched; peers are told apart by fully qualified name, so a renamed or
+        namespaced peer counts as itself.
+        """
+        listening: set[str] = set()
+        for pub in (self.pub_state, self.pub_odom):
+            on_topic = {join_name(i.node_namespace, i.node_name)
+                        for i in self.get_subscriptions_info_by_topic(pub.topic_name)}
+            on_topic &= set(self.peers)
+            if pub.get_subscription_count() >= len(on_topic):    # all of them matched
+                listening |= on_topic
+        return [p for p in self.peers if p not in self.gate.ready or p not in listening]
+
+    def _wait_for_peers(self) -> bool:
+        """Whether the peers are up and settled; fail past ``startup_timeout_s``."""
+        now = time.monotonic()
+        missing = self._not_listening()
+        if missing:
+            self._ready_since = None
+            timeout = self.params.startup_timeout_s
+            if timeout and now - self._created > timeout:
+                self.get_logger().error(
+                    f'lockstep peers not up within startup_timeout_s {timeout:g} s: '
+                    f'{", ".join(missing)}')
+                self.exit_code = 1
+                self.timer.cancel()
+                rclpy.try_shutdown()
+            return False
+        self._ready_since = self._ready_since or now
+        return now - self._ready_since >= _SETTLE_S   # the peers' own streams settle
+
     def _tick(self) -> None:
-        peers = len(self.params.lockstep_peers)
         if self.start is None:
-            followers = peers - ('recorder' in self.params.lockstep_peers)
-            recorder = peers - followers
-            if self.gate.allowed_until() < 0 or \
-                    self.pub_state.get_subscription_count() < followers or \
-                    self.pub_odom.get_subscription_count() < recorder:
-                self._ready_since = None
-                return                      # wait until every lockstep peer listens
-            now = time.monotonic()
-            self._ready_since = self._ready_since or now
-            if now - self._ready_since < _SETTLE_S:
-                return                      # discovery of the peers' own streams settles
-            self.start = now
+            if not self._wait_for_peers():
+                return
+            self.start = time.monotonic()
         due = self.pacer.due(time.monotonic() - self.start,
                              min(self.gate.allowed_until(), self.stepper.n_max))
         while self.stepper.k <= due and not self.stepper.done:
@@ -159,7 +197,7 @@ class VehicleSimulator(UwNode):
             last = self.stepper.k - 1
             self.final_step = last - last % self.gt_step
             self.pub_end.publish(rm.header(self.factory, self._stamp(self.final_step),
-                                           self.get_name()))
+                                           self.get_fully_qualified_name()))
             self._end_wall = time.monotonic()
             ran_s = self._end_wall - (self.start or self._end_wall)
             sim_s = last / self.scenario.rates.sim_hz
@@ -202,14 +240,15 @@ class VehicleSimulator(UwNode):
         v_body = np.einsum('nji,nj->ni', rot, rows[:, 6:9])
         a_body = np.einsum('nji,nj->ni', rot, rows[:, 12:15])
         m = self.messages
-        clock = self.pub_clock.get_subscription_count() > 0     # nobody listening: skip
+        clock = self.pub_clock is not None and \
+            self.pub_clock.get_subscription_count() > 0      # nobody listening: skip
         if stamps.size:
             self.pub_state.publish(m.state(stamps, quats, rows[:, 0:3], v_body, omega, a_body,
                                            domega))
         for i, stamp in enumerate(self.out_stamps(stamps)):     # what ROS sees
             m.fill(stamp, quats[i], rows[i, 0:3], v_body[i], omega[i], a_body[i],
                    domega[i])
-            if clock:
+            if clock and self.pub_clock is not None:
                 self.pub_clock.publish(m.clock)
             self.pub_pose.publish(m.pose)
             self.pub_odom.publish(m.odom)

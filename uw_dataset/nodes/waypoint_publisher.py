@@ -1,6 +1,6 @@
 # Copyright 2026 uw_dataset developers
 # Licensed under the Apache License, Version 2.0
-"""``waypoint_publisher``: the scenario's waypoints as nav_msgs/Path on /waypoints (latched).
+"""``waypoint_publisher``: the scenario's waypoints as nav_msgs/Path on ``waypoints`` (latched).
 
 Orientations are quaternions of the Euler waypoints; the vehicle simulator reads
 the total (unwrapped) angles from the same scenario file, which a Path cannot carry.
@@ -17,13 +17,15 @@ __all__ = ['WaypointPublisher', 'main']
 
 
 class WaypointPublisher(UwNode):
-    """Publish /waypoints once, transient_local."""
+    """Publish ``waypoints`` once, transient_local."""
 
-    def __init__(self, overrides: dict | None = None) -> None:
-        super().__init__('waypoint_publisher', overrides)
+    PARAMETERS = ('vehicle_node',)
+
+    def __init__(self, overrides: dict | None = None, **where) -> None:
+        super().__init__('waypoint_publisher', overrides, **where)
         f = self.factory
         self.publisher = self.create_publisher(f.cls('nav_msgs/msg/Path'),
-                                               f'{self.prefix}/waypoints', LATCHED_QOS)
+                                               'waypoints', LATCHED_QOS)
         poses = [rm.pose_stamped_msg(f, 0, 'world', euler_xyz_matrix(np.array(w.pose[3:])),
                                      np.array(w.pose[:3]))
                  for w in self.spec.waypoints.poses]

@@ -19,13 +19,14 @@ direction; an unknown topic is an error.
 from __future__ import annotations
 
 import logging
+import re
 import shutil
 from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
 
-from uw_dataset.base.naming import GROUND_TRUTH_TF
+from uw_dataset.base.naming import GROUND_TRUTH_TF, mav_name
 from uw_dataset.base.rotations import matrix_quaternion_wxyz, quaternion_wxyz_matrix
 from uw_dataset.errors import ConfigError, DatasetError, OutputError
 from uw_dataset.io.bag.export import build_bag, check_topics
@@ -237,43 +238,86 @@ def _write_sonars(reader: Any, conns: list, mav: Path, mounts: dict, body_frame:
         written[name] = len(stamps)
 
 
+_VEHICLE_TOPIC = re.compile(r'^/(mav[0-9A-Za-z]+)(/.+)$')
+
+
+def _vehicle_groups(conns: list, rename: dict[str, str]) -> dict[str, tuple[list, dict]]:
+    """Return the connections per vehicle folder, with the names their folders come from.
+
+    A bag of several vehicles names their topics ``/mav<id>/...`` (as ours do): each
+    goes to ``mav<id>/`` under its name without the prefix; otherwise every topic is
+    vehicle 0's. Global topics (``/tf_static``, ``/tf``, ``/clock``) belong to none.
+    """
+    prefixed = {c.topic: _VEHICLE_TOPIC.match(c.topic) for c in conns}
+    if not any(prefixed.values()):
+        return {mav_name('0'): (list(conns), dict(rename))}
+    groups: dict[str, tuple[list, dict]] = {}
+    for conn in conns:
+        match = prefixed[conn.topic]
+        if match is None:
+            continue
+        members, names = groups.setdefault(match.group(1), ([], {}))
+        members.append(conn)
+        names[conn.topic] = rename.get(conn.topic, match.group(2))
+    return groups
+
+
 def bag_to_euroc(src: Path, dst: Path, *, select: list[str] | None = None,
                  rename: dict[str, str] | None = None) -> dict[str, int]:
-    """Write a rosbag2 bag as an EuRoC folder ``dst/mav0``; returns rows per folder.
+    """Write a rosbag2 bag as an EuRoC folder ``dst/mav0`` (``mav<id>`` each of several).
 
+    Returns rows per folder (``mav<id>/<folder>`` with several vehicles).
     Images: ``/camK/image_raw`` -> ``camK/``, ``/camK/<kind>`` -> ``camK_<kind>/``
     (8/16-bit PNGs); 32FC1 depth -> KITTI uint16 PNG (256 per metre, 0 = invalid)
     in ``camK_depth/`` and the exact float32 metres as EXR in ``camK_depth_exr/``.
     """
     from rosbags.highlevel import AnyReader
 
-    rename = rename or {}
-    mav = DatasetLayout(dst).mav('0')
     written: dict[str, int] = {}
     with AnyReader([Path(src)]) as reader:
         topics = {c.topic: c for c in reader.connections}
-        check_topics(set(topics), select, rename, 'the bag')
+        check_topics(set(topics), select, rename or {}, 'the bag')
         keep = [c for c in reader.connections if not select or c.topic in select]
         mounts = _tf_mounts(reader, [c for c in reader.connections if c.topic == '/tf_static'])
-        samples = {IMU.msgtype, *(s.msgtype for s in STREAMS)}
-        cache = RawMessages(reader, [c for c in keep if c.msgtype in samples or c.topic in
-                                     ('/ground_truth/pose', '/ground_truth/odom')])
-        body_frame = write_streams(reader, [c for c in keep if c.msgtype == IMU.msgtype], IMU,
-                                   mav, mounts, None, rename, written, cache)
-        if '/ground_truth/pose' in {c.topic for c in keep}:
-            _write_ground_truth(reader, topics, mav, mounts.get(body_frame or '', np.eye(4)),
-                                written, cache)
-        for stream in STREAMS:
-            write_streams(reader, [c for c in keep if c.msgtype == stream.msgtype], stream,
-                          mav, mounts, body_frame, rename, written, cache)
-        _write_sonars(reader, [c for c in keep if c.msgtype == _SONAR_TYPE], mav, mounts,
-                      body_frame, rename, written)
-        infos = {c.topic.rsplit('/', 1)[0]: c for c in reader.connections
-                 if c.msgtype == 'sensor_msgs/msg/CameraInfo'}
-        images = [c for c in keep if c.msgtype == 'sensor_msgs/msg/Image' and c.msgcount]
-        write_cameras(reader, images, infos, mav, mounts, body_frame, rename, written)
+        groups = _vehicle_groups(reader.connections, rename or {})
+        for mav, (conns, names) in sorted(groups.items()):
+            rows = _vehicle_to_euroc(reader, conns, [c for c in conns if c in keep],
+                                     DatasetLayout(dst).root / mav, mounts, names)
+            written.update({(f'{mav}/{k}' if len(groups) > 1 else k): n
+                            for k, n in rows.items()})
     if not written:
         raise DatasetError(f'{src}: no topic that maps to an EuRoC folder')
+    return written
+
+
+def _vehicle_to_euroc(reader: Any, conns: list, keep: list, mav: Path, mounts: dict,
+                      names: dict[str, str]) -> dict[str, int]:
+    """Write one vehicle's topics (``conns``; ``keep``: those selected) into ``mav``.
+
+    ``names``: the name each topic's folder comes from (the topic, or its rename).
+    """
+    written: dict[str, int] = {}
+    by_name = {names.get(c.topic, c.topic): c for c in conns}
+    gt_pose, gt_odom = '/ground_truth/pose', '/ground_truth/odom'
+    samples = {IMU.msgtype, *(s.msgtype for s in STREAMS)}
+    cache = RawMessages(reader, [c for c in keep if c.msgtype in samples or
+                                 names.get(c.topic, c.topic) in (gt_pose, gt_odom)])
+    body_frame = write_streams(reader, [c for c in keep if c.msgtype == IMU.msgtype], IMU,
+                               mav, mounts, None, names, written, cache)
+    if gt_pose in {names.get(c.topic, c.topic) for c in keep}:
+        _write_ground_truth(reader, {k: by_name[k] for k in (gt_pose, gt_odom) if k in by_name},
+                            mav, mounts.get(body_frame or '', np.eye(4)), written, cache)
+    for stream in STREAMS:
+        write_streams(reader, [c for c in keep if c.msgtype == stream.msgtype], stream,
+                      mav, mounts, body_frame, names, written, cache)
+    _write_sonars(reader, [c for c in keep if c.msgtype == _SONAR_TYPE], mav, mounts,
+                  body_frame, names, written)
+    infos = {c.topic.rsplit('/', 1)[0]: c for c in conns
+             if c.msgtype == 'sensor_msgs/msg/CameraInfo'}
+    names = {**{space: names.get(c.topic, c.topic).rsplit('/', 1)[0]      # a camera's folder
+                for space, c in infos.items()}, **names}
+    images = [c for c in keep if c.msgtype == 'sensor_msgs/msg/Image' and c.msgcount]
+    write_cameras(reader, images, infos, mav, mounts, body_frame, names, written)
     return written
 
 

@@ -82,10 +82,9 @@ class DatasetLayout:
         """Return the piloted setpoints the teleop bridge records for a vehicle."""
         return self.root / ('pilot.csv' if index == 0 else f'pilot_veh{vehicle_id}.csv')
 
-    @property
-    def pilot_scenario(self) -> Path:
-        """The scenario that replays a piloted run offline (reference.file = the pilot)."""
-        return self.root / 'pilot.yaml'
+    def pilot_scenario(self, vehicle_id: str = '0', index: int = 0) -> Path:
+        """Return the scenario replaying a vehicle's piloted run offline (its pilot file)."""
+        return self.root / ('pilot.yaml' if index == 0 else f'pilot_veh{vehicle_id}.yaml')
 
     def mav(self, vehicle_id: str) -> Path:
         """Return the vehicle's EuRoC folder."""
