@@ -108,6 +108,37 @@ class Trajectory:
 
 
 @njit(cache=True)
+def _step_axes(z, mode, ref, phi_free, gam_free, phi_sat, k_pos, k_vel, p_ref, lam, v1_max,
+               znew):
+    """Advance every axis's state z[i] one step towards ``ref`` (free or saturated v1)."""
+    for i in range(6):
+        if mode[i] == 0:
+            for r in range(4):
+                acc = gam_free[i, r] * ref[i]
+                for c in range(4):
+                    acc += phi_free[i, r, c] * z[i, c]
+                znew[r] = acc
+            if znew[2] > v1_max[i]:
+                znew[2] = v1_max[i]
+                mode[i] = 1
+            elif znew[2] < -v1_max[i]:
+                znew[2] = -v1_max[i]
+                mode[i] = -1
+        else:
+            for r in range(4):
+                acc = 0.0
+                for c in range(4):
+                    acc += phi_sat[i, r, c] * z[i, c]
+                znew[r] = acc
+            v0 = p_ref[i] * ref[i] - k_pos[i] * znew[0] - k_vel[i] * znew[1]
+            v1_rate = lam[i] * znew[2] + v0
+            if (mode[i] == 1 and v1_rate < 0.0) or (mode[i] == -1 and v1_rate > 0.0):
+                mode[i] = 0
+        for r in range(4):
+            z[i, r] = znew[r]
+
+
+@njit(cache=True)
 def _run_chunk(k_first, k_limit, z, mode, hstate, sstate, waypoints, thresholds, soft,
                degree, use_distance, end_at_last, hold_steps, use_ref, ref_pose, phi_free,
                gam_free, phi_sat, k_pos, k_vel, p_ref, lam, v1_max, damping, gain, out, k_base,
@@ -147,31 +178,8 @@ def _run_chunk(k_first, k_limit, z, mode, hstate, sstate, waypoints, thresholds,
         else:
             for i in range(6):
                 ref[i] = waypoints[active, i]
-        for i in range(6):
-            if mode[i] == 0:
-                for r in range(4):
-                    acc = gam_free[i, r] * ref[i]
-                    for c in range(4):
-                        acc += phi_free[i, r, c] * z[i, c]
-                    znew[r] = acc
-                if znew[2] > v1_max[i]:
-                    znew[2] = v1_max[i]
-                    mode[i] = 1
-                elif znew[2] < -v1_max[i]:
-                    znew[2] = -v1_max[i]
-                    mode[i] = -1
-            else:
-                for r in range(4):
-                    acc = 0.0
-                    for c in range(4):
-                        acc += phi_sat[i, r, c] * z[i, c]
-                    znew[r] = acc
-                v0 = p_ref[i] * ref[i] - k_pos[i] * znew[0] - k_vel[i] * znew[1]
-                v1_rate = lam[i] * znew[2] + v0
-                if (mode[i] == 1 and v1_rate < 0.0) or (mode[i] == -1 and v1_rate > 0.0):
-                    mode[i] = 0
-            for r in range(4):
-                z[i, r] = znew[r]
+        _step_axes(z, mode, ref, phi_free, gam_free, phi_sat, k_pos, k_vel, p_ref, lam,
+                   v1_max, znew)
         k += 1
     return k
 

@@ -59,14 +59,11 @@ def _put_uint(buf, pos, value):
 
 
 @njit(cache=True)
-def _put_g16(buf, pos, value, pow10, digits):
-    if value == 0.0:
-        buf[pos] = 48
-        return pos + 1
-    if value < 0.0:
-        buf[pos] = 45
-        pos += 1
-    mag = abs(value)
+def _g16_digits(mag, pow10, digits):
+    """Fill ``digits`` with the 16 significant digits of ``mag`` > 0; return (n, exp).
+
+    n: significant digits without trailing zeros; exp: the decimal exponent.
+    """
     exp = int(np.floor(np.log10(mag)))
     shift = 15 - exp
     if shift >= 0:
@@ -92,49 +89,72 @@ def _put_g16(buf, pos, value, pow10, digits):
     n = 16
     while n > 1 and digits[n - 1] == 0:
         n -= 1
-    if -4 <= exp < 16:
-        if exp >= 0:
-            for i in range(exp + 1):
-                buf[pos] = 48 + (digits[i] if i < n else 0)
-                pos += 1
-            if n > exp + 1:
-                buf[pos] = 46
-                pos += 1
-                for i in range(exp + 1, n):
-                    buf[pos] = 48 + digits[i]
-                    pos += 1
-        else:
-            buf[pos] = 48
-            buf[pos + 1] = 46
-            pos += 2
-            for _ in range(-exp - 1):
-                buf[pos] = 48
-                pos += 1
-            for i in range(n):
-                buf[pos] = 48 + digits[i]
-                pos += 1
-    else:
-        buf[pos] = 48 + digits[0]
-        pos += 1
-        if n > 1:
+    return n, exp
+
+
+@njit(cache=True)
+def _put_positional(buf, pos, digits, n, exp):
+    """Write digits[:n] x 10^exp without an exponent (-4 <= exp < 16), as %.16g does."""
+    if exp >= 0:
+        for i in range(exp + 1):
+            buf[pos] = 48 + (digits[i] if i < n else 0)
+            pos += 1
+        if n > exp + 1:
             buf[pos] = 46
             pos += 1
-            for i in range(1, n):
+            for i in range(exp + 1, n):
                 buf[pos] = 48 + digits[i]
                 pos += 1
-        buf[pos] = 101
+        return pos
+    buf[pos] = 48
+    buf[pos + 1] = 46
+    pos += 2
+    for _ in range(-exp - 1):
+        buf[pos] = 48
         pos += 1
-        if exp < 0:
-            buf[pos] = 45
-            exp = -exp
-        else:
-            buf[pos] = 43
+    for i in range(n):
+        buf[pos] = 48 + digits[i]
         pos += 1
-        if exp < 10:
-            buf[pos] = 48
-            pos += 1
-        pos = _put_uint(buf, pos, exp)
     return pos
+
+
+@njit(cache=True)
+def _put_scientific(buf, pos, digits, n, exp):
+    """Write digits[:n] x 10^exp as d.ddde+XX, as %.16g does."""
+    buf[pos] = 48 + digits[0]
+    pos += 1
+    if n > 1:
+        buf[pos] = 46
+        pos += 1
+        for i in range(1, n):
+            buf[pos] = 48 + digits[i]
+            pos += 1
+    buf[pos] = 101
+    pos += 1
+    if exp < 0:
+        buf[pos] = 45
+        exp = -exp
+    else:
+        buf[pos] = 43
+    pos += 1
+    if exp < 10:
+        buf[pos] = 48
+        pos += 1
+    return _put_uint(buf, pos, exp)
+
+
+@njit(cache=True)
+def _put_g16(buf, pos, value, pow10, digits):
+    if value == 0.0:
+        buf[pos] = 48
+        return pos + 1
+    if value < 0.0:
+        buf[pos] = 45
+        pos += 1
+    n, exp = _g16_digits(abs(value), pow10, digits)
+    if -4 <= exp < 16:
+        return _put_positional(buf, pos, digits, n, exp)
+    return _put_scientific(buf, pos, digits, n, exp)
 
 
 @njit(cache=True)

@@ -184,6 +184,59 @@ def _import_mesh(spec: dict[str, Any], collection) -> Any:
     return mesh
 
 
+def _add_terrain(layout: Any, terrain: dict, materials: dict, collection: Any,
+                 rows: list) -> None:
+    """Add the seafloor: the layout's terrain mesh, or a mesh file's."""
+    if layout.terrain is not None:
+        mesh = new_mesh('terrain', layout.terrain.vertices, layout.terrain.triangles)
+        mesh.shade_smooth()
+        mesh.normals_split_custom_set_from_vertices(layout.terrain.normals.tolist())
+        terrain_obj = _link('terrain', mesh, materials['seafloor'], np.eye(4), collection)
+        rows.append(('terrain', 'terrain', terrain_obj, np.eye(4)))
+    elif terrain['kind'] == 'mesh':
+        mesh = _import_mesh(terrain['mesh'], collection)
+        terrain_obj = _link('terrain', mesh, materials['seafloor'], np.eye(4), collection)
+        rows.append(('terrain', 'terrain', terrain_obj, np.eye(4)))
+
+
+def _add_objects(layout: Any, materials: dict, collection: Any, rows: list) -> None:
+    """Add the layout's meshes (bevelled, smoothed) and every object instancing one."""
+    data = {}
+    for key, (vertices, faces) in layout.meshes.items():
+        mesh = new_mesh(key, vertices, faces)
+        if key in _BEVELLED or key.startswith('platform_'):
+            _bevel(mesh, BEVEL_WIDTH_M if key != 'support' else 0.015)
+        _smooth(mesh)
+        data[key] = mesh
+    for obj in layout.objects:
+        rows.append((obj.name, obj.kind, _link(obj.name, data[obj.mesh], materials[obj.material],
+                                               obj.matrix, collection), obj.matrix))
+
+
+def _add_markers(scene: Any, markers: list, textures: dict, rows: list) -> None:
+    """Add each ArUco marker platform's image plane."""
+    from uw_dataset.base.rotations import euler_xyz_matrix
+    for platform in markers:
+        matrix = np.eye(4)
+        matrix[:3, :3] = euler_xyz_matrix(np.array(platform['pose'][3:]))
+        matrix[:3, 3] = platform['pose'][:3]
+        plane = add_image_plane(scene, platform['name'], textures[platform['name']],
+                                platform['size_m'], matrix)
+        rows.append((platform['name'], 'aruco_markers', plane, matrix))
+
+
+def _add_vegetation(layout: Any, collection: Any, rows: list) -> None:
+    """Add the seagrass patches (scene.ply gets the blades at rest)."""
+    if not layout.vegetation:
+        return
+    from uw_dataset.render.vegetation_scene import add_vegetation
+    from uw_dataset.world.vegetation import blade_mesh
+    for entry, blades in enumerate(layout.vegetation):
+        if len(blades):
+            obj = add_vegetation(collection, entry, blades)
+            rows.append((obj.name, 'vegetation', blade_mesh(blades, None), np.eye(4)))
+
+
 def build_scene(job: SceneJob) -> dict[str, Any]:
     """Build the scene of a job into the current (emptied) Blender file; returns stats."""
     import bpy
@@ -206,42 +259,10 @@ def build_scene(job: SceneJob) -> dict[str, Any]:
     collection = bpy.data.collections.new('uw_world')
     scene.collection.children.link(collection)
     rows: list[tuple[str, str, Any, np.ndarray]] = []   # name, kind, object, world pose
-    terrain = spec.get('terrain') or {'kind': 'none'}
-    if layout.terrain is not None:
-        mesh = new_mesh('terrain', layout.terrain.vertices, layout.terrain.triangles)
-        mesh.shade_smooth()
-        mesh.normals_split_custom_set_from_vertices(layout.terrain.normals.tolist())
-        terrain_obj = _link('terrain', mesh, materials['seafloor'], np.eye(4), collection)
-        rows.append(('terrain', 'terrain', terrain_obj, np.eye(4)))
-    elif terrain['kind'] == 'mesh':
-        mesh = _import_mesh(terrain['mesh'], collection)
-        terrain_obj = _link('terrain', mesh, materials['seafloor'], np.eye(4), collection)
-        rows.append(('terrain', 'terrain', terrain_obj, np.eye(4)))
-    data = {}
-    for key, (vertices, faces) in layout.meshes.items():
-        mesh = new_mesh(key, vertices, faces)
-        if key in _BEVELLED or key.startswith('platform_'):
-            _bevel(mesh, BEVEL_WIDTH_M if key != 'support' else 0.015)
-        _smooth(mesh)
-        data[key] = mesh
-    for obj in layout.objects:
-        rows.append((obj.name, obj.kind, _link(obj.name, data[obj.mesh], materials[obj.material],
-                                               obj.matrix, collection), obj.matrix))
-    for platform in spec.get('markers', []):
-        from uw_dataset.base.rotations import euler_xyz_matrix
-        matrix = np.eye(4)
-        matrix[:3, :3] = euler_xyz_matrix(np.array(platform['pose'][3:]))
-        matrix[:3, 3] = platform['pose'][:3]
-        plane = add_image_plane(scene, platform['name'], job.textures[platform['name']],
-                                platform['size_m'], matrix)
-        rows.append((platform['name'], 'aruco_markers', plane, matrix))
-    if layout.vegetation:
-        from uw_dataset.render.vegetation_scene import add_vegetation
-        from uw_dataset.world.vegetation import blade_mesh
-        for entry, blades in enumerate(layout.vegetation):
-            if len(blades):                  # scene.ply: the blades at rest
-                obj = add_vegetation(collection, entry, blades)
-                rows.append((obj.name, 'vegetation', blade_mesh(blades, None), np.eye(4)))
+    _add_terrain(layout, spec.get('terrain') or {'kind': 'none'}, materials, collection, rows)
+    _add_objects(layout, materials, collection, rows)
+    _add_markers(scene, spec.get('markers', []), job.textures, rows)
+    _add_vegetation(layout, collection, rows)
     water = spec.get('water')
     if water is not None:
         scene.world = _world(water, float(spec.get('uniform_light', {}).get('strength', 1.0)),

@@ -37,40 +37,35 @@ DENOISED_PASSES = {'Volume Direct': 'Volume Direct Denoised',
 _TREE = 'uw_split_denoise'
 
 
-def build_tree(guiding: str):
-    """Return the compositor node group (made once per guiding) that denoises A split.
+class _Tree:
+    """The node-making steps of one split-denoising compositor tree."""
 
-    ``guiding`` (a key of presets.DENOISE_GUIDING) selects the surface part's guides.
-    Its File Output node (named ``passes``) writes the passes EXR.
-    """
-    import bpy
-    name = f'{_TREE}_{guiding}'
-    tree = bpy.data.node_groups.get(name)
-    if tree is not None:
-        return tree
-    tree = bpy.data.node_groups.new(name, 'CompositorNodeTree')
-    tree.interface.new_socket('Image', in_out='OUTPUT', socket_type='NodeSocketColor')
-    nodes, links = tree.nodes, tree.links
-    layer = nodes.new('CompositorNodeRLayers').outputs
+    def __init__(self, tree, guiding: str) -> None:
+        self.nodes, self.links = tree.nodes, tree.links
+        self.layer = self.nodes.new('CompositorNodeRLayers').outputs
+        self.guiding = guiding
 
-    def vector_math(operation: str, a, b):
-        node = nodes.new('ShaderNodeVectorMath')
+    def vector_math(self, operation: str, a, b):
+        """Return ``a <operation> b`` per channel."""
+        node = self.nodes.new('ShaderNodeVectorMath')
         node.operation = operation
-        links.new(a, node.inputs[0])
-        links.new(b, node.inputs[1])
+        self.links.new(a, node.inputs[0])
+        self.links.new(b, node.inputs[1])
         return node.outputs[0]
 
-    def denoised(image, guides: bool):
-        node = nodes.new('CompositorNodeDenoise')
-        links.new(image, node.inputs['Image'])
-        if guides and guiding in ('albedo', 'albedo_normal'):
-            links.new(layer['Denoising Albedo'], node.inputs['Albedo'])
-        if guides and guiding == 'albedo_normal':
-            links.new(layer['Denoising Normal'], node.inputs['Normal'])
+    def denoised(self, image, guides: bool):
+        """Return ``image`` through OIDN (with the guides of ``guiding`` where ``guides``)."""
+        node = self.nodes.new('CompositorNodeDenoise')
+        self.links.new(image, node.inputs['Image'])
+        if guides and self.guiding in ('albedo', 'albedo_normal'):
+            self.links.new(self.layer['Denoising Albedo'], node.inputs['Albedo'])
+        if guides and self.guiding == 'albedo_normal':
+            self.links.new(self.layer['Denoising Normal'], node.inputs['Normal'])
         return node.outputs['Image']
 
-    def mean_kept(image, raw):
-        """``image`` scaled per channel so that its image mean is the raw pass's."""
+    def mean_kept(self, image, raw):
+        """Return ``image`` scaled per channel so that its image mean is the raw pass's."""
+        nodes, links = self.nodes, self.links
         combine = nodes.new('CompositorNodeCombineColor')
         for channel in ('Red', 'Green', 'Blue'):
             means = []
@@ -84,26 +79,45 @@ def build_tree(guiding: str):
             links.new(means[0], ratio.inputs[0])
             links.new(means[1], ratio.inputs[1])
             links.new(ratio.outputs[0], combine.inputs[channel])
-        return vector_math('MULTIPLY', image, combine.outputs['Image'])
+        return self.vector_math('MULTIPLY', image, combine.outputs['Image'])
 
-    volume = {raw: denoised(layer[raw], guides=False) for raw in DENOISED_PASSES}
-    volume['Volume Indirect'] = mean_kept(volume['Volume Indirect'], layer['Volume Indirect'])
-    surface = vector_math('SUBTRACT', layer['Image'],
-                          vector_math('ADD', layer['Volume Direct'], layer['Volume Indirect']))
-    combined = vector_math('ADD', denoised(surface, guides=True),
-                           vector_math('ADD', *volume.values()))
-    links.new(combined, nodes.new('NodeGroupOutput').inputs[0])
-    output = nodes.new('CompositorNodeOutputFile')
-    output.name = 'passes'
-    output.format.file_format = 'OPEN_EXR_MULTILAYER'
-    output.format.color_depth = '16'
-    output.save_as_render = False               # linear values, no view transform
-    sockets = {'Combined': combined, 'Noisy Image': layer['Image'],
-               **{raw: layer[raw] for raw in DENOISED_PASSES},
-               **{DENOISED_PASSES[raw]: socket for raw, socket in volume.items()}}
-    for item, socket in sockets.items():
-        output.file_output_items.new('RGBA', item)
-        links.new(socket, output.inputs[item])
+    def passes_output(self, sockets: dict) -> None:
+        """Add the File Output node ``passes`` writing ``sockets`` as one EXR."""
+        output = self.nodes.new('CompositorNodeOutputFile')
+        output.name = 'passes'
+        output.format.file_format = 'OPEN_EXR_MULTILAYER'
+        output.format.color_depth = '16'
+        output.save_as_render = False               # linear values, no view transform
+        for item, socket in sockets.items():
+            output.file_output_items.new('RGBA', item)
+            self.links.new(socket, output.inputs[item])
+
+
+def build_tree(guiding: str):
+    """Return the compositor node group (made once per guiding) that denoises A split.
+
+    ``guiding`` (a key of presets.DENOISE_GUIDING) selects the surface part's guides.
+    Its File Output node (named ``passes``) writes the passes EXR.
+    """
+    import bpy
+    name = f'{_TREE}_{guiding}'
+    tree = bpy.data.node_groups.get(name)
+    if tree is not None:
+        return tree
+    tree = bpy.data.node_groups.new(name, 'CompositorNodeTree')
+    tree.interface.new_socket('Image', in_out='OUTPUT', socket_type='NodeSocketColor')
+    t = _Tree(tree, guiding)
+    layer = t.layer
+    volume = {raw: t.denoised(layer[raw], guides=False) for raw in DENOISED_PASSES}
+    volume['Volume Indirect'] = t.mean_kept(volume['Volume Indirect'], layer['Volume Indirect'])
+    surface = t.vector_math('SUBTRACT', layer['Image'],
+                            t.vector_math('ADD', layer['Volume Direct'], layer['Volume Indirect']))
+    combined = t.vector_math('ADD', t.denoised(surface, guides=True),
+                             t.vector_math('ADD', *volume.values()))
+    tree.links.new(combined, tree.nodes.new('NodeGroupOutput').inputs[0])
+    t.passes_output({'Combined': combined, 'Noisy Image': layer['Image'],
+                     **{raw: layer[raw] for raw in DENOISED_PASSES},
+                     **{DENOISED_PASSES[raw]: socket for raw, socket in volume.items()}})
     return tree
 
 
