@@ -14,6 +14,7 @@ import shutil
 import subprocess
 import sys
 import threading
+import time
 from pathlib import Path
 
 import numpy as np
@@ -225,6 +226,46 @@ def test_a_vehicle_of_several_outside_its_namespace_is_one_line(two_vehicles):
     assert done.stderr.strip().splitlines()[-1].startswith(
         'uw_dataset: error: namespace /: vehicle 1 of a scenario with 2 vehicles runs in a '
         'namespace ending in mav1 (--ros-args -r __ns:=/mav1')
+
+
+_CRASH = """
+import os, sys, threading, time
+if 'uw_dataset.nodes.imu_simulator' in sys.orig_argv:
+    def _crash():
+        time.sleep(6.0)
+        sys.stderr.write('ERROR injected crash of the imu node\\n')
+        sys.stderr.flush()
+        os._exit(3)
+    threading.Thread(target=_crash, daemon=True).start()
+"""
+
+
+def test_live_stops_the_run_when_a_node_fails_and_keeps_the_part_recorded(tmp_path):
+    """The supervision of ``uw-dataset live`` (the launch file's, where launch is missing):
+    a node dying mid-run stops every node, is named in one line, exit 1; the recorder keeps
+    what it had as OUT/bag.incomplete, and there is no OUT/bag or OUT/euroc."""
+    path = tmp_path / 'long.yaml'
+    path.write_text(dump_scenario_yaml(live_scenario(30.0)))
+    inject = tmp_path / 'inject'
+    inject.mkdir()
+    (inject / 'sitecustomize.py').write_text(_CRASH)
+    run = tmp_path / 'run'
+    env = {**os.environ, 'ROS_DOMAIN_ID': str(int(os.environ['ROS_DOMAIN_ID']) + 4),
+           'PYTHONPATH': os.pathsep.join([str(inject)] + sys.path)}
+    started = time.monotonic()
+    done = subprocess.run([sys.executable, '-m', 'uw_dataset.cli.main', 'live', str(path),
+                           '-o', str(run), '--real-time-factor', '1', '--timeout', '120'],
+                          capture_output=True, text=True, timeout=180, env=env)
+    assert done.returncode == 1, done.stderr
+    assert done.stderr.strip().splitlines()[-1] == (
+        'uw-dataset: error: node imu_simulator failed (exit 3): ERROR injected crash of the '
+        'imu node'), done.stderr
+    assert time.monotonic() - started < 30.0              # not the 30 s of the sequence
+    assert not (run / 'bag').exists() and not (run / 'euroc').exists()
+    assert (run / 'bag.incomplete' / 'metadata.yaml').exists()
+    recorder = (run / 'logs' / 'recorder.log').read_text()
+    assert 'stopped before the end: the recorded part is' in recorder, recorder
+    assert subprocess.run(['pgrep', '-f', str(path)], capture_output=True).returncode == 1
 
 
 def test_a_missing_message_package_is_one_line_and_leaves_no_bag(offline, tmp_path):

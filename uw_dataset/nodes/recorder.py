@@ -300,6 +300,22 @@ class Recorder(UwNode):
         if all(v.channel.final_acked for v in self.vehicles):
             self.close()
 
+    def _keep_incomplete(self) -> None:
+        """Finish what was recorded under a name that says so; no EuRoC export."""
+        try:
+            path = self.layout.incomplete_bag()
+            self.bag.retarget(path)
+            self.bag.__exit__(None, None, None)
+            missing = [t for v in self.vehicles if not v.channel.final_acked
+                       for t in (v.complete.missing(v.channel.final_step)
+                                 if v.channel.final_step is not None
+                                 else [f'{v.channel.vehicle} (had not ended)'])]
+            self.get_logger().error(f'stopped before the end: the recorded part is {path} '
+                                    f'(not exported); incomplete: {", ".join(missing[:8])}'
+                                    + (' ...' if len(missing) > 8 else ''))
+        finally:
+            self.finished.set()
+
     def on_vehicle_gone(self) -> None:
         """Leave with the vehicles; if one left before its end was complete, name what misses."""
         if not self._closed:
@@ -332,8 +348,10 @@ class Recorder(UwNode):
     def close(self, failed: BaseException | None = None) -> None:
         """Finish the bag and export the EuRoC folder (once; at the end or at shutdown).
 
+        Stopped before every vehicle's end (Ctrl-C, ``live`` stopping a failed run) the
+        bag keeps what was recorded as ``OUT/bag.incomplete`` and nothing is exported.
         After a callback failed (``failed``) the partial bag is dropped, as the bag
-        writer drops any bag whose writing failed, and nothing is exported.
+        writer drops any bag whose writing failed.
         """
         if self._closed:
             return
@@ -341,6 +359,9 @@ class Recorder(UwNode):
         if failed is not None:
             self.bag.__exit__(type(failed), failed, None)
             self.finished.set()
+            return
+        if not all(v.channel.final_acked for v in self.vehicles):
+            self._keep_incomplete()
             return
         try:
             self.bag.__exit__(None, None, None)

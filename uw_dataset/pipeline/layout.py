@@ -249,6 +249,13 @@ class DatasetLayout:
         """The bag's ``metadata.yaml``."""
         return self.bag / 'metadata.yaml'
 
+    def incomplete_bag(self) -> Path:
+        """Return a free name for the bag of a recording stopped before its end."""
+        path, n = self.root / 'bag.incomplete', 1
+        while path.exists():
+            path, n = self.root / f'bag.incomplete.{n}', n + 1
+        return path
+
     @property
     def euroc(self) -> Path:
         """The EuRoC folder ``live`` exports from its bag."""

@@ -87,6 +87,7 @@ class BagWriter:
         self.compression = compression
         self.metadata = metadata or {}
         self.partial = self.path.parent / f'.{self.path.name}.partial-{os.getpid()}'
+        self._mcap = f'{self.path.name}_0.mcap'
         self._topics: dict[str, _Topic] = {}
         self._schemas: dict[str, int] = {}
         self._start: int | None = None
@@ -132,7 +133,17 @@ class BagWriter:
 
     @property
     def _mcap_name(self) -> str:
-        return f'{self.path.name}_0.mcap'
+        return self._mcap
+
+    def retarget(self, path: Path) -> None:
+        """Finish the bag under ``path`` instead (before ``__exit__``; must not exist).
+
+        For a recording stopped before its end: a bag of its own name, so that the
+        bag of a complete run is never one that stopped half way.
+        """
+        if Path(path).exists():
+            raise OutputError(f'{path}: exists')
+        self.path = Path(path)
 
     # -- writing -------------------------------------------------------------
     def add_topic(self, topic: str, msgtype: str, qos: Qos = SENSOR_QOS) -> None:
