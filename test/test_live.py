@@ -11,7 +11,7 @@ import pytest
 from conftest import simulated
 from helpers import live_scenario, scenario
 from uw_dataset.core.live import Decimator, LockstepGate, Pacer, parse_node_parameters
-from uw_dataset.core.simulate import VehicleStepper
+from uw_dataset.core.simulate import ThesisStepper
 from uw_dataset.base.timebase import stamps_ns
 from uw_dataset.errors import ConfigError
 
@@ -52,7 +52,7 @@ def test_lockstep_gate_waits_for_the_slowest_peer():
 
 def test_stepper_chunks_equal_the_offline_trajectory():
     scenario, traj = simulated('demo.yaml')
-    stepper = VehicleStepper(scenario)
+    stepper = ThesisStepper(scenario)
     rows = []
     rng = np.random.default_rng(1)
     while not stepper.done:

@@ -12,7 +12,7 @@ import importlib
 from typing import Any
 
 __all__ = [
-    'ControllerConfig', 'RatesConfig', 'Scenario', 'SequenceConfig', 'VehicleConfig',
+    'ControllerConfig', 'RatesConfig', 'Scenario', 'SequenceConfig', 'ThesisVehicleConfig',
     'Waypoint', 'WaypointsConfig', 'dump_scenario_yaml', 'load_scenario', 'parse_scenario',
     'scenario_to_dict',
 ]

@@ -31,7 +31,7 @@ from uw_dataset.base.timebase import (DEFAULT_START_TIME, DEFAULT_START_TIME_NS,
 from uw_dataset.errors import ConfigError
 
 __all__ = [
-    'Scenario', 'SequenceConfig', 'RatesConfig', 'VehicleConfig', 'ControllerConfig',
+    'Scenario', 'SequenceConfig', 'RatesConfig', 'ThesisVehicleConfig', 'ControllerConfig',
     'load_resolved_scenario', 'resolved_start_ns', 'Waypoint', 'WaypointsConfig',
     'VehicleSpec', 'load_scenario', 'parse_scenario', 'scenario_to_dict', 'dump_scenario_yaml',
     'dump_flow_yaml', 'load_yaml_file',
@@ -72,7 +72,7 @@ class RatesConfig:
 
 
 @dataclasses.dataclass(frozen=True)
-class VehicleConfig:
+class ThesisVehicleConfig:
     """Physical parameters of the spherical vehicle model (thesis 2.3)."""
 
     preset: str
@@ -136,7 +136,7 @@ class VehicleSpec:
     """
 
     id: str
-    vehicle: VehicleConfig | FossenConfig
+    vehicle: ThesisVehicleConfig | FossenConfig
     controller: ControllerConfig | FossenControllerConfig
     waypoints: WaypointsConfig
     sensors: SensorsConfig
@@ -155,7 +155,7 @@ class Scenario:
     scene: SceneConfig = SceneConfig(markers=())
 
     @property
-    def vehicle(self) -> VehicleConfig | FossenConfig:
+    def vehicle(self) -> ThesisVehicleConfig | FossenConfig:
         """The first vehicle's model."""
         return self.vehicles[0].vehicle
 
@@ -218,7 +218,7 @@ def _preset(sec: Section, presets: dict[str, dict[str, Any]], default: str) -> t
     return name, presets[name]
 
 
-def _parse_vehicle(sec: Section) -> VehicleConfig | FossenConfig:
+def _parse_vehicle(sec: Section) -> ThesisVehicleConfig | FossenConfig:
     if sec.string('model', 'thesis', choices=VEHICLE_MODELS) == 'fossen':
         return parse_fossen(sec)
     name, base = _preset(sec, VEHICLE_PRESETS, 'thesis')
@@ -229,7 +229,7 @@ def _parse_vehicle(sec: Section) -> VehicleConfig | FossenConfig:
         values[key] = sec.number(key, base[key], exclusive_minimum=0.0)
     values['added_mass_kg'] = sec.number('added_mass_kg', base['added_mass_kg'], minimum=0.0)
     sec.finish()
-    return VehicleConfig(preset=name, **values)
+    return ThesisVehicleConfig(preset=name, **values)
 
 
 def _parse_controller(sec: Section, model: str) -> ControllerConfig | FossenControllerConfig:

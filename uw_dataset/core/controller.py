@@ -28,7 +28,7 @@ import numpy as np
 import scipy.linalg
 
 from uw_dataset.config.scenario import ControllerConfig
-from uw_dataset.core.vehicle import VehicleModel, controllability_matrix
+from uw_dataset.core.vehicle import ThesisModel, controllability_matrix
 from uw_dataset.errors import ConfigError
 
 __all__ = ['ControllerDesign', 'design_controller', 'lqr', 'AxisDiscretisation', 'discretise_axes']
@@ -104,7 +104,7 @@ def lqr(a_mat: np.ndarray, b_mat: np.ndarray, q_mat: np.ndarray,
     return np.linalg.solve(r_mat, b_mat.T @ x_mat)
 
 
-def design_controller(plant: VehicleModel, cfg: ControllerConfig) -> ControllerDesign:
+def design_controller(plant: ThesisModel, cfg: ControllerConfig) -> ControllerDesign:
     """Run the LQR design of thesis 2.4 and check the closed loop is stable.
 
     Raises:

@@ -30,7 +30,7 @@ from uw_dataset.core.fossen import FossenModel
 from uw_dataset.core.fossen_dynamics import restoring
 from uw_dataset.core.fossen_control import FossenDesign
 from uw_dataset.core.fossen_loop import run_fossen_chunk
-from uw_dataset.core.vehicle import VehicleModel
+from uw_dataset.core.vehicle import ThesisModel
 from uw_dataset.core.pilot import read_pilot
 from uw_dataset.core.reference import VelocityReference
 from uw_dataset.base.rotations import euler_xyz_matrix
@@ -38,7 +38,7 @@ from uw_dataset.errors import ConfigError
 from uw_dataset.core.system import System, build_system
 from uw_dataset.base.timebase import stamps_ns
 
-__all__ = ['TRAJECTORY_COLUMNS', 'WaypointEvent', 'Trajectory', 'VehicleStepper',
+__all__ = ['TRAJECTORY_COLUMNS', 'WaypointEvent', 'Trajectory', 'ThesisStepper',
            'FossenStepper', 'make_stepper', 'simulate', 'simulate_all', 'build_system']
 
 TRAJECTORY_COLUMNS = (
@@ -190,7 +190,7 @@ def duration_steps(scenario: Scenario) -> int:
     return int(math.floor(exact + 1e-9 * max(1.0, exact)))
 
 
-class VehicleStepper:
+class ThesisStepper:
     """The closed-loop vehicle, advanced a chunk of sim steps at a time.
 
     ``simulate`` runs one stepper to the end; the ROS vehicle node runs one
@@ -244,9 +244,9 @@ class VehicleStepper:
         self.k = 0
         self._init_state()
 
-    def _thesis(self) -> tuple[VehicleModel, ControllerDesign]:
+    def _thesis(self) -> tuple[ThesisModel, ControllerDesign]:
         plant, design = self.system.plant, self.system.design
-        assert isinstance(plant, VehicleModel) and isinstance(design, ControllerDesign)
+        assert isinstance(plant, ThesisModel) and isinstance(design, ControllerDesign)
         return plant, design
 
     def _init_state(self) -> None:
@@ -316,8 +316,12 @@ class VehicleStepper:
             for j in range(int(self._sstate[_N_EVENTS])))
 
 
-class FossenStepper(VehicleStepper):
-    """The Fossen 6-DOF vehicle (core.fossen) with its LQR, same interface and end rules."""
+class FossenStepper(ThesisStepper):
+    """The Fossen 6-DOF vehicle (core.fossen) with its LQR.
+
+    A subclass for the chunking, the reference and the end rules it shares with
+    the thesis stepper; its own kernel advances the state.
+    """
 
     def _fossen(self) -> tuple[FossenModel, FossenDesign]:
         plant, design = self.system.plant, self.system.design
@@ -346,10 +350,10 @@ class FossenStepper(VehicleStepper):
 
 
 def make_stepper(scenario: Scenario, vehicle: int = 0, *, system: System | None = None,
-                 end_step: int | None = None, live: bool = False) -> VehicleStepper:
+                 end_step: int | None = None, live: bool = False) -> ThesisStepper:
     """Return the stepper of the vehicle's model (thesis or Fossen)."""
     fossen = isinstance(scenario.vehicles[vehicle].vehicle, FossenConfig)
-    cls = FossenStepper if fossen else VehicleStepper
+    cls = FossenStepper if fossen else ThesisStepper
     return cls(scenario, vehicle, system=system, end_step=end_step, live=live)
 
 

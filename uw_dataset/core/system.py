@@ -15,7 +15,7 @@ from uw_dataset.config.scenario import ControllerConfig, Scenario
 from uw_dataset.core.controller import ControllerDesign, design_controller
 from uw_dataset.core.fossen import FossenModel, fossen_model
 from uw_dataset.core.fossen_control import FossenDesign, design_fossen
-from uw_dataset.core.vehicle import VehicleModel, vehicle_model
+from uw_dataset.core.vehicle import ThesisModel, vehicle_model
 from uw_dataset.errors import ConfigError
 
 __all__ = ['System', 'build_system', 'build_systems']
@@ -25,7 +25,7 @@ __all__ = ['System', 'build_system', 'build_systems']
 class System:
     """Plant and controller built from a scenario (validated, stable)."""
 
-    plant: VehicleModel | FossenModel
+    plant: ThesisModel | FossenModel
     design: ControllerDesign | FossenDesign
 
 

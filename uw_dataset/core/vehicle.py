@@ -13,13 +13,13 @@ import math
 
 import numpy as np
 
-from uw_dataset.config.scenario import VehicleConfig
+from uw_dataset.config.scenario import ThesisVehicleConfig
 
-__all__ = ['VehicleModel', 'vehicle_model', 'controllability_matrix']
+__all__ = ['ThesisModel', 'vehicle_model', 'controllability_matrix']
 
 
 @dataclasses.dataclass(frozen=True)
-class VehicleModel:
+class ThesisModel:
     """Linear plant matrices and the per-DOF scalars they are built from.
 
     Attributes:
@@ -46,7 +46,7 @@ class VehicleModel:
         return np.linalg.eigvals(self.A)
 
 
-def vehicle_model(cfg: VehicleConfig) -> VehicleModel:
+def vehicle_model(cfg: ThesisVehicleConfig) -> ThesisModel:
     """Build the plant of eq. (2.8) from physical parameters.
 
     Translational drag: the thesis's linearised drag d = 1/2 rho C_d A, generalised
@@ -72,9 +72,9 @@ def vehicle_model(cfg: VehicleConfig) -> VehicleModel:
         a_mat[2 * i, 2 * i + 1] = 1.0
         a_mat[2 * i + 1, 2 * i + 1] = damping[i]
         b_mat[2 * i + 1, i] = gain[i]
-    return VehicleModel(A=a_mat, B=b_mat, damping=damping, gain=gain,
-                        linear_damping_n_s_per_m=d, rotational_damping_n_m_s=k_rot,
-                        inertia_kg_m2=inertia)
+    return ThesisModel(A=a_mat, B=b_mat, damping=damping, gain=gain,
+                       linear_damping_n_s_per_m=d, rotational_damping_n_m_s=k_rot,
+                       inertia_kg_m2=inertia)
 
 
 def controllability_matrix(a_mat: np.ndarray, b_mat: np.ndarray) -> np.ndarray:

@@ -238,7 +238,7 @@ class Recorder(UwNode):
         self.cameras = {bag_topic(f'{v.prefix}{c.name}/camera_info'): (v, c)
                         for v in self.vehicles for c in v.spec.sensors.cameras}
 
-    def _stamp(self, topic: str, data: bytes) -> int:
+    def _message_stamp(self, topic: str, data: bytes) -> int:
         stamp = header_stamp_ns(data, self.types[topic])
         if stamp is not None:
             return stamp
@@ -250,7 +250,7 @@ class Recorder(UwNode):
     def _on_message(self, v: _Vehicle, topic: str, data: bytes) -> None:
         if self._closed:
             return
-        stamp = self._stamp(topic, data)
+        stamp = self._message_stamp(topic, data)
         self.bag.write_raw(topic, stamp, data)
         if topic.endswith('/ground_truth/pose') and '/tf' in self.types and not self.live_tf:
             self._write_tf(v, data)

@@ -127,7 +127,7 @@ class VehicleSimulator(UwNode):
         twist = f.make('geometry_msgs/msg/Twist', linear=rm.vector(f, pending[:3]),
                        angular=rm.vector(f, pending[3:]))
         self.pub_pilot.publish(f.make('geometry_msgs/msg/TwistStamped',
-                                      header=rm.header(f, self._stamp(self.stepper.k),
+                                      header=rm.header(f, self._sim_stamp(self.stepper.k),
                                                        self.frame('base_link')),
                                       twist=twist))
 
@@ -196,7 +196,7 @@ class VehicleSimulator(UwNode):
         if self.final_step is None:
             last = self.stepper.k - 1
             self.final_step = last - last % self.gt_step
-            self.pub_end.publish(rm.header(self.factory, self._stamp(self.final_step),
+            self.pub_end.publish(rm.header(self.factory, self._sim_stamp(self.final_step),
                                            self.get_fully_qualified_name()))
             self._end_wall = time.monotonic()
             ran_s = self._end_wall - (self.start or self._end_wall)
@@ -224,7 +224,7 @@ class VehicleSimulator(UwNode):
             self.exit_code = 1
         rclpy.try_shutdown()
 
-    def _stamp(self, step: int) -> int:
+    def _sim_stamp(self, step: int) -> int:
         return stamp_ns(step, self.scenario.rates.sim_hz)
 
     def _publish(self, first: int, rows: np.ndarray) -> None:

@@ -42,7 +42,7 @@ def holds_simulation_of(out: Path, scenario: Scenario) -> bool:
 
 def _controller_summary(system: System) -> dict[str, Any]:
     from uw_dataset.core.fossen_control import FossenDesign
-    from uw_dataset.core.vehicle import VehicleModel
+    from uw_dataset.core.vehicle import ThesisModel
     design = system.design
     if isinstance(design, FossenDesign):
         poles = np.sort_complex(design.closed_loop_poles)
@@ -50,7 +50,7 @@ def _controller_summary(system: System) -> dict[str, Any]:
                 'lqr_K': [[float(v) for v in row] for row in design.K],
                 'closed_loop_poles': [f'{complex(p):.6g}' for p in poles]}
     plant = system.plant
-    assert isinstance(plant, VehicleModel)
+    assert isinstance(plant, ThesisModel)
     return {
         'open_loop_poles': [float(p) for p in np.sort(plant.open_loop_poles.real)],
         'lqr_K_diag_blocks': [[float(design.k_pos[i]), float(design.k_vel[i])]
