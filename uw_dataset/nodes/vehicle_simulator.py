@@ -44,6 +44,8 @@ __all__ = ['VehicleSimulator', 'GroundTruthMessages', 'main']
 _CHUNK = 200
 FINAL_ACK_TIMEOUT_S = 60.0
 _SETTLE_S = 0.5
+_TICK_S = 0.005
+_PACED_TICK_S = 0.001
 
 
 class VehicleSimulator(UwNode):
@@ -111,7 +113,10 @@ class VehicleSimulator(UwNode):
         self.lateness_s: list[float] = []    # paced runs: wall time behind schedule
         self._ready_since: float | None = None
         self._created = time.monotonic()
-        self.timer = self.create_timer(0.005, self._tick)
+        # paced: a tick per millisecond, so a sample goes out within ~1 ms of its time (a
+        # 5 ms tick made it up to 5 ms late: p99 9 ms); as fast as possible: 5 ms suffices
+        self.timer = self.create_timer(_PACED_TICK_S if self.pacer.rtf > 0 else _TICK_S,
+                                       self._tick)
 
     def _on_setpoint(self, msg) -> None:
         self._pending = np.array([msg.linear.x, msg.linear.y, msg.linear.z,
