@@ -161,3 +161,26 @@ def test_variants_table_and_a_rerun_is_identical(rendered, capsys):
         base_sparse.read_bytes()
     summary = json.loads((rendered / 'reconstruction' / 'variants_cam0_B.json').read_text())
     assert summary['unrendered'] is None and summary['same']['registered'] == 16
+
+
+def test_match_consistency_tells_matches_that_follow_the_scene(rendered):
+    """tools/match_consistency.py: B's SIFT matches land where the ground truth moves the
+    scene; with one pose 0.3 m off, almost none do."""
+    import sys
+
+    import cv2
+    sys.path.insert(0, str(ROOT / 'tools'))
+    import match_consistency as mc
+    from uw_dataset.io.euroc import read_camera_ground_truth
+    root = rendered / 'mav0'
+    stamps, rotations, positions = read_camera_ground_truth(root / 'cam0')
+    frames = {'stamps': [int(s) for s in stamps], 'r': rotations, 'p': positions,
+              'k': mc._intrinsics(root / 'cam0')}
+    sift = cv2.SIFT_create()
+    shares = [mc.pair_share(root, 'cam0', 'B', i, i + 2, sift, 2.0, frames)['share']
+              for i in range(0, 24, 4)]
+    assert np.median(shares) > 0.6, shares
+    frames['p'] = positions.copy()
+    frames['p'][14] += [0.0, 0.3, 0.0]
+    wrong = mc.pair_share(root, 'cam0', 'B', 12, 14, sift, 2.0, frames)
+    assert wrong['matches'] > 10 and wrong['share'] < 0.2, wrong
