@@ -85,11 +85,12 @@ def test_mypy_finds_no_type_errors_in_the_package():
     assert proc.returncode == 0, proc.stdout + proc.stderr
 
 
-def test_the_bottom_layer_passes_mypy_strict():
-    """base/ under ``mypy --strict`` (docs/development.md: what core/ and io/ still lack)."""
+@pytest.mark.parametrize('layer', ['base', 'core'])
+def test_the_lower_layers_pass_mypy_strict(layer):
+    """base/ and core/ under ``mypy --strict`` (docs/development.md: what io/ still lacks)."""
     pytest.importorskip('mypy')
     proc = subprocess.run([sys.executable, '-m', 'mypy', '--strict', '--ignore-missing-imports',
-                           '--follow-imports=silent', 'uw_dataset/base'],
+                           '--follow-imports=silent', f'uw_dataset/{layer}'],
                           cwd=ROOT, capture_output=True, text=True, check=False)
     assert proc.returncode == 0, proc.stdout + proc.stderr
     assert (ROOT / 'uw_dataset' / 'py.typed').exists()

@@ -22,14 +22,18 @@ import dataclasses
 from typing import Callable
 
 import numpy as np
+from numpy.typing import NDArray
 
 from uw_dataset.config.nav_sensors import AltimeterConfig, DvlConfig
 from uw_dataset.core.sensors import SensorMotion
 
+FloatArray = NDArray[np.float64]      # (the annotations of this module)
+IntArray = NDArray[np.int64]
+
 __all__ = ['Caster', 'DvlFix', 'dvl_fixes', 'AltimeterReadings', 'altimeter_readings',
            'MODE_NONE', 'MODE_BOTTOM', 'MODE_WATER']
 
-Caster = Callable[[np.ndarray, np.ndarray], np.ndarray]
+Caster = Callable[[FloatArray, FloatArray], FloatArray]
 MODE_NONE, MODE_BOTTOM, MODE_WATER = 0, 1, 2
 
 
@@ -46,23 +50,23 @@ class DvlFix:
         locked: (N, n) bool.
     """
 
-    stamps_ns: np.ndarray
-    velocity_m_s: np.ndarray
-    mode: np.ndarray
-    altitude_m: np.ndarray
-    range_m: np.ndarray
-    beam_velocity_m_s: np.ndarray
-    locked: np.ndarray
+    stamps_ns: IntArray
+    velocity_m_s: FloatArray
+    mode: FloatArray
+    altitude_m: FloatArray
+    range_m: FloatArray
+    beam_velocity_m_s: FloatArray
+    locked: FloatArray
 
 
-def _cast_beams(motion: SensorMotion, beams_s: np.ndarray, cast: Caster) -> np.ndarray:
+def _cast_beams(motion: SensorMotion, beams_s: FloatArray, cast: Caster) -> FloatArray:
     n, m = motion.stamps_ns.size, beams_s.shape[0]
     dirs_w = np.einsum('nij,bj->nbi', motion.rotation, beams_s).reshape(-1, 3)
     origins = np.repeat(motion.position_m, m, axis=0)
     return cast(origins, dirs_w).reshape(n, m)
 
 
-def _solve(beams_s: np.ndarray, beam_v: np.ndarray, use: np.ndarray) -> np.ndarray:
+def _solve(beams_s: FloatArray, beam_v: FloatArray, use: FloatArray) -> FloatArray:
     """Least-squares velocity per sample from the beams in ``use`` (>= 3 of them)."""
     out = np.full((beam_v.shape[0], 3), np.nan)
     for pattern in np.unique(use, axis=0):
@@ -74,7 +78,7 @@ def _solve(beams_s: np.ndarray, beam_v: np.ndarray, use: np.ndarray) -> np.ndarr
     return out
 
 
-def dvl_fixes(cfg: DvlConfig, motion: SensorMotion, cast: Caster, current_w: np.ndarray,
+def dvl_fixes(cfg: DvlConfig, motion: SensorMotion, cast: Caster, current_w: FloatArray,
               rng: np.random.Generator | None) -> DvlFix:
     """Compute a DVL stream (``rng`` None: the clean stream); current (3,) or per sample."""
     beams = cfg.beam_directions()
@@ -114,9 +118,9 @@ def dvl_fixes(cfg: DvlConfig, motion: SensorMotion, cast: Caster, current_w: np.
 class AltimeterReadings:
     """Range along the altimeter's z axis (m); inf where nothing lies within its range."""
 
-    stamps_ns: np.ndarray
-    range_m: np.ndarray
-    valid: np.ndarray
+    stamps_ns: IntArray
+    range_m: FloatArray
+    valid: FloatArray
 
 
 def altimeter_readings(cfg: AltimeterConfig, motion: SensorMotion, cast: Caster,

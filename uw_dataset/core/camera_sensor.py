@@ -34,10 +34,13 @@ from __future__ import annotations
 import dataclasses
 
 import numpy as np
+from numpy.typing import NDArray
 
 from uw_dataset.config.camera_sensor import SensorNoise
 from uw_dataset.core.exposure import srgb8
 from uw_dataset.core.noise import sensor_rng
+
+FloatArray = NDArray[np.float64]      # (the annotations of this module)
 
 __all__ = ['BAYER_PATTERN', 'SensorSettings', 'CameraSensor', 'AutoExposure', 'bayer_mosaic',
            'demosaic_8bit', 'raw_level']
@@ -55,7 +58,7 @@ class SensorSettings:
     gain: float
 
 
-def bayer_mosaic(rgb: np.ndarray) -> np.ndarray:
+def bayer_mosaic(rgb: FloatArray) -> FloatArray:
     """Return the (H, W) RGGB sample of an (H, W, 3) RGB image (R at row 0, column 0)."""
     mosaic = rgb[:, :, 1].copy()
     mosaic[0::2, 0::2] = rgb[0::2, 0::2, 0]
@@ -63,13 +66,13 @@ def bayer_mosaic(rgb: np.ndarray) -> np.ndarray:
     return mosaic
 
 
-def raw_level(raw: np.ndarray, noise: SensorNoise) -> float:
+def raw_level(raw: NDArray[np.uint16], noise: SensorNoise) -> float:
     """Return the mean of (DN - black) / (white - black): auto-exposure's measure."""
     span = noise.white_level_dn - noise.black_level_dn
     return float(np.mean(raw, dtype=np.float64) - noise.black_level_dn) / span
 
 
-def demosaic_8bit(raw: np.ndarray, noise: SensorNoise) -> np.ndarray:
+def demosaic_8bit(raw: NDArray[np.uint16], noise: SensorNoise) -> NDArray[np.uint8]:
     """Return the 8-bit sRGB RGB image (H, W, 3) of an RGGB RAW (uint16 DN)."""
     import cv2
     rgb = cv2.cvtColor(raw, cv2.COLOR_BayerBG2RGB)       # OpenCV names RGGB 'BG'
@@ -90,9 +93,9 @@ class CameraSensor:
         self.exposure_s = exposure_s
         self.shutter_efficiency = shutter_efficiency
         self._key = (seed, vehicle_id, camera)
-        self._fixed: tuple[np.ndarray, np.ndarray] | None = None
+        self._fixed: tuple[FloatArray, FloatArray] | None = None
 
-    def fixed_pattern(self, shape: tuple[int, int]) -> tuple[np.ndarray, np.ndarray]:
+    def fixed_pattern(self, shape: tuple[int, int]) -> tuple[FloatArray, FloatArray]:
         """Return the per-pixel gain (1 + prnu a) and dark current (e-/s) maps."""
         if self._fixed is None or self._fixed[0].shape != shape:
             n = self.noise
@@ -103,8 +106,8 @@ class CameraSensor:
             self._fixed = (gain, dark)
         return self._fixed
 
-    def expose(self, rgb_linear: np.ndarray, index: int, settings: SensorSettings
-               ) -> np.ndarray:
+    def expose(self, rgb_linear: FloatArray, index: int, settings: SensorSettings
+               ) -> NDArray[np.uint16]:
         """Return frame ``index``'s RAW (H, W uint16 DN) of a scene-linear RGB render."""
         n = self.noise
         light = np.clip(np.nan_to_num(bayer_mosaic(rgb_linear).astype(np.float64)), 0.0, None)
@@ -115,7 +118,7 @@ class CameraSensor:
         electrons = np.minimum(rng.poisson(mean_e), n.full_well_e)
         electrons = electrons + n.read_noise_e * rng.standard_normal(mean_e.shape)
         dn = np.round(n.conversion_gain_dn_per_e(settings.gain) * electrons + n.black_level_dn)
-        return np.clip(dn, 0, n.white_level_dn).astype(np.uint16)
+        return np.asarray(np.clip(dn, 0, n.white_level_dn), dtype=np.uint16)
 
 
 class AutoExposure:

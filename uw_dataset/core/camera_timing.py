@@ -23,11 +23,15 @@ from __future__ import annotations
 import dataclasses
 
 import numpy as np
+from numpy.typing import NDArray
 
 from uw_dataset.config.camera_timing import CameraTiming
 from uw_dataset.config.sensors import Mount
 from uw_dataset.core.noise import sensor_rng
 from uw_dataset.core.sensors import BodyKinematics, SensorMotion, body_kinematics, sensor_motion
+
+FloatArray = NDArray[np.float64]      # (the annotations of this module)
+IntArray = NDArray[np.int64]
 
 __all__ = ['stamp_instants_s', 'kinematics_at', 'exposure_samples_s',
            'CameraExposure', 'camera_exposure', 'JITTER_STREAM']
@@ -36,7 +40,7 @@ JITTER_STREAM = 31          # sensor_rng sub-stream of a camera's trigger jitter
 
 
 def stamp_instants_s(timing: CameraTiming, seed: int, vehicle_id: str, name: str,
-                     stamps_ns: np.ndarray) -> np.ndarray:
+                     stamps_ns: IntArray) -> FloatArray:
     """Return s_k, the IMU-clock instant (s) each stamp marks.
 
     k is the index in ``stamps_ns``, the camera's whole stamp list.
@@ -50,17 +54,17 @@ def stamp_instants_s(timing: CameraTiming, seed: int, vehicle_id: str, name: str
     return out
 
 
-def _hermite(t0: np.ndarray, t1: np.ndarray, y0: np.ndarray, y1: np.ndarray,
-             d0: np.ndarray, d1: np.ndarray, t: np.ndarray) -> np.ndarray:
+def _hermite(t0: FloatArray, t1: FloatArray, y0: FloatArray, y1: FloatArray,
+             d0: FloatArray, d1: FloatArray, t: FloatArray) -> FloatArray:
     h = (t1 - t0)[:, None]
     u = ((t - t0) / (t1 - t0))[:, None]
     h00, h10 = 2 * u ** 3 - 3 * u ** 2 + 1, u ** 3 - 2 * u ** 2 + u
     h01, h11 = -2 * u ** 3 + 3 * u ** 2, u ** 3 - u ** 2
-    return h00 * y0 + h10 * h * d0 + h01 * y1 + h11 * h * d1
+    return np.asarray(h00 * y0 + h10 * h * d0 + h01 * y1 + h11 * h * d1, dtype=np.float64)
 
 
-def kinematics_at(stamps_ns: np.ndarray, data: np.ndarray, t_s: np.ndarray,
-                  out_stamps_ns: np.ndarray | None = None) -> BodyKinematics:
+def kinematics_at(stamps_ns: IntArray, data: FloatArray, t_s: FloatArray,
+                  out_stamps_ns: IntArray | None = None) -> BodyKinematics:
     """Return base_link's motion at arbitrary instants ``t_s`` of a sim-rate trajectory.
 
     ``out_stamps_ns``: the stamps the result carries (default: ``t_s`` rounded to ns).
@@ -87,7 +91,7 @@ def kinematics_at(stamps_ns: np.ndarray, data: np.ndarray, t_s: np.ndarray,
     return body_kinematics(stamps, rows, 1)
 
 
-def exposure_samples_s(timing: CameraTiming, height_px: int, sim_hz: int) -> np.ndarray:
+def exposure_samples_s(timing: CameraTiming, height_px: int, sim_hz: int) -> FloatArray:
     """Return the instants, relative to the middle row's exposure centre, the render keys.
 
     The whole interval any row of the frame is exposed in (first row's start to last
@@ -107,16 +111,16 @@ class CameraExposure:
     centres.
     """
 
-    marks_s: np.ndarray
-    start_s: np.ndarray
-    end_s: np.ndarray
+    marks_s: FloatArray
+    start_s: FloatArray
+    end_s: FloatArray
     first_row: SensorMotion
     last_row: SensorMotion
 
 
-def camera_exposure(timing: CameraTiming, height_px: int, marks_s: np.ndarray,
-                    traj_stamps_ns: np.ndarray, traj: np.ndarray, mount: Mount,
-                    stamps_ns: np.ndarray) -> CameraExposure:
+def camera_exposure(timing: CameraTiming, height_px: int, marks_s: FloatArray,
+                    traj_stamps_ns: IntArray, traj: FloatArray, mount: Mount,
+                    stamps_ns: IntArray) -> CameraExposure:
     """Return the exposure record of a camera's frames (``marks_s``: stamp_instants_s)."""
     centre = marks_s + timing.centre_offset_s
     first = centre - timing.readout_s / 2.0
@@ -124,7 +128,7 @@ def camera_exposure(timing: CameraTiming, height_px: int, marks_s: np.ndarray,
     if height_px < 2:
         first = last = centre
 
-    def at(t: np.ndarray) -> SensorMotion:
+    def at(t: FloatArray) -> SensorMotion:
         return sensor_motion(kinematics_at(traj_stamps_ns, traj, t, stamps_ns), mount)
     return CameraExposure(marks_s=marks_s, start_s=first - timing.exposure_s / 2.0,
                           end_s=last + timing.exposure_s / 2.0, first_row=at(first),

@@ -24,12 +24,17 @@ from __future__ import annotations
 
 import dataclasses
 
+from typing import Any
+
 import numpy as np
+from numpy.typing import NDArray
 import scipy.linalg
 
 from uw_dataset.config.scenario import ControllerConfig
 from uw_dataset.core.vehicle import ThesisModel, controllability_matrix
 from uw_dataset.errors import ConfigError
+
+FloatArray = NDArray[np.float64]      # (the annotations of this module)
 
 __all__ = ['ControllerDesign', 'design_controller', 'lqr', 'AxisDiscretisation', 'discretise_axes']
 
@@ -55,20 +60,20 @@ class ControllerDesign:
         closed_loop_poles: Per DOF the eigenvalues of M (6x4, complex).
     """
 
-    K: np.ndarray
-    P: np.ndarray
-    C: np.ndarray
+    K: FloatArray
+    P: FloatArray
+    C: FloatArray
     controllability_rank: int
-    k_pos: np.ndarray
-    k_vel: np.ndarray
-    p_ref: np.ndarray
-    input_poles: np.ndarray
-    v1_max: np.ndarray
-    closed_loop: np.ndarray
-    closed_loop_poles: np.ndarray
+    k_pos: FloatArray
+    k_vel: FloatArray
+    p_ref: FloatArray
+    input_poles: FloatArray
+    v1_max: FloatArray
+    closed_loop: FloatArray
+    closed_loop_poles: NDArray[Any]                 # eigenvalues: real or complex
 
 
-def output_matrix() -> np.ndarray:
+def output_matrix() -> FloatArray:
     """C of eq. (2.11): picks the six pose states out of eta."""
     c_mat = np.zeros((6, 12))
     for i in range(6):
@@ -76,7 +81,7 @@ def output_matrix() -> np.ndarray:
     return c_mat
 
 
-def _diagonal_blocks(matrix: np.ndarray, cols_per_dof: int, name: str) -> np.ndarray:
+def _diagonal_blocks(matrix: FloatArray, cols_per_dof: int, name: str) -> FloatArray:
     mask = np.zeros_like(matrix, dtype=bool)
     for i in range(6):
         mask[i, cols_per_dof * i:cols_per_dof * (i + 1)] = True
@@ -87,8 +92,8 @@ def _diagonal_blocks(matrix: np.ndarray, cols_per_dof: int, name: str) -> np.nda
     return np.array([matrix[i, cols_per_dof * i:cols_per_dof * (i + 1)] for i in range(6)])
 
 
-def lqr(a_mat: np.ndarray, b_mat: np.ndarray, q_mat: np.ndarray,
-        r_mat: np.ndarray) -> np.ndarray:
+def lqr(a_mat: FloatArray, b_mat: FloatArray, q_mat: FloatArray,
+        r_mat: FloatArray) -> FloatArray:
     """Return the state feedback K of the continuous LQR (python-control's ``lqr``).
 
     The steps of python-control 0.10's ``care(A, B, Q, R, method='scipy')``
@@ -156,9 +161,9 @@ class AxisDiscretisation:
         phi_sat: (6, 4, 4) transition while v1 is held at a limit.
     """
 
-    phi_free: np.ndarray
-    gam_free: np.ndarray
-    phi_sat: np.ndarray
+    phi_free: FloatArray
+    gam_free: FloatArray
+    phi_sat: FloatArray
 
 
 def discretise_axes(design: ControllerDesign, step_s: float) -> AxisDiscretisation:

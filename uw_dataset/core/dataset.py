@@ -6,6 +6,7 @@ from __future__ import annotations
 import dataclasses
 
 import numpy as np
+from numpy.typing import NDArray
 
 from uw_dataset.config.scenario import Scenario, VehicleSpec
 from uw_dataset.config.nav_sensors import MagnetometerConfig
@@ -17,6 +18,9 @@ from uw_dataset.core.sensors import (BodyKinematics, SensorMotion, body_kinemati
                                      sensor_motion)
 from uw_dataset.core.simulate import Trajectory
 from uw_dataset.base.timebase import decimation
+
+FloatArray = NDArray[np.float64]      # (the annotations of this module)
+IntArray = NDArray[np.int64]
 
 __all__ = ['ImuStream', 'PressureStream', 'MagnetometerStream', 'CameraStream', 'VehicleData',
            'synthesize_vehicle']
@@ -35,12 +39,12 @@ class ImuStream:
 
     config: ImuConfig
     motion: SensorMotion
-    gyro_clean: np.ndarray
-    accel_clean: np.ndarray
-    gyro: np.ndarray
-    accel: np.ndarray
-    gyro_bias: np.ndarray
-    accel_bias: np.ndarray
+    gyro_clean: FloatArray
+    accel_clean: FloatArray
+    gyro: FloatArray
+    accel: FloatArray
+    gyro_bias: FloatArray
+    accel_bias: FloatArray
 
 
 @dataclasses.dataclass(frozen=True)
@@ -48,11 +52,11 @@ class PressureStream:
     """Absolute pressure (Pa) and depth (m, positive down), clean and configured."""
 
     config: PressureConfig
-    stamps_ns: np.ndarray
-    pressure_clean_pa: np.ndarray
-    depth_clean_m: np.ndarray
-    pressure_pa: np.ndarray
-    depth_m: np.ndarray
+    stamps_ns: IntArray
+    pressure_clean_pa: FloatArray
+    depth_clean_m: FloatArray
+    pressure_pa: FloatArray
+    depth_m: FloatArray
 
 
 @dataclasses.dataclass(frozen=True)
@@ -60,10 +64,10 @@ class MagnetometerStream:
     """Magnetic field in the sensor frame (T): exact, configured, and the bias in it."""
 
     config: MagnetometerConfig
-    stamps_ns: np.ndarray
-    field_clean_t: np.ndarray
-    field_t: np.ndarray
-    bias_t: np.ndarray
+    stamps_ns: IntArray
+    field_clean_t: FloatArray
+    field_t: FloatArray
+    bias_t: FloatArray
 
 
 @dataclasses.dataclass(frozen=True)
@@ -109,9 +113,9 @@ def synthesize_vehicle(scenario: Scenario, spec: VehicleSpec, traj: Trajectory) 
     """Compute every sensor stream of ``spec`` from its trajectory."""
     sim_hz = scenario.rates.sim_hz
     env = scenario.environment
-    cache: dict[int, object] = {}
+    cache: dict[int, BodyKinematics] = {}
 
-    def kinematics(rate_hz: float):
+    def kinematics(rate_hz: float) -> BodyKinematics:
         step = decimation(sim_hz, rate_hz)
         if step not in cache:
             cache[step] = body_kinematics(traj.stamps_ns, traj.data, step)

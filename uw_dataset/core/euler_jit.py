@@ -12,13 +12,16 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numpy.typing import NDArray
 from numba import njit
+
+FloatArray = NDArray[np.float64]      # (the annotations of this module)
 
 __all__ = ['rotation', 'rotation_into', 'rotation_rates_into', 'euler_rates']
 
 
 @njit(cache=True, error_model='numpy')
-def rotation(theta: np.ndarray) -> np.ndarray:
+def rotation(theta: FloatArray) -> FloatArray:
     """R = Rz Ry Rx of three Euler angles (as base.rotations.euler_xyz_matrix)."""
     r = np.empty((3, 3))
     rotation_into(theta, r)
@@ -27,7 +30,7 @@ def rotation(theta: np.ndarray) -> np.ndarray:
 
 @njit(cache=True, error_model='numpy')
 def _fill_rotation(cx: float, sx: float, cy: float, sy: float, cz: float, sz: float,
-                   r: np.ndarray) -> None:
+                   r: FloatArray) -> None:
     """Write Rz Ry Rx from the angles' cosines and sines into ``r`` (3, 3)."""
     r[0, 0], r[0, 1], r[0, 2] = cz * cy, cz * sy * sx - sz * cx, cz * sy * cx + sz * sx
     r[1, 0], r[1, 1], r[1, 2] = sz * cy, sz * sy * sx + cz * cx, sz * sy * cx - cz * sx
@@ -35,8 +38,8 @@ def _fill_rotation(cx: float, sx: float, cy: float, sy: float, cz: float, sz: fl
 
 
 @njit(cache=True, error_model='numpy')
-def _fill_rates(cx: float, sx: float, cy: float, ty: float, omega: np.ndarray,
-                out: np.ndarray) -> None:
+def _fill_rates(cx: float, sx: float, cy: float, ty: float, omega: FloatArray,
+                out: FloatArray) -> None:
     """Write T(theta) omega from cos, sin of roll and cos, tan of pitch into ``out``."""
     p, q, r = omega[0], omega[1], omega[2]
     out[0] = p + (sx * q + cx * r) * ty
@@ -45,15 +48,15 @@ def _fill_rates(cx: float, sx: float, cy: float, ty: float, omega: np.ndarray,
 
 
 @njit(cache=True, error_model='numpy')
-def rotation_into(theta: np.ndarray, r: np.ndarray) -> None:
+def rotation_into(theta: FloatArray, r: FloatArray) -> None:
     """Write R = Rz Ry Rx of three Euler angles into ``r`` (3, 3)."""
     _fill_rotation(math.cos(theta[0]), math.sin(theta[0]), math.cos(theta[1]),
                    math.sin(theta[1]), math.cos(theta[2]), math.sin(theta[2]), r)
 
 
 @njit(cache=True, error_model='numpy')
-def rotation_rates_into(theta: np.ndarray, omega: np.ndarray, r: np.ndarray,
-                        rates: np.ndarray) -> None:
+def rotation_rates_into(theta: FloatArray, omega: FloatArray, r: FloatArray,
+                        rates: FloatArray) -> None:
     """Do rotation_into and euler_rates at once (their sines and cosines computed once)."""
     cx, sx = math.cos(theta[0]), math.sin(theta[0])
     cy, sy = math.cos(theta[1]), math.sin(theta[1])
@@ -62,7 +65,7 @@ def rotation_rates_into(theta: np.ndarray, omega: np.ndarray, r: np.ndarray,
 
 
 @njit(cache=True, error_model='numpy')
-def euler_rates(theta: np.ndarray, omega: np.ndarray, out: np.ndarray) -> None:
+def euler_rates(theta: FloatArray, omega: FloatArray, out: FloatArray) -> None:
     """Write dtheta/dt = T(theta) omega_B into ``out`` (3,)."""
     _fill_rates(math.cos(theta[0]), math.sin(theta[0]), math.cos(theta[1]),
                 math.tan(theta[1]), omega, out)

@@ -11,6 +11,9 @@ the vehicle's own spotlights are kept). The scaled linear RGB is clipped to
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import NDArray
+
+FloatArray = NDArray[np.float64]      # (the annotations of this module)
 
 __all__ = ['KEY_VALUE', 'exposure_gain', 'auto_expose', 'srgb_encode', 'srgb8']
 
@@ -19,11 +22,12 @@ HIGHLIGHT_PERCENTILE = 99.5
 _EPS = 1e-6
 
 
-def _luminance(rgb: np.ndarray) -> np.ndarray:
-    return 0.2126 * rgb[..., 0] + 0.7152 * rgb[..., 1] + 0.0722 * rgb[..., 2]
+def _luminance(rgb: FloatArray) -> FloatArray:
+    return np.asarray(0.2126 * rgb[..., 0] + 0.7152 * rgb[..., 1] + 0.0722 * rgb[..., 2],
+                      dtype=np.float64)
 
 
-def exposure_gain(rgb_linear: np.ndarray) -> float:
+def exposure_gain(rgb_linear: FloatArray) -> float:
     """Return the gain :func:`auto_expose` applies to linear RGB (H, W, 3)."""
     lum = np.clip(_luminance(np.nan_to_num(rgb_linear)), 0.0, None)
     log_average = float(np.exp(np.mean(np.log(lum + _EPS))))
@@ -34,18 +38,18 @@ def exposure_gain(rgb_linear: np.ndarray) -> float:
     return gain
 
 
-def srgb_encode(linear: np.ndarray) -> np.ndarray:
+def srgb_encode(linear: FloatArray) -> FloatArray:
     """Apply the sRGB transfer function to values in [0, 1]."""
     return np.where(linear <= 0.0031308, 12.92 * linear,
                     1.055 * np.power(np.clip(linear, 0.0031308, None), 1 / 2.4) - 0.055)
 
 
-def srgb8(linear: np.ndarray) -> np.ndarray:
+def srgb8(linear: FloatArray) -> NDArray[np.uint8]:
     """Return 8-bit sRGB of linear values (NaN as 0, clipped to [0, 1]), undithered."""
-    return np.round(srgb_encode(np.clip(np.nan_to_num(linear), 0.0, 1.0)) * 255.0
-                    ).astype(np.uint8)
+    return np.asarray(np.round(srgb_encode(np.clip(np.nan_to_num(linear), 0.0, 1.0)) * 255.0),
+                      dtype=np.uint8)
 
 
-def auto_expose(rgb_linear: np.ndarray) -> np.ndarray:
+def auto_expose(rgb_linear: FloatArray) -> NDArray[np.uint8]:
     """Return the 8-bit sRGB image (H, W, 3 uint8, RGB order) of a raw linear render."""
     return srgb8(np.nan_to_num(rgb_linear) * exposure_gain(rgb_linear))

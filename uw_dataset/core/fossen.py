@@ -26,12 +26,16 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 from uw_dataset.config.fossen import FossenConfig
 from uw_dataset.config.sensors import EnvironmentConfig
 from uw_dataset.base.rotations import skew
 from uw_dataset.errors import ConfigError
+
+FloatArray = NDArray[np.float64]      # (the annotations of this module)
 
 __all__ = ['FossenModel', 'fossen_model', 'current_field', 'DOF_NAMES']
 
@@ -54,29 +58,29 @@ class FossenModel:
             seeded modes of ``environment.current_field`` (see fossen_dynamics.current_at).
     """
 
-    M_rb: np.ndarray
-    M_a: np.ndarray
-    M_inv: np.ndarray
-    d_lin: np.ndarray
-    d_quad: np.ndarray
+    M_rb: FloatArray
+    M_a: FloatArray
+    M_inv: FloatArray
+    d_lin: FloatArray
+    d_quad: FloatArray
     weight_n: float
     buoyancy_n: float
-    cg_m: np.ndarray
-    cb_m: np.ndarray
-    thrust_matrix: np.ndarray
-    max_thrust_n: np.ndarray
-    time_constant_s: np.ndarray
-    current_field: np.ndarray
+    cg_m: FloatArray
+    cb_m: FloatArray
+    thrust_matrix: FloatArray
+    max_thrust_n: FloatArray
+    time_constant_s: FloatArray
+    current_field: FloatArray
 
     @property
-    def params(self) -> tuple:
+    def params(self) -> tuple[Any, ...]:
         """The arrays the compiled kernels take, in their order."""
         return (self.M_rb, self.M_a, self.M_inv, self.d_lin, self.d_quad, self.weight_n,
                 self.buoyancy_n, self.cg_m, self.cb_m, self.thrust_matrix,
                 self.time_constant_s, self.current_field)
 
 
-def _rigid_body_mass(cfg: FossenConfig) -> np.ndarray:
+def _rigid_body_mass(cfg: FossenConfig) -> FloatArray:
     m = cfg.mass_kg
     s_g = skew(np.array(cfg.cg_m))
     m_rb = np.zeros((6, 6))
@@ -87,7 +91,7 @@ def _rigid_body_mass(cfg: FossenConfig) -> np.ndarray:
     return m_rb
 
 
-def _check_allocation(thrust: np.ndarray) -> None:
+def _check_allocation(thrust: FloatArray) -> None:
     rank = int(np.linalg.matrix_rank(thrust))
     if rank == 6:
         return
@@ -99,7 +103,7 @@ def _check_allocation(thrust: np.ndarray) -> None:
                       'controller controls')
 
 
-def current_field(env: EnvironmentConfig) -> np.ndarray:
+def current_field(env: EnvironmentConfig) -> FloatArray:
     """Return the current as fossen_dynamics.current_at takes it: constant part, then seeded modes.
 
     Mode i: horizontal wave vector of length 2 pi / (wavelength U(0.5, 1.5)) at a uniform

@@ -22,12 +22,17 @@ from __future__ import annotations
 
 import dataclasses
 
+from typing import Any
+
 import numpy as np
+from numpy.typing import NDArray
 
 from uw_dataset.config.fossen import FossenControllerConfig
 from uw_dataset.core.controller import lqr
 from uw_dataset.core.fossen import FossenModel
 from uw_dataset.errors import ConfigError
+
+FloatArray = NDArray[np.float64]      # (the annotations of this module)
 
 __all__ = ['FossenDesign', 'design_fossen']
 
@@ -36,13 +41,13 @@ __all__ = ['FossenDesign', 'design_fossen']
 class FossenDesign:
     """LQR gain, thrust allocation and the poles of the linearised closed loop."""
 
-    K: np.ndarray
-    allocation: np.ndarray
-    closed_loop_poles: np.ndarray
-    error_limits: np.ndarray
+    K: FloatArray
+    allocation: FloatArray
+    closed_loop_poles: NDArray[Any]                 # eigenvalues: real or complex
+    error_limits: FloatArray
 
 
-def _closed_loop(model: FossenModel, k_mat: np.ndarray, alloc: np.ndarray) -> np.ndarray:
+def _closed_loop(model: FossenModel, k_mat: FloatArray, alloc: FloatArray) -> FloatArray:
     n = model.thrust_matrix.shape[1]
     lagged = model.time_constant_s > 0.0
     a = np.zeros((12 + n, 12 + n))

@@ -11,10 +11,14 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numpy.typing import NDArray
 from numba import njit
 
 from uw_dataset.core.euler_jit import rotation_rates_into
 from uw_dataset.core.jit_linalg import cross_into, mat_t_vec, mat_vec
+
+FloatArray = NDArray[np.float64]      # (the annotations of this module)
+IntArray = NDArray[np.int64]
 
 __all__ = ['state_derivative', 'derivative_into', 'rk4_step', 'rk4_into', 'rk4_after_first',
            'restoring', 'restoring_into', 'coriolis_times', 'coriolis_into', 'current_at',
@@ -27,8 +31,8 @@ WORK_ROWS = 16
 
 
 @njit(cache=True, error_model='numpy')
-def coriolis_into(mass: np.ndarray, nu: np.ndarray, a: np.ndarray, b: np.ndarray,
-                  out: np.ndarray) -> None:
+def coriolis_into(mass: FloatArray, nu: FloatArray, a: FloatArray, b: FloatArray,
+                  out: FloatArray) -> None:
     """Write C(nu) nu of a symmetric 6x6 mass matrix into ``out`` (Fossen 2021, thm 3.2).
 
     a, b: (>= 3,) scratch for M11 v + M12 omega and M21 v + M22 omega.
@@ -52,7 +56,7 @@ def coriolis_into(mass: np.ndarray, nu: np.ndarray, a: np.ndarray, b: np.ndarray
 
 
 @njit(cache=True, error_model='numpy')
-def coriolis_times(mass: np.ndarray, nu: np.ndarray) -> np.ndarray:
+def coriolis_times(mass: FloatArray, nu: FloatArray) -> FloatArray:
     """C(nu) nu of a symmetric 6x6 mass matrix (Fossen 2021, thm 3.2)."""
     out = np.empty(6)
     coriolis_into(mass, nu, np.empty(3), np.empty(3), out)
@@ -60,8 +64,8 @@ def coriolis_times(mass: np.ndarray, nu: np.ndarray) -> np.ndarray:
 
 
 @njit(cache=True, error_model='numpy')
-def restoring_into(r_wb: np.ndarray, weight: float, buoyancy: float, cg: np.ndarray,
-                   cb: np.ndarray, out: np.ndarray) -> None:
+def restoring_into(r_wb: FloatArray, weight: float, buoyancy: float, cg: FloatArray,
+                   cb: FloatArray, out: FloatArray) -> None:
     """Write g(eta), minus the force of gravity and buoyancy in the body frame, into out."""
     g0, g1, g2 = -weight * r_wb[2, 0], -weight * r_wb[2, 1], -weight * r_wb[2, 2]
     b0, b1, b2 = buoyancy * r_wb[2, 0], buoyancy * r_wb[2, 1], buoyancy * r_wb[2, 2]
@@ -74,8 +78,8 @@ def restoring_into(r_wb: np.ndarray, weight: float, buoyancy: float, cg: np.ndar
 
 
 @njit(cache=True, error_model='numpy')
-def restoring(r_wb: np.ndarray, weight: float, buoyancy: float, cg: np.ndarray,
-              cb: np.ndarray) -> np.ndarray:
+def restoring(r_wb: FloatArray, weight: float, buoyancy: float, cg: FloatArray,
+              cb: FloatArray) -> FloatArray:
     """g(eta): minus the generalised force of gravity and buoyancy in the body frame."""
     out = np.empty(6)
     restoring_into(r_wb, weight, buoyancy, cg, cb, out)
@@ -83,8 +87,8 @@ def restoring(r_wb: np.ndarray, weight: float, buoyancy: float, cg: np.ndarray,
 
 
 @njit(cache=True, error_model='numpy')
-def current_into(field: np.ndarray, p: np.ndarray, t: float, dp: np.ndarray, v: np.ndarray,
-                 dv: np.ndarray) -> None:
+def current_into(field: FloatArray, p: FloatArray, t: float, dp: FloatArray, v: FloatArray,
+                 dv: FloatArray) -> None:
     """Write the world current and its rate along the path at (p, t) moving at dp.
 
     ``field`` row 0: the constant part; rows 1..: modes [k (3), a (3), omega, phase],
@@ -106,8 +110,8 @@ def current_into(field: np.ndarray, p: np.ndarray, t: float, dp: np.ndarray, v: 
 
 
 @njit(cache=True, error_model='numpy')
-def current_at(field: np.ndarray, p: np.ndarray, t: float, dp: np.ndarray
-               ) -> tuple[np.ndarray, np.ndarray]:
+def current_at(field: FloatArray, p: FloatArray, t: float, dp: FloatArray
+               ) -> tuple[FloatArray, FloatArray]:
     """World current and its rate along the path at (p, t) moving at dp (:func:`current_into`)."""
     v, dv = np.empty(3), np.empty(3)
     current_into(field, p, t, dp, v, dv)
@@ -115,9 +119,11 @@ def current_at(field: np.ndarray, p: np.ndarray, t: float, dp: np.ndarray
 
 
 @njit(cache=True, error_model='numpy')
-def derivative_into(state: np.ndarray, f_cmd: np.ndarray, t: float, m_rb, m_a, m_inv, d_lin,
-                    d_quad, weight, buoyancy, cg, cb, thrust, lag, field, out: np.ndarray,
-                    w: np.ndarray, r_wb: np.ndarray) -> None:
+def derivative_into(state: FloatArray, f_cmd: FloatArray, t: float, m_rb: FloatArray,
+                    m_a: FloatArray, m_inv: FloatArray, d_lin: FloatArray, d_quad: FloatArray,
+                    weight: float, buoyancy: float, cg: FloatArray, cb: FloatArray,
+                    thrust: FloatArray, lag: FloatArray, field: FloatArray, out: FloatArray,
+                    w: FloatArray, r_wb: FloatArray) -> None:
     """Write d/dt of [p (3), theta (3), nu (6), f (n)] (command held) into ``out``.
 
     ``w`` (WORK_ROWS, 6) and ``r_wb`` (3, 3): scratch; nothing is allocated.
@@ -160,8 +166,10 @@ def derivative_into(state: np.ndarray, f_cmd: np.ndarray, t: float, m_rb, m_a, m
 
 
 @njit(cache=True, error_model='numpy')
-def state_derivative(state: np.ndarray, f_cmd: np.ndarray, t: float, m_rb, m_a, m_inv, d_lin,
-                     d_quad, weight, buoyancy, cg, cb, thrust, lag, field) -> np.ndarray:
+def state_derivative(state: FloatArray, f_cmd: FloatArray, t: float, m_rb: FloatArray,
+                     m_a: FloatArray, m_inv: FloatArray, d_lin: FloatArray, d_quad: FloatArray,
+                     weight: float, buoyancy: float, cg: FloatArray, cb: FloatArray,
+                     thrust: FloatArray, lag: FloatArray, field: FloatArray) -> FloatArray:
     """d/dt of [p (3), theta (3), nu (6), f (n)] at time t with the thrust command held."""
     out = np.empty(state.shape[0])
     derivative_into(state, f_cmd, t, m_rb, m_a, m_inv, d_lin, d_quad, weight, buoyancy, cg,
@@ -170,9 +178,11 @@ def state_derivative(state: np.ndarray, f_cmd: np.ndarray, t: float, m_rb, m_a, 
 
 
 @njit(cache=True, error_model='numpy')
-def rk4_into(state: np.ndarray, f_cmd: np.ndarray, t: float, dt: float, m_rb, m_a, m_inv,
-             d_lin, d_quad, weight, buoyancy, cg, cb, thrust, lag, field, w: np.ndarray,
-             r_wb: np.ndarray, stages: np.ndarray) -> None:
+def rk4_into(state: FloatArray, f_cmd: FloatArray, t: float, dt: float, m_rb: FloatArray,
+             m_a: FloatArray, m_inv: FloatArray, d_lin: FloatArray, d_quad: FloatArray,
+             weight: float, buoyancy: float, cg: FloatArray, cb: FloatArray, thrust: FloatArray,
+             lag: FloatArray, field: FloatArray, w: FloatArray, r_wb: FloatArray,
+             stages: FloatArray) -> None:
     """Advance ``state`` in place by one classic Runge-Kutta step of ``dt`` (command held).
 
     Lag-free thrusters take the command at once. ``stages`` (6, len(state)): scratch.
@@ -187,9 +197,11 @@ def rk4_into(state: np.ndarray, f_cmd: np.ndarray, t: float, dt: float, m_rb, m_
 
 
 @njit(cache=True, error_model='numpy')
-def rk4_after_first(state: np.ndarray, f_cmd: np.ndarray, t: float, dt: float, m_rb, m_a,
-                    m_inv, d_lin, d_quad, weight, buoyancy, cg, cb, thrust, lag, field,
-                    w: np.ndarray, r_wb: np.ndarray, stages: np.ndarray) -> None:
+def rk4_after_first(state: FloatArray, f_cmd: FloatArray, t: float, dt: float, m_rb: FloatArray,
+                    m_a: FloatArray, m_inv: FloatArray, d_lin: FloatArray, d_quad: FloatArray,
+                    weight: float, buoyancy: float, cg: FloatArray, cb: FloatArray,
+                    thrust: FloatArray, lag: FloatArray, field: FloatArray, w: FloatArray,
+                    r_wb: FloatArray, stages: FloatArray) -> None:
     """Do the rest of :func:`rk4_into`, its first stage given in ``stages[1]``.
 
     ``state``: lag-free thrusters already at the command; ``stages[1]``: its derivative at t.
@@ -218,8 +230,10 @@ def rk4_after_first(state: np.ndarray, f_cmd: np.ndarray, t: float, dt: float, m
 
 
 @njit(cache=True, error_model='numpy')
-def rk4_step(state: np.ndarray, f_cmd: np.ndarray, t: float, dt: float, m_rb, m_a, m_inv,
-             d_lin, d_quad, weight, buoyancy, cg, cb, thrust, lag, field) -> np.ndarray:
+def rk4_step(state: FloatArray, f_cmd: FloatArray, t: float, dt: float, m_rb: FloatArray,
+             m_a: FloatArray, m_inv: FloatArray, d_lin: FloatArray, d_quad: FloatArray,
+             weight: float, buoyancy: float, cg: FloatArray, cb: FloatArray, thrust: FloatArray,
+             lag: FloatArray, field: FloatArray) -> FloatArray:
     """Return ``state`` advanced by one classic Runge-Kutta step of ``dt`` (:func:`rk4_into`)."""
     out = state.copy()
     rk4_into(out, f_cmd, t, dt, m_rb, m_a, m_inv, d_lin, d_quad, weight, buoyancy, cg, cb,

@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numpy.typing import NDArray
 from numba import njit
 
 from uw_dataset.core import waypoints as wp
@@ -17,11 +18,14 @@ from uw_dataset.core.fossen_dynamics import (WORK_ROWS, coriolis_into, current_i
                                              derivative_into, restoring_into, rk4_after_first)
 from uw_dataset.core.jit_linalg import cross_into, mat_t_mat, mat_t_vec, mat_vec
 
+FloatArray = NDArray[np.float64]      # (the annotations of this module)
+IntArray = NDArray[np.int64]
+
 __all__ = ['run_fossen_chunk', 'trajectory_row']
 
 
 @njit(cache=True, error_model='numpy')
-def _log_rotation_into(r: np.ndarray, out: np.ndarray) -> None:
+def _log_rotation_into(r: FloatArray, out: FloatArray) -> None:
     """Write the rotation vector of a rotation matrix (angle < pi) into ``out``."""
     cos_angle = min(1.0, max(-1.0, 0.5 * (r[0, 0] + r[1, 1] + r[2, 2] - 1.0)))
     angle = math.acos(cos_angle)
@@ -32,7 +36,7 @@ def _log_rotation_into(r: np.ndarray, out: np.ndarray) -> None:
 
 
 @njit(cache=True, error_model='numpy')
-def _clamp_norm(v: np.ndarray, limit: float) -> None:
+def _clamp_norm(v: FloatArray, limit: float) -> None:
     """Scale ``v`` (3,) in place to length ``limit`` if it is longer."""
     norm = math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
     if norm > limit:
@@ -42,8 +46,8 @@ def _clamp_norm(v: np.ndarray, limit: float) -> None:
 
 
 @njit(cache=True, error_model='numpy')
-def _fit_limits(f_first: np.ndarray, f_rest: np.ndarray, f_max: np.ndarray,
-                out: np.ndarray) -> None:
+def _fit_limits(f_first: FloatArray, f_rest: FloatArray, f_max: FloatArray,
+                out: FloatArray) -> None:
     """Write f_first + s f_rest with the largest s in [0, 1] inside the limits into ``out``.
 
     f_first is scaled down itself (in place) if it alone does not fit.
@@ -68,8 +72,11 @@ _CONTROL_ROWS = 12
 
 
 @njit(cache=True, error_model='numpy')
-def _command(state, ref, ref_vel, k_mat, alloc, f_max, limits, weight, buoyancy, cg, cb,
-             d_lin, d_quad, m_rb, m_a, current_b, r_wb, mats, cw, f_cmd) -> None:
+def _command(state: FloatArray, ref: FloatArray, ref_vel: FloatArray, k_mat: FloatArray,
+             alloc: FloatArray, f_max: FloatArray, limits: FloatArray, weight: float,
+             buoyancy: float, cg: FloatArray, cb: FloatArray, d_lin: FloatArray,
+             d_quad: FloatArray, m_rb: FloatArray, m_a: FloatArray, current_b: FloatArray,
+             r_wb: FloatArray, mats: FloatArray, cw: FloatArray, f_cmd: FloatArray) -> None:
     """Write the thrust command of the LQR with feed-forward into ``f_cmd``.
 
     ``r_wb``: the vehicle's rotation (3, 3); ``mats`` (2, 3, 3) and ``cw`` (_CONTROL_ROWS,
@@ -114,9 +121,11 @@ def _command(state, ref, ref_vel, k_mat, alloc, f_max, limits, weight, buoyancy,
 
 
 @njit(cache=True, error_model='numpy')
-def _reference(k, k_base, use_ref, waypoints, thresholds, soft, degree, use_distance,
-               end_at_last, hold_steps, hstate, sstate, state, ref_pose, ref_vel, ref, nu_ref,
-               ev_k, ev_index, ev_reason) -> None:
+def _reference(k: int, k_base: int, use_ref: bool, waypoints: FloatArray, thresholds: FloatArray,
+               soft: bool, degree: int, use_distance: bool, end_at_last: bool, hold_steps: int,
+               hstate: IntArray, sstate: IntArray, state: FloatArray, ref_pose: FloatArray,
+               ref_vel: FloatArray, ref: FloatArray, nu_ref: FloatArray, ev_k: IntArray,
+               ev_index: IntArray, ev_reason: IntArray) -> None:
     """Write the reference pose (and velocity) of step k: the waypoints' or the given one."""
     if use_ref:
         for i in range(6):
@@ -143,11 +152,16 @@ def _reference(k, k_base, use_ref, waypoints, thresholds, soft, degree, use_dist
 
 
 @njit(cache=True, error_model='numpy')
-def run_fossen_chunk(k_first, k_limit, state, hstate, sstate, waypoints, thresholds, soft,
-                     degree, use_distance, end_at_last, hold_steps, use_ref, ref_pose,
-                     ref_vel, k_mat, alloc, f_max, limits, dt, m_rb, m_a, m_inv, d_lin, d_quad,
-                     weight, buoyancy, cg, cb, thrust, lag, field, out, k_base, ev_k,
-                     ev_index, ev_reason):
+def run_fossen_chunk(k_first: int, k_limit: int, state: FloatArray, hstate: IntArray,
+                     sstate: IntArray, waypoints: FloatArray, thresholds: FloatArray, soft: bool,
+                     degree: int, use_distance: bool, end_at_last: bool, hold_steps: int,
+                     use_ref: bool, ref_pose: FloatArray, ref_vel: FloatArray, k_mat: FloatArray,
+                     alloc: FloatArray, f_max: FloatArray, limits: FloatArray, dt: float,
+                     m_rb: FloatArray, m_a: FloatArray, m_inv: FloatArray, d_lin: FloatArray,
+                     d_quad: FloatArray, weight: float, buoyancy: float, cg: FloatArray,
+                     cb: FloatArray, thrust: FloatArray, lag: FloatArray, field: FloatArray,
+                     out: FloatArray, k_base: int, ev_k: IntArray, ev_index: IntArray,
+                     ev_reason: IntArray) -> int:
     """Advance the closed loop over steps k_first .. k_limit - 1 (as simulate._run_chunk).
 
     Row k of ``out`` (from k_base): TRAJECTORY_COLUMNS[1:] (:func:`trajectory_row`).
@@ -187,7 +201,8 @@ def run_fossen_chunk(k_first, k_limit, state, hstate, sstate, waypoints, thresho
 
 
 @njit(cache=True, error_model='numpy')
-def trajectory_row(state, rate, r_wb, thrust, vec, row) -> None:
+def trajectory_row(state: FloatArray, rate: FloatArray, r_wb: FloatArray, thrust: FloatArray,
+                   vec: FloatArray, row: FloatArray) -> None:
     """Write one TRAJECTORY_COLUMNS[1:] row from the state and its derivative.
 
     [p, theta, dp/dt = R v, dtheta/dt = T(theta) omega, d2p/dt2 = R (dv/dt + omega x v),

@@ -12,13 +12,16 @@ between CPUs in the last bits.)
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import NDArray
 from numba import njit
+
+FloatArray = NDArray[np.float64]      # (the annotations of this module)
 
 __all__ = ['mat_vec', 'mat_t_vec', 'cross_into', 'mat_t_mat']
 
 
 @njit(cache=True, error_model='numpy')
-def mat_vec(a: np.ndarray, x: np.ndarray, out: np.ndarray) -> None:
+def mat_vec(a: FloatArray, x: FloatArray, out: FloatArray) -> None:
     """Write a x into ``out`` (sums in index order)."""
     for i in range(a.shape[0]):
         s = 0.0
@@ -28,7 +31,7 @@ def mat_vec(a: np.ndarray, x: np.ndarray, out: np.ndarray) -> None:
 
 
 @njit(cache=True, error_model='numpy')
-def mat_t_vec(a: np.ndarray, x: np.ndarray, out: np.ndarray) -> None:
+def mat_t_vec(a: FloatArray, x: FloatArray, out: FloatArray) -> None:
     """Write a^T x into ``out``."""
     for i in range(a.shape[1]):
         s = 0.0
@@ -38,7 +41,7 @@ def mat_t_vec(a: np.ndarray, x: np.ndarray, out: np.ndarray) -> None:
 
 
 @njit(cache=True, error_model='numpy')
-def cross_into(a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:
+def cross_into(a: FloatArray, b: FloatArray, out: FloatArray) -> None:
     """Write a x b into ``out`` (as np.cross: a1 b2 - a2 b1, ...; not aliasing a or b)."""
     out[0] = a[1] * b[2] - a[2] * b[1]
     out[1] = a[2] * b[0] - a[0] * b[2]
@@ -46,7 +49,7 @@ def cross_into(a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:
 
 
 @njit(cache=True, error_model='numpy')
-def mat_t_mat(a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:
+def mat_t_mat(a: FloatArray, b: FloatArray, out: FloatArray) -> None:
     """Write a^T b of 3 x 3 matrices into ``out``."""
     for i in range(3):
         for j in range(3):

@@ -12,21 +12,24 @@ top-right, bottom-right, bottom-left.
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import NDArray
 
 from uw_dataset.config.scene import MarkerPlatform
 from uw_dataset.base.rotations import euler_xyz_matrix
+
+FloatArray = NDArray[np.float64]      # (the annotations of this module)
 
 __all__ = ['marker_centres_local', 'marker_corners_world', 'platform_matrix',
            'checkerboard_corners_local', 'checkerboard_corners_world']
 
 
-def marker_centres_local(platform: MarkerPlatform) -> np.ndarray:
+def marker_centres_local(platform: MarkerPlatform) -> FloatArray:
     """(4, 2) marker centres in the platform plane, in id order."""
     q = platform.size_m / 4.0
     return np.array([[-q, q], [q, q], [-q, -q], [q, -q]])
 
 
-def platform_matrix(platform: MarkerPlatform) -> np.ndarray:
+def platform_matrix(platform: MarkerPlatform) -> FloatArray:
     """4x4 world pose of the platform."""
     out = np.eye(4)
     out[:3, :3] = euler_xyz_matrix(np.array(platform.pose[3:]))
@@ -34,7 +37,7 @@ def platform_matrix(platform: MarkerPlatform) -> np.ndarray:
     return out
 
 
-def marker_corners_world(platform: MarkerPlatform) -> np.ndarray:
+def marker_corners_world(platform: MarkerPlatform) -> FloatArray:
     """(4 markers, 4 corners, 3) world coordinates, corners in OpenCV order."""
     h = platform.marker_size_m / 2.0
     offsets = np.array([[-h, h], [h, h], [h, -h], [-h, -h]])
@@ -46,7 +49,7 @@ def marker_corners_world(platform: MarkerPlatform) -> np.ndarray:
     return np.array(corners)
 
 
-def checkerboard_corners_local(platform: MarkerPlatform) -> np.ndarray:
+def checkerboard_corners_local(platform: MarkerPlatform) -> FloatArray:
     """Return the (rows x cols, 2) inner corners of a checkerboard in the plate plane.
 
     Row by row from the top left (image x = local x, image down = local -y), as
@@ -61,7 +64,7 @@ def checkerboard_corners_local(platform: MarkerPlatform) -> np.ndarray:
     return np.column_stack([gx.ravel(), gy.ravel()])
 
 
-def checkerboard_corners_world(platform: MarkerPlatform) -> np.ndarray:
+def checkerboard_corners_world(platform: MarkerPlatform) -> FloatArray:
     """Return the (rows x cols, 3) inner corners of a checkerboard plate in the world."""
     local = checkerboard_corners_local(platform)
     points = np.column_stack([local, np.zeros(len(local)), np.ones(len(local))])

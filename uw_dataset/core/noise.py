@@ -17,8 +17,11 @@ from __future__ import annotations
 import zlib
 
 import numpy as np
+from numpy.typing import NDArray
 
 from uw_dataset.config.sensors import ImuConfig
+
+FloatArray = NDArray[np.float64]      # (the annotations of this module)
 
 __all__ = ['sensor_rng', 'quantise', 'imu_noise', 'ImuNoiseStream', 'white_noise',
            'vector_noise', 'VectorNoiseStream']
@@ -34,15 +37,15 @@ def sensor_rng(seed: int, vehicle_id: str, sensor_name: str, *stream: int
     return np.random.default_rng(np.random.SeedSequence([seed, key, *stream]))
 
 
-def quantise(values: np.ndarray, resolution: float) -> np.ndarray:
+def quantise(values: FloatArray, resolution: float) -> FloatArray:
     """Round to the nearest multiple of ``resolution`` (no-op for 0)."""
     if resolution <= 0.0:
         return values
-    return np.floor(values / resolution + 0.5) * resolution
+    return np.asarray(np.floor(values / resolution + 0.5) * resolution, dtype=np.float64)
 
 
-def imu_noise(gyro: np.ndarray, accel: np.ndarray, cfg: ImuConfig,
-              rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def imu_noise(gyro: FloatArray, accel: FloatArray, cfg: ImuConfig,
+              rng: np.random.Generator) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
     """Apply biases, white noise and quantisation to a clean IMU stream.
 
     The normal draws are taken 12 per sample (white gyro, white accel, gyro walk,
@@ -67,11 +70,11 @@ class ImuNoiseStream:
     def __init__(self, cfg: ImuConfig, rng: np.random.Generator) -> None:
         self.cfg = cfg
         self.rng = rng
-        self._bias_g: np.ndarray | None = None
-        self._bias_a: np.ndarray | None = None
+        self._bias_g: FloatArray | None = None
+        self._bias_a: FloatArray | None = None
 
-    def apply(self, gyro: np.ndarray, accel: np.ndarray
-              ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    def apply(self, gyro: FloatArray, accel: FloatArray
+              ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
         """Noisy (gyro, accel) and the biases for (N, 3) clean samples."""
         gyro = np.atleast_2d(gyro)
         accel = np.atleast_2d(accel)
@@ -99,16 +102,16 @@ class ImuNoiseStream:
                 quantise(noisy_a, self.cfg.accelerometer_resolution_m_s2), bias_g, bias_a)
 
 
-def white_noise(values: np.ndarray, sigma: float, rng: np.random.Generator) -> np.ndarray:
+def white_noise(values: FloatArray, sigma: float, rng: np.random.Generator) -> FloatArray:
     """Add zero-mean Gaussian noise of standard deviation ``sigma``."""
     if sigma <= 0.0:
         return values
     return values + sigma * rng.standard_normal(values.shape)
 
 
-def vector_noise(clean: np.ndarray, rate_hz: float, noise_density: float, random_walk: float,
-                 initial_bias: np.ndarray, rng: np.random.Generator
-                 ) -> tuple[np.ndarray, np.ndarray]:
+def vector_noise(clean: FloatArray, rate_hz: float, noise_density: float, random_walk: float,
+                 initial_bias: FloatArray, rng: np.random.Generator
+                 ) -> tuple[FloatArray, FloatArray]:
     """Kalibr's model on a 3-axis stream: white noise and a random-walk bias.
 
     sigma_white = density sqrt(rate), bias b[k] = b[k-1] + walk sqrt(dt) n[k] from
@@ -124,7 +127,7 @@ class VectorNoiseStream:
     """:func:`vector_noise` batch by batch (the live nodes): same draws, same bias walk."""
 
     def __init__(self, rate_hz: float, noise_density: float, random_walk: float,
-                 initial_bias: np.ndarray, rng: np.random.Generator) -> None:
+                 initial_bias: FloatArray, rng: np.random.Generator) -> None:
         self.rate_hz = rate_hz
         self.noise_density = noise_density
         self.random_walk = random_walk
@@ -132,7 +135,7 @@ class VectorNoiseStream:
         self._bias = np.asarray(initial_bias, dtype=float)
         self._started = False
 
-    def apply(self, clean: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def apply(self, clean: FloatArray) -> tuple[FloatArray, FloatArray]:
         """Return (noisy, bias) of the next (N, 3) clean samples."""
         n = clean.shape[0]
         draws = self.rng.standard_normal((n, 6))

@@ -13,10 +13,14 @@ import math
 from pathlib import Path
 
 import numpy as np
+from numpy.typing import NDArray
 
 from uw_dataset.base.timebase import stamp_ns, step_of_stamp
 from uw_dataset.base.untrusted import DATA_FILE_LIMITS, read_user_text
 from uw_dataset.errors import ConfigError
+
+FloatArray = NDArray[np.float64]      # (the annotations of this module)
+IntArray = NDArray[np.int64]
 
 __all__ = ['PILOT_HEADER', 'PilotSchedule', 'read_pilot', 'format_pilot_row']
 
@@ -28,11 +32,11 @@ PILOT_HEADER = '#' + ','.join(PILOT_COLUMNS)
 class PilotSchedule:
     """Setpoints held from sim steps: ``steps`` (m,) int64 increasing, ``setpoints`` (m, 6)."""
 
-    def __init__(self, steps: np.ndarray, setpoints: np.ndarray) -> None:
+    def __init__(self, steps: IntArray, setpoints: FloatArray) -> None:
         self.steps = np.asarray(steps, dtype=np.int64)
         self.setpoints = np.asarray(setpoints, dtype=float).reshape(-1, 6)
 
-    def held(self, first: int, n: int) -> np.ndarray:
+    def held(self, first: int, n: int) -> FloatArray:
         """Return the (n, 6) setpoints of sim steps first .. first + n - 1."""
         k = first + np.arange(n)
         row = np.searchsorted(self.steps, k, side='right') - 1
@@ -78,6 +82,6 @@ def read_pilot(path: str | Path, sim_hz: int) -> PilotSchedule:
     return PilotSchedule(np.array(steps, dtype=np.int64), np.array(values).reshape(-1, 6))
 
 
-def format_pilot_row(stamp_ns: int, setpoint: np.ndarray) -> str:
+def format_pilot_row(stamp_ns: int, setpoint: FloatArray) -> str:
     """One pilot.csv line (repr floats: the file replays bit for bit)."""
     return ','.join([str(int(stamp_ns))] + [repr(float(v)) for v in setpoint])

@@ -16,22 +16,25 @@ import functools
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from uw_dataset.config.camera_port import Port
+
+FloatArray = NDArray[np.float64]      # (the annotations of this module)
 
 __all__ = ['port_normal', 'refract', 'trace', 'pixel_rays', 'project', 'camera_rays',
            'best_fit_calibration', 'published_model', 'water_field', 'FIT_DISTANCES_M']
 
 
-def port_normal(port: Port) -> np.ndarray:
+def port_normal(port: Port) -> FloatArray:
     """Return a flat port's unit normal (away from the camera): z turned by the tilt."""
     ax, ay = port.tilt_rad
     rx = np.array([[1, 0, 0], [0, np.cos(ax), -np.sin(ax)], [0, np.sin(ax), np.cos(ax)]])
     ry = np.array([[np.cos(ay), 0, np.sin(ay)], [0, 1, 0], [-np.sin(ay), 0, np.cos(ay)]])
-    return rx @ ry @ np.array([0.0, 0.0, 1.0])
+    return np.asarray(rx @ ry @ np.array([0.0, 0.0, 1.0]), dtype=np.float64)
 
 
-def refract(v: np.ndarray, n: np.ndarray, eta: float) -> np.ndarray:
+def refract(v: FloatArray, n: FloatArray, eta: float) -> FloatArray:
     """Return the unit refracted directions of unit ``v`` (N, 3) at normals ``n``.
 
     ``n`` faces the incoming side (n . v < 0), ``eta`` = n_from / n_to; NaN on total
@@ -41,21 +44,21 @@ def refract(v: np.ndarray, n: np.ndarray, eta: float) -> np.ndarray:
     sin2_t = eta * eta * (1.0 - cos_i * cos_i)
     with np.errstate(invalid='ignore'):
         out = eta * v + (eta * cos_i - np.sqrt(1.0 - sin2_t)) * n
-    return out / np.linalg.norm(out, axis=-1, keepdims=True)
+    return np.asarray(out / np.linalg.norm(out, axis=-1, keepdims=True), dtype=np.float64)
 
 
-def _sphere_exit(origin: np.ndarray, v: np.ndarray, centre: np.ndarray, radius: float
-                 ) -> np.ndarray:
+def _sphere_exit(origin: FloatArray, v: FloatArray, centre: FloatArray, radius: float
+                 ) -> FloatArray:
     """Return where rays from inside a sphere leave it (the far root)."""
     rel = origin - centre
     b = np.sum(v * rel, axis=-1, keepdims=True)
     c = np.sum(rel * rel, axis=-1, keepdims=True) - radius * radius
     with np.errstate(invalid='ignore'):
         s = -b + np.sqrt(b * b - c)
-    return origin + s * v
+    return np.asarray(origin + s * v, dtype=np.float64)
 
 
-def trace(port: Port, directions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def trace(port: Port, directions: FloatArray) -> tuple[FloatArray, FloatArray]:
     """Return the water rays (origins, unit directions; (N, 3), optical frame) of air rays.
 
     ``directions``: (N, 3) directions from the entrance pupil. NaN where a ray misses
@@ -81,7 +84,7 @@ def trace(port: Port, directions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return p2, refract(v2, -(p2 - centre) / outer, n_g / n_w)
 
 
-def _grid_rays(port: Port, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _grid_rays(port: Port, x: FloatArray, y: FloatArray) -> tuple[FloatArray, FloatArray]:
     """Return the water rays (H, W, 3 origins, directions) of air rays (x, y, 1) on a grid."""
     air = np.stack([x, y, np.ones_like(x)], axis=-1).reshape(-1, 3)
     origins, directions = trace(port, air)
@@ -89,7 +92,7 @@ def _grid_rays(port: Port, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np
 
 
 def _pixel_grid(intrinsics: tuple[float, ...], size: tuple[int, int]
-                ) -> tuple[np.ndarray, np.ndarray]:
+                ) -> tuple[FloatArray, FloatArray]:
     """Return every pixel centre's normalised pinhole coordinates (H, W each)."""
     width, height = size
     fx, fy, cx, cy = intrinsics
@@ -98,13 +101,13 @@ def _pixel_grid(intrinsics: tuple[float, ...], size: tuple[int, int]
 
 
 def pixel_rays(port: Port, intrinsics: tuple[float, ...], size: tuple[int, int]
-               ) -> tuple[np.ndarray, np.ndarray]:
+               ) -> tuple[FloatArray, FloatArray]:
     """Return every pixel centre's water ray of a pinhole: origins and directions (H, W, 3)."""
     return _grid_rays(port, *_pixel_grid(intrinsics, size))
 
 
-def project(port: Port, intrinsics: tuple[float, ...], points: np.ndarray,
-            iterations: int = 20) -> np.ndarray:
+def project(port: Port, intrinsics: tuple[float, ...], points: FloatArray,
+            iterations: int = 20) -> FloatArray:
     """Return the pixels (N, 2) whose water rays pass through optical-frame ``points``.
 
     Gauss-Newton on the pixel (numerical Jacobian), from the paraxial guess (the
@@ -116,12 +119,13 @@ def project(port: Port, intrinsics: tuple[float, ...], points: np.ndarray,
     uv = np.column_stack([fx * pts[:, 0] / pts[:, 2] * scale + cx,
                           fy * pts[:, 1] / pts[:, 2] * scale + cy])
 
-    def miss(pixels: np.ndarray) -> np.ndarray:
+    def miss(pixels: FloatArray) -> FloatArray:
         air = np.column_stack([(pixels[:, 0] - cx) / fx, (pixels[:, 1] - cy) / fy,
                                np.ones(len(pixels))])
         origin, direction = trace(port, air)
         rel = pts - origin
-        return rel - np.sum(rel * direction, axis=1, keepdims=True) * direction
+        return np.asarray(rel - np.sum(rel * direction, axis=1, keepdims=True) * direction,
+                          dtype=np.float64)
 
     h = 1e-4
     for _ in range(iterations):
@@ -156,7 +160,7 @@ def water_field(port: Port, intrinsics: tuple[float, ...], size: tuple[int, int]
     return (float(tangents[0]), float(tangents[1])), reach
 
 
-def camera_rays(camera: Any) -> tuple[np.ndarray, np.ndarray]:
+def camera_rays(camera: Any) -> tuple[FloatArray, FloatArray]:
     """Return a camera's per-pixel water rays (H, W, 3 origins and directions, optical).
 
     The pixel's air ray is its pinhole ray undistorted with the camera's lens model

@@ -19,16 +19,19 @@ pilot.csv (core/pilot.py) holds the setpoints over time.
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import NDArray
 from numba import njit
 
 from uw_dataset.core.euler_jit import euler_rates, rotation
+
+FloatArray = NDArray[np.float64]      # (the annotations of this module)
 
 __all__ = ['VelocityReference']
 
 
 @njit(cache=True)
-def _integrate(pose: np.ndarray, setpoints: np.ndarray, dt: float, ref_pose: np.ndarray,
-               ref_vel: np.ndarray) -> None:
+def _integrate(pose: FloatArray, setpoints: FloatArray, dt: float, ref_pose: FloatArray,
+               ref_vel: FloatArray) -> None:
     rates = np.empty(3)
     for k in range(setpoints.shape[0]):
         for i in range(6):
@@ -46,11 +49,11 @@ def _integrate(pose: np.ndarray, setpoints: np.ndarray, dt: float, ref_pose: np.
 class VelocityReference:
     """The moving pose reference of a velocity setpoint stream, advanced in steps."""
 
-    def __init__(self, start_pose: np.ndarray, sim_hz: int) -> None:
+    def __init__(self, start_pose: FloatArray, sim_hz: int) -> None:
         self.pose = np.array(start_pose, dtype=float)
         self.dt = 1.0 / sim_hz
 
-    def advance(self, setpoints: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def advance(self, setpoints: FloatArray) -> tuple[FloatArray, FloatArray]:
         """Return the (n, 6) reference poses and velocities of the next n steps."""
         setpoints = np.ascontiguousarray(setpoints, dtype=float)
         ref_pose = np.empty_like(setpoints)

@@ -20,9 +20,13 @@ from __future__ import annotations
 import dataclasses
 
 import numpy as np
+from numpy.typing import NDArray
 
 from uw_dataset.config.sensors import EnvironmentConfig, Mount
 from uw_dataset.base.rotations import body_rates, euler_xyz_matrix
+
+FloatArray = NDArray[np.float64]      # (the annotations of this module)
+IntArray = NDArray[np.int64]
 
 __all__ = ['BodyKinematics', 'body_kinematics', 'SensorMotion', 'sensor_motion', 'imu_clean',
            'depth_pressure', 'magnetic_field_clean']
@@ -42,16 +46,16 @@ class BodyKinematics:
         domega_b: (N, 3) body angular acceleration in B (rad/s^2).
     """
 
-    stamps_ns: np.ndarray
-    rotation: np.ndarray
-    position_m: np.ndarray
-    velocity_m_s: np.ndarray
-    accel_m_s2: np.ndarray
-    omega_b: np.ndarray
-    domega_b: np.ndarray
+    stamps_ns: IntArray
+    rotation: FloatArray
+    position_m: FloatArray
+    velocity_m_s: FloatArray
+    accel_m_s2: FloatArray
+    omega_b: FloatArray
+    domega_b: FloatArray
 
 
-def body_kinematics(stamps_ns: np.ndarray, data: np.ndarray, step: int) -> BodyKinematics:
+def body_kinematics(stamps_ns: IntArray, data: FloatArray, step: int) -> BodyKinematics:
     """Take every ``step``-th sim sample of a trajectory (columns of TRAJECTORY_COLUMNS[1:])."""
     rows = data[::step]
     omega, domega = body_rates(rows[:, 3:6], rows[:, 9:12], rows[:, 15:18])
@@ -64,10 +68,10 @@ def body_kinematics(stamps_ns: np.ndarray, data: np.ndarray, step: int) -> BodyK
 class SensorMotion:
     """World-frame pose and velocity of a sensor frame: R_WS, p_WS, v_WS."""
 
-    stamps_ns: np.ndarray
-    rotation: np.ndarray
-    position_m: np.ndarray
-    velocity_m_s: np.ndarray
+    stamps_ns: IntArray
+    rotation: FloatArray
+    position_m: FloatArray
+    velocity_m_s: FloatArray
 
 
 def sensor_motion(kin: BodyKinematics, mount: Mount) -> SensorMotion:
@@ -84,7 +88,7 @@ def sensor_motion(kin: BodyKinematics, mount: Mount) -> SensorMotion:
 
 
 def imu_clean(kin: BodyKinematics, mount: Mount,
-              gravity_m_s2: float) -> tuple[np.ndarray, np.ndarray]:
+              gravity_m_s2: float) -> tuple[FloatArray, FloatArray]:
     """Noise-free gyroscope (rad/s) and accelerometer (m/s^2) in the IMU frame, (N, 3) each."""
     r_bs = np.array(mount.rotation)
     t_b = np.array(mount.translation_m)
@@ -98,13 +102,13 @@ def imu_clean(kin: BodyKinematics, mount: Mount,
 
 
 def depth_pressure(motion: SensorMotion,
-                   env: EnvironmentConfig) -> tuple[np.ndarray, np.ndarray]:
+                   env: EnvironmentConfig) -> tuple[FloatArray, FloatArray]:
     """Depth (m, positive down: depth_offset_m - z) and absolute pressure (Pa) of a sensor."""
     depth = env.depth_offset_m - motion.position_m[:, 2]
     pressure = env.atmosphere_pa + env.water_density_kg_m3 * env.gravity_m_s2 * depth
     return depth, pressure
 
 
-def magnetic_field_clean(motion: SensorMotion, field_w: np.ndarray) -> np.ndarray:
+def magnetic_field_clean(motion: SensorMotion, field_w: FloatArray) -> FloatArray:
     """Return the world field (T, x east, y north, z up) in the sensor frame: R_WS^T B_W."""
-    return np.einsum('nji,j->ni', motion.rotation, field_w)
+    return np.asarray(np.einsum('nji,j->ni', motion.rotation, field_w), dtype=np.float64)

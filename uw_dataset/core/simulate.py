@@ -20,6 +20,7 @@ import math
 from typing import Callable
 
 import numpy as np
+from numpy.typing import NDArray
 from numba import njit
 
 from uw_dataset.config.fossen import FossenConfig
@@ -37,6 +38,9 @@ from uw_dataset.base.rotations import euler_xyz_matrix
 from uw_dataset.errors import ConfigError
 from uw_dataset.core.system import System, build_system
 from uw_dataset.base.timebase import stamps_ns
+
+FloatArray = NDArray[np.float64]      # (the annotations of this module)
+IntArray = NDArray[np.int64]
 
 __all__ = ['TRAJECTORY_COLUMNS', 'WaypointEvent', 'Trajectory', 'ThesisStepper',
            'FossenStepper', 'make_stepper', 'simulate', 'simulate_all', 'build_system']
@@ -79,37 +83,38 @@ class Trajectory:
         sim_hz: Sample rate.
     """
 
-    stamps_ns: np.ndarray
-    data: np.ndarray
+    stamps_ns: IntArray
+    data: FloatArray
     events: tuple[WaypointEvent, ...]
     last_waypoint_reached: bool
     end_reason: str
     sim_hz: int
 
     @property
-    def pose(self) -> np.ndarray:
+    def pose(self) -> FloatArray:
         """(N, 6) s_x, s_y, s_z (m), theta_x, theta_y, theta_z (rad)."""
         return self.data[:, 0:6]
 
     @property
-    def rate(self) -> np.ndarray:
+    def rate(self) -> FloatArray:
         """(N, 6) first derivatives of the pose."""
         return self.data[:, 6:12]
 
     @property
-    def accel(self) -> np.ndarray:
+    def accel(self) -> FloatArray:
         """(N, 6) second derivatives of the pose."""
         return self.data[:, 12:18]
 
     @property
-    def inputs(self) -> np.ndarray:
+    def inputs(self) -> FloatArray:
         """(N, 6) u_x, u_y, u_z (N), tau_x, tau_y, tau_z (N m)."""
         return self.data[:, 18:24]
 
 
 @njit(cache=True)
-def _step_axes(z, mode, ref, phi_free, gam_free, phi_sat, k_pos, k_vel, p_ref, lam, v1_max,
-               znew):
+def _step_axes(z: FloatArray, mode: IntArray, ref: FloatArray, phi_free: FloatArray,
+               gam_free: FloatArray, phi_sat: FloatArray, k_pos: FloatArray, k_vel: FloatArray,
+               p_ref: FloatArray, lam: FloatArray, v1_max: FloatArray, znew: FloatArray) -> None:
     """Advance every axis's state z[i] one step towards ``ref`` (free or saturated v1)."""
     for i in range(6):
         if mode[i] == 0:
@@ -139,10 +144,14 @@ def _step_axes(z, mode, ref, phi_free, gam_free, phi_sat, k_pos, k_vel, p_ref, l
 
 
 @njit(cache=True)
-def _run_chunk(k_first, k_limit, z, mode, hstate, sstate, waypoints, thresholds, soft,
-               degree, use_distance, end_at_last, hold_steps, use_ref, ref_pose, phi_free,
-               gam_free, phi_sat, k_pos, k_vel, p_ref, lam, v1_max, damping, gain, out, k_base,
-               ev_k, ev_index, ev_reason):
+def _run_chunk(k_first: int, k_limit: int, z: FloatArray, mode: IntArray, hstate: IntArray,
+               sstate: IntArray, waypoints: FloatArray, thresholds: FloatArray, soft: bool,
+               degree: int, use_distance: bool, end_at_last: bool, hold_steps: int, use_ref: bool,
+               ref_pose: FloatArray, phi_free: FloatArray, gam_free: FloatArray,
+               phi_sat: FloatArray, k_pos: FloatArray, k_vel: FloatArray, p_ref: FloatArray,
+               lam: FloatArray, v1_max: FloatArray, damping: FloatArray, gain: FloatArray,
+               out: FloatArray, k_base: int, ev_k: IntArray, ev_index: IntArray,
+               ev_reason: IntArray) -> int:
     pose = np.empty(6)
     ref = np.empty(6)
     znew = np.empty(4)
@@ -270,7 +279,7 @@ class ThesisStepper:
         """The last sim step of the sequence as known so far."""
         return int(self._sstate[_K_END])
 
-    def _references(self, first: int, n: int) -> tuple[np.ndarray, np.ndarray]:
+    def _references(self, first: int, n: int) -> tuple[FloatArray, FloatArray]:
         """Return the reference poses and velocities of the next n steps (unused: zeros)."""
         if not self.velocity:
             empty = np.zeros((1, 6))
@@ -281,7 +290,7 @@ class ThesisStepper:
             setpoints = np.repeat(self.setpoint[None], n, axis=0)
         return self._reference.advance(setpoints)
 
-    def advance(self, out: np.ndarray) -> int:
+    def advance(self, out: FloatArray) -> int:
         """Fill rows of ``out`` (n, 24) with the next samples; returns how many were written."""
         if self.done:
             return 0
@@ -294,17 +303,17 @@ class ThesisStepper:
             self._reference.pose = ref_pose[self.k - k_first].copy()
         return self.k - k_first
 
-    def _kernel(self, k_first: int, k_limit: int, ref_pose: np.ndarray, ref_vel: np.ndarray,
-                out: np.ndarray) -> int:
+    def _kernel(self, k_first: int, k_limit: int, ref_pose: FloatArray, ref_vel: FloatArray,
+                out: FloatArray) -> int:
         (plant, design), disc, wcfg = self._thesis(), self._disc, self._wcfg
-        return _run_chunk(k_first, k_limit, self._z,
-                          self._mode, self._hstate, self._sstate, self.waypoints,
-                          self._thresholds, wcfg.handover == 'soft', wcfg.degree,
-                          wcfg.distance_condition, self._end_at_last, self._hold_steps,
-                          self.velocity, ref_pose, disc.phi_free, disc.gam_free, disc.phi_sat,
-                          design.k_pos, design.k_vel, design.p_ref, design.input_poles,
-                          design.v1_max, plant.damping, plant.gain, out, k_first, self._ev_k,
-                          self._ev_index, self._ev_reason)
+        return int(_run_chunk(k_first, k_limit, self._z,
+                              self._mode, self._hstate, self._sstate, self.waypoints,
+                              self._thresholds, wcfg.handover == 'soft', wcfg.degree,
+                              wcfg.distance_condition, self._end_at_last, self._hold_steps,
+                              self.velocity, ref_pose, disc.phi_free, disc.gam_free, disc.phi_sat,
+                              design.k_pos, design.k_vel, design.p_ref, design.input_poles,
+                              design.v1_max, plant.damping, plant.gain, out, k_first, self._ev_k,
+                              self._ev_index, self._ev_reason))
 
     def events(self) -> tuple[WaypointEvent, ...]:
         """Waypoint handovers so far."""
@@ -337,8 +346,8 @@ class FossenStepper(ThesisStepper):
                          plant.buoyancy_n, plant.cg_m, plant.cb_m)
         self._state[12:] = design.allocation @ rest
 
-    def _kernel(self, k_first: int, k_limit: int, ref_pose: np.ndarray, ref_vel: np.ndarray,
-                out: np.ndarray) -> int:
+    def _kernel(self, k_first: int, k_limit: int, ref_pose: FloatArray, ref_vel: FloatArray,
+                out: FloatArray) -> int:
         (plant, design), wcfg = self._fossen(), self._wcfg
         k = run_fossen_chunk(  # type: ignore[call-arg]
             k_first, k_limit, self._state, self._hstate, self._sstate, self.waypoints,
@@ -346,7 +355,7 @@ class FossenStepper(ThesisStepper):
             self._end_at_last, self._hold_steps, self.velocity, ref_pose, ref_vel, design.K,
             design.allocation, plant.max_thrust_n, design.error_limits, 1.0 / self.sim_hz,
             *plant.params, out, k_first, self._ev_k, self._ev_index, self._ev_reason)
-        return k
+        return int(k)
 
 
 def make_stepper(scenario: Scenario, vehicle: int = 0, *, system: System | None = None,

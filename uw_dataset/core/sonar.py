@@ -21,25 +21,28 @@ import dataclasses
 from typing import Callable
 
 import numpy as np
+from numpy.typing import NDArray
 
 from uw_dataset.config.nav_sensors import SonarConfig
+
+FloatArray = NDArray[np.float64]      # (the annotations of this module)
 
 __all__ = ['SonarImage', 'sonar_rays', 'sonar_image', 'Hits']
 
 # cast(origins, directions) -> (distance (inf: no hit), face index (-1: none))
-Hits = Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]
+Hits = Callable[[FloatArray, FloatArray], tuple[FloatArray, FloatArray]]
 
 
 @dataclasses.dataclass(frozen=True)
 class SonarImage:
     """One ping: intensity (bins, beams) in [0, 1]; truth range and elevation per pixel."""
 
-    intensity: np.ndarray
-    truth_range_m: np.ndarray
-    truth_elevation_rad: np.ndarray
+    intensity: FloatArray
+    truth_range_m: FloatArray
+    truth_elevation_rad: FloatArray
 
 
-def sonar_rays(cfg: SonarConfig) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def sonar_rays(cfg: SonarConfig) -> tuple[FloatArray, FloatArray, FloatArray]:
     """Ray directions (sonar frame), their beam index and elevation, beam-major."""
     phi = cfg.beam_azimuths_rad()
     half = np.radians(cfg.vertical_fov_deg) / 2
@@ -51,7 +54,7 @@ def sonar_rays(cfg: SonarConfig) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return dirs.reshape(-1, 3), beam, t.reshape(-1)
 
 
-def _strongest(pixel: np.ndarray, value: np.ndarray, n: int) -> np.ndarray:
+def _strongest(pixel: FloatArray, value: FloatArray, n: int) -> FloatArray:
     """Index of the strongest ray per pixel (-1 where none), for pixels 0..n-1."""
     order = np.lexsort((value, pixel))
     last = np.r_[pixel[order][1:] != pixel[order][:-1], True]
@@ -60,10 +63,10 @@ def _strongest(pixel: np.ndarray, value: np.ndarray, n: int) -> np.ndarray:
     return best
 
 
-def sonar_image(cfg: SonarConfig, rotation: np.ndarray, position: np.ndarray, hits: Hits,
-                normals: np.ndarray, strength: np.ndarray,
+def sonar_image(cfg: SonarConfig, rotation: FloatArray, position: FloatArray, hits: Hits,
+                normals: FloatArray, strength: FloatArray,
                 rng: np.random.Generator | None,
-                rays: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None) -> SonarImage:
+                rays: tuple[FloatArray, FloatArray, FloatArray] | None = None) -> SonarImage:
     """Compute one ping of the sonar at pose (R_WS, p_WS); ``rng`` None: no noise."""
     dirs_s, beam, theta = rays if rays is not None else sonar_rays(cfg)
     dirs_w = dirs_s @ rotation.T

@@ -11,9 +11,14 @@ from __future__ import annotations
 import dataclasses
 import math
 
+from typing import Any
+
 import numpy as np
+from numpy.typing import NDArray
 
 from uw_dataset.config.scenario import ThesisVehicleConfig
+
+FloatArray = NDArray[np.float64]      # (the annotations of this module)
 
 __all__ = ['ThesisModel', 'vehicle_model', 'controllability_matrix']
 
@@ -32,16 +37,16 @@ class ThesisModel:
         inertia_kg_m2: Moment of inertia of the solid sphere.
     """
 
-    A: np.ndarray
-    B: np.ndarray
-    damping: np.ndarray
-    gain: np.ndarray
+    A: FloatArray
+    B: FloatArray
+    damping: FloatArray
+    gain: FloatArray
     linear_damping_n_s_per_m: float
     rotational_damping_n_m_s: float
     inertia_kg_m2: float
 
     @property
-    def open_loop_poles(self) -> np.ndarray:
+    def open_loop_poles(self) -> NDArray[Any]:
         """Eigenvalues of A in state order (1/s)."""
         return np.linalg.eigvals(self.A)
 
@@ -77,7 +82,7 @@ def vehicle_model(cfg: ThesisVehicleConfig) -> ThesisModel:
                        inertia_kg_m2=inertia)
 
 
-def controllability_matrix(a_mat: np.ndarray, b_mat: np.ndarray) -> np.ndarray:
+def controllability_matrix(a_mat: FloatArray, b_mat: FloatArray) -> FloatArray:
     """Return [B, AB, ..., A^(n-1) B] (eq. 2.9): 12x72 for the vehicle."""
     n = a_mat.shape[0]
     blocks = [b_mat]

@@ -21,7 +21,11 @@ Two decisions on top of the thesis text (see README, "Thesis errata"):
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import NDArray
 from numba import njit
+
+FloatArray = NDArray[np.float64]      # (the annotations of this module)
+IntArray = NDArray[np.int64]
 
 __all__ = ['REASON_THRESHOLD', 'REASON_DISTANCE', 'REASON_FINAL', 'REASON_NAMES',
            'distance', 'soft_reference', 'handover']
@@ -42,18 +46,18 @@ _MIN_SEGMENT = 1e-12
 
 
 @njit(cache=True)
-def distance(a: np.ndarray, b: np.ndarray) -> float:
+def distance(a: FloatArray, b: FloatArray) -> float:
     """L2 distance between two 6-vectors."""
     total = 0.0
     for i in range(a.shape[0]):
         diff = a[i] - b[i]
         total += diff * diff
-    return np.sqrt(total)
+    return float(np.sqrt(total))
 
 
 @njit(cache=True)
-def soft_reference(waypoints: np.ndarray, active: int, pose: np.ndarray, degree: int,
-                   out: np.ndarray) -> None:
+def soft_reference(waypoints: FloatArray, active: int, pose: FloatArray, degree: int,
+                   out: FloatArray) -> None:
     """Write the blended reference of eq. (2.22) into ``out``.
 
     For the last waypoint (no successor) the reference is the waypoint itself.
@@ -75,8 +79,8 @@ def soft_reference(waypoints: np.ndarray, active: int, pose: np.ndarray, degree:
 
 
 @njit(cache=True)
-def handover(waypoints: np.ndarray, thresholds: np.ndarray, use_distance: bool,
-             pose: np.ndarray, state: np.ndarray) -> int:
+def handover(waypoints: FloatArray, thresholds: FloatArray, use_distance: bool,
+             pose: FloatArray, state: IntArray) -> int:
     """Advance the active waypoint if a handover condition holds for ``pose``.
 
     Args:
