@@ -102,6 +102,7 @@ def test_colmap_reconstructs_the_pass_accurately_with_our_intrinsics(rendered):
     assert main(['-q', 'reconstruct', str(rendered), '--min-track', '6']) == 0
     record = json.loads((rendered / 'reconstruction' / 'cam0_B.json').read_text())
     sparse = rendered / 'reconstruction' / 'cam0_B' / 'sparse'
+    assert record['render_settings'] == {'preset': 'fast', 'samples': 4, 'lamps': []}
     assert record['images'] == 31 and record['registered_fraction'] >= 0.8, record
     # measured 0.27 % / 0.07 deg / 1.6 cm (262 points; docs/benchmarking.md)
     assert record['camera_ate']['rmse_of_extent'] <= 0.01, record['camera_ate']
@@ -184,3 +185,18 @@ def test_match_consistency_tells_matches_that_follow_the_scene(rendered):
     frames['p'][14] += [0.0, 0.3, 0.0]
     wrong = mc.pair_share(root, 'cam0', 'B', 12, 14, sift, 2.0, frames)
     assert wrong['matches'] > 10 and wrong['share'] < 0.2, wrong
+
+
+def test_a_preview_render_is_named_and_recorded(rendered, caplog):
+    """The fixture's 4-sample A images are a preview: `reconstruct --images A` warns, and
+    every record says how the images were rendered."""
+    import logging
+
+    from uw_dataset.pipeline.reconstruct import MIN_A_SAMPLES, _warn_if_preview, render_settings
+    settings = render_settings(DatasetLayout(rendered))
+    assert settings == {'preset': 'fast', 'samples': 4, 'lamps': []}
+    with caplog.at_level(logging.WARNING):
+        _warn_if_preview('cam0_A', settings)
+        _warn_if_preview('cam0_A', {**settings, 'samples': MIN_A_SAMPLES})
+    warnings = [r.getMessage() for r in caplog.records]
+    assert len(warnings) == 1 and 'rendered with 4 samples (preset fast), a preview' in warnings[0]

@@ -44,7 +44,7 @@ from typing import Any
 import numpy as np
 
 from uw_dataset.base.rotations import rotation_angle_rad
-from uw_dataset.errors import ConfigError, DatasetError
+from uw_dataset.errors import ConfigError, DatasetError, UwDatasetError
 from uw_dataset.pipeline.layout import DatasetLayout
 
 __all__ = ['ReconstructOptions', 'reconstruct', 'similarity', 'THRESHOLDS_M',
@@ -59,6 +59,8 @@ COLMAP_SETTINGS: dict[str, dict[str, Any]] = {   # option group -> attribute -> 
                'filter_min_tri_angle': 4.0},               # deg; COLMAP: 1.5
 }
 IMAGES = {'A': '', 'B': '_uniform'}         # image kind -> folder suffix after camK
+# below this many samples the A images are a preview (docs/benchmarking.md, "The A images")
+MIN_A_SAMPLES = 20
 
 
 class NoImagesError(ConfigError):
@@ -352,9 +354,13 @@ def reconstruct(out: Path, options: ReconstructOptions | None = None) -> dict[st
     model, sizes = _run_colmap(work, data, stamps, intrinsics, lens, options)
     observed, frames = _observed(layout, options, stamps, work)
     _sequence_observed(layout, frames, work)
+    render = render_settings(layout, options.vehicle)
+    if options.images == 'A':
+        _warn_if_preview(name, render)
     record = {'camera': options.camera, 'images_kind': options.images,
               'frames_step': options.frames, 'seed': options.seed,
               'min_track': options.min_track, 'colmap_settings': COLMAP_SETTINGS,
+              'render_settings': render,
               'models': sizes, **_scores(layout, model, options, stamps, observed)}
     atomic_write_json(work.with_suffix('.json'), record)
     LOG.info('reconstruct %s: %s -> %s', name, _summary(record), work)
@@ -365,6 +371,40 @@ def reconstruct(out: Path, options: ReconstructOptions | None = None) -> dict[st
                     ', '.join(str(s) for s in missing[:5]), ', ...' if len(missing) > 5 else '',
                     len(sizes), ', '.join(str(n) for n in sizes) or 'no')
     return record
+
+
+def render_settings(layout: DatasetLayout, vehicle: str = '0') -> dict[str, Any] | None:
+    """Return how the images were rendered (preset, the A samples, the lamps), if known.
+
+    Read from ``OUT/render/job.json`` and the resolved scenario; None for a dataset
+    rendered elsewhere.
+    """
+    from uw_dataset.config.scenario import load_resolved_scenario
+    from uw_dataset.render.job import JobError, RenderJob
+    from uw_dataset.render.presets import PRESETS
+    try:
+        job = RenderJob.load(layout.render_job)
+        scenario = load_resolved_scenario(layout.resolved)
+    except (OSError, ValueError, JobError, UwDatasetError):
+        return None
+    preset = job.settings.preset
+    lamps = [{'power_w': light.power_w, 'spot_angle_rad': light.spot_angle_rad,
+              'translation_m': [float(v) for v in light.mount.matrix[:3, 3]]}
+             for spec in scenario.vehicles if spec.id == vehicle
+             for light in spec.sensors.lights]
+    return {'preset': preset, 'samples': job.settings.samples or
+            PRESETS.get(preset, {}).get('samples'), 'lamps': lamps}
+
+
+def _warn_if_preview(name: str, render: dict[str, Any] | None) -> None:
+    """Warn when the A images were rendered as a preview (too few samples to benchmark)."""
+    if render is None or render['samples'] is None or render['samples'] >= MIN_A_SAMPLES:
+        return
+    LOG.warning('reconstruct %s: the A images were rendered with %d samples (preset %s), a '
+                'preview: below %d samples their denoised surfaces are painted smooth and '
+                'COLMAP fails on them even in clear water (docs/benchmarking.md, "The A '
+                'images"); render with the defaults (balanced) for a benchmark', name,
+                render['samples'], render['preset'], MIN_A_SAMPLES)
 
 
 def _summary(record: dict[str, Any]) -> str:
