@@ -29,6 +29,7 @@ import numpy as np
 
 from uw_dataset.io.euroc import read_camera_ground_truth
 from uw_dataset.io.opencv_yaml import read_opencv_yaml
+from uw_dataset.pipeline.layout import DatasetLayout
 
 _RATIO = 0.8
 
@@ -109,7 +110,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--vehicle', default='0')
     parser.add_argument('--json', action='store_true', help='print one JSON record')
     args = parser.parse_args(argv)
-    root = args.out / f'mav{args.vehicle}'
+    root = DatasetLayout(args.out).mav(args.vehicle)
     folder = root / args.camera
     stamps, rotations, positions = read_camera_ground_truth(folder)
     frames = {'stamps': [int(s) for s in stamps], 'r': rotations, 'p': positions,
