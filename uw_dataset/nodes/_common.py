@@ -158,13 +158,9 @@ class UwNode(Node):
                  namespace: str | None = None, cli_args: list[str] | None = None) -> None:
         from rclpy.parameter import Parameter
         require_packages()
-        where: dict[str, Any] = {}
-        if namespace is not None:
-            where['namespace'] = namespace
-        if cli_args is not None:
-            where['cli_args'] = cli_args
-        super().__init__(name, parameter_overrides=[Parameter(k, value=v) for k, v in
-                                                    (overrides or {}).items()], **where)
+        super().__init__(name, namespace=namespace, cli_args=cli_args,
+                         parameter_overrides=[Parameter(k, value=v) for k, v in
+                                              (overrides or {}).items()])
         names = ('vehicle',) * self.SERVES_VEHICLE + self.PARAMETERS
         self.params = parse_node_parameters(declare_parameters(self, names))
         self.scenario = load_scenario(self.params.scenario)

@@ -116,10 +116,9 @@ class Recorder(UwNode):
         self.live_tf = has_tf2_msgs() and not several
         self.bag_factory = rm.RosbagsFactory()
         self.sim_hz = self.scenario.rates.sim_hz
-        self.vehicles = [_Vehicle(i, spec, f'{mav_name(spec.id)}/' if several else '',
-                                  self._streams(i, spec, f'{mav_name(spec.id)}/' if several
-                                                else ''))
-                         for i, spec in enumerate(self.scenario.vehicles)]
+        prefixes = [f'{mav_name(spec.id)}/' if several else '' for spec in self.scenario.vehicles]
+        self.vehicles = [_Vehicle(i, spec, p, self._streams(i, spec, p))
+                         for i, (spec, p) in enumerate(zip(self.scenario.vehicles, prefixes))]
         self.types = {bag_topic(t): msgtype for v in self.vehicles for t, msgtype, _ in v.streams}
         if not self.live_tf:
             self.types['/tf_static'] = _TF

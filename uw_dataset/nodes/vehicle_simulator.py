@@ -94,6 +94,20 @@ class VehicleSimulator(UwNode):
         self.gt_step = ground_truth_step(self.scenario, self.params.vehicle)
         self.final_step: int | None = None
         self._end_wall: float | None = None
+        self._open_tf()
+        self.buffer = np.zeros((_CHUNK, 24))
+        self.start: float | None = None      # wall clock of step 0, once the peers are up
+        self.lateness_s: list[float] = []    # paced runs: wall time behind schedule
+        self._ready_since: float | None = None
+        self._created = time.monotonic()
+        # paced: a tick per millisecond, so a sample goes out within ~1 ms of its time (a
+        # 5 ms tick made it up to 5 ms late: p99 9 ms); as fast as possible: 5 ms suffices
+        self.timer = self.create_timer(_PACED_TICK_S if self.pacer.rtf > 0 else _TICK_S,
+                                       self._tick)
+
+    def _open_tf(self) -> None:
+        """Publish /tf_static and make /tf's publisher (where tf2_msgs exists); the messages."""
+        f = self.factory
         self.pub_tf = self.pub_static = None
         if has_tf2_msgs():
             self.pub_tf = self.create_publisher(f.cls('tf2_msgs/msg/TFMessage'), '/tf',
@@ -108,15 +122,6 @@ class VehicleSimulator(UwNode):
         self.messages = GroundTruthMessages(f, 'world', self.frame('base_link'),
                                             None if self.pub_tf is None or gt_tf == 'none'
                                             else self.frame(gt_tf))
-        self.buffer = np.zeros((_CHUNK, 24))
-        self.start: float | None = None      # wall clock of step 0, once the peers are up
-        self.lateness_s: list[float] = []    # paced runs: wall time behind schedule
-        self._ready_since: float | None = None
-        self._created = time.monotonic()
-        # paced: a tick per millisecond, so a sample goes out within ~1 ms of its time (a
-        # 5 ms tick made it up to 5 ms late: p99 9 ms); as fast as possible: 5 ms suffices
-        self.timer = self.create_timer(_PACED_TICK_S if self.pacer.rtf > 0 else _TICK_S,
-                                       self._tick)
 
     def _on_setpoint(self, msg) -> None:
         self._pending = np.array([msg.linear.x, msg.linear.y, msg.linear.z,
