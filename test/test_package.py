@@ -85,9 +85,9 @@ def test_mypy_finds_no_type_errors_in_the_package():
     assert proc.returncode == 0, proc.stdout + proc.stderr
 
 
-@pytest.mark.parametrize('layer', ['base', 'core'])
+@pytest.mark.parametrize('layer', ['base', 'core', 'io'])
 def test_the_lower_layers_pass_mypy_strict(layer):
-    """base/ and core/ under ``mypy --strict`` (docs/development.md: what io/ still lacks)."""
+    """base/, core/ and io/ under ``mypy --strict`` (docs/development.md: what remains)."""
     pytest.importorskip('mypy')
     proc = subprocess.run([sys.executable, '-m', 'mypy', '--strict', '--ignore-missing-imports',
                            '--follow-imports=silent', f'uw_dataset/{layer}'],

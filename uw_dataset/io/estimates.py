@@ -18,8 +18,12 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from numpy.typing import NDArray
 
 from uw_dataset.errors import ConfigError
+
+FloatArray = NDArray[np.float64]      # (the annotations of this module)
+IntArray = NDArray[np.int64]
 
 __all__ = ['FORMATS', 'Poses', 'read_estimate', 'quaternion_matrices']
 
@@ -30,9 +34,9 @@ FORMATS = ('tum', 'euroc', 'kitti')
 class Poses:
     """Timed poses of one frame in some world frame."""
 
-    stamps_ns: np.ndarray        # (N,) int64
-    position_m: np.ndarray       # (N, 3)
-    rotation: np.ndarray         # (N, 3, 3), world <- frame
+    stamps_ns: IntArray        # (N,) int64
+    position_m: FloatArray       # (N, 3)
+    rotation: FloatArray         # (N, 3, 3), world <- frame
 
 
 def _lines(path: Path) -> list[str]:
@@ -40,7 +44,7 @@ def _lines(path: Path) -> list[str]:
     return [line for line in text.splitlines() if line.strip() and not line.startswith('#')]
 
 
-def _rows(path: Path, lines: list[str], columns: int) -> np.ndarray:
+def _rows(path: Path, lines: list[str], columns: int) -> FloatArray:
     try:
         rows = np.array([[float(v) for v in line.split()] for line in lines], dtype=np.float64)
     except ValueError as exc:
@@ -52,7 +56,7 @@ def _rows(path: Path, lines: list[str], columns: int) -> np.ndarray:
     return rows
 
 
-def _first_column_ns(path: Path, lines: list[str], scale: int) -> np.ndarray:
+def _first_column_ns(path: Path, lines: list[str], scale: int) -> IntArray:
     """Read the first column in ns, exactly: a float holds an epoch stamp to 256 ns only.
 
     ``scale``: ns per unit of the column (1e9 for TUM's seconds, 1 for EuRoC's ns).
@@ -65,23 +69,25 @@ def _first_column_ns(path: Path, lines: list[str], scale: int) -> np.ndarray:
         raise ConfigError(f'{path}: a stamp is not a number ({exc})') from None
 
 
-def quaternion_matrices(quats_wxyz: np.ndarray) -> np.ndarray:
+def quaternion_matrices(quats_wxyz: FloatArray) -> FloatArray:
     """Rotation matrices of (N, 4) quaternions [w, x, y, z], normalised.
 
     Vectorised (scipy), for long trajectories; base.rotations.quaternions_wxyz_matrices
     stays the per-row loop whose exact bits the render job's fingerprints depend on.
     """
     from scipy.spatial.transform import Rotation
-    return Rotation.from_quat(np.asarray(quats_wxyz, dtype=float)[:, [1, 2, 3, 0]]).as_matrix()
+    matrices: FloatArray = Rotation.from_quat(
+        np.asarray(quats_wxyz, dtype=float)[:, [1, 2, 3, 0]]).as_matrix()
+    return matrices
 
 
-def _matrices(quats_wxyz: np.ndarray, path: Path) -> np.ndarray:
+def _matrices(quats_wxyz: FloatArray, path: Path) -> FloatArray:
     if np.any(np.linalg.norm(quats_wxyz, axis=1) < 1e-6):
         raise ConfigError(f'{path}: a quaternion of norm 0')
     return quaternion_matrices(quats_wxyz)
 
 
-def read_estimate(path: Path, fmt: str, image_stamps_ns: np.ndarray | None = None) -> Poses:
+def read_estimate(path: Path, fmt: str, image_stamps_ns: IntArray | None = None) -> Poses:
     """Read an estimate file of format ``fmt`` (one of FORMATS)."""
     path = Path(path)
     if fmt not in FORMATS:

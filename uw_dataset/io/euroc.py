@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from uw_dataset.config.scenario import Scenario
 from uw_dataset.base.lens import EUROC_NAMES, model_named
@@ -26,6 +27,9 @@ from uw_dataset.io.fast_csv import (format_table, read_first_column_ns, read_tab
                                     write_table_file)
 from uw_dataset.io.opencv_yaml import matrix_node, write_opencv_yaml
 from uw_dataset.io.output import atomic_write, atomic_write_text
+
+FloatArray = NDArray[np.float64]      # (the annotations of this module)
+IntArray = NDArray[np.int64]
 
 __all__ = ['IMU_HEADER', 'GT_HEADER', 'CAM_HEADER', 'PRESSURE_HEADER', 'CAM_GT_HEADER',
            'GROUND_TRUTH_FOLDER', 'T_b_s', 'write_vehicle_folder', 'write_sensor_yaml',
@@ -59,14 +63,15 @@ CAM_GT_HEADER = ('#timestamp [ns],p_RC_R_x [m],p_RC_R_y [m],p_RC_R_z [m],q_RC_w 
                  'q_RC_y [],q_RC_z []')
 
 
-def T_b_s(body: Mount, sensor: Mount) -> np.ndarray:  # noqa: N802 (the frame names)
+def T_b_s(body: Mount, sensor: Mount) -> FloatArray:  # noqa: N802 (the frame names)
     """Pose of ``sensor`` in the frame of ``body`` (both mounted on base_link)."""
-    return np.linalg.inv(body.matrix) @ sensor.matrix
+    pose: FloatArray = np.linalg.inv(body.matrix) @ sensor.matrix
+    return pose
 
 
 # -- the one writer of every EuRoC file (simulate and convert both use these) -------------
-def write_sensor_yaml(folder: Path, kind: str, comment: str, t_bs: np.ndarray,
-                      t_base_s: np.ndarray, extra: list) -> None:
+def write_sensor_yaml(folder: Path, kind: str, comment: str, t_bs: FloatArray,
+                      t_base_s: FloatArray, extra: list[tuple[str, Any, str]]) -> None:
     """``sensor.yaml``: type, comment, ``T_BS``, ``T_base_link_S`` and ``extra`` entries."""
     write_opencv_yaml(Path(folder) / 'sensor.yaml', [
         ('sensor_type', kind, ''), ('comment', comment, ''),
@@ -75,15 +80,15 @@ def write_sensor_yaml(folder: Path, kind: str, comment: str, t_bs: np.ndarray,
         + extra)
 
 
-def write_imu_csv(folder: Path, stamps_ns: np.ndarray, gyro: np.ndarray,
-                  accel: np.ndarray) -> None:
+def write_imu_csv(folder: Path, stamps_ns: IntArray, gyro: FloatArray,
+                  accel: FloatArray) -> None:
     """``data.csv`` of an IMU (rad/s, m/s^2 in the sensor frame)."""
     write_table_file(Path(folder) / 'data.csv', IMU_HEADER, stamps_ns, np.hstack([gyro, accel]))
 
 
-def write_ground_truth(folder: Path, stamps_ns: np.ndarray, position_m: np.ndarray,
-                       quaternion_wxyz: np.ndarray, velocity_m_s: np.ndarray,
-                       gyro_bias: np.ndarray, accel_bias: np.ndarray, comment: str) -> None:
+def write_ground_truth(folder: Path, stamps_ns: IntArray, position_m: FloatArray,
+                       quaternion_wxyz: FloatArray, velocity_m_s: FloatArray,
+                       gyro_bias: FloatArray, accel_bias: FloatArray, comment: str) -> None:
     """``state_groundtruth_estimate0/``: pose and velocity of B in W, the IMU biases."""
     folder = Path(folder)
     write_table_file(folder / 'data.csv', GT_HEADER, stamps_ns,
@@ -94,14 +99,14 @@ def write_ground_truth(folder: Path, stamps_ns: np.ndarray, position_m: np.ndarr
         ('T_BS', matrix_node(np.eye(4)), '')])
 
 
-def write_pressure_csv(folder: Path, stamps_ns: np.ndarray, pressure_pa: np.ndarray,
-                       depth_m: np.ndarray) -> None:
+def write_pressure_csv(folder: Path, stamps_ns: IntArray, pressure_pa: FloatArray,
+                       depth_m: FloatArray) -> None:
     """``data.csv`` of a pressure sensor (absolute Pa and the depth it means)."""
     write_table_file(Path(folder) / 'data.csv', PRESSURE_HEADER, stamps_ns,
                      np.column_stack([pressure_pa, depth_m]))
 
 
-def write_magnetometer_csv(folder: Path, stamps_ns: np.ndarray, field_t: np.ndarray) -> None:
+def write_magnetometer_csv(folder: Path, stamps_ns: IntArray, field_t: FloatArray) -> None:
     """``data.csv`` of a magnetometer (the field in the sensor frame, tesla)."""
     write_table_file(Path(folder) / 'data.csv', MAG_HEADER, stamps_ns, field_t)
 
@@ -114,8 +119,8 @@ def write_image_list(folder: Path, stamps_ns: Any, ext: str = 'png') -> None:
                       + ''.join(f'{s},{s}.{ext}\n' for s in stamps_ns))
 
 
-def write_camera_ground_truth(folder: Path, stamps_ns: np.ndarray, position_m: np.ndarray,
-                              rotation: np.ndarray) -> None:
+def write_camera_ground_truth(folder: Path, stamps_ns: IntArray, position_m: FloatArray,
+                              rotation: FloatArray) -> None:
     """``groundtruth.csv``: the camera's optical frame in the world at its stamps."""
     write_table_file(Path(folder) / 'groundtruth.csv', CAM_GT_HEADER, stamps_ns,
                      np.hstack([position_m, matrix_quaternion_wxyz(rotation)]))
@@ -128,7 +133,7 @@ EXPOSURE_HEADER = ('#timestamp [ns],instant [ns],exposure_start [ns],exposure_en
                    'last_row_q_y [],last_row_q_z []')
 
 
-def write_camera_exposure(folder: Path, stamps_ns: np.ndarray, exposure: Any,
+def write_camera_exposure(folder: Path, stamps_ns: IntArray, exposure: Any,
                           start_ns: int = 0) -> None:
     """Write ``exposure.csv``: per frame its instants and first/last row poses.
 
@@ -162,7 +167,7 @@ def _shift_instant_columns(body: bytes, start_ns: int, columns: tuple[int, ...])
     return ''.join(lines).encode('ascii')
 
 
-def read_exposure_instants(path: Path, start_ns: int) -> np.ndarray:
+def read_exposure_instants(path: Path, start_ns: int) -> FloatArray:
     """(N, 3) sim-time ns of exposure.csv's instant, exposure_start, exposure_end columns."""
     from decimal import Decimal
     rows = []
@@ -173,7 +178,7 @@ def read_exposure_instants(path: Path, start_ns: int) -> np.ndarray:
     return np.array(rows, dtype=float).reshape(-1, len(EXPOSURE_INSTANT_COLUMNS))
 
 
-def _timing_fields(cfg: Any) -> list:
+def _timing_fields(cfg: Any) -> list[tuple[str, Any, str]]:
     """Return the sensor.yaml keys of a camera's exposure and clock (none: untimed)."""
     timing = cfg.timing
     if not timing.is_set:
@@ -195,7 +200,7 @@ def _timing_fields(cfg: Any) -> list:
              'poses')]
 
 
-def read_table(path: Path, header: str, *, exact: bool = True) -> np.ndarray:
+def read_table(path: Path, header: str, *, exact: bool = True) -> FloatArray:
     """Read one of the tables above: its header exactly (ours), or only its columns.
 
     ``exact=False`` reads other writers' EuRoC files too (the published EuRoC
@@ -205,13 +210,13 @@ def read_table(path: Path, header: str, *, exact: bool = True) -> np.ndarray:
 
 
 def read_stamped_table(path: Path, header: str, *,
-                       exact: bool = True) -> tuple[np.ndarray, np.ndarray]:
+                       exact: bool = True) -> tuple[IntArray, FloatArray]:
     """Read a table as (int64 stamps exact to the ns, the float64 table)."""
     table = read_table(path, header, exact=exact)
     return read_first_column_ns(Path(path), table.shape[0]), table
 
 
-def read_camera_ground_truth(folder: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def read_camera_ground_truth(folder: Path) -> tuple[IntArray, FloatArray, FloatArray]:
     """(stamps, rotations world <- optical, positions) of a camera's ``groundtruth.csv``."""
     stamps, gt = read_stamped_table(Path(folder) / 'groundtruth.csv', CAM_GT_HEADER)
     return stamps, quaternions_wxyz_matrices(gt[:, 4:8]), gt[:, 1:4]

@@ -21,7 +21,12 @@ from pathlib import Path
 from typing import BinaryIO, Sequence
 
 import numpy as np
+from numpy.typing import NDArray
 from numba import njit
+
+FloatArray = NDArray[np.float64]      # (the annotations of this module)
+IntArray = NDArray[np.int64]
+U8Array = NDArray[np.uint8]
 
 __all__ = ['SIGNIFICANT_DIGITS', 'write_table', 'format_table', 'write_table_file',
            'read_table_file', 'read_first_column_ns']
@@ -38,7 +43,7 @@ _HIGH = 10 ** 16
 
 
 @njit(cache=True)
-def _put_uint(buf, pos, value):
+def _put_uint(buf: U8Array, pos: int, value: int) -> int:
     if value == 0:
         buf[pos] = 48
         return pos + 1
@@ -59,7 +64,7 @@ def _put_uint(buf, pos, value):
 
 
 @njit(cache=True)
-def _g16_digits(mag, pow10, digits):
+def _g16_digits(mag: float, pow10: FloatArray, digits: IntArray) -> tuple[int, int]:
     """Fill ``digits`` with the 16 significant digits of ``mag`` > 0; return (n, exp).
 
     n: significant digits without trailing zeros; exp: the decimal exponent.
@@ -93,7 +98,7 @@ def _g16_digits(mag, pow10, digits):
 
 
 @njit(cache=True)
-def _put_positional(buf, pos, digits, n, exp):
+def _put_positional(buf: U8Array, pos: int, digits: IntArray, n: int, exp: int) -> int:
     """Write digits[:n] x 10^exp without an exponent (-4 <= exp < 16), as %.16g does."""
     if exp >= 0:
         for i in range(exp + 1):
@@ -119,7 +124,7 @@ def _put_positional(buf, pos, digits, n, exp):
 
 
 @njit(cache=True)
-def _put_scientific(buf, pos, digits, n, exp):
+def _put_scientific(buf: U8Array, pos: int, digits: IntArray, n: int, exp: int) -> int:
     """Write digits[:n] x 10^exp as d.ddde+XX, as %.16g does."""
     buf[pos] = 48 + digits[0]
     pos += 1
@@ -144,7 +149,8 @@ def _put_scientific(buf, pos, digits, n, exp):
 
 
 @njit(cache=True)
-def _put_g16(buf, pos, value, pow10, digits):
+def _put_g16(buf: U8Array, pos: int, value: float, pow10: FloatArray,
+             digits: IntArray) -> int:
     if value == 0.0:
         buf[pos] = 48
         return pos + 1
@@ -158,7 +164,7 @@ def _put_g16(buf, pos, value, pow10, digits):
 
 
 @njit(cache=True)
-def _put_seconds(buf, pos, ns):
+def _put_seconds(buf: U8Array, pos: int, ns: int) -> int:
     if ns < 0:
         buf[pos] = 45
         pos += 1
@@ -176,7 +182,8 @@ def _put_seconds(buf, pos, ns):
 
 
 @njit(cache=True, nogil=True)
-def _format_rows(first, values, buf, pow10, sep, seconds):
+def _format_rows(first: IntArray, values: FloatArray, buf: U8Array, pow10: FloatArray,
+                 sep: int, seconds: bool) -> int:
     digits = np.empty(16, dtype=np.int64)
     pos = 0
     for r in range(values.shape[0]):
@@ -198,7 +205,7 @@ def _format_rows(first, values, buf, pow10, sep, seconds):
     return pos
 
 
-def format_table(first: np.ndarray, values: np.ndarray, *, separator: str = ',',
+def format_table(first: IntArray, values: FloatArray, *, separator: str = ',',
                  first_as_seconds: bool = False) -> bytes:
     """Return the rows (no header) as bytes; see :func:`write_table`."""
     import io
@@ -207,7 +214,7 @@ def format_table(first: np.ndarray, values: np.ndarray, *, separator: str = ',',
     return stream.getvalue()
 
 
-def _write_rows(stream: BinaryIO, first: np.ndarray, values: np.ndarray, separator: str = ',',
+def _write_rows(stream: BinaryIO, first: IntArray, values: FloatArray, separator: str = ',',
                 first_as_seconds: bool = False) -> None:
     first = np.ascontiguousarray(first, dtype=np.int64)
     values = np.ascontiguousarray(values, dtype=np.float64)
@@ -221,32 +228,33 @@ def _write_rows(stream: BinaryIO, first: np.ndarray, values: np.ndarray, separat
     starts = range(0, first.shape[0], _ROW_CHUNK)
     # the compiled formatter releases the GIL: format chunks on all cores, write in order
     workers = max(1, min(len(starts), os.cpu_count() or 1, _MAX_THREADS))
-    buffers: queue.SimpleQueue[np.ndarray] = queue.SimpleQueue()
+    buffers: queue.SimpleQueue[U8Array] = queue.SimpleQueue()
     for _ in range(workers + 1):
         buffers.put(np.empty(size, dtype=np.uint8))
 
-    def format_chunk(start: int) -> tuple[np.ndarray, int]:
+    def format_chunk(start: int) -> tuple[U8Array, int]:
         buf = buffers.get()
         stop = min(start + _ROW_CHUNK, first.shape[0])
         return buf, _format_rows(first[start:stop], values[start:stop], buf, _POW10, sep,
                                  first_as_seconds)
 
     with concurrent.futures.ThreadPoolExecutor(max_workers=workers) as pool:
-        pending: collections.deque = collections.deque()
+        pending: collections.deque[concurrent.futures.Future[tuple[U8Array, int]]] = \
+            collections.deque()
         for start in starts:
             pending.append(pool.submit(format_chunk, start))
             if len(pending) >= workers:
                 buf, used = pending.popleft().result()
-                stream.write(memoryview(buf)[:used])
+                stream.write(buf.data[:used])
                 buffers.put(buf)
         while pending:
             buf, used = pending.popleft().result()
-            stream.write(memoryview(buf)[:used])
+            stream.write(buf.data[:used])
             buffers.put(buf)
 
 
-def write_table(stream: BinaryIO, header: Sequence[str] | str, first: np.ndarray,
-                values: np.ndarray) -> None:
+def write_table(stream: BinaryIO, header: Sequence[str] | str, first: IntArray,
+                values: FloatArray) -> None:
     """Write ``header`` then one row per sample: an int64 column and float columns.
 
     Args:
@@ -264,8 +272,8 @@ def write_table(stream: BinaryIO, header: Sequence[str] | str, first: np.ndarray
     _write_rows(stream, first, values)
 
 
-def write_table_file(path: Path, header: Sequence[str] | str, first: np.ndarray,
-                     values: np.ndarray) -> None:
+def write_table_file(path: Path, header: Sequence[str] | str, first: IntArray,
+                     values: FloatArray) -> None:
     """Write a table to ``path`` atomically (parent folders created)."""
     from uw_dataset.io.output import atomic_write
 
@@ -274,7 +282,7 @@ def write_table_file(path: Path, header: Sequence[str] | str, first: np.ndarray,
     atomic_write(path, lambda stream: write_table(stream, header, first, values))
 
 
-def _read_fast(path: Path, columns: int, header: str | None) -> np.ndarray | None:
+def _read_fast(path: Path, columns: int, header: str | None) -> FloatArray | None:
     """Read the table with numpy's C parser; None where the file needs the careful reader."""
     import warnings
     with open(path, encoding='ascii', errors='replace') as stream:
@@ -293,7 +301,7 @@ def _read_fast(path: Path, columns: int, header: str | None) -> np.ndarray | Non
     return table.reshape(-1, columns)
 
 
-def read_first_column_ns(path: Path, rows: int) -> np.ndarray:
+def read_first_column_ns(path: Path, rows: int) -> IntArray:
     """Read the first column of a table :func:`read_table_file` read, as exact int64 ns.
 
     The float64 table holds a stamp to 256 ns only past 2^53 ns (104 days): an epoch stamp
@@ -314,7 +322,7 @@ def read_first_column_ns(path: Path, rows: int) -> np.ndarray:
     return first
 
 
-def read_table_file(path: Path, columns: int, *, header: str | None = None) -> np.ndarray:
+def read_table_file(path: Path, columns: int, *, header: str | None = None) -> FloatArray:
     """Read a comma-separated table with ``#`` comment lines (EuRoC CSV).
 
     Args:

@@ -11,10 +11,12 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+from numpy.typing import NDArray
 
 from uw_dataset.config.scene import MarkerPlatform
 from uw_dataset.core.markers import marker_centres_local, marker_corners_world
 from uw_dataset.io.output import atomic_write, atomic_write_text
+
 
 __all__ = ['platform_texture', 'write_platform_texture', 'write_markers_csv',
            'write_checkerboard_csv', 'MARKERS_HEADER', 'CHECKERBOARD_HEADER']
@@ -23,7 +25,7 @@ MARKERS_HEADER = 'id,corner,x,y,z'
 _PIXELS_PER_M = 512
 
 
-def _checkerboard_texture(platform: MarkerPlatform) -> np.ndarray:
+def _checkerboard_texture(platform: MarkerPlatform) -> NDArray[np.uint8]:
     """White plate with the board centred: (cols + 1) x (rows + 1) squares, black first."""
     size_px = int(round(platform.size_m * _PIXELS_PER_M))
     image = np.full((size_px, size_px), 255, dtype=np.uint8)
@@ -39,7 +41,7 @@ def _checkerboard_texture(platform: MarkerPlatform) -> np.ndarray:
     return image
 
 
-def platform_texture(platform: MarkerPlatform) -> np.ndarray:
+def platform_texture(platform: MarkerPlatform) -> NDArray[np.uint8]:
     """uint8 grey image of the plate: white, four markers (image x = local x, up = local y)."""
     import cv2
     if platform.pattern == 'checkerboard':

@@ -13,10 +13,13 @@ from pathlib import Path
 from typing import Any, Sequence
 
 import numpy as np
+from numpy.typing import NDArray
 from uw_dataset.base.untrusted import SCENARIO_LIMITS, read_user_text
 from uw_dataset.config.yaml_loader import load_yaml_text
 from uw_dataset.errors import DatasetError
 from uw_dataset.io.output import atomic_write_text
+
+FloatArray = NDArray[np.float64]      # (the annotations of this module)
 
 __all__ = ['write_opencv_yaml', 'read_opencv_yaml', 'matrix_node', 'node_matrix',
            'OpenCvMatrix']
@@ -42,14 +45,14 @@ def _scalar(value: Any) -> str:
     raise TypeError(f'unsupported YAML value {value!r}')
 
 
-def matrix_node(matrix: np.ndarray) -> dict[str, Any]:
+def matrix_node(matrix: FloatArray) -> dict[str, Any]:
     """Return the EuRoC ``{cols, rows, data}`` mapping of a matrix (row-major data)."""
     matrix = np.asarray(matrix, dtype=float)
     return {'cols': matrix.shape[1], 'rows': matrix.shape[0],
             'data': [float(v) for v in matrix.ravel()]}
 
 
-def node_matrix(node: Any) -> np.ndarray:
+def node_matrix(node: Any) -> FloatArray:
     """Return the array of an ``!!opencv-matrix`` node as read (``rows``, ``cols``, ``data``)."""
     return np.array(node['data'], dtype=float).reshape(int(node['rows']), int(node['cols']))
 
@@ -58,7 +61,7 @@ def node_matrix(node: Any) -> np.ndarray:
 class OpenCvMatrix:
     """A matrix written as OpenCV's ``!!opencv-matrix`` (rows, cols, dt, row-major data)."""
 
-    matrix: np.ndarray
+    matrix: FloatArray
     dt: str = 'd'                       # OpenCV's element type: d double, f float
 
 

@@ -6,16 +6,20 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+from numpy.typing import NDArray
 
 from uw_dataset.errors import DatasetError
 from uw_dataset.io.output import atomic_write
+
+FloatArray = NDArray[np.float64]      # (the annotations of this module)
+IntArray = NDArray[np.int64]
 
 __all__ = ['write_point_cloud', 'read_point_cloud']
 
 _DTYPE = np.dtype([('x', '<f4'), ('y', '<f4'), ('z', '<f4'), ('frame_count', '<u2')])
 
 
-def write_point_cloud(path: Path, xyz: np.ndarray, frame_count: np.ndarray) -> None:
+def write_point_cloud(path: Path, xyz: FloatArray, frame_count: IntArray) -> None:
     """Write (N, 3) points with their frame counts (clipped to 65535)."""
     rows = np.empty(len(xyz), dtype=_DTYPE)
     rows['x'], rows['y'], rows['z'] = xyz[:, 0], xyz[:, 1], xyz[:, 2]
@@ -27,7 +31,7 @@ def write_point_cloud(path: Path, xyz: np.ndarray, frame_count: np.ndarray) -> N
     atomic_write(Path(path), lambda stream: (stream.write(header), stream.write(rows.tobytes())))
 
 
-def read_point_cloud(path: Path) -> tuple[np.ndarray, np.ndarray]:
+def read_point_cloud(path: Path) -> tuple[FloatArray, IntArray]:
     """Read a file written by :func:`write_point_cloud`: (points (N, 3), frame counts)."""
     data = Path(path).read_bytes()
     end = data.find(b'end_header\n')

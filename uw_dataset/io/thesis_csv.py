@@ -10,8 +10,12 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+from numpy.typing import NDArray
 
 from uw_dataset.io.fast_csv import write_table_file
+
+FloatArray = NDArray[np.float64]      # (the annotations of this module)
+IntArray = NDArray[np.int64]
 
 __all__ = ['THESIS_IMU_HEADER', 'THESIS_DEPTH_HEADER', 'write_thesis_imu', 'write_thesis_depth']
 
@@ -19,12 +23,12 @@ THESIS_IMU_HEADER = 'timestamp[ns],ax,ay,az,wx,wy,wz'
 THESIS_DEPTH_HEADER = 'timestamp[ns],depth'
 
 
-def write_thesis_imu(path: Path, stamps_ns: np.ndarray, gyro: np.ndarray,
-                     accel: np.ndarray) -> None:
+def write_thesis_imu(path: Path, stamps_ns: IntArray, gyro: FloatArray,
+                     accel: FloatArray) -> None:
     """Write an IMU stream in the thesis layout."""
     write_table_file(path, THESIS_IMU_HEADER, stamps_ns, np.hstack([accel, gyro]))
 
 
-def write_thesis_depth(path: Path, stamps_ns: np.ndarray, depth_m: np.ndarray) -> None:
+def write_thesis_depth(path: Path, stamps_ns: IntArray, depth_m: FloatArray) -> None:
     """Write a depth stream in the thesis layout."""
     write_table_file(path, THESIS_DEPTH_HEADER, stamps_ns, depth_m[:, None])

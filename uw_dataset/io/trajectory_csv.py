@@ -7,11 +7,15 @@ import csv
 from pathlib import Path
 
 import numpy as np
+from numpy.typing import NDArray
 
 from uw_dataset.core.simulate import TRAJECTORY_COLUMNS, Trajectory, WaypointEvent
 from uw_dataset.errors import DatasetError
 from uw_dataset.io.fast_csv import write_table_file
 from uw_dataset.io.output import atomic_write_text
+
+FloatArray = NDArray[np.float64]      # (the annotations of this module)
+IntArray = NDArray[np.int64]
 
 __all__ = ['EVENTS_COLUMNS', 'write_trajectory', 'read_trajectory', 'write_events',
            'read_events']
@@ -24,7 +28,7 @@ def write_trajectory(path: Path, traj: Trajectory) -> None:
     write_table_file(path, TRAJECTORY_COLUMNS, traj.stamps_ns, traj.data)
 
 
-def read_trajectory(path: Path) -> tuple[np.ndarray, np.ndarray]:
+def read_trajectory(path: Path) -> tuple[IntArray, FloatArray]:
     """Read ``trajectory.csv`` back as (stamps_ns int64, data (N, 24) float64).
 
     Raises:

@@ -10,26 +10,30 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+from numpy.typing import NDArray
 
 from uw_dataset.base.rotations import matrix_quaternion_wxyz
 from uw_dataset.errors import DatasetError
 from uw_dataset.io.fast_csv import format_table
 from uw_dataset.io.output import atomic_write
 
+FloatArray = NDArray[np.float64]      # (the annotations of this module)
+IntArray = NDArray[np.int64]
+
 __all__ = ['write_tum', 'read_tum', 'relative_to_first']
 
 
-def relative_to_first(rotation: np.ndarray, position: np.ndarray,
-                      origin_rotation: np.ndarray,
-                      origin_position: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def relative_to_first(rotation: FloatArray, position: FloatArray,
+                      origin_rotation: FloatArray,
+                      origin_position: FloatArray) -> tuple[FloatArray, FloatArray]:
     """Express poses in the frame of a given origin pose (the thesis reference frame r)."""
     rot = origin_rotation.T @ rotation
     pos = (position - origin_position) @ origin_rotation
     return rot, pos
 
 
-def write_tum(path: Path, stamps_ns: np.ndarray, rotation: np.ndarray,
-              position: np.ndarray) -> None:
+def write_tum(path: Path, stamps_ns: IntArray, rotation: FloatArray,
+              position: FloatArray) -> None:
     """Write poses (N, 3, 3) / (N, 3) as a TUM file."""
     quat = matrix_quaternion_wxyz(rotation)
     values = np.hstack([position, quat[:, 1:4], quat[:, 0:1]])
@@ -39,7 +43,7 @@ def write_tum(path: Path, stamps_ns: np.ndarray, rotation: np.ndarray,
     atomic_write(Path(path), lambda s: s.write(body))
 
 
-def read_tum(path: Path) -> tuple[np.ndarray, np.ndarray]:
+def read_tum(path: Path) -> tuple[FloatArray, FloatArray]:
     """Read a TUM file as (stamps_s (N,), values (N, 7) tx ty tz qx qy qz qw)."""
     try:
         rows = np.loadtxt(path, ndmin=2)

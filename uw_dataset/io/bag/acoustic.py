@@ -16,12 +16,16 @@ import functools
 from typing import Any, Callable, Iterator
 
 import numpy as np
+from numpy.typing import NDArray
 
 from uw_dataset.base.naming import PLAIN_NAME
 from uw_dataset.base.untrusted import read_data_csv
 from uw_dataset.io.bag import messages as rm
 from uw_dataset.io.bag.marine import ACOUSTIC_FROM_SONAR
 from uw_dataset.io.opencv_yaml import node_matrix
+
+FloatArray = NDArray[np.float64]      # (the annotations of this module)
+IntArray = NDArray[np.int64]
 
 __all__ = ['dvl_items', 'altimeter_items', 'sonar_items', 'dvl_messages', 'range_msg',
            'sonar_geometry', 'sonar_msg', 'sonar_frame_transform']
@@ -30,14 +34,15 @@ _Item = tuple[int, int, str, Callable[[], Any]]
 SOUND_SPEED_M_S = 1500.0
 
 
-def _velocity_covariance(beams: np.ndarray, used: np.ndarray, sigma: float) -> np.ndarray:
+def _velocity_covariance(beams: FloatArray, used: NDArray[np.bool_], sigma: float) -> FloatArray:
     if used.sum() < 3 or sigma <= 0.0:
         return np.zeros(9) if sigma <= 0.0 and used.sum() >= 3 else np.full(9, -1.0)
     d = beams[used]
     return (sigma ** 2 * np.linalg.inv(d.T @ d)).ravel()
 
 
-def _ping_noise(row: np.ndarray, beams: np.ndarray, doc: dict) -> tuple[float, np.ndarray]:
+def _ping_noise(row: FloatArray, beams: FloatArray,
+                doc: dict[str, Any]) -> tuple[float, FloatArray]:
     """Beam velocity sigma of a ping and its velocity covariance (row-major 3x3)."""
     mode, beam_v = int(row[4]), row[10:14]
     used = row[6:10] >= 0 if mode == 1 else np.ones(4, bool)
@@ -46,8 +51,8 @@ def _ping_noise(row: np.ndarray, beams: np.ndarray, doc: dict) -> tuple[float, n
     return sigma, _velocity_covariance(beams, used, sigma) if mode else np.full(9, -1.0)
 
 
-def _dvl_msg(f: rm.MessageFactory, stamp: int, row: np.ndarray, frame: str, beams: np.ndarray,
-             doc: dict) -> Any:
+def _dvl_msg(f: rm.MessageFactory, stamp: int, row: FloatArray, frame: str, beams: FloatArray,
+             doc: dict[str, Any]) -> Any:
     velocity, mode, altitude = row[1:4], int(row[4]), float(row[5])
     ranges, beam_v = row[6:10], row[10:14]
     locked = ranges >= 0
@@ -67,8 +72,8 @@ def _dvl_msg(f: rm.MessageFactory, stamp: int, row: np.ndarray, frame: str, beam
         beam_velocity_covar=np.full(4, sigma ** 2, np.float32))
 
 
-def _twist_msg(f: rm.MessageFactory, stamp: int, row: np.ndarray, frame: str,
-               covariance: np.ndarray) -> Any:
+def _twist_msg(f: rm.MessageFactory, stamp: int, row: FloatArray, frame: str,
+               covariance: FloatArray) -> Any:
     cov = np.zeros((6, 6))
     cov[:3, :3] = covariance.reshape(3, 3)
     twist = f.make('geometry_msgs/msg/Twist', linear=rm.vector(f, row[1:4]),
@@ -79,12 +84,12 @@ def _twist_msg(f: rm.MessageFactory, stamp: int, row: np.ndarray, frame: str,
                                covariance=cov.ravel()))
 
 
-def _fix_twist(f: rm.MessageFactory, stamp: int, row: np.ndarray, frame: str,
-               beams: np.ndarray, doc: dict) -> Any:
+def _fix_twist(f: rm.MessageFactory, stamp: int, row: FloatArray, frame: str,
+               beams: FloatArray, doc: dict[str, Any]) -> Any:
     return _twist_msg(f, stamp, row, frame, np.maximum(_ping_noise(row, beams, doc)[1], 0.0))
 
 
-def dvl_messages(f: rm.MessageFactory, stamp: int, row: np.ndarray, frame: str, doc: dict
+def dvl_messages(f: rm.MessageFactory, stamp: int, row: FloatArray, frame: str, doc: dict[str, Any]
                  ) -> tuple[Any, Any]:
     """Return the Dvl and (with a fix; else None) the twist message of one DVL_HEADER row.
 
@@ -96,7 +101,7 @@ def dvl_messages(f: rm.MessageFactory, stamp: int, row: np.ndarray, frame: str, 
     return _dvl_msg(f, stamp, row, frame, beams, doc), twist
 
 
-def dvl_items(f: rm.MessageFactory, stamps: np.ndarray, rows: np.ndarray, doc: dict,
+def dvl_items(f: rm.MessageFactory, stamps: IntArray, rows: FloatArray, doc: dict[str, Any],
               topic: str, frame: str, order: int) -> tuple[Iterator[_Item], Iterator[_Item]]:
     """Return the Dvl stream and the twist stream (fixes only) of one DVL folder's rows."""
     beams = node_matrix(doc['beam_unit_vectors'])
@@ -108,14 +113,15 @@ def dvl_items(f: rm.MessageFactory, stamps: np.ndarray, rows: np.ndarray, doc: d
     return dvl, twists
 
 
-def altimeter_items(f: rm.MessageFactory, stamps: np.ndarray, rows: np.ndarray, doc: dict,
+def altimeter_items(f: rm.MessageFactory, stamps: IntArray, rows: FloatArray, doc: dict[str, Any],
                     topic: str, frame: str, order: int) -> Iterator[_Item]:
     """Return the Range stream of one altimeter folder's rows."""
     return ((int(s), order, topic, functools.partial(range_msg, f, int(s), r, frame, doc))
             for s, r in zip(stamps, rows))
 
 
-def range_msg(f: rm.MessageFactory, stamp: int, row: np.ndarray, frame: str, doc: dict) -> Any:
+def range_msg(f: rm.MessageFactory, stamp: int, row: FloatArray, frame: str,
+              doc: dict[str, Any]) -> Any:
     """sensor_msgs/Range of one ALT_HEADER row (``doc``: the altimeter's sensor.yaml)."""
     low, high = float(doc.get('min_range_m', 0.0)), float(doc.get('max_range_m', np.inf))
     value = float(row[1]) if row[2] == 1 else float('inf')
@@ -131,7 +137,8 @@ def sonar_frame_transform(f: rm.MessageFactory, stamp: int, sonar_frame: str) ->
                             np.array(ACOUSTIC_FROM_SONAR), np.zeros(3))
 
 
-def sonar_geometry(f: rm.MessageFactory, doc: dict) -> tuple[list, np.ndarray]:
+def sonar_geometry(f: rm.MessageFactory,
+                   doc: dict[str, Any]) -> tuple[list[Any], NDArray[np.float32]]:
     """Beam directions (the message's frame: x up, y right, z forward) and bin centres."""
     azimuths = node_matrix(doc['beam_azimuths_rad']).ravel()
     directions = [rm.vector(f, np.array([0.0, -np.sin(a), np.cos(a)])) for a in azimuths]
@@ -139,8 +146,8 @@ def sonar_geometry(f: rm.MessageFactory, doc: dict) -> tuple[list, np.ndarray]:
     return directions, (low + (np.arange(int(doc['bins'])) + 0.5) * step).astype(np.float32)
 
 
-def sonar_msg(f: rm.MessageFactory, stamp: int, image: np.ndarray, frame: str,
-              geometry: tuple[list, np.ndarray], doc: dict) -> Any:
+def sonar_msg(f: rm.MessageFactory, stamp: int, image: NDArray[np.uint16], frame: str,
+              geometry: tuple[list[Any], NDArray[np.float32]], doc: dict[str, Any]) -> Any:
     """Return the ProjectedSonarImage of one 16-bit polar ping (bins x beams)."""
     info = f.make('marine_acoustic_msgs/msg/PingInfo', frequency=750e3,
                   sound_speed=SOUND_SPEED_M_S,
@@ -157,15 +164,16 @@ def sonar_msg(f: rm.MessageFactory, stamp: int, image: np.ndarray, frame: str,
 
 
 def _sonar_file_msg(f: rm.MessageFactory, stamp: int, path: Any, frame: str,
-                    geometry: tuple[list, np.ndarray], doc: dict) -> Any:
+                    geometry: tuple[list[Any], NDArray[np.float32]],
+                    doc: dict[str, Any]) -> Any:
     import cv2
     image = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
     if image is None or image.dtype != np.uint16:
         raise ValueError(f'{path}: not a 16-bit sonar image')
-    return sonar_msg(f, stamp, image, frame, geometry, doc)
+    return sonar_msg(f, stamp, np.asarray(image, dtype=np.uint16), frame, geometry, doc)
 
 
-def sonar_items(f: rm.MessageFactory, folder: Any, doc: dict, topic: str, frame: str,
+def sonar_items(f: rm.MessageFactory, folder: Any, doc: dict[str, Any], topic: str, frame: str,
                 order: int) -> Iterator[_Item]:
     """Return the ProjectedSonarImage stream of a sonar folder (its frame: ``frame``)."""
     geometry = sonar_geometry(f, doc)

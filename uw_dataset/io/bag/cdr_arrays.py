@@ -15,6 +15,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import NDArray
+
+FloatArray = NDArray[np.float64]      # (the annotations of this module)
+IntArray = NDArray[np.int64]
 
 __all__ = ['FixedBlock', 'FIXED_TYPES', 'decode_fixed']
 
@@ -40,7 +44,7 @@ FIXED_TYPES = {
 }
 
 
-def _string_end(data: np.ndarray, at: int) -> int | None:
+def _string_end(data: NDArray[np.uint8], at: int) -> int | None:
     """Offset after the CDR string at ``at`` (uint32 length with its NUL, then the bytes).
 
     The length is a uint32: aligned to 4 from the data's start.
@@ -54,7 +58,7 @@ def _string_end(data: np.ndarray, at: int) -> int | None:
 
 
 def decode_fixed(raws: list[bytes], msgtype: str
-                 ) -> tuple[np.ndarray, np.ndarray] | None:
+                 ) -> tuple[IntArray, FloatArray] | None:
     """Return (int64 header stamps in ns, (N, floats) float64) of the messages, or None.
 
     None where the type is not in :data:`FIXED_TYPES` or the messages do not share one

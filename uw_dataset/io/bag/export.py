@@ -25,6 +25,7 @@ from pathlib import Path
 from typing import Any, Callable, Iterator
 
 import numpy as np
+from numpy.typing import NDArray
 
 from uw_dataset.base.naming import (GROUND_TRUTH_TF, GROUND_TRUTH_TF_CHOICES, MAV_GLOB,
                                     PLAIN_NAME)
@@ -40,6 +41,9 @@ from uw_dataset.io.euroc import (ALT_HEADER, GROUND_TRUTH_FOLDER, GT_HEADER, IMU
                                  read_stamped_table)
 from uw_dataset.io.opencv_yaml import node_matrix, read_opencv_yaml
 
+FloatArray = NDArray[np.float64]      # (the annotations of this module)
+IntArray = NDArray[np.int64]
+
 __all__ = ['build_bag', 'check_topics', 'TOPIC_OF_FOLDER']
 
 _Item = tuple[int, int, str, Callable[[], Any]]
@@ -54,7 +58,7 @@ def check_topics(available: set[str], select: list[str] | None, rename: dict[str
                           f'{", ".join(sorted(available))})')
 
 
-def _matrix(node: Any, default: np.ndarray | None = None) -> np.ndarray:
+def _matrix(node: Any, default: FloatArray | None = None) -> FloatArray:
     if node is None:
         if default is None:
             raise DatasetError('missing T_BS')
@@ -72,15 +76,18 @@ class _Vehicle:
         self.prefix = prefix
         if not (mav / 'imu0' / 'data.csv').exists():
             raise DatasetError(f'{mav}: no imu0/data.csv (not an EuRoC vehicle folder)')
-        self.frame = (lambda name: f'{prefix.strip("/")}/{name}' if prefix else name)
         imu_yaml = read_opencv_yaml(mav / 'imu0' / 'sensor.yaml') \
             if (mav / 'imu0' / 'sensor.yaml').exists() else {}
         # base_link <- imu0 (ours) ; for plain EuRoC, base_link := B = imu0 frame
         self.t_base_imu0 = _matrix(imu_yaml.get('T_base_link_S'), np.eye(4))
-        self._tables: dict[tuple[str, str], tuple[np.ndarray, np.ndarray]] = {}
-        self._docs: dict[str, dict] | None = None
+        self._tables: dict[tuple[str, str], tuple[IntArray, FloatArray]] = {}
+        self._docs: dict[str, dict[str, Any]] | None = None
 
-    def table(self, folder: str, header: str) -> tuple[np.ndarray, np.ndarray]:
+    def frame(self, name: str) -> str:
+        """Return the tf frame ``name`` of this vehicle (under its prefix, if any)."""
+        return f'{self.prefix.strip("/")}/{name}' if self.prefix else name
+
+    def table(self, folder: str, header: str) -> tuple[IntArray, FloatArray]:
         """``<folder>/data.csv`` as (exact int64 stamps, float rows), read once.
 
         Several streams use imu0. The float rows' column 0 holds a stamp past 2^53 ns
@@ -95,7 +102,7 @@ class _Vehicle:
             self._tables[key] = (stamps, table)
         return self._tables[key]
 
-    def docs(self) -> dict[str, dict]:
+    def docs(self) -> dict[str, dict[str, Any]]:
         """Return the sensor.yaml of every folder with data.csv, read once."""
         if self._docs is None:
             self._docs = {p.name: read_opencv_yaml(p / 'sensor.yaml')
@@ -103,7 +110,7 @@ class _Vehicle:
                           if (p / 'data.csv').exists() and (p / 'sensor.yaml').exists()}
         return self._docs
 
-    def mount(self, folder: str) -> np.ndarray:
+    def mount(self, folder: str) -> FloatArray:
         """Pose of a sensor folder's frame in base_link."""
         doc = read_opencv_yaml(self.mav / folder / 'sensor.yaml')
         if 'T_base_link_S' in doc:
@@ -160,8 +167,8 @@ def _sensor_folders(veh: _Vehicle, kind: str) -> list[str]:
     return sorted(name for name, doc in veh.docs().items() if doc.get('sensor_type') == kind)
 
 
-def _acoustic_streams(f: rm.RosbagsFactory, veh: _Vehicle, streams: list, types: dict,
-                      order: int) -> int:
+def _acoustic_streams(f: rm.RosbagsFactory, veh: _Vehicle, streams: list[Iterator[_Item]],
+                      types: dict[str, str], order: int) -> int:
     """Add the DVL (Dvl + twist) and altimeter (Range) streams; returns the next order."""
     for folder in _sensor_folders(veh, 'dvl'):
         doc = veh.docs()[folder]
@@ -194,13 +201,13 @@ def _image_msg(f: rm.RosbagsFactory, stamp: int, optical: str, path: Path, kind:
     return rm.image_msg(f, stamp, optical, pixels, ENCODING_OF_FOLDER.get(kind))
 
 
-def _tf_of(f: rm.RosbagsFactory, stamp: int, world: str, base: str, r: np.ndarray,
-           p: np.ndarray) -> Any:
+def _tf_of(f: rm.RosbagsFactory, stamp: int, world: str, base: str, r: FloatArray,
+           p: FloatArray) -> Any:
     return rm.tf_msg(f, [rm.transform_msg(f, stamp, world, base, r, p)])
 
 
-def _image_stream(f: rm.RosbagsFactory, present: list, order: int, topic: str, optical: str,
-                  kind: str) -> Iterator[_Item]:
+def _image_stream(f: rm.RosbagsFactory, present: list[tuple[int, Path]], order: int, topic: str,
+                  optical: str, kind: str) -> Iterator[_Item]:
     for s, p in present:
         yield (s, order, topic,
                functools.partial(_image_msg, f, s, optical, p, kind))
@@ -231,7 +238,8 @@ def _ground_truth(f: rm.RosbagsFactory, veh: _Vehicle, order: int) -> Iterator[_
                 _tf_of, f, stamp, world, veh.frame(veh.ground_truth_tf), r_wb, p_wb))
 
 
-def _read_png(path: Path, depth: bool) -> np.ndarray:
+def _read_png(path: Path, depth: bool) -> NDArray[Any]:
+    """Return a PNG's pixels (RGB uint8/uint16, or KITTI depth as float32 metres, NaN invalid)."""
     import cv2
     pixels = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
     if pixels is None:
@@ -253,7 +261,7 @@ ENCODING_OF_FOLDER = {'bayer': 'bayer_rggb16'}       # the sensor's RAW (core/ca
 
 
 def _camera_streams(f: rm.RosbagsFactory, veh: _Vehicle, cam: str,
-                    order: int) -> tuple[list[Iterator[_Item]], list[dict]]:
+                    order: int) -> tuple[list[Iterator[_Item]], list[dict[str, str]]]:
     doc = read_opencv_yaml(veh.mav / cam / 'sensor.yaml')
     lines = read_data_csv(veh.mav / cam / 'data.csv').splitlines()
     entries = []
@@ -296,8 +304,9 @@ def _camera_streams(f: rm.RosbagsFactory, veh: _Vehicle, cam: str,
     return streams, topics
 
 
-def _static_tf(f: rm.RosbagsFactory, veh: _Vehicle, stamp: int) -> list:
-    mounts, extra = [], []
+def _static_tf(f: rm.RosbagsFactory, veh: _Vehicle, stamp: int) -> list[Any]:
+    mounts: list[tuple[str, bool, FloatArray]] = []
+    extra: list[Any] = []
     for folder in sorted(p.name for p in veh.mav.iterdir() if (p / 'sensor.yaml').exists()):
         if folder.endswith('_clean') or folder.startswith('state_groundtruth') or \
                 re.fullmatch(r'cam\d+_.+', folder):    # a camera's image streams: its frame
@@ -372,7 +381,7 @@ def _metadata(root: Path, scenario_file: Path | None) -> dict[str, str]:
 def build_bag(root: Path, bag_path: Path, *, compression: str = 'zstd',
               select: list[str] | None = None, rename: dict[str, str] | None = None,
               overwrite: bool = False, scenario_file: Path | None = None,
-              ground_truth_tf: str = GROUND_TRUTH_TF) -> dict:
+              ground_truth_tf: str = GROUND_TRUTH_TF) -> dict[str, int]:
     """Write the bag of dataset folder ``root`` to ``bag_path``; returns topic counts.
 
     ``scenario_file``: the resolved scenario, if any (its seed and SHA-256 go into the

@@ -12,9 +12,12 @@ from __future__ import annotations
 from typing import Any, Protocol
 
 import numpy as np
+from numpy.typing import NDArray
 
 from uw_dataset.base.lens import ROS_NAMES
 from uw_dataset.base.rotations import matrix_quaternion_wxyz
+
+FloatArray = NDArray[np.float64]      # (the annotations of this module)
 
 __all__ = ['MessageFactory', 'RosbagsFactory', 'OPTICAL_TO_CAMERA_BODY', 'stamp', 'header',
            'vector', 'imu_msg', 'fluid_pressure_msg', 'magnetic_field_msg', 'pose_stamped_msg',
@@ -33,7 +36,7 @@ class MessageFactory(Protocol):
     def make(self, type_name: str, **fields: Any) -> Any:
         """Return a message of ``type_name`` with ``fields``."""
 
-    def uint8(self, values: np.ndarray) -> Any:
+    def uint8(self, values: NDArray[Any]) -> Any:
         """Return a uint8[] field value."""
 
 
@@ -51,7 +54,7 @@ class RosbagsFactory:
         """Return a message of ``type_name`` with ``fields``."""
         return self.typestore.types[type_name](**fields)
 
-    def uint8(self, values: np.ndarray) -> Any:
+    def uint8(self, values: NDArray[Any]) -> Any:
         """Return a uint8[] field value."""
         return np.ascontiguousarray(values, dtype=np.uint8).reshape(-1)
 
@@ -72,35 +75,35 @@ def header(f: MessageFactory, stamp_ns: int, frame_id: str) -> Any:
     return f.make('std_msgs/msg/Header', stamp=stamp(f, stamp_ns), frame_id=frame_id)
 
 
-def vector(f: MessageFactory, v: np.ndarray) -> Any:
+def vector(f: MessageFactory, v: FloatArray) -> Any:
     """geometry_msgs/Vector3."""
     return f.make('geometry_msgs/msg/Vector3', x=float(v[0]), y=float(v[1]), z=float(v[2]))
 
 
-def _point(f: MessageFactory, v: np.ndarray) -> Any:
+def _point(f: MessageFactory, v: FloatArray) -> Any:
     return f.make('geometry_msgs/msg/Point', x=float(v[0]), y=float(v[1]), z=float(v[2]))
 
 
-def _quaternion(f: MessageFactory, rotation: np.ndarray) -> Any:
+def _quaternion(f: MessageFactory, rotation: FloatArray) -> Any:
     w, x, y, z = matrix_quaternion_wxyz(rotation)
     return f.make('geometry_msgs/msg/Quaternion', x=float(x), y=float(y), z=float(z),
                   w=float(w))
 
 
-def _pose(f: MessageFactory, rotation: np.ndarray, position: np.ndarray) -> Any:
+def _pose(f: MessageFactory, rotation: FloatArray, position: FloatArray) -> Any:
     return f.make('geometry_msgs/msg/Pose', position=_point(f, position),
                   orientation=_quaternion(f, rotation))
 
 
 def imu_covariances(noise_density_gyro: float, noise_density_accel: float,
-                    rate_hz: float) -> tuple[np.ndarray, np.ndarray]:
+                    rate_hz: float) -> tuple[FloatArray, FloatArray]:
     """Row-major 3x3 covariances of one sample: discrete white noise sigma^2 = N^2 rate."""
     return (np.diag([noise_density_gyro ** 2 * rate_hz] * 3).ravel(),
             np.diag([noise_density_accel ** 2 * rate_hz] * 3).ravel())
 
 
-def imu_msg(f: MessageFactory, stamp_ns: int, frame_id: str, gyro: np.ndarray,
-            accel: np.ndarray, gyro_cov: np.ndarray, accel_cov: np.ndarray) -> Any:
+def imu_msg(f: MessageFactory, stamp_ns: int, frame_id: str, gyro: FloatArray,
+            accel: FloatArray, gyro_cov: FloatArray, accel_cov: FloatArray) -> Any:
     """sensor_msgs/Imu without orientation (orientation_covariance[0] = -1)."""
     no_orientation = np.zeros(9)
     no_orientation[0] = -1.0
@@ -121,7 +124,7 @@ def fluid_pressure_msg(f: MessageFactory, stamp_ns: int, frame_id: str, pressure
                   fluid_pressure=float(pressure_pa), variance=float(variance_pa2))
 
 
-def magnetic_field_msg(f: MessageFactory, stamp_ns: int, frame_id: str, field_t: np.ndarray,
+def magnetic_field_msg(f: MessageFactory, stamp_ns: int, frame_id: str, field_t: FloatArray,
                        variance_t2: float) -> Any:
     """sensor_msgs/MagneticField in tesla, diagonal covariance."""
     return f.make('sensor_msgs/msg/MagneticField', header=header(f, stamp_ns, frame_id),
@@ -129,16 +132,16 @@ def magnetic_field_msg(f: MessageFactory, stamp_ns: int, frame_id: str, field_t:
                   magnetic_field_covariance=np.diag([float(variance_t2)] * 3).ravel())
 
 
-def pose_stamped_msg(f: MessageFactory, stamp_ns: int, frame_id: str, rotation: np.ndarray,
-                     position: np.ndarray) -> Any:
+def pose_stamped_msg(f: MessageFactory, stamp_ns: int, frame_id: str, rotation: FloatArray,
+                     position: FloatArray) -> Any:
     """geometry_msgs/PoseStamped."""
     return f.make('geometry_msgs/msg/PoseStamped', header=header(f, stamp_ns, frame_id),
                   pose=_pose(f, rotation, position))
 
 
 def odometry_msg(f: MessageFactory, stamp_ns: int, frame_id: str, child_frame_id: str,
-                 rotation: np.ndarray, position: np.ndarray, velocity_body: np.ndarray,
-                 omega_body: np.ndarray) -> Any:
+                 rotation: FloatArray, position: FloatArray, velocity_body: FloatArray,
+                 omega_body: FloatArray) -> Any:
     """nav_msgs/Odometry: pose in ``frame_id``, twist in ``child_frame_id`` (exact: zero cov)."""
     zeros = np.zeros(36)
     return f.make('nav_msgs/msg/Odometry', header=header(f, stamp_ns, frame_id),
@@ -153,7 +156,7 @@ def odometry_msg(f: MessageFactory, stamp_ns: int, frame_id: str, child_frame_id
 
 
 def transform_msg(f: MessageFactory, stamp_ns: int, parent: str, child: str,
-                  rotation: np.ndarray, translation: np.ndarray) -> Any:
+                  rotation: FloatArray, translation: FloatArray) -> Any:
     """geometry_msgs/TransformStamped: pose of ``child`` in ``parent``."""
     return f.make('geometry_msgs/msg/TransformStamped', header=header(f, stamp_ns, parent),
                   child_frame_id=child,
@@ -163,14 +166,14 @@ def transform_msg(f: MessageFactory, stamp_ns: int, parent: str, child: str,
 
 
 def static_transforms(f: MessageFactory, stamp_ns: int, base: str,
-                      mounts: list[tuple[str, bool, np.ndarray]]) -> list:
+                      mounts: list[tuple[str, bool, FloatArray]]) -> list[Any]:
     """base_link -> each sensor (cameras: -> cam and cam -> cam_optical) for /tf_static.
 
     Args:
         mounts: (frame name, is_camera, 4x4 pose of the sensor frame in base_link); for
             a camera the pose is that of its optical frame.
     """
-    out = []
+    out: list[Any] = []
     for name, is_camera, mount in mounts:
         if is_camera:
             out.append(transform_msg(f, stamp_ns, base, name,
@@ -182,7 +185,7 @@ def static_transforms(f: MessageFactory, stamp_ns: int, base: str,
     return out
 
 
-def tf_msg(f: MessageFactory, transforms: list) -> Any:
+def tf_msg(f: MessageFactory, transforms: list[Any]) -> Any:
     """tf2_msgs/TFMessage."""
     return f.make('tf2_msgs/msg/TFMessage', transforms=transforms)
 
@@ -216,7 +219,7 @@ _ENCODINGS = {
 }
 
 
-def image_msg(f: MessageFactory, stamp_ns: int, frame_id: str, pixels: np.ndarray,
+def image_msg(f: MessageFactory, stamp_ns: int, frame_id: str, pixels: NDArray[Any],
               encoding: str | None = None) -> Any:
     """sensor_msgs/Image from an (H, W) or (H, W, 3) array (RGB channel order).
 

@@ -104,7 +104,8 @@ class BagWriter:
         self._file = open(self.partial / self._mcap_name, 'wb')
         kind = {'zstd': CompressionType.ZSTD, 'lz4': CompressionType.LZ4,
                 'none': CompressionType.NONE}[self.compression]
-        self._writer = Writer(self._file, compression=kind, chunk_size=4 * 1024 * 1024)
+        self._writer: Any = Writer(          # (mcap ships no annotations)
+            self._file, compression=kind, chunk_size=4 * 1024 * 1024)
         from uw_dataset import __version__
         self._writer.start(profile='ros2', library=f'uw_dataset {__version__}')
         if self.metadata:

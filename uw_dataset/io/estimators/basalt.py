@@ -16,17 +16,20 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from uw_dataset.base.rotations import matrix_quaternion_wxyz
 from uw_dataset.io.estimators.rig import Rig, RigCamera
 from uw_dataset.io.output import atomic_write_text
+
+FloatArray = NDArray[np.float64]      # (the annotations of this module)
 
 __all__ = ['write', 'FILES', 'camera_intrinsics']
 
 FILES = ('basalt_calib.json',)
 
 
-def _pose(matrix: np.ndarray) -> dict[str, float]:
+def _pose(matrix: FloatArray) -> dict[str, float]:
     w, x, y, z = matrix_quaternion_wxyz(matrix[:3, :3])
     px, py, pz = (float(v) for v in matrix[:3, 3])
     return {'px': px, 'py': py, 'pz': pz, 'qx': float(x), 'qy': float(y), 'qz': float(z),

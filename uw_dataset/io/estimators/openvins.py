@@ -16,9 +16,12 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from uw_dataset.io.estimators.rig import GRAVITY_M_S2, Rig
 from uw_dataset.io.opencv_yaml import write_opencv_yaml
+
+FloatArray = NDArray[np.float64]      # (the annotations of this module)
 
 __all__ = ['write', 'FILES']
 
@@ -26,7 +29,7 @@ FILES = ('estimator_config.yaml', 'kalibr_imu_chain.yaml', 'kalibr_imucam_chain.
 EYE3 = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
 
 
-def _rows(matrix: np.ndarray) -> list[list[float]]:
+def _rows(matrix: FloatArray) -> list[list[float]]:
     return [[float(v) + 0.0 for v in row] for row in matrix]
 
 

@@ -12,13 +12,17 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from uw_dataset.base.naming import MAV_GLOB, mav_name
 from uw_dataset.errors import DatasetError
 from uw_dataset.io.euroc import camera_lens
 from uw_dataset.io.opencv_yaml import node_matrix, read_opencv_yaml
+
+FloatArray = NDArray[np.float64]      # (the annotations of this module)
 
 __all__ = ['RigImu', 'RigCamera', 'Rig', 'read_rig', 'GRAVITY_M_S2']
 
@@ -49,7 +53,7 @@ class RigCamera:
     intrinsics: tuple[float, ...]             # fu, fv, cu, cv in pixels
     model: str                                # Kalibr's name: radtan or equidistant
     coefficients: tuple[float, ...]           # k1 k2 p1 p2 (radtan) or k1..k4
-    T_B_C: np.ndarray                         # noqa: N815 - camera pose in B (imu0), 4x4
+    T_B_C: FloatArray                         # noqa: N815 - camera pose in B (imu0), 4x4
     time_offset_s: float                      # t_imu = t_cam + offset (Kalibr timeshift)
     underwater_fit: bool                      # the model is a port's best fit
 
@@ -84,7 +88,7 @@ def read_rig(out: Path, vehicle: str = '0') -> Rig:
     return Rig(imu, tuple(_camera(mav / name / 'sensor.yaml', name, prefix) for name in names))
 
 
-def _key(doc: dict, key: str, path: Path) -> object:
+def _key(doc: dict[str, Any], key: str, path: Path) -> object:
     if key not in doc:
         raise DatasetError(f'{path}: {key}: missing (an estimator needs it)')
     return doc[key]
