@@ -45,7 +45,7 @@ def _run_namespace(context):
 def _suite(context):
     """Return the nodes the scenario needs (core.live.suite_nodes), the recorder first."""
     from uw_dataset.config.scenario import load_scenario
-    from uw_dataset.core.live import suite_nodes
+    from uw_dataset.core.live import run_parameters, suite_nodes
     nodes = suite_nodes(load_scenario(LaunchConfiguration('scenario').perform(context)),
                         _run_namespace(context))
     # typed explicitly: launch would otherwise YAML-parse the strings ('' -> null, '0' -> int)
@@ -53,17 +53,12 @@ def _suite(context):
     out = ParameterValue(LaunchConfiguration('out'), value_type=str)
     gt_tf = ParameterValue(LaunchConfiguration('ground_truth_tf'), value_type=str)
     sim_time = ParameterValue(LaunchConfiguration('use_sim_time'), value_type=bool)
-    special = {
-        'vehicle_simulator': {'real_time_factor': ParameterValue(
-            LaunchConfiguration('real_time_factor'), value_type=float), 'ground_truth_tf': gt_tf},
-        'recorder': {'out': out, 'render_folder': ParameterValue(
-            LaunchConfiguration('render_folder'), value_type=str), 'ground_truth_tf': gt_tf,
-            'record_clock': ParameterValue(LaunchConfiguration('record_clock'),
-                                           value_type=bool)},
-        'teleop_bridge': {'out': out},
-        'dvl_simulator': {'out': out},        # they cast against <out>/scene/scene.ply
-        'sonar_simulator': {'out': out},
-    }
+    settings = {       # which node takes which: core.live.RUN_PARAMETERS
+        'real_time_factor': ParameterValue(LaunchConfiguration('real_time_factor'),
+                                           value_type=float),
+        'ground_truth_tf': gt_tf, 'out': out,
+        'render_folder': ParameterValue(LaunchConfiguration('render_folder'), value_type=str),
+        'record_clock': ParameterValue(LaunchConfiguration('record_clock'), value_type=bool)}
     actions = []
     for suite_node in nodes:
         name = suite_node.executable
@@ -71,7 +66,8 @@ def _suite(context):
         node = Node(package='uw_dataset', executable=name, name=name,
                     namespace=suite_node.namespace, output='screen',
                     parameters=[{'scenario': scenario, 'use_sim_time': sim_time,
-                                 **dict(suite_node.parameters), **special.get(name, {})}],
+                                 **dict(suite_node.parameters),
+                                 **run_parameters(name, settings)}],
                     **extra)
         actions.append(node)
         # the recorder's exit ends the run; any other node's failure ends it too, named

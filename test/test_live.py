@@ -166,6 +166,31 @@ def test_suite_nodes_run_every_vehicle_in_its_namespace():
     assert len({n.label for n in nodes}) == len(nodes)      # one log file each
 
 
+def test_each_node_is_given_the_run_settings_it_takes(tmp_path):
+    """One table (core.live.RUN_PARAMETERS) says which node takes which run setting; the
+    command lines `live` starts follow it, and every setting is a documented parameter."""
+    from uw_dataset.cli.live import _command, _RunOptions
+    from uw_dataset.core.live import RUN_PARAMETERS, SuiteNode
+    from uw_dataset.nodes.parameters import PARAMETERS
+    run = _RunOptions(scenario=tmp_path / 's.yaml', out=tmp_path / 'out', real_time_factor=1,
+                      render_folder=None, record_clock=True)
+
+    def given(name):
+        args = _command(SuiteNode(name, '/mav0'), run)
+        assert args[args.index('-r') + 1] == '__ns:=/mav0'
+        return dict(a.split(':=', 1) for a in args[args.index('--ros-args') + 1:]
+                    if ':=' in a and not a.startswith('__'))
+
+    assert given('recorder') == {'scenario': str(run.scenario.resolve()),
+                                 'ground_truth_tf': 'base_link_gt',
+                                 'out': str(run.out.resolve()), 'record_clock': 'true'}
+    assert given('vehicle_simulator') == {'scenario': str(run.scenario.resolve()),
+                                          'ground_truth_tf': 'base_link_gt',
+                                          'real_time_factor': '1.0'}
+    assert given('imu_simulator') == {'scenario': str(run.scenario.resolve())}
+    assert set(RUN_PARAMETERS) <= set(PARAMETERS)
+
+
 def test_live_without_rclpy_is_one_line_naming_the_install(tmp_path, capsys, monkeypatch):
     import importlib.util
 

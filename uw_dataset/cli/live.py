@@ -29,7 +29,7 @@ import time
 from pathlib import Path
 
 from uw_dataset.base.naming import GROUND_TRUTH_TF
-from uw_dataset.core.live import SuiteNode, suite_nodes
+from uw_dataset.core.live import SuiteNode, run_parameters, suite_nodes
 from uw_dataset.errors import ConfigError, OutputError, UwDatasetError
 from uw_dataset.pipeline.layout import DatasetLayout
 
@@ -84,16 +84,12 @@ def _command(node: SuiteNode, run: _RunOptions) -> list[str]:
     name = node.executable
     params = [f'scenario:={run.scenario.resolve()}']
     params += [f'{key}:={_ros_value(value)}' for key, value in node.parameters]
-    if name in ('vehicle_simulator', 'recorder'):
-        params.append(f'ground_truth_tf:={run.ground_truth_tf}')
-    if name == 'vehicle_simulator':
-        params.append(f'real_time_factor:={float(run.real_time_factor)!r}')
-    if name in ('dvl_simulator', 'sonar_simulator', 'recorder', 'teleop_bridge'):
-        params.append(f'out:={run.out.resolve()}')
-    if name == 'recorder':
-        params.append(f'record_clock:={_ros_value(run.record_clock)}')
-        if run.render_folder is not None:
-            params.append(f'render_folder:={Path(run.render_folder).resolve()}')
+    settings = {'ground_truth_tf': run.ground_truth_tf,
+                'real_time_factor': repr(float(run.real_time_factor)),
+                'out': run.out.resolve(), 'record_clock': _ros_value(run.record_clock)}
+    if run.render_folder is not None:
+        settings['render_folder'] = Path(run.render_folder).resolve()
+    params += [f'{key}:={value}' for key, value in run_parameters(name, settings).items()]
     args = [sys.executable, '-m', f'uw_dataset.nodes.{name}', '--ros-args']
     if node.namespace != '/':
         args += ['-r', f'__ns:={node.namespace}']

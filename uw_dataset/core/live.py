@@ -30,7 +30,8 @@ from uw_dataset.base.timebase import common_decimation, decimation, divides, ste
 from uw_dataset.config.scenario import Scenario
 from uw_dataset.errors import ConfigError
 
-__all__ = ['suite_nodes', 'SuiteNode', 'vehicle_namespace', 'join_name', 'VEHICLE_NODE',
+__all__ = ['suite_nodes', 'SuiteNode', 'RUN_PARAMETERS', 'run_parameters',
+           'vehicle_namespace', 'join_name', 'VEHICLE_NODE',
            'Decimator', 'Pacer', 'LockstepGate', 'NodeParameters',
            'parse_node_parameters',
            'ground_truth_step', 'StreamCompleteness', 'DEFAULT_WINDOW_STEPS',
@@ -156,6 +157,23 @@ class SuiteNode:
     def label(self) -> str:
         """A file-name-safe name: ``mav1.imu_simulator`` (``imu_simulator`` at the root)."""
         return self.fqn.strip('/').replace('/', '.')
+
+
+# a run's own settings -> the nodes that take each as a parameter (`uw-dataset live` and
+# launch/simulate.launch.py both read this table)
+RUN_PARAMETERS: dict[str, tuple[str, ...]] = {
+    'ground_truth_tf': ('vehicle_simulator', 'recorder'),
+    'real_time_factor': ('vehicle_simulator',),
+    'out': ('dvl_simulator', 'sonar_simulator', 'recorder', 'teleop_bridge'),
+    'record_clock': ('recorder',),
+    'render_folder': ('recorder',),
+}
+
+
+def run_parameters(executable: str, values: dict[str, Any]) -> dict[str, Any]:
+    """Return the run settings of ``values`` node ``executable`` takes (:data:`RUN_PARAMETERS`)."""
+    return {key: values[key] for key, takers in RUN_PARAMETERS.items()
+            if executable in takers and key in values}
 
 
 def suite_nodes(scenario: Scenario, namespace: str = '') -> list[SuiteNode]:

@@ -55,13 +55,20 @@ class BodyKinematics:
     domega_b: FloatArray
 
 
+# the columns of a trajectory's rows (core.simulate.TRAJECTORY_COLUMNS[1:]) read here
+POSITION, EULER = slice(0, 3), slice(3, 6)
+VELOCITY, EULER_RATE = slice(6, 9), slice(9, 12)
+ACCEL, EULER_ACCEL = slice(12, 15), slice(15, 18)
+
+
 def body_kinematics(stamps_ns: IntArray, data: FloatArray, step: int) -> BodyKinematics:
     """Take every ``step``-th sim sample of a trajectory (columns of TRAJECTORY_COLUMNS[1:])."""
     rows = data[::step]
-    omega, domega = body_rates(rows[:, 3:6], rows[:, 9:12], rows[:, 15:18])
-    return BodyKinematics(stamps_ns=stamps_ns[::step], rotation=euler_xyz_matrix(rows[:, 3:6]),
-                          position_m=rows[:, 0:3].copy(), velocity_m_s=rows[:, 6:9].copy(),
-                          accel_m_s2=rows[:, 12:15].copy(), omega_b=omega, domega_b=domega)
+    omega, domega = body_rates(rows[:, EULER], rows[:, EULER_RATE], rows[:, EULER_ACCEL])
+    return BodyKinematics(stamps_ns=stamps_ns[::step], rotation=euler_xyz_matrix(rows[:, EULER]),
+                          position_m=rows[:, POSITION].copy(),
+                          velocity_m_s=rows[:, VELOCITY].copy(),
+                          accel_m_s2=rows[:, ACCEL].copy(), omega_b=omega, domega_b=domega)
 
 
 @dataclasses.dataclass(frozen=True)

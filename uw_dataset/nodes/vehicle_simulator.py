@@ -30,7 +30,8 @@ import numpy as np
 import rclpy
 
 from uw_dataset.core.live import LockstepGate, Pacer, ground_truth_step, join_name
-from uw_dataset.base.rotations import body_rates, euler_xyz_matrix, matrix_quaternion_wxyz
+from uw_dataset.base.rotations import matrix_quaternion_wxyz
+from uw_dataset.core.sensors import body_kinematics
 from uw_dataset.core.simulate import make_stepper
 from uw_dataset.base.timebase import stamp_ns, stamps_ns, step_of_stamp
 from uw_dataset.io.bag import messages as rm
@@ -241,22 +242,22 @@ class VehicleSimulator(UwNode):
         stamps = stamps_ns(first + rows.shape[0], self.scenario.rates.sim_hz)[first:]
         keep = (first + np.arange(rows.shape[0])) % self.gt_step == 0
         stamps, rows = stamps[keep], rows[keep]
-        rot = euler_xyz_matrix(rows[:, 3:6])
-        omega, domega = body_rates(rows[:, 3:6], rows[:, 9:12], rows[:, 15:18])
+        kin = body_kinematics(stamps, rows, 1)
+        rot, omega, domega = kin.rotation, kin.omega_b, kin.domega_b
         if self.pacer.rtf > 0 and self.start is not None:
             wall = time.monotonic() - self.start
             self.lateness_s += [wall - s / 1e9 / self.pacer.rtf for s in stamps]
         quats = matrix_quaternion_wxyz(rot)
-        v_body = np.einsum('nji,nj->ni', rot, rows[:, 6:9])
-        a_body = np.einsum('nji,nj->ni', rot, rows[:, 12:15])
+        v_body = np.einsum('nji,nj->ni', rot, kin.velocity_m_s)
+        a_body = np.einsum('nji,nj->ni', rot, kin.accel_m_s2)
         m = self.messages
         clock = self.pub_clock is not None and \
             self.pub_clock.get_subscription_count() > 0      # nobody listening: skip
         if stamps.size:
-            self.pub_state.publish(m.state(stamps, quats, rows[:, 0:3], v_body, omega, a_body,
+            self.pub_state.publish(m.state(stamps, quats, kin.position_m, v_body, omega, a_body,
                                            domega))
         for i, stamp in enumerate(self.out_stamps(stamps)):     # what ROS sees
-            m.fill(stamp, quats[i], rows[i, 0:3], v_body[i], omega[i], a_body[i],
+            m.fill(stamp, quats[i], kin.position_m[i], v_body[i], omega[i], a_body[i],
                    domega[i])
             if clock and self.pub_clock is not None:
                 self.pub_clock.publish(m.clock)
