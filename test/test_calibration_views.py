@@ -128,17 +128,17 @@ def _lamp_ratio(doc: dict) -> float:
 
 
 def test_lamps_far_beside_the_camera_are_replaced_by_a_pair_that_lights_the_board(caplog):
-    """The survey's lamps (1.5 m to either side) leave the board's middle dark: replaced, warned.
+    """Lamps 1.5 m to either side leave the board's middle dark: replaced, warned.
 
-    Rendered, the survey's own lamps gave 0 detections in 48 frames (docs/camera.md).
+    Rendered, such lamps gave 0 detections in 48 frames (docs/camera.md).
     """
     from uw_dataset.config.scenario import load_yaml_file
     from uw_dataset.pipeline.calibration import calibration_document
     from uw_dataset.pipeline.calibration_light import EVEN_RATIO
-    survey = load_yaml_file(Path(__file__).parents[1] / 'config' / 'survey.yaml')
     far = [{'power_w': 400, 'spot_angle_rad': 1.2, 'mount': {'translation_m': [0.3, s, 0.5]}}
            for s in (1.5, -1.5)]
-    assert survey['sensors']['lights'] == far
+    survey = load_yaml_file(Path(__file__).parents[1] / 'config' / 'survey.yaml')
+    survey = {**survey, 'sensors': {**survey['sensors'], 'lights': far}}
     as_given = calibration_document(survey, source='survey.yaml')
     assert 'unevenly' in caplog.text and 'survey.yaml: sensors.lights' in caplog.text
     lamps = as_given['sensors']['lights']

@@ -67,6 +67,7 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path, capsys):
     for args, expect in ((['--images', 'C'], '--images C: expected A or B'),
                          (['--camera', 'cam5'], '--camera cam5: no such camera'),
                          (['--min-track', '1'], '--min-track 1: must be >= 2'),
+                         (['--overlap', '-1'], '--overlap -1: must be >= 0'),
                          ([], 'render the dataset first')):
         capsys.readouterr()
         code = main(['reconstruct', str(tmp_path / 'demo'), *args])
@@ -200,3 +201,56 @@ def test_a_preview_render_is_named_and_recorded(rendered, caplog):
         _warn_if_preview('cam0_A', {**settings, 'samples': MIN_A_SAMPLES})
     warnings = [r.getMessage() for r in caplog.records]
     assert len(warnings) == 1 and 'rendered with 4 samples (preset fast), a preview' in warnings[0]
+
+
+def test_sequential_matching_pairs_frames_by_time_only(rendered):
+    """``--overlap N`` (A's default 10): COLMAP matches each frame with the next N only, and
+    the record says so; B's default stays every pair."""
+    import json
+
+    import pycolmap
+    from uw_dataset.pipeline.reconstruct import OVERLAP, ReconstructOptions
+    assert ReconstructOptions(images='A').pairing_overlap() == OVERLAP['A'] == 10
+    assert ReconstructOptions(images='B').pairing_overlap() == 0
+    assert main(['-q', 'reconstruct', str(rendered), '--frames', '2', '--overlap', '3']) == 0
+    record = json.loads((rendered / 'reconstruction' / 'cam0_B.json').read_text())
+    assert record['colmap_settings']['pairing'] == {'matcher': 'sequential', 'overlap': 3,
+                                                    'quadratic_overlap': False}
+    assert record['registered'] == 16 and record['camera_ate']['rmse_of_extent'] <= 0.01
+    handle = pycolmap.Database.open(str(rendered / 'reconstruction' / 'cam0_B' / 'database.db'))
+    try:
+        pair_ids, _ = handle.read_two_view_geometries()
+    finally:
+        handle.close()
+    gaps = {abs(b - a) for a, b in (pycolmap.pair_id_to_image_pair(p) for p in pair_ids)}
+    assert gaps == {1, 2, 3}                     # every pair matched, and none farther apart
+
+
+def test_the_water_ladder_varies_the_water_only_and_tabulates_every_seed(tmp_path):
+    """tools/water_ladder.py: each rung is the survey with another water (and its snow),
+    in the order of the water's density; its table and plot take every seed's record."""
+    import sys
+
+    from uw_dataset.config.scenario import parse_scenario
+    sys.path.insert(0, str(ROOT / 'tools'))
+    import water_ladder as wl
+    scenarios = {w: parse_scenario(wl.ladder_scenario(w, [640, 360]), w) for w in wl.WATERS}
+    densities = [s.scene.water.density for s in scenarios.values()]
+    assert densities == sorted(densities) and len(set(densities)) == 4
+    assert [w for w, s in scenarios.items() if s.scene.marine_snow] == ['snowfall', 'murky']
+    first = scenarios['clear']
+    for water, s in scenarios.items():
+        assert s.vehicles[0].sensors.cameras[0].resolution == (640, 360)
+        assert s.vehicles[0].sensors.lights == first.vehicles[0].sensors.lights
+        assert s.scene.terrain == first.scene.terrain and s.seed == first.seed
+    good = {'registered': 31, 'images': 31, 'camera_ate': {'rmse_of_extent': 0.0005},
+            'rotation_error_deg': {'median': 0.04}, 'points': 2113,
+            'surface': {'point_to_mesh_median_m': 0.034}}
+    rows = {'clear': {'render_s': (34.9, 60.2), 'records': [good, good]},
+            'turbid': {'render_s': None, 'records': [{'registered': 2, 'images': 31}]}}
+    lines = wl.table(rows).splitlines()
+    assert lines[2] == ('| clear | 31/31, 31/31 | 0.05 %, 0.05 % | 0.04°, 0.04° | 2113, 2113 '
+                        '| 3.4 cm, 3.4 cm | 34.9 (60.2) |')
+    assert lines[3] == '| turbid | 2/31 | – | – | – | – | – |'
+    wl.plot(rows, tmp_path / 'ladder.png')
+    assert (tmp_path / 'ladder.png').stat().st_size > 1000

@@ -74,8 +74,9 @@ def _moved(points: np.ndarray, depth_m: np.ndarray, k: np.ndarray, pose_1: tuple
     rays = np.linalg.solve(k, np.vstack([points.T, np.ones(len(points))]))
     world = r1 @ (rays * z) + t1[:, None]
     camera = r2.T @ (world - t2[:, None])
-    pixels = (k @ camera)[:2] / camera[2]
-    pixels[:, ~(z > 0) | ~(camera[2] > 0)] = np.nan
+    ahead = (z > 0) & (camera[2] > 0)
+    pixels = np.full((2, len(points)), np.nan)
+    pixels[:, ahead] = (k @ camera[:, ahead])[:2] / camera[2, ahead]
     return pixels.T
 
 

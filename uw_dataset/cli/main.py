@@ -192,6 +192,9 @@ def _add_benchmark_commands(sub: Any) -> None:
     rec.add_argument('--seed', type=int, default=0, help='COLMAP\'s random seed (default 0)')
     rec.add_argument('--min-track', type=int, default=3, metavar='N',
                      help='keep the points seen in at least N images (default 3)')
+    rec.add_argument('--overlap', type=int, metavar='N',
+                     help='match each image with the next N only, as for video; 0: every '
+                          'pair (default: 10 for A, 0 for B)')
     rec.add_argument('--variants', action='store_true',
                      help='reconstruct OUT and every OUT/variants/<name>; prints the table')
 
@@ -364,7 +367,8 @@ def _dispatch_benchmark(args: argparse.Namespace) -> int:
         from uw_dataset.pipeline import reconstruct as rc
         rec_options = rc.ReconstructOptions(camera=args.camera, images=args.images,
                                             frames=args.frames, vehicle=args.vehicle,
-                                            seed=args.seed, min_track=args.min_track)
+                                            seed=args.seed, min_track=args.min_track,
+                                            overlap=args.overlap)
         if args.variants:
             sys.stdout.write(rc.variants_table(rc.reconstruct_variants(args.out, rec_options)))
         else:

@@ -2,8 +2,9 @@
 # Licensed under the Apache License, Version 2.0
 """Stage ``reconstruct``: COLMAP (pycolmap) on a camera's images, scored against the truth.
 
-Runs COLMAP's SIFT extraction, exhaustive matching and incremental mapper on one
-camera's images (A: with water and lamps, B: uniformly lit without water) with a
+Runs COLMAP's SIFT extraction, matching (every pair for B; for A each frame with the
+next 10, :func:`_match`) and incremental mapper on one camera's images (A: with water
+and lamps, B: uniformly lit without water) with a
 single PINHOLE camera fixed to the exported intrinsics. COLMAP puts the centre of
 the top-left pixel at (0.5, 0.5), OpenCV (our sensor.yaml, Kalibr) at (0, 0), so
 its principal point is ours + 0.5 px. The images are imported in name order before
@@ -48,7 +49,7 @@ from uw_dataset.errors import ConfigError, DatasetError, UwDatasetError
 from uw_dataset.pipeline.layout import DatasetLayout
 
 __all__ = ['ReconstructOptions', 'reconstruct', 'similarity', 'THRESHOLDS_M',
-           'COLMAP_SETTINGS', 'reconstruct_variants', 'variants_table']
+           'COLMAP_SETTINGS', 'OVERLAP', 'reconstruct_variants', 'variants_table']
 
 LOG = logging.getLogger(__name__)
 THRESHOLDS_M = (0.01, 0.02, 0.05, 0.10)
@@ -59,6 +60,9 @@ COLMAP_SETTINGS: dict[str, dict[str, Any]] = {   # option group -> attribute -> 
                'filter_min_tri_angle': 4.0},               # deg; COLMAP: 1.5
 }
 IMAGES = {'A': '', 'B': '_uniform'}         # image kind -> folder suffix after camK
+# matching by image kind: A pairs each frame with the next 10 only (COLMAP's sequential
+# matcher), B every pair; measured in docs/benchmarking.md, "The A images"
+OVERLAP = {'A': 10, 'B': 0}
 # below this many samples the A images are a preview (docs/benchmarking.md, "The A images")
 MIN_A_SAMPLES = 20
 
@@ -77,6 +81,11 @@ class ReconstructOptions:
     vehicle: str = '0'
     seed: int = 0
     min_track: int = 3                      # drop points seen in fewer images
+    overlap: int | None = None              # match each image with the next N (0: all pairs)
+
+    def pairing_overlap(self) -> int:
+        """Return the overlap of this run: given, or by image kind (:data:`OVERLAP`)."""
+        return OVERLAP[self.images] if self.overlap is None else self.overlap
 
 
 def _inputs(layout: DatasetLayout, options: ReconstructOptions) -> tuple[Path, list[int]]:
@@ -87,6 +96,8 @@ def _inputs(layout: DatasetLayout, options: ReconstructOptions) -> tuple[Path, l
         raise ConfigError(f'--images {options.images}: expected A or B')
     if options.frames < 1:
         raise ConfigError(f'--frames {options.frames}: must be >= 1')
+    if options.overlap is not None and options.overlap < 0:
+        raise ConfigError(f'--overlap {options.overlap}: must be >= 0 (0: every pair)')
     if options.min_track < 2:
         raise ConfigError(f'--min-track {options.min_track}: must be >= 2')
     folder = layout.mav(options.vehicle) / f'{options.camera}{IMAGES[options.images]}'
@@ -138,7 +149,7 @@ def _run_colmap(work: Path, data: Path, stamps: list[int], intrinsics: list[floa
     matching = pycolmap.FeatureMatchingOptions()
     matching.num_threads = 1                    # RANSAC draws: one thread, one sequence
     _apply(matching, COLMAP_SETTINGS['matching'])
-    pycolmap.match_exhaustive(database, matching_options=matching, device=pycolmap.Device.cpu)
+    _match(database, matching, options.pairing_overlap())
     best, sizes = _map(database, images, work / 'models', options)
     if best is not None:
         for point_id in [i for i, p in best.points3D.items()
@@ -148,6 +159,27 @@ def _run_colmap(work: Path, data: Path, stamps: list[int], intrinsics: list[floa
         sparse.mkdir()
         best.write_text(str(sparse))
     return best, sizes
+
+
+def _match(database: Path, matching: Any, overlap: int) -> None:
+    """Match every pair (``overlap`` 0) or each image with the next ``overlap`` (a video).
+
+    Along a pipeline the joints, flanges and supports repeat every few metres; where the
+    background that tells them apart is dark (A: outside the lamps' beams), two frames a
+    joint apart pass the two-view check and the mapper joins the sequence at the wrong
+    joint (docs/benchmarking.md, "The A images"). COLMAP's sequential matcher pairs
+    frames by time only, as for video, with no loop detection.
+    """
+    import pycolmap
+    if overlap == 0:
+        pycolmap.match_exhaustive(database, matching_options=matching,
+                                  device=pycolmap.Device.cpu)
+        return
+    pairing = pycolmap.SequentialPairingOptions()
+    pairing.overlap = overlap
+    pairing.quadratic_overlap = False
+    pycolmap.match_sequential(database, matching_options=matching, pairing_options=pairing,
+                              device=pycolmap.Device.cpu)
 
 
 def _map(database: Path, images: Path, models: Path, options: ReconstructOptions
@@ -359,7 +391,7 @@ def reconstruct(out: Path, options: ReconstructOptions | None = None) -> dict[st
         _warn_if_preview(name, render)
     record = {'camera': options.camera, 'images_kind': options.images,
               'frames_step': options.frames, 'seed': options.seed,
-              'min_track': options.min_track, 'colmap_settings': COLMAP_SETTINGS,
+              'min_track': options.min_track, 'colmap_settings': _settings(options),
               'render_settings': render,
               'models': sizes, **_scores(layout, model, options, stamps, observed)}
     atomic_write_json(work.with_suffix('.json'), record)
@@ -371,6 +403,15 @@ def reconstruct(out: Path, options: ReconstructOptions | None = None) -> dict[st
                     ', '.join(str(s) for s in missing[:5]), ', ...' if len(missing) > 5 else '',
                     len(sizes), ', '.join(str(n) for n in sizes) or 'no')
     return record
+
+
+def _settings(options: ReconstructOptions) -> dict[str, dict[str, Any]]:
+    """Return COLMAP's settings of this run (the pairing only where not every pair)."""
+    overlap = options.pairing_overlap()
+    if overlap == 0:
+        return COLMAP_SETTINGS
+    return {**COLMAP_SETTINGS, 'pairing': {'matcher': 'sequential', 'overlap': overlap,
+                                           'quadratic_overlap': False}}
 
 
 def render_settings(layout: DatasetLayout, vehicle: str = '0') -> dict[str, Any] | None:
