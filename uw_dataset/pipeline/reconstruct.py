@@ -415,7 +415,7 @@ def _settings(options: ReconstructOptions) -> dict[str, dict[str, Any]]:
 
 
 def render_settings(layout: DatasetLayout, vehicle: str = '0') -> dict[str, Any] | None:
-    """Return how the images were rendered (preset, the A samples, the lamps), if known.
+    """Return how the images were rendered (preset, the A samples, the lamps' beams), if known.
 
     Read from ``OUT/render/job.json`` and the resolved scenario; None for a dataset
     rendered elsewhere.
@@ -430,6 +430,7 @@ def render_settings(layout: DatasetLayout, vehicle: str = '0') -> dict[str, Any]
         return None
     preset = job.settings.preset
     lamps = [{'power_w': light.power_w, 'spot_angle_rad': light.spot_angle_rad,
+              'blend': light.blend,
               'translation_m': [float(v) for v in light.mount.matrix[:3, 3]]}
              for spec in scenario.vehicles if spec.id == vehicle
              for light in spec.sensors.lights]
