@@ -120,6 +120,10 @@ def plot(rows: dict[str, dict[str, Any]], path: Path) -> None:
     right.set_ylim(0, 1.05)
     right.set_ylabel('frames registered', color='tab:blue')
     left.set_title('COLMAP on the A images of the survey, by water')
+    left.set_zorder(right.get_zorder() + 1)           # the line in front of the bars
+    left.patch.set_visible(False)
+    left.text(0.0, 1.0, ' 1 %: the bound in clear water', color='tab:red', fontsize=8,
+              va='bottom', transform=left.get_yaxis_transform())
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=120)
