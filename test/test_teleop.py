@@ -100,7 +100,7 @@ def test_cmd_vel_pilots_the_vehicle_and_the_recorded_run_replays_bit_for_bit(tmp
     out = tmp_path / 'run'
     env = {**os.environ, 'ROS_DOMAIN_ID': os.environ['ROS_DOMAIN_ID']}
     rclpy.init()
-    procs = []
+    procs, executor, thread = [], None, None
     try:
         pilot_node = rclpy.create_node('test_pilot')
         pilot = Pilot(pilot_node, Twist, TwistStamped, MultiDOFJointTrajectory,
@@ -118,6 +118,9 @@ def test_cmd_vel_pilots_the_vehicle_and_the_recorded_run_replays_bit_for_bit(tmp
         for proc in procs:
             if proc.poll() is None:
                 proc.kill()
+        if executor is not None and thread is not None:
+            executor.shutdown()          # the spin thread ends before rclpy does
+            thread.join(timeout=5.0)
         rclpy.try_shutdown()
 
     layout = DatasetLayout(out)
