@@ -27,7 +27,8 @@ from typing import Any
 
 import yaml
 
-from uw_dataset.pipeline.layout import DatasetLayout, render_key
+from uw_dataset.pipeline.estimate import done_records
+from uw_dataset.pipeline.layout import DatasetLayout
 
 ROOT = Path(__file__).resolve().parents[1]
 CONDITIONS = ('murky', 'snowfall', 'blizzard')        # scene.conditions, not a water preset
@@ -56,12 +57,11 @@ def _render(out: Path, water: str, resolution: list[int], preset: str) -> None:
 
 def render_seconds(out: Path) -> tuple[float, float] | None:
     """Median seconds a frame of the A images and of all images took (the worker's records)."""
-    folder = DatasetLayout(out).frames_raw / render_key('0', 'cam0')
-    done = [json.loads(p.read_text()) for p in sorted(folder.glob('*.done.json'))]
+    done = done_records(DatasetLayout(out))
     if not done:
         return None
-    return (statistics.median(d['stage_seconds'].get('A_F_G', 0.0) for d in done),
-            statistics.median(d['seconds'] for d in done))
+    return (statistics.median(r.stage_seconds.get('A_F_G', 0.0) for r in done),
+            statistics.median(r.seconds for r in done))
 
 
 def _reconstruct(out: Path, seed: int) -> dict[str, Any]:
@@ -75,9 +75,8 @@ def _reconstruct(out: Path, seed: int) -> dict[str, Any]:
 def _cells(records: list[dict[str, Any]]) -> list[str]:
     def each(fmt: Any) -> str:
         return ', '.join(fmt(r) for r in records)
-    scored = [r for r in records if 'camera_ate' in r]
     cells = [each(lambda r: f'{r["registered"]}/{r["images"]}')]
-    if len(scored) < len(records):
+    if not all('camera_ate' in r for r in records):
         return cells + ['–'] * 4
     return cells + [each(lambda r: f'{100 * r["camera_ate"]["rmse_of_extent"]:.2f} %'),
                     each(lambda r: f'{r["rotation_error_deg"]["median"]:.2f}°'),

@@ -63,6 +63,7 @@ IMAGES = {'A': '', 'B': '_uniform'}         # image kind -> folder suffix after 
 # matching by image kind: A pairs each frame with the next 10 only (COLMAP's sequential
 # matcher), B every pair; measured in docs/benchmarking.md, "The A images"
 OVERLAP = {'A': 10, 'B': 0}
+SEQUENTIAL = {'quadratic_overlap': False}   # COLMAP's True also pairs frames 2, 4, 8, ... apart
 # below this many samples the A images are a preview (docs/benchmarking.md, "The A images")
 MIN_A_SAMPLES = 20
 
@@ -176,8 +177,7 @@ def _match(database: Path, matching: Any, overlap: int) -> None:
                                   device=pycolmap.Device.cpu)
         return
     pairing = pycolmap.SequentialPairingOptions()
-    pairing.overlap = overlap
-    pairing.quadratic_overlap = False
+    _apply(pairing, {'overlap': overlap, **SEQUENTIAL})
     pycolmap.match_sequential(database, matching_options=matching, pairing_options=pairing,
                               device=pycolmap.Device.cpu)
 
@@ -411,7 +411,7 @@ def _settings(options: ReconstructOptions) -> dict[str, dict[str, Any]]:
     if overlap == 0:
         return COLMAP_SETTINGS
     return {**COLMAP_SETTINGS, 'pairing': {'matcher': 'sequential', 'overlap': overlap,
-                                           'quadratic_overlap': False}}
+                                           **SEQUENTIAL}}
 
 
 def render_settings(layout: DatasetLayout, vehicle: str = '0') -> dict[str, Any] | None:
