@@ -188,7 +188,9 @@ def test_trajectory_rows_give_back_the_body_rates_exactly():
         rate[:3] = r_wb @ state[6:9]
         euler_rates(state[3:6], state[9:12], rate[3:6])
         rate[6:12] = d
-        trajectory_row(state, rate, r_wb, thrust, np.zeros((4, 3)), row)
+        trig = np.array([math.cos(state[3]), math.sin(state[3]), math.cos(state[4]),
+                         math.sin(state[4])])
+        trajectory_row(state, rate, r_wb, thrust, np.zeros((4, 3)), trig, row)
     omega, domega = body_rates(data[:, 3:6], data[:, 9:12], data[:, 15:18])
     np.testing.assert_allclose(omega, states[:, 9:12], atol=1e-12)
     np.testing.assert_allclose(domega, dnu[:, 3:], atol=1e-11)

@@ -15,6 +15,8 @@ import numpy as np
 from numpy.typing import NDArray
 from numba import njit
 
+from uw_dataset.core.jit_linalg import no_refcount_jit
+
 FloatArray = NDArray[np.float64]      # (the annotations of this module)
 
 __all__ = ['rotation', 'rotation_into', 'rotation_rates_into', 'euler_rates']
@@ -28,7 +30,7 @@ def rotation(theta: FloatArray) -> FloatArray:
     return r
 
 
-@njit(cache=True, error_model='numpy')
+@no_refcount_jit(inline=True)
 def _fill_rotation(cx: float, sx: float, cy: float, sy: float, cz: float, sz: float,
                    r: FloatArray) -> None:
     """Write Rz Ry Rx from the angles' cosines and sines into ``r`` (3, 3)."""
@@ -37,7 +39,7 @@ def _fill_rotation(cx: float, sx: float, cy: float, sy: float, cz: float, sz: fl
     r[2, 0], r[2, 1], r[2, 2] = -sy, cy * sx, cy * cx
 
 
-@njit(cache=True, error_model='numpy')
+@no_refcount_jit(inline=True)
 def _fill_rates(cx: float, sx: float, cy: float, ty: float, omega: FloatArray,
                 out: FloatArray) -> None:
     """Write T(theta) omega from cos, sin of roll and cos, tan of pitch into ``out``."""
@@ -47,24 +49,28 @@ def _fill_rates(cx: float, sx: float, cy: float, ty: float, omega: FloatArray,
     out[2] = (sx * q + cx * r) / cy
 
 
-@njit(cache=True, error_model='numpy')
+@no_refcount_jit(inline=True)
 def rotation_into(theta: FloatArray, r: FloatArray) -> None:
     """Write R = Rz Ry Rx of three Euler angles into ``r`` (3, 3)."""
     _fill_rotation(math.cos(theta[0]), math.sin(theta[0]), math.cos(theta[1]),
                    math.sin(theta[1]), math.cos(theta[2]), math.sin(theta[2]), r)
 
 
-@njit(cache=True, error_model='numpy')
+@no_refcount_jit(inline=True)
 def rotation_rates_into(theta: FloatArray, omega: FloatArray, r: FloatArray,
-                        rates: FloatArray) -> None:
-    """Do rotation_into and euler_rates at once (their sines and cosines computed once)."""
+                        rates: FloatArray, trig: FloatArray) -> None:
+    """Do rotation_into and euler_rates at once (their sines and cosines computed once).
+
+    ``trig`` (>= 4,): cos and sin of roll and pitch are written there too.
+    """
     cx, sx = math.cos(theta[0]), math.sin(theta[0])
     cy, sy = math.cos(theta[1]), math.sin(theta[1])
+    trig[0], trig[1], trig[2], trig[3] = cx, sx, cy, sy
     _fill_rotation(cx, sx, cy, sy, math.cos(theta[2]), math.sin(theta[2]), r)
     _fill_rates(cx, sx, cy, math.tan(theta[1]), omega, rates)
 
 
-@njit(cache=True, error_model='numpy')
+@no_refcount_jit(inline=True)
 def euler_rates(theta: FloatArray, omega: FloatArray, out: FloatArray) -> None:
     """Write dtheta/dt = T(theta) omega_B into ``out`` (3,)."""
     _fill_rates(math.cos(theta[0]), math.sin(theta[0]), math.cos(theta[1]),

@@ -15,22 +15,23 @@ from numpy.typing import NDArray
 from numba import njit
 
 from uw_dataset.core.euler_jit import rotation_rates_into
-from uw_dataset.core.jit_linalg import cross_into, mat_t_vec, mat_vec
+from uw_dataset.core.jit_linalg import no_refcount_jit, cross_into, mat_t_vec, mat_vec
 
 FloatArray = NDArray[np.float64]      # (the annotations of this module)
 IntArray = NDArray[np.int64]
 
 __all__ = ['state_derivative', 'derivative_into', 'rk4_step', 'rk4_into', 'rk4_after_first',
            'restoring', 'restoring_into', 'coriolis_times', 'coriolis_into', 'current_at',
-           'current_into', 'WORK_ROWS']
+           'current_into', 'derivative_after_rotation', 'WORK_ROWS', 'TRIG']
 
 
 # rows of the derivative's scratch array (WORK_ROWS x 6)
-_DP, _VW, _DVW, _VC, _NUR, _DNUC, _TAU, _A, _B, _CRB, _CA, _G, _T1, _T2, _MADNU, _RHS = range(16)
-WORK_ROWS = 16
+(_DP, _VW, _DVW, _VC, _NUR, _DNUC, _TAU, _A, _B, _CRB, _CA, _G, _T1, _T2, _MADNU, _RHS,
+ TRIG) = range(17)
+WORK_ROWS = 17
 
 
-@njit(cache=True, error_model='numpy')
+@no_refcount_jit(inline=True)
 def coriolis_into(mass: FloatArray, nu: FloatArray, a: FloatArray, b: FloatArray,
                   out: FloatArray) -> None:
     """Write C(nu) nu of a symmetric 6x6 mass matrix into ``out`` (Fossen 2021, thm 3.2).
@@ -63,7 +64,7 @@ def coriolis_times(mass: FloatArray, nu: FloatArray) -> FloatArray:
     return out
 
 
-@njit(cache=True, error_model='numpy')
+@no_refcount_jit(inline=True)
 def restoring_into(r_wb: FloatArray, weight: float, buoyancy: float, cg: FloatArray,
                    cb: FloatArray, out: FloatArray) -> None:
     """Write g(eta), minus the force of gravity and buoyancy in the body frame, into out."""
@@ -86,7 +87,7 @@ def restoring(r_wb: FloatArray, weight: float, buoyancy: float, cg: FloatArray,
     return out
 
 
-@njit(cache=True, error_model='numpy')
+@no_refcount_jit(inline=True)
 def current_into(field: FloatArray, p: FloatArray, t: float, dp: FloatArray, v: FloatArray,
                  dv: FloatArray) -> None:
     """Write the world current and its rate along the path at (p, t) moving at dp.
@@ -118,7 +119,7 @@ def current_at(field: FloatArray, p: FloatArray, t: float, dp: FloatArray
     return v, dv
 
 
-@njit(cache=True, error_model='numpy')
+@no_refcount_jit()
 def derivative_into(state: FloatArray, f_cmd: FloatArray, t: float, m_rb: FloatArray,
                     m_a: FloatArray, m_inv: FloatArray, d_lin: FloatArray, d_quad: FloatArray,
                     weight: float, buoyancy: float, cg: FloatArray, cb: FloatArray,
@@ -128,9 +129,24 @@ def derivative_into(state: FloatArray, f_cmd: FloatArray, t: float, m_rb: FloatA
 
     ``w`` (WORK_ROWS, 6) and ``r_wb`` (3, 3): scratch; nothing is allocated.
     """
-    theta = state[3:6]
+    rotation_rates_into(state[3:6], state[9:12], r_wb, out[3:6], w[TRIG])
+    derivative_after_rotation(state, f_cmd, t, m_rb, m_a, m_inv, d_lin, d_quad, weight,
+                              buoyancy, cg, cb, thrust, lag, field, out, w, r_wb)
+
+
+@no_refcount_jit(inline=True)
+def derivative_after_rotation(state: FloatArray, f_cmd: FloatArray, t: float, m_rb: FloatArray,
+                              m_a: FloatArray, m_inv: FloatArray, d_lin: FloatArray,
+                              d_quad: FloatArray, weight: float, buoyancy: float,
+                              cg: FloatArray, cb: FloatArray, thrust: FloatArray,
+                              lag: FloatArray, field: FloatArray, out: FloatArray,
+                              w: FloatArray, r_wb: FloatArray) -> None:
+    """Do the rest of :func:`derivative_into`, its rotation step done.
+
+    ``r_wb``: the rotation of ``state``'s Euler angles, ``out[3:6]`` their rates (what
+    ``rotation_rates_into`` writes; the closed loop has them from its command).
+    """
     nu = state[6:12]
-    rotation_rates_into(theta, nu[3:], r_wb, out[3:6])
     dp, v_w, dv_w, v_c = w[_DP], w[_VW], w[_DVW], w[_VC]
     mat_vec(r_wb, nu[:3], dp)
     current_into(field, state[:3], t, dp, v_w, dv_w)
@@ -177,7 +193,7 @@ def state_derivative(state: FloatArray, f_cmd: FloatArray, t: float, m_rb: Float
     return out
 
 
-@njit(cache=True, error_model='numpy')
+@no_refcount_jit()
 def rk4_into(state: FloatArray, f_cmd: FloatArray, t: float, dt: float, m_rb: FloatArray,
              m_a: FloatArray, m_inv: FloatArray, d_lin: FloatArray, d_quad: FloatArray,
              weight: float, buoyancy: float, cg: FloatArray, cb: FloatArray, thrust: FloatArray,
@@ -196,7 +212,7 @@ def rk4_into(state: FloatArray, f_cmd: FloatArray, t: float, dt: float, m_rb: Fl
                     cg, cb, thrust, lag, field, w, r_wb, stages)
 
 
-@njit(cache=True, error_model='numpy')
+@no_refcount_jit()
 def rk4_after_first(state: FloatArray, f_cmd: FloatArray, t: float, dt: float, m_rb: FloatArray,
                     m_a: FloatArray, m_inv: FloatArray, d_lin: FloatArray, d_quad: FloatArray,
                     weight: float, buoyancy: float, cg: FloatArray, cb: FloatArray,

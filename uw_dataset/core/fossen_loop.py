@@ -10,21 +10,21 @@ import math
 
 import numpy as np
 from numpy.typing import NDArray
-from numba import njit
 
 from uw_dataset.core import waypoints as wp
-from uw_dataset.core.euler_jit import euler_rates, rotation_into
-from uw_dataset.core.fossen_dynamics import (WORK_ROWS, coriolis_into, current_into,
-                                             derivative_into, restoring_into, rk4_after_first)
-from uw_dataset.core.jit_linalg import cross_into, mat_t_mat, mat_t_vec, mat_vec
+from uw_dataset.core.euler_jit import euler_rates, rotation_into, rotation_rates_into
+from uw_dataset.core.fossen_dynamics import (TRIG, WORK_ROWS, coriolis_into, current_into,
+                                             derivative_after_rotation, restoring_into,
+                                             rk4_after_first)
+from uw_dataset.core.jit_linalg import no_refcount_jit, cross_into, mat_t_mat, mat_t_vec, mat_vec
 
 FloatArray = NDArray[np.float64]      # (the annotations of this module)
 IntArray = NDArray[np.int64]
 
-__all__ = ['run_fossen_chunk', 'trajectory_row']
+__all__ = ['run_fossen_chunk', 'chunk_scratch', 'trajectory_row']
 
 
-@njit(cache=True, error_model='numpy')
+@no_refcount_jit(inline=True)
 def _log_rotation_into(r: FloatArray, out: FloatArray) -> None:
     """Write the rotation vector of a rotation matrix (angle < pi) into ``out``."""
     cos_angle = min(1.0, max(-1.0, 0.5 * (r[0, 0] + r[1, 1] + r[2, 2] - 1.0)))
@@ -35,7 +35,7 @@ def _log_rotation_into(r: FloatArray, out: FloatArray) -> None:
     out[2] = scale * (r[1, 0] - r[0, 1])
 
 
-@njit(cache=True, error_model='numpy')
+@no_refcount_jit(inline=True)
 def _clamp_norm(v: FloatArray, limit: float) -> None:
     """Scale ``v`` (3,) in place to length ``limit`` if it is longer."""
     norm = math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
@@ -45,7 +45,7 @@ def _clamp_norm(v: FloatArray, limit: float) -> None:
             v[i] = v[i] * ratio
 
 
-@njit(cache=True, error_model='numpy')
+@no_refcount_jit(inline=True)
 def _fit_limits(f_first: FloatArray, f_rest: FloatArray, f_max: FloatArray,
                 out: FloatArray) -> None:
     """Write f_first + s f_rest with the largest s in [0, 1] inside the limits into ``out``.
@@ -71,7 +71,7 @@ _X, _E, _REL, _TAU, _C1, _C2, _FIRST, _REST, _FA, _FB, _S1, _S2 = range(12)
 _CONTROL_ROWS = 12
 
 
-@njit(cache=True, error_model='numpy')
+@no_refcount_jit()
 def _command(state: FloatArray, ref: FloatArray, ref_vel: FloatArray, k_mat: FloatArray,
              alloc: FloatArray, f_max: FloatArray, limits: FloatArray, weight: float,
              buoyancy: float, cg: FloatArray, cb: FloatArray, d_lin: FloatArray,
@@ -120,7 +120,7 @@ def _command(state: FloatArray, ref: FloatArray, ref_vel: FloatArray, k_mat: Flo
     _fit_limits(cw[_FA, :n], cw[_FB, :n], f_max, f_cmd)
 
 
-@njit(cache=True, error_model='numpy')
+@no_refcount_jit()
 def _reference(k: int, k_base: int, use_ref: bool, waypoints: FloatArray, thresholds: FloatArray,
                soft: bool, degree: int, use_distance: bool, end_at_last: bool, hold_steps: int,
                hstate: IntArray, sstate: IntArray, state: FloatArray, ref_pose: FloatArray,
@@ -151,7 +151,17 @@ def _reference(k: int, k_base: int, use_ref: bool, waypoints: FloatArray, thresh
             ref[i] = waypoints[active, i]
 
 
-@njit(cache=True, error_model='numpy')
+Scratch = tuple[FloatArray, ...]
+
+
+def chunk_scratch(n: int) -> Scratch:
+    """Return the scratch arrays of :func:`run_fossen_chunk` for a state of ``n`` values."""
+    return (np.empty(6), np.zeros(6), np.zeros((WORK_ROWS, 6)), np.zeros((3, 3)),
+            np.zeros((6, n)), np.zeros((2, 3, 3)), np.zeros((_CONTROL_ROWS, max(12, n))),
+            np.zeros(n - 12), np.zeros((4, 3)))
+
+
+@no_refcount_jit()
 def run_fossen_chunk(k_first: int, k_limit: int, state: FloatArray, hstate: IntArray,
                      sstate: IntArray, waypoints: FloatArray, thresholds: FloatArray, soft: bool,
                      degree: int, use_distance: bool, end_at_last: bool, hold_steps: int,
@@ -161,24 +171,21 @@ def run_fossen_chunk(k_first: int, k_limit: int, state: FloatArray, hstate: IntA
                      d_quad: FloatArray, weight: float, buoyancy: float, cg: FloatArray,
                      cb: FloatArray, thrust: FloatArray, lag: FloatArray, field: FloatArray,
                      out: FloatArray, k_base: int, ev_k: IntArray, ev_index: IntArray,
-                     ev_reason: IntArray) -> int:
+                     ev_reason: IntArray, scratch: Scratch) -> int:
     """Advance the closed loop over steps k_first .. k_limit - 1 (as simulate._run_chunk).
 
     Row k of ``out`` (from k_base): TRAJECTORY_COLUMNS[1:] (:func:`trajectory_row`).
-    Nothing is allocated per step: every product writes into the scratch made here.
+    Nothing is allocated: every product writes into ``scratch`` (:func:`chunk_scratch`).
     """
-    n = state.shape[0]
-    ref, nu_ref = np.empty(6), np.zeros(6)
-    w, r_wb, stages = np.zeros((WORK_ROWS, 6)), np.zeros((3, 3)), np.zeros((6, n))
-    mats, cw = np.zeros((2, 3, 3)), np.zeros((_CONTROL_ROWS, max(12, n)))
-    f_cmd, vec = np.zeros(n - 12), np.zeros((4, 3))
+    ref, nu_ref, w, r_wb, stages, mats, cw, f_cmd, vec = scratch
     k = k_first
     while k < k_limit:
         _reference(k, k_base, use_ref, waypoints, thresholds, soft, degree, use_distance,
                    end_at_last, hold_steps, hstate, sstate, state, ref_pose, ref_vel, ref,
                    nu_ref, ev_k, ev_index, ev_reason)
         t = k * dt
-        rotation_into(state[3:6], r_wb)
+        rate = stages[1]      # the step's derivative: its rotation first, for the command too
+        rotation_rates_into(state[3:6], state[9:12], r_wb, rate[3:6], w[TRIG])
         mat_vec(r_wb, state[6:9], vec[0])
         current_into(field, state[:3], t, vec[0], vec[1], vec[2])
         mat_t_vec(r_wb, vec[1], vec[3])
@@ -187,10 +194,9 @@ def run_fossen_chunk(k_first: int, k_limit: int, state: FloatArray, hstate: IntA
         for i in range(lag.shape[0]):
             if lag[i] <= 0.0:
                 state[12 + i] = f_cmd[i]
-        rate = stages[1]
-        derivative_into(state, f_cmd, t, m_rb, m_a, m_inv, d_lin, d_quad, weight, buoyancy,
-                        cg, cb, thrust, lag, field, rate, w, r_wb)
-        trajectory_row(state, rate, r_wb, thrust, vec, out[k - k_base])
+        derivative_after_rotation(state, f_cmd, t, m_rb, m_a, m_inv, d_lin, d_quad, weight,
+                                  buoyancy, cg, cb, thrust, lag, field, rate, w, r_wb)
+        trajectory_row(state, rate, r_wb, thrust, vec, w[TRIG], out[k - k_base])
         if k >= sstate[0]:
             sstate[2] = 1
             return k + 1
@@ -200,15 +206,17 @@ def run_fossen_chunk(k_first: int, k_limit: int, state: FloatArray, hstate: IntA
     return k
 
 
-@njit(cache=True, error_model='numpy')
+@no_refcount_jit()
 def trajectory_row(state: FloatArray, rate: FloatArray, r_wb: FloatArray, thrust: FloatArray,
-                   vec: FloatArray, row: FloatArray) -> None:
+                   vec: FloatArray, trig: FloatArray, row: FloatArray) -> None:
     """Write one TRAJECTORY_COLUMNS[1:] row from the state and its derivative.
 
     [p, theta, dp/dt = R v, dtheta/dt = T(theta) omega, d2p/dt2 = R (dv/dt + omega x v),
     d2theta/dt2, tau = B_thr f]. The Euler accelerations invert domega_B = E(theta)
     d2theta/dt2 + dE/dt dtheta/dt (the kinematics base.rotations.body_rates applies), with
     T = E^-1 in closed form, so the sensors recover omega_B and domega_B (to rounding).
+    ``trig``: cos, sin of roll and pitch (what rotation_rates_into wrote); ``vec`` (4, 3):
+    scratch.
     """
     for i in range(6):
         row[i] = state[i]
@@ -218,8 +226,7 @@ def trajectory_row(state: FloatArray, rate: FloatArray, r_wb: FloatArray, thrust
     for i in range(3):
         vec[1, i] = rate[6 + i] + vec[0, i]
     mat_vec(r_wb, vec[1], row[12:15])
-    cx, sx = math.cos(state[3]), math.sin(state[3])
-    cy, sy = math.cos(state[4]), math.sin(state[4])
+    cx, sx, cy, sy = trig[0], trig[1], trig[2], trig[3]
     dx, dy, dz = rate[3], rate[4], rate[5]
     vec[2, 0] = rate[9] - (-cy * dy * dz)
     vec[2, 1] = rate[10] - (-sx * dx * dy + (cx * cy * dx - sx * sy * dy) * dz)

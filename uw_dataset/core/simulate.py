@@ -30,7 +30,7 @@ from uw_dataset.core.controller import ControllerDesign, discretise_axes
 from uw_dataset.core.fossen import FossenModel
 from uw_dataset.core.fossen_dynamics import restoring
 from uw_dataset.core.fossen_control import FossenDesign
-from uw_dataset.core.fossen_loop import run_fossen_chunk
+from uw_dataset.core.fossen_loop import chunk_scratch, run_fossen_chunk
 from uw_dataset.core.vehicle import ThesisModel
 from uw_dataset.core.pilot import read_pilot
 from uw_dataset.core.reference import VelocityReference
@@ -354,7 +354,8 @@ class FossenStepper(ThesisStepper):
             self._thresholds, wcfg.handover == 'soft', wcfg.degree, wcfg.distance_condition,
             self._end_at_last, self._hold_steps, self.velocity, ref_pose, ref_vel, design.K,
             design.allocation, plant.max_thrust_n, design.error_limits, 1.0 / self.sim_hz,
-            *plant.params, out, k_first, self._ev_k, self._ev_index, self._ev_reason)
+            *plant.params, out, k_first, self._ev_k, self._ev_index, self._ev_reason,
+            chunk_scratch(self._state.shape[0]))
         return int(k)
 
 

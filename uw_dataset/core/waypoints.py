@@ -22,7 +22,8 @@ from __future__ import annotations
 
 import numpy as np
 from numpy.typing import NDArray
-from numba import njit
+
+from uw_dataset.core.jit_linalg import no_refcount_jit
 
 FloatArray = NDArray[np.float64]      # (the annotations of this module)
 IntArray = NDArray[np.int64]
@@ -45,7 +46,7 @@ STATE_SIZE = 3
 _MIN_SEGMENT = 1e-12
 
 
-@njit(cache=True)
+@no_refcount_jit(error_model='python')
 def distance(a: FloatArray, b: FloatArray) -> float:
     """L2 distance between two 6-vectors."""
     total = 0.0
@@ -55,7 +56,7 @@ def distance(a: FloatArray, b: FloatArray) -> float:
     return float(np.sqrt(total))
 
 
-@njit(cache=True)
+@no_refcount_jit(error_model='python')
 def soft_reference(waypoints: FloatArray, active: int, pose: FloatArray, degree: int,
                    out: FloatArray) -> None:
     """Write the blended reference of eq. (2.22) into ``out``.
@@ -78,7 +79,7 @@ def soft_reference(waypoints: FloatArray, active: int, pose: FloatArray, degree:
         out[i] = (1.0 - weight) * waypoints[active, i] + weight * waypoints[active + 1, i]
 
 
-@njit(cache=True)
+@no_refcount_jit(error_model='python')
 def handover(waypoints: FloatArray, thresholds: FloatArray, use_distance: bool,
              pose: FloatArray, state: IntArray) -> int:
     """Advance the active waypoint if a handover condition holds for ``pose``.
