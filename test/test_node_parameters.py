@@ -30,7 +30,7 @@ def scenario(tmp_path_factory) -> Path:
 
 
 def _node(module: str, scenario: Path, *params: str, timeout: float = 120.0):
-    args = [sys.executable, '-m', f'uw_dataset.nodes.{module}', '--ros-args',
+    args = [sys.executable, '-m', 'uw_dataset.nodes', module, '--ros-args',
             '-p', f'scenario:={scenario}']
     for param in params:
         args += ['-p', param]
@@ -101,3 +101,29 @@ def test_parameters_are_described_read_only_and_declared_where_used(scenario):
         for node in (vehicle, waypoints, client):
             node.destroy_node()
         rclpy.shutdown()
+
+
+def test_an_unknown_node_name_is_the_usage_line_and_exit_2(scenario):
+    """``python -m uw_dataset.nodes NODE``: a name that is no node says which ones are."""
+    proc = _node('vehicle_sim', scenario)
+    assert proc.returncode == 2
+    assert proc.stderr.startswith('usage: python -m uw_dataset.nodes {waypoint_publisher,'
+                                  'vehicle_simulator,'), proc.stderr
+    assert 'Traceback' not in proc.stderr
+
+
+def test_every_console_script_is_a_node_of_the_entry_table():
+    """setup.py's console scripts and nodes.entry.NODES name the same nodes, each a class."""
+    import ast
+    import importlib
+    from uw_dataset.nodes.entry import NODES, has_package
+    setup = (Path(__file__).resolve().parents[1] / 'setup.py').read_text()
+    scripts = {node.value.split(' = ')[0]: node.value.split(' = ')[1]
+               for node in ast.walk(ast.parse(setup)) if isinstance(node, ast.Constant)
+               and isinstance(node.value, str) and ' = uw_dataset.nodes.' in node.value}
+    assert scripts == {name: f'uw_dataset.nodes.entry:{name}' for name in NODES}
+    for name, (cls, extra) in NODES.items():
+        if not all(has_package(pkg) for pkg in extra):    # marine_acoustic_msgs: ros-msgs
+            continue
+        assert isinstance(getattr(importlib.import_module(f'uw_dataset.nodes.{name}'), cls),
+                          type), name

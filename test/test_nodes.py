@@ -209,7 +209,7 @@ def test_the_vehicle_names_the_peers_missing_after_its_startup_timeout(offline):
     """A peer that never comes: exit 1 after startup_timeout_s, the peer named."""
     path, _ = offline
     env = {**os.environ, 'ROS_DOMAIN_ID': str(int(os.environ['ROS_DOMAIN_ID']) + 3)}
-    done = subprocess.run([sys.executable, '-m', 'uw_dataset.nodes.vehicle_simulator',
+    done = subprocess.run([sys.executable, '-m', 'uw_dataset.nodes', 'vehicle_simulator',
                            '--ros-args', '-p', f'scenario:={path}', '-p',
                            'lockstep_peers:=imu_simulator', '-p', 'startup_timeout_s:=2'],
                           capture_output=True, text=True, timeout=120, env=env)
@@ -219,7 +219,7 @@ def test_the_vehicle_names_the_peers_missing_after_its_startup_timeout(offline):
 
 def test_a_vehicle_of_several_outside_its_namespace_is_one_line(two_vehicles):
     path, _ = two_vehicles
-    done = subprocess.run([sys.executable, '-m', 'uw_dataset.nodes.imu_simulator',
+    done = subprocess.run([sys.executable, '-m', 'uw_dataset.nodes', 'imu_simulator',
                            '--ros-args', '-p', f'scenario:={path}', '-p', 'vehicle:=1'],
                           capture_output=True, text=True, timeout=120)
     assert done.returncode == 2
@@ -230,7 +230,7 @@ def test_a_vehicle_of_several_outside_its_namespace_is_one_line(two_vehicles):
 
 _CRASH = """
 import os, sys, threading, time
-if 'uw_dataset.nodes.imu_simulator' in sys.orig_argv:
+if 'imu_simulator' in sys.orig_argv:     # python -m uw_dataset.nodes imu_simulator ...
     def _crash():
         time.sleep(6.0)
         sys.stderr.write('ERROR injected crash of the imu node\\n')
@@ -273,7 +273,7 @@ def test_a_missing_message_package_is_one_line_and_leaves_no_bag(offline, tmp_pa
     run = tmp_path / 'run'
     hide = ("import sys; sys.modules['sensor_msgs'] = sys.modules['sensor_msgs.msg'] = None; "
             "sys.argv = ['recorder', '--ros-args', '-p', 'scenario:=%s', '-p', 'out:=%s']; "
-            'from uw_dataset.nodes.recorder import main; main()' % (path, run))
+            'from uw_dataset.nodes.entry import recorder; recorder()' % (path, run))
     done = subprocess.run([sys.executable, '-c', hide], capture_output=True, text=True,
                           timeout=120)
     assert done.returncode == 2

@@ -170,7 +170,7 @@ def test_a_dvl_node_without_marine_acoustic_msgs_is_one_line(offline, tmp_path):
     hide = ("import sys; sys.modules['marine_acoustic_msgs'] = None; "
             "sys.modules['marine_acoustic_msgs.msg'] = None; "
             "sys.argv = ['dvl_simulator', '--ros-args', '-p', 'scenario:=%s', '-p', 'out:=%s']; "
-            'from uw_dataset.nodes.dvl_simulator import main; main()' % (path, out))
+            'from uw_dataset.nodes.entry import dvl_simulator; dvl_simulator()' % (path, out))
     done = subprocess.run([sys.executable, '-c', hide], capture_output=True, text=True,
                           timeout=120)
     assert done.returncode == 2
@@ -180,7 +180,7 @@ def test_a_dvl_node_without_marine_acoustic_msgs_is_one_line(offline, tmp_path):
 
 def test_a_dvl_node_without_its_scene_says_which_step_builds_it(ros_env, offline, tmp_path):
     path, _ = offline
-    done = subprocess.run([sys.executable, '-m', 'uw_dataset.nodes.dvl_simulator',
+    done = subprocess.run([sys.executable, '-m', 'uw_dataset.nodes', 'dvl_simulator',
                            '--ros-args', '-p', f'scenario:={path}', '-p',
                            f'out:={tmp_path}'], capture_output=True, text=True, timeout=120,
                           env={**ros_env, 'ROS_DOMAIN_ID': '91'})

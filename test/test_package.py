@@ -109,7 +109,11 @@ NODE_IMPORTS = {'numpy': 'python3-numpy', 'scipy': 'python3-scipy', 'yaml': 'pyt
                 'rosbags': 'python3-rosbags-pip',
                 'trimesh': 'python3-trimesh-pip', 'rtree': 'python3-rtree', 'rclpy': 'rclpy',
                 'rcl_interfaces': 'rcl_interfaces', 'mcap': None, 'mcap_ros2': None,
-                'zstandard': None, 'lz4': None, 'OpenEXR': None, 'embreex': None}
+                'zstandard': None, 'lz4': None, 'OpenEXR': None, 'embreex': None,
+                # the message packages the nodes import their classes from
+                **{pkg: pkg for pkg in ('builtin_interfaces', 'std_msgs', 'geometry_msgs',
+                                        'sensor_msgs', 'nav_msgs', 'rosgraph_msgs',
+                                        'trajectory_msgs', 'marine_acoustic_msgs')}}
 PIP_NAMES = {'mcap': 'mcap', 'mcap_ros2': 'mcap-ros2-support', 'zstandard': 'zstandard',
              'lz4': 'lz4', 'OpenEXR': 'OpenEXR', 'embreex': 'embreex'}
 

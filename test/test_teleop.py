@@ -81,7 +81,7 @@ class Pilot:
 
 
 def _start(node: str, path, out, env) -> subprocess.Popen:
-    args = [sys.executable, '-m', f'uw_dataset.nodes.{node}', '--ros-args',
+    args = [sys.executable, '-m', 'uw_dataset.nodes', node, '--ros-args',
             '-p', f'scenario:={path}', '-p', f'out:={out}']
     return subprocess.Popen(args, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                             text=True)

@@ -6,7 +6,7 @@
 ``launch/simulate.launch.py`` (core.live.suite_nodes: per vehicle, in its namespace, the
 waypoint, IMU, pressure and camera nodes, the DVL and sonar nodes for a vehicle with
 those sensors, and the vehicle; one recorder for all), each in its own process
-(``python -m uw_dataset.nodes.<node> --ros-args [-r __ns:=NS] -p ...``), waits for the
+(``python -m uw_dataset.nodes <node> --ros-args [-r __ns:=NS] -p ...``), waits for the
 recorder to finish its bag and EuRoC folder, lets the others leave, and reports.
 A node that fails stops the run: the others are terminated and its last log
 line is the error. Logs go to ``OUT/logs/<node>.log`` (``mav<id>.<node>.log`` with
@@ -90,7 +90,7 @@ def _command(node: SuiteNode, run: _RunOptions) -> list[str]:
     if run.render_folder is not None:
         settings['render_folder'] = Path(run.render_folder).resolve()
     params += [f'{key}:={value}' for key, value in run_parameters(name, settings).items()]
-    args = [sys.executable, '-m', f'uw_dataset.nodes.{name}', '--ros-args']
+    args = [sys.executable, '-m', 'uw_dataset.nodes', name, '--ros-args']
     if node.namespace != '/':
         args += ['-r', f'__ns:={node.namespace}']
     for param in params:

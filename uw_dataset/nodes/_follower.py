@@ -7,16 +7,18 @@ when the vehicle simulator has left.
 """
 from __future__ import annotations
 
-import numpy as np
-
 import dataclasses
+
+import numpy as np
+from std_msgs.msg import Header
+from trajectory_msgs.msg import MultiDOFJointTrajectory, MultiDOFJointTrajectoryPoint
 
 from uw_dataset.base.timebase import common_decimation, decimation
 from uw_dataset.core.live import Decimator
 from uw_dataset.base.rotations import quaternion_wxyz_matrix
 from uw_dataset.core.sensors import BodyKinematics
-from uw_dataset.nodes._common import (STATE_TOPIC, STATE_TYPE, LockstepChannel, UwNode,
-                                      stamp_ns_of, start_lockstep)
+from uw_dataset.nodes._common import (STATE_TOPIC, LockstepChannel, UwNode, stamp_ns_of,
+                                      start_lockstep)
 
 __all__ = ['StateFollower', 'common_rate_hz']
 
@@ -43,14 +45,14 @@ class StateFollower(UwNode):
         vehicle = self.params.vehicle_node
         self.lockstep = LockstepChannel(self, vehicle, self.handled_until)
         start_lockstep(self, [self.lockstep])
-        self.create_subscription(self.factory.cls(STATE_TYPE), f'{vehicle}/{STATE_TOPIC}',
+        self.create_subscription(MultiDOFJointTrajectory, f'{vehicle}/{STATE_TOPIC}',
                                  self._on_state, self.sensor_qos)
 
-    def on_end(self, vehicle: str, msg) -> None:
+    def on_end(self, vehicle: str, msg: Header) -> None:
         """Acknowledge the vehicle's final step once handled."""
         self.lockstep.end(msg)
 
-    def _on_state(self, msg) -> None:
+    def _on_state(self, msg: MultiDOFJointTrajectory) -> None:
         first = stamp_ns_of(msg.header.stamp)
         stamps = np.array([first + stamp_ns_of(p.time_from_start) for p in msg.points],
                           dtype=np.int64)
@@ -67,7 +69,8 @@ class StateFollower(UwNode):
         return self._handled
 
     @staticmethod
-    def _kinematics(stamps: np.ndarray, points: list) -> BodyKinematics:
+    def _kinematics(stamps: np.ndarray, points: list[MultiDOFJointTrajectoryPoint]
+                    ) -> BodyKinematics:
         rows = np.array([[t.rotation.w, t.rotation.x, t.rotation.y, t.rotation.z,
                           t.translation.x, t.translation.y, t.translation.z,
                           v.linear.x, v.linear.y, v.linear.z,

@@ -7,13 +7,18 @@ with the same stamp into the bag. All cameras share the first camera's rate.
 """
 from __future__ import annotations
 
-from uw_dataset.core.sensors import sensor_motion
+import numpy as np
+from geometry_msgs.msg import PoseStamped
+from rclpy.publisher import Publisher
+from sensor_msgs.msg import CameraInfo
+
+from uw_dataset.config.sensors import CameraConfig
+from uw_dataset.core.sensors import BodyKinematics, sensor_motion
 from uw_dataset.io.bag import messages as rm
-from uw_dataset.nodes._common import run_node
 from uw_dataset.core.port import published_model
 from uw_dataset.nodes._follower import StateFollower
 
-__all__ = ['CameraPublisher', 'main']
+__all__ = ['CameraPublisher']
 
 
 class CameraPublisher(StateFollower):
@@ -21,14 +26,11 @@ class CameraPublisher(StateFollower):
 
     def __init__(self, overrides: dict | None = None, **where) -> None:
         super().__init__('camera_publisher', overrides, **where)
-        f = self.factory
-        self._cams = [(cfg,
-                       self.create_publisher(f.cls('sensor_msgs/msg/CameraInfo'),
-                                             f'{cfg.name}/camera_info',
-                                             self.sensor_qos),
-                       self.create_publisher(f.cls('geometry_msgs/msg/PoseStamped'),
-                                             f'{cfg.name}/pose', self.sensor_qos))
-                      for cfg in self.spec.sensors.cameras]
+        # (camera, camera_info publisher, pose publisher) per camera
+        self._cams: list[tuple[CameraConfig, Publisher, Publisher]] = [
+            (cfg, self.create_publisher(CameraInfo, f'{cfg.name}/camera_info', self.sensor_qos),
+             self.create_publisher(PoseStamped, f'{cfg.name}/pose', self.sensor_qos))
+            for cfg in self.spec.sensors.cameras]
         self._models = {cfg.name: published_model(cfg) for cfg in self.spec.sensors.cameras}
 
     def rate_hz(self) -> float:
@@ -36,7 +38,7 @@ class CameraPublisher(StateFollower):
         cams = self.spec.sensors.cameras
         return cams[0].rate_hz if cams else self.scenario.rates.camera_hz
 
-    def on_states(self, stamps_ns, kin) -> None:
+    def on_states(self, stamps_ns: np.ndarray, kin: BodyKinematics) -> None:
         """Publish camera_info and pose of every camera for a batch of frames."""
         f = self.factory
         models = self._models
@@ -49,12 +51,3 @@ class CameraPublisher(StateFollower):
                                                     *models[cfg.name]))
                 pub_pose.publish(rm.pose_stamped_msg(f, stamp, 'world',
                                                      motion.rotation[k], motion.position_m[k]))
-
-
-def main() -> None:
-    """Entry point."""
-    run_node(CameraPublisher)
-
-
-if __name__ == '__main__':
-    main()

@@ -13,25 +13,29 @@ same model (core.acoustic), noise sequence (seeded per vehicle and sensor), ray 
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any, Callable
+from typing import Callable, Union
 
 import numpy as np
+from geometry_msgs.msg import TwistWithCovarianceStamped
+from marine_acoustic_msgs.msg import Dvl
+from rclpy.publisher import Publisher
+from sensor_msgs.msg import Range
 
+from uw_dataset.config.nav_sensors import AltimeterConfig, DvlConfig
 from uw_dataset.core.acoustic import altimeter_readings, dvl_fixes
 from uw_dataset.core.fossen import current_field
 from uw_dataset.core.noise import sensor_rng
 from uw_dataset.core.sensors import BodyKinematics, SensorMotion, sensor_motion
 from uw_dataset.errors import ConfigError
 from uw_dataset.io.bag.acoustic import dvl_messages, range_msg
-from uw_dataset.nodes._common import require_packages, run_node
 from uw_dataset.nodes._follower import StateFollower, common_rate_hz
 from uw_dataset.pipeline.layout import DatasetLayout
 from uw_dataset.pipeline.navigation import (SceneMesh, altimeter_fields, altimeter_table,
                                             check_caster, dvl_fields, dvl_table, water_current)
 
-__all__ = ['DvlSimulator', 'open_scene', 'MARINE_PACKAGE']
+__all__ = ['DvlSimulator', 'open_scene']
 
-MARINE_PACKAGE = ('marine_acoustic_msgs',)
+AcousticConfig = Union[DvlConfig, AltimeterConfig]
 
 
 def open_scene(out: str, node: str) -> SceneMesh:
@@ -50,8 +54,8 @@ def open_scene(out: str, node: str) -> SceneMesh:
 class _Stream:
     """One published stream: its config, noise generator (None: clean) and message maker."""
 
-    def __init__(self, cfg: Any, rng: Any, compute: Callable, table: Callable,
-                 publish: Callable) -> None:
+    def __init__(self, cfg: AcousticConfig, rng: np.random.Generator | None, compute: Callable,
+                 table: Callable, publish: Callable[[int, np.ndarray], None]) -> None:
         self.cfg, self.rng = cfg, rng
         self.compute, self.table, self.publish = compute, table, publish
 
@@ -62,34 +66,33 @@ class DvlSimulator(StateFollower):
     PARAMETERS = ('vehicle_node', 'out')
 
     def __init__(self, overrides: dict | None = None, **where) -> None:
-        require_packages(MARINE_PACKAGE)
         super().__init__('dvl_simulator', overrides, **where)
         self.cast = open_scene(self.params.out, 'dvl_simulator').distances
         self.field = current_field(self.scenario.environment)
         self._streams: list[_Stream] = []
         for dvl in self.spec.sensors.dvls:
-            self._add(dvl, dvl_fields, self._dvl_publisher, 'marine_acoustic_msgs/msg/Dvl',
+            self._add(dvl, dvl_fields, self._dvl_publisher, Dvl,
                       lambda c, m, rng: dvl_fixes(c, m, self.cast, water_current(self.field, m),
                                                   rng), dvl_table)
         for alt in self.spec.sensors.altimeters:
-            self._add(alt, altimeter_fields, self._range_publisher, 'sensor_msgs/msg/Range',
+            self._add(alt, altimeter_fields, self._range_publisher, Range,
                       lambda c, m, rng: altimeter_readings(c, m, self.cast, rng),
                       altimeter_table)
 
-    def _add(self, cfg: Any, fields: Callable, publisher: Callable, msgtype: str,
-             compute: Callable, table: Callable) -> None:
+    def _add(self, cfg: AcousticConfig, fields: Callable, publisher: Callable,
+             msgtype: type[Dvl] | type[Range], compute: Callable, table: Callable) -> None:
         for suffix, rng in (('', sensor_rng(self.scenario.seed, self.spec.id, cfg.name)),
                             ('_clean', None)):
             topic = f'{cfg.name}{suffix}'
             doc = {key: value for key, value, _ in fields(cfg, rng is not None)}
-            pub = self.create_publisher(self.factory.cls(msgtype), topic, self.sensor_qos)
+            pub = self.create_publisher(msgtype, topic, self.sensor_qos)
             self._streams.append(_Stream(cfg, rng, compute, table,
                                          publisher(pub, topic, self.frame(cfg.name), doc)))
 
-    def _dvl_publisher(self, pub: Any, topic: str, frame: str, doc: dict) -> Callable:
-        twist_pub = self.create_publisher(
-            self.factory.cls('geometry_msgs/msg/TwistWithCovarianceStamped'), f'{topic}/twist',
-            self.sensor_qos)
+    def _dvl_publisher(self, pub: Publisher, topic: str, frame: str, doc: dict
+                       ) -> Callable[[int, np.ndarray], None]:
+        twist_pub = self.create_publisher(TwistWithCovarianceStamped, f'{topic}/twist',
+                                          self.sensor_qos)
 
         def publish(stamp: int, row: np.ndarray) -> None:
             dvl, twist = dvl_messages(self.factory, stamp, row, frame, doc)
@@ -98,7 +101,8 @@ class DvlSimulator(StateFollower):
                 twist_pub.publish(twist)
         return publish
 
-    def _range_publisher(self, pub: Any, topic: str, frame: str, doc: dict) -> Callable:
+    def _range_publisher(self, pub: Publisher, topic: str, frame: str, doc: dict
+                         ) -> Callable[[int, np.ndarray], None]:
         return lambda stamp, row: pub.publish(range_msg(self.factory, stamp, row, frame, doc))
 
     def rate_hz(self) -> float:
@@ -118,12 +122,3 @@ class DvlSimulator(StateFollower):
             rows = np.column_stack([motion.stamps_ns.astype(float), stream.table(values)])
             for stamp, row in zip(self.out_stamps(motion.stamps_ns), rows):
                 stream.publish(stamp, row)
-
-
-def main() -> None:
-    """Entry point."""
-    run_node(DvlSimulator)
-
-
-if __name__ == '__main__':
-    main()

@@ -9,17 +9,44 @@ magnetometer at its own; each publishes its configured and its ``_clean`` stream
 """
 from __future__ import annotations
 
-from typing import Any
+from typing import NamedTuple
 
 import numpy as np
+from rclpy.publisher import Publisher
+from sensor_msgs.msg import Imu, MagneticField
 
+from uw_dataset.config.nav_sensors import MagnetometerConfig
+from uw_dataset.config.sensors import ImuConfig
 from uw_dataset.core.noise import ImuNoiseStream, VectorNoiseStream, quantise, sensor_rng
-from uw_dataset.core.sensors import imu_clean, magnetic_field_clean, sensor_motion
+from uw_dataset.core.sensors import (BodyKinematics, imu_clean, magnetic_field_clean,
+                                     sensor_motion)
 from uw_dataset.io.bag import messages as rm
-from uw_dataset.nodes._common import run_node, set_stamp, set_vector
+from uw_dataset.nodes._common import set_stamp, set_vector
 from uw_dataset.nodes._follower import StateFollower, common_rate_hz
 
-__all__ = ['ImuSimulator', 'main']
+__all__ = ['ImuSimulator', 'fill_imu']
+
+
+class _Imu(NamedTuple):
+    """An IMU's streams: the configured one (with its noise) and ``_clean``, messages kept."""
+
+    cfg: ImuConfig
+    noise: ImuNoiseStream
+    pub: Publisher
+    msg: Imu
+    pub_clean: Publisher
+    clean_msg: Imu
+
+
+class _Magnetometer(NamedTuple):
+    """A magnetometer's streams, as _Imu's."""
+
+    cfg: MagnetometerConfig
+    noise: VectorNoiseStream
+    pub: Publisher
+    msg: MagneticField
+    pub_clean: Publisher
+    clean_msg: MagneticField
 
 
 class ImuSimulator(StateFollower):
@@ -28,7 +55,7 @@ class ImuSimulator(StateFollower):
     def __init__(self, overrides: dict | None = None, **where) -> None:
         super().__init__('imu_simulator', overrides, **where)
         f = self.factory
-        self._imus = []
+        self._imus: list[_Imu] = []
         for cfg in self.spec.sensors.imus:
             gyro_cov, accel_cov = rm.imu_covariances(cfg.noise.gyroscope_noise_density,
                                                      cfg.noise.accelerometer_noise_density,
@@ -39,29 +66,23 @@ class ImuSimulator(StateFollower):
             noisy = rm.imu_msg(f, 0, frame, np.zeros(3), np.zeros(3), gyro_cov, accel_cov)
             clean = rm.imu_msg(f, 0, frame, np.zeros(3), np.zeros(3), 0.0 * gyro_cov,
                                0.0 * accel_cov)
-            self._imus.append((
+            self._imus.append(_Imu(
                 cfg, ImuNoiseStream(cfg, rng),
-                self.create_publisher(f.cls('sensor_msgs/msg/Imu'),
-                                      cfg.name, self.sensor_qos), noisy,
-                self.create_publisher(f.cls('sensor_msgs/msg/Imu'),
-                                      f'{cfg.name}_clean', self.sensor_qos), clean))
-        # (config, noise, publisher, message, clean publisher, clean message) per sensor
-        self._mags: list[tuple[Any, ...]] = [
-            (cfg, VectorNoiseStream(cfg.rate_hz, cfg.noise_density_t, cfg.random_walk_t,
-                                    np.array(cfg.hard_iron_t),
-                                    sensor_rng(self.scenario.seed, self.spec.id, cfg.name)),
-             *self._mag_pair(cfg))
-            for cfg in self.spec.sensors.magnetometers]
+                self.create_publisher(Imu, cfg.name, self.sensor_qos), noisy,
+                self.create_publisher(Imu, f'{cfg.name}_clean', self.sensor_qos), clean))
+        self._mags = [self._magnetometer(cfg) for cfg in self.spec.sensors.magnetometers]
 
-    def _mag_pair(self, cfg) -> tuple:
-        """Return (publisher, kept message) of a magnetometer's configured and clean stream."""
+    def _magnetometer(self, cfg: MagnetometerConfig) -> _Magnetometer:
         f, frame = self.factory, self.frame(cfg.name)
+        noise = VectorNoiseStream(cfg.rate_hz, cfg.noise_density_t, cfg.random_walk_t,
+                                  np.array(cfg.hard_iron_t),
+                                  sensor_rng(self.scenario.seed, self.spec.id, cfg.name))
         variance = cfg.noise_density_t ** 2 * cfg.rate_hz
-        return tuple(x for suffix, var in (('', variance), ('_clean', 0.0))
-                     for x in (self.create_publisher(f.cls('sensor_msgs/msg/MagneticField'),
-                                                     f'{cfg.name}{suffix}',
-                                                     self.sensor_qos),
-                               rm.magnetic_field_msg(f, 0, frame, np.zeros(3), var)))
+        return _Magnetometer(
+            cfg, noise, self.create_publisher(MagneticField, cfg.name, self.sensor_qos),
+            rm.magnetic_field_msg(f, 0, frame, np.zeros(3), variance),
+            self.create_publisher(MagneticField, f'{cfg.name}_clean', self.sensor_qos),
+            rm.magnetic_field_msg(f, 0, frame, np.zeros(3), 0.0))
 
     def rate_hz(self) -> float:
         """Return the rate holding imu0's and every magnetometer's samples."""
@@ -69,7 +90,7 @@ class ImuSimulator(StateFollower):
         return common_rate_hz(self.scenario.rates.sim_hz, [sensors.imus[0].rate_hz] + [
             m.rate_hz for m in sensors.magnetometers])
 
-    def on_states(self, stamps_ns, kin) -> None:
+    def on_states(self, stamps_ns: np.ndarray, kin: BodyKinematics) -> None:
         """Publish a batch of samples of every IMU and magnetometer."""
         self._publish_imus(self.samples_of(kin, self.spec.sensors.imus[0].rate_hz)[0])
         field_w = np.array(self.scenario.environment.field.vector_t)
@@ -83,7 +104,7 @@ class ImuSimulator(StateFollower):
                     set_vector(m.magnetic_field, value)
                     p.publish(m)
 
-    def _publish_imus(self, kin) -> None:
+    def _publish_imus(self, kin: BodyKinematics) -> None:
         gravity = self.scenario.environment.gravity_m_s2
         stamps_ns = self.out_stamps(kin.stamps_ns)
         for cfg, noise, pub, noisy_msg, pub_clean, clean_msg in self._imus:
@@ -96,17 +117,8 @@ class ImuSimulator(StateFollower):
                 pub_clean.publish(clean_msg)
 
 
-def fill_imu(msg, stamp_ns: int, gyro: np.ndarray, accel: np.ndarray) -> None:
+def fill_imu(msg: Imu, stamp_ns: int, gyro: np.ndarray, accel: np.ndarray) -> None:
     """Set the stamp and the readings of a kept sensor_msgs/Imu."""
     set_stamp(msg.header, stamp_ns)
     set_vector(msg.angular_velocity, gyro)
     set_vector(msg.linear_acceleration, accel)
-
-
-def main() -> None:
-    """Entry point."""
-    run_node(ImuSimulator)
-
-
-if __name__ == '__main__':
-    main()

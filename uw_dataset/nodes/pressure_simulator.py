@@ -3,13 +3,31 @@
 """``pressure_simulator``: sensor_msgs/FluidPressure (absolute Pa) of each pressure sensor."""
 from __future__ import annotations
 
+from typing import NamedTuple
+
+import numpy as np
+from rclpy.publisher import Publisher
+from sensor_msgs.msg import FluidPressure
+
+from uw_dataset.config.sensors import PressureConfig
 from uw_dataset.core.noise import quantise, sensor_rng, white_noise
-from uw_dataset.core.sensors import depth_pressure, sensor_motion
+from uw_dataset.core.sensors import BodyKinematics, depth_pressure, sensor_motion
 from uw_dataset.io.bag import messages as rm
-from uw_dataset.nodes._common import run_node, set_stamp
+from uw_dataset.nodes._common import set_stamp
 from uw_dataset.nodes._follower import StateFollower
 
-__all__ = ['PressureSimulator', 'main']
+__all__ = ['PressureSimulator']
+
+
+class _Sensor(NamedTuple):
+    """A pressure sensor's streams: the configured one and ``_clean``, each message kept."""
+
+    cfg: PressureConfig
+    rng: np.random.Generator
+    pub: Publisher
+    msg: FluidPressure
+    pub_clean: Publisher
+    clean_msg: FluidPressure
 
 
 class PressureSimulator(StateFollower):
@@ -18,17 +36,15 @@ class PressureSimulator(StateFollower):
     def __init__(self, overrides: dict | None = None, **where) -> None:
         super().__init__('pressure_simulator', overrides, **where)
         f = self.factory
-        self._sensors = []
+        self._sensors: list[_Sensor] = []
         for k, cfg in enumerate(self.spec.sensors.pressures):
             topic = f'pressure{k if k else ""}'
             frame = self.frame(cfg.name)
-            self._sensors.append((
+            self._sensors.append(_Sensor(
                 cfg, sensor_rng(self.scenario.seed, self.spec.id, cfg.name),
-                self.create_publisher(f.cls('sensor_msgs/msg/FluidPressure'), topic,
-                                      self.sensor_qos),
+                self.create_publisher(FluidPressure, topic, self.sensor_qos),
                 rm.fluid_pressure_msg(f, 0, frame, 0.0, cfg.noise_pa ** 2),
-                self.create_publisher(f.cls('sensor_msgs/msg/FluidPressure'), f'{topic}_clean',
-                                      self.sensor_qos),
+                self.create_publisher(FluidPressure, f'{topic}_clean', self.sensor_qos),
                 rm.fluid_pressure_msg(f, 0, frame, 0.0, 0.0)))
 
     def rate_hz(self) -> float:
@@ -36,7 +52,7 @@ class PressureSimulator(StateFollower):
         sensors = self.spec.sensors
         return sensors.pressures[0].rate_hz if sensors.pressures else sensors.imus[0].rate_hz
 
-    def on_states(self, stamps_ns, kin) -> None:
+    def on_states(self, stamps_ns: np.ndarray, kin: BodyKinematics) -> None:
         """Publish a batch of samples of every pressure sensor."""
         for cfg, rng, pub, msg, pub_clean, clean_msg in self._sensors:
             _, clean = depth_pressure(sensor_motion(kin, cfg.mount), self.scenario.environment)
@@ -48,12 +64,3 @@ class PressureSimulator(StateFollower):
                 set_stamp(clean_msg.header, stamp)
                 clean_msg.fluid_pressure = float(clean[k])
                 pub_clean.publish(clean_msg)
-
-
-def main() -> None:
-    """Entry point."""
-    run_node(PressureSimulator)
-
-
-if __name__ == '__main__':
-    main()

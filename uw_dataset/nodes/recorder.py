@@ -29,6 +29,11 @@ import threading
 from pathlib import Path
 from typing import Any
 
+from rclpy.subscription import Subscription
+from std_msgs.msg import Header
+
+from uw_dataset.config.scenario import VehicleSpec
+from uw_dataset.config.sensors import CameraConfig
 from uw_dataset.core.live import StreamCompleteness, ground_truth_step
 from uw_dataset.base.naming import mav_name
 from uw_dataset.base.timebase import decimation, step_of_stamp
@@ -40,9 +45,9 @@ from uw_dataset.io.bag.writer import BagWriter
 from uw_dataset.pipeline.convert import convert     # imported now: nothing heavy at shutdown
 from uw_dataset.pipeline.layout import DatasetLayout
 from uw_dataset.nodes._common import (LATCHED_QOS, RECORD_QOS, LockstepChannel, UwNode,
-                                      has_tf2_msgs, run_node, stamp_ns_of, start_lockstep)
+                                      has_tf2_msgs, stamp_ns_of, start_lockstep)
 
-__all__ = ['Recorder', 'main']
+__all__ = ['Recorder']
 
 _TF = 'tf2_msgs/msg/TFMessage'
 
@@ -78,12 +83,13 @@ class _Vehicle:
     """What the recorder keeps of one vehicle: its streams, completeness and handshake."""
 
     index: int
-    spec: Any
+    spec: VehicleSpec
     prefix: str                     # '' (one vehicle) or 'mav<id>/': relative to the recorder
     streams: list[tuple[str, str, int | None]]          # (relative topic, type, step)
-    complete: Any = None            # core.live.StreamCompleteness of its bag topics
-    channel: Any = None             # nodes._common.LockstepChannel to its vehicle
-    subscriptions: list = dataclasses.field(default_factory=list)
+    # set by Recorder._start_tracking: the completeness of its bag topics, the handshake
+    complete: StreamCompleteness = dataclasses.field(init=False)
+    channel: LockstepChannel = dataclasses.field(init=False)
+    subscriptions: list[Subscription] = dataclasses.field(default_factory=list)
 
 
 def bag_topic(topic: str) -> str:
@@ -157,7 +163,8 @@ class Recorder(UwNode):
             self, f'{v.prefix}{name}', v.complete.complete_until,
             ready=functools.partial(self._publishers_up, v), on_final=self._on_final)
 
-    def _streams(self, index: int, spec: Any, p: str) -> list[tuple[str, str, int | None]]:
+    def _streams(self, index: int, spec: VehicleSpec, p: str
+                 ) -> list[tuple[str, str, int | None]]:
         """(topic, type, sim steps between samples; None = latched once) of a vehicle's streams.
 
         Topics relative to the recorder's namespace; the global /tf, /tf_static (where
@@ -195,7 +202,8 @@ class Recorder(UwNode):
                             (f'{p}{cam.name}/pose', 'geometry_msgs/msg/PoseStamped', step)]
         return streams
 
-    def _navigation_streams(self, spec: Any, p: str) -> list[tuple[str, str, int | None]]:
+    def _navigation_streams(self, spec: VehicleSpec, p: str
+                            ) -> list[tuple[str, str, int | None]]:
         """Magnetometer, DVL (+ twist, sparse), altimeter and sonar streams."""
         sensors, sim_hz = spec.sensors, self.sim_hz
         streams: list[tuple[str, str, int | None]] = []
@@ -223,6 +231,8 @@ class Recorder(UwNode):
                 latched = topic == '/tf_static'
                 self.bag.add_topic(bag_topic(topic), msgtype,
                                    BAG_LATCHED if latched else BAG_SENSOR)
+                # raw: the bytes go to the bag as they came; the type is the stream's name
+                # for the bag, its rclpy class looked up once
                 v.subscriptions.append(self.create_subscription(
                     self.factory.cls(msgtype), topic,
                     functools.partial(self._on_message, v, bag_topic(topic)),
@@ -284,7 +294,7 @@ class Recorder(UwNode):
         """
         return all(s.get_publisher_count() for s in v.subscriptions)
 
-    def on_end(self, vehicle: str, msg) -> None:
+    def on_end(self, vehicle: str, msg: Header) -> None:
         """Acknowledge a vehicle's final step once its streams are complete up to it."""
         for v in self.vehicles:
             if v.channel.vehicle == vehicle:
@@ -328,7 +338,7 @@ class Recorder(UwNode):
             self.exit_code = 1
         super().on_vehicle_gone()
 
-    def _add_image(self, v: _Vehicle, cam: Any, stamp: int) -> None:
+    def _add_image(self, v: _Vehicle, cam: CameraConfig, stamp: int) -> None:
         import cv2
         root = Path(self.params.render_folder)
         for path in (DatasetLayout(root).mav(v.spec.id) / cam.name / 'data' / f'{stamp}.png',
@@ -368,12 +378,3 @@ class Recorder(UwNode):
             self.get_logger().info(f'wrote {self.layout.bag} and {self.layout.euroc}')
         finally:
             self.finished.set()
-
-
-def main() -> None:
-    """Entry point."""
-    run_node(Recorder)
-
-
-if __name__ == '__main__':
-    main()

@@ -10,19 +10,32 @@ writes it, so the live ping is the offline PNG value for value. The scene is
 """
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
+from marine_acoustic_msgs.msg import ProjectedSonarImage
+from rclpy.publisher import Publisher
 
+from uw_dataset.config.nav_sensors import SonarConfig
 from uw_dataset.core.sensors import BodyKinematics, sensor_motion
 from uw_dataset.core.sonar import sonar_image, sonar_rays
 from uw_dataset.io.bag.acoustic import sonar_geometry, sonar_msg
-from uw_dataset.nodes._common import require_packages, run_node
 from uw_dataset.nodes._follower import StateFollower, common_rate_hz
-from uw_dataset.nodes.dvl_simulator import MARINE_PACKAGE, open_scene
+from uw_dataset.nodes.dvl_simulator import open_scene
 from uw_dataset.pipeline.sonar import ping_rng, polar_png, sonar_fields
 
 __all__ = ['SonarSimulator']
+
+
+class _Sonar(NamedTuple):
+    """A sonar: its config and sensor.yaml, beam geometry, rays, face strengths, publisher."""
+
+    cfg: SonarConfig
+    doc: dict[str, Any]
+    geometry: tuple[list[Any], np.ndarray]       # io.bag.acoustic.sonar_geometry
+    rays: tuple[np.ndarray, np.ndarray, np.ndarray]
+    strength: np.ndarray
+    pub: Publisher
 
 
 class SonarSimulator(StateFollower):
@@ -31,18 +44,16 @@ class SonarSimulator(StateFollower):
     PARAMETERS = ('vehicle_node', 'out')
 
     def __init__(self, overrides: dict | None = None, **where) -> None:
-        require_packages(MARINE_PACKAGE)
         super().__init__('sonar_simulator', overrides, **where)
         self.scene = open_scene(self.params.out, 'sonar_simulator')
         self.normals = np.asarray(self.scene.mesh.face_normals)
-        self._sonars: list[tuple[Any, ...]] = []
+        self._sonars: list[_Sonar] = []
         for cfg in self.spec.sensors.sonars:
             doc = {key: value for key, value, _ in sonar_fields(cfg)}
-            pub = self.create_publisher(
-                self.factory.cls('marine_acoustic_msgs/msg/ProjectedSonarImage'),
-                cfg.name, self.sensor_qos)
-            self._sonars.append((cfg, doc, sonar_geometry(self.factory, doc), sonar_rays(cfg),
-                                 self.scene.face_strength(dict(cfg.reflectivity)), pub))
+            pub = self.create_publisher(ProjectedSonarImage, cfg.name, self.sensor_qos)
+            self._sonars.append(_Sonar(cfg, doc, sonar_geometry(self.factory, doc),
+                                       sonar_rays(cfg),
+                                       self.scene.face_strength(dict(cfg.reflectivity)), pub))
 
     def rate_hz(self) -> float:
         """Return the rate that holds every sonar's pings."""
@@ -61,12 +72,3 @@ class SonarSimulator(StateFollower):
                                             int(indices[k])), rays)
                 pub.publish(sonar_msg(self.factory, stamp, polar_png(ping),
                                       self.frame(f'{cfg.name}_acoustic'), geometry, doc))
-
-
-def main() -> None:
-    """Entry point."""
-    run_node(SonarSimulator)
-
-
-if __name__ == '__main__':
-    main()

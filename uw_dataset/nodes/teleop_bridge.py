@@ -20,17 +20,17 @@ from pathlib import Path
 from typing import IO
 
 import numpy as np
+from geometry_msgs.msg import Twist, TwistStamped
 
 from uw_dataset.config.reference import ReferenceConfig
 from uw_dataset.config.scenario import dump_scenario_yaml
 from uw_dataset.core.pilot import PILOT_HEADER, format_pilot_row
 from uw_dataset.errors import UwDatasetError
 from uw_dataset.io.output import atomic_write_text
-from uw_dataset.nodes._common import (PILOT_TOPIC, RECORD_QOS, SETPOINT_TOPIC, UwNode, run_node,
-                                      stamp_ns_of)
+from uw_dataset.nodes._common import PILOT_TOPIC, RECORD_QOS, SETPOINT_TOPIC, UwNode, stamp_ns_of
 from uw_dataset.pipeline.layout import DatasetLayout
 
-__all__ = ['TeleopBridge', 'main']
+__all__ = ['TeleopBridge']
 
 
 class TeleopBridge(UwNode):
@@ -45,7 +45,6 @@ class TeleopBridge(UwNode):
                                  'vehicle reference: {kind: velocity} to pilot it')
         if not self.params.out:
             raise UwDatasetError('parameter out: the folder for pilot.csv is required')
-        f = self.factory
         self.layout = DatasetLayout(Path(self.params.out))
         self.path = self.layout.pilot(self.spec.id, self.params.vehicle)
         self.path.parent.mkdir(parents=True, exist_ok=True)
@@ -54,17 +53,15 @@ class TeleopBridge(UwNode):
         self._stream.flush()
         self.rows = 0
         vehicle = self.params.vehicle_node
-        self.forward = self.create_publisher(f.cls('geometry_msgs/msg/Twist'),
-                                             f'{vehicle}/{SETPOINT_TOPIC}', RECORD_QOS)
-        cmd_vel = self.create_subscription(f.cls('geometry_msgs/msg/Twist'), 'cmd_vel',
-                                           self.forward.publish, 10)
-        self.create_subscription(f.cls('geometry_msgs/msg/TwistStamped'),
-                                 f'{vehicle}/{PILOT_TOPIC}', self._record, RECORD_QOS)
+        self.forward = self.create_publisher(Twist, f'{vehicle}/{SETPOINT_TOPIC}', RECORD_QOS)
+        cmd_vel = self.create_subscription(Twist, 'cmd_vel', self.forward.publish, 10)
+        self.create_subscription(TwistStamped, f'{vehicle}/{PILOT_TOPIC}', self._record,
+                                 RECORD_QOS)
         self.get_logger().info(f'piloting vehicle {self.spec.id} from {cmd_vel.topic_name}; '
                                f'recording {self.path}')
         self.exit_when_vehicle_gone()
 
-    def _record(self, msg) -> None:
+    def _record(self, msg: TwistStamped) -> None:
         if self._stream is None:
             return
         t = msg.twist
@@ -100,12 +97,3 @@ class TeleopBridge(UwNode):
         """Finish the files, then end the spin."""
         self.close()
         super().on_vehicle_gone()
-
-
-def main() -> None:
-    """Entry point."""
-    run_node(TeleopBridge)
-
-
-if __name__ == '__main__':
-    main()

@@ -24,10 +24,15 @@ acknowledged it (exit 1 naming the peers that did not within
 from __future__ import annotations
 
 import time
-from typing import Any
 
 import numpy as np
 import rclpy
+from geometry_msgs.msg import AccelStamped, PoseStamped, Twist, TwistStamped
+from nav_msgs.msg import Odometry
+from rclpy.publisher import Publisher
+from rosgraph_msgs.msg import Clock
+from std_msgs.msg import Header
+from trajectory_msgs.msg import MultiDOFJointTrajectory, MultiDOFJointTrajectoryPoint
 
 from uw_dataset.core.live import LockstepGate, Pacer, ground_truth_step, join_name
 from uw_dataset.base.rotations import matrix_quaternion_wxyz
@@ -36,11 +41,11 @@ from uw_dataset.core.simulate import make_stepper
 from uw_dataset.base.timebase import stamp_ns, stamps_ns, step_of_stamp
 from uw_dataset.io.bag import messages as rm
 from uw_dataset.nodes._common import (ACK_TOPIC, END_TOPIC, LATCHED_QOS, PILOT_TOPIC,
-                                      RECORD_QOS, SETPOINT_TOPIC, STATE_TOPIC, STATE_TYPE, UwNode,
-                                      has_tf2_msgs, run_node, set_quaternion, set_stamp,
-                                      set_vector, stamp_ns_of)
+                                      RECORD_QOS, SETPOINT_TOPIC, STATE_TOPIC, STATE_TYPE,
+                                      RclpyFactory, UwNode, has_tf2_msgs, set_quaternion,
+                                      set_stamp, set_vector, stamp_ns_of)
 
-__all__ = ['VehicleSimulator', 'GroundTruthMessages', 'main']
+__all__ = ['VehicleSimulator', 'GroundTruthMessages']
 
 _CHUNK = 200
 FINAL_ACK_TIMEOUT_S = 60.0
@@ -57,7 +62,6 @@ class VehicleSimulator(UwNode):
 
     def __init__(self, overrides: dict | None = None, **where) -> None:
         super().__init__('vehicle_simulator', overrides, **where)
-        f = self.factory
         self.velocity = self.spec.reference is not None
         self.stepper = make_stepper(self.scenario, self.params.vehicle, live=self.velocity)
         # compile the kernel now (numba, seconds with a cold cache): a paced run whose first
@@ -68,30 +72,24 @@ class VehicleSimulator(UwNode):
         if self.velocity:
             # velocity reference: setpoints from the teleop bridge, each applied from the
             # next sim step and announced (with that step's stamp) on the pilot topic
-            self.create_subscription(f.cls('geometry_msgs/msg/Twist'),
-                                     f'~/{SETPOINT_TOPIC}', self._on_setpoint, RECORD_QOS)
-            self.pub_pilot = self.create_publisher(f.cls('geometry_msgs/msg/TwistStamped'),
-                                                   f'~/{PILOT_TOPIC}', RECORD_QOS)
+            self.create_subscription(Twist, f'~/{SETPOINT_TOPIC}', self._on_setpoint,
+                                     RECORD_QOS)
+            self.pub_pilot = self.create_publisher(TwistStamped, f'~/{PILOT_TOPIC}', RECORD_QOS)
         self.pacer = Pacer(self.scenario.rates.sim_hz, self.params.real_time_factor)
         # peers by fully qualified name: a relative name is in this node's namespace
         self.peers = [join_name(self.get_namespace(), p) for p in self.params.lockstep_peers]
         self.gate = LockstepGate(self.peers, self.params.lockstep_window)
         self._strangers: set[str] = set()
-        self.pub_clock = self.create_publisher(f.cls('rosgraph_msgs/msg/Clock'), '/clock',
-                                               self.sensor_qos) \
+        self.pub_clock = self.create_publisher(Clock, '/clock', self.sensor_qos) \
             if self.params.publish_clock else None
-        self.pub_pose = self.create_publisher(f.cls('geometry_msgs/msg/PoseStamped'),
-                                              'ground_truth/pose', self.sensor_qos)
-        self.pub_odom = self.create_publisher(f.cls('nav_msgs/msg/Odometry'),
-                                              'ground_truth/odom', self.sensor_qos)
-        self.pub_accel = self.create_publisher(f.cls('geometry_msgs/msg/AccelStamped'),
-                                               'ground_truth/accel', self.sensor_qos)
-        self.pub_end = self.create_publisher(f.cls('std_msgs/msg/Header'), f'~/{END_TOPIC}',
-                                             LATCHED_QOS)
-        self.pub_state = self.create_publisher(f.cls(STATE_TYPE), f'~/{STATE_TOPIC}',
+        self.pub_pose = self.create_publisher(PoseStamped, 'ground_truth/pose', self.sensor_qos)
+        self.pub_odom = self.create_publisher(Odometry, 'ground_truth/odom', self.sensor_qos)
+        self.pub_accel = self.create_publisher(AccelStamped, 'ground_truth/accel',
                                                self.sensor_qos)
-        self.create_subscription(f.cls('std_msgs/msg/Header'), f'~/{ACK_TOPIC}', self._on_ack,
-                                 self.sensor_qos)
+        self.pub_end = self.create_publisher(Header, f'~/{END_TOPIC}', LATCHED_QOS)
+        self.pub_state = self.create_publisher(MultiDOFJointTrajectory, f'~/{STATE_TOPIC}',
+                                               self.sensor_qos)
+        self.create_subscription(Header, f'~/{ACK_TOPIC}', self._on_ack, self.sensor_qos)
         self.gt_step = ground_truth_step(self.scenario, self.params.vehicle)
         self.final_step: int | None = None
         self._end_wall: float | None = None
@@ -109,8 +107,9 @@ class VehicleSimulator(UwNode):
     def _open_tf(self) -> None:
         """Publish /tf_static and make /tf's publisher (where tf2_msgs exists); the messages."""
         f = self.factory
-        self.pub_tf = self.pub_static = None
-        if has_tf2_msgs():
+        self.pub_tf: Publisher | None = None
+        self.pub_static: Publisher | None = None
+        if has_tf2_msgs():      # (optional, no PyPI wheel: its class by name)
             self.pub_tf = self.create_publisher(f.cls('tf2_msgs/msg/TFMessage'), '/tf',
                                                 self.sensor_qos)
             self.pub_static = self.create_publisher(f.cls('tf2_msgs/msg/TFMessage'),
@@ -124,7 +123,7 @@ class VehicleSimulator(UwNode):
                                             None if self.pub_tf is None or gt_tf == 'none'
                                             else self.frame(gt_tf))
 
-    def _on_setpoint(self, msg) -> None:
+    def _on_setpoint(self, msg: Twist) -> None:
         self._pending = np.array([msg.linear.x, msg.linear.y, msg.linear.z,
                                   msg.angular.x, msg.angular.y, msg.angular.z])
 
@@ -142,7 +141,7 @@ class VehicleSimulator(UwNode):
                                                        self.frame('base_link')),
                                       twist=twist))
 
-    def _on_ack(self, msg) -> None:
+    def _on_ack(self, msg: Header) -> None:
         step = step_of_stamp(stamp_ns_of(msg.stamp), self.scenario.rates.sim_hz)
         if msg.frame_id not in self.gate.acked and msg.frame_id not in self._strangers:
             self._strangers.add(msg.frame_id)
@@ -275,24 +274,26 @@ class GroundTruthMessages:
     rclpy's field checks; setting the scalars of a kept one about 2 us.
     """
 
-    def __init__(self, f, world: str, base: str, tf_child: str | None) -> None:
+    def __init__(self, f: RclpyFactory, world: str, base: str, tf_child: str | None) -> None:
         """``tf_child``: the frame the ground truth moves on /tf (None: no /tf)."""
         zero, eye = np.zeros(3), np.eye(3)
-        self.clock = f.make('rosgraph_msgs/msg/Clock', clock=rm.stamp(f, 0))
-        self.pose = rm.pose_stamped_msg(f, 0, world, eye, zero)
-        self.odom = rm.odometry_msg(f, 0, world, base, eye, zero, zero, zero)
-        self.accel = f.make('geometry_msgs/msg/AccelStamped', header=rm.header(f, 0, base),
-                            accel=f.make('geometry_msgs/msg/Accel', linear=rm.vector(f, zero),
-                                         angular=rm.vector(f, zero)))
+        self.clock: Clock = f.make('rosgraph_msgs/msg/Clock', clock=rm.stamp(f, 0))
+        self.pose: PoseStamped = rm.pose_stamped_msg(f, 0, world, eye, zero)
+        self.odom: Odometry = rm.odometry_msg(f, 0, world, base, eye, zero, zero, zero)
+        self.accel: AccelStamped = f.make(
+            'geometry_msgs/msg/AccelStamped', header=rm.header(f, 0, base),
+            accel=f.make('geometry_msgs/msg/Accel', linear=rm.vector(f, zero),
+                         angular=rm.vector(f, zero)))
         self.tf = rm.tf_msg(f, [rm.transform_msg(f, 0, world, tf_child, eye, zero)]) \
             if tf_child is not None else None
-        self._state = f.make(STATE_TYPE, header=rm.header(f, 0, world), joint_names=[base])
-        self._points: list[Any] = []
+        self._state: MultiDOFJointTrajectory = f.make(STATE_TYPE, header=rm.header(f, 0, world),
+                                                      joint_names=[base])
+        self._points: list[MultiDOFJointTrajectoryPoint] = []
         self._factory = f
 
     def state(self, stamps: np.ndarray, quats: np.ndarray, p_m: np.ndarray,
               v_body: np.ndarray, omega_body: np.ndarray, a_body: np.ndarray,
-              domega_body: np.ndarray) -> Any:
+              domega_body: np.ndarray) -> MultiDOFJointTrajectory:
         """Return a batch of samples as one MultiDOFJointTrajectory (see STATE_TOPIC)."""
         f = self._factory
         while len(self._points) < stamps.size:
@@ -339,12 +340,3 @@ class GroundTruthMessages:
             set_stamp(transform.header, stamp_ns)
             set_vector(transform.transform.translation, p_m)
             set_quaternion(transform.transform.rotation, q_wxyz)
-
-
-def main() -> None:
-    """Entry point."""
-    run_node(VehicleSimulator)
-
-
-if __name__ == '__main__':
-    main()

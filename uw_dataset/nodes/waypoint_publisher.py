@@ -8,12 +8,13 @@ the total (unwrapped) angles from the same scenario file, which a Path cannot ca
 from __future__ import annotations
 
 import numpy as np
+from nav_msgs.msg import Path
 
 from uw_dataset.base.rotations import euler_xyz_matrix
 from uw_dataset.io.bag import messages as rm
-from uw_dataset.nodes._common import LATCHED_QOS, UwNode, run_node
+from uw_dataset.nodes._common import LATCHED_QOS, UwNode
 
-__all__ = ['WaypointPublisher', 'main']
+__all__ = ['WaypointPublisher']
 
 
 class WaypointPublisher(UwNode):
@@ -24,8 +25,7 @@ class WaypointPublisher(UwNode):
     def __init__(self, overrides: dict | None = None, **where) -> None:
         super().__init__('waypoint_publisher', overrides, **where)
         f = self.factory
-        self.publisher = self.create_publisher(f.cls('nav_msgs/msg/Path'),
-                                               'waypoints', LATCHED_QOS)
+        self.publisher = self.create_publisher(Path, 'waypoints', LATCHED_QOS)
         poses = [rm.pose_stamped_msg(f, 0, 'world', euler_xyz_matrix(np.array(w.pose[3:])),
                                      np.array(w.pose[:3]))
                  for w in self.spec.waypoints.poses]
@@ -33,12 +33,3 @@ class WaypointPublisher(UwNode):
                                       poses=poses))
         self.get_logger().info(f'published {len(poses)} waypoints')
         self.exit_when_vehicle_gone()
-
-
-def main() -> None:
-    """Entry point."""
-    run_node(WaypointPublisher)
-
-
-if __name__ == '__main__':
-    main()
