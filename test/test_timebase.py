@@ -163,3 +163,15 @@ def test_converted_bags_start_at_the_start_time(pair, tmp_path):
         stamps = [[line.split(',')[0] for line in (root / 'mav0' / folder / 'data.csv')
                    .read_text().splitlines()[1:]] for root in (tmp_path / 'back', dated)]
         assert stamps[0] == stamps[1], folder
+
+
+@pytest.mark.parametrize('sim_hz', [1000, 200, 3])
+def test_the_stamps_of_a_later_run_of_steps_are_those_counted_from_step_0(sim_hz):
+    """stamps_ns(n, hz, first): the live vehicle's chunk stamps, without those before it."""
+    import numpy as np
+    from uw_dataset.base.timebase import stamp_ns, stamps_ns
+    for first, count in ((0, 7), (12345, 200), (10 ** 6 // 3, 1), (5, 0)):
+        np.testing.assert_array_equal(stamps_ns(count, sim_hz, first),
+                                      stamps_ns(first + count, sim_hz)[first:])
+        assert [stamp_ns(first + k, sim_hz) for k in range(count)] == \
+            stamps_ns(count, sim_hz, first).tolist()

@@ -86,13 +86,13 @@ def iso_of_ns(ns: int) -> str:
     return text + (f'.{rest:09d}'.rstrip('0') if rest else '') + 'Z'
 
 
-def stamps_ns(count: int, sim_hz: int) -> NDArray[np.int64]:
-    """Stamps of the first ``count`` sim steps: round(k * 1e9 / sim_hz), exact in int64.
+def stamps_ns(count: int, sim_hz: int, first: int = 0) -> NDArray[np.int64]:
+    """Stamps of ``count`` sim steps from step ``first``: round(k * 1e9 / sim_hz), exact in int64.
 
     Rounding is half up, done in integer arithmetic, so a stream decimated from
     the sim rate carries exactly the same stamps as the sim samples it took.
     """
-    k = np.arange(count, dtype=np.int64)
+    k = np.arange(first, first + count, dtype=np.int64)
     return (k * NS_PER_S + sim_hz // 2) // sim_hz
 
 

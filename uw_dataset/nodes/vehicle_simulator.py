@@ -238,7 +238,8 @@ class VehicleSimulator(UwNode):
         return stamp_ns(step, self.scenario.rates.sim_hz)
 
     def _publish(self, first: int, rows: np.ndarray) -> None:
-        stamps = stamps_ns(first + rows.shape[0], self.scenario.rates.sim_hz)[first:]
+        # (the chunk's stamps only: stamps from step 0 cost a paced run more every tick)
+        stamps = stamps_ns(rows.shape[0], self.scenario.rates.sim_hz, first)
         keep = (first + np.arange(rows.shape[0])) % self.gt_step == 0
         stamps, rows = stamps[keep], rows[keep]
         kin = body_kinematics(stamps, rows, 1)
