@@ -264,6 +264,32 @@ def test_block_decoding_gives_rosbags_own_values_bit_for_bit(bag):
     assert checked >= 5
 
 
+@pytest.mark.parametrize('frame, child', [('world', 'base_link'), ('w', 'mav1/base_link'),
+                                          ('mav1/world', 'x'), ('abcdefg', 'imu0_')])
+def test_the_recorders_tf_bytes_are_rosbags_own(frame, child):
+    """io/bag/cdr_tf.py: the /tf of a pose, from its CDR bytes, is what rosbags serialises.
+
+    Frame names of every length modulo 8 (the CDR padding before the float64 block).
+    """
+    from uw_dataset.base.rotations import quaternion_wxyz_matrix
+    from uw_dataset.io.bag import messages as rm
+    from uw_dataset.io.bag.cdr_tf import tf_from_pose_cdr
+    f, rng = rm.RosbagsFactory(), np.random.default_rng(len(frame) * 7 + len(child))
+    q = rng.normal(size=4)
+    pose = rm.pose_stamped_msg(f, 1_798_000_000_123_456_789, frame,
+                               quaternion_wxyz_matrix(q / np.linalg.norm(q)), rng.normal(size=3))
+    data = bytes(f.typestore.serialize_cdr(pose, 'geometry_msgs/msg/PoseStamped'))
+    p = pose.pose.position
+    transform = f.make('geometry_msgs/msg/TransformStamped', header=pose.header,
+                       child_frame_id=child, transform=f.make(
+                           'geometry_msgs/msg/Transform', rotation=pose.pose.orientation,
+                           translation=f.make('geometry_msgs/msg/Vector3', x=p.x, y=p.y,
+                                              z=p.z)))
+    want = bytes(f.typestore.serialize_cdr(rm.tf_msg(f, [transform]), 'tf2_msgs/msg/TFMessage'))
+    assert tf_from_pose_cdr(data, child) == want
+    assert tf_from_pose_cdr(b'\x00\x00' + data[2:], child) is None      # big endian: no
+
+
 def _floats(msg) -> list[float]:
     """Every float64 of a fixed-layout message after its header, in CDR order."""
     vec = lambda v: [v.x, v.y, v.z]                       # noqa: E731

@@ -39,6 +39,7 @@ from uw_dataset.base.naming import mav_name
 from uw_dataset.base.timebase import decimation, step_of_stamp
 from uw_dataset.errors import ConfigError, OutputError, UwDatasetError
 from uw_dataset.io.bag import messages as rm
+from uw_dataset.io.bag.cdr_tf import tf_from_pose_cdr
 from uw_dataset.io.bag.writer import LATCHED_QOS as BAG_LATCHED
 from uw_dataset.io.bag.writer import SENSOR_QOS as BAG_SENSOR
 from uw_dataset.io.bag.writer import BagWriter
@@ -262,7 +263,7 @@ class Recorder(UwNode):
         stamp = self._message_stamp(topic, data)
         self.bag.write_raw(topic, stamp, data)
         if topic.endswith('/ground_truth/pose') and '/tf' in self.types and not self.live_tf:
-            self._write_tf(v, data)
+            self._write_tf(v, data, stamp)
         camera = self.cameras.get(topic)
         if camera is not None and self.params.render_folder:
             self._add_image(*camera, stamp)
@@ -272,13 +273,18 @@ class Recorder(UwNode):
         v.complete.received(topic, step)
         v.channel.progress()
 
-    def _write_tf(self, v: _Vehicle, data: bytes) -> None:
+    def _write_tf(self, v: _Vehicle, data: bytes, stamp: int) -> None:
         """/tf world -> the ground-truth frame from a pose (what the vehicle would send)."""
+        child = self.frame(self.params.ground_truth_tf, v.spec)
+        raw = tf_from_pose_cdr(data, child)
+        if raw is not None:                      # the same bytes as built below
+            self.bag.write_raw('/tf', stamp, raw)
+            return
         f = self.bag_factory
         pose: Any = f.typestore.deserialize_cdr(data, 'geometry_msgs/msg/PoseStamped')
         position = pose.pose.position
         transform = f.make('geometry_msgs/msg/TransformStamped', header=pose.header,
-                           child_frame_id=self.frame(self.params.ground_truth_tf, v.spec),
+                           child_frame_id=child,
                            transform=f.make('geometry_msgs/msg/Transform',
                                             translation=f.make('geometry_msgs/msg/Vector3',
                                                                x=position.x, y=position.y,
