@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import importlib.util
+import json
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -226,7 +227,7 @@ def test_sequential_matching_pairs_frames_by_time_only(rendered):
     assert gaps == {1, 2, 3}                     # every pair matched, and none farther apart
 
 
-def test_the_water_ladder_varies_the_water_only_and_tabulates_every_seed(tmp_path):
+def test_the_water_ladder_varies_the_water_only_and_tabulates_every_seed(tmp_path, monkeypatch):
     """tools/water_ladder.py: each rung is the survey with another water (and its snow),
     in the order of the water's density; its table and plot take every seed's record."""
     import sys
@@ -254,3 +255,19 @@ def test_the_water_ladder_varies_the_water_only_and_tabulates_every_seed(tmp_pat
     assert lines[3] == '| turbid | 2/31 | – | – | – | – | – |'
     wl.plot(rows, tmp_path / 'ladder.png')
     assert (tmp_path / 'ladder.png').stat().st_size > 1000
+    # a row kept from an earlier run with the same settings is taken as it is; other
+    # settings (or --rescore) render and reconstruct again
+    settings = {'resolution': [640, 360], 'preset': 'fast', 'seeds': 2}
+    (tmp_path / 'clear.ladder.json').write_text(json.dumps({'settings': settings,
+                                                            **rows['clear']}))
+    assert wl.rung(tmp_path, 'clear', settings)['records'] == [good, good]
+    rendered = []
+
+    def render(out, water, *args):
+        rendered.append(water)
+        raise RuntimeError('rendered')
+    monkeypatch.setattr(wl, '_render', render)
+    for other, rescore in (({**settings, 'seeds': 3}, False), (settings, True)):
+        with pytest.raises(RuntimeError, match='rendered'):
+            wl.rung(tmp_path, 'clear', other, rescore)
+    assert rendered == ['clear', 'clear']

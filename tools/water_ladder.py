@@ -4,7 +4,7 @@
 """The water ladder: the bundled survey under each water, COLMAP on its A images.
 
     python tools/water_ladder.py ROOT [--waters clear,thesis,snowfall,coastal,turbid,murky]
-        [--resolution 640 360] [--preset fast] [--seeds 3] [--plot PNG]
+        [--resolution 640 360] [--preset fast] [--seeds 3] [--plot PNG] [--rescore]
 
 For each water, ``ROOT/<water>/`` is generated from config/survey.yaml at the given
 resolution (``scene.water.preset``, or ``scene.conditions`` for murky, snowfall and
@@ -13,7 +13,10 @@ resumes every render where it stopped), then reconstructed from its A images
 (``uw-dataset reconstruct --images A --seed N``, the A defaults) for each seed. Prints the
 markdown table of docs/benchmarking.md ("The water ladder"), writes ``ROOT/ladder.json``
 (every record) and, with ``--plot``, a figure of camera ATE and registered frames per
-water. Rendering takes about 30 min a water at 640x360 on a 2-core machine.
+water. Each water's row is kept in ``ROOT/<water>.ladder.json`` once scored: a later run
+with the same resolution, preset and seeds takes it from there instead of reconstructing
+again (``--rescore`` does), so rungs rendered in separate runs tabulate and plot together.
+Rendering takes about 30 min a water at 640x360 on a 2-core machine.
 """
 from __future__ import annotations
 
@@ -129,6 +132,22 @@ def plot(rows: dict[str, dict[str, Any]], path: Path) -> None:
     plt.close(fig)
 
 
+def rung(root: Path, water: str, settings: dict[str, Any], rescore: bool = False
+         ) -> dict[str, Any]:
+    """Return a water's row: kept from an earlier run with ``settings``, else made and kept."""
+    kept = root / f'{water}.ladder.json'
+    if kept.is_file() and not rescore:
+        row: dict[str, Any] = json.loads(kept.read_text())
+        if row.get('settings') == settings:
+            return row
+    out = root / water
+    _render(out, water, settings['resolution'], settings['preset'])
+    row = {'settings': settings, 'render_s': render_seconds(out),
+           'records': [_reconstruct(out, seed) for seed in range(settings['seeds'])]}
+    kept.write_text(json.dumps(row, indent=1))
+    return row
+
+
 def main() -> int:
     """Entry point."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -138,13 +157,13 @@ def main() -> int:
     parser.add_argument('--preset', default='fast')
     parser.add_argument('--seeds', type=int, default=3)
     parser.add_argument('--plot', type=Path)
+    parser.add_argument('--rescore', action='store_true',
+                        help='reconstruct again even where a row is kept')
     args = parser.parse_args()
+    settings = {'resolution': list(args.resolution), 'preset': args.preset, 'seeds': args.seeds}
     rows: dict[str, dict[str, Any]] = {}
     for water in args.waters.split(','):
-        out = args.root / water
-        _render(out, water, args.resolution, args.preset)
-        rows[water] = {'render_s': render_seconds(out),
-                       'records': [_reconstruct(out, seed) for seed in range(args.seeds)]}
+        rows[water] = rung(args.root, water, settings, args.rescore)
         print(f'{water}: {", ".join(_cells(rows[water]["records"]))}', flush=True)
     (args.root / 'ladder.json').write_text(json.dumps(rows, indent=1))
     sys.stdout.write(table(rows))
