@@ -11,13 +11,19 @@ wrong in one line (the nodes exit 2).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Union
 
 from uw_dataset.base.naming import GROUND_TRUTH_TF
 from uw_dataset.core.live import DEFAULT_STARTUP_TIMEOUT_S, DEFAULT_WINDOW_STEPS, VEHICLE_NODE
 from uw_dataset.errors import ConfigError
 
-__all__ = ['ParameterSpec', 'PARAMETERS', 'COMMON', 'declare_parameters']
+if TYPE_CHECKING:                     # rclpy is imported where a node declares them
+    from rcl_interfaces.msg import ParameterDescriptor
+    from rclpy.node import Node
+
+__all__ = ['ParameterSpec', 'ParameterValue', 'PARAMETERS', 'COMMON', 'declare_parameters']
+
+ParameterValue = Union[str, bool, int, float]
 
 
 @dataclass(frozen=True)
@@ -25,7 +31,7 @@ class ParameterSpec:
     """One node parameter: default, kind and what it means."""
 
     name: str
-    default: Any
+    default: ParameterValue
     kind: str                 # 'string', 'bool', 'integer' (a range from minimum) or 'number'
     description: str
     minimum: int = 0
@@ -64,7 +70,7 @@ PARAMETERS = {p.name: p for p in (
 COMMON = ('scenario', 'lockstep_window')      # every node reads these
 
 
-def _descriptor(spec: ParameterSpec) -> Any:
+def _descriptor(spec: ParameterSpec) -> ParameterDescriptor:
     from rcl_interfaces.msg import IntegerRange, ParameterDescriptor, ParameterType
     kinds = {'string': ParameterType.PARAMETER_STRING,
              'bool': ParameterType.PARAMETER_BOOL,
@@ -79,10 +85,10 @@ def _descriptor(spec: ParameterSpec) -> Any:
     return descriptor
 
 
-def declare_parameters(node: Any, names: tuple[str, ...]) -> dict[str, Any]:
+def declare_parameters(node: Node, names: tuple[str, ...]) -> dict[str, ParameterValue]:
     """Declare ``COMMON + names`` on ``node``; their values (ConfigError on a bad one)."""
     from rclpy.exceptions import ParameterException
-    values = {}
+    values: dict[str, ParameterValue] = {}
     for name in dict.fromkeys(COMMON + names):
         spec = PARAMETERS[name]
         try:
