@@ -12,6 +12,7 @@ message package until the check has passed.
 """
 from __future__ import annotations
 
+import functools
 import importlib
 import sys
 
@@ -80,46 +81,13 @@ def main() -> None:
     run(name)
 
 
-def waypoint_publisher() -> None:
-    """Console script ``waypoint_publisher``."""
-    run('waypoint_publisher')
-
-
-def vehicle_simulator() -> None:
-    """Console script ``vehicle_simulator``."""
-    run('vehicle_simulator')
-
-
-def imu_simulator() -> None:
-    """Console script ``imu_simulator``."""
-    run('imu_simulator')
-
-
-def pressure_simulator() -> None:
-    """Console script ``pressure_simulator``."""
-    run('pressure_simulator')
-
-
-def camera_publisher() -> None:
-    """Console script ``camera_publisher``."""
-    run('camera_publisher')
-
-
-def recorder() -> None:
-    """Console script ``recorder``."""
-    run('recorder')
-
-
-def teleop_bridge() -> None:
-    """Console script ``teleop_bridge``."""
-    run('teleop_bridge')
-
-
-def dvl_simulator() -> None:
-    """Console script ``dvl_simulator``."""
-    run('dvl_simulator')
-
-
-def sonar_simulator() -> None:
-    """Console script ``sonar_simulator``."""
-    run('sonar_simulator')
+# the console scripts (setup.py), one per node
+waypoint_publisher = functools.partial(run, 'waypoint_publisher')
+vehicle_simulator = functools.partial(run, 'vehicle_simulator')
+imu_simulator = functools.partial(run, 'imu_simulator')
+pressure_simulator = functools.partial(run, 'pressure_simulator')
+camera_publisher = functools.partial(run, 'camera_publisher')
+recorder = functools.partial(run, 'recorder')
+teleop_bridge = functools.partial(run, 'teleop_bridge')
+dvl_simulator = functools.partial(run, 'dvl_simulator')
+sonar_simulator = functools.partial(run, 'sonar_simulator')
