@@ -129,6 +129,12 @@ CASES = [
      'scene.markers[0].ids: DICT_4X4_50 has ids 0..49, got 50'),
     ('negative_spotlight_power', {**GOOD, 'sensors': {'lights': [{'power_w': -5}]}},
      'sensors.lights[0].power_w: must be >= 0'),
+    ('beam_angle_and_cone', {**GOOD, 'sensors': {'lights': [{'beam_angle_deg': 60,
+                                                             'blend': 1}]}},
+     'sensors.lights[0].blend: give beam_angle_deg (a smooth profile) or spot_angle_rad and '
+     'blend (a cone), not both'),
+    ('beam_angle_flat', {**GOOD, 'sensors': {'lights': [{'beam_angle_deg': 180}]}},
+     'sensors.lights[0].beam_angle_deg: must be <= 179'),
     ('mesh_file_missing', {**GOOD, 'scene': {'terrain': {'mesh': {'path': 'nowhere.obj'}}}},
      'nowhere.obj: no such mesh file'),
     ('mesh_file_unreadable', {**GOOD, 'scene': {'terrain': {'mesh': {'path': 'folder.obj'}}}},

@@ -70,6 +70,12 @@ def test_fingerprint_is_that_of_the_jobs_written_before_the_schema():
                        .identity('abc', 2)) == old
     assert fingerprint(_job(denoise_split=False, view_transform='AgX')
                        .identity('abc', 2)) != old
+    # a lamp given by its beam angle is another lamp; a cone lamp's job has no such key
+    beam = _job(denoise_split=False)
+    assert 'beam_angle_rad' not in beam.to_json()
+    beam.lights['mav0_light0'].beam_angle_rad = 0.7
+    assert fingerprint(beam.identity('abc', 2)) != old
+    assert RenderJob.from_dict(json.loads(beam.to_json())) == beam
 
 
 def test_set_option_types_values_by_the_schema():

@@ -82,3 +82,53 @@ def test_bad_job_exit_code_2(tmp_path):
                                 'cameras': {}, 'frames': []}))
     proc = _run(path)
     assert proc.returncode == 2 and 'scene_blend' in proc.stderr
+
+
+WALL_SCENE = '''
+import bpy, sys
+bpy.ops.wm.read_factory_settings(use_empty=True)
+bpy.ops.mesh.primitive_plane_add(size=40, location=(3, 0, 0), rotation=(0, 1.5708, 0))
+bpy.ops.wm.save_as_mainfile(filepath=sys.argv[-1])
+'''
+
+
+def test_a_lamp_given_by_its_beam_angle_has_half_its_intensity_at_half_that_angle(tmp_path):
+    """A data sheet's beam angle, rendered: A over A of a plain lamp is cos^m off the axis.
+
+    The two lamps sit where the camera is and look where it looks; one frame is lit by
+    each, so the ratio of their images cancels the wall's distance and incidence and
+    leaves the beam profile, read at each pixel's angle off the optical axis.
+    """
+    from uw_dataset.io.images import read_passes
+    from uw_dataset.render.camera import blender_camera_matrix
+    blend = tmp_path / 'wall.blend'
+    subprocess.run([sys.executable, '-c', WALL_SCENE, str(blend)], check=True,
+                   capture_output=True)
+    pose = blender_camera_matrix(np.array(FRONT), np.zeros(3)).tolist()
+    beam_deg = 40.0
+    lamp = {'power_w': 200.0, 'spot_angle_rad': 3.14159, 'blend': 0.0, 'radius_m': 0.0,
+            'color': [1.0, 1.0, 1.0]}
+    job = {'scene_blend': str(blend), 'output_dir': str(tmp_path / 'out'),
+           'settings': {'samples': 16, 'denoise': False, 'device': 'CPU'},
+           'cameras': {'cam0': {'lens_mm': 3.4, 'sensor_width_mm': 6.624, 'width': 48,
+                                'height': 27}},
+           'lights': {'beam': {**lamp, 'beam_angle_rad': np.radians(beam_deg)}, 'plain': lamp},
+           'frames': [{'camera': 'cam0', 'stamp_ns': k, 'rotation_world_optical': FRONT,
+                       'position_m': [0.0, 0.0, 0.0], 'lights': {name: pose}}
+                      for k, name in enumerate(('beam', 'plain'))]}
+    path = tmp_path / 'job.json'
+    path.write_text(json.dumps(job))
+    proc = _run(path)
+    assert proc.returncode == 0, proc.stderr
+    beam, plain = (read_passes(tmp_path / 'out' / 'cam0' / f'{k}.A.exr')['RGB'][..., 1]
+                   for k in (0, 1))
+    focal = 3.4 / 6.624 * 48
+    u, v = np.meshgrid(np.arange(48) + 0.5 - 24, np.arange(27) + 0.5 - 13.5)
+    off_axis_deg = np.degrees(np.arctan(np.hypot(u, v) / focal))
+    ratio = beam / plain
+    assert abs(float(np.median(ratio[off_axis_deg < 3])) - 1.0) < 0.05    # the same on axis
+    half = np.abs(off_axis_deg - beam_deg / 2) < 1.5
+    assert abs(float(np.median(ratio[half])) - 0.5) < 0.05               # half at half the beam
+    m = np.log(0.5) / np.log(np.cos(np.radians(beam_deg / 2)))
+    expected = np.cos(np.radians(off_axis_deg)) ** m
+    assert float(np.median(np.abs(ratio - expected)[expected > 0.05])) < 0.03

@@ -45,6 +45,18 @@ def test_resolved_scenario_round_trips(path: Path):
     assert scenario_to_dict(again) == scenario_to_dict(scenario)
 
 
+def test_a_lamp_given_by_its_beam_angle_resolves_to_it_alone():
+    data = scenario_to_dict(load_scenario(BUNDLED[0]))
+    data['vehicles'][0]['sensors']['lights'] = [{'name': 'lumen', 'beam_angle_deg': 135}]
+    scenario = parse_scenario(data)
+    lamp = scenario.vehicles[0].sensors.lights[0]
+    assert lamp.beam_angle_deg == 135.0
+    resolved = scenario_to_dict(scenario)['vehicles'][0]['sensors']['lights'][0]
+    assert resolved['beam_angle_deg'] == 135.0
+    assert 'spot_angle_rad' not in resolved and 'blend' not in resolved
+    assert parse_scenario(yaml.safe_load(dump_scenario_yaml(scenario))) == scenario
+
+
 def test_hard_handover_defaults_to_no_distance_condition():
     data = scenario_to_dict(load_scenario(BUNDLED[0]))
     data['vehicles'][0]['waypoints']['handover'] = 'hard'

@@ -327,6 +327,10 @@ DESCRIPTIONS: dict[str, str] = {
     'sensors.lights[].power_w': 'Blender watts, >= 0.',
     'sensors.lights[].spot_angle_rad': 'Full cone angle.',
     'sensors.lights[].blend': 'Soft cone edge, 0..1.',
+    'sensors.lights[].beam_angle_deg': 'A data sheet\'s beam angle: full angle at half the '
+                                       'on-axis intensity; the lamp then has a smooth '
+                                       'cos^m profile instead of the cone (not with '
+                                       'spot_angle_rad or blend).',
     'sensors.lights[].radius_m': 'Lamp size (soft shadows).',
     'sensors.lights[].color': 'Linear RGB.',
     'mount': 'Pose of the sensor frame in base_link: p_B = R p_S + t.',
@@ -473,7 +477,8 @@ def _coverage_documents(mesh: Path) -> list[dict[str, Any]]:
                                 'noise': {}, 'distortion': {}, 'vignetting': {},
                                 'port': {'type': 'flat'}},
                                {'name': 'cam1', 'number': 1, 'port': {'type': 'dome'}}],
-                   'lights': [{'mount': {'rotation': form}}]}
+                   'lights': [{'mount': {'rotation': form}},
+                              {'name': 'beam', 'beam_angle_deg': 60}]}
         docs.append({'sequence': base['sequence'],
                      'vehicles': [{'id': '0', 'waypoints': base['waypoints'],
                                    'sensors': sensors}]})

@@ -37,7 +37,7 @@ from uw_dataset.base.timebase import divides
 from uw_dataset.errors import ConfigError
 
 __all__ = ['Mount', 'ImuNoise', 'ImuConfig', 'PressureConfig', 'CameraConfig', 'SensorsConfig',
-           'EnvironmentConfig', 'LightConfig', 'CAMERA_TYPES', 'parse_sensors',
+           'EnvironmentConfig', 'LightConfig', 'CAMERA_TYPES', 'parse_sensors', 'light_beam',
            'parse_environment',
            'sensors_to_dict', 'environment_to_dict', 'FRONT_OPTICAL', 'IDENTITY_MOUNT',
            'GRAVITY_M_S2', 'WATER_DENSITY_KG_M3', 'ATMOSPHERE_PA']
@@ -182,6 +182,7 @@ class LightConfig:
     radius_m: float
     color: tuple[float, ...]
     mount: Mount
+    beam_angle_deg: float | None = None     # a data sheet's beam angle (render/lamp_beam.py)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -393,14 +394,22 @@ _DEFAULT_LIGHTS = ({'name': 'light0', 'mount': {'translation_m': [0.3, 0.25, 0.0
 
 def _parse_light(sec: Section, index: int, names: set[str]) -> LightConfig:
     name = _name(sec, f'light{index}', names)
+    beam = sec.number('beam_angle_deg', None, exclusive_minimum=0.0, maximum=179.0) \
+        if sec.has('beam_angle_deg') else None
+    if beam is not None:
+        for key in ('spot_angle_rad', 'blend'):
+            if sec.has(key):
+                raise sec.error('give beam_angle_deg (a smooth profile) or spot_angle_rad '
+                                'and blend (a cone), not both', key)
     light = LightConfig(
         name=name, power_w=sec.number('power_w', 150.0, minimum=0.0),
-        spot_angle_rad=sec.number('spot_angle_rad', 1.2, exclusive_minimum=0.0,
-                                  maximum=math.pi),
-        blend=sec.number('blend', 0.5, minimum=0.0, maximum=1.0),
+        spot_angle_rad=math.pi if beam is not None else sec.number(
+            'spot_angle_rad', 1.2, exclusive_minimum=0.0, maximum=math.pi),
+        blend=0.0 if beam is not None else sec.number('blend', 0.5, minimum=0.0,
+                                                      maximum=1.0),
         radius_m=sec.number('radius_m', 0.05, minimum=0.0),
         color=sec.vector('color', 3, (1.0, 1.0, 1.0), minimum=0.0),
-        mount=_parse_mount(sec, (0.3, 0.0, 0.0), FRONT_OPTICAL))
+        mount=_parse_mount(sec, (0.3, 0.0, 0.0), FRONT_OPTICAL), beam_angle_deg=beam)
     sec.finish()
     return light
 
@@ -496,6 +505,18 @@ def _mount_dict(mount: Mount) -> dict[str, Any]:
             'rotation': {'matrix': [list(r) for r in mount.rotation]}}
 
 
+def light_beam(li: LightConfig) -> dict[str, float]:
+    """Return the keys that shape a lamp's beam: its cone, or a data sheet's beam angle."""
+    if li.beam_angle_deg is not None:
+        return {'beam_angle_deg': li.beam_angle_deg}
+    return {'spot_angle_rad': li.spot_angle_rad, 'blend': li.blend}
+
+
+def _light_dict(li: LightConfig) -> dict[str, Any]:
+    return {'name': li.name, 'power_w': li.power_w, **light_beam(li), 'radius_m': li.radius_m,
+            'color': list(li.color), 'mount': _mount_dict(li.mount)}
+
+
 def sensors_to_dict(sensors: SensorsConfig) -> dict[str, Any]:
     """Return the resolved form of a SensorsConfig (loads back to an equal object)."""
     imus = []
@@ -519,9 +540,7 @@ def sensors_to_dict(sensors: SensorsConfig) -> dict[str, Any]:
                 **timing_to_dict(c.timing), **noise_to_dict(c.noise),
                 **optics_to_dict(c.distortion, c.vignetting), **port_to_dict(c.port)}
                for c in sensors.cameras]
-    lights = [{'name': li.name, 'power_w': li.power_w, 'spot_angle_rad': li.spot_angle_rad,
-               'blend': li.blend, 'radius_m': li.radius_m, 'color': list(li.color),
-               'mount': _mount_dict(li.mount)} for li in sensors.lights]
+    lights = [_light_dict(li) for li in sensors.lights]
     out = {'imu': imus, 'pressure': pressures, 'cameras': cameras, 'lights': lights}
     if sensors.magnetometers:
         out['magnetometer'] = [magnetometer_to_dict(m, _mount_dict(m.mount))

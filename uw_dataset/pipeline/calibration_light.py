@@ -10,7 +10,8 @@ the camera (the default lamps' layout, 0.25 m to either side, aimed along the op
 with the scenario's total power) and says so.
 
 The estimate is geometric: each lamp's cone (Blender's spot: ``spot_angle_rad`` wide, the
-``blend`` share of it smoothed) and inverse-square falloff with the incidence cosine, at
+``blend`` share of it smoothed, or the cos^m beam of a lamp given by its beam angle) and
+inverse-square falloff with the incidence cosine, at
 each inner corner of the board in the first (face-on) view; the water's attenuation, the
 same along the nearly equal paths, is left out.
 """
@@ -23,13 +24,18 @@ import numpy as np
 
 from uw_dataset.base.rotations import euler_xyz_matrix
 from uw_dataset.core.markers import checkerboard_corners_world, platform_matrix
+from uw_dataset.render.lamp_beam import beam_exponent
 
 __all__ = ['corner_irradiance', 'EVEN_RATIO', 'even_lamps']
 
 EVEN_RATIO = 0.25       # darkest inner corner over the brightest, below which: uneven
 
 
-def _spot_mask(cos_angle: np.ndarray, spot_angle_rad: float, blend: float) -> np.ndarray:
+def _spot_mask(cos_angle: np.ndarray, light: Any) -> np.ndarray:
+    if light.beam_angle_deg is not None:
+        exponent = beam_exponent(math.radians(light.beam_angle_deg))
+        return np.clip(cos_angle, 0.0, None) ** exponent
+    spot_angle_rad, blend = light.spot_angle_rad, light.blend
     edge = math.cos(spot_angle_rad / 2)
     t = np.clip((cos_angle - edge) / max(blend * (1.0 - edge), 1e-9), 0.0, 1.0)
     return t * t * (3.0 - 2.0 * t)
@@ -47,7 +53,7 @@ def corner_irradiance(lights: Any, vehicle_pose: list[float], board: Any) -> np.
         dist = np.linalg.norm(ray, axis=1)
         ray /= dist[:, None]
         incidence = np.abs(ray @ normal)
-        total += light.power_w * _spot_mask(ray @ axis, light.spot_angle_rad, light.blend) \
+        total += light.power_w * _spot_mask(ray @ axis, light) \
             * incidence / dist ** 2
     return total
 

@@ -421,6 +421,7 @@ def render_settings(layout: DatasetLayout, vehicle: str = '0') -> dict[str, Any]
     rendered elsewhere.
     """
     from uw_dataset.config.scenario import load_resolved_scenario
+    from uw_dataset.config.sensors import light_beam
     from uw_dataset.render.job import JobError, RenderJob
     from uw_dataset.render.presets import PRESETS
     try:
@@ -429,8 +430,7 @@ def render_settings(layout: DatasetLayout, vehicle: str = '0') -> dict[str, Any]
     except (OSError, ValueError, JobError, UwDatasetError):
         return None
     preset = job.settings.preset
-    lamps = [{'power_w': light.power_w, 'spot_angle_rad': light.spot_angle_rad,
-              'blend': light.blend,
+    lamps = [{'power_w': light.power_w, **light_beam(light),
               'translation_m': [float(v) for v in light.mount.matrix[:3, 3]]}
              for spec in scenario.vehicles if spec.id == vehicle
              for light in spec.sensors.lights]

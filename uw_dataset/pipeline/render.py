@@ -16,6 +16,7 @@ import dataclasses
 import functools
 import hashlib
 import logging
+import math
 import shutil
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -207,7 +208,8 @@ def build_job(layout: DatasetLayout, scenario: Scenario, options: RenderOptions
                for key, p in poses.items()}
     lights = {render_key(spec.id, li.name): Light(
         power_w=li.power_w, spot_angle_rad=li.spot_angle_rad, blend=li.blend,
-        radius_m=li.radius_m, color=list(li.color))
+        radius_m=li.radius_m, color=list(li.color),
+        beam_angle_rad=None if li.beam_angle_deg is None else math.radians(li.beam_angle_deg))
         for spec in scenario.vehicles for li in spec.sensors.lights}
     settings = options.settings(scenario.seed)
     if options.scene_blend is None:

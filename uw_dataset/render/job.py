@@ -105,6 +105,7 @@ class Light:
     blend: float
     radius_m: float
     color: list[float]
+    beam_angle_rad: float | None = None     # a smooth cos^m beam instead (render/lamp_beam.py)
 
 
 @dataclass
@@ -217,6 +218,7 @@ class RenderJob:
         """Return the JSON form (settings at their defaults left out)."""
         out = _plain(self)
         _drop_unset(out)
+        out['lights'] = _plain_lights(self.lights)
         out['settings'] = self.settings.to_dict()
         for key in ('shard', 'snow'):           # absent unless set: older jobs' bytes
             if out[key] is None:
@@ -264,7 +266,7 @@ class RenderJob:
         """Return what the frames depend on (not where they go, not the device)."""
         plain = {'cameras': _plain(self.cameras), 'frames': _plain(self.frames)}
         _drop_unset(plain)
-        out = {**plain, 'lights': _plain(self.lights), 'objects': _plain(self.objects),
+        out = {**plain, 'lights': _plain_lights(self.lights), 'objects': _plain(self.objects),
                'scene': scene_id,
                'settings': {k: v for k, v in self.settings.to_dict().items() if k != 'device'}}
         if self.snow is not None:
@@ -458,6 +460,15 @@ def _plain(value: Any) -> Any:
     if isinstance(value, (list, tuple)):
         return [_plain(v) for v in value]
     return value
+
+
+def _plain_lights(lights: dict[str, Light]) -> dict[str, Any]:
+    """Return the lamps, a cone lamp without ``beam_angle_rad`` (jobs' bytes before it)."""
+    out = _plain(lights)
+    for lamp in out.values():
+        if lamp['beam_angle_rad'] is None:
+            del lamp['beam_angle_rad']
+    return out
 
 
 def _drop_unset(out: dict[str, Any]) -> None:

@@ -3,14 +3,16 @@
 """The render worker's scene set-up: the job's objects, lamps, vegetation; a frame's poses."""
 from __future__ import annotations
 
+import math
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from uw_dataset.render.job import Frame, ImagePlane, JobError, Light
+from uw_dataset.render.lamp_beam import beam_exponent
 
-__all__ = ['add_objects', 'add_lights', 'vegetation', 'place']
+__all__ = ['add_objects', 'add_lights', 'beam_profile', 'vegetation', 'place']
 
 
 def add_objects(scene, objects: list[ImagePlane]) -> None:
@@ -31,10 +33,34 @@ def add_lights(scene, lights: dict[str, Light]) -> dict[str, Any]:
         data.spot_blend = float(spec.blend)
         data.shadow_soft_size = float(spec.radius_m)
         data.color = tuple(spec.color)
+        if spec.beam_angle_rad is not None:
+            beam_profile(data, beam_exponent(spec.beam_angle_rad))
         obj = bpy.data.objects.new(name, data)
         scene.collection.objects.link(obj)
         made[name] = obj
     return made
+
+
+def beam_profile(data: Any, exponent: float) -> None:
+    """Shape a spot lamp's emission to cos^exponent off its axis (local -z), no cone edge.
+
+    The lamp's strength is multiplied by max(-n_z, 0) ** exponent, n the direction of
+    the emitted ray in the lamp's own frame (the texture coordinate Normal of a light
+    shader); the spot's cone opens to the whole front half-space.
+    """
+    data.spot_size, data.spot_blend = math.pi, 0.0
+    data.use_nodes = True
+    nodes, links = data.node_tree.nodes, data.node_tree.links
+    axis = nodes.new('ShaderNodeSeparateXYZ')
+    links.new(nodes.new('ShaderNodeTexCoord').outputs['Normal'], axis.inputs[0])
+    value = axis.outputs['Z']
+    for operation, operand in (('MULTIPLY', -1.0), ('MAXIMUM', 0.0), ('POWER', exponent)):
+        node = nodes.new('ShaderNodeMath')
+        node.operation = operation
+        node.inputs[1].default_value = operand
+        links.new(value, node.inputs[0])
+        value = node.outputs[0]
+    links.new(value, nodes['Emission'].inputs['Strength'])
 
 
 def place(loaded: Any, frame: Frame) -> None:
