@@ -9,7 +9,9 @@
 2. the six nodes in lockstep as fast as possible: wall time, real-time factor,
    and lost messages (per topic of the offline bag: offline count - live count);
 3. the same scenario cut to ``--paced-s`` seconds at real_time_factor 1: lost
-   messages and the vehicle's lateness behind the wall clock (median, p99, max).
+   messages and the vehicle's lateness behind the wall clock (median, p99, max);
+4. each node's CPU time in both cases (from its log: process start included), which
+   other load on the machine skews far less than the wall times.
 
 Wall times include starting the six Python processes (about 2 s each here).
 Needs rclpy (pip install -e '.[ros]').
@@ -47,6 +49,16 @@ def _run(args: list[str], env: dict) -> tuple[float, str]:
     return time.monotonic() - start, done.stderr
 
 
+def _cpu_s(logs: Path) -> dict[str, float]:
+    """Each node's CPU time (user + system) from the last line its log has of it."""
+    out = {}
+    for log in sorted(logs.glob('*.log')):
+        found = re.findall(r'cpu time: ([\d.]+) s user, ([\d.]+) s system', log.read_text())
+        if found:
+            out[log.stem] = float(found[-1][0]) + float(found[-1][1])
+    return out
+
+
 def _lost(offline: dict[str, int], live: dict[str, int]) -> int:
     return sum(abs(n - live.get(topic, 0)) for topic, n in offline.items())
 
@@ -67,7 +79,7 @@ def _case(name: str, scenario: Path, work: Path, rtf: float, env: dict) -> dict:
             'rtf': sim_s / suite_s, 'run_s': float(ran[1]), 'run_rtf': float(ran[2]),
             'lost': _lost(_counts(DatasetLayout(out / 'offline').bag),
                           _counts(DatasetLayout(out / 'live').bag)),
-            'lateness_ms': late.groups() if late else None}
+            'lateness_ms': late.groups() if late else None, 'cpu_s': _cpu_s(out / 'live' / 'logs')}
 
 
 def main() -> int:
@@ -95,6 +107,10 @@ def main() -> int:
               f'{r["rtf"]:>6.2f} {r["run_s"]:>7.2f} {r["run_rtf"]:>6.2f} {r["lost"]:>5}  {late}')
     print('suite s: the whole `uw-dataset live` (starting six processes included); run s: '
           'the vehicle from its first step to its last')
+    for r in rows:      # CPU seconds: what load on the machine does not change much
+        cpu = r['cpu_s']
+        print(f'{r["case"]} CPU s: ' + ', '.join(f'{k} {v:.2f}' for k, v in cpu.items())
+              + f'; all nodes {sum(cpu.values()):.2f}')
     return 0
 
 

@@ -6,6 +6,7 @@ from __future__ import annotations
 import array
 import functools
 import importlib
+import resource
 import sys
 from typing import Any, Callable, Iterable, Protocol
 
@@ -377,6 +378,15 @@ def _executor() -> SingleThreadedExecutor:
     return SingleThreadedExecutor()
 
 
+def cpu_time_line() -> str:
+    """Return this process's CPU time so far, for the node's log (a measure load cannot skew).
+
+    ``uw-dataset live`` keeps each node's log; tools/bench_live.py adds these up.
+    """
+    usage = resource.getrusage(resource.RUSAGE_SELF)
+    return f'cpu time: {usage.ru_utime:.3f} s user, {usage.ru_stime:.3f} s system'
+
+
 def run_node(factory: Callable[[], Node]) -> None:
     """Spin a node until shutdown (every main()); one-line errors for bad configuration.
 
@@ -406,6 +416,7 @@ def run_node(factory: Callable[[], Node]) -> None:
             if close is not None:
                 close(failed)
             code = code or getattr(node, 'exit_code', 0)
+            node.get_logger().info(cpu_time_line())
             node.destroy_node()
         if rclpy.ok():
             rclpy.shutdown()
