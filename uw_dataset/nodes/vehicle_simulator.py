@@ -50,6 +50,7 @@ __all__ = ['VehicleSimulator', 'GroundTruthMessages']
 _CHUNK = 200
 FINAL_ACK_TIMEOUT_S = 60.0
 _SETTLE_S = 0.5
+_PEER_CHECK_S = 0.05    # the tick while the peers start (a 1-5 ms tick took half a core)
 _TICK_S = 0.005
 _PACED_TICK_S = 0.001
 
@@ -101,8 +102,8 @@ class VehicleSimulator(UwNode):
         self._created = time.monotonic()
         # paced: a tick per millisecond, so a sample goes out within ~1 ms of its time (a
         # 5 ms tick made it up to 5 ms late: p99 9 ms); as fast as possible: 5 ms suffices
-        self.timer = self.create_timer(_PACED_TICK_S if self.pacer.rtf > 0 else _TICK_S,
-                                       self._tick)
+        self._tick_s = _PACED_TICK_S if self.pacer.rtf > 0 else _TICK_S
+        self.timer = self.create_timer(_PEER_CHECK_S, self._tick)   # until the peers are up
 
     def _open_tf(self) -> None:
         """Publish /tf_static and make /tf's publisher (where tf2_msgs exists); the messages."""
@@ -168,7 +169,11 @@ class VehicleSimulator(UwNode):
         return [p for p in self.peers if p not in self.gate.ready or p not in listening]
 
     def _wait_for_peers(self) -> bool:
-        """Whether the peers are up and settled; fail past ``startup_timeout_s``."""
+        """Whether the peers are up and settled; fail past ``startup_timeout_s``.
+
+        Checked every ``_PEER_CHECK_S``: ticking at the run's 1-5 ms while waiting took
+        half a core from the peers starting beside it.
+        """
         now = time.monotonic()
         missing = self._not_listening()
         if missing:
@@ -189,6 +194,7 @@ class VehicleSimulator(UwNode):
         if self.start is None:
             if not self._wait_for_peers():
                 return
+            self.timer.timer_period_ns = int(self._tick_s * 1e9)
             self.start = time.monotonic()
         due = self.pacer.due(time.monotonic() - self.start,
                              min(self.gate.allowed_until(), self.stepper.n_max))
