@@ -336,3 +336,39 @@ def test_a_bag_of_two_vehicles_converts_to_one_folder_each(tmp_path):
             np.testing.assert_allclose(back[:, :8], ours[:, :8], atol=1e-9,
                                        err_msg=f'{mav}/{folder}')
         assert (tmp_path / 'back' / mav / 'cam0' / 'sensor.yaml').exists()
+
+
+def test_messages_kept_by_the_bag_writer_export_as_the_file_does(bag, tmp_path, monkeypatch):
+    """The recorder's export: the messages its BagWriter kept, not the file read back."""
+    import filecmp
+
+    from rosbags.highlevel import AnyReader
+
+    from uw_dataset.io.bag.messages import RosbagsFactory
+    from uw_dataset.io.bag.writer import SENSOR_QOS, BagWriter
+    from uw_dataset.pipeline.convert import convert
+    copy = tmp_path / 'copy'
+    with AnyReader([bag / 'bag']) as reader, \
+            BagWriter(copy, RosbagsFactory().typestore, keep_bytes=1 << 30) as writer:
+        for conn in reader.connections:
+            writer.add_topic(conn.topic, conn.msgtype, SENSOR_QOS)
+        for conn, stamp, raw in reader.messages():
+            writer.write_raw(conn.topic, stamp, raw)
+        topics = {c.topic for c in reader.connections if c.msgcount}
+    assert writer.kept is not None and set(writer.kept) == topics
+    convert(copy, tmp_path / 'from_file', to='euroc')
+    monkeypatch.setattr(AnyReader, 'messages', lambda *a, **k: pytest.fail('read the file'))
+    convert(copy, tmp_path / 'from_memory', to='euroc', kept=writer.kept)
+    monkeypatch.undo()
+
+    def same(cmp: filecmp.dircmp) -> bool:
+        equal = filecmp.cmpfiles(cmp.left, cmp.right, cmp.common_files, shallow=False)[0]
+        return not (cmp.left_only or cmp.right_only) and len(equal) == len(cmp.common_files) \
+            and all(same(sub) for sub in cmp.subdirs.values())
+    assert same(filecmp.dircmp(tmp_path / 'from_file', tmp_path / 'from_memory'))
+    # past its bound the writer keeps nothing: the export reads the file
+    with BagWriter(tmp_path / 'small', RosbagsFactory().typestore, keep_bytes=100) as small:
+        small.add_topic('/imu0', 'sensor_msgs/msg/Imu', SENSOR_QOS)
+        for stamp in range(3):
+            small.write_raw('/imu0', stamp, bytes(60))
+    assert small.kept is None

@@ -17,7 +17,8 @@ added as ``/<cam>/image_raw``.
 A lockstep peer of every vehicle: it acknowledges to each the step up to which
 every stream of that vehicle is complete, and when the vehicles announce their
 final steps it waits for every stream to reach them, acknowledges, closes the bag
-(renamed into place only when complete), exports the EuRoC folder, and exits once
+(renamed into place only when complete), exports the EuRoC folder (from the messages
+it kept in memory, not reading the bag back, up to ``KEEP_BYTES``), and exits once
 the vehicles, which wait for that acknowledgement, have left.
 """
 from __future__ import annotations
@@ -51,6 +52,9 @@ from uw_dataset.nodes._common import (LATCHED_QOS, RECORD_QOS, LockstepChannel, 
 __all__ = ['Recorder']
 
 _TF = 'tf2_msgs/msg/TFMessage'
+# the EuRoC export at the end takes the messages from memory up to this much (a longer
+# run's export reads the bag back): reading the demo's bag back was ~1 s of the finish
+KEEP_BYTES = 512 * 1024 * 1024
 
 
 def header_stamp_ns(data: bytes, msgtype: str) -> int | None:
@@ -133,7 +137,8 @@ class Recorder(UwNode):
                 self.types['/tf'] = _TF
         self.out.mkdir(parents=True, exist_ok=True)
         self.bag = BagWriter(self.layout.bag, self.bag_factory.typestore, compression='zstd',
-                             metadata={'seed': str(self.scenario.seed), 'source': 'recorder'})
+                             metadata={'seed': str(self.scenario.seed), 'source': 'recorder'},
+                             keep_bytes=KEEP_BYTES)
         self.bag.__enter__()
         self._closed = False
         self.finished = threading.Event()     # set once the bag and EuRoC folder are written
@@ -380,7 +385,7 @@ class Recorder(UwNode):
             return
         try:
             self.bag.__exit__(None, None, None)
-            convert(self.layout.bag, self.layout.euroc, to='euroc')
+            convert(self.layout.bag, self.layout.euroc, to='euroc', kept=self.bag.kept)
             self.get_logger().info(f'wrote {self.layout.bag} and {self.layout.euroc}')
         finally:
             self.finished.set()

@@ -22,7 +22,7 @@ import logging
 import re
 import shutil
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any, Iterator, Literal
 
 import numpy as np
 
@@ -34,7 +34,7 @@ from uw_dataset.io.bag.info import reading_bag, reading_folder
 from uw_dataset.io.euroc import GROUND_TRUTH_FOLDER, write_ground_truth, write_image_list
 from uw_dataset.io.opencv_yaml import matrix_node
 from uw_dataset.pipeline.convert_cameras import write_cameras, write_png
-from uw_dataset.pipeline.convert_streams import (IMU, STREAMS, columns, deserialized,
+from uw_dataset.pipeline.convert_streams import (IMU, STREAMS, deserialized,
                                                  RawMessages, folder_name, rate_of,
                                                  raw_messages, stamp_of, write_converted_yaml,
                                                  write_streams)
@@ -151,28 +151,31 @@ def _write_ground_truth(reader: Any, topics: dict, mav: Path, t_base_body: np.nd
     The bag holds base_link's pose; EuRoC's ground truth is that of B, the IMU
     frame: T_WS = T_WB T_BS, v_S = v_B + w x (R_WB t_BS).
     """
-    twists: dict[int, np.ndarray] = {}       # stamp -> [linear, angular] in base_link
+    pose_stamps, pose = _pose_block(reader, topics['/ground_truth/pose'], cache)
+    n = pose_stamps.size
+    twist = np.zeros((n, 6))                  # [linear, angular] in base_link, 0 where none
+    has_twist = np.zeros(n, dtype=bool)
     if '/ground_truth/odom' in topics:
         odom_stamps, odom = _pose_block(reader, topics['/ground_truth/odom'], cache)
-        twists = dict(zip(odom_stamps.tolist(), odom[:, 43:49]))
-    pose_stamps, pose = _pose_block(reader, topics['/ground_truth/pose'], cache)
-    stamps, rows = [], []
-    for s, values in zip(pose_stamps.tolist(), pose):
-        r_wb = quaternion_wxyz_matrix(values[[6, 3, 4, 5]])
-        lever = r_wb @ t_base_body[:3, 3]
-        v_w = np.zeros(3)
-        if s in twists:
-            omega_w = r_wb @ twists[s][3:6]
-            v_w = r_wb @ twists[s][0:3] + np.cross(omega_w, lever)
-        q_ws = matrix_quaternion_wxyz(r_wb @ t_base_body[:3, :3])
-        rows.append([*(values[0:3] + lever), *q_ws, *v_w, 0, 0, 0, 0, 0, 0])
-        stamps.append(s)
-    times, table = columns(stamps, rows)
+        row_of = dict(zip(odom_stamps.tolist(), range(odom_stamps.size)))   # last one wins
+        rows_in = np.array([row_of.get(s, -1) for s in pose_stamps.tolist()], dtype=np.int64)
+        has_twist = rows_in >= 0
+        twist[has_twist] = odom[rows_in[has_twist], 43:49]
+    # every pose at once, each the same arithmetic as one at a time (the files do not change)
+    r_wb = np.moveaxis(quaternion_wxyz_matrix(pose[:, [6, 3, 4, 5]].T), -1, 0) if n \
+        else np.zeros((0, 3, 3))
+    lever = r_wb @ t_base_body[:3, 3]
+    omega_w = r_wb @ twist[:, 3:6, None]
+    v_w = (r_wb @ twist[:, 0:3, None])[..., 0] + np.cross(omega_w[..., 0], lever)
+    v_w[~has_twist] = 0.0
+    q_ws = matrix_quaternion_wxyz(r_wb @ t_base_body[:3, :3]) if n else np.zeros((0, 4))
+    times = pose_stamps.astype(np.int64)
+    table = np.column_stack([pose[:, 0:3] + lever, q_ws, v_w, np.zeros((n, 6))]).reshape(n, -1)
     write_ground_truth(mav / GROUND_TRUTH_FOLDER, times, table[:, 0:3], table[:, 3:7],
                        table[:, 7:10], table[:, 10:13], table[:, 13:16],
                        'converted from a rosbag2 bag: /ground_truth/pose (+ odom twist) moved '
                        'from base_link to B (the first IMU); biases unknown (0)')
-    written[GROUND_TRUTH_FOLDER] = len(stamps)
+    written[GROUND_TRUTH_FOLDER] = n
 
 
 _SONAR_TYPE = 'marine_acoustic_msgs/msg/ProjectedSonarImage'
@@ -262,9 +265,38 @@ def _vehicle_groups(conns: list, rename: dict[str, str]) -> dict[str, tuple[list
     return groups
 
 
+class _KeptReader:
+    """A rosbags reader whose messages of the topics its writer kept come from memory.
+
+    ``kept``: topic -> (stamp, serialised message) in the order written
+    (:attr:`BagWriter.kept`), the same bytes the file holds; a request for any other
+    topic reads the file. A topic's messages come in stamp order, as rosbags gives them.
+    """
+
+    def __init__(self, reader: Any, kept: dict[str, list[tuple[int, bytes]]]) -> None:
+        self._reader, self._kept = reader, kept
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._reader, name)
+
+    def messages(self, connections: Any = ()) -> Iterator[tuple[Any, int, bytes]]:
+        conns = list(connections)
+        if not conns or any(c.topic not in self._kept for c in conns):
+            yield from self._reader.messages(connections=conns)
+            return
+        merged = [(stamp, conn, data) for conn in conns for stamp, data in self._kept[conn.topic]]
+        merged.sort(key=lambda item: item[0])            # stable: equal stamps as written
+        for stamp, conn, data in merged:
+            yield conn, stamp, data
+
+
 def bag_to_euroc(src: Path, dst: Path, *, select: list[str] | None = None,
-                 rename: dict[str, str] | None = None) -> dict[str, int]:
+                 rename: dict[str, str] | None = None,
+                 kept: dict[str, list[tuple[int, bytes]]] | None = None) -> dict[str, int]:
     """Write a rosbag2 bag as an EuRoC folder ``dst/mav0`` (``mav<id>`` each of several).
+
+    ``kept``: the messages its writer kept in memory (:attr:`BagWriter.kept`), read from
+    there instead of the file (the recorder's export at the end of a live run).
 
     Returns rows per folder (``mav<id>/<folder>`` with several vehicles).
     Images: ``/camK/image_raw`` -> ``camK/``, ``/camK/<kind>`` -> ``camK_<kind>/``
@@ -274,7 +306,8 @@ def bag_to_euroc(src: Path, dst: Path, *, select: list[str] | None = None,
     from rosbags.highlevel import AnyReader
 
     written: dict[str, int] = {}
-    with AnyReader([Path(src)]) as reader:
+    with AnyReader([Path(src)]) as opened:
+        reader: Any = _KeptReader(opened, kept) if kept else opened
         topics = {c.topic: c for c in reader.connections}
         check_topics(set(topics), select, rename or {}, 'the bag')
         keep = [c for c in reader.connections if not select or c.topic in select]
@@ -323,10 +356,12 @@ def _vehicle_to_euroc(reader: Any, conns: list, keep: list, mav: Path, mounts: d
 
 def convert(src: Path, dst: Path, *, to: str | None = None, select: list[str] | None = None,
             rename: dict[str, str] | None = None, compression: str = 'zstd',
-            ground_truth_tf: str = GROUND_TRUTH_TF) -> str:
+            ground_truth_tf: str = GROUND_TRUTH_TF,
+            kept: dict[str, list[tuple[int, bytes]]] | None = None) -> str:
     """Convert between an EuRoC folder, a rosbag2 bag and a ROS 1 bag; returns what it did.
 
     ``ground_truth_tf``: EuRoC -> bag, the frame the ground truth moves on ``/tf``.
+    ``kept``: bag -> EuRoC, the messages the bag's writer kept (:func:`bag_to_euroc`).
     """
     src, dst = Path(src), Path(dst)
     if not src.exists():
@@ -361,7 +396,7 @@ def convert(src: Path, dst: Path, *, to: str | None = None, select: list[str] | 
             if to == 'ros1':
                 bag_to_ros1(src, staging, select=select)
             else:
-                bag_to_euroc(src, staging, select=select, rename=rename)
+                bag_to_euroc(src, staging, select=select, rename=rename, kept=kept)
     except BaseException:
         _remove(staging)
         raise

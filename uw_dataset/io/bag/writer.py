@@ -30,6 +30,7 @@ __all__ = ['Qos', 'SENSOR_QOS', 'LATCHED_QOS', 'BagWriter', 'COMPRESSIONS']
 
 COMPRESSIONS = ('zstd', 'lz4', 'none')
 _INFINITE = {'sec': 9223372036, 'nsec': 854775807}
+_IMAGE = 'sensor_msgs/msg/Image'      # not kept in memory (BagWriter keep_bytes)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -73,10 +74,14 @@ class BagWriter:
         compression: 'zstd', 'lz4' or 'none' (chunk compression).
         metadata: String key/values for the MCAP metadata record ``uw_dataset``.
         overwrite: Replace an existing bag once the new one is complete.
+        keep_bytes: Also keep, in memory, the serialised messages of every topic but the
+            images (:attr:`kept`), until they pass this many bytes (0: keep none); a
+            reader of the finished bag can take them instead of reading the file.
     """
 
     def __init__(self, path: Path, typestore: Any, *, compression: str = 'zstd',
-                 metadata: dict[str, str] | None = None, overwrite: bool = False) -> None:
+                 metadata: dict[str, str] | None = None, overwrite: bool = False,
+                 keep_bytes: int = 0) -> None:
         if compression not in COMPRESSIONS:
             raise OutputError(f'compression must be one of {", ".join(COMPRESSIONS)}')
         self.path = Path(path)
@@ -93,6 +98,8 @@ class BagWriter:
         self._start: int | None = None
         self._end: int | None = None
         self._count = 0
+        self._keep_left = keep_bytes
+        self.kept: dict[str, list[tuple[int, bytes]]] | None = {} if keep_bytes > 0 else None
 
     # -- lifecycle -----------------------------------------------------------
     def __enter__(self) -> 'BagWriter':
@@ -170,9 +177,16 @@ class BagWriter:
     def write_raw(self, topic: str, stamp_ns: int, data: bytes | memoryview) -> None:
         """Write an already CDR-serialised message (e.g. from rclpy) at ``stamp_ns``."""
         entry = self._topics[topic]
+        data = bytes(data)
         self._writer.add_message(channel_id=entry.channel_id, log_time=int(stamp_ns),
-                                 publish_time=int(stamp_ns), data=bytes(data),
+                                 publish_time=int(stamp_ns), data=data,
                                  sequence=entry.count)
+        if self.kept is not None and entry.msgtype != _IMAGE:
+            self._keep_left -= len(data)
+            if self._keep_left < 0:
+                self.kept = None             # past the bound: readers read the file
+            else:
+                self.kept.setdefault(topic, []).append((int(stamp_ns), data))
         entry.count += 1
         self._count += 1
         self._start = stamp_ns if self._start is None else min(self._start, stamp_ns)
