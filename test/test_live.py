@@ -103,6 +103,23 @@ def test_stream_completeness_knows_when_every_stream_reached_a_step():
     assert done.complete_until() == 104 and done.missing(100) == []
 
 
+def test_stream_completeness_kept_between_messages_equals_its_definition():
+    """The bound it keeps between messages is, after every message, the min over streams."""
+    from uw_dataset.core.live import StreamCompleteness
+    rng = np.random.default_rng(3)
+    steps = {'/imu0': 5, '/imu0_clean': 5, '/pressure': 20, '/cam0/pose': 100, '/tf_static': None}
+    done = StreamCompleteness(steps)
+    last: dict[str, int] = {}
+    for _ in range(3000):                   # streams interleaved at random, some samples twice
+        topic = list(steps)[rng.integers(len(steps))]
+        step = (last.get(topic, -1) + int(rng.integers(0, 3)) * (steps[topic] or 1))
+        done.received(topic, step)
+        last[topic] = max(last.get(topic, -1), step)
+        expected = -1 if set(last) != set(steps) else min(
+            2 ** 62 if d is None else last[t] + d - 1 for t, d in steps.items())
+        assert done.complete_until() == expected
+
+
 def test_a_sparse_stream_is_complete_up_to_its_first_announced_sample_not_received():
     """A DVL's twist exists only with a fix: the Dvl message announces it, in either order."""
     from uw_dataset.core.live import StreamCompleteness

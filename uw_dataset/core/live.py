@@ -222,6 +222,10 @@ class StreamCompleteness:
         self.last: dict[str, int] = {}
         self.pending: dict[str, set[int]] = {t: set() for t in sparse}
         self._early: dict[str, set[int]] = {t: set() for t in sparse}
+        # the dense streams' bound and a stream that sets it: asked after every message, it
+        # changes only when that stream moves on (the others end later already)
+        self._dense: int | None = None
+        self._holder: str | None = None
 
     def expect(self, topic: str, step: int) -> None:
         """Announce that sparse stream ``topic`` has a sample at ``step``."""
@@ -237,18 +241,23 @@ class StreamCompleteness:
                 self.pending[topic].discard(step)
             else:
                 self._early[topic].add(step)
-        elif topic in self.steps:
-            self.last[topic] = max(self.last.get(topic, -1), step)
+        elif topic in self.steps and step > self.last.get(topic, -1):
+            self.last[topic] = step
+            if self._holder is None or topic == self._holder:
+                self._dense = None
 
     def complete_until(self) -> int:
         """Last sim step for which every stream is complete (-1 before any)."""
-        ends = [2 ** 62]
-        for topic, step in self.steps.items():
-            if topic not in self.last:
-                return -1
-            ends.append(2 ** 62 if step is None else self.last[topic] + step - 1)
-        ends += [min(p) - 1 for p in self.pending.values() if p]
-        return min(ends)
+        if self._dense is None:
+            ends = [(2 ** 62, '')]
+            for topic, step in self.steps.items():
+                if topic not in self.last:
+                    return -1
+                ends.append((2 ** 62 if step is None else self.last[topic] + step - 1, topic))
+            self._dense, holder = min(ends)
+            self._holder = holder or None
+        sparse = [min(p) - 1 for p in self.pending.values() if p]
+        return min([self._dense, *sparse]) if sparse else self._dense
 
     def missing(self, final_step: int) -> list[str]:
         """Streams not yet complete up to ``final_step``."""
