@@ -3,7 +3,7 @@
 """The lit A images (water, the vehicle's lamps) of the benchmark recipe register in COLMAP.
 
 The smallest pass that is not a preview: the bundled survey in clear water with its
-lamps, 16 frames of 256x144 at ``--preset fast`` (20 samples; B at 1 sample, not
+lamps, 16 frames of 320x180 at ``--preset fast`` (20 samples; B at 1 sample, not
 scored). Its own file, so that pytest-xdist can run it beside test_reconstruct.py.
 """
 from __future__ import annotations
@@ -26,7 +26,6 @@ def lit(tmp_path_factory) -> Path:
     root = tmp_path_factory.mktemp('lit')
     doc = yaml.safe_load((ROOT / 'config' / 'survey.yaml').read_text())
     doc['rates']['camera_hz'] = 2.5
-    doc['sensors']['cameras'][0]['resolution'] = [256, 144]
     doc['scene']['water'] = {'preset': 'clear'}
     (root / 'survey.yaml').write_text(yaml.safe_dump(doc))
     assert main(['-q', 'generate', str(root / 'survey.yaml'), '-o', str(root / 'out'),
@@ -45,8 +44,8 @@ def test_clear_water_a_images_of_a_short_pass_register_in_colmap(lit):
     settings = record['render_settings']
     assert settings['preset'] == 'fast' and settings['samples'] == 20
     assert [lamp['spot_angle_rad'] for lamp in settings['lamps']] == [2.4, 2.4]
-    # measured 16/16, 0.67 % of the path, 0.22 deg, 7.5 cm (docs/benchmarking.md)
+    # measured 16/16, 0.17 % of the path, 0.09 deg, 5.5 cm (docs/benchmarking.md)
     assert record['images'] == 16 and record['registered_fraction'] >= 0.9, record
     assert record['camera_ate']['rmse_of_extent'] <= 0.01, record['camera_ate']
     assert record['rotation_error_deg']['median'] <= 0.5, record
-    assert record['surface']['point_to_mesh_median_m'] <= 0.15, record['surface']
+    assert record['surface']['point_to_mesh_median_m'] <= 0.10, record['surface']
