@@ -103,7 +103,7 @@ class VehicleSimulator(UwNode):
         # paced: a tick per millisecond, so a sample goes out within ~1 ms of its time (a
         # 5 ms tick made it up to 5 ms late: p99 9 ms); as fast as possible: 5 ms suffices
         self._tick_s = _PACED_TICK_S if self.pacer.rtf > 0 else _TICK_S
-        self.timer = self.create_timer(_PEER_CHECK_S, self._tick)   # until the peers are up
+        self.timer = self.create_timer(_PEER_CHECK_S, self._wait_tick)   # until the peers are up
 
     def _open_tf(self) -> None:
         """Publish /tf_static and make /tf's publisher (where tf2_msgs exists); the messages."""
@@ -190,12 +190,23 @@ class VehicleSimulator(UwNode):
         self._ready_since = self._ready_since or now
         return now - self._ready_since >= _SETTLE_S   # the peers' own streams settle
 
+    def _wait_tick(self) -> None:
+        """Until the peers are up; then step 0 at once and the run's own timer from now.
+
+        A new timer, not the waiting one's period changed: that keeps its next call 50 ms
+        ahead, and a paced run's first samples went out up to 45 ms late.
+        """
+        if not self._wait_for_peers():
+            return
+        self.timer.cancel()
+        self.destroy_timer(self.timer)
+        self.start = time.monotonic()
+        self.timer = self.create_timer(self._tick_s, self._tick)
+        self._tick()
+
     def _tick(self) -> None:
         if self.start is None:
-            if not self._wait_for_peers():
-                return
-            self.timer.timer_period_ns = int(self._tick_s * 1e9)
-            self.start = time.monotonic()
+            return
         due = self.pacer.due(time.monotonic() - self.start,
                              min(self.gate.allowed_until(), self.stepper.n_max))
         while self.stepper.k <= due and not self.stepper.done:

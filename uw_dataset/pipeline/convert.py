@@ -161,14 +161,20 @@ def _write_ground_truth(reader: Any, topics: dict, mav: Path, t_base_body: np.nd
         rows_in = np.array([row_of.get(s, -1) for s in pose_stamps.tolist()], dtype=np.int64)
         has_twist = rows_in >= 0
         twist[has_twist] = odom[rows_in[has_twist], 43:49]
-    # every pose at once, each the same arithmetic as one at a time (the files do not change)
-    r_wb = np.moveaxis(quaternion_wxyz_matrix(pose[:, [6, 3, 4, 5]].T), -1, 0) if n \
-        else np.zeros((0, 3, 3))
-    lever = r_wb @ t_base_body[:3, 3]
-    omega_w = r_wb @ twist[:, 3:6, None]
-    v_w = (r_wb @ twist[:, 0:3, None])[..., 0] + np.cross(omega_w[..., 0], lever)
+    # the rotations, cross products and quaternions of every pose at once (elementwise: the
+    # same bits as one at a time); the products with a matrix one by one, as BLAS does them
+    r_wb = np.ascontiguousarray(np.moveaxis(quaternion_wxyz_matrix(pose[:, [6, 3, 4, 5]].T),
+                                            -1, 0)) if n else np.zeros((0, 3, 3))
+    lever, omega_w, v_lin = np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, 3))
+    r_ws = np.zeros((n, 3, 3))
+    for i in range(n):
+        lever[i] = r_wb[i] @ t_base_body[:3, 3]
+        omega_w[i] = r_wb[i] @ twist[i, 3:6]
+        v_lin[i] = r_wb[i] @ twist[i, 0:3]
+        r_ws[i] = r_wb[i] @ t_base_body[:3, :3]
+    v_w = v_lin + np.cross(omega_w, lever)
     v_w[~has_twist] = 0.0
-    q_ws = matrix_quaternion_wxyz(r_wb @ t_base_body[:3, :3]) if n else np.zeros((0, 4))
+    q_ws = matrix_quaternion_wxyz(r_ws) if n else np.zeros((0, 4))
     times = pose_stamps.astype(np.int64)
     table = np.column_stack([pose[:, 0:3] + lever, q_ws, v_w, np.zeros((n, 6))]).reshape(n, -1)
     write_ground_truth(mav / GROUND_TRUTH_FOLDER, times, table[:, 0:3], table[:, 3:7],
