@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import math
 
-__all__ = ['beam_exponent', 'relative_intensity']
+__all__ = ['beam_exponent']
 
 
 def beam_exponent(beam_angle_rad: float) -> float:
@@ -22,8 +22,3 @@ def beam_exponent(beam_angle_rad: float) -> float:
     if not 0.0 < beam_angle_rad < math.pi:
         raise ValueError(f'beam angle {beam_angle_rad!r} rad is not inside (0, pi)')
     return math.log(0.5) / math.log(math.cos(beam_angle_rad / 2))
-
-
-def relative_intensity(cos_off_axis: float, exponent: float) -> float:
-    """I / I0 in a direction whose angle off the lamp's axis has this cosine."""
-    return max(cos_off_axis, 0.0) ** exponent
