@@ -22,7 +22,8 @@ from numpy.typing import NDArray
 FloatArray = NDArray[np.float64]      # (the annotations of this module)
 
 __all__ = ['euler_xyz_matrix', 'matrix_euler_xyz', 'body_rates', 'matrix_quaternion_wxyz',
-           'quaternion_wxyz_matrix', 'skew', 'rotation_angle_rad', 'quaternions_wxyz_matrices']
+           'quaternion_wxyz_matrix', 'quaternion_wxyz_matrix_rows', 'skew', 'rotation_angle_rad',
+           'quaternions_wxyz_matrices']
 
 
 def _axis_rotations(theta: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
@@ -142,6 +143,22 @@ def quaternion_wxyz_matrix(q: FloatArray) -> FloatArray:
         [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
         [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
     ])
+
+
+def quaternion_wxyz_matrix_rows(q: FloatArray) -> FloatArray:
+    """(N, 3, 3) :func:`quaternion_wxyz_matrix` of each row of (N, 4) q, not normalised.
+
+    The same expressions per element, so the same bits as the one-row function.
+    """
+    w, x, y, z = np.asarray(q, dtype=float).T
+    out = np.empty((w.shape[0], 3, 3))
+    out[:, 0, 0], out[:, 0, 1], out[:, 0, 2] = (1 - 2 * (y * y + z * z), 2 * (x * y - z * w),
+                                                2 * (x * z + y * w))
+    out[:, 1, 0], out[:, 1, 1], out[:, 1, 2] = (2 * (x * y + z * w), 1 - 2 * (x * x + z * z),
+                                                2 * (y * z - x * w))
+    out[:, 2, 0], out[:, 2, 1], out[:, 2, 2] = (2 * (x * z - y * w), 2 * (y * z + x * w),
+                                                1 - 2 * (x * x + y * y))
+    return out
 
 
 def quaternions_wxyz_matrices(quats: FloatArray) -> FloatArray:

@@ -10,17 +10,41 @@ from __future__ import annotations
 import dataclasses
 
 import numpy as np
+from rclpy.serialization import deserialize_message
 from std_msgs.msg import Header
-from trajectory_msgs.msg import MultiDOFJointTrajectory, MultiDOFJointTrajectoryPoint
+from trajectory_msgs.msg import MultiDOFJointTrajectory
 
 from uw_dataset.base.timebase import common_decimation, decimation
 from uw_dataset.core.live import Decimator
-from uw_dataset.base.rotations import quaternion_wxyz_matrix
+from uw_dataset.base.rotations import quaternion_wxyz_matrix_rows
 from uw_dataset.core.sensors import BodyKinematics
+from uw_dataset.io.bag.cdr_state import decode_state
 from uw_dataset.nodes._common import (STATE_TOPIC, LockstepChannel, UwNode, stamp_ns_of,
                                       start_lockstep)
 
-__all__ = ['StateFollower', 'common_rate_hz']
+__all__ = ['StateFollower', 'common_rate_hz', 'read_state']
+
+
+def read_state(data: bytes) -> tuple[np.ndarray, np.ndarray]:
+    """(stamps in ns, (N, 19) rows of io.bag.cdr_state.STATE_COLUMNS) of a raw state message.
+
+    numpy reads the CDR bytes (rclpy's nine Python objects per point cost more than
+    the rest of a sensor node's work); any other layout is deserialised by rclpy.
+    """
+    decoded = decode_state(data)
+    if decoded is not None:
+        return decoded
+    msg = deserialize_message(data, MultiDOFJointTrajectory)
+    first = stamp_ns_of(msg.header.stamp)
+    stamps = np.array([first + stamp_ns_of(p.time_from_start) for p in msg.points],
+                      dtype=np.int64)
+    rows = np.array([[t.rotation.w, t.rotation.x, t.rotation.y, t.rotation.z,
+                      t.translation.x, t.translation.y, t.translation.z,
+                      v.linear.x, v.linear.y, v.linear.z, v.angular.x, v.angular.y, v.angular.z,
+                      a.linear.x, a.linear.y, a.linear.z, a.angular.x, a.angular.y, a.angular.z]
+                     for t, v, a in ((p.transforms[0], p.velocities[0], p.accelerations[0])
+                                     for p in msg.points)]).reshape(-1, 19)
+    return stamps, rows
 
 
 def common_rate_hz(sim_hz: int, rates_hz: list[float]) -> float:
@@ -46,21 +70,20 @@ class StateFollower(UwNode):
         self.lockstep = LockstepChannel(self, vehicle, self.handled_until)
         start_lockstep(self, [self.lockstep])
         self.create_subscription(MultiDOFJointTrajectory, f'{vehicle}/{STATE_TOPIC}',
-                                 self._on_state, self.sensor_qos)
+                                 self._on_state, self.sensor_qos, raw=True)
 
     def on_end(self, vehicle: str, msg: Header) -> None:
         """Acknowledge the vehicle's final step once handled."""
         self.lockstep.end(msg)
 
-    def _on_state(self, msg: MultiDOFJointTrajectory) -> None:
-        first = stamp_ns_of(msg.header.stamp)
-        stamps = np.array([first + stamp_ns_of(p.time_from_start) for p in msg.points],
-                          dtype=np.int64)
+    def _on_state(self, data: bytes) -> None:
+        stamps, rows = read_state(data)
+        if not stamps.size:
+            return
         steps = [self.decimator.step_of(int(s)) for s in stamps]
         take = np.array([step % self.decimator.step == 0 for step in steps], dtype=bool)
         if take.any():
-            points = [p for p, t in zip(msg.points, take) if t]
-            self.on_states(stamps[take], self._kinematics(stamps[take], points))
+            self.on_states(stamps[take], self._kinematics(stamps[take], rows[take]))
         self._handled = max(self._handled, max(steps))
         self.lockstep.progress()
 
@@ -69,17 +92,8 @@ class StateFollower(UwNode):
         return self._handled
 
     @staticmethod
-    def _kinematics(stamps: np.ndarray, points: list[MultiDOFJointTrajectoryPoint]
-                    ) -> BodyKinematics:
-        rows = np.array([[t.rotation.w, t.rotation.x, t.rotation.y, t.rotation.z,
-                          t.translation.x, t.translation.y, t.translation.z,
-                          v.linear.x, v.linear.y, v.linear.z,
-                          v.angular.x, v.angular.y, v.angular.z,
-                          a.linear.x, a.linear.y, a.linear.z,
-                          a.angular.x, a.angular.y, a.angular.z]
-                         for t, v, a in ((p.transforms[0], p.velocities[0], p.accelerations[0])
-                                         for p in points)])
-        r = np.array([quaternion_wxyz_matrix(q) for q in rows[:, 0:4]])
+    def _kinematics(stamps: np.ndarray, rows: np.ndarray) -> BodyKinematics:
+        r = quaternion_wxyz_matrix_rows(rows[:, 0:4])
         return BodyKinematics(stamps_ns=stamps, rotation=r, position_m=rows[:, 4:7],
                               velocity_m_s=np.einsum('nij,nj->ni', r, rows[:, 7:10]),
                               accel_m_s2=np.einsum('nij,nj->ni', r, rows[:, 13:16]),

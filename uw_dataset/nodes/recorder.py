@@ -6,7 +6,9 @@ One recorder per run, for every vehicle of the scenario: subscribes to each
 vehicle's streams (relative names: ``imu0`` for one vehicle, ``mav<id>/imu0`` for
 each of several, i.e. the vehicles' namespaces under the recorder's) with reliable
 keep-all QoS and writes the serialised messages unchanged, under the offline bag's
-topic names. Without tf2_msgs (no PyPI wheel), or with several vehicles, it
+topic names. The ground truth (pose, odom, accel) it writes from the vehicle's batched
+``~/state`` (the same numbers, one message per chunk instead of three per sample; the
+vehicle then publishes those topics only to other subscribers). Without tf2_msgs (no PyPI wheel), or with several vehicles, it
 writes /tf_static from the scenario's mounts (one message for all vehicles) and
 one /tf per ground-truth pose itself, the same messages the vehicles would
 publish. With ``record_clock`` it records /clock too. When a camera_info arrives,
@@ -30,8 +32,10 @@ import threading
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 from rclpy.subscription import Subscription
 from std_msgs.msg import Header
+from trajectory_msgs.msg import MultiDOFJointTrajectory
 
 from uw_dataset.config.scenario import VehicleSpec
 from uw_dataset.config.sensors import CameraConfig
@@ -40,18 +44,22 @@ from uw_dataset.base.naming import mav_name
 from uw_dataset.base.timebase import decimation, step_of_stamp
 from uw_dataset.errors import ConfigError, OutputError, UwDatasetError
 from uw_dataset.io.bag import messages as rm
+from uw_dataset.io.bag.cdr_state import fixed_messages
 from uw_dataset.io.bag.cdr_tf import tf_from_pose_cdr
 from uw_dataset.io.bag.writer import LATCHED_QOS as BAG_LATCHED
 from uw_dataset.io.bag.writer import SENSOR_QOS as BAG_SENSOR
 from uw_dataset.io.bag.writer import BagWriter
 from uw_dataset.pipeline.convert import convert     # imported now: nothing heavy at shutdown
 from uw_dataset.pipeline.layout import DatasetLayout
-from uw_dataset.nodes._common import (LATCHED_QOS, RECORD_QOS, LockstepChannel, UwNode,
-                                      has_tf2_msgs, stamp_ns_of, start_lockstep)
+from uw_dataset.nodes._common import (LATCHED_QOS, RECORD_QOS, STATE_TOPIC, LockstepChannel,
+                                      UwNode, has_tf2_msgs, stamp_ns_of, start_lockstep)
+from uw_dataset.nodes._follower import read_state
 
 __all__ = ['Recorder']
 
 _TF = 'tf2_msgs/msg/TFMessage'
+# the ground truth, written from the vehicle's batched state (the same numbers)
+_GROUND_TRUTH = ('ground_truth/pose', 'ground_truth/odom', 'ground_truth/accel')
 # the EuRoC export at the end takes the messages from memory up to this much (a longer
 # run's export reads the bag back): reading the demo's bag back was ~1 s of the finish
 KEEP_BYTES = 512 * 1024 * 1024
@@ -237,12 +245,17 @@ class Recorder(UwNode):
                 latched = topic == '/tf_static'
                 self.bag.add_topic(bag_topic(topic), msgtype,
                                    BAG_LATCHED if latched else BAG_SENSOR)
+                if topic[len(v.prefix):] in _GROUND_TRUTH:
+                    continue                # from the state (below)
                 # raw: the bytes go to the bag as they came; the type is the stream's name
                 # for the bag, its rclpy class looked up once
                 v.subscriptions.append(self.create_subscription(
                     self.factory.cls(msgtype), topic,
                     functools.partial(self._on_message, v, bag_topic(topic)),
                     LATCHED_QOS if latched else RECORD_QOS, raw=True))
+            v.subscriptions.append(self.create_subscription(
+                MultiDOFJointTrajectory, f'{v.prefix}{self.params.vehicle_node}/{STATE_TOPIC}',
+                functools.partial(self._on_state, v), self.sensor_qos, raw=True))
         if not self.live_tf:
             f = self.bag_factory
             self.bag.add_topic('/tf_static', _TF, BAG_LATCHED)
@@ -267,8 +280,6 @@ class Recorder(UwNode):
             return
         stamp = self._message_stamp(topic, data)
         self.bag.write_raw(topic, stamp, data)
-        if topic.endswith('/ground_truth/pose') and '/tf' in self.types and not self.live_tf:
-            self._write_tf(v, data, stamp)
         camera = self.cameras.get(topic)
         if camera is not None and self.params.render_folder:
             self._add_image(*camera, stamp)
@@ -276,6 +287,37 @@ class Recorder(UwNode):
         if self.types[topic] == 'marine_acoustic_msgs/msg/Dvl' and dvl_has_fix(data):
             v.complete.expect(f'{topic}/twist', step)
         v.complete.received(topic, step)
+        v.channel.progress()
+
+    def _on_state(self, v: _Vehicle, data: bytes) -> None:
+        """Write the ground truth of a chunk (pose, odom, accel; /tf) as the vehicle sends it.
+
+        The vehicle's batched state holds the same numbers as its ground-truth topics
+        (which it publishes only to other subscribers): one callback per chunk here
+        instead of three per sample.
+        """
+        if self._closed:
+            return
+        stamps, rows = read_state(data)
+        if not stamps.size:
+            return
+        stamps = stamps + self.start_ns
+        world, base = 'world', self.frame('base_link', v.spec)
+        pose = np.concatenate([rows[:, 4:7], rows[:, 1:4], rows[:, 0:1]], axis=1)
+        zeros = np.zeros((stamps.size, 36))
+        topics = [bag_topic(f'{v.prefix}{t}') for t in _GROUND_TRUTH]
+        tf = '/tf' in self.types and not self.live_tf
+        for topic, raws in zip(topics, (
+                fixed_messages(stamps, (world,), pose),
+                fixed_messages(stamps, (world, base),
+                               np.concatenate([pose, zeros, rows[:, 7:13], zeros], axis=1)),
+                fixed_messages(stamps, (base,), rows[:, 13:19]))):
+            for stamp, raw in zip(stamps.tolist(), raws):
+                self.bag.write_raw(topic, stamp, raw)
+                if tf and topic == topics[0]:
+                    self._write_tf(v, raw, stamp)
+            v.complete.received(topic, step_of_stamp(int(stamps[-1]) - self.start_ns,
+                                                     self.sim_hz))
         v.channel.progress()
 
     def _write_tf(self, v: _Vehicle, data: bytes, stamp: int) -> None:

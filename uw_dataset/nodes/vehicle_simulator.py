@@ -10,7 +10,8 @@ gravity, angular acceleration) -- relative names, placed by the namespace --
 ``/clock`` (``publish_clock``: one vehicle per graph), ``/tf`` (world -> the
 ground-truth frame) and ``/tf_static`` (the sensor mounts) -- the last two only
 where tf2_msgs is installed (it has no PyPI wheel; the recorder then writes them
-into the bag itself). ``real_time_factor`` paces it (0 = as fast as possible);
+into the bag itself). The per-sample topics go out only while something subscribes
+to them (checked per chunk): the recorder takes the ground truth from ``~/state``. ``real_time_factor`` paces it (0 = as fast as possible);
 with ``lockstep_peers`` (node names, fully qualified or relative to this node's
 namespace) it never runs more than ``lockstep_window`` steps ahead of the slowest
 peer's acknowledgement on ``~/ack``, so no sample is lost however fast it runs;
@@ -268,21 +269,24 @@ class VehicleSimulator(UwNode):
         v_body = np.einsum('nji,nj->ni', rot, kin.velocity_m_s)
         a_body = np.einsum('nji,nj->ni', rot, kin.accel_m_s2)
         m = self.messages
-        clock = self.pub_clock is not None and \
-            self.pub_clock.get_subscription_count() > 0      # nobody listening: skip
         if stamps.size:
             self.pub_state.publish(m.state(stamps, quats, kin.position_m, v_body, omega, a_body,
                                            domega))
+        # per sample only what someone listens to (the recorder takes the ground truth
+        # from the state): /clock, pose, odom, accel, /tf
+        listened = [(pub, msg) for pub, msg in ((self.pub_clock, 'clock'), (self.pub_pose, 'pose'),
+                                                (self.pub_odom, 'odom'),
+                                                (self.pub_accel, 'accel'),
+                                                (self.pub_tf, 'tf'))
+                    if pub is not None and pub.get_subscription_count() > 0
+                    and getattr(m, msg) is not None]
+        if not listened:
+            return
         for i, stamp in enumerate(self.out_stamps(stamps)):     # what ROS sees
             m.fill(stamp, quats[i], kin.position_m[i], v_body[i], omega[i], a_body[i],
                    domega[i])
-            if clock and self.pub_clock is not None:
-                self.pub_clock.publish(m.clock)
-            self.pub_pose.publish(m.pose)
-            self.pub_odom.publish(m.odom)
-            self.pub_accel.publish(m.accel)
-            if self.pub_tf is not None and m.tf is not None:
-                self.pub_tf.publish(m.tf)
+            for pub, msg in listened:
+                pub.publish(getattr(m, msg))
 
 
 class GroundTruthMessages:

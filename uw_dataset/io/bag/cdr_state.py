@@ -1,0 +1,129 @@
+# Copyright 2026 uw_dataset developers
+# Licensed under the Apache License, Version 2.0
+"""The vehicle's batched state read, and fixed-layout messages written, as CDR bytes in numpy.
+
+The vehicle publishes its exact state a chunk at a time on ``~/state``
+(a trajectory_msgs/MultiDOFJointTrajectory: one point per ground-truth sample, see
+nodes/_common.STATE_TOPIC). rclpy turns each of its points into nine Python message
+objects; the nodes that follow it need only the numbers, which sit in every point at
+the same offsets. :func:`decode_state` reads them with numpy from the raw bytes;
+:func:`fixed_messages` writes messages made of a header, constant strings and float64
+fields (PoseStamped, Odometry, AccelStamped) for many samples at once, the bytes rosbags
+serialises (test/test_cdr_state.py). Both little-endian plain CDR only; anything else is
+None for :func:`decode_state` (the caller deserialises the message instead).
+"""
+from __future__ import annotations
+
+import struct
+
+import numpy as np
+from numpy.typing import NDArray
+
+__all__ = ['STATE_COLUMNS', 'decode_state', 'fixed_messages']
+
+_CDR_LE = b'\x00\x01\x00\x00'           # encapsulation: plain CDR, little endian
+# the columns of decode_state's rows: orientation w x y z, position, body velocity and
+# rate, body acceleration (no gravity) and angular acceleration
+STATE_COLUMNS = ('qw', 'qx', 'qy', 'qz', 'px', 'py', 'pz', 'vx', 'vy', 'vz', 'wx', 'wy', 'wz',
+                 'ax', 'ay', 'az', 'dwx', 'dwy', 'dwz')
+# one point with one transform, one velocity and one acceleration, starting 8-aligned:
+# the sequence counts (uint32) at 0, 64, 120, translation xyz and rotation xyzw at 8,
+# linear and angular velocity at 72, acceleration at 128, time_from_start at 176
+_COUNTS = (0, 64, 120)
+_STRIDE = 184
+
+
+def _align(at: int, n: int) -> int:
+    return at + (-at) % n
+
+
+def _skip_string(data: bytes, at: int) -> int:
+    at = _align(at, 4)
+    length: int = struct.unpack_from('<I', data, 4 + at)[0]
+    return at + 4 + length
+
+
+def _points_start(data: bytes) -> tuple[int, int, int] | None:
+    """(offset of the points' count, the count, the header stamp in ns) after the names."""
+    if data[:4] != _CDR_LE or len(data) < 16:
+        return None
+    sec, nanosec = struct.unpack_from('<iI', data, 4)
+    at = _skip_string(data, 8)                  # offsets from the data after the 4 bytes
+    at = _align(at, 4)
+    (names,) = struct.unpack_from('<I', data, 4 + at)
+    at += 4
+    for _ in range(names):
+        at = _skip_string(data, at)
+    at = _align(at, 4)
+    (count,) = struct.unpack_from('<I', data, 4 + at)
+    return at + 4, count, sec * 1_000_000_000 + nanosec
+
+
+def decode_state(data: bytes) -> tuple[NDArray[np.int64], NDArray[np.float64]] | None:
+    """Return (stamps in ns, (N, 19) rows in :data:`STATE_COLUMNS` order) of a state message.
+
+    None where the bytes are not little-endian plain CDR or a point does not hold
+    exactly one transform, velocity and acceleration.
+    """
+    try:
+        found = _points_start(data)
+    except struct.error:
+        return None
+    if found is None:
+        return None
+    at, count, first_ns = found
+    if count == 0:
+        return np.zeros(0, dtype=np.int64), np.zeros((0, 19))
+    # the points from the 8-aligned offset at or before the first: a first point that
+    # starts 4 bytes short of it has its count there (the points' count before it) and no
+    # padding after; from there on every point is _STRIDE bytes at the same offsets
+    shift = at % 8
+    start = 4 + at - shift
+    if len(data) - start != count * _STRIDE:
+        return None
+    points = np.frombuffer(data, dtype=np.uint8, offset=start).reshape(count, _STRIDE)
+    counts = [points[:, offset:offset + 4] for offset in _COUNTS]
+    counts[0] = np.concatenate([points[:1, shift:shift + 4], counts[0][1:]])
+    if any(np.any(c.copy().view('<u4') != 1) for c in counts):
+        return None
+    rows = np.empty((count, 19))
+    xyz_q = points[:, 8:64].copy().view('<f8')              # translation xyz, rotation xyzw
+    rows[:, 0] = xyz_q[:, 6]
+    rows[:, 1:4] = xyz_q[:, 3:6]
+    rows[:, 4:7] = xyz_q[:, 0:3]
+    rows[:, 7:13] = points[:, 72:120].copy().view('<f8')
+    rows[:, 13:19] = points[:, 128:176].copy().view('<f8')
+    times = points[:, 176:184].copy()
+    sec = times[:, 0:4].copy().view('<i4')[:, 0].astype(np.int64)
+    nsec = times[:, 4:8].copy().view('<u4')[:, 0].astype(np.int64)
+    return first_ns + sec * 1_000_000_000 + nsec, rows
+
+
+def fixed_messages(stamps_ns: NDArray[np.int64], strings: tuple[str, ...],
+                   values: NDArray[np.float64]) -> list[bytes]:
+    """CDR messages of a header (stamp, ``strings[0]`` as frame_id), further strings, floats.
+
+    One message per row of ``values`` (N, F) float64, stamped ``stamps_ns``: a
+    PoseStamped is ``(frame,)`` and 7 floats, an Odometry ``(frame, child)`` and 85,
+    an AccelStamped ``(frame,)`` and 6.
+    """
+    prefix = bytearray()
+    at = 8                                        # after the stamp (offsets after the 4 bytes)
+    for text in strings:
+        raw = text.encode() + b'\x00'
+        pad = (-at) % 4
+        prefix += b'\x00' * pad + struct.pack('<I', len(raw)) + raw
+        at += pad + 4 + len(raw)
+    prefix += b'\x00' * ((-at) % 8)
+    n, floats = values.shape
+    head = 4 + 8 + len(prefix)
+    out = np.zeros((n, head + 8 * floats), dtype=np.uint8)
+    out[:, 0:4] = np.frombuffer(_CDR_LE, dtype=np.uint8)
+    stamps = np.asarray(stamps_ns, dtype=np.int64)
+    out[:, 4:8] = (stamps // 1_000_000_000).astype('<i4').view(np.uint8).reshape(n, 4)
+    out[:, 8:12] = (stamps % 1_000_000_000).astype('<u4').view(np.uint8).reshape(n, 4)
+    out[:, 12:head] = np.frombuffer(bytes(prefix), dtype=np.uint8)
+    out[:, head:] = np.ascontiguousarray(values, dtype='<f8').view(np.uint8).reshape(n, -1)
+    size = out.shape[1]
+    flat = out.tobytes()
+    return [flat[i * size:(i + 1) * size] for i in range(n)]
