@@ -21,7 +21,8 @@ setup(
     name=package_name,
     version='0.1.0',
     packages=find_packages(exclude=['test', 'test.*']),
-    package_data={'uw_dataset': ['py.typed']},      # PEP 561: the package is typed
+    # PEP 561: the package is typed; the Fast DDS discovery profile of `uw-dataset live`
+    package_data={'uw_dataset': ['py.typed'], 'uw_dataset.nodes': ['fastdds_discovery.xml']},
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),

@@ -235,3 +235,20 @@ def test_step_of_stamp_inverts_stamp_ns_on_every_grid():
         for k in (*range(2000), 10 ** 12 + 3, 2 ** 53 + 1):
             assert step_of_stamp(stamp_ns(k, sim_hz), sim_hz) == k, (sim_hz, k)
     assert stamp_ns(1, 1024) == 976_563 and int(round(1 * 1e9 / 1024)) == 976_562
+
+
+def test_the_nodes_get_the_discovery_profile_unless_the_user_chose_their_own():
+    from uw_dataset.cli.live import DISCOVERY_PROFILE, node_environment
+    assert DISCOVERY_PROFILE.is_file()
+    env = node_environment({})
+    assert env['FASTRTPS_DEFAULT_PROFILES_FILE'] == str(DISCOVERY_PROFILE)
+    assert env['ROS_AUTOMATIC_DISCOVERY_RANGE'] == 'LOCALHOST'
+    assert node_environment({'ROS_AUTOMATIC_DISCOVERY_RANGE': 'SUBNET'})[
+        'ROS_AUTOMATIC_DISCOVERY_RANGE'] == 'SUBNET'
+    for own in ({'FASTRTPS_DEFAULT_PROFILES_FILE': '/mine.xml'},
+                {'FASTDDS_DEFAULT_PROFILES_FILE': '/mine.xml'}):
+        env = node_environment(own)
+        assert [env.get(k) for k in own] == ['/mine.xml']
+        assert str(DISCOVERY_PROFILE) not in env.values()
+    assert 'FASTRTPS_DEFAULT_PROFILES_FILE' not in node_environment(
+        {'RMW_IMPLEMENTATION': 'rmw_cyclonedds_cpp'})

@@ -96,6 +96,8 @@ def test_separate_processes_record_the_offline_bag_and_euroc_folder(offline, tmp
     assert done.returncode == 0, done.stderr + ''.join(
         p.read_text() for p in (run / 'logs').glob('*.log'))
     assert 'x real time' in done.stderr
+    # the bundled discovery profile (cli/live.DISCOVERY_PROFILE) is one Fast DDS reads
+    assert not [p.name for p in (run / 'logs').glob('*.log') if 'XMLPARSER' in p.read_text()]
     assert_live_equals_offline(run / 'bag', out / 'bag')
     for folder in ('imu0', 'imu0_clean', 'pressure0', 'pressure0_clean'):
         live = np.loadtxt(run / 'euroc' / 'mav0' / folder / 'data.csv', delimiter=',')

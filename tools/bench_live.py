@@ -3,14 +3,17 @@
 """Benchmark the ROS 2 node suite (``uw-dataset live``) against the offline CLI.
 
     python tools/bench_live.py [--scenario config/demo.yaml] [--paced-s 60]
-                               [--workdir /tmp/bench_live]
+                               [--short-s 20] [--workdir /tmp/bench_live]
 
 1. offline ``simulate`` + ``bag`` of the scenario (the reference);
 2. the six nodes in lockstep as fast as possible: wall time, real-time factor,
    and lost messages (per topic of the offline bag: offline count - live count);
-3. the same scenario cut to ``--paced-s`` seconds at real_time_factor 1: lost
+3. the same in lockstep on the scenario cut to ``--short-s`` seconds: the steady rate
+   is the slope between the two runs (simulated seconds per wall second), the fixed
+   cost their wall time not explained by it (0 skips this case);
+4. the scenario cut to ``--paced-s`` seconds at real_time_factor 1: lost
    messages and the vehicle's lateness behind the wall clock (median, p99, max);
-4. each node's CPU time in both cases (from its log: process start included), which
+5. each node's CPU time in every case (from its log: process start included), which
    other load on the machine skews far less than the wall times.
 
 Wall times include starting the six Python processes (about 2 s each here).
@@ -82,23 +85,33 @@ def _case(name: str, scenario: Path, work: Path, rtf: float, env: dict) -> dict:
             'lateness_ms': late.groups() if late else None, 'cpu_s': _cpu_s(out / 'live' / 'logs')}
 
 
+def _cut(scenario: Path, duration_s: float, work: Path) -> Path:
+    """The scenario run for ``duration_s`` (held at its last waypoint if it gets there)."""
+    data = yaml.safe_load(scenario.read_text())
+    data['sequence'].update({'duration_s': duration_s, 'end_at_last_waypoint': False})
+    path = work / f'cut_{duration_s:g}s.yaml'
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
 def main() -> int:
     """Run the benchmark and print one row per case."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--scenario', type=Path, default=ROOT / 'config' / 'demo.yaml')
     parser.add_argument('--paced-s', type=float, default=60.0)
+    parser.add_argument('--short-s', type=float, default=20.0)
     parser.add_argument('--workdir', type=Path, default=Path('/tmp/bench_live'))
     args = parser.parse_args()
     shutil.rmtree(args.workdir, ignore_errors=True)
     args.workdir.mkdir(parents=True)
     env = {**os.environ, 'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}
     env.setdefault('ROS_DOMAIN_ID', '91')
-    data = yaml.safe_load(args.scenario.read_text())
-    data['sequence'].update({'duration_s': args.paced_s, 'end_at_last_waypoint': False})
-    paced = args.workdir / 'paced.yaml'
-    paced.write_text(yaml.safe_dump(data))
-    rows = [_case('lockstep', args.scenario, args.workdir, 0.0, env),
-            _case('paced', paced, args.workdir, 1.0, env)]
+    rows = [_case('lockstep', args.scenario, args.workdir, 0.0, env)]
+    if args.short_s:
+        rows.append(_case('short', _cut(args.scenario, args.short_s, args.workdir), args.workdir,
+                          0.0, env))
+    rows.append(_case('paced', _cut(args.scenario, args.paced_s, args.workdir), args.workdir,
+                      1.0, env))
     print(f'{"case":<9} {"rtf asked":>9} {"sim s":>7} {"suite s":>8} {"x rt":>6} '
           f'{"run s":>7} {"x rt":>6} {"lost":>5}  lateness median / p99 / max (ms)')
     for r in rows:
@@ -107,6 +120,12 @@ def main() -> int:
               f'{r["rtf"]:>6.2f} {r["run_s"]:>7.2f} {r["run_rtf"]:>6.2f} {r["lost"]:>5}  {late}')
     print('suite s: the whole `uw-dataset live` (starting six processes included); run s: '
           'the vehicle from its first step to its last')
+    if args.short_s:
+        full, short = rows[0], rows[1]
+        steady = (full['sim_s'] - short['sim_s']) / (full['wall_s'] - short['wall_s'])
+        print(f'lockstep steady rate {steady:.1f}x real time, fixed cost '
+              f'{short["wall_s"] - short["sim_s"] / steady:.2f} s (from the {short["sim_s"]:g} s '
+              f'and {full["sim_s"]:g} s runs)')
     for r in rows:      # CPU seconds: what load on the machine does not change much
         cpu = r['cpu_s']
         print(f'{r["case"]} CPU s: ' + ', '.join(f'{k} {v:.2f}' for k, v in cpu.items())

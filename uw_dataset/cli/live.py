@@ -14,6 +14,9 @@ several vehicles). A vehicle that follows a live velocity reference
 (``reference: {kind: velocity}``) also gets the ``teleop_bridge`` (pilot it with any
 ``cmd_vel`` publisher in its namespace; OUT/pilot.csv and OUT/pilot.yaml are recorded).
 DVLs, altimeters and sonars cast against ``OUT/scene``, built first if missing (Blender).
+The nodes discover each other on this host only (``ROS_AUTOMATIC_DISCOVERY_RANGE``) and,
+with Fast DDS, announce themselves every 250 ms (``nodes/fastdds_discovery.xml``), unless
+your environment says otherwise.
 """
 from __future__ import annotations
 
@@ -33,10 +36,27 @@ from uw_dataset.core.live import SuiteNode, run_parameters, suite_nodes
 from uw_dataset.errors import ConfigError, OutputError, UwDatasetError
 from uw_dataset.pipeline.layout import DatasetLayout
 
-__all__ = ['run_live']
+__all__ = ['run_live', 'node_environment', 'DISCOVERY_PROFILE']
 
 LOG = logging.getLogger(__name__)
 _LEAVE_S = 5.0           # how long the other nodes get to leave on their own
+# Fast DDS announcements every 250 ms instead of 3 s (the file says why)
+DISCOVERY_PROFILE = Path(__file__).resolve().parents[1] / 'nodes' / 'fastdds_discovery.xml'
+_PROFILE_VARIABLES = ('FASTRTPS_DEFAULT_PROFILES_FILE', 'FASTDDS_DEFAULT_PROFILES_FILE')
+
+
+def node_environment(environ: dict[str, str]) -> dict[str, str]:
+    """Return the nodes' environment: DDS on this host, our discovery profile for Fast DDS.
+
+    A user's own ``ROS_AUTOMATIC_DISCOVERY_RANGE``, Fast DDS profiles file or another
+    ``RMW_IMPLEMENTATION`` is kept as it is.
+    """
+    env = dict(environ)
+    env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    fast = env.get('RMW_IMPLEMENTATION', 'rmw_fastrtps_cpp') in ('', 'rmw_fastrtps_cpp')
+    if fast and not any(env.get(name) for name in _PROFILE_VARIABLES):
+        env['FASTRTPS_DEFAULT_PROFILES_FILE'] = str(DISCOVERY_PROFILE)
+    return env
 
 
 def _check_ros(nodes: tuple[str, ...]) -> None:
@@ -195,8 +215,7 @@ def run_live(scenario_path: Path, out: Path, *, real_time_factor: float = 0.0,
     _prepare_scene(scenario, Path(scenario_path), out)
     logs = out / 'logs'
     logs.mkdir(parents=True, exist_ok=True)
-    env = dict(os.environ)
-    env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    env = node_environment(dict(os.environ))
     procs: dict[str, subprocess.Popen] = {}
     run = _RunOptions(Path(scenario_path), out, real_time_factor, render_folder,
                       ground_truth_tf, record_clock)

@@ -2,19 +2,19 @@
 # Licensed under the Apache License, Version 2.0
 """``recorder``: everything the suite publishes -> ``<out>/bag`` (MCAP) + ``<out>/euroc``.
 
-One recorder per run, for every vehicle of the scenario: subscribes to each
-vehicle's streams (relative names: ``imu0`` for one vehicle, ``mav<id>/imu0`` for
-each of several, i.e. the vehicles' namespaces under the recorder's) with reliable
-keep-all QoS and writes the serialised messages unchanged, under the offline bag's
-topic names. The ground truth (pose, odom, accel) it writes from the vehicle's batched
-``~/state`` (the same numbers, one message per chunk instead of three per sample; the
-vehicle then publishes those topics only to other subscribers). Without tf2_msgs (no PyPI wheel), or with several vehicles, it
-writes /tf_static from the scenario's mounts (one message for all vehicles) and
-one /tf per ground-truth pose itself, the same messages the vehicles would
-publish. With ``record_clock`` it records /clock too. When a camera_info arrives,
-the rendered image of the same stamp (``<render_folder>/mav<id>/<cam>/data/<stamp>.png``,
-the EuRoC layout of a render output, or ``<render_folder>/<cam>/<stamp>.png``) is
-added as ``/<cam>/image_raw``.
+One recorder per run, for every vehicle of the scenario: subscribes to each vehicle's
+streams (relative names: ``imu0`` for one vehicle, ``mav<id>/imu0`` for each of several,
+i.e. the vehicles' namespaces under the recorder's) with reliable keep-all QoS and
+writes the serialised messages unchanged, under the offline bag's topic names. The
+ground truth (pose, odom, accel) it writes from the vehicle's batched ``~/state`` (the
+same numbers, one message per chunk instead of three per sample; the vehicle then
+publishes those topics only to other subscribers). Without tf2_msgs (no PyPI wheel), or
+with several vehicles, it writes /tf_static from the scenario's mounts (one message for
+all vehicles) and one /tf per ground-truth pose itself, the same messages the vehicles
+would publish. With ``record_clock`` it records /clock too. When a camera_info arrives,
+the rendered image of the same stamp
+(``<render_folder>/mav<id>/<cam>/data/<stamp>.png``, the EuRoC layout of a render
+output, or ``<render_folder>/<cam>/<stamp>.png``) is added as ``/<cam>/image_raw``.
 
 A lockstep peer of every vehicle: it acknowledges to each the step up to which
 every stream of that vehicle is complete, and when the vehicles announce their

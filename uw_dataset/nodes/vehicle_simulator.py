@@ -2,25 +2,24 @@
 # Licensed under the Apache License, Version 2.0
 """``vehicle_simulator``: the LQR vehicle at sim rate (same kernel as the CLI).
 
-Steps at sim rate and publishes, at the ground-truth rate (core.live.
-ground_truth_step: imu0's rate with the usual rates, the offline ground truth's),
-``ground_truth/pose``, ``ground_truth/odom`` (twist in base_link),
-``ground_truth/accel`` (AccelStamped in base_link: linear acceleration without
-gravity, angular acceleration) -- relative names, placed by the namespace --
-``/clock`` (``publish_clock``: one vehicle per graph), ``/tf`` (world -> the
-ground-truth frame) and ``/tf_static`` (the sensor mounts) -- the last two only
-where tf2_msgs is installed (it has no PyPI wheel; the recorder then writes them
-into the bag itself). The per-sample topics go out only while something subscribes
-to them (checked per chunk): the recorder takes the ground truth from ``~/state``. ``real_time_factor`` paces it (0 = as fast as possible);
-with ``lockstep_peers`` (node names, fully qualified or relative to this node's
-namespace) it never runs more than ``lockstep_window`` steps ahead of the slowest
-peer's acknowledgement on ``~/ack``, so no sample is lost however fast it runs;
-it fails naming the peers not up after ``startup_timeout_s``. The sensor nodes
-follow ``~/state`` instead: the same samples in batches (one message per
-simulated chunk), which spares them a callback per sample. When the sequence
-ends it publishes the last step on ``~/end`` and exits once every peer has
-acknowledged it (exit 1 naming the peers that did not within
-``final_ack_timeout_s``).
+Steps at sim rate and publishes, at the ground-truth rate (core.live.ground_truth_step:
+imu0's rate with the usual rates, the offline ground truth's), ``ground_truth/pose``,
+``ground_truth/odom`` (twist in base_link), ``ground_truth/accel`` (AccelStamped in
+base_link: linear acceleration without gravity, angular acceleration) -- relative names,
+placed by the namespace -- ``/clock`` (``publish_clock``: one vehicle per graph),
+``/tf`` (world -> the ground-truth frame) and ``/tf_static`` (the sensor mounts) -- the
+last two only where tf2_msgs is installed (it has no PyPI wheel; the recorder then
+writes them into the bag itself). The per-sample topics go out only while something
+subscribes to them (checked per chunk): the recorder takes the ground truth from
+``~/state``. ``real_time_factor`` paces it (0 = as fast as possible); with
+``lockstep_peers`` (node names, fully qualified or relative to this node's namespace) it
+never runs more than ``lockstep_window`` steps ahead of the slowest peer's
+acknowledgement on ``~/ack``, so no sample is lost however fast it runs; it fails naming
+the peers not up after ``startup_timeout_s``. The sensor nodes follow ``~/state``
+instead: the same samples in batches (one message per simulated chunk), which spares
+them a callback per sample. When the sequence ends it publishes the last step on
+``~/end`` and exits once every peer has acknowledged it (exit 1 naming the peers that
+did not within ``final_ack_timeout_s``).
 """
 from __future__ import annotations
 
