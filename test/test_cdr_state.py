@@ -6,7 +6,7 @@ import pytest
 
 from uw_dataset.base.rotations import quaternion_wxyz_matrix, quaternion_wxyz_matrix_rows
 from uw_dataset.io.bag import messages as rm
-from uw_dataset.io.bag.cdr_state import decode_state, fixed_messages
+from uw_dataset.io.bag.cdr_state import decode_state, encode_state, fixed_messages
 
 serialization = pytest.importorskip('rclpy.serialization')
 traj = pytest.importorskip('trajectory_msgs.msg')
@@ -45,6 +45,24 @@ def test_the_state_is_read_from_rclpys_bytes_with_every_value_and_stamp(frame, n
     stamps, decoded = decode_state(_state(frame, names, 73_000_000_123, rows, offsets))
     assert np.array_equal(decoded, rows)
     assert stamps.tolist() == [73_000_000_123 + o for o in offsets]
+
+
+@pytest.mark.parametrize('frame, names', [('world', ('base_link',)), ('worl', ('b',)),
+                                          ('', ()), ('w', ('mav1/base_link', 'x'))])
+@pytest.mark.parametrize('count', [1, 2, 200])
+def test_the_state_written_in_numpy_is_the_message_rclpy_reads(frame, names, count):
+    # what the vehicle publishes: rclpy reads it as the message it would have serialised
+    rng = np.random.default_rng(count)
+    rows = rng.normal(size=(count, 19))
+    stamps = 73_000_000_123 + 5_000_000 * np.arange(count) + np.where(
+        np.arange(count) == count - 1, 2_000_000_000, 0)
+    raw = encode_state(stamps, rows, frame, names)
+    ours = serialization.deserialize_message(raw, traj.MultiDOFJointTrajectory)
+    rclpys = _state(frame, list(names), int(stamps[0]), rows, [int(s - stamps[0]) for s in stamps])
+    assert ours == serialization.deserialize_message(rclpys, traj.MultiDOFJointTrajectory)
+    assert len(raw) == len(rclpys)
+    back_stamps, back = decode_state(raw)
+    assert np.array_equal(back, rows) and np.array_equal(back_stamps, stamps)
 
 
 def test_a_state_of_another_layout_is_not_guessed():

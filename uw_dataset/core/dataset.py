@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import dataclasses
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
@@ -16,8 +17,10 @@ from uw_dataset.core.noise import imu_noise, quantise, sensor_rng, vector_noise,
 from uw_dataset.core.sensors import (BodyKinematics, SensorMotion, body_kinematics,
                                      depth_pressure, imu_clean, magnetic_field_clean,
                                      sensor_motion)
-from uw_dataset.core.simulate import Trajectory
 from uw_dataset.base.timebase import decimation
+
+if TYPE_CHECKING:       # (the simulation's numba and SciPy: not for readers of a dataset)
+    from uw_dataset.core.simulate import Trajectory
 
 FloatArray = NDArray[np.float64]      # (the annotations of this module)
 IntArray = NDArray[np.int64]

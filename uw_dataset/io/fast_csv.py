@@ -29,7 +29,7 @@ IntArray = NDArray[np.int64]
 U8Array = NDArray[np.uint8]
 
 __all__ = ['SIGNIFICANT_DIGITS', 'write_table', 'format_table', 'write_table_file',
-           'read_table_file', 'read_first_column_ns']
+           'read_table_file', 'read_first_column_ns', 'load_formatter']
 
 SIGNIFICANT_DIGITS = 16
 _ROW_CHUNK = 20_000
@@ -203,6 +203,14 @@ def _format_rows(first: IntArray, values: FloatArray, buf: U8Array, pow10: Float
         buf[pos] = 10
         pos += 1
     return pos
+
+
+def load_formatter() -> None:
+    """Load the compiled formatter now (numba's cache: ~0.4 s in a fresh process).
+
+    The live recorder does it while it waits for the run, not when it exports.
+    """
+    format_table(np.zeros(1, dtype=np.int64), np.zeros((1, 1)))
 
 
 def format_table(first: IntArray, values: FloatArray, *, separator: str = ',',

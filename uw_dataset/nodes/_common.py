@@ -25,6 +25,7 @@ from uw_dataset.base.timebase import stamp_ns, step_of_stamp
 from uw_dataset.config.scenario import Scenario, VehicleSpec, load_scenario
 from uw_dataset.core.live import parse_node_parameters
 from uw_dataset.errors import UwDatasetError
+from uw_dataset.io.bag.cdr_state import fixed_messages
 from uw_dataset.io.bag.messages import MessageFactory
 from uw_dataset.nodes.entry import has_package
 from uw_dataset.nodes.parameters import declare_parameters
@@ -34,7 +35,8 @@ __all__ = ['RclpyFactory', 'UwNode', 'LockstepChannel', 'start_lockstep', 'frame
            'run_node', 'stamp_ns_of', 'ACK_TOPIC', 'END_TOPIC', 'STATE_TOPIC',
            'SETPOINT_TOPIC', 'PILOT_TOPIC',
            'STATE_TYPE',
-           'has_tf2_msgs', 'set_stamp', 'set_vector', 'set_quaternion']
+           'has_tf2_msgs', 'set_stamp', 'set_vector', 'set_quaternion', 'publish_rows',
+           'imu_row']
 
 
 def sensor_qos(window_steps: int) -> QoSProfile:
@@ -111,6 +113,32 @@ def set_stamp(header: Header, stamp_ns: int) -> None:
 def set_vector(msg: Vector3 | Point, v: np.ndarray) -> None:
     """Set x, y, z of a kept Vector3/Point in place (numpy float64 is a float)."""
     msg.x, msg.y, msg.z = float(v[0]), float(v[1]), float(v[2])
+
+
+def publish_rows(pub: Any, stamps_ns: Iterable[int] | np.ndarray, frame_id: str,
+                 template: np.ndarray, columns: list[tuple[slice, np.ndarray]]) -> None:
+    """Publish one fixed-layout message per stamp as CDR bytes built for all at once.
+
+    ``template``: the message's float64 fields after its header (e.g. :func:`imu_row`),
+    each message that with ``columns`` (slice of the fields, (N, k) values) set. rclpy
+    converts and serialises a message object per publish (~12 us for an Imu); the bytes
+    of io.bag.cdr_state.fixed_messages cost ~2 us each to build and ~3 us to publish.
+    """
+    stamps = np.asarray(list(stamps_ns) if not isinstance(stamps_ns, np.ndarray)
+                        else stamps_ns, dtype=np.int64)
+    values = np.repeat(np.asarray(template, dtype=float)[None, :], stamps.size, axis=0)
+    for where, data in columns:
+        values[:, where] = data
+    for raw in fixed_messages(stamps, (frame_id,), values):
+        pub.publish(raw)
+
+
+def imu_row(msg: Any) -> np.ndarray:
+    """The 37 float64 fields of a sensor_msgs/Imu in CDR order (gyro 13:16, accel 25:28)."""
+    o, w, a = msg.orientation, msg.angular_velocity, msg.linear_acceleration
+    return np.array([o.x, o.y, o.z, o.w, *msg.orientation_covariance, w.x, w.y, w.z,
+                     *msg.angular_velocity_covariance, a.x, a.y, a.z,
+                     *msg.linear_acceleration_covariance], dtype=float)
 
 
 def set_quaternion(msg: Quaternion, wxyz: np.ndarray) -> None:

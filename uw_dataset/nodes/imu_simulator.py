@@ -21,10 +21,12 @@ from uw_dataset.core.noise import ImuNoiseStream, VectorNoiseStream, quantise, s
 from uw_dataset.core.sensors import (BodyKinematics, imu_clean, magnetic_field_clean,
                                      sensor_motion)
 from uw_dataset.io.bag import messages as rm
-from uw_dataset.nodes._common import set_stamp, set_vector
+from uw_dataset.nodes._common import imu_row, publish_rows, set_stamp, set_vector
 from uw_dataset.nodes._follower import StateFollower, common_rate_hz
 
 __all__ = ['ImuSimulator', 'fill_imu']
+
+_GYRO, _ACCEL = slice(13, 16), slice(25, 28)     # in imu_row's fields
 
 
 class _Imu(NamedTuple):
@@ -110,11 +112,12 @@ class ImuSimulator(StateFollower):
         for cfg, noise, pub, noisy_msg, pub_clean, clean_msg in self._imus:
             gyro, accel = imu_clean(kin, cfg.mount, gravity)
             noisy_g, noisy_a, _, _ = noise.apply(gyro, accel)
-            for k, stamp in enumerate(stamps_ns):
-                fill_imu(noisy_msg, stamp, noisy_g[k], noisy_a[k])
-                pub.publish(noisy_msg)
-                fill_imu(clean_msg, stamp, gyro[k], accel[k])
-                pub_clean.publish(clean_msg)
+            # the messages as bytes, built for the batch (the kept messages are templates)
+            frame = noisy_msg.header.frame_id
+            publish_rows(pub, stamps_ns, frame, imu_row(noisy_msg),
+                         [(_GYRO, noisy_g), (_ACCEL, noisy_a)])
+            publish_rows(pub_clean, stamps_ns, frame, imu_row(clean_msg),
+                         [(_GYRO, gyro), (_ACCEL, accel)])
 
 
 def fill_imu(msg: Imu, stamp_ns: int, gyro: np.ndarray, accel: np.ndarray) -> None:

@@ -13,7 +13,7 @@ from uw_dataset.config.sensors import PressureConfig
 from uw_dataset.core.noise import quantise, sensor_rng, white_noise
 from uw_dataset.core.sensors import BodyKinematics, depth_pressure, sensor_motion
 from uw_dataset.io.bag import messages as rm
-from uw_dataset.nodes._common import set_stamp
+from uw_dataset.nodes._common import publish_rows
 from uw_dataset.nodes._follower import StateFollower
 
 __all__ = ['PressureSimulator']
@@ -57,10 +57,7 @@ class PressureSimulator(StateFollower):
         for cfg, rng, pub, msg, pub_clean, clean_msg in self._sensors:
             _, clean = depth_pressure(sensor_motion(kin, cfg.mount), self.scenario.environment)
             noisy = quantise(white_noise(clean, cfg.noise_pa, rng), cfg.resolution_pa)
-            for k, stamp in enumerate(self.out_stamps(stamps_ns)):
-                set_stamp(msg.header, stamp)
-                msg.fluid_pressure = float(noisy[k])
-                pub.publish(msg)
-                set_stamp(clean_msg.header, stamp)
-                clean_msg.fluid_pressure = float(clean[k])
-                pub_clean.publish(clean_msg)
+            stamps = self.out_stamps(stamps_ns)      # (fluid_pressure, variance) as bytes
+            for p, m, values in ((pub, msg, noisy), (pub_clean, clean_msg, clean)):
+                publish_rows(p, stamps, m.header.frame_id, np.array([0.0, m.variance]),
+                             [(slice(0, 1), np.asarray(values, dtype=float).reshape(-1, 1))])

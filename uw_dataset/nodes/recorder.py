@@ -49,6 +49,7 @@ from uw_dataset.io.bag.cdr_tf import tf_from_pose_cdr
 from uw_dataset.io.bag.writer import LATCHED_QOS as BAG_LATCHED
 from uw_dataset.io.bag.writer import SENSOR_QOS as BAG_SENSOR
 from uw_dataset.io.bag.writer import BagWriter
+from uw_dataset.io.fast_csv import load_formatter
 from uw_dataset.pipeline.convert import convert     # imported now: nothing heavy at shutdown
 from uw_dataset.pipeline.layout import DatasetLayout
 from uw_dataset.nodes._common import (LATCHED_QOS, RECORD_QOS, STATE_TOPIC, LockstepChannel,
@@ -159,6 +160,8 @@ class Recorder(UwNode):
         for v in self.vehicles:
             self._start_tracking(v)
         start_lockstep(self, [v.channel for v in self.vehicles])
+        # the export's compiled CSV formatter, loaded while the peers start (not at the end)
+        threading.Thread(target=load_formatter, name='load_formatter', daemon=True).start()
         self.get_logger().info(f'recording {len(self.types)} topics of '
                                f'{len(self.vehicles)} vehicle(s) into {self.layout.bag}')
 

@@ -32,7 +32,7 @@ from nav_msgs.msg import Odometry
 from rclpy.publisher import Publisher
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Header
-from trajectory_msgs.msg import MultiDOFJointTrajectory, MultiDOFJointTrajectoryPoint
+from trajectory_msgs.msg import MultiDOFJointTrajectory
 
 from uw_dataset.core.live import LockstepGate, Pacer, ground_truth_step, join_name
 from uw_dataset.base.rotations import matrix_quaternion_wxyz
@@ -40,8 +40,9 @@ from uw_dataset.core.sensors import body_kinematics
 from uw_dataset.core.simulate import make_stepper
 from uw_dataset.base.timebase import stamp_ns, stamps_ns, step_of_stamp
 from uw_dataset.io.bag import messages as rm
+from uw_dataset.io.bag.cdr_state import encode_state
 from uw_dataset.nodes._common import (ACK_TOPIC, END_TOPIC, LATCHED_QOS, PILOT_TOPIC,
-                                      RECORD_QOS, SETPOINT_TOPIC, STATE_TOPIC, STATE_TYPE,
+                                      RECORD_QOS, SETPOINT_TOPIC, STATE_TOPIC,
                                       RclpyFactory, UwNode, has_tf2_msgs, set_quaternion,
                                       set_stamp, set_vector, stamp_ns_of)
 
@@ -268,9 +269,10 @@ class VehicleSimulator(UwNode):
         v_body = np.einsum('nji,nj->ni', rot, kin.velocity_m_s)
         a_body = np.einsum('nji,nj->ni', rot, kin.accel_m_s2)
         m = self.messages
-        if stamps.size:
-            self.pub_state.publish(m.state(stamps, quats, kin.position_m, v_body, omega, a_body,
-                                           domega))
+        if stamps.size:     # as bytes built in numpy (rclpy's nine objects per point: slow)
+            self.pub_state.publish(encode_state(
+                stamps, np.concatenate([quats, kin.position_m, v_body, omega, a_body, domega],
+                                       axis=1), 'world', (self.messages.base,)))
         # per sample only what someone listens to (the recorder takes the ground truth
         # from the state): /clock, pose, odom, accel, /tf
         listened = [(pub, msg) for pub, msg in ((self.pub_clock, 'clock'), (self.pub_pose, 'pose'),
@@ -307,40 +309,7 @@ class GroundTruthMessages:
                          angular=rm.vector(f, zero)))
         self.tf = rm.tf_msg(f, [rm.transform_msg(f, 0, world, tf_child, eye, zero)]) \
             if tf_child is not None else None
-        self._state: MultiDOFJointTrajectory = f.make(STATE_TYPE, header=rm.header(f, 0, world),
-                                                      joint_names=[base])
-        self._points: list[MultiDOFJointTrajectoryPoint] = []
-        self._factory = f
-
-    def state(self, stamps: np.ndarray, quats: np.ndarray, p_m: np.ndarray,
-              v_body: np.ndarray, omega_body: np.ndarray, a_body: np.ndarray,
-              domega_body: np.ndarray) -> MultiDOFJointTrajectory:
-        """Return a batch of samples as one MultiDOFJointTrajectory (see STATE_TOPIC)."""
-        f = self._factory
-        while len(self._points) < stamps.size:
-            zero = rm.vector(f, np.zeros(3))
-            self._points.append(f.make(
-                'trajectory_msgs/msg/MultiDOFJointTrajectoryPoint',
-                transforms=[f.make('geometry_msgs/msg/Transform', translation=zero,
-                                   rotation=f.make('geometry_msgs/msg/Quaternion'))],
-                velocities=[f.make('geometry_msgs/msg/Twist')],
-                accelerations=[f.make('geometry_msgs/msg/Twist')]))
-        first = int(stamps[0])
-        set_stamp(self._state.header, first)
-        for k in range(stamps.size):
-            point = self._points[k]
-            transform = point.transforms[0]
-            set_vector(transform.translation, p_m[k])
-            set_quaternion(transform.rotation, quats[k])
-            set_vector(point.velocities[0].linear, v_body[k])
-            set_vector(point.velocities[0].angular, omega_body[k])
-            set_vector(point.accelerations[0].linear, a_body[k])
-            set_vector(point.accelerations[0].angular, domega_body[k])
-            offset = int(stamps[k]) - first
-            point.time_from_start.sec = offset // 1_000_000_000
-            point.time_from_start.nanosec = offset % 1_000_000_000
-        self._state.points = self._points[:stamps.size]
-        return self._state
+        self.base = base
 
     def fill(self, stamp_ns: int, q_wxyz: np.ndarray, p_m: np.ndarray, v_body: np.ndarray,
              omega_body: np.ndarray, a_body: np.ndarray, domega_body: np.ndarray) -> None:

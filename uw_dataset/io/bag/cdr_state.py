@@ -19,7 +19,7 @@ import struct
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ['STATE_COLUMNS', 'decode_state', 'fixed_messages']
+__all__ = ['STATE_COLUMNS', 'decode_state', 'encode_state', 'fixed_messages']
 
 _CDR_LE = b'\x00\x01\x00\x00'           # encapsulation: plain CDR, little endian
 # the columns of decode_state's rows: orientation w x y z, position, body velocity and
@@ -97,6 +97,57 @@ def decode_state(data: bytes) -> tuple[NDArray[np.int64], NDArray[np.float64]] |
     sec = times[:, 0:4].copy().view('<i4')[:, 0].astype(np.int64)
     nsec = times[:, 4:8].copy().view('<u4')[:, 0].astype(np.int64)
     return first_ns + sec * 1_000_000_000 + nsec, rows
+
+
+def _string(text: str, at: int) -> tuple[bytes, int]:
+    """A CDR string at body offset ``at``: padding to 4, uint32 length with the NUL, bytes."""
+    raw = text.encode() + b'\x00'
+    pad = (-at) % 4
+    return b'\x00' * pad + struct.pack('<I', len(raw)) + raw, at + pad + 4 + len(raw)
+
+
+def encode_state(stamps_ns: NDArray[np.int64], rows: NDArray[np.float64], frame_id: str,
+                 joint_names: tuple[str, ...]) -> bytes:
+    """Return the CDR bytes of a state message: the inverse of :func:`decode_state`.
+
+    ``rows``: (N >= 1, 19) in :data:`STATE_COLUMNS` order; the header is stamped with
+    the first stamp, each point's time_from_start is its stamp minus that one.
+    """
+    stamps = np.asarray(stamps_ns, dtype=np.int64)
+    count = stamps.size
+    head = bytearray(_CDR_LE) + struct.pack('<iI', *divmod(int(stamps[0]), 1_000_000_000))
+    at = 8
+    for text in (frame_id,):
+        raw, at = _string(text, at)
+        head += raw
+    head += b'\x00' * ((-at) % 4)
+    at += (-at) % 4
+    head += struct.pack('<I', len(joint_names))
+    at += 4
+    for text in joint_names:
+        raw, at = _string(text, at)
+        head += raw
+    head += b'\x00' * ((-at) % 4)
+    at += (-at) % 4
+    head += struct.pack('<I', count)
+    at += 4
+    shift = at % 8                      # as in decode_state: rows from the 8-aligned offset
+    points = np.zeros((count, _STRIDE), dtype=np.uint8)
+    one = np.frombuffer(struct.pack('<I', 1), dtype=np.uint8)
+    for offset in _COUNTS:
+        points[:, offset:offset + 4] = one
+    if shift:
+        points[0, 0:4] = np.frombuffer(struct.pack('<I', count), dtype=np.uint8)
+        points[0, 4:8] = one
+    rows = np.asarray(rows, dtype=float)
+    floats = np.concatenate([rows[:, 4:7], rows[:, 1:4], rows[:, 0:1]], axis=1)
+    points[:, 8:64] = np.ascontiguousarray(floats, dtype='<f8').view(np.uint8)
+    points[:, 72:120] = np.ascontiguousarray(rows[:, 7:13], dtype='<f8').view(np.uint8)
+    points[:, 128:176] = np.ascontiguousarray(rows[:, 13:19], dtype='<f8').view(np.uint8)
+    offsets = stamps - stamps[0]
+    points[:, 176:180] = (offsets // 1_000_000_000).astype('<i4').view(np.uint8).reshape(-1, 4)
+    points[:, 180:184] = (offsets % 1_000_000_000).astype('<u4').view(np.uint8).reshape(-1, 4)
+    return bytes(head[:len(head) - shift]) + points.tobytes()
 
 
 def fixed_messages(stamps_ns: NDArray[np.int64], strings: tuple[str, ...],
