@@ -15,8 +15,8 @@ several vehicles). A vehicle that follows a live velocity reference
 ``cmd_vel`` publisher in its namespace; OUT/pilot.csv and OUT/pilot.yaml are recorded).
 DVLs, altimeters and sonars cast against ``OUT/scene``, built first if missing (Blender).
 The nodes discover each other on this host only (``ROS_AUTOMATIC_DISCOVERY_RANGE``) and,
-with Fast DDS, announce themselves every 250 ms (``nodes/fastdds_discovery.xml``), unless
-your environment says otherwise.
+with Fast DDS, announce themselves every 250 ms and repair a lost sample within 50 ms
+(``nodes/fastdds_discovery.xml``), unless your environment says otherwise.
 """
 from __future__ import annotations
 
@@ -40,7 +40,7 @@ __all__ = ['run_live', 'node_environment', 'DISCOVERY_PROFILE']
 
 LOG = logging.getLogger(__name__)
 _LEAVE_S = 5.0           # how long the other nodes get to leave on their own
-# Fast DDS announcements every 250 ms instead of 3 s (the file says why)
+# Fast DDS: announcements every 250 ms, writer heartbeats every 50 ms (the file says why)
 DISCOVERY_PROFILE = Path(__file__).resolve().parents[1] / 'nodes' / 'fastdds_discovery.xml'
 _PROFILE_VARIABLES = ('FASTRTPS_DEFAULT_PROFILES_FILE', 'FASTDDS_DEFAULT_PROFILES_FILE')
 
