@@ -129,12 +129,13 @@ def two_vehicles(tmp_path_factory) -> tuple[Path, Path]:
 
 def test_live_runs_every_vehicle_each_in_its_namespace(two_vehicles, tmp_path):
     """``uw-dataset live`` on two vehicles: 11 processes, /mav0 and /mav1, one recorder;
-    the bag equals the offline bag of the scenario, every topic message for message."""
+    the bag equals the offline bag of the scenario, every topic message for message.
+    ``--no-fork``: each a fresh interpreter (the other live tests fork them)."""
     path, out = two_vehicles
     run = tmp_path / 'run'
     env = {**os.environ, 'ROS_DOMAIN_ID': str(int(os.environ['ROS_DOMAIN_ID']) + 2)}
     done = subprocess.run([sys.executable, '-m', 'uw_dataset.cli.main', 'live', str(path),
-                           '-o', str(run), '--timeout', '240', '--record-clock'],
+                           '-o', str(run), '--timeout', '240', '--record-clock', '--no-fork'],
                           capture_output=True, text=True, timeout=300, env=env)
     logs = sorted(p.name for p in (run / 'logs').glob('*.log'))
     assert done.returncode == 0, done.stderr + ''.join(
@@ -256,7 +257,8 @@ def test_live_stops_the_run_when_a_node_fails_and_keeps_the_part_recorded(tmp_pa
            'PYTHONPATH': os.pathsep.join([str(inject)] + sys.path)}
     started = time.monotonic()
     done = subprocess.run([sys.executable, '-m', 'uw_dataset.cli.main', 'live', str(path),
-                           '-o', str(run), '--real-time-factor', '1', '--timeout', '120'],
+                           '-o', str(run), '--real-time-factor', '1', '--timeout', '120',
+                           '--no-fork'],            # (the crash is injected at interpreter start)
                           capture_output=True, text=True, timeout=180, env=env)
     assert done.returncode == 1, done.stderr
     assert done.stderr.strip().splitlines()[-1] == (
@@ -268,6 +270,39 @@ def test_live_stops_the_run_when_a_node_fails_and_keeps_the_part_recorded(tmp_pa
     recorder = (run / 'logs' / 'recorder.log').read_text()
     assert 'stopped before the end: the recorded part is' in recorder, recorder
     assert subprocess.run(['pgrep', '-f', str(path)], capture_output=True).returncode == 1
+
+
+_FORK = """
+import os, sys
+from pathlib import Path
+from uw_dataset.cli.node_process import can_fork, fork_node
+assert can_fork()
+tmp = Path(sys.argv[1])
+child = fork_node('imu_simulator', ['--ros-args', '-p', f'scenario:={tmp / "missing.yaml"}'],
+                  tmp / 'imu.log', dict(os.environ))
+assert child.wait(timeout=60) == 2 and child.poll() == 2 and child.returncode == 2
+unknown = fork_node('no_such_node', [], tmp / 'x.log', {})
+assert unknown.wait(timeout=30) == 1
+import rclpy
+assert not can_fork()           # rclpy's threads would not survive: refused
+try:
+    fork_node('imu_simulator', [], tmp / 'y.log', {})
+except RuntimeError as exc:
+    print(exc)
+"""
+
+
+def test_a_forked_node_runs_the_node_and_passes_on_its_exit_and_log(tmp_path):
+    """cli/node_process: what ``live`` supervises when it forks the nodes (from a fresh
+    Python, as ``uw-dataset live`` is: this process has rclpy imported, and refuses)."""
+    done = subprocess.run([sys.executable, '-c', _FORK, str(tmp_path)], capture_output=True,
+                          text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert 'rclpy is imported in this process' in done.stdout
+    log = (tmp_path / 'imu.log').read_text()
+    assert f'uw_dataset: error: {tmp_path / "missing.yaml"}' in log, log
+    assert 'KeyError' in (tmp_path / 'x.log').read_text()
+    assert not (tmp_path / 'y.log').exists()
 
 
 def test_a_missing_message_package_is_one_line_and_leaves_no_bag(offline, tmp_path):

@@ -5,8 +5,10 @@
 ``ros2 launch`` (launch, launch_ros) has no PyPI wheel; this starts the same nodes as
 ``launch/simulate.launch.py`` (core.live.suite_nodes: per vehicle, in its namespace, the
 waypoint, IMU, pressure and camera nodes, the DVL and sonar nodes for a vehicle with
-those sensors, and the vehicle; one recorder for all), each in its own process
-(``python -m uw_dataset.nodes <node> --ros-args [-r __ns:=NS] -p ...``), waits for the
+those sensors, and the vehicle; one recorder for all), each in its own process -- forked
+from this one once it has imported the modules they share (cli/node_process.py), or with
+``--no-fork`` a fresh ``python -m uw_dataset.nodes <node> --ros-args [-r __ns:=NS] -p
+...`` -- waits for the
 recorder to finish its bag and EuRoC folder, lets the others leave, and reports.
 A node that fails stops the run: the others are terminated and its last log
 line is the error. Logs go to ``OUT/logs/<node>.log`` (``mav<id>.<node>.log`` with
@@ -30,6 +32,7 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+from typing import Any
 
 from uw_dataset.base.naming import GROUND_TRUTH_TF
 from uw_dataset.core.live import SuiteNode, run_parameters, suite_nodes
@@ -127,7 +130,7 @@ def _last_line(path: Path) -> str:
     return (ours or lines or [''])[-1].strip()
 
 
-def _stop(procs: dict[str, subprocess.Popen]) -> None:
+def _stop(procs: dict[str, Any]) -> None:
     for proc in procs.values():
         if proc.poll() is None:
             proc.send_signal(signal.SIGINT)
@@ -140,7 +143,7 @@ def _stop(procs: dict[str, subprocess.Popen]) -> None:
             proc.wait()
 
 
-def _supervise(procs: dict[str, subprocess.Popen], logs: Path, timeout_s: float,
+def _supervise(procs: dict[str, Any], logs: Path, timeout_s: float,
                recorder_label: str) -> None:
     start = time.monotonic()
     recorder = procs[recorder_label]
@@ -178,15 +181,32 @@ def _supervise(procs: dict[str, subprocess.Popen], logs: Path, timeout_s: float,
                                  f'{_last_line(logs / f"{name}.log")}')
 
 
+def _fork_nodes(procs: dict[str, Any], nodes: list[SuiteNode], run: _RunOptions, logs: Path,
+                env: dict[str, str], scenario: Any) -> None:
+    """Fork every node: the light ones first, then (their modules loaded) the heavy ones."""
+    from uw_dataset.cli.node_process import HEAVY_NODES, fork_node, preload_heavy, preload_light
+    preload_light()
+    loaded = False
+    for node in sorted(nodes, key=lambda n: n.executable in HEAVY_NODES):
+        if node.executable in HEAVY_NODES and not loaded:
+            preload_heavy(scenario)
+            loaded = True
+        procs[node.label] = fork_node(node.executable, _command(node, run)[4:],
+                                      logs / f'{node.label}.log', env)
+
+
 def run_live(scenario_path: Path, out: Path, *, real_time_factor: float = 0.0,
              render_folder: Path | None = None, timeout_s: float = 3600.0,
              ground_truth_tf: str = GROUND_TRUTH_TF, namespace: str = '',
-             record_clock: bool = False) -> int:
+             record_clock: bool = False, fork: bool = True) -> int:
     """Run the node suite on a scenario into ``out/bag`` and ``out/euroc``; returns 0.
 
     ``ground_truth_tf``: the frame the ground truth moves on /tf (the nodes' parameter).
     ``namespace``: the ROS namespace of the run (each of several vehicles under
     ``<namespace>/mav<id>``). ``record_clock``: /clock goes into the bag too.
+    ``fork``: each node a process forked from this one, its shared modules imported
+    (cli/node_process.py); False, no fork on this system, or rclpy imported in this
+    process already: fresh interpreters.
 
     Raises:
         ConfigError: Bad scenario or option, or ROS 2 not installed.
@@ -216,12 +236,19 @@ def run_live(scenario_path: Path, out: Path, *, real_time_factor: float = 0.0,
     logs = out / 'logs'
     logs.mkdir(parents=True, exist_ok=True)
     env = node_environment(dict(os.environ))
-    procs: dict[str, subprocess.Popen] = {}
+    procs: dict[str, Any] = {}
     run = _RunOptions(Path(scenario_path), out, real_time_factor, render_folder,
                       ground_truth_tf, record_clock)
     start = time.monotonic()
+    if fork:
+        from uw_dataset.cli.node_process import can_fork
+        fork = can_fork()           # (not where rclpy is imported: a program calling us)
     try:
+        if fork:
+            _fork_nodes(procs, nodes, run, logs, env, scenario)
         for node in nodes:
+            if node.label in procs:
+                continue
             with open(logs / f'{node.label}.log', 'wb') as log:
                 procs[node.label] = subprocess.Popen(
                     _command(node, run), stdout=log, stderr=subprocess.STDOUT,
