@@ -110,3 +110,19 @@ def test_the_batched_rotation_matrices_are_the_same_bits_as_one_at_a_time():
     q /= np.linalg.norm(q, axis=1, keepdims=True)
     assert np.array_equal(quaternion_wxyz_matrix_rows(q),
                           np.array([quaternion_wxyz_matrix(row) for row in q]))
+
+
+def test_records_are_a_uint8_multiarray_rclpy_reads_and_writes():
+    from std_msgs.msg import MultiArrayDimension, UInt8MultiArray
+
+    from uw_dataset.nodes._common import pack_records, unpack_records
+    raws = [bytes([k]) * 12 for k in range(5)]
+    msg = serialization.deserialize_message(pack_records(raws), UInt8MultiArray)
+    assert [(d.label, d.size, d.stride) for d in msg.layout.dim] == [('messages', 5, 12)]
+    assert bytes(msg.data) == b''.join(raws)
+    theirs = UInt8MultiArray(data=b''.join(raws[:2]))
+    theirs.layout.dim = [MultiArrayDimension(label='messages', size=2, stride=12)]
+    assert unpack_records(serialization.serialize_message(theirs)) == raws[:2]
+    assert unpack_records(pack_records([])) == []
+    with pytest.raises(ValueError):
+        pack_records([b'ab', b'abc'])

@@ -85,6 +85,46 @@ def test_suite_in_one_process_records_the_offline_bag(offline, tmp_path):
     assert (run / 'euroc' / 'mav0' / 'imu0' / 'data.csv').exists()
 
 
+def test_a_sample_stream_sends_each_sample_to_a_subscriber_and_batches_to_the_recorder():
+    """nodes._common.SampleStream: the topic itself gets each sample while subscribed,
+    <topic>/_records every chunk; both as rclpy reads them."""
+    from rclpy.executors import SingleThreadedExecutor
+    from sensor_msgs.msg import Imu
+    from std_msgs.msg import UInt8MultiArray
+    from uw_dataset.nodes._common import (RECORD_QOS, SampleStream, imu_row, row_messages,
+                                          unpack_records)
+    rclpy.init()
+    try:
+        node = rclpy.create_node('sample_stream_test')
+        stream = SampleStream(node, Imu, 'imu_t', RECORD_QOS)
+        got: list = []
+        batches: list = []
+        node.create_subscription(Imu, 'imu_t', got.append, RECORD_QOS)
+        node.create_subscription(UInt8MultiArray, 'imu_t/_records', batches.append, RECORD_QOS,
+                                 raw=True)
+        executor = SingleThreadedExecutor()
+        executor.add_node(node)
+        deadline = time.monotonic() + 20
+        while (stream.pub.get_subscription_count() < 1 or
+               stream.records.get_subscription_count() < 1) and time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=0.05)
+        template = imu_row(Imu())
+        gyro = np.arange(9.0).reshape(3, 3)
+        stream.publish(row_messages([7, 8, 1_000_000_009], 'imu0', template,
+                                    [(slice(13, 16), gyro), (slice(25, 28), -gyro)]))
+        while (len(got) < 3 or not batches) and time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=0.05)
+        assert [(m.header.stamp.sec, m.header.stamp.nanosec) for m in got] == [
+            (0, 7), (0, 8), (1, 9)]
+        assert [[m.angular_velocity.x, m.linear_acceleration.z] for m in got] == [
+            [0.0, -2.0], [3.0, -5.0], [6.0, -8.0]]
+        assert all(m.header.frame_id == 'imu0' and m.orientation.w == 1.0 for m in got)
+        assert len(batches) == 1 and len(unpack_records(batches[0])) == 3
+        node.destroy_node()
+    finally:
+        rclpy.try_shutdown()
+
+
 def test_separate_processes_record_the_offline_bag_and_euroc_folder(offline, tmp_path):
     """``uw-dataset live``: six processes; the recorder finishes and every node leaves."""
     path, out = offline

@@ -7,6 +7,7 @@ import array
 import functools
 import importlib
 import resource
+import struct
 import sys
 from typing import Any, Callable, Iterable, Protocol
 
@@ -35,8 +36,8 @@ __all__ = ['RclpyFactory', 'UwNode', 'LockstepChannel', 'start_lockstep', 'frame
            'run_node', 'stamp_ns_of', 'ACK_TOPIC', 'END_TOPIC', 'STATE_TOPIC',
            'SETPOINT_TOPIC', 'PILOT_TOPIC',
            'STATE_TYPE',
-           'has_tf2_msgs', 'set_stamp', 'set_vector', 'set_quaternion', 'publish_rows',
-           'imu_row']
+           'has_tf2_msgs', 'set_stamp', 'set_vector', 'set_quaternion', 'row_messages',
+           'imu_row', 'pack_records', 'unpack_records', 'SampleStream', 'RECORDS']
 
 
 def sensor_qos(window_steps: int) -> QoSProfile:
@@ -71,6 +72,7 @@ END_TOPIC = 'end'
 STATE_TOPIC = 'state'
 SETPOINT_TOPIC = 'velocity_reference'
 PILOT_TOPIC = 'pilot'
+RECORDS = '_records'    # <topic>/_records: a stream's samples in batches (SampleStream)
 STATE_TYPE = 'trajectory_msgs/msg/MultiDOFJointTrajectory'
 
 
@@ -115,9 +117,9 @@ def set_vector(msg: Vector3 | Point, v: np.ndarray) -> None:
     msg.x, msg.y, msg.z = float(v[0]), float(v[1]), float(v[2])
 
 
-def publish_rows(pub: Any, stamps_ns: Iterable[int] | np.ndarray, frame_id: str,
-                 template: np.ndarray, columns: list[tuple[slice, np.ndarray]]) -> None:
-    """Publish one fixed-layout message per stamp as CDR bytes built for all at once.
+def row_messages(stamps_ns: Iterable[int] | np.ndarray, frame_id: str, template: np.ndarray,
+                 columns: list[tuple[slice, np.ndarray]]) -> list[bytes]:
+    """The CDR bytes of one fixed-layout message per stamp, built for all at once.
 
     ``template``: the message's float64 fields after its header (e.g. :func:`imu_row`),
     each message that with ``columns`` (slice of the fields, (N, k) values) set. rclpy
@@ -129,8 +131,63 @@ def publish_rows(pub: Any, stamps_ns: Iterable[int] | np.ndarray, frame_id: str,
     values = np.repeat(np.asarray(template, dtype=float)[None, :], stamps.size, axis=0)
     for where, data in columns:
         values[:, where] = data
-    for raw in fixed_messages(stamps, (frame_id,), values):
-        pub.publish(raw)
+    return fixed_messages(stamps, (frame_id,), values)
+
+
+def pack_records(raws: list[bytes]) -> bytes:
+    """One std_msgs/UInt8MultiArray (CDR) holding messages of one size back to back.
+
+    layout.dim[0]: label ``messages``, size = their count, stride = their size in bytes.
+    """
+    size = len(raws[0]) if raws else 0
+    if any(len(r) != size for r in raws):
+        raise ValueError('pack_records: the messages differ in size')
+    label = b'messages\x00'
+    head = struct.pack('<4sII', b'\x00\x01\x00\x00', 1, len(label)) + label
+    head += b'\x00' * (-(len(head) - 4) % 4)
+    data = b''.join(raws)
+    return head + struct.pack('<IIII', len(raws), size, 0, len(data)) + data
+
+
+def unpack_records(data: bytes) -> list[bytes]:
+    """The messages of a :func:`pack_records` UInt8MultiArray (as rclpy serialises it too).
+
+    Raises:
+        ValueError: Not little-endian CDR, or not one dimension of messages.
+    """
+    if data[:4] != b'\x00\x01\x00\x00':
+        raise ValueError('records: not little-endian CDR')
+    dims, length = struct.unpack_from('<II', data, 4)
+    at = 12 + length
+    at += -(at - 4) % 4
+    count, size, _, total = struct.unpack_from('<IIII', data, at)
+    start = at + 16
+    if dims != 1 or total != count * size or len(data) < start + total:
+        raise ValueError('records: expected one dimension of equal-sized messages')
+    return [data[start + k * size:start + (k + 1) * size] for k in range(count)]
+
+
+class SampleStream:
+    """A per-sample topic and its batches for the recorder on ``<topic>/_records``.
+
+    The recorder takes a node's samples a chunk at a time (one callback, not one per
+    sample: rclpy's executor cost more than recording them); the topic itself carries
+    each sample while anything subscribes to it (checked per chunk).
+    """
+
+    def __init__(self, node: Node, msg_type: Any, topic: str, qos: QoSProfile) -> None:
+        from std_msgs.msg import UInt8MultiArray
+        self.pub = node.create_publisher(msg_type, topic, qos)
+        self.records = node.create_publisher(UInt8MultiArray, f'{topic}/{RECORDS}', qos)
+
+    def publish(self, raws: list[bytes]) -> None:
+        """Publish a chunk's messages (CDR bytes, in stamp order)."""
+        if not raws:
+            return
+        self.records.publish(pack_records(raws))
+        if self.pub.get_subscription_count() > 0:
+            for raw in raws:
+                self.pub.publish(raw)
 
 
 def imu_row(msg: Any) -> np.ndarray:

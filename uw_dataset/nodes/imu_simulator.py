@@ -21,7 +21,8 @@ from uw_dataset.core.noise import ImuNoiseStream, VectorNoiseStream, quantise, s
 from uw_dataset.core.sensors import (BodyKinematics, imu_clean, magnetic_field_clean,
                                      sensor_motion)
 from uw_dataset.io.bag import messages as rm
-from uw_dataset.nodes._common import imu_row, publish_rows, set_stamp, set_vector
+from uw_dataset.nodes._common import (SampleStream, imu_row, row_messages, set_stamp,
+                                      set_vector)
 from uw_dataset.nodes._follower import StateFollower, common_rate_hz
 
 __all__ = ['ImuSimulator', 'fill_imu']
@@ -34,9 +35,9 @@ class _Imu(NamedTuple):
 
     cfg: ImuConfig
     noise: ImuNoiseStream
-    pub: Publisher
+    pub: SampleStream
     msg: Imu
-    pub_clean: Publisher
+    pub_clean: SampleStream
     clean_msg: Imu
 
 
@@ -70,8 +71,8 @@ class ImuSimulator(StateFollower):
                                0.0 * accel_cov)
             self._imus.append(_Imu(
                 cfg, ImuNoiseStream(cfg, rng),
-                self.create_publisher(Imu, cfg.name, self.sensor_qos), noisy,
-                self.create_publisher(Imu, f'{cfg.name}_clean', self.sensor_qos), clean))
+                SampleStream(self, Imu, cfg.name, self.sensor_qos), noisy,
+                SampleStream(self, Imu, f'{cfg.name}_clean', self.sensor_qos), clean))
         self._mags = [self._magnetometer(cfg) for cfg in self.spec.sensors.magnetometers]
 
     def _magnetometer(self, cfg: MagnetometerConfig) -> _Magnetometer:
@@ -114,10 +115,10 @@ class ImuSimulator(StateFollower):
             noisy_g, noisy_a, _, _ = noise.apply(gyro, accel)
             # the messages as bytes, built for the batch (the kept messages are templates)
             frame = noisy_msg.header.frame_id
-            publish_rows(pub, stamps_ns, frame, imu_row(noisy_msg),
-                         [(_GYRO, noisy_g), (_ACCEL, noisy_a)])
-            publish_rows(pub_clean, stamps_ns, frame, imu_row(clean_msg),
-                         [(_GYRO, gyro), (_ACCEL, accel)])
+            pub.publish(row_messages(stamps_ns, frame, imu_row(noisy_msg),
+                                     [(_GYRO, noisy_g), (_ACCEL, noisy_a)]))
+            pub_clean.publish(row_messages(stamps_ns, frame, imu_row(clean_msg),
+                                           [(_GYRO, gyro), (_ACCEL, accel)]))
 
 
 def fill_imu(msg: Imu, stamp_ns: int, gyro: np.ndarray, accel: np.ndarray) -> None:

@@ -6,14 +6,13 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
-from rclpy.publisher import Publisher
 from sensor_msgs.msg import FluidPressure
 
 from uw_dataset.config.sensors import PressureConfig
 from uw_dataset.core.noise import quantise, sensor_rng, white_noise
 from uw_dataset.core.sensors import BodyKinematics, depth_pressure, sensor_motion
 from uw_dataset.io.bag import messages as rm
-from uw_dataset.nodes._common import publish_rows
+from uw_dataset.nodes._common import SampleStream, row_messages
 from uw_dataset.nodes._follower import StateFollower
 
 __all__ = ['PressureSimulator']
@@ -24,9 +23,9 @@ class _Sensor(NamedTuple):
 
     cfg: PressureConfig
     rng: np.random.Generator
-    pub: Publisher
+    pub: SampleStream
     msg: FluidPressure
-    pub_clean: Publisher
+    pub_clean: SampleStream
     clean_msg: FluidPressure
 
 
@@ -42,9 +41,9 @@ class PressureSimulator(StateFollower):
             frame = self.frame(cfg.name)
             self._sensors.append(_Sensor(
                 cfg, sensor_rng(self.scenario.seed, self.spec.id, cfg.name),
-                self.create_publisher(FluidPressure, topic, self.sensor_qos),
+                SampleStream(self, FluidPressure, topic, self.sensor_qos),
                 rm.fluid_pressure_msg(f, 0, frame, 0.0, cfg.noise_pa ** 2),
-                self.create_publisher(FluidPressure, f'{topic}_clean', self.sensor_qos),
+                SampleStream(self, FluidPressure, f'{topic}_clean', self.sensor_qos),
                 rm.fluid_pressure_msg(f, 0, frame, 0.0, 0.0)))
 
     def rate_hz(self) -> float:
@@ -59,5 +58,5 @@ class PressureSimulator(StateFollower):
             noisy = quantise(white_noise(clean, cfg.noise_pa, rng), cfg.resolution_pa)
             stamps = self.out_stamps(stamps_ns)      # (fluid_pressure, variance) as bytes
             for p, m, values in ((pub, msg, noisy), (pub_clean, clean_msg, clean)):
-                publish_rows(p, stamps, m.header.frame_id, np.array([0.0, m.variance]),
-                             [(slice(0, 1), np.asarray(values, dtype=float).reshape(-1, 1))])
+                p.publish(row_messages(stamps, m.header.frame_id, np.array([0.0, m.variance]),
+                                       [(slice(0, 1), np.asarray(values).reshape(-1, 1))]))

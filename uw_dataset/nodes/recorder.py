@@ -34,7 +34,7 @@ from typing import Any
 
 import numpy as np
 from rclpy.subscription import Subscription
-from std_msgs.msg import Header
+from std_msgs.msg import Header, UInt8MultiArray
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 
 from uw_dataset.config.scenario import VehicleSpec
@@ -52,8 +52,9 @@ from uw_dataset.io.bag.writer import BagWriter
 from uw_dataset.io.fast_csv import load_formatter
 from uw_dataset.pipeline.convert import convert     # imported now: nothing heavy at shutdown
 from uw_dataset.pipeline.layout import DatasetLayout
-from uw_dataset.nodes._common import (LATCHED_QOS, RECORD_QOS, STATE_TOPIC, LockstepChannel,
-                                      UwNode, has_tf2_msgs, stamp_ns_of, start_lockstep)
+from uw_dataset.nodes._common import (LATCHED_QOS, RECORD_QOS, RECORDS, STATE_TOPIC,
+                                      LockstepChannel, UwNode, has_tf2_msgs, stamp_ns_of,
+                                      start_lockstep, unpack_records)
 from uw_dataset.nodes._follower import read_state
 
 __all__ = ['Recorder']
@@ -61,6 +62,8 @@ __all__ = ['Recorder']
 _TF = 'tf2_msgs/msg/TFMessage'
 # the ground truth, written from the vehicle's batched state (the same numbers)
 _GROUND_TRUTH = ('ground_truth/pose', 'ground_truth/odom', 'ground_truth/accel')
+# streams whose nodes send them a chunk at a time on <topic>/_records (SampleStream)
+_BATCHED = ('sensor_msgs/msg/Imu', 'sensor_msgs/msg/FluidPressure')
 # the EuRoC export at the end takes the messages from memory up to this much (a longer
 # run's export reads the bag back): reading the demo's bag back was ~1 s of the finish
 KEEP_BYTES = 512 * 1024 * 1024
@@ -250,6 +253,12 @@ class Recorder(UwNode):
                                    BAG_LATCHED if latched else BAG_SENSOR)
                 if topic[len(v.prefix):] in _GROUND_TRUTH:
                     continue                # from the state (below)
+                if msgtype in _BATCHED:     # the node's batches (nodes._common.SampleStream)
+                    v.subscriptions.append(self.create_subscription(
+                        UInt8MultiArray, f'{topic}/{RECORDS}',
+                        functools.partial(self._on_records, v, bag_topic(topic)),
+                        RECORD_QOS, raw=True))
+                    continue
                 # raw: the bytes go to the bag as they came; the type is the stream's name
                 # for the bag, its rclpy class looked up once
                 v.subscriptions.append(self.create_subscription(
@@ -291,6 +300,19 @@ class Recorder(UwNode):
             v.complete.expect(f'{topic}/twist', step)
         v.complete.received(topic, step)
         v.channel.progress()
+
+    def _on_records(self, v: _Vehicle, topic: str, data: bytes) -> None:
+        """Write a chunk of a stream's messages (one callback for the chunk)."""
+        if self._closed:
+            return
+        last = -1
+        for raw in unpack_records(data):
+            stamp = self._message_stamp(topic, raw)
+            self.bag.write_raw(topic, stamp, raw)
+            last = max(last, stamp)
+        if last >= 0:
+            v.complete.received(topic, step_of_stamp(last - self.start_ns, self.sim_hz))
+            v.channel.progress()
 
     def _on_state(self, v: _Vehicle, data: bytes) -> None:
         """Write the ground truth of a chunk (pose, odom, accel; /tf) as the vehicle sends it.
