@@ -13,10 +13,12 @@
    cost their wall time not explained by it (0 skips this case);
 4. the scenario cut to ``--paced-s`` seconds at real_time_factor 1: lost
    messages and the vehicle's lateness behind the wall clock (median, p99, max);
-5. each node's CPU time in every case (from its log: process start included), which
-   other load on the machine skews far less than the wall times.
+5. each node's CPU time in every case (from its log: forked nodes do not count what
+   ``uw-dataset live`` imported for them before the fork), and the CPU of the whole
+   command with every node, which other load on the machine skews far less than the
+   wall times.
 
-Wall times include starting the six Python processes (about 2 s each here).
+Wall times include starting the six node processes.
 Needs rclpy (pip install -e '.[ros]').
 """
 from __future__ import annotations
@@ -24,6 +26,7 @@ from __future__ import annotations
 import argparse
 import os
 import re
+import resource
 import shutil
 import subprocess
 import sys
@@ -43,13 +46,17 @@ def _counts(bag: Path) -> dict[str, int]:
             for t in info['topics_with_message_count']}
 
 
-def _run(args: list[str], env: dict) -> tuple[float, str]:
+def _run(args: list[str], env: dict) -> tuple[float, str, float]:
+    """(wall s, stderr, CPU s of the command and every process it waited for)."""
     start = time.monotonic()
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     done = subprocess.run([sys.executable, '-m', 'uw_dataset.cli.main', *args],
                           capture_output=True, text=True, env=env)
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
     if done.returncode:
         raise SystemExit(f'{" ".join(args)}: exit {done.returncode}: {done.stderr[-2000:]}')
-    return time.monotonic() - start, done.stderr
+    cpu = after.ru_utime + after.ru_stime - before.ru_utime - before.ru_stime
+    return time.monotonic() - start, done.stderr, cpu
 
 
 def _cpu_s(logs: Path) -> dict[str, float]:
@@ -68,10 +75,10 @@ def _lost(offline: dict[str, int], live: dict[str, int]) -> int:
 
 def _case(name: str, scenario: Path, work: Path, rtf: float, env: dict) -> dict:
     out = work / name
-    _, _ = _run(['-q', 'simulate', str(scenario), '-o', str(out / 'offline')], env)
+    _run(['-q', 'simulate', str(scenario), '-o', str(out / 'offline')], env)
     _run(['-q', 'bag', str(out / 'offline')], env)
-    wall, err = _run(['live', str(scenario), '-o', str(out / 'live'), '--real-time-factor',
-                      str(rtf)], env)
+    _, err, total_cpu = _run(['live', str(scenario), '-o', str(out / 'live'),
+                              '--real-time-factor', str(rtf)], env)
     line = next(x for x in err.splitlines() if x.startswith('live: '))
     sim_s = float(re.search(r'live: ([\d.]+) s simulated', line)[1])
     suite_s = float(re.search(r'in ([\d.]+) s wall', line)[1])
@@ -82,7 +89,8 @@ def _case(name: str, scenario: Path, work: Path, rtf: float, env: dict) -> dict:
             'rtf': sim_s / suite_s, 'run_s': float(ran[1]), 'run_rtf': float(ran[2]),
             'lost': _lost(_counts(DatasetLayout(out / 'offline').bag),
                           _counts(DatasetLayout(out / 'live').bag)),
-            'lateness_ms': late.groups() if late else None, 'cpu_s': _cpu_s(out / 'live' / 'logs')}
+            'lateness_ms': late.groups() if late else None, 'cpu_s': _cpu_s(out / 'live' / 'logs'),
+            'total_cpu_s': total_cpu}
 
 
 def _cut(scenario: Path, duration_s: float, work: Path) -> Path:
@@ -129,7 +137,8 @@ def main() -> int:
     for r in rows:      # CPU seconds: what load on the machine does not change much
         cpu = r['cpu_s']
         print(f'{r["case"]} CPU s: ' + ', '.join(f'{k} {v:.2f}' for k, v in cpu.items())
-              + f'; all nodes {sum(cpu.values()):.2f}')
+              + f'; all nodes {sum(cpu.values()):.2f}; with `uw-dataset live` itself '
+              f'{r["total_cpu_s"]:.2f}')
     return 0
 
 

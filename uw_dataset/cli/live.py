@@ -183,14 +183,16 @@ def _supervise(procs: dict[str, Any], logs: Path, timeout_s: float,
 
 def _fork_nodes(procs: dict[str, Any], nodes: list[SuiteNode], run: _RunOptions, logs: Path,
                 env: dict[str, str], scenario: Any) -> None:
-    """Fork every node: the light ones first, then (their modules loaded) the heavy ones."""
-    from uw_dataset.cli.node_process import HEAVY_NODES, fork_node, preload_heavy, preload_light
+    """Fork every node: the light ones first, then each heavy kind once its modules load."""
+    from uw_dataset.cli.node_process import PRELOADS, fork_node, preload_light
     preload_light()
-    loaded = False
-    for node in sorted(nodes, key=lambda n: n.executable in HEAVY_NODES):
-        if node.executable in HEAVY_NODES and not loaded:
-            preload_heavy(scenario)
-            loaded = True
+    order = list(PRELOADS)
+    loaded: set[str] = set()
+    for node in sorted(nodes, key=lambda n: order.index(n.executable) + 1
+                       if n.executable in PRELOADS else 0):
+        if node.executable in PRELOADS and node.executable not in loaded:
+            PRELOADS[node.executable](scenario)
+            loaded.add(node.executable)
         procs[node.label] = fork_node(node.executable, _command(node, run)[4:],
                                       logs / f'{node.label}.log', env)
 

@@ -21,20 +21,14 @@ import traceback
 from pathlib import Path
 from typing import Any
 
-__all__ = ['ForkedNode', 'can_fork', 'fork_node', 'preload_light', 'preload_heavy',
-           'HEAVY_NODES']
-
-
-# the nodes that need numba, SciPy and the export: forked after preload_heavy, the others
-# before it, so that they start on the other core while this process loads the rest
-HEAVY_NODES = ('vehicle_simulator', 'recorder')
+__all__ = ['ForkedNode', 'can_fork', 'fork_node', 'preload_light', 'PRELOADS']
 
 
 def preload_light() -> None:
     """Import what every node shares (before any fork).
 
-    Nothing here or in :func:`preload_heavy` may start a thread other than the BLAS
-    pools, which are fork-safe.
+    Nothing here or in :data:`PRELOADS` may start a thread other than the BLAS pools,
+    which are fork-safe.
     """
     import numpy  # noqa: F401 - imported for the nodes
 
@@ -45,17 +39,27 @@ def preload_light() -> None:
     import uw_dataset.io.bag.messages  # noqa: F401
 
 
-def preload_heavy(scenario: Any) -> None:
-    """Import the vehicle's and the recorder's modules and load their compiled kernels."""
-    import numpy as np
-
+def _preload_recorder(scenario: Any) -> None:
+    """The bag writer, the EuRoC export and its compiled CSV formatter."""
     import uw_dataset.io.bag.writer  # noqa: F401 - imported for the recorder
     import uw_dataset.pipeline.convert  # noqa: F401
-    from uw_dataset.core.simulate import make_stepper
     from uw_dataset.io.fast_csv import load_formatter
     load_formatter()
-    for k, spec in enumerate(scenario.vehicles):     # what each vehicle node compiles first
+
+
+def _preload_vehicle(scenario: Any) -> None:
+    """The simulation (numba, SciPy) and the kernels each vehicle node compiles first."""
+    import numpy as np
+
+    from uw_dataset.core.simulate import make_stepper
+    for k, spec in enumerate(scenario.vehicles):
         make_stepper(scenario, k, live=spec.reference is not None).advance(np.zeros((2, 24)))
+
+
+# what a node needs beyond preload_light, loaded once before the first of its kind is
+# forked: the nodes without an entry are forked first (they start on the other core while
+# this process loads the rest), then the recorder, then the vehicles
+PRELOADS = {'recorder': _preload_recorder, 'vehicle_simulator': _preload_vehicle}
 
 
 def can_fork() -> bool:

@@ -19,8 +19,8 @@ from uw_dataset.core.live import Decimator
 from uw_dataset.base.rotations import quaternion_wxyz_matrix_rows
 from uw_dataset.core.sensors import BodyKinematics
 from uw_dataset.io.bag.cdr_state import decode_state
-from uw_dataset.nodes._common import (STATE_TOPIC, LockstepChannel, UwNode, stamp_ns_of,
-                                      start_lockstep)
+from uw_dataset.nodes._common import (ACK_TOPIC, STATE_TOPIC, LockstepChannel, UwNode,
+                                      stamp_ns_of, start_lockstep)
 
 __all__ = ['StateFollower', 'common_rate_hz', 'read_state']
 
@@ -67,10 +67,26 @@ class StateFollower(UwNode):
         self.decimator = Decimator(self.scenario.rates.sim_hz, self.rate_hz())
         self._handled = -1          # last ground-truth step whose samples are published
         vehicle = self.params.vehicle_node
-        self.lockstep = LockstepChannel(self, vehicle, self.handled_until)
+        self.lockstep = LockstepChannel(self, vehicle, self.handled_until,
+                                        ready=self._subscribers_matched)
         start_lockstep(self, [self.lockstep])
         self.create_subscription(MultiDOFJointTrajectory, f'{vehicle}/{STATE_TOPIC}',
                                  self._on_state, self.sensor_qos, raw=True)
+
+    def _subscribers_matched(self) -> bool:
+        """Whether each of this node's publishers is matched with every subscription seen.
+
+        The recorder announces itself once its subscriptions have found their
+        publishers; this is the other side (a sample published before the writer knows
+        the reader is lost to it), so the vehicle's settling wait can be short.
+        """
+        for pub in self.publishers:
+            if pub.topic_name.endswith(('/rosout', '/parameter_events', f'/{ACK_TOPIC}')):
+                continue
+            if pub.get_subscription_count() < len(
+                    self.get_subscriptions_info_by_topic(pub.topic_name)):
+                return False
+        return True
 
     def on_end(self, vehicle: str, msg: Header) -> None:
         """Acknowledge the vehicle's final step once handled."""

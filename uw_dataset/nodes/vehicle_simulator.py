@@ -50,7 +50,7 @@ __all__ = ['VehicleSimulator', 'GroundTruthMessages']
 
 _CHUNK = 200
 FINAL_ACK_TIMEOUT_S = 60.0
-_SETTLE_S = 0.5
+_SETTLE_S = 0.25        # the peers check both sides of their matches; this is a margin
 _PEER_CHECK_S = 0.05    # the tick while the peers start (a 1-5 ms tick took half a core)
 _TICK_S = 0.005
 _PACED_TICK_S = 0.001
