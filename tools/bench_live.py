@@ -94,7 +94,7 @@ def _case(name: str, scenario: Path, work: Path, rtf: float, env: dict) -> dict:
 
 
 def _cut(scenario: Path, duration_s: float, work: Path) -> Path:
-    """The scenario run for ``duration_s`` (held at its last waypoint if it gets there)."""
+    """Write the scenario cut to ``duration_s`` (held at its last waypoint if it gets there)."""
     data = yaml.safe_load(scenario.read_text())
     data['sequence'].update({'duration_s': duration_s, 'end_at_last_waypoint': False})
     path = work / f'cut_{duration_s:g}s.yaml'

@@ -197,6 +197,20 @@ def _fork_nodes(procs: dict[str, Any], nodes: list[SuiteNode], run: _RunOptions,
                                       logs / f'{node.label}.log', env)
 
 
+def _check_options(scenario: Any, real_time_factor: float, namespace: str) -> None:
+    """Raise a one-line ConfigError for a pace or namespace the run cannot have."""
+    if real_time_factor < 0:
+        raise ConfigError(f'--real-time-factor: must be >= 0 (0 = as fast as possible), got '
+                          f'{real_time_factor:g}')
+    # a velocity reference is piloted: the teleop bridge joins, at a pace a pilot can follow
+    piloted = any(v.reference is not None for v in scenario.vehicles)
+    if piloted and real_time_factor == 0:
+        raise ConfigError('--real-time-factor: a piloted run (reference: {kind: velocity}) '
+                          'needs a pace a pilot can follow, e.g. 1')
+    if namespace and not re.fullmatch(r'/?([A-Za-z_][A-Za-z0-9_]*/?)*', namespace):
+        raise ConfigError(f'--namespace {namespace}: expected a ROS namespace such as /auv')
+
+
 def run_live(scenario_path: Path, out: Path, *, real_time_factor: float = 0.0,
              render_folder: Path | None = None, timeout_s: float = 3600.0,
              ground_truth_tf: str = GROUND_TRUTH_TF, namespace: str = '',
@@ -217,16 +231,7 @@ def run_live(scenario_path: Path, out: Path, *, real_time_factor: float = 0.0,
     """
     from uw_dataset.config.scenario import load_scenario
     scenario = load_scenario(scenario_path)   # a bad scenario fails here, before any process
-    if real_time_factor < 0:
-        raise ConfigError(f'--real-time-factor: must be >= 0 (0 = as fast as possible), got '
-                          f'{real_time_factor:g}')
-    # a velocity reference is piloted: the teleop bridge joins, at a pace a pilot can follow
-    piloted = any(v.reference is not None for v in scenario.vehicles)
-    if piloted and real_time_factor == 0:
-        raise ConfigError('--real-time-factor: a piloted run (reference: {kind: velocity}) '
-                          'needs a pace a pilot can follow, e.g. 1')
-    if namespace and not re.fullmatch(r'/?([A-Za-z_][A-Za-z0-9_]*/?)*', namespace):
-        raise ConfigError(f'--namespace {namespace}: expected a ROS namespace such as /auv')
+    _check_options(scenario, real_time_factor, namespace)
     nodes = suite_nodes(scenario, namespace)
     _check_ros(tuple(n.executable for n in nodes))
     out = Path(out)

@@ -40,7 +40,7 @@ def preload_light() -> None:
 
 
 def _preload_recorder(scenario: Any) -> None:
-    """The bag writer, the EuRoC export and its compiled CSV formatter."""
+    """Import the bag writer and the EuRoC export; load its compiled CSV formatter."""
     import uw_dataset.io.bag.writer  # noqa: F401 - imported for the recorder
     import uw_dataset.pipeline.convert  # noqa: F401
     from uw_dataset.io.fast_csv import load_formatter
@@ -48,7 +48,7 @@ def _preload_recorder(scenario: Any) -> None:
 
 
 def _preload_vehicle(scenario: Any) -> None:
-    """The simulation (numba, SciPy) and the kernels each vehicle node compiles first."""
+    """Import the simulation (numba, SciPy); load the kernels each vehicle node runs first."""
     import numpy as np
 
     from uw_dataset.core.simulate import make_stepper

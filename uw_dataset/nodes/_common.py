@@ -119,7 +119,7 @@ def set_vector(msg: Vector3 | Point, v: np.ndarray) -> None:
 
 def row_messages(stamps_ns: Iterable[int] | np.ndarray, frame_id: str, template: np.ndarray,
                  columns: list[tuple[slice, np.ndarray]]) -> list[bytes]:
-    """The CDR bytes of one fixed-layout message per stamp, built for all at once.
+    """Return the CDR bytes of one fixed-layout message per stamp, built for all at once.
 
     ``template``: the message's float64 fields after its header (e.g. :func:`imu_row`),
     each message that with ``columns`` (slice of the fields, (N, k) values) set. rclpy
@@ -150,7 +150,7 @@ def pack_records(raws: list[bytes]) -> bytes:
 
 
 def unpack_records(data: bytes) -> list[bytes]:
-    """The messages of a :func:`pack_records` UInt8MultiArray (as rclpy serialises it too).
+    """Return the messages of a :func:`pack_records` UInt8MultiArray (or rclpy's own).
 
     Raises:
         ValueError: Not little-endian CDR, or not one dimension of messages.
@@ -191,7 +191,7 @@ class SampleStream:
 
 
 def imu_row(msg: Any) -> np.ndarray:
-    """The 37 float64 fields of a sensor_msgs/Imu in CDR order (gyro 13:16, accel 25:28)."""
+    """Return the 37 float64 fields of a sensor_msgs/Imu in CDR order (gyro 13:16, accel 25:28)."""
     o, w, a = msg.orientation, msg.angular_velocity, msg.linear_acceleration
     return np.array([o.x, o.y, o.z, o.w, *msg.orientation_covariance, w.x, w.y, w.z,
                      *msg.angular_velocity_covariance, a.x, a.y, a.z,

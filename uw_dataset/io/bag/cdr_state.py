@@ -100,7 +100,7 @@ def decode_state(data: bytes) -> tuple[NDArray[np.int64], NDArray[np.float64]] |
 
 
 def _string(text: str, at: int) -> tuple[bytes, int]:
-    """A CDR string at body offset ``at``: padding to 4, uint32 length with the NUL, bytes."""
+    """Return a CDR string at body offset ``at`` (padding, uint32 length with NUL, bytes)."""
     raw = text.encode() + b'\x00'
     pad = (-at) % 4
     return b'\x00' * pad + struct.pack('<I', len(raw)) + raw, at + pad + 4 + len(raw)
