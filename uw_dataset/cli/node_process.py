@@ -132,9 +132,8 @@ def fork_node(name: str, ros_args: list[str], log: Path, env: dict[str, str]) ->
         # Python's streams on the new descriptors (the caller's may be anything: a capture)
         sys.stdout = open(1, 'w', buffering=1, closefd=False)   # noqa: SIM115 - until exit
         sys.stderr = open(2, 'w', buffering=1, closefd=False)   # noqa: SIM115
-        for sig in (signal.SIGINT, signal.SIGTERM):     # as a fresh process has them
-            signal.signal(sig, signal.default_int_handler if sig == signal.SIGINT
-                          else signal.SIG_DFL)
+        signal.signal(signal.SIGINT, signal.default_int_handler)    # as a fresh Python's
+        signal.signal(signal.SIGTERM, signal.SIG_DFL)
         os.environ.clear()
         os.environ.update(env)
         sys.argv = [name, *ros_args]

@@ -7,7 +7,6 @@ import array
 import functools
 import importlib
 import resource
-import struct
 import sys
 from typing import Any, Callable, Iterable, Protocol
 
@@ -26,7 +25,7 @@ from uw_dataset.base.timebase import stamp_ns, step_of_stamp
 from uw_dataset.config.scenario import Scenario, VehicleSpec, load_scenario
 from uw_dataset.core.live import parse_node_parameters
 from uw_dataset.errors import UwDatasetError
-from uw_dataset.io.bag.cdr_state import fixed_messages
+from uw_dataset.io.bag.cdr_state import fixed_messages, pack_records, unpack_records
 from uw_dataset.io.bag.messages import MessageFactory
 from uw_dataset.nodes.entry import has_package
 from uw_dataset.nodes.parameters import declare_parameters
@@ -126,45 +125,11 @@ def row_messages(stamps_ns: Iterable[int] | np.ndarray, frame_id: str, template:
     converts and serialises a message object per publish (~12 us for an Imu); the bytes
     of io.bag.cdr_state.fixed_messages cost ~2 us each to build and ~3 us to publish.
     """
-    stamps = np.asarray(list(stamps_ns) if not isinstance(stamps_ns, np.ndarray)
-                        else stamps_ns, dtype=np.int64)
+    stamps = np.asarray(list(stamps_ns), dtype=np.int64)
     values = np.repeat(np.asarray(template, dtype=float)[None, :], stamps.size, axis=0)
     for where, data in columns:
         values[:, where] = data
     return fixed_messages(stamps, (frame_id,), values)
-
-
-def pack_records(raws: list[bytes]) -> bytes:
-    """One std_msgs/UInt8MultiArray (CDR) holding messages of one size back to back.
-
-    layout.dim[0]: label ``messages``, size = their count, stride = their size in bytes.
-    """
-    size = len(raws[0]) if raws else 0
-    if any(len(r) != size for r in raws):
-        raise ValueError('pack_records: the messages differ in size')
-    label = b'messages\x00'
-    head = struct.pack('<4sII', b'\x00\x01\x00\x00', 1, len(label)) + label
-    head += b'\x00' * (-(len(head) - 4) % 4)
-    data = b''.join(raws)
-    return head + struct.pack('<IIII', len(raws), size, 0, len(data)) + data
-
-
-def unpack_records(data: bytes) -> list[bytes]:
-    """Return the messages of a :func:`pack_records` UInt8MultiArray (or rclpy's own).
-
-    Raises:
-        ValueError: Not little-endian CDR, or not one dimension of messages.
-    """
-    if data[:4] != b'\x00\x01\x00\x00':
-        raise ValueError('records: not little-endian CDR')
-    dims, length = struct.unpack_from('<II', data, 4)
-    at = 12 + length
-    at += -(at - 4) % 4
-    count, size, _, total = struct.unpack_from('<IIII', data, at)
-    start = at + 16
-    if dims != 1 or total != count * size or len(data) < start + total:
-        raise ValueError('records: expected one dimension of equal-sized messages')
-    return [data[start + k * size:start + (k + 1) * size] for k in range(count)]
 
 
 class SampleStream:

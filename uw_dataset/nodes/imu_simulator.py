@@ -25,7 +25,7 @@ from uw_dataset.nodes._common import (SampleStream, imu_row, row_messages, set_s
                                       set_vector)
 from uw_dataset.nodes._follower import StateFollower, common_rate_hz
 
-__all__ = ['ImuSimulator', 'fill_imu']
+__all__ = ['ImuSimulator']
 
 _GYRO, _ACCEL = slice(13, 16), slice(25, 28)     # in imu_row's fields
 
@@ -119,10 +119,3 @@ class ImuSimulator(StateFollower):
                                      [(_GYRO, noisy_g), (_ACCEL, noisy_a)]))
             pub_clean.publish(row_messages(stamps_ns, frame, imu_row(clean_msg),
                                            [(_GYRO, gyro), (_ACCEL, accel)]))
-
-
-def fill_imu(msg: Imu, stamp_ns: int, gyro: np.ndarray, accel: np.ndarray) -> None:
-    """Set the stamp and the readings of a kept sensor_msgs/Imu."""
-    set_stamp(msg.header, stamp_ns)
-    set_vector(msg.angular_velocity, gyro)
-    set_vector(msg.linear_acceleration, accel)

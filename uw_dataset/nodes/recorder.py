@@ -44,7 +44,7 @@ from uw_dataset.base.naming import mav_name
 from uw_dataset.base.timebase import decimation, step_of_stamp
 from uw_dataset.errors import ConfigError, OutputError, UwDatasetError
 from uw_dataset.io.bag import messages as rm
-from uw_dataset.io.bag.cdr_state import fixed_messages
+from uw_dataset.io.bag.cdr_state import fixed_messages, pose_fields
 from uw_dataset.io.bag.cdr_tf import tf_from_pose_cdr
 from uw_dataset.io.bag.writer import LATCHED_QOS as BAG_LATCHED
 from uw_dataset.io.bag.writer import SENSOR_QOS as BAG_SENSOR
@@ -328,7 +328,7 @@ class Recorder(UwNode):
             return
         stamps = stamps + self.start_ns
         world, base = 'world', self.frame('base_link', v.spec)
-        pose = np.concatenate([rows[:, 4:7], rows[:, 1:4], rows[:, 0:1]], axis=1)
+        pose = pose_fields(rows)
         zeros = np.zeros((stamps.size, 36))
         topics = [bag_topic(f'{v.prefix}{t}') for t in _GROUND_TRUTH]
         tf = '/tf' in self.types and not self.live_tf

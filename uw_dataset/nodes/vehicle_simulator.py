@@ -275,19 +275,17 @@ class VehicleSimulator(UwNode):
                                        axis=1), 'world', (self.messages.base,)))
         # per sample only what someone listens to (the recorder takes the ground truth
         # from the state): /clock, pose, odom, accel, /tf
-        listened = [(pub, msg) for pub, msg in ((self.pub_clock, 'clock'), (self.pub_pose, 'pose'),
-                                                (self.pub_odom, 'odom'),
-                                                (self.pub_accel, 'accel'),
-                                                (self.pub_tf, 'tf'))
-                    if pub is not None and pub.get_subscription_count() > 0
-                    and getattr(m, msg) is not None]
+        listened = [(pub, msg) for pub, msg in ((self.pub_clock, m.clock), (self.pub_pose, m.pose),
+                                                (self.pub_odom, m.odom), (self.pub_accel, m.accel),
+                                                (self.pub_tf, m.tf))
+                    if pub is not None and msg is not None and pub.get_subscription_count() > 0]
         if not listened:
             return
         for i, stamp in enumerate(self.out_stamps(stamps)):     # what ROS sees
             m.fill(stamp, quats[i], kin.position_m[i], v_body[i], omega[i], a_body[i],
                    domega[i])
-            for pub, msg in listened:
-                pub.publish(getattr(m, msg))
+            for pub, msg in listened:       # (the kept messages, filled in place above)
+                pub.publish(msg)
 
 
 class GroundTruthMessages:

@@ -20,9 +20,9 @@ from numpy.typing import NDArray
 FloatArray = NDArray[np.float64]      # (the annotations of this module)
 IntArray = NDArray[np.int64]
 
-__all__ = ['FixedBlock', 'FIXED_TYPES', 'decode_fixed']
+__all__ = ['CDR_LE', 'FixedBlock', 'FIXED_TYPES', 'decode_fixed']
 
-_CDR_LE = b'\x00\x01\x00\x00'           # encapsulation: plain CDR, little endian
+CDR_LE = b'\x00\x01\x00\x00'            # encapsulation: plain CDR, little endian
 
 
 @dataclass(frozen=True)
@@ -68,7 +68,7 @@ def decode_fixed(raws: list[bytes], msgtype: str
     if block is None or not raws:
         return None
     size = len(raws[0])
-    if raws[0][:4] != _CDR_LE or any(len(r) != size for r in raws):
+    if raws[0][:4] != CDR_LE or any(len(r) != size for r in raws):
         return None
     data = np.frombuffer(b''.join(raws), dtype=np.uint8).reshape(len(raws), size)[:, 4:]
     at: int | None = 8                  # after the stamp: int32 sec, uint32 nanosec

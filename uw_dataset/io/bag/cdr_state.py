@@ -19,9 +19,11 @@ import struct
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ['STATE_COLUMNS', 'decode_state', 'encode_state', 'fixed_messages']
+from uw_dataset.io.bag.cdr_arrays import CDR_LE
 
-_CDR_LE = b'\x00\x01\x00\x00'           # encapsulation: plain CDR, little endian
+__all__ = ['STATE_COLUMNS', 'decode_state', 'encode_state', 'fixed_messages', 'pose_fields',
+           'pack_records', 'unpack_records']
+
 # the columns of decode_state's rows: orientation w x y z, position, body velocity and
 # rate, body acceleration (no gravity) and angular acceleration
 STATE_COLUMNS = ('qw', 'qx', 'qy', 'qz', 'px', 'py', 'pz', 'vx', 'vy', 'vz', 'wx', 'wy', 'wz',
@@ -45,7 +47,7 @@ def _skip_string(data: bytes, at: int) -> int:
 
 def _points_start(data: bytes) -> tuple[int, int, int] | None:
     """(offset of the points' count, the count, the header stamp in ns) after the names."""
-    if data[:4] != _CDR_LE or len(data) < 16:
+    if data[:4] != CDR_LE or len(data) < 16:
         return None
     sec, nanosec = struct.unpack_from('<iI', data, 4)
     at = _skip_string(data, 8)                  # offsets from the data after the 4 bytes
@@ -57,6 +59,11 @@ def _points_start(data: bytes) -> tuple[int, int, int] | None:
     at = _align(at, 4)
     (count,) = struct.unpack_from('<I', data, 4 + at)
     return at + 4, count, sec * 1_000_000_000 + nanosec
+
+
+def pose_fields(rows: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Return the (N, 7) position xyz and orientation xyzw (a Pose's order) of state rows."""
+    return np.concatenate([rows[:, 4:7], rows[:, 1:4], rows[:, 0:1]], axis=1)
 
 
 def decode_state(data: bytes) -> tuple[NDArray[np.int64], NDArray[np.float64]] | None:
@@ -115,11 +122,9 @@ def encode_state(stamps_ns: NDArray[np.int64], rows: NDArray[np.float64], frame_
     """
     stamps = np.asarray(stamps_ns, dtype=np.int64)
     count = stamps.size
-    head = bytearray(_CDR_LE) + struct.pack('<iI', *divmod(int(stamps[0]), 1_000_000_000))
-    at = 8
-    for text in (frame_id,):
-        raw, at = _string(text, at)
-        head += raw
+    head = bytearray(CDR_LE) + struct.pack('<iI', *divmod(int(stamps[0]), 1_000_000_000))
+    raw, at = _string(frame_id, 8)
+    head += raw
     head += b'\x00' * ((-at) % 4)
     at += (-at) % 4
     head += struct.pack('<I', len(joint_names))
@@ -140,8 +145,7 @@ def encode_state(stamps_ns: NDArray[np.int64], rows: NDArray[np.float64], frame_
         points[0, 0:4] = np.frombuffer(struct.pack('<I', count), dtype=np.uint8)
         points[0, 4:8] = one
     rows = np.asarray(rows, dtype=float)
-    floats = np.concatenate([rows[:, 4:7], rows[:, 1:4], rows[:, 0:1]], axis=1)
-    points[:, 8:64] = np.ascontiguousarray(floats, dtype='<f8').view(np.uint8)
+    points[:, 8:64] = np.ascontiguousarray(pose_fields(rows), dtype='<f8').view(np.uint8)
     points[:, 72:120] = np.ascontiguousarray(rows[:, 7:13], dtype='<f8').view(np.uint8)
     points[:, 128:176] = np.ascontiguousarray(rows[:, 13:19], dtype='<f8').view(np.uint8)
     offsets = stamps - stamps[0]
@@ -161,15 +165,13 @@ def fixed_messages(stamps_ns: NDArray[np.int64], strings: tuple[str, ...],
     prefix = bytearray()
     at = 8                                        # after the stamp (offsets after the 4 bytes)
     for text in strings:
-        raw = text.encode() + b'\x00'
-        pad = (-at) % 4
-        prefix += b'\x00' * pad + struct.pack('<I', len(raw)) + raw
-        at += pad + 4 + len(raw)
+        raw, at = _string(text, at)
+        prefix += raw
     prefix += b'\x00' * ((-at) % 8)
     n, floats = values.shape
     head = 4 + 8 + len(prefix)
     out = np.zeros((n, head + 8 * floats), dtype=np.uint8)
-    out[:, 0:4] = np.frombuffer(_CDR_LE, dtype=np.uint8)
+    out[:, 0:4] = np.frombuffer(CDR_LE, dtype=np.uint8)
     stamps = np.asarray(stamps_ns, dtype=np.int64)
     out[:, 4:8] = (stamps // 1_000_000_000).astype('<i4').view(np.uint8).reshape(n, 4)
     out[:, 8:12] = (stamps % 1_000_000_000).astype('<u4').view(np.uint8).reshape(n, 4)
@@ -178,3 +180,35 @@ def fixed_messages(stamps_ns: NDArray[np.int64], strings: tuple[str, ...],
     size = out.shape[1]
     flat = out.tobytes()
     return [flat[i * size:(i + 1) * size] for i in range(n)]
+
+
+def pack_records(raws: list[bytes]) -> bytes:
+    """Return one std_msgs/UInt8MultiArray (CDR) holding messages of one size back to back.
+
+    layout.dim[0]: label ``messages``, size = their count, stride = their size in bytes.
+    """
+    size = len(raws[0]) if raws else 0
+    if any(len(r) != size for r in raws):
+        raise ValueError('pack_records: the messages differ in size')
+    label, at = _string('messages', 4)           # after the dimensions' count
+    data = b''.join(raws)
+    return CDR_LE + struct.pack('<I', 1) + label + b'\x00' * ((-at) % 4) + \
+        struct.pack('<IIII', len(raws), size, 0, len(data)) + data
+
+
+def unpack_records(data: bytes) -> list[bytes]:
+    """Return the messages of a :func:`pack_records` UInt8MultiArray (or rclpy's own).
+
+    Raises:
+        ValueError: Not little-endian CDR, or not one dimension of messages.
+    """
+    if data[:4] != CDR_LE:
+        raise ValueError('records: not little-endian CDR')
+    dims, length = struct.unpack_from('<II', data, 4)
+    at = 12 + length
+    at += -(at - 4) % 4
+    count, size, _, total = struct.unpack_from('<IIII', data, at)
+    start = at + 16
+    if dims != 1 or total != count * size or len(data) < start + total:
+        raise ValueError('records: expected one dimension of equal-sized messages')
+    return [data[start + k * size:start + (k + 1) * size] for k in range(count)]

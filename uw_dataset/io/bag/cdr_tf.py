@@ -11,9 +11,9 @@ from __future__ import annotations
 
 import struct
 
-__all__ = ['tf_from_pose_cdr']
+from uw_dataset.io.bag.cdr_arrays import CDR_LE
 
-_CDR_LE = b'\x00\x01\x00\x00'           # encapsulation: plain CDR, little endian
+__all__ = ['tf_from_pose_cdr']
 
 
 def _pad(buffer: bytearray, alignment: int) -> None:
@@ -27,7 +27,7 @@ def tf_from_pose_cdr(pose: bytes, child_frame_id: str) -> bytes | None:
     translation = the pose's position, rotation = its orientation. None for a pose that
     is not little-endian plain CDR (the caller then builds the message the slow way).
     """
-    if pose[:4] != _CDR_LE or len(pose) < 16:
+    if pose[:4] != CDR_LE or len(pose) < 16:
         return None
     sec, nanosec, frame_len = struct.unpack_from('<iII', pose, 4)
     at = 16 + frame_len
@@ -35,7 +35,7 @@ def tf_from_pose_cdr(pose: bytes, child_frame_id: str) -> bytes | None:
     if len(pose) < at + 56:
         return None
     child = child_frame_id.encode() + b'\x00'
-    out = bytearray(_CDR_LE)
+    out = bytearray(CDR_LE)
     out += struct.pack('<IiII', 1, sec, nanosec, frame_len) + pose[16:16 + frame_len]
     _pad(out, 4)
     out += struct.pack('<I', len(child)) + child
