@@ -161,17 +161,15 @@ def _write_ground_truth(reader: Any, topics: dict, mav: Path, t_base_body: np.nd
         rows_in = np.array([row_of.get(s, -1) for s in pose_stamps.tolist()], dtype=np.int64)
         has_twist = rows_in >= 0
         twist[has_twist] = odom[rows_in[has_twist], 43:49]
-    # the rotations, cross products and quaternions of every pose at once (elementwise: the
-    # same bits as one at a time); the products with a matrix one by one, as BLAS does them
+    # every pose at once: the rotations, cross products and quaternions elementwise, the
+    # products with a matrix as numpy's stacked matmul does them (the BLAS call of one
+    # product per pose, so the same bits as one at a time)
     r_wb = np.ascontiguousarray(np.moveaxis(quaternion_wxyz_matrix(pose[:, [6, 3, 4, 5]].T),
                                             -1, 0)) if n else np.zeros((0, 3, 3))
-    lever, omega_w, v_lin = np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, 3))
-    r_ws = np.zeros((n, 3, 3))
-    for i in range(n):
-        lever[i] = r_wb[i] @ t_base_body[:3, 3]
-        omega_w[i] = r_wb[i] @ twist[i, 3:6]
-        v_lin[i] = r_wb[i] @ twist[i, 0:3]
-        r_ws[i] = r_wb[i] @ t_base_body[:3, :3]
+    lever = np.matmul(r_wb, t_base_body[:3, 3])
+    omega_w = np.matmul(r_wb, np.ascontiguousarray(twist[:, 3:6])[:, :, None])[:, :, 0]
+    v_lin = np.matmul(r_wb, np.ascontiguousarray(twist[:, 0:3])[:, :, None])[:, :, 0]
+    r_ws = np.matmul(r_wb, t_base_body[:3, :3])
     v_w = v_lin + np.cross(omega_w, lever)
     v_w[~has_twist] = 0.0
     q_ws = matrix_quaternion_wxyz(r_ws) if n else np.zeros((0, 4))
@@ -294,6 +292,16 @@ class _KeptReader:
         merged.sort(key=lambda item: item[0])            # stable: equal stamps as written
         for stamp, conn, data in merged:
             yield conn, stamp, data
+
+    def raws_of(self, conn: Any) -> list[bytes] | None:
+        """Return one kept topic's messages in :meth:`messages`' order (None: not kept)."""
+        kept = self._kept.get(conn.topic)
+        if kept is None:
+            return None
+        stamps = np.fromiter((stamp for stamp, _ in kept), dtype=np.int64, count=len(kept))
+        if stamps.size > 1 and np.any(np.diff(stamps) < 0):     # stable, as messages sorts
+            return [kept[i][1] for i in np.argsort(stamps, kind='stable').tolist()]
+        return [data for _, data in kept]
 
 
 def bag_to_euroc(src: Path, dst: Path, *, select: list[str] | None = None,

@@ -132,7 +132,11 @@ class RawMessages:
 
     def __init__(self, reader: Any, conns: list) -> None:
         self._raws: dict[int, list[bytes]] = {c.id: [] for c in conns}
-        if conns:
+        raws_of = getattr(reader, 'raws_of', None)      # the recorder's messages in memory
+        kept = [raws_of(c) for c in conns] if raws_of is not None else []
+        if conns and kept and all(k is not None for k in kept):
+            self._raws = {c.id: k for c, k in zip(conns, kept)}
+        elif conns:
             for conn, _, raw in reader.messages(connections=conns):
                 self._raws[conn.id].append(bytes(raw))
 
