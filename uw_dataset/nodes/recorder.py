@@ -305,11 +305,9 @@ class Recorder(UwNode):
         """Write a chunk of a stream's messages (one callback for the chunk)."""
         if self._closed:
             return
-        last = -1
-        for raw in unpack_records(data):
-            stamp = self._message_stamp(topic, raw)
-            self.bag.write_raw(topic, stamp, raw)
-            last = max(last, stamp)
+        messages = [(topic, self._message_stamp(topic, raw), raw) for raw in unpack_records(data)]
+        self.bag.write_many(messages)
+        last = max((stamp for _, stamp, _ in messages), default=-1)
         if last >= 0:
             v.complete.received(topic, step_of_stamp(last - self.start_ns, self.sim_hz))
             v.channel.progress()
@@ -332,26 +330,26 @@ class Recorder(UwNode):
         zeros = np.zeros((stamps.size, 36))
         topics = [bag_topic(f'{v.prefix}{t}') for t in _GROUND_TRUTH]
         tf = '/tf' in self.types and not self.live_tf
+        stamp_list = stamps.tolist()
         for topic, raws in zip(topics, (
                 fixed_messages(stamps, (world,), pose),
                 fixed_messages(stamps, (world, base),
                                np.concatenate([pose, zeros, rows[:, 7:13], zeros], axis=1)),
                 fixed_messages(stamps, (base,), rows[:, 13:19]))):
-            for stamp, raw in zip(stamps.tolist(), raws):
-                self.bag.write_raw(topic, stamp, raw)
-                if tf and topic == topics[0]:
-                    self._write_tf(v, raw, stamp)
+            messages = [(topic, stamp, raw) for stamp, raw in zip(stamp_list, raws)]
+            if tf and topic == topics[0]:        # each pose's /tf after it, as written live
+                messages = [m for message in messages for m in (message, self._tf_of(v, *message))]
+            self.bag.write_many(messages)
             v.complete.received(topic, step_of_stamp(int(stamps[-1]) - self.start_ns,
                                                      self.sim_hz))
         v.channel.progress()
 
-    def _write_tf(self, v: _Vehicle, data: bytes, stamp: int) -> None:
-        """/tf world -> the ground-truth frame from a pose (what the vehicle would send)."""
+    def _tf_of(self, v: _Vehicle, topic: str, stamp: int, data: bytes) -> tuple[str, int, bytes]:
+        """/tf world -> the ground-truth frame from a pose message (what the vehicle sends)."""
         child = self.frame(self.params.ground_truth_tf, v.spec)
         raw = tf_from_pose_cdr(data, child)
         if raw is not None:                      # the same bytes as built below
-            self.bag.write_raw('/tf', stamp, raw)
-            return
+            return '/tf', stamp, raw
         f = self.bag_factory
         pose: Any = f.typestore.deserialize_cdr(data, 'geometry_msgs/msg/PoseStamped')
         position = pose.pose.position
@@ -362,7 +360,7 @@ class Recorder(UwNode):
                                                                x=position.x, y=position.y,
                                                                z=position.z),
                                             rotation=pose.pose.orientation))
-        self.bag.write('/tf', stamp_ns_of(pose.header.stamp), rm.tf_msg(f, [transform]))
+        return '/tf', stamp_ns_of(pose.header.stamp), f.serialize(rm.tf_msg(f, [transform]))
 
     def _publishers_up(self, v: _Vehicle) -> bool:
         """Whether every stream of a vehicle has its publisher (its vehicle may then start).

@@ -19,6 +19,7 @@ from __future__ import annotations
 import dataclasses
 import os
 import shutil
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -174,6 +175,41 @@ class BagWriter:
         self.write_raw(topic, stamp_ns, self.typestore.serialize_cdr(msg,
                                                                      self._topics[topic].msgtype))
 
+    def write_many(self, messages: Sequence[tuple[str, int, bytes]]) -> None:
+        """Write already serialised ``(topic, stamp_ns, data)`` messages in this order.
+
+        The same file as :meth:`write_raw` for each in turn, in a fraction of the time
+        (io/bag/mcap_batch.py).
+        """
+        from uw_dataset.io.bag.mcap_batch import add_messages
+        if not messages:
+            return
+        entries = [self._topics[topic] for topic, _, _ in messages]
+        stamps = [int(stamp) for _, stamp, _ in messages]
+        datas = [bytes(data) for _, _, data in messages]
+        sequences = []
+        for entry in entries:
+            sequences.append(entry.count)
+            entry.count += 1
+        add_messages(self._writer, [e.channel_id for e in entries], stamps, sequences, datas)
+        for entry, stamp, data in zip(entries, stamps, datas):
+            self._keep(entry, stamp, data)
+        self._count += len(messages)
+        low = min(stamps)
+        self._start = low if self._start is None else min(self._start, low)
+        high = max(stamps)
+        self._end = high if self._end is None else max(self._end, high)
+
+    def _keep(self, entry: _Topic, stamp_ns: int, data: bytes) -> None:
+        """Keep a message in memory (:attr:`kept`) unless it is an image or past the bound."""
+        if self.kept is None or entry.msgtype == _IMAGE:
+            return
+        self._keep_left -= len(data)
+        if self._keep_left < 0:
+            self.kept = None             # past the bound: readers read the file
+        else:
+            self.kept.setdefault(entry.name, []).append((stamp_ns, data))
+
     def write_raw(self, topic: str, stamp_ns: int, data: bytes | memoryview) -> None:
         """Write an already CDR-serialised message (e.g. from rclpy) at ``stamp_ns``."""
         entry = self._topics[topic]
@@ -181,12 +217,7 @@ class BagWriter:
         self._writer.add_message(channel_id=entry.channel_id, log_time=int(stamp_ns),
                                  publish_time=int(stamp_ns), data=data,
                                  sequence=entry.count)
-        if self.kept is not None and entry.msgtype != _IMAGE:
-            self._keep_left -= len(data)
-            if self._keep_left < 0:
-                self.kept = None             # past the bound: readers read the file
-            else:
-                self.kept.setdefault(topic, []).append((int(stamp_ns), data))
+        self._keep(entry, int(stamp_ns), data)
         entry.count += 1
         self._count += 1
         self._start = stamp_ns if self._start is None else min(self._start, stamp_ns)
