@@ -10,7 +10,8 @@ import pytest
 
 from conftest import simulated
 from helpers import live_scenario, scenario
-from uw_dataset.core.live import Decimator, LockstepGate, Pacer, parse_node_parameters
+from uw_dataset.core.live import (Decimator, GateWaits, LockstepGate, Pacer,
+                                  parse_node_parameters)
 from uw_dataset.core.simulate import ThesisStepper
 from uw_dataset.base.timebase import stamps_ns
 from uw_dataset.errors import ConfigError
@@ -48,6 +49,22 @@ def test_lockstep_gate_waits_for_the_slowest_peer():
     gate.ack('stranger', 10 ** 9)
     assert gate.allowed_until() == 50
     assert LockstepGate([], 5).allowed_until() > 10 ** 15
+    assert gate.slowest() == 'camera' and LockstepGate([], 5).slowest() is None
+
+
+def test_gate_waits_are_charged_to_the_peer_that_held_the_publisher_back():
+    waits = GateWaits()
+    waits.update(1.0, None)
+    assert waits.summary() == ''                # never waited: nothing to say
+    waits.update(2.0, 'recorder')               # held back from 2.0 s
+    waits.update(2.5, 'recorder')
+    waits.update(3.0, None)                     # 1 s for the recorder
+    waits.update(4.0, 'imu')
+    waits.update(4.25, 'recorder')              # the imu caught up, the recorder did not
+    waits.update(4.5, None)
+    assert waits.total_s == {'recorder': 1.25, 'imu': 0.25}
+    assert waits.summary() == ('1.500 s held back by the lockstep window (recorder 1.250 s, '
+                               'imu 0.250 s)')
 
 
 def test_stepper_chunks_equal_the_offline_trajectory():

@@ -324,7 +324,9 @@ assert child.wait(timeout=60) == 2 and child.poll() == 2 and child.returncode ==
 unknown = fork_node('no_such_node', [], tmp / 'x.log', {})
 assert unknown.wait(timeout=30) == 1
 import rclpy
-assert not can_fork()           # rclpy's threads would not survive: refused
+assert can_fork()               # imported (as live preloads it): forks
+rclpy.init()
+assert not can_fork()           # initialised: DDS threads would not survive, refused
 try:
     fork_node('imu_simulator', [], tmp / 'y.log', {})
 except RuntimeError as exc:
@@ -334,11 +336,11 @@ except RuntimeError as exc:
 
 def test_a_forked_node_runs_the_node_and_passes_on_its_exit_and_log(tmp_path):
     """cli/node_process: what ``live`` supervises when it forks the nodes (from a fresh
-    Python, as ``uw-dataset live`` is: this process has rclpy imported, and refuses)."""
+    Python, as ``uw-dataset live`` is: this process has rclpy initialised, and refuses)."""
     done = subprocess.run([sys.executable, '-c', _FORK, str(tmp_path)], capture_output=True,
                           text=True, timeout=120)
     assert done.returncode == 0, done.stderr
-    assert 'rclpy is imported in this process' in done.stdout
+    assert 'rclpy is initialised in this process' in done.stdout
     log = (tmp_path / 'imu.log').read_text()
     assert f'uw_dataset: error: {tmp_path / "missing.yaml"}' in log, log
     assert 'KeyError' in (tmp_path / 'x.log').read_text()

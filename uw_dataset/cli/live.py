@@ -43,6 +43,7 @@ __all__ = ['run_live', 'node_environment', 'DISCOVERY_PROFILE']
 
 LOG = logging.getLogger(__name__)
 _LEAVE_S = 5.0           # how long the other nodes get to leave on their own
+_POLL_S = 0.02           # how often the node processes are looked at (0.1 s lost ~0.1 s)
 # Fast DDS: announcements every 250 ms, writer heartbeats every 50 ms (the file says why)
 DISCOVERY_PROFILE = Path(__file__).resolve().parents[1] / 'nodes' / 'fastdds_discovery.xml'
 _PROFILE_VARIABLES = ('FASTRTPS_DEFAULT_PROFILES_FILE', 'FASTDDS_DEFAULT_PROFILES_FILE')
@@ -156,7 +157,7 @@ def _supervise(procs: dict[str, Any], logs: Path, timeout_s: float,
         if time.monotonic() - start > timeout_s:
             raise UwDatasetError(f'the run did not finish within {timeout_s:g} s '
                                  f'(logs in {logs})')
-        time.sleep(0.1)
+        time.sleep(_POLL_S)
     if recorder.returncode != 0:
         raise UwDatasetError(f'node {recorder_label} failed (exit {recorder.returncode}): '
                              f'{_last_line(logs / f"{recorder_label}.log")}')
@@ -165,7 +166,7 @@ def _supervise(procs: dict[str, Any], logs: Path, timeout_s: float,
     # a node that missed the vehicle in the graph (a short run) is asked to stop
     deadline = time.monotonic() + _LEAVE_S
     while time.monotonic() < deadline and any(p.poll() is None for p in procs.values()):
-        time.sleep(0.1)
+        time.sleep(_POLL_S)
     for proc in procs.values():
         if proc.poll() is None:
             proc.send_signal(signal.SIGINT)
@@ -249,7 +250,7 @@ def run_live(scenario_path: Path, out: Path, *, real_time_factor: float = 0.0,
     start = time.monotonic()
     if fork:
         from uw_dataset.cli.node_process import can_fork
-        fork = can_fork()           # (not where rclpy is imported: a program calling us)
+        fork = can_fork()           # (not where rclpy is initialised: a program calling us)
     try:
         if fork:
             _fork_nodes(procs, nodes, run, logs, env, scenario)

@@ -5,8 +5,9 @@
 Each node is its own process either way. Six fresh interpreters, each importing numpy,
 numba, SciPy and our modules and loading its compiled kernels from numba's cache, took
 3-4 s of CPU before the first node was up on a two-core machine; forked from the
-supervisor, which imports those once, a node only imports rclpy and its message
-packages (which start threads, so they are imported after the fork, never before).
+supervisor, which imports those (and rclpy, its message packages) once, a node only
+initialises rclpy and makes its node: rclpy.init starts DDS threads, so it comes after
+the fork, never before.
 ``fork_node`` returns an object with the part of ``subprocess.Popen``'s interface the
 supervisor uses.
 """
@@ -28,7 +29,7 @@ def preload_light() -> None:
     """Import what every node shares (before any fork).
 
     Nothing here or in :data:`PRELOADS` may start a thread other than the BLAS pools,
-    which are fork-safe.
+    which are fork-safe, and LTTng-UST's listeners (see :func:`_preload_rclpy`).
     """
     import numpy  # noqa: F401 - imported for the nodes
 
@@ -37,34 +38,56 @@ def preload_light() -> None:
     import uw_dataset.core.noise  # noqa: F401
     import uw_dataset.core.sensors  # noqa: F401
     import uw_dataset.io.bag.messages  # noqa: F401
+    _preload_rclpy()
+
+
+def _preload_rclpy() -> None:
+    """Import rclpy, the nodes' message packages and their common module (not rclpy.init).
+
+    Importing rclpy loads the rmw libraries, which start LTTng-UST's two tracing
+    listener threads; a forked child has none (its nodes are not traced by LTTng), which
+    does not hinder it: only an initialised rclpy (DDS threads) must not be forked.
+    """
+    import rclpy.executors  # noqa: F401
+    import rclpy.node  # noqa: F401
+
+    import uw_dataset.nodes._common  # noqa: F401 - std_msgs, rclpy's QoS ...
+    import uw_dataset.nodes._follower  # noqa: F401
 
 
 def _preload_recorder(scenario: Any) -> None:
-    """Import the bag writer and the EuRoC export; load its compiled CSV formatter."""
+    """Import the bag writer, the EuRoC export and rosbags' type stores.
+
+    Not the export's compiled CSV formatter: the first kernel loaded from numba's cache
+    costs ~0.35 s more than the rest, and the vehicle is forked after this; the recorder
+    loads the formatter in a thread while it waits for the run.
+    """
     import uw_dataset.io.bag.writer  # noqa: F401 - imported for the recorder
     import uw_dataset.pipeline.convert  # noqa: F401
-    from uw_dataset.io.fast_csv import load_formatter
-    load_formatter()
+    from uw_dataset.io.bag.messages import RosbagsFactory
+    RosbagsFactory()            # imports the Jazzy store's modules (~0.15 s), keeps nothing
 
 
 def _preload_vehicle(scenario: Any) -> None:
-    """Import the simulation (numba, SciPy); load the kernels each vehicle node runs first."""
-    import numpy as np
+    """Import the simulation (numba, SciPy, python-control).
 
-    from uw_dataset.core.simulate import make_stepper
-    for k, spec in enumerate(scenario.vehicles):
-        make_stepper(scenario, k, live=spec.reference is not None).advance(np.zeros((2, 24)))
+    Not its kernels: the vehicle node loads them while DDS discovers its peers, which
+    took ~0.5 s after it was up (loaded here, they held its fork back by ~0.6 s).
+    """
+    import uw_dataset.core.simulate  # noqa: F401 - imported for the vehicle
 
 
 # what a node needs beyond preload_light, loaded once before the first of its kind is
 # forked: the nodes without an entry are forked first (they start on the other core while
-# this process loads the rest), then the recorder, then the vehicles
-PRELOADS = {'recorder': _preload_recorder, 'vehicle_simulator': _preload_vehicle}
+# this process loads the rest), then the vehicles (whose start and discovery are the run's
+# longest), then the recorder
+PRELOADS = {'vehicle_simulator': _preload_vehicle, 'recorder': _preload_recorder}
 
 
 def can_fork() -> bool:
-    """Whether nodes can be forked from this process (POSIX, rclpy not imported yet)."""
-    return hasattr(os, 'fork') and 'rclpy' not in sys.modules
+    """Whether nodes can be forked from this process (POSIX, rclpy not initialised)."""
+    rclpy = sys.modules.get('rclpy')
+    return hasattr(os, 'fork') and (rclpy is None or not rclpy.ok())
 
 
 class ForkedNode:
@@ -109,11 +132,11 @@ def fork_node(name: str, ros_args: list[str], log: Path, env: dict[str, str]) ->
     it ends with the node's exit code and never returns into the caller's code.
 
     Raises:
-        RuntimeError: rclpy is imported here already (its threads and DDS state do not
-            survive a fork: the child would hang in rclpy.init); see :func:`can_fork`.
+        RuntimeError: rclpy is initialised here already (its threads and DDS state do
+            not survive a fork: the child would hang in rclpy.init); see :func:`can_fork`.
     """
     if not can_fork():
-        raise RuntimeError('fork_node: rclpy is imported in this process; start the node '
+        raise RuntimeError('fork_node: rclpy is initialised in this process; start the node '
                            'in a fresh interpreter instead')
     sys.stdout.flush()
     sys.stderr.flush()

@@ -32,7 +32,7 @@ from uw_dataset.errors import ConfigError
 
 __all__ = ['suite_nodes', 'SuiteNode', 'RUN_PARAMETERS', 'run_parameters',
            'vehicle_namespace', 'join_name', 'VEHICLE_NODE',
-           'Decimator', 'Pacer', 'LockstepGate', 'NodeParameters',
+           'Decimator', 'Pacer', 'LockstepGate', 'GateWaits', 'NodeParameters',
            'parse_node_parameters',
            'ground_truth_step', 'StreamCompleteness', 'DEFAULT_WINDOW_STEPS',
            'DEFAULT_STARTUP_TIMEOUT_S']
@@ -104,6 +104,39 @@ class LockstepGate:
         if len(self.ready) < len(self.acked):
             return -1
         return min(self.acked.values()) + self.window
+
+    def slowest(self) -> str | None:
+        """Return the peer whose acknowledgement holds the publisher back (None: no peers)."""
+        return min(self.acked, key=lambda p: self.acked[p]) if self.acked else None
+
+
+class GateWaits:
+    """Wall time the publisher spent held back by a lockstep gate, per slowest peer.
+
+    ``update(now, peer)`` after each tick: ``peer`` is the peer it waits for, or None
+    when it is not waiting; a wait is charged to the peer that was slowest as it began.
+    """
+
+    def __init__(self) -> None:
+        self.total_s: dict[str, float] = {}
+        self._since: float | None = None
+        self._peer: str | None = None
+
+    def update(self, now: float, peer: str | None) -> None:
+        """Start, go on with or end a wait at wall time ``now`` (seconds)."""
+        if self._since is not None and self._peer is not None and peer != self._peer:
+            self.total_s[self._peer] = self.total_s.get(self._peer, 0.0) + now - self._since
+            self._since = None
+        if peer is not None and self._since is None:
+            self._since, self._peer = now, peer
+
+    def summary(self) -> str:
+        """Return the waits as text, longest first ('' when it never waited)."""
+        waits = sorted(self.total_s.items(), key=lambda kv: -kv[1])
+        if not waits:
+            return ''
+        return (f'{sum(self.total_s.values()):.3f} s held back by the lockstep window ('
+                + ', '.join(f'{p} {s:.3f} s' for p, s in waits) + ')')
 
 
 def ground_truth_step(scenario: Scenario, vehicle: int = 0) -> int:

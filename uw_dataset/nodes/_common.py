@@ -72,6 +72,9 @@ STATE_TOPIC = 'state'
 SETPOINT_TOPIC = 'velocity_reference'
 PILOT_TOPIC = 'pilot'
 RECORDS = '_records'    # <topic>/_records: a stream's samples in batches (SampleStream)
+# how often a node looks whether its vehicle has left (0.5 s kept the suite up to 0.5 s
+# after the recorder had finished)
+_VEHICLE_WATCH_S = 0.1
 STATE_TYPE = 'trajectory_msgs/msg/MultiDOFJointTrajectory'
 
 
@@ -261,7 +264,7 @@ class UwNode(Node):
                                            functools.partial(self._saw_vehicle, vehicle),
                                            LATCHED_QOS)
             self._watched[vehicle] = [sub.topic_name, False, False]
-        self._vehicle_watch = self.create_timer(0.5, self._watch_vehicle)
+        self._vehicle_watch = self.create_timer(_VEHICLE_WATCH_S, self._watch_vehicle)
 
     def _saw_vehicle(self, vehicle: str, msg: Header) -> None:
         self._watched[vehicle][1] = True

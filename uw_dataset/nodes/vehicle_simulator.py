@@ -34,7 +34,7 @@ from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Header
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 
-from uw_dataset.core.live import LockstepGate, Pacer, ground_truth_step, join_name
+from uw_dataset.core.live import GateWaits, LockstepGate, Pacer, ground_truth_step, join_name
 from uw_dataset.base.rotations import matrix_quaternion_wxyz
 from uw_dataset.core.sensors import body_kinematics
 from uw_dataset.core.simulate import make_stepper
@@ -50,7 +50,7 @@ __all__ = ['VehicleSimulator', 'GroundTruthMessages']
 
 _CHUNK = 200
 FINAL_ACK_TIMEOUT_S = 60.0
-_SETTLE_S = 0.25        # the peers check both sides of their matches; this is a margin
+_SETTLE_S = 0.1         # the peers check both sides of their matches; this is a margin
 _PEER_CHECK_S = 0.05    # the tick while the peers start (a 1-5 ms tick took half a core)
 _TICK_S = 0.005
 _PACED_TICK_S = 0.001
@@ -66,10 +66,7 @@ class VehicleSimulator(UwNode):
         super().__init__('vehicle_simulator', overrides, **where)
         self.velocity = self.spec.reference is not None
         self.stepper = make_stepper(self.scenario, self.params.vehicle, live=self.velocity)
-        # compile the kernel now (numba, seconds with a cold cache): a paced run whose first
-        # chunk compiled after its clock had started ran the first setpoint seconds too long
-        make_stepper(self.scenario, self.params.vehicle, live=self.velocity).advance(
-            np.zeros((2, 24)))
+        self._warm = False           # the kernels are loaded in the first wait (_wait_tick)
         self._pending: np.ndarray | None = None
         if self.velocity:
             # velocity reference: setpoints from the teleop bridge, each applied from the
@@ -81,6 +78,7 @@ class VehicleSimulator(UwNode):
         # peers by fully qualified name: a relative name is in this node's namespace
         self.peers = [join_name(self.get_namespace(), p) for p in self.params.lockstep_peers]
         self.gate = LockstepGate(self.peers, self.params.lockstep_window)
+        self.gate_waits = GateWaits()
         self._strangers: set[str] = set()
         self.pub_clock = self.create_publisher(Clock, '/clock', self.sensor_qos) \
             if self.params.publish_clock else None
@@ -197,6 +195,13 @@ class VehicleSimulator(UwNode):
         A new timer, not the waiting one's period changed: that keeps its next call 50 ms
         ahead, and a paced run's first samples went out up to 45 ms late.
         """
+        if not self._warm:
+            # load the kernels now (numba's cache; seconds when cold), while DDS discovers the
+            # peers: a paced run whose first chunk compiled after its clock had started ran
+            # the first setpoint seconds too long
+            make_stepper(self.scenario, self.params.vehicle, live=self.velocity).advance(
+                np.zeros((2, 24)))
+            self._warm = True
         if not self._wait_for_peers():
             return
         self.timer.cancel()
@@ -208,8 +213,10 @@ class VehicleSimulator(UwNode):
     def _tick(self) -> None:
         if self.start is None:
             return
-        due = self.pacer.due(time.monotonic() - self.start,
-                             min(self.gate.allowed_until(), self.stepper.n_max))
+        now = time.monotonic()
+        on_time = self.pacer.due(now - self.start, self.stepper.n_max)
+        allowed = self.gate.allowed_until()
+        due = min(on_time, allowed)
         while self.stepper.k <= due and not self.stepper.done:
             if self.velocity:
                 self._apply_setpoint()
@@ -218,6 +225,9 @@ class VehicleSimulator(UwNode):
             self._publish(first, self.buffer[:n])
         if self.stepper.done:
             self._finish()
+        else:       # (a wait starts when a step is due on time but past the window)
+            self.gate_waits.update(now, self.gate.slowest()
+                                   if allowed < on_time and self.stepper.k > allowed else None)
 
     def _finish(self) -> None:
         """Announce the last published step; end once every peer has acknowledged it."""
@@ -233,6 +243,9 @@ class VehicleSimulator(UwNode):
                                    f'in {ran_s:.3f} s ({sim_s / max(ran_s, 1e-9):.2f}x real '
                                    f'time); waiting for the peers to acknowledge step '
                                    f'{self.final_step}')
+            self.gate_waits.update(self._end_wall, None)
+            if self.gate_waits.summary():
+                self.get_logger().info(self.gate_waits.summary())
             if self.lateness_s:
                 late = np.array(self.lateness_s) * 1e3
                 self.get_logger().info(
