@@ -8,7 +8,8 @@ time). :func:`add_messages` packs the records of a batch in one pass and updates
 state once per run of messages between two chunk ends, finishing each chunk after the
 message that fills it, as ``add_message`` does: the bytes of the file are the same
 (tested against ``add_message`` one by one). It uses the writer's private state; where
-that is not what it expects (another mcap, an unchunked writer) it calls ``add_message``.
+that is not what it expects (another mcap, an unchunked writer), and for a few messages,
+it calls ``add_message``.
 """
 from __future__ import annotations
 
@@ -25,6 +26,9 @@ _MESSAGE = 0x05                          # mcap Opcode.MESSAGE
 # opcode, record length, channel id, sequence, log time, publish time (the data follows)
 _HEAD = struct.Struct('<BQHIQQ')
 _FIELDS = _HEAD.size - 9                 # the record's length counts what follows the 9
+# fewer messages than this go one by one (a paced run's chunks of one sample: the batch's
+# numpy costs more than it saves there)
+_FEW = 8
 
 
 def add_messages(writer: Any, channels: Sequence[int], stamps_ns: Sequence[int],
@@ -34,7 +38,7 @@ def add_messages(writer: Any, channels: Sequence[int], stamps_ns: Sequence[int],
     The same as ``writer.add_message(channel_id=c, log_time=t, publish_time=t, data=d,
     sequence=s)`` for each message in turn.
     """
-    state = _state(writer)
+    state = _state(writer) if len(datas) >= _FEW else None
     if state is None:
         for c, t, s, d in zip(channels, stamps_ns, sequences, datas):
             writer.add_message(channel_id=c, log_time=t, data=d, publish_time=t, sequence=s)
