@@ -202,6 +202,7 @@ class VehicleSimulator(UwNode):
             make_stepper(self.scenario, self.params.vehicle, live=self.velocity).advance(
                 np.zeros((2, 24)))
             self._warm = True
+            self._created = time.monotonic()     # startup_timeout_s: for the peers, from now
         if not self._wait_for_peers():
             return
         self.timer.cancel()
