@@ -58,9 +58,9 @@ def _preload_rclpy() -> None:
 def _preload_recorder(scenario: Any) -> None:
     """Import the bag writer, the EuRoC export and rosbags' type stores.
 
-    Not the export's compiled CSV formatter: the first kernel loaded from numba's cache
-    costs ~0.35 s more than the rest, and the vehicle is forked after this; the recorder
-    loads the formatter in a thread while it waits for the run.
+    Not the export's compiled CSV formatter, which the export needs only at the end: the
+    recorder loads it in a thread while it waits for the run (the first kernel loaded
+    from numba's cache costs ~0.35 s more than the rest).
     """
     import uw_dataset.io.bag.writer  # noqa: F401 - imported for the recorder
     import uw_dataset.pipeline.convert  # noqa: F401
